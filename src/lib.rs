@@ -1,1 +1,11 @@
+//! gaitscript: a gait scripting interpreter for six-legged robots, balanced
+//! by an ODE model running alongside the walk. See the README for the
+//! architecture; the unsafe code lives in the `ode` and `ode-sys` crates.
 #![forbid(unsafe_code)]
+
+pub mod cli;
+pub mod error;
+pub mod robot;
+pub mod stand;
+
+pub use error::Error;

@@ -4,7 +4,10 @@
 
 fn main() {
     println!("cargo:rerun-if-env-changed=PKG_CONFIG_PATH");
-    match pkg_config::Config::new().atleast_version("0.16").probe("ode") {
+    match pkg_config::Config::new()
+        .atleast_version("0.16")
+        .probe("ode")
+    {
         Ok(_) => {}
         Err(e) => {
             eprintln!(

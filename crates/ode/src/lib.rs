@@ -24,6 +24,8 @@
 //! `dSpaceCollide`. A panic there is caught before it can unwind into C,
 //! collision stops, and the panic resumes once control is back in Rust.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 use std::any::Any;
 use std::cell::Cell;
 use std::ffi::CStr;
@@ -371,6 +373,8 @@ struct World {
     joints: Vec<sys::dJointID>,
     /// Boxed so the address ODE writes to stays put; one per joint, used
     /// only where feedback was enabled.
+    #[allow(clippy::vec_box)]
+    // the Box is the point: ODE keeps its address while the Vec grows
     feedback: Vec<Box<sys::dJointFeedback>>,
 }
 
@@ -422,9 +426,13 @@ pub struct Sim {
     scratch: [sys::dContactGeom; MAX_CONTACTS_PER_PAIR],
 }
 
-fn v3(p: *const f64) -> [f64; 3] {
-    // SAFETY (of callers): `p` points at an ODE dVector3 (≥ 3 doubles), valid
-    // until the next call that changes the owning object.
+/// Copies three doubles out of an ODE vector.
+///
+/// # Safety
+/// `p` must point at three readable, initialised doubles (an ODE dVector3 or
+/// a row of a dMatrix3), valid for the duration of the call.
+unsafe fn v3(p: *const f64) -> [f64; 3] {
+    // SAFETY: the caller guarantees three readable doubles at `p`.
     unsafe { [*p, *p.add(1), *p.add(2)] }
 }
 
@@ -519,7 +527,7 @@ impl Sim {
     #[inline]
     pub fn body_position(&self, b: Body) -> [f64; 3] {
         // SAFETY: live body; the returned pointer is read at once.
-        v3(unsafe { sys::dBodyGetPosition(self.body_id(b)) })
+        unsafe { v3(sys::dBodyGetPosition(self.body_id(b))) }
     }
 
     /// Orientation as a row-major 3×3 matrix (body axes to world).
@@ -527,7 +535,8 @@ impl Sim {
     pub fn body_rotation(&self, b: Body) -> [[f64; 3]; 3] {
         // SAFETY: live body; ODE returns a dMatrix3 (3 rows of 4 doubles).
         let p = unsafe { sys::dBodyGetRotation(self.body_id(b)) };
-        // SAFETY: offsets 0, 4 and 8 start the three rows inside the dMatrix3.
+        // SAFETY: offsets 0, 4 and 8 start the three rows inside the dMatrix3,
+        // each with three readable doubles.
         unsafe { [v3(p), v3(p.add(4)), v3(p.add(8))] }
     }
 
@@ -535,14 +544,14 @@ impl Sim {
     #[inline]
     pub fn body_linear_velocity(&self, b: Body) -> [f64; 3] {
         // SAFETY: live body; read at once.
-        v3(unsafe { sys::dBodyGetLinearVel(self.body_id(b)) })
+        unsafe { v3(sys::dBodyGetLinearVel(self.body_id(b))) }
     }
 
     /// Angular velocity, world frame, rad/s.
     #[inline]
     pub fn body_angular_velocity(&self, b: Body) -> [f64; 3] {
         // SAFETY: live body; read at once.
-        v3(unsafe { sys::dBodyGetAngularVel(self.body_id(b)) })
+        unsafe { v3(sys::dBodyGetAngularVel(self.body_id(b))) }
     }
 
     /// World position of a point given in the body's frame (relative to its COM).
@@ -753,7 +762,7 @@ impl Sim {
     /// World position of a placeable geom's centre.
     pub fn geom_position(&self, g: Geom) -> [f64; 3] {
         // SAFETY: live placeable geom; read at once.
-        v3(unsafe { sys::dGeomGetPosition(self.space.geoms[g.index()]) })
+        unsafe { v3(sys::dGeomGetPosition(self.space.geoms[g.index()])) }
     }
 
     // ---- collision and stepping -------------------------------------------

@@ -9,7 +9,11 @@ use ode::{live_objects, Mass, Param, Sim, Solver, Surface, WorldConfig};
 static COUNTING: Mutex<()> = Mutex::new(());
 
 const ID: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-const GROUND: Surface = Surface { mu: 1.0, soft_erp: 0.2, soft_cfm: 1e-5 };
+const GROUND: Surface = Surface {
+    mu: 1.0,
+    soft_erp: 0.2,
+    soft_cfm: 1e-5,
+};
 
 /// A box on a hinge to a ball, both with geoms, resting 5 mm into a plane (so
 /// the pairs are candidates from the first call: ODE bounds an axis-aligned
@@ -38,9 +42,7 @@ fn init_twice_then_build_and_drop_leaves_no_ode_object() {
         let mut sim = scene();
         assert_eq!(live_objects() - before, 9);
         for _ in 0..200 {
-            sim.collide(|g1, g2| {
-                (sim_is_ground(g1) || sim_is_ground(g2)).then_some(GROUND)
-            });
+            sim.collide(|g1, g2| (sim_is_ground(g1) || sim_is_ground(g2)).then_some(GROUND));
             sim.step(0.001).unwrap();
         }
         // Contacts were made (the box lands), and feedback was written.
@@ -87,14 +89,21 @@ fn a_dropped_box_comes_to_rest_on_the_plane() {
     // Resting height is half the side (0.05 m) minus the contact surface
     // layer (1 mm) and the CFM sag; 2 mm covers both.
     assert!((z - 0.05).abs() < 0.002, "z = {z}");
-    assert_eq!(sim.contacts().len(), 4, "a resting box touches with 4 corners");
+    assert_eq!(
+        sim.contacts().len(),
+        4,
+        "a resting box touches with 4 corners"
+    );
 }
 
 #[test]
 fn hinge_motor_drives_the_angle_and_reports_rate() {
     let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
     let mut sim = Sim::new(
-        &WorldConfig { gravity: [0.0; 3], ..WorldConfig::default() },
+        &WorldConfig {
+            gravity: [0.0; 3],
+            ..WorldConfig::default()
+        },
         Solver::Quick,
     )
     .unwrap();
@@ -107,6 +116,10 @@ fn hinge_motor_drives_the_angle_and_reports_rate() {
     }
     // 1 rad/s for 0.5 s with an unsaturated motor: 0.5 rad, within the ODE
     // CFM softness of a few milliradians.
-    assert!((sim.hinge_angle(j) - 0.5).abs() < 5e-3, "{}", sim.hinge_angle(j));
+    assert!(
+        (sim.hinge_angle(j) - 0.5).abs() < 5e-3,
+        "{}",
+        sim.hinge_angle(j)
+    );
     assert!((sim.hinge_rate(j) - 1.0).abs() < 1e-3);
 }

@@ -1,0 +1,37 @@
+# Two commands set up everything: `make run` and `make test`.
+# Both first make sure the system packages are there (see README), then build.
+
+CARGO ?= cargo
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+SYSTEM_PACKAGES := libode-dev pkg-config
+
+.PHONY: all deps build run test bench fmt clippy clean
+
+all: build
+
+# Installs libode-dev and pkg-config with apt-get when pkg-config cannot find ODE.
+deps:
+	@if ! command -v pkg-config >/dev/null 2>&1 || ! pkg-config --exists ode; then \
+		echo "make: installing $(SYSTEM_PACKAGES) (ODE not found by pkg-config)"; \
+		$(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq $(SYSTEM_PACKAGES); \
+	fi
+
+build: deps
+	$(CARGO) build --release
+
+run: build
+	./target/release/gait stand --seconds 5
+
+test: deps
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) test --workspace
+
+bench: deps
+	$(CARGO) bench --workspace
+
+fmt:
+	$(CARGO) fmt --all
+
+clean:
+	$(CARGO) clean

@@ -1,0 +1,71 @@
+//! The errors a `gait` command can end with, and their exit codes.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::robot::RobotError;
+
+/// Exit codes, as documented in the README: 0 success, 1 the user's gait
+/// program is wrong or the walk failed (diagnostics, a fall), 2 usage, I/O,
+/// robot file, physics engine or hardware trouble.
+pub mod exit {
+    pub const OK: i32 = 0;
+    pub const SCRIPT: i32 = 1;
+    pub const USAGE_IO_HARDWARE: i32 = 2;
+}
+
+#[derive(Debug)]
+pub enum Error {
+    Robot(RobotError),
+    Ode(ode::OdeError),
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    Usage(String),
+    /// The simulation produced NaN or exploded.
+    Diverged(String),
+    /// Diagnostics were already printed; the count of errors.
+    Script(usize),
+}
+
+impl Error {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,
+            Error::Robot(_) | Error::Ode(_) | Error::Io { .. } | Error::Usage(_) => {
+                exit::USAGE_IO_HARDWARE
+            }
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Robot(e) => e.fmt(f),
+            Error::Ode(e) => write!(f, "physics engine: {e}"),
+            Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
+            Error::Usage(m) | Error::Diverged(m) => f.write_str(m),
+            Error::Script(n) => write!(
+                f,
+                "could not run the gait program because of {n} previous error{}",
+                if *n == 1 { "" } else { "s" }
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<RobotError> for Error {
+    fn from(e: RobotError) -> Self {
+        Error::Robot(e)
+    }
+}
+
+impl From<ode::OdeError> for Error {
+    fn from(e: ode::OdeError) -> Self {
+        Error::Ode(e)
+    }
+}

@@ -1,0 +1,470 @@
+//! The robot description (`robots/*.toml`): every dimension, mass, limit and
+//! servo number of a robot, loaded with serde and validated before use.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::kinematics::{LegGeometry, JOINT_NAMES};
+
+/// One rigid segment of a leg.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Segment {
+    /// Side of the square cross-section, m (only the inertia depends on it).
+    pub width_m: f64,
+    pub length_m: f64,
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Trunk {
+    /// Box size: x (across), y (along), z (thickness), m.
+    pub size_m: [f64; 3],
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Foot {
+    pub radius_m: f64,
+}
+
+/// Kinematic joint limits, `[min, max]` in degrees.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    pub coxa: [f64; 2],
+    pub femur: [f64; 2],
+    pub tibia: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stance {
+    /// Trunk centre above the ground, m.
+    pub trunk_height_m: f64,
+    /// Horizontal distance from the leg mount to the foot centre, m.
+    pub foot_reach_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegMount {
+    /// 1–6, clockwise from front right.
+    pub number: u8,
+    pub name: String,
+    /// Mount point on the trunk (x, y), m, at the trunk's mid-height.
+    pub mount_m: [f64; 2],
+    /// Direction of the leg at rest, counter-clockwise from +x, degrees.
+    pub yaw_deg: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    Coxa,
+    Femur,
+    Tibia,
+}
+
+impl JointKind {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Where one joint's servo is and how its angle maps to the kinematic one.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoMapEntry {
+    pub id: u8,
+    pub leg: u8,
+    pub joint: JointKind,
+    /// +1 or −1: servo angle = sign · kinematic angle + offset.
+    pub sign: i8,
+    pub offset_deg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Servo {
+    pub model: String,
+    pub stall_torque_nm: f64,
+    pub no_load_speed_rpm: f64,
+    pub range_deg: f64,
+    pub ticks: u32,
+    pub center_tick: u32,
+    pub baud: u32,
+    /// Joint P gain, 1/s.
+    pub kp: f64,
+    pub map: Vec<ServoMapEntry>,
+}
+
+impl Servo {
+    /// Top speed, rad/s.
+    pub fn max_speed(&self) -> f64 {
+        self.no_load_speed_rpm * std::f64::consts::TAU / 60.0
+    }
+}
+
+/// A whole robot description, validated.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    pub name: String,
+    pub trunk: Trunk,
+    pub coxa: Segment,
+    pub femur: Segment,
+    pub tibia: Segment,
+    pub foot: Foot,
+    pub limits_deg: Limits,
+    pub stance: Stance,
+    pub legs: Vec<LegMount>,
+    pub servo: Servo,
+}
+
+/// A robot file that cannot be used: which file, which field, what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotError {
+    pub file: PathBuf,
+    /// `line:col` where the problem was found, when known.
+    pub location: Option<(usize, usize)>,
+    /// Dotted path of the field, e.g. `servo.map[3].id`; empty for the whole file.
+    pub field: String,
+    pub problem: String,
+}
+
+impl fmt::Display for RobotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "robot file {}", self.file.display())?;
+        if let Some((line, col)) = self.location {
+            write!(f, ":{line}:{col}")?;
+        }
+        if self.field.is_empty() {
+            write!(f, ": {}", self.problem)
+        } else {
+            write!(f, ": field `{}`: {}", self.field, self.problem)
+        }
+    }
+}
+
+impl std::error::Error for RobotError {}
+
+/// The default robot, built in so that `gait` runs from any directory.
+pub const DEFAULT_ROBOT_TOML: &str = include_str!("../../robots/hexapod.toml");
+
+impl Robot {
+    /// The paper's hexapod (`robots/hexapod.toml`).
+    pub fn default_hexapod() -> Robot {
+        Robot::from_toml_str(DEFAULT_ROBOT_TOML, Path::new("robots/hexapod.toml"))
+            .expect("the built-in robots/hexapod.toml is valid (tested)")
+    }
+
+    /// Reads and validates a robot file.
+    pub fn load(path: &Path) -> Result<Robot, RobotError> {
+        let err = |problem: String| RobotError {
+            file: path.to_path_buf(),
+            location: None,
+            field: String::new(),
+            problem,
+        };
+        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read it: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            err(format!(
+                "not a text file: invalid UTF-8 at byte {}",
+                e.utf8_error().valid_up_to()
+            ))
+        })?;
+        Robot::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates TOML text; `path` is only used in errors.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
+        let de = toml::Deserializer::new(text);
+        let robot: Robot = serde_path_to_error::deserialize(de).map_err(|e| {
+            let mut field = e.path().to_string();
+            if field == "." {
+                field.clear();
+            }
+            let inner = e.into_inner();
+            let mut problem = inner.message().trim().to_string();
+            // serde says "missing field `x`" about the table; name the field itself.
+            if let Some(name) = problem
+                .strip_prefix("missing field `")
+                .and_then(|r| r.strip_suffix('`'))
+            {
+                field = if field.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{field}.{name}")
+                };
+                problem = "is missing".to_string();
+            } else if field.is_empty() {
+                problem = format!("invalid TOML: {problem}");
+            }
+            RobotError {
+                file: path.to_path_buf(),
+                location: inner.span().map(|s| line_col(text, s.start)),
+                field,
+                problem,
+            }
+        })?;
+        robot.validate().map_err(|(field, problem)| RobotError {
+            file: path.to_path_buf(),
+            location: None,
+            field,
+            problem,
+        })?;
+        Ok(robot)
+    }
+
+    /// Leg `n` (1–6).
+    pub fn leg(&self, n: u8) -> &LegMount {
+        &self.legs[usize::from(n) - 1]
+    }
+
+    /// Limits of joint `j` (0 coxa, 1 femur, 2 tibia), radians.
+    pub fn limits_rad(&self, j: usize) -> (f64, f64) {
+        let l = match j {
+            0 => self.limits_deg.coxa,
+            1 => self.limits_deg.femur,
+            _ => self.limits_deg.tibia,
+        };
+        (l[0].to_radians(), l[1].to_radians())
+    }
+
+    /// The geometry of leg `n` (1–6), for kinematics.
+    pub fn leg_geometry(&self, n: u8) -> LegGeometry {
+        let leg = self.leg(n);
+        LegGeometry {
+            mount: nalgebra::Vector3::new(leg.mount_m[0], leg.mount_m[1], 0.0),
+            yaw: leg.yaw_deg.to_radians(),
+            coxa: self.coxa.length_m,
+            femur: self.femur.length_m,
+            tibia: self.tibia.length_m,
+            limits: [self.limits_rad(0), self.limits_rad(1), self.limits_rad(2)],
+        }
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.trunk.mass_kg + 6.0 * (self.coxa.mass_kg + self.femur.mass_kg + self.tibia.mass_kg)
+    }
+
+    /// Checks what serde cannot: signs, ranges, uniqueness, reach.
+    /// Returns the dotted field path and the problem.
+    fn validate(&self) -> Result<(), (String, String)> {
+        fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((field.into(), format!("must be positive, got {v} {unit}")))
+            }
+        }
+        for (i, s) in self.trunk.size_m.iter().enumerate() {
+            positive(&format!("trunk.size_m[{i}]"), *s, "m")?;
+        }
+        positive("trunk.mass_kg", self.trunk.mass_kg, "kg")?;
+        for (name, seg) in [
+            ("coxa", &self.coxa),
+            ("femur", &self.femur),
+            ("tibia", &self.tibia),
+        ] {
+            positive(&format!("{name}.length_m"), seg.length_m, "m")?;
+            positive(&format!("{name}.width_m"), seg.width_m, "m")?;
+            positive(&format!("{name}.mass_kg"), seg.mass_kg, "kg")?;
+        }
+        positive("foot.radius_m", self.foot.radius_m, "m")?;
+        positive("stance.trunk_height_m", self.stance.trunk_height_m, "m")?;
+        positive("stance.foot_reach_m", self.stance.foot_reach_m, "m")?;
+        positive("servo.stall_torque_nm", self.servo.stall_torque_nm, "N·m")?;
+        positive(
+            "servo.no_load_speed_rpm",
+            self.servo.no_load_speed_rpm,
+            "rpm",
+        )?;
+        positive("servo.range_deg", self.servo.range_deg, "deg")?;
+        positive("servo.kp", self.servo.kp, "1/s")?;
+        if self.servo.ticks < 2 || self.servo.center_tick >= self.servo.ticks {
+            return Err((
+                "servo.center_tick".into(),
+                format!(
+                    "must lie inside 0..{} (servo.ticks), got {}",
+                    self.servo.ticks, self.servo.center_tick
+                ),
+            ));
+        }
+        for (j, name) in JOINT_NAMES.iter().enumerate() {
+            let (lo, hi) = self.limits_rad(j);
+            let ordered = lo < hi && lo >= -std::f64::consts::PI && hi <= std::f64::consts::PI;
+            if !ordered {
+                return Err((
+                    format!("limits_deg.{name}"),
+                    format!(
+                        "must be [min, max] with -180 <= min < max <= 180, got [{}, {}]",
+                        lo.to_degrees(),
+                        hi.to_degrees()
+                    ),
+                ));
+            }
+        }
+
+        if self.legs.len() != 6 {
+            return Err((
+                "legs".into(),
+                format!("a hexapod has 6 legs, this file lists {}", self.legs.len()),
+            ));
+        }
+        for (i, leg) in self.legs.iter().enumerate() {
+            if usize::from(leg.number) != i + 1 {
+                return Err((
+                    format!("legs[{i}].number"),
+                    format!(
+                        "legs must be listed in order 1 to 6; entry {i} has number {}",
+                        leg.number
+                    ),
+                ));
+            }
+        }
+
+        self.validate_servo_map()?;
+
+        // Every leg must reach the ground in the stance, inside its limits.
+        for n in 1..=6u8 {
+            let g = self.leg_geometry(n);
+            let foot = g.stance_foot(
+                self.stance.foot_reach_m,
+                self.stance.trunk_height_m,
+                self.foot.radius_m,
+            );
+            if let Err(why) = g.inverse(foot).map_err(|u| u.reason) {
+                return Err((
+                    format!("legs[{}]", n - 1),
+                    format!(
+                        "leg {n} ({}) cannot reach the ground in the stance \
+                         (stance.trunk_height_m {} m, stance.foot_reach_m {} m): {why}",
+                        self.leg(n).name,
+                        self.stance.trunk_height_m,
+                        self.stance.foot_reach_m
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_servo_map(&self) -> Result<(), (String, String)> {
+        let map = &self.servo.map;
+        let mut seen_id: [Option<usize>; 256] = [None; 256];
+        let mut seen_joint = [[None::<usize>; 3]; 6];
+        let half_range = self.servo.range_deg / 2.0;
+        for (i, s) in map.iter().enumerate() {
+            let at = |f: &str| format!("servo.map[{i}].{f}");
+            if s.id == 0 || s.id > 253 {
+                return Err((at("id"), format!("must be 1 to 253, got {}", s.id)));
+            }
+            if let Some(first) = seen_id[usize::from(s.id)] {
+                return Err((
+                    at("id"),
+                    format!(
+                        "duplicate servo id {}: already used by servo.map[{first}]",
+                        s.id
+                    ),
+                ));
+            }
+            seen_id[usize::from(s.id)] = Some(i);
+            if !(1..=6).contains(&s.leg) {
+                return Err((at("leg"), format!("must be a leg 1 to 6, got {}", s.leg)));
+            }
+            let slot = &mut seen_joint[usize::from(s.leg) - 1][s.joint.index()];
+            if let Some(first) = *slot {
+                return Err((
+                    at("joint"),
+                    format!(
+                        "leg {} {} is already mapped by servo.map[{first}]",
+                        s.leg,
+                        JOINT_NAMES[s.joint.index()]
+                    ),
+                ));
+            }
+            *slot = Some(i);
+            if s.sign != 1 && s.sign != -1 {
+                return Err((at("sign"), format!("must be 1 or -1, got {}", s.sign)));
+            }
+            let (lo, hi) = self.limits_rad(s.joint.index());
+            for kin in [lo.to_degrees(), hi.to_degrees()] {
+                let servo = f64::from(s.sign) * kin + s.offset_deg;
+                if !servo.is_finite() || servo.abs() > half_range + 1e-9 {
+                    return Err((
+                        at("offset_deg"),
+                        format!(
+                            "the joint limit {kin} deg maps to servo angle {servo} deg, \
+                             outside the servo's ±{half_range} deg"
+                        ),
+                    ));
+                }
+            }
+        }
+        for (leg, joints) in seen_joint.iter().enumerate() {
+            for (j, slot) in joints.iter().enumerate() {
+                if slot.is_none() {
+                    return Err((
+                        "servo.map".into(),
+                        format!("no servo for leg {} {}", leg + 1, JOINT_NAMES[j]),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// 1-based line and column (in characters) of byte offset `at`.
+pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = &text[..text.floor_char_boundary_compat(at)];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+trait FloorCharBoundary {
+    fn floor_char_boundary_compat(&self, at: usize) -> usize;
+}
+
+impl FloorCharBoundary for str {
+    fn floor_char_boundary_compat(&self, mut at: usize) -> usize {
+        while !self.is_char_boundary(at) {
+            at -= 1;
+        }
+        at
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_robot_is_valid_and_matches_design() {
+        let r = Robot::default_hexapod();
+        assert_eq!(r.legs.len(), 6);
+        assert_eq!(r.servo.map.len(), 18);
+        // DESIGN.md: 1.0 + 6 × (0.05 + 0.06 + 0.05) = 1.96 kg.
+        assert!((r.total_mass() - 1.96).abs() < 1e-12);
+        // id = 3(i−1)+j
+        for s in &r.servo.map {
+            assert_eq!(s.id, 3 * (s.leg - 1) + s.joint.index() as u8 + 1);
+        }
+    }
+
+    #[test]
+    fn line_col_counts_characters() {
+        assert_eq!(line_col("ab\ncé\nx", 0), (1, 1));
+        assert_eq!(line_col("ab\ncé\nx", 3), (2, 1));
+        assert_eq!(line_col("ab\ncé\nx", 7), (3, 1));
+    }
+}

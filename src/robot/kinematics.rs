@@ -1,0 +1,253 @@
+//! Closed-form kinematics of one 3-joint leg (coxa, femur, tibia) in the
+//! trunk frame: origin at the trunk centre, x right, y forward, z up.
+//!
+//! Angles (radians): the coxa turns about +z, counter-clockwise from the leg's
+//! rest direction `yaw`; the femur's angle is its elevation above the
+//! horizontal; the tibia's is measured from the femur's line, positive up.
+//! Of the two inverse solutions the knee-up one (tibia angle ≤ 0) is used,
+//! which keeps the leg's shape for every leg, left or right.
+
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+use std::fmt;
+
+pub const JOINT_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
+
+/// Dimensions and limits of one leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry {
+    /// Coxa hinge on the trunk, trunk frame, m.
+    pub mount: Vector3<f64>,
+    /// Rest direction of the leg, counter-clockwise from +x, rad.
+    pub yaw: f64,
+    pub coxa: f64,
+    pub femur: f64,
+    pub tibia: f64,
+    /// `(min, max)` per joint, rad.
+    pub limits: [(f64, f64); 3],
+}
+
+/// Why a foot target could not be reached exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reach {
+    /// The target is further from the femur hinge than the stretched leg.
+    TooFar { distance: f64, max: f64 },
+    /// The target is closer to the femur hinge than the folded leg.
+    TooClose { distance: f64, min: f64 },
+    /// A joint would pass its limit.
+    JointLimit {
+        joint: usize,
+        angle: f64,
+        min: f64,
+        max: f64,
+    },
+    /// The target has a NaN or infinite coordinate.
+    NotFinite,
+}
+
+impl fmt::Display for Reach {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Reach::TooFar { distance, max } => write!(
+                f,
+                "the foot is {:.1} mm from the femur joint, the leg reaches {:.1} mm",
+                distance * 1e3,
+                max * 1e3
+            ),
+            Reach::TooClose { distance, min } => write!(
+                f,
+                "the foot is {:.1} mm from the femur joint, the folded leg needs {:.1} mm",
+                distance * 1e3,
+                min * 1e3
+            ),
+            Reach::JointLimit {
+                joint,
+                angle,
+                min,
+                max,
+            } => write!(
+                f,
+                "the {} would be at {:.1} deg, its limits are {:.1} to {:.1} deg",
+                JOINT_NAMES[joint],
+                angle.to_degrees(),
+                min.to_degrees(),
+                max.to_degrees()
+            ),
+            Reach::NotFinite => write!(f, "the foot target is not a finite point"),
+        }
+    }
+}
+
+/// The nearest joint angles the leg can take, and why the target was not reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unreachable {
+    pub clamped: [f64; 3],
+    pub reason: Reach,
+}
+
+fn wrap(a: f64) -> f64 {
+    let mut a = a % (2.0 * PI);
+    if a > PI {
+        a -= 2.0 * PI;
+    } else if a <= -PI {
+        a += 2.0 * PI;
+    }
+    a
+}
+
+impl LegGeometry {
+    /// Unit vector of the leg's horizontal direction at coxa angle `q1`.
+    fn direction(&self, q1: f64) -> Vector3<f64> {
+        let a = self.yaw + q1;
+        Vector3::new(a.cos(), a.sin(), 0.0)
+    }
+
+    /// Foot centre (tibia tip) in the trunk frame.
+    pub fn forward(&self, q: [f64; 3]) -> Vector3<f64> {
+        let u = self.direction(q[0]);
+        let knee = q[1] + q[2];
+        let reach = self.coxa + self.femur * q[1].cos() + self.tibia * knee.cos();
+        let height = self.femur * q[1].sin() + self.tibia * knee.sin();
+        self.mount + u * reach + Vector3::new(0.0, 0.0, height)
+    }
+
+    /// The three joint positions (coxa–femur hinge, femur–tibia hinge, foot)
+    /// in the trunk frame, for building a model or drawing the leg.
+    pub fn joints(&self, q: [f64; 3]) -> [Vector3<f64>; 3] {
+        let u = self.direction(q[0]);
+        let z = Vector3::z();
+        let hip = self.mount + u * self.coxa;
+        let knee = hip + (u * q[1].cos() + z * q[1].sin()) * self.femur;
+        let foot = knee + (u * (q[1] + q[2]).cos() + z * (q[1] + q[2]).sin()) * self.tibia;
+        [hip, knee, foot]
+    }
+
+    /// The foot of the nominal stance: `reach` out along the rest direction,
+    /// the foot sphere (radius `r`) on the ground `height` below the trunk centre.
+    pub fn stance_foot(&self, reach: f64, height: f64, r: f64) -> Vector3<f64> {
+        self.mount + self.direction(0.0) * reach - Vector3::new(0.0, 0.0, height - r)
+    }
+
+    /// Joint angles that put the foot centre at `p` (trunk frame), knee up.
+    /// A target out of reach or past a limit gives the nearest angles the leg
+    /// can take (never NaN) and the reason.
+    pub fn inverse(&self, p: Vector3<f64>) -> Result<[f64; 3], Unreachable> {
+        if !p.iter().all(|c| c.is_finite()) {
+            let clamped = [0, 1, 2].map(|j| 0.0f64.clamp(self.limits[j].0, self.limits[j].1));
+            return Err(Unreachable {
+                clamped,
+                reason: Reach::NotFinite,
+            });
+        }
+        let d = p - self.mount;
+        let rho = d.x.hypot(d.y);
+        let q1 = if rho > 1e-12 {
+            wrap(d.y.atan2(d.x) - self.yaw)
+        } else {
+            0.0
+        };
+        let x = rho - self.coxa;
+        let z = d.z;
+        let (lf, lt) = (self.femur, self.tibia);
+        let dist = x.hypot(z);
+        let cos3 = (dist * dist - lf * lf - lt * lt) / (2.0 * lf * lt);
+        let mut reason = None;
+        if cos3 > 1.0 {
+            reason = Some(Reach::TooFar {
+                distance: dist,
+                max: lf + lt,
+            });
+        } else if cos3 < -1.0 {
+            reason = Some(Reach::TooClose {
+                distance: dist,
+                min: (lf - lt).abs(),
+            });
+        }
+        let q3 = -cos3.clamp(-1.0, 1.0).acos();
+        let q2 = z.atan2(x) - (lt * q3.sin()).atan2(lf + lt * q3.cos());
+        let mut q = [q1, wrap(q2), q3];
+        for (j, angle) in q.iter_mut().enumerate() {
+            let (min, max) = self.limits[j];
+            if *angle < min || *angle > max {
+                reason.get_or_insert(Reach::JointLimit {
+                    joint: j,
+                    angle: *angle,
+                    min,
+                    max,
+                });
+                *angle = angle.clamp(min, max);
+            }
+        }
+        match reason {
+            None => Ok(q),
+            Some(reason) => Err(Unreachable { clamped: q, reason }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn leg() -> LegGeometry {
+        LegGeometry {
+            mount: Vector3::new(0.06, 0.08, 0.0),
+            yaw: 45f64.to_radians(),
+            coxa: 0.05,
+            femur: 0.08,
+            tibia: 0.12,
+            limits: [(-1.2, 1.2), (-1.5, 1.6), (-2.7, 0.0)],
+        }
+    }
+
+    #[test]
+    fn stretched_horizontal_leg() {
+        let g = leg();
+        let p = g.forward([0.0, 0.0, 0.0]);
+        let expect = g.mount + Vector3::new(1.0, 1.0, 0.0).normalize() * 0.25;
+        assert!((p - expect).norm() < 1e-15);
+    }
+
+    #[test]
+    fn tibia_hanging_down_from_a_level_femur() {
+        let g = leg();
+        let q = g
+            .inverse(g.mount + g.direction(0.0) * 0.13 - Vector3::z() * 0.12)
+            .unwrap();
+        assert!(q[0].abs() < 1e-12 && q[1].abs() < 1e-12);
+        assert!((q[2] + PI / 2.0).abs() < 1e-12, "{q:?}");
+    }
+
+    #[test]
+    fn out_of_reach_is_clamped_not_nan() {
+        let g = leg();
+        let err = g
+            .inverse(g.mount + Vector3::new(1.0, 1.0, -0.1))
+            .unwrap_err();
+        assert!(matches!(err.reason, Reach::TooFar { .. }));
+        assert!(err.clamped.iter().all(|a| a.is_finite()));
+        let err = g.inverse(g.mount + g.direction(0.0) * 0.05).unwrap_err();
+        assert!(matches!(err.reason, Reach::TooClose { .. }), "{err:?}");
+        let err = g.inverse(Vector3::new(f64::NAN, 0.0, 0.0)).unwrap_err();
+        assert!(err.clamped.iter().all(|a| a.is_finite()), "{err:?}");
+    }
+
+    proptest! {
+        /// IK∘FK is the identity over the reachable workspace. The samples keep
+        /// away from the two singular shapes (tibia folded onto or stretched
+        /// along the femur, and the foot right under the coxa axis), where the
+        /// angles are not unique; 1e-9 rad is far above f64 round-off (~1e-15)
+        /// for these few trigonometric operations.
+        #[test]
+        fn ik_inverts_fk(q1 in -1.2f64..1.2, q2 in -1.5f64..1.6, q3 in -2.6f64..-0.05) {
+            let g = leg();
+            let p = g.forward([q1, q2, q3]);
+            // The foot must be out along the leg's direction, not behind the coxa axis.
+            prop_assume!((p - g.mount).dot(&g.direction(q1)) > 1e-3);
+            let q = g.inverse(p).unwrap();
+            prop_assert!((q[0] - q1).abs() < 1e-9 && (q[1] - q2).abs() < 1e-9 && (q[2] - q3).abs() < 1e-9,
+                "{:?} vs {:?}", q, [q1, q2, q3]);
+        }
+    }
+}

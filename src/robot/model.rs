@@ -1,0 +1,318 @@
+//! The ODE model of a robot description: a trunk box, six legs of coxa,
+//! femur and tibia bodies on hinges with limits, foot spheres, a ground plane,
+//! and the 18 discrete P joint controllers that drive the hinge motors.
+//!
+//! The model is built in the stance pose, so ODE's hinge angle is zero there;
+//! the kinematic angle is ODE's plus that build angle (`offset`).
+
+use nalgebra::{Matrix3, Vector3};
+use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
+
+use super::description::{Robot, Segment};
+
+/// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSettings {
+    /// Physics step, s.
+    pub dt: f64,
+    pub solver: Solver,
+    pub iterations: u32,
+    pub erp: f64,
+    pub cfm: f64,
+    /// Foot–ground and trunk–ground friction coefficient.
+    pub mu: f64,
+    /// Contact error reduction and softness.
+    pub contact_erp: f64,
+    pub contact_cfm: f64,
+    /// Joint P gain, 1/s (`None`: the robot file's `servo.kp`).
+    pub kp: Option<f64>,
+    /// Height the feet start above the ground, m, so the robot settles onto them.
+    pub drop_height: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            dt: 0.001,
+            solver: Solver::Quick,
+            iterations: 20,
+            erp: 0.2,
+            cfm: 1e-5,
+            mu: 1.0,
+            contact_erp: 0.2,
+            contact_cfm: 1e-4,
+            kp: None,
+            drop_height: 0.002,
+        }
+    }
+}
+
+/// Number of rigid bodies: trunk + 6 × 3 segments.
+pub const BODIES: usize = 19;
+
+/// A robot in an ODE world standing on a plane.
+///
+/// Indices: `leg` 0–5 is leg number `leg + 1`; `joint` 0 coxa, 1 femur, 2 tibia.
+pub struct Model {
+    sim: Sim,
+    trunk: Body,
+    segments: [[Body; 3]; 6],
+    joints: [[Joint; 3]; 6],
+    feet: [Geom; 6],
+    ground: Geom,
+    trunk_geom: Geom,
+    /// Kinematic angle at ODE angle zero (the build pose), rad.
+    offset: [[f64; 3]; 6],
+    masses: [f64; BODIES],
+    total_mass: f64,
+    kp: f64,
+    vmax: f64,
+    surface: Surface,
+    dt: f64,
+    contact: [bool; 6],
+    trunk_contact: bool,
+}
+
+/// Rotation whose columns are the body axes: x along `along`, y along `hinge`.
+fn frame(along: Vector3<f64>, hinge: Vector3<f64>) -> [[f64; 3]; 3] {
+    let x = along.normalize();
+    let y = (hinge - x * x.dot(&hinge)).normalize();
+    let z = x.cross(&y);
+    let m = Matrix3::from_columns(&[x, y, z]);
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
+fn segment_mass(s: &Segment) -> Mass {
+    Mass::solid_box(s.mass_kg, s.length_m, s.width_m, s.width_m)
+}
+
+fn arr(v: Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Model {
+    /// Builds the robot in its stance, feet `settings.drop_height` above the ground.
+    pub fn build(robot: &Robot, settings: &SimSettings) -> Result<Model, OdeError> {
+        let cfg = WorldConfig {
+            erp: settings.erp,
+            cfm: settings.cfm,
+            quickstep_iterations: settings.iterations,
+            ..WorldConfig::default()
+        };
+        let mut sim = Sim::new(&cfg, settings.solver)?;
+        let ground = sim.add_plane([0.0, 0.0, 1.0], 0.0);
+        let h = robot.stance.trunk_height_m + settings.drop_height;
+        let trunk_pos = Vector3::new(0.0, 0.0, h);
+        let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let t = &robot.trunk;
+        let trunk = sim.add_body(
+            arr(trunk_pos),
+            identity,
+            &Mass::solid_box(t.mass_kg, t.size_m[0], t.size_m[1], t.size_m[2]),
+        );
+        let trunk_geom = sim.add_box(t.size_m, trunk, [0.0; 3]);
+
+        let mut segments = [[trunk; 3]; 6];
+        let mut joints = [[None; 3]; 6];
+        let mut feet = [ground; 6];
+        let mut offset = [[0.0; 3]; 6];
+        let specs = [&robot.coxa, &robot.femur, &robot.tibia];
+        for leg in 0..6 {
+            let g = robot.leg_geometry(leg as u8 + 1);
+            let foot = g.stance_foot(
+                robot.stance.foot_reach_m,
+                robot.stance.trunk_height_m,
+                robot.foot.radius_m,
+            );
+            // Validated at load: the stance is reachable.
+            let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
+            offset[leg] = q;
+            let [hip, knee, tip] = g.joints(q);
+            let mount = trunk_pos + g.mount;
+            let (hip, knee, tip) = (trunk_pos + hip, trunk_pos + knee, trunk_pos + tip);
+            let a = g.yaw + q[0];
+            // Positive rotation about this axis lifts the femur and tibia.
+            let lift_axis = Vector3::new(a.sin(), -a.cos(), 0.0);
+            let ends = [(mount, hip), (hip, knee), (knee, tip)];
+            let mut parent = trunk;
+            for (j, (from, to)) in ends.into_iter().enumerate() {
+                let body = sim.add_body(
+                    arr((from + to) / 2.0),
+                    frame(to - from, lift_axis),
+                    &segment_mass(specs[j]),
+                );
+                let axis = if j == 0 { Vector3::z() } else { lift_axis };
+                let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
+                let (lo, hi) = robot.limits_rad(j);
+                sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
+                sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
+                sim.set_hinge_param(joint, Param::FMax, robot.servo.stall_torque_nm);
+                sim.enable_feedback(joint);
+                segments[leg][j] = body;
+                joints[leg][j] = Some(joint);
+                parent = body;
+            }
+            let tibia_half = robot.tibia.length_m / 2.0;
+            feet[leg] = sim.add_sphere(
+                robot.foot.radius_m,
+                segments[leg][2],
+                [tibia_half, 0.0, 0.0],
+            );
+        }
+        let joints = joints.map(|leg| leg.map(|j| j.expect("every joint was made above")));
+
+        let mut masses = [0.0; BODIES];
+        masses[0] = t.mass_kg;
+        for leg in 0..6 {
+            for j in 0..3 {
+                masses[1 + 3 * leg + j] = specs[j].mass_kg;
+            }
+        }
+        Ok(Model {
+            sim,
+            trunk,
+            segments,
+            joints,
+            feet,
+            ground,
+            trunk_geom,
+            offset,
+            masses,
+            total_mass: masses.iter().sum(),
+            kp: settings.kp.unwrap_or(robot.servo.kp),
+            vmax: robot.servo.max_speed(),
+            surface: Surface {
+                mu: settings.mu,
+                soft_erp: settings.contact_erp,
+                soft_cfm: settings.contact_cfm,
+            },
+            dt: settings.dt,
+            contact: [false; 6],
+            trunk_contact: false,
+        })
+    }
+
+    /// Physics step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Kinematic joint angles of all legs, rad.
+    pub fn joint_angles(&self) -> [[f64; 3]; 6] {
+        let mut q = self.offset;
+        for (leg, joints) in self.joints.iter().enumerate() {
+            for (j, &joint) in joints.iter().enumerate() {
+                q[leg][j] += self.sim.hinge_angle(joint);
+            }
+        }
+        q
+    }
+
+    /// One physics step: the 18 P controllers (`vel = clamp(kp·err, ±vmax)`,
+    /// `FMax` = stall torque) towards `targets` (kinematic, rad), collision of
+    /// feet and trunk with the ground, the ODE step, contacts emptied.
+    pub fn step(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), OdeError> {
+        for ((joints, offsets), targets) in self.joints.iter().zip(&self.offset).zip(targets) {
+            for ((&joint, offset), target) in joints.iter().zip(offsets).zip(targets) {
+                let angle = self.sim.hinge_angle(joint) + offset;
+                let vel = (self.kp * (target - angle)).clamp(-self.vmax, self.vmax);
+                self.sim.set_hinge_param(joint, Param::Vel, vel);
+            }
+        }
+        let ground = self.ground;
+        let surface = self.surface;
+        // Only the ground collides, with the trunk and the feet (the only other
+        // geoms): no self-collision.
+        self.sim
+            .collide(|a, b| (a == ground || b == ground).then_some(surface));
+        self.contact = [false; 6];
+        self.trunk_contact = false;
+        for c in self.sim.contacts() {
+            let other = if c.geom1 == ground { c.geom2 } else { c.geom1 };
+            if other == self.trunk_geom {
+                self.trunk_contact = true;
+            } else if let Some(leg) = self.feet.iter().position(|&f| f == other) {
+                self.contact[leg] = true;
+            }
+        }
+        self.sim.step(self.dt)
+    }
+
+    /// Feet touching the ground in the last step.
+    pub fn feet_in_contact(&self) -> [bool; 6] {
+        self.contact
+    }
+
+    /// Whether the trunk touched the ground in the last step.
+    pub fn trunk_in_contact(&self) -> bool {
+        self.trunk_contact
+    }
+
+    pub fn trunk_position(&self) -> Vector3<f64> {
+        Vector3::from(self.sim.body_position(self.trunk))
+    }
+
+    /// Trunk orientation (trunk axes to world).
+    pub fn trunk_rotation(&self) -> Matrix3<f64> {
+        let r = self.sim.body_rotation(self.trunk);
+        Matrix3::new(
+            r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
+        )
+    }
+
+    /// Angle between the trunk's up axis and the world's, rad.
+    pub fn tilt(&self) -> f64 {
+        self.trunk_rotation()[(2, 2)].clamp(-1.0, 1.0).acos()
+    }
+
+    /// Centre of gravity: the mass-weighted mean of the body centres of mass
+    /// (eq. 12–14), world frame.
+    pub fn cog(&self) -> Vector3<f64> {
+        let mut sum = self
+            .sim
+            .body_position(self.trunk)
+            .map(|v| v * self.masses[0]);
+        for (leg, segs) in self.segments.iter().enumerate() {
+            for (j, &b) in segs.iter().enumerate() {
+                let p = self.sim.body_position(b);
+                let m = self.masses[1 + 3 * leg + j];
+                for k in 0..3 {
+                    sum[k] += p[k] * m;
+                }
+            }
+        }
+        Vector3::from(sum) / self.total_mass
+    }
+
+    /// Foot sphere centres, world frame.
+    pub fn foot_positions(&self) -> [Vector3<f64>; 6] {
+        self.feet.map(|g| Vector3::from(self.sim.geom_position(g)))
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+
+    /// Pushes the trunk with `force` (N, world frame) during the next step.
+    pub fn push_trunk(&mut self, force: Vector3<f64>) {
+        self.sim.add_force(self.trunk, arr(force));
+    }
+
+    /// Largest distance between the two halves of any hinge's anchor, m: how
+    /// far the solver lets the joints come apart.
+    pub fn max_joint_error(&self) -> f64 {
+        self.joints
+            .iter()
+            .flatten()
+            .map(|&j| {
+                let (a, b) = self.sim.hinge_anchors(j);
+                (Vector3::from(a) - Vector3::from(b)).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+}

@@ -1,0 +1,101 @@
+//! `gait stand`: the robot settles from its build pose and holds its stance.
+
+use serde::Serialize;
+
+use crate::robot::{Model, Robot, SimSettings};
+use crate::Error;
+
+/// Time after which the robot counts as settled, s.
+pub const SETTLE_S: f64 = 1.0;
+
+/// Trunk heights over a stand, mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Heights {
+    /// The stance height the robot file asks for.
+    pub nominal: f64,
+    /// At t = 0, as built (feet just above the ground).
+    pub start: f64,
+    /// At t = `SETTLE_S`.
+    pub settled: f64,
+    /// Lowest and highest from `SETTLE_S` on.
+    pub min: f64,
+    pub max: f64,
+    pub end: f64,
+}
+
+/// What `gait stand --json` prints (documented in the README).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StandReport {
+    pub robot: String,
+    pub seconds: f64,
+    pub trunk_height_mm: Heights,
+    /// Feet touching the ground at the end.
+    pub feet_in_contact: usize,
+    /// Largest trunk tilt from `SETTLE_S` on, degrees.
+    pub max_tilt_deg: f64,
+    /// Largest hinge anchor separation at the end, mm (solver joint error).
+    pub max_joint_error_mm: f64,
+}
+
+/// Stands `robot` for `seconds` of simulated time with its stance as target.
+pub fn stand(robot: &Robot, settings: &SimSettings, seconds: f64) -> Result<StandReport, Error> {
+    if !(seconds.is_finite() && seconds > SETTLE_S) {
+        return Err(Error::Usage(format!(
+            "--seconds must be a number above {SETTLE_S} (the settling time), got {seconds}"
+        )));
+    }
+    let mut model = Model::build(robot, settings)?;
+    let targets = model.joint_angles();
+    let mm = |m: f64| m * 1e3;
+    let start = mm(model.trunk_position().z);
+    let steps = (seconds / settings.dt).round() as usize;
+    let settle_steps = (SETTLE_S / settings.dt).round() as usize;
+    let (mut settled, mut min, mut max, mut tilt) =
+        (start, f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    for k in 1..=steps {
+        model.step(&targets)?;
+        let z = mm(model.trunk_position().z);
+        if !z.is_finite() {
+            return Err(Error::Diverged(format!(
+                "the simulation diverged at t = {:.3} s (trunk height is {z})",
+                k as f64 * settings.dt
+            )));
+        }
+        if k == settle_steps {
+            settled = z;
+        }
+        if k >= settle_steps {
+            min = min.min(z);
+            max = max.max(z);
+            tilt = tilt.max(model.tilt().to_degrees());
+        }
+    }
+    Ok(StandReport {
+        robot: robot.name.clone(),
+        seconds,
+        trunk_height_mm: Heights {
+            nominal: mm(robot.stance.trunk_height_m),
+            start,
+            settled,
+            min,
+            max,
+            end: mm(model.trunk_position().z),
+        },
+        feet_in_contact: model.feet_in_contact().iter().filter(|&&c| c).count(),
+        max_tilt_deg: tilt,
+        max_joint_error_mm: mm(model.max_joint_error()),
+    })
+}
+
+impl StandReport {
+    /// The human-readable summary `gait stand` prints.
+    pub fn to_text(&self) -> String {
+        let h = &self.trunk_height_mm;
+        format!(
+            "{} stood {:.1} s\n  trunk height  nominal {:.1} mm, start {:.1}, settled {:.1}, \
+             range {:.1}..{:.1}, end {:.1} mm\n  feet down     {} of 6\n  max tilt      {:.3} deg\n",
+            self.robot, self.seconds, h.nominal, h.start, h.settled, h.min, h.max, h.end,
+            self.feet_in_contact, self.max_tilt_deg
+        )
+    }
+}

@@ -1,0 +1,30 @@
+//! Helpers shared by the integration tests: run the `gait` binary.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `gait` with `args` from the project root.
+pub fn gait(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gait"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the gait binary runs")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
+}
+
+pub fn rel(p: &Path) -> String {
+    p.strip_prefix(root()).unwrap_or(p).display().to_string()
+}

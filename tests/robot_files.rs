@@ -1,0 +1,99 @@
+//! A bad robot file is refused with the file, the field and the problem, and
+//! exit code 2, never a panic. One test per kind of mistake; the expected
+//! stderr is literal.
+mod common;
+use common::*;
+
+fn refused(file: &str) -> String {
+    let path = format!("tests/robots/{file}");
+    let out = gait(&["stand", "--robot", &path, "--seconds", "2"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(out.stdout.is_empty());
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn garbage_bytes() {
+    let err = refused("garbage.toml");
+    assert!(
+        err.starts_with(
+            "error: robot file tests/robots/garbage.toml: not a text file: invalid UTF-8 at byte "
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn truncated_file() {
+    assert_eq!(
+        refused("truncated.toml"),
+        "error: robot file tests/robots/truncated.toml:28:9: invalid TOML: expected `.`, `=`\n"
+    );
+}
+
+#[test]
+fn missing_field() {
+    assert_eq!(
+        refused("missing-field.toml"),
+        "error: robot file tests/robots/missing-field.toml:13:1: field `trunk.mass_kg`: is missing\n"
+    );
+}
+
+#[test]
+fn wrong_type() {
+    assert_eq!(
+        refused("wrong-type.toml"),
+        "error: robot file tests/robots/wrong-type.toml:15:11: field `trunk.mass_kg`: \
+         invalid type: string \"heavy\", expected f64\n"
+    );
+}
+
+#[test]
+fn negative_mass() {
+    assert_eq!(
+        refused("negative-mass.toml"),
+        "error: robot file tests/robots/negative-mass.toml: field `trunk.mass_kg`: \
+         must be positive, got -1 kg\n"
+    );
+}
+
+#[test]
+fn duplicate_servo_id() {
+    assert_eq!(
+        refused("duplicate-servo-id.toml"),
+        "error: robot file tests/robots/duplicate-servo-id.toml: field `servo.map[4].id`: \
+         duplicate servo id 4: already used by servo.map[3]\n"
+    );
+}
+
+#[test]
+fn leg_that_cannot_reach_the_ground() {
+    assert_eq!(
+        refused("cannot-reach-ground.toml"),
+        "error: robot file tests/robots/cannot-reach-ground.toml: field `legs[0]`: leg 1 \
+         (front-right) cannot reach the ground in the stance (stance.trunk_height_m 0.5 m, \
+         stance.foot_reach_m 0.12 m): the foot is 495.0 mm from the femur joint, the leg \
+         reaches 200.0 mm\n"
+    );
+}
+
+#[test]
+fn servo_offset_that_puts_a_limit_outside_the_servo_range() {
+    assert_eq!(
+        refused("servo-offset-out-of-range.toml"),
+        "error: robot file tests/robots/servo-offset-out-of-range.toml: field \
+         `servo.map[11].offset_deg`: the joint limit -150 deg maps to servo angle 240 deg, \
+         outside the servo's ±150 deg\n"
+    );
+}
+
+#[test]
+fn missing_file() {
+    assert_eq!(
+        refused("no-such-robot.toml"),
+        "error: robot file tests/robots/no-such-robot.toml: cannot read it: \
+         No such file or directory (os error 2)\n"
+    );
+}
