@@ -5,7 +5,7 @@ CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYSTEM_PACKAGES := libode-dev pkg-config
 
-.PHONY: all deps build run test bench fmt clippy clean
+.PHONY: all deps build run test valgrind bench fmt clippy clean
 
 all: build
 
@@ -26,6 +26,13 @@ test: deps
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) test --workspace
+	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
+	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
+
+# The ODE wrapper's lifecycle tests under valgrind: no invalid access, no leak.
+VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite
+valgrind: deps
+	$(CARGO) --config "target.'cfg(all())'.runner='$(VALGRIND)'" test -p ode --test lifecycle -- --test-threads=1
 
 bench: deps
 	$(CARGO) bench --workspace
