@@ -30,7 +30,7 @@ test: deps
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
 
 # The ODE wrapper's lifecycle tests under valgrind: no invalid access, no leak.
-VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite
+VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite --show-possibly-lost=no
 valgrind: deps
 	$(CARGO) --config "target.'cfg(all())'.runner='$(VALGRIND)'" test -p ode --test lifecycle -- --test-threads=1
 
