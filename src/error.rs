@@ -25,14 +25,17 @@ pub enum Error {
     Usage(String),
     /// The simulation produced NaN or exploded.
     Diverged(String),
-    /// Diagnostics were already printed; the count of errors.
+    /// Diagnostics were already printed; the count of files or walks that failed.
     Script(usize),
+    /// Already printed; just exit with this code.
+    Reported(i32),
 }
 
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,
+            Error::Reported(code) => *code,
             Error::Robot(_) | Error::Ode(_) | Error::Io { .. } | Error::Usage(_) => {
                 exit::USAGE_IO_HARDWARE
             }
@@ -47,6 +50,7 @@ impl fmt::Display for Error {
             Error::Ode(e) => write!(f, "physics engine: {e}"),
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Usage(m) | Error::Diverged(m) => f.write_str(m),
+            Error::Reported(code) => write!(f, "failed (exit code {code})"),
             Error::Script(n) => write!(
                 f,
                 "could not run the gait program because of {n} previous error{}",

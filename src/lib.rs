@@ -5,6 +5,8 @@
 
 pub mod cli;
 pub mod error;
+pub mod geometry;
+pub mod lang;
 pub mod robot;
 pub mod stand;
 

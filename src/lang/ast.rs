@@ -1,0 +1,117 @@
+//! The syntax tree of one gait file, as written: nothing resolved, every
+//! node with its span.
+
+use super::span::{Span, Spanned};
+
+pub type Ident = Spanned<String>;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct File {
+    pub items: Vec<Item>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Item {
+    Use(Spanned<String>),
+    Gait(GaitDef),
+    Group(GroupDef),
+    Setting(Setting),
+    Walk(Walk),
+    Stand(Stand),
+    /// A phase or recovery outside any gait block (an error for the checker).
+    StrayPhase(Phase),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitDef {
+    pub name: Ident,
+    pub items: Vec<GaitItem>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum GaitItem {
+    Phase(Phase),
+    Group(GroupDef),
+    Setting(Setting),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupDef {
+    pub name: Ident,
+    pub legs: Vec<LegRef>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum PhaseKind {
+    /// `phase 1-5-3`, `phase 1n-5n-3n`, `phase front.n-2`.
+    Legs(Vec<LegRef>),
+    /// `recovery`: all feet down, the trunk pulled forward by the stride.
+    Recovery,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    pub kind: PhaseKind,
+    pub duration: Option<Quantity>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum LegTarget {
+    /// A leg number as written (checked against the robot later).
+    Number(u64),
+    Group(String),
+}
+
+/// One entry of a leg list: `5`, `5n`, `front` or `front.n`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegRef {
+    pub target: LegTarget,
+    /// The `n` (new foothold): put the leg down.
+    pub place: bool,
+    pub span: Span,
+}
+
+/// A number and its unit word, if any, as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    pub value: f64,
+    pub unit: Option<Spanned<String>>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Quantity(Quantity),
+    Switch(bool),
+    Text(String),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    pub name: Ident,
+    pub value: Spanned<Value>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Amount {
+    Cycles(u64),
+    /// A distance (with a length unit) or a turn (with an angle unit).
+    Quantity(Quantity),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walk {
+    pub gait: Ident,
+    pub amount: Spanned<Amount>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stand {
+    pub duration: Quantity,
+    pub span: Span,
+}

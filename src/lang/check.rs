@@ -1,0 +1,628 @@
+//! Static checks on the loaded files: names (gaits, groups, settings), units
+//! and ranges, leg sequencing, feet on the ground, durations and walks.
+//! Everything found is reported; nothing here panics on any input.
+//! Geometry (support polygon, reach) needs the compiled times and the robot,
+//! and is checked after compiling, in `verify.rs`.
+
+use std::collections::HashMap;
+
+use super::ast::{self, Amount, GaitItem, Item, LegTarget, PhaseKind as AstKind};
+use super::diagnostic::{did_you_mean, Diagnostic};
+use super::load::Loaded;
+use super::program::{LegState, PhaseKind};
+use super::settings::{quantity_si, Settings};
+use super::span::{Sources, Span};
+use super::units::{self, Dim};
+
+/// Legs of the robot (the engine's arrays are fixed at six).
+pub const LEGS: usize = 6;
+
+/// A phase with its resolved legs and duration (s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedPhase {
+    pub kind: PhaseKind,
+    pub legs: [LegState; LEGS],
+    pub duration: f64,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedGait {
+    pub name: String,
+    pub module: usize,
+    pub settings: Settings,
+    pub phases: Vec<CheckedPhase>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum CheckedStep {
+    Walk {
+        gait: usize,
+        cycles: u32,
+        span: Span,
+    },
+    Stand {
+        seconds: f64,
+        span: Span,
+    },
+}
+
+/// The checked program, ready to compile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checked {
+    pub file_settings: Settings,
+    pub gaits: Vec<CheckedGait>,
+    pub steps: Vec<CheckedStep>,
+}
+
+/// Checks everything; returns the checked program only if there is no error.
+/// `overrides` (`--set`, REPL `:set`) apply over every file and gait setting.
+pub fn check(
+    loaded: &Loaded,
+    sources: &Sources,
+    overrides: &[ast::Setting],
+) -> (Option<Checked>, Vec<Diagnostic>) {
+    let mut c = Checker {
+        diags: Vec::new(),
+        sources,
+    };
+    let checked = c.run(loaded, overrides);
+    let ok = !c.diags.iter().any(Diagnostic::is_error);
+    (checked.filter(|_| ok), c.diags)
+}
+
+struct Checker<'a> {
+    diags: Vec<Diagnostic>,
+    sources: &'a Sources,
+}
+
+type Groups<'a> = HashMap<&'a str, (&'a ast::GroupDef, [bool; LEGS])>;
+
+impl<'a> Checker<'a> {
+    fn error(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    fn here(&self, span: Span) -> String {
+        let (l, c) = self.sources.line_col(span.file, span.start);
+        format!("{}:{l}:{c}", self.sources.path(span.file).display())
+    }
+
+    fn run(&mut self, loaded: &'a Loaded, overrides: &[ast::Setting]) -> Option<Checked> {
+        // File-level settings and groups of every module.
+        let mut module_settings = Vec::new();
+        let mut module_groups: Vec<Groups<'a>> = Vec::new();
+        let mut gait_defs: Vec<(usize, &'a ast::GaitDef)> = Vec::new();
+        for (m, module) in loaded.modules.iter().enumerate() {
+            let settings: Vec<&ast::Setting> = module
+                .ast
+                .items
+                .iter()
+                .filter_map(|i| {
+                    if let Item::Setting(s) = i {
+                        Some(s)
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            module_settings.push(self.settings(
+                &Settings::default(),
+                &settings,
+                true,
+                overrides,
+                module_span(module),
+            ));
+            let mut groups = Groups::new();
+            for item in &module.ast.items {
+                match item {
+                    Item::Group(g) => self.define_group(&mut groups, g),
+                    Item::Gait(g) => gait_defs.push((m, g)),
+                    Item::StrayPhase(p) => self.error(
+                        Diagnostic::error(
+                            p.span,
+                            "a phase must be inside a `gait NAME { ... }` block",
+                        )
+                        .help("put the phases of a gait between its braces"),
+                    ),
+                    _ => {}
+                }
+            }
+            module_groups.push(groups);
+        }
+
+        // Gaits: unique names across all files.
+        let mut gaits = Vec::new();
+        let mut by_name: HashMap<&str, usize> = HashMap::new();
+        for &(m, def) in &gait_defs {
+            if let Some(&first) = by_name.get(def.name.node.as_str()) {
+                let first_span: Span = gaits
+                    .get(first)
+                    .map_or(def.name.span, |g: &CheckedGait| g.span);
+                let note = format!("first defined at {}", self.here(first_span));
+                self.error(
+                    Diagnostic::error(
+                        def.name.span,
+                        format!("gait `{}` is defined twice", def.name.node),
+                    )
+                    .label("second definition")
+                    .note(note),
+                );
+                continue;
+            }
+            let gait = self.gait(def, m, &module_settings[m], &module_groups[m], overrides);
+            by_name.insert(def.name.node.as_str(), gaits.len());
+            gaits.push(gait);
+        }
+
+        // The main module's statements, in order.
+        let mut steps = Vec::new();
+        for item in loaded
+            .modules
+            .first()
+            .map(|m| m.ast.items.as_slice())
+            .unwrap_or(&[])
+        {
+            match item {
+                Item::Walk(w) => {
+                    let Some(&g) = by_name.get(w.gait.node.as_str()) else {
+                        let mut d = Diagnostic::error(
+                            w.gait.span,
+                            format!("unknown gait `{}`", w.gait.node),
+                        )
+                        .label("no gait of this name");
+                        d = match did_you_mean(&w.gait.node, by_name.keys().copied()) {
+                            Some(m) => d.help(format!("did you mean `{m}`?")),
+                            None if by_name.is_empty() => d.help(
+                                "define it with `gait NAME { ... }` or `use` a file that does",
+                            ),
+                            None => d.note(format!("the gaits are: {}", sorted_names(&by_name))),
+                        };
+                        self.error(d);
+                        continue;
+                    };
+                    if let Some(cycles) = self.cycles(w, &gaits[g]) {
+                        steps.push(CheckedStep::Walk {
+                            gait: g,
+                            cycles,
+                            span: w.span,
+                        });
+                    }
+                }
+                Item::Stand(s) => match quantity_si(&s.duration, Dim::Time, "`stand`") {
+                    Ok(t) if t > 0.0 => steps.push(CheckedStep::Stand {
+                        seconds: t,
+                        span: s.span,
+                    }),
+                    Ok(t) => self.error(Diagnostic::error(
+                        s.duration.span,
+                        format!("`stand` must last more than zero, got {t} s"),
+                    )),
+                    Err(d) => self.error(d),
+                },
+                _ => {}
+            }
+        }
+        let file_settings = module_settings.into_iter().next().unwrap_or_default();
+        Some(Checked {
+            file_settings,
+            gaits,
+            steps,
+        })
+    }
+
+    /// Applies settings over `base`, reporting unknown names, duplicates and
+    /// bad values; then the overrides.
+    fn settings(
+        &mut self,
+        base: &Settings,
+        items: &[&ast::Setting],
+        file_level: bool,
+        overrides: &[ast::Setting],
+        span: Span,
+    ) -> Settings {
+        let mut s = base.clone();
+        let mut seen: HashMap<&str, Span> = HashMap::new();
+        for item in items {
+            if let Some(first) = seen.get(item.name.node.as_str()) {
+                let note = format!("first set at {}", self.here(*first));
+                self.error(
+                    Diagnostic::error(
+                        item.name.span,
+                        format!("`{}` is set twice here", item.name.node),
+                    )
+                    .label("set again")
+                    .note(note),
+                );
+                continue;
+            }
+            seen.insert(item.name.node.as_str(), item.name.span);
+            if let Err(d) = s.apply(item, file_level) {
+                self.error(d);
+            }
+        }
+        for o in overrides {
+            // Errors in overrides are reported once, by the caller that parsed them.
+            let _ = s.apply(o, true);
+        }
+        if let Err(d) = s.check_consistency(span) {
+            self.error(d);
+        }
+        s
+    }
+
+    fn define_group(&mut self, groups: &mut Groups<'a>, g: &'a ast::GroupDef) {
+        if let Some((first, _)) = groups.get(g.name.node.as_str()) {
+            let note = format!("first defined at {}", self.here(first.name.span));
+            self.error(
+                Diagnostic::error(
+                    g.name.span,
+                    format!("group `{}` is defined twice", g.name.node),
+                )
+                .label("second definition")
+                .note(note),
+            );
+            return;
+        }
+        let mut legs = [false; LEGS];
+        for r in &g.legs {
+            match &r.target {
+                LegTarget::Number(n) => {
+                    if let Some(i) = self.leg_index(*n, r.span) {
+                        if legs[i] {
+                            self.error(Diagnostic::error(
+                                r.span,
+                                format!("leg {n} is listed twice in group `{}`", g.name.node),
+                            ));
+                        }
+                        legs[i] = true;
+                    }
+                    if r.place {
+                        self.error(
+                            Diagnostic::error(r.span, "a group lists legs, not what they do").help(
+                                format!(
+                                "drop the `n` here and write `phase {}.n` to put the group down",
+                                g.name.node
+                            ),
+                            ),
+                        );
+                    }
+                }
+                LegTarget::Group(name) => self.error(Diagnostic::error(
+                    r.span,
+                    format!("a group lists leg numbers, not other groups (`{name}`)"),
+                )),
+            }
+        }
+        groups.insert(g.name.node.as_str(), (g, legs));
+    }
+
+    fn leg_index(&mut self, n: u64, span: Span) -> Option<usize> {
+        if (1..=LEGS as u64).contains(&n) {
+            Some(n as usize - 1)
+        } else {
+            let shown = if n == u64::MAX {
+                "a very large number".to_string()
+            } else {
+                n.to_string()
+            };
+            self.error(
+                Diagnostic::error(span, format!("unknown leg {shown}"))
+                    .label("not a leg of this robot")
+                    .help("this robot has legs 1 to 6, clockwise from the front right"),
+            );
+            None
+        }
+    }
+
+    fn gait(
+        &mut self,
+        def: &'a ast::GaitDef,
+        module: usize,
+        file_settings: &Settings,
+        file_groups: &Groups<'a>,
+        overrides: &[ast::Setting],
+    ) -> CheckedGait {
+        let items: Vec<&ast::Setting> = def
+            .items
+            .iter()
+            .filter_map(|i| {
+                if let GaitItem::Setting(s) = i {
+                    Some(s)
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let settings = self.settings(file_settings, &items, false, overrides, def.name.span);
+        let mut groups = file_groups.clone();
+        for item in &def.items {
+            if let GaitItem::Group(g) = item {
+                self.define_group(&mut groups, g);
+            }
+        }
+
+        let mut phases = Vec::new();
+        // For each leg: the span of the phase that lifted it, while in the air.
+        let mut up: [Option<Span>; LEGS] = [None; LEGS];
+        for item in &def.items {
+            let GaitItem::Phase(p) = item else { continue };
+            let duration = self.duration(p, &settings);
+            let mut legs = [LegState::Stance; LEGS];
+            for (i, l) in legs.iter_mut().enumerate() {
+                if up[i].is_some() {
+                    *l = LegState::Carry;
+                }
+            }
+            let kind = match &p.kind {
+                AstKind::Recovery => {
+                    let airborne: Vec<String> = (0..LEGS)
+                        .filter(|&i| up[i].is_some())
+                        .map(|i| (i + 1).to_string())
+                        .collect();
+                    if !airborne.is_empty() {
+                        self.error(Diagnostic::error(
+                            p.span,
+                            format!(
+                                "`recovery` needs every foot down, but leg{} {} still in the air",
+                                if airborne.len() == 1 { "" } else { "s" },
+                                if airborne.len() == 1 {
+                                    format!("{} is", airborne[0])
+                                } else {
+                                    format!("{} are", airborne.join(", "))
+                                }
+                            ),
+                        ));
+                    }
+                    PhaseKind::Recovery
+                }
+                AstKind::Legs(refs) => {
+                    let mut listed = [false; LEGS];
+                    for r in refs {
+                        for (i, place) in self.resolve(r, &groups) {
+                            if listed[i] {
+                                self.error(Diagnostic::error(
+                                    r.span,
+                                    format!("leg {} appears twice in this phase", i + 1),
+                                ));
+                                continue;
+                            }
+                            listed[i] = true;
+                            match (place, up[i]) {
+                                (false, None) => {
+                                    legs[i] = LegState::Lift;
+                                    up[i] = Some(p.span);
+                                }
+                                (false, Some(lifted)) => {
+                                    let note = format!("lifted at {}", self.here(lifted));
+                                    self.error(
+                                        Diagnostic::error(r.span, format!("leg {} is lifted again while it is still in the air", i + 1))
+                                            .note(note)
+                                            .help(format!("put it down first with `{}n`", i + 1)),
+                                    );
+                                }
+                                (true, Some(_)) => {
+                                    legs[i] = LegState::Place;
+                                    up[i] = None;
+                                }
+                                (true, None) => self.error(
+                                    Diagnostic::error(
+                                        r.span,
+                                        format!("leg {} is put down but was never lifted", i + 1),
+                                    )
+                                    .help(format!("lift it in an earlier phase with `{}`", i + 1)),
+                                ),
+                            }
+                        }
+                    }
+                    PhaseKind::Legs
+                }
+            };
+            let down: Vec<String> = legs
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.on_ground())
+                .map(|(i, _)| (i + 1).to_string())
+                .collect();
+            if down.len() < 3 {
+                self.error(
+                    Diagnostic::error(
+                        p.span,
+                        format!(
+                            "only {} foot{} on the ground in this phase{}",
+                            down.len(),
+                            if down.len() == 1 { "" } else { "s" },
+                            if down.is_empty() {
+                                String::new()
+                            } else {
+                                format!(
+                                    " (leg{} {})",
+                                    if down.len() == 1 { "" } else { "s" },
+                                    down.join(", ")
+                                )
+                            }
+                        ),
+                    )
+                    .note("a statically stable stance needs at least three feet down"),
+                );
+            }
+            phases.push(CheckedPhase {
+                kind,
+                legs,
+                duration,
+                span: p.span,
+            });
+        }
+        for (i, lifted) in up.iter().enumerate() {
+            if let Some(span) = lifted {
+                self.error(
+                    Diagnostic::error(
+                        *span,
+                        format!(
+                            "leg {} is lifted but never put down before the cycle ends",
+                            i + 1
+                        ),
+                    )
+                    .help(format!(
+                        "add `{}n` to a later phase of `{}`",
+                        i + 1,
+                        def.name.node
+                    )),
+                );
+            }
+        }
+        if phases.is_empty() {
+            self.error(
+                Diagnostic::error(
+                    def.name.span,
+                    format!("gait `{}` has no phases", def.name.node),
+                )
+                .help("add phases like `phase 1-5-3` and `phase 1n-5n-3n`"),
+            );
+        }
+        CheckedGait {
+            name: def.name.node.clone(),
+            module,
+            settings,
+            phases,
+            span: def.name.span,
+        }
+    }
+
+    /// The legs a leg reference names, each with its `n`.
+    fn resolve(&mut self, r: &ast::LegRef, groups: &Groups<'a>) -> Vec<(usize, bool)> {
+        match &r.target {
+            LegTarget::Number(n) => self
+                .leg_index(*n, r.span)
+                .map(|i| vec![(i, r.place)])
+                .unwrap_or_default(),
+            LegTarget::Group(name) => match groups.get(name.as_str()) {
+                Some((_, legs)) => (0..LEGS)
+                    .filter(|&i| legs[i])
+                    .map(|i| (i, r.place))
+                    .collect(),
+                None => {
+                    let mut d = Diagnostic::error(r.span, format!("unknown leg group `{name}`"))
+                        .label("not a group");
+                    if let Some(base) = name.strip_suffix('n').filter(|b| groups.contains_key(b)) {
+                        d = d.help(format!("to put group `{base}` down, write `{base}.n`"));
+                    } else if let Some(m) = did_you_mean(name, groups.keys().copied()) {
+                        d = d.help(format!("did you mean `{m}`?"));
+                    } else {
+                        d = d.help(
+                            "legs are numbers 1 to 6, or groups defined with `group NAME = 1-5-3`",
+                        );
+                    }
+                    self.error(d);
+                    Vec::new()
+                }
+            },
+        }
+    }
+
+    fn duration(&mut self, p: &ast::Phase, settings: &Settings) -> f64 {
+        let Some(q) = &p.duration else {
+            return settings.transition;
+        };
+        let value = match &q.unit {
+            Some(u) if units::is_transitions(&u.node) => Ok(q.value * settings.transition),
+            _ => quantity_si(q, Dim::Time, "a phase duration"),
+        };
+        match value {
+            Ok(t) if t > 0.0 && t.is_finite() => t,
+            Ok(t) => {
+                self.error(
+                    Diagnostic::error(
+                        q.span,
+                        format!("a phase must last more than zero, got {t} s"),
+                    )
+                    .label("zero or negative duration"),
+                );
+                settings.transition
+            }
+            Err(d) => {
+                self.error(d.help("a phase lasts a time (ms or s) or a number of transitions, like `for 2 transitions`"));
+                settings.transition
+            }
+        }
+    }
+
+    /// Whole cycles of a walk: given, or from a distance, a turn or a time.
+    fn cycles(&mut self, w: &ast::Walk, gait: &CheckedGait) -> Option<u32> {
+        let s = &gait.settings;
+        let span = w.amount.span;
+        let (cycles, per_cycle, unit, scale) = match &w.amount.node {
+            Amount::Cycles(n) => {
+                if *n == 0 || *n > 1_000_000 {
+                    self.error(Diagnostic::error(
+                        span,
+                        format!("a walk needs 1 to 1000000 cycles, got {n}"),
+                    ));
+                    return None;
+                }
+                return Some(*n as u32);
+            }
+            Amount::Quantity(q) => {
+                let dim = q
+                    .unit
+                    .as_ref()
+                    .and_then(|u| units::lookup(&u.node))
+                    .map(|(d, _)| d);
+                let (per, unit, scale) = match dim {
+                    Some(Dim::Length) => (s.stride, "mm", 1e3),
+                    Some(Dim::Angle) => (s.turn, "deg", 180.0 / std::f64::consts::PI),
+                    Some(Dim::Time) => (gait.phases.iter().map(|p| p.duration).sum(), "s", 1.0),
+                    _ => {
+                        self.error(
+                            Diagnostic::error(span, "a walk lasts a number of cycles, a distance, a turn or a time")
+                                .help("write e.g. `walk tripod 5 cycles`, `walk tripod 150 mm`, `walk turn 90 deg` or `walk tripod 15 s`"),
+                        );
+                        return None;
+                    }
+                };
+                let amount = quantity_si(q, dim.unwrap_or(Dim::Number), "the walk").ok()?;
+                (amount / per, per, unit, scale)
+            }
+        };
+        if per_cycle == 0.0 || per_cycle.is_nan() || !cycles.is_finite() || cycles <= 0.0 {
+            let what = match unit {
+                "mm" => "its stride is zero",
+                "deg" => "it does not turn, or turns the other way",
+                _ => "its cycle takes no time",
+            };
+            self.error(Diagnostic::error(
+                span,
+                format!("gait `{}` cannot cover this: {what}", gait.name),
+            ));
+            return None;
+        }
+        let whole = cycles.ceil().min(1e6) as u32;
+        if (cycles - cycles.round()).abs() > 1e-9 {
+            self.diags.push(
+                Diagnostic::warning(
+                    span,
+                    format!(
+                        "this is {cycles:.2} cycles of `{}`; the walk makes {whole}",
+                        gait.name
+                    ),
+                )
+                .note(format!("one cycle covers {:.3} {unit}", per_cycle * scale)),
+            );
+        }
+        Some(whole)
+    }
+}
+
+fn module_span(m: &super::load::Module) -> Span {
+    Span::new(m.file, 0, 0)
+}
+
+fn sorted_names(names: &HashMap<&str, usize>) -> String {
+    let mut v: Vec<&str> = names.keys().copied().collect();
+    v.sort_unstable();
+    v.iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

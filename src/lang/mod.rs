@@ -1,0 +1,160 @@
+//! The gait language: `parse` (pest → AST), `load` (files and `use`),
+//! `check` (names, units, legs, durations), `compile` (→ [`Program`]) and
+//! `verify` (support polygon and reach against the robot). [`analyze_file`]
+//! and [`analyze_text`] run them all and collect every diagnostic.
+
+pub mod ast;
+pub mod check;
+pub mod compile;
+pub mod diagnostic;
+pub mod load;
+pub mod parse;
+pub mod program;
+pub mod settings;
+pub mod span;
+pub mod units;
+pub mod verify;
+
+use std::path::{Path, PathBuf};
+
+pub use diagnostic::{render_all, Diagnostic, Severity};
+pub use program::{LegState, Phase, PhaseKind, Program, Step, Walk};
+pub use settings::Settings;
+pub use span::{FileId, Sources, Span};
+
+use crate::robot::Robot;
+use crate::Error;
+
+/// Everything a check of one program found.
+#[derive(Debug)]
+pub struct Analysis {
+    pub sources: Sources,
+    /// The program, if there were no errors.
+    pub program: Option<Program>,
+    pub diagnostics: Vec<Diagnostic>,
+    /// The robot the program was checked against.
+    pub robot: Robot,
+}
+
+impl Analysis {
+    pub fn errors(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.is_error()).count()
+    }
+
+    pub fn warnings(&self) -> usize {
+        self.diagnostics.len() - self.errors()
+    }
+
+    /// All diagnostics, rendered, errors first.
+    pub fn render(&self) -> String {
+        render_all(&self.diagnostics, &self.sources)
+    }
+}
+
+/// Options that come from outside the file: the CLI or the REPL.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// A robot file that replaces the program's `robot` setting.
+    pub robot: Option<PathBuf>,
+    /// `NAME=VALUE` settings over every file and gait setting.
+    pub overrides: Vec<String>,
+}
+
+/// Parses `NAME=VALUE` overrides (each its own source, named `--set`).
+pub fn parse_overrides(
+    overrides: &[String],
+    sources: &mut Sources,
+) -> (Vec<ast::Setting>, Vec<Diagnostic>) {
+    let mut out = Vec::new();
+    let mut diags = Vec::new();
+    for o in overrides {
+        let text = o.replacen('=', " ", 1);
+        let id = sources.add("--set", text.clone());
+        let whole = Span::new(id, 0, text.len());
+        match parse::parse(id, &text) {
+            Ok(f) => match f.items.as_slice() {
+                [ast::Item::Setting(s)] => {
+                    if let Err(d) = Settings::default().apply(s, true) {
+                        diags.push(d);
+                    } else {
+                        out.push(s.clone());
+                    }
+                }
+                _ => diags.push(
+                    Diagnostic::error(whole, format!("`--set {o}` is not a setting"))
+                        .help("write NAME=VALUE, e.g. `--set kx=0.1` or `--set stride=20mm`"),
+                ),
+            },
+            Err(d) => {
+                diags.push(d.help("write NAME=VALUE, e.g. `--set kx=0.1` or `--set stride=20mm`"))
+            }
+        }
+    }
+    (out, diags)
+}
+
+/// Checks and compiles the gait file at `path`.
+pub fn analyze_file(path: &Path, opts: &Options) -> Result<Analysis, Error> {
+    let mut sources = Sources::new();
+    let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
+    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    diags.extend(load_diags);
+    finish(
+        sources,
+        loaded,
+        overrides,
+        diags,
+        opts,
+        path.parent().unwrap_or(Path::new("")),
+    )
+}
+
+/// Checks and compiles source text (the REPL's, or a test's); `use` and
+/// `robot` paths are relative to `dir`.
+pub fn analyze_text(name: &str, text: &str, dir: &Path, opts: &Options) -> Result<Analysis, Error> {
+    let mut sources = Sources::new();
+    let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
+    let (loaded, load_diags) = load::load_text(name, text, dir, &mut sources);
+    diags.extend(load_diags);
+    finish(sources, loaded, overrides, diags, opts, dir)
+}
+
+fn finish(
+    sources: Sources,
+    loaded: load::Loaded,
+    overrides: Vec<ast::Setting>,
+    mut diags: Vec<Diagnostic>,
+    opts: &Options,
+    dir: &Path,
+) -> Result<Analysis, Error> {
+    let (checked, check_diags) = check::check(&loaded, &sources, &overrides);
+    diags.extend(check_diags);
+    let robot_file = opts.robot.clone().or_else(|| {
+        checked
+            .as_ref()
+            .and_then(|c| c.file_settings.robot.as_ref())
+            .map(|r| dir.join(r))
+    });
+    let robot = match robot_file {
+        Some(p) => Robot::load(&p)?,
+        None => Robot::default_hexapod(),
+    };
+    let mut program = None;
+    if let Some(checked) = checked {
+        let p = compile::compile(&checked, &robot, &sources);
+        diags.extend(verify::verify(&p, &robot));
+        program = Some(p);
+    }
+    if diags.iter().any(Diagnostic::is_error) {
+        program = None;
+    }
+    Ok(Analysis {
+        sources,
+        program,
+        diagnostics: diags,
+        robot,
+    })
+}

@@ -1,0 +1,388 @@
+//! Source text to [`ast::File`]. pest's `Pair` never leaves this file, and
+//! its rule names never reach the user: a syntax error says what was
+//! expected in words.
+
+use pest::iterators::Pair;
+use pest::Parser as _;
+use pest_derive::Parser;
+
+use super::ast::*;
+use super::diagnostic::Diagnostic;
+use super::span::{FileId, Span, Spanned};
+
+#[derive(Parser)]
+#[grammar = "../grammar/gait.pest"]
+struct GaitParser;
+
+/// Parses one source. A syntax error stops the parse (one diagnostic).
+pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
+    let mut pairs = GaitParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    let top = pairs.next().expect("pest returns the file rule");
+    let b = Builder { file };
+    let mut items = Vec::new();
+    for p in top.into_inner() {
+        if p.as_rule() == Rule::item {
+            items.push(b.item(first(p)));
+        }
+    }
+    Ok(File { items })
+}
+
+fn first(p: Pair<'_, Rule>) -> Pair<'_, Rule> {
+    p.into_inner().next().expect("grammar: rule has a child")
+}
+
+struct Builder {
+    file: FileId,
+}
+
+impl Builder {
+    fn span(&self, p: &Pair<'_, Rule>) -> Span {
+        let s = p.as_span();
+        Span::new(self.file, s.start(), s.end())
+    }
+
+    fn ident(&self, p: Pair<'_, Rule>) -> Ident {
+        Spanned::new(p.as_str().to_string(), self.span(&p))
+    }
+
+    fn item(&self, p: Pair<'_, Rule>) -> Item {
+        match p.as_rule() {
+            Rule::use_stmt => {
+                let s = first(p);
+                let span = self.span(&s);
+                Item::Use(Spanned::new(first(s).as_str().to_string(), span))
+            }
+            Rule::gait_def => Item::Gait(self.gait(p)),
+            Rule::group_def => Item::Group(self.group(p)),
+            Rule::setting => Item::Setting(self.setting(p)),
+            Rule::walk_stmt => Item::Walk(self.walk(p)),
+            Rule::stand_stmt => {
+                let span = self.span(&p);
+                Item::Stand(Stand {
+                    duration: self.quantity(first(p)),
+                    span,
+                })
+            }
+            Rule::phase | Rule::recovery => Item::StrayPhase(self.phase(p)),
+            r => unreachable!("grammar: item is never {r:?}"),
+        }
+    }
+
+    fn gait(&self, p: Pair<'_, Rule>) -> GaitDef {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let name = self.ident(inner.next().expect("gait name"));
+        let mut items = Vec::new();
+        for q in inner {
+            if q.as_rule() == Rule::gait_item {
+                let q = first(q);
+                items.push(match q.as_rule() {
+                    Rule::phase | Rule::recovery => GaitItem::Phase(self.phase(q)),
+                    Rule::group_def => GaitItem::Group(self.group(q)),
+                    Rule::setting => GaitItem::Setting(self.setting(q)),
+                    r => unreachable!("grammar: gait_item is never {r:?}"),
+                });
+            }
+        }
+        GaitDef { name, items, span }
+    }
+
+    fn group(&self, p: Pair<'_, Rule>) -> GroupDef {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let name = self.ident(inner.next().expect("group name"));
+        let _equals = inner.next();
+        let legs = self.leg_list(inner.next().expect("group legs"));
+        GroupDef { name, legs, span }
+    }
+
+    fn phase(&self, p: Pair<'_, Rule>) -> Phase {
+        let span = self.span(&p);
+        let recovery = p.as_rule() == Rule::recovery;
+        let mut kind = PhaseKind::Recovery;
+        let mut duration = None;
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::leg_list => kind = PhaseKind::Legs(self.leg_list(q)),
+                Rule::duration => duration = Some(self.quantity(first(q))),
+                r => unreachable!("grammar: phase child is never {r:?}"),
+            }
+        }
+        debug_assert!(recovery == matches!(kind, PhaseKind::Recovery));
+        Phase {
+            kind,
+            duration,
+            span,
+        }
+    }
+
+    fn leg_list(&self, p: Pair<'_, Rule>) -> Vec<LegRef> {
+        p.into_inner().map(|r| self.leg_ref(r)).collect()
+    }
+
+    fn leg_ref(&self, p: Pair<'_, Rule>) -> LegRef {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let head = inner.next().expect("leg ref head");
+        match head.as_rule() {
+            Rule::leg_number => LegRef {
+                // Digits only; an absurdly long number saturates and is then
+                // reported as an unknown leg.
+                target: LegTarget::Number(head.as_str().parse().unwrap_or(u64::MAX)),
+                place: inner.next().is_some(),
+                span,
+            },
+            Rule::group_ref => {
+                let text = head.as_str();
+                let place = text.ends_with(".n");
+                let name = text.trim_end_matches(".n").to_string();
+                LegRef {
+                    target: LegTarget::Group(name),
+                    place,
+                    span,
+                }
+            }
+            r => unreachable!("grammar: leg_ref is never {r:?}"),
+        }
+    }
+
+    fn quantity(&self, p: Pair<'_, Rule>) -> Quantity {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let number = inner.next().expect("quantity number");
+        // The grammar only admits decimal literals Rust parses; a literal
+        // too large becomes infinity, which the checker refuses.
+        let value = number.as_str().parse::<f64>().unwrap_or(f64::NAN);
+        let unit = inner
+            .next()
+            .map(|u| Spanned::new(u.as_str().to_string(), self.span(&u)));
+        Quantity { value, unit, span }
+    }
+
+    fn setting(&self, p: Pair<'_, Rule>) -> Setting {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let name = self.ident(inner.next().expect("setting name"));
+        let value = inner.next().expect("setting value");
+        let vspan = self.span(&value);
+        let v = first(value);
+        let node = match v.as_rule() {
+            Rule::switch => Value::Switch(v.as_str() == "on"),
+            Rule::string => Value::Text(first(v).as_str().to_string()),
+            Rule::quantity => Value::Quantity(self.quantity(v)),
+            r => unreachable!("grammar: value is never {r:?}"),
+        };
+        Setting {
+            name,
+            value: Spanned::new(node, vspan),
+            span,
+        }
+    }
+
+    fn walk(&self, p: Pair<'_, Rule>) -> Walk {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let gait = self.ident(inner.next().expect("walk gait"));
+        let amount = inner.next().expect("walk amount");
+        let aspan = self.span(&amount);
+        let a = first(amount);
+        let node = match a.as_rule() {
+            Rule::cycles => Amount::Cycles(first(a).as_str().parse().unwrap_or(u64::MAX)),
+            Rule::quantity => Amount::Quantity(self.quantity(a)),
+            r => unreachable!("grammar: amount is never {r:?}"),
+        };
+        Walk {
+            gait,
+            amount: Spanned::new(node, aspan),
+            span,
+        }
+    }
+}
+
+/// What a rule means to a user, as phrases to join with "or".
+fn describe(rule: Rule) -> Vec<&'static str> {
+    match rule {
+        Rule::item => vec![
+            "a gait",
+            "a group",
+            "a setting",
+            "`walk`",
+            "`stand`",
+            "`use`",
+        ],
+        Rule::gait_item => vec!["a phase", "`recovery`", "a group", "a setting"],
+        r => describe_one(r).into_iter().collect(),
+    }
+}
+
+fn describe_one(rule: Rule) -> Option<&'static str> {
+    Some(match rule {
+        Rule::EOI => "end of file",
+        Rule::use_stmt => "`use \"file.gait\"`",
+        Rule::gait_def => "a gait block",
+        Rule::group_def => "a group",
+        Rule::phase => "a phase",
+        Rule::recovery => "`recovery`",
+        Rule::duration => "`for` and a duration",
+        Rule::leg_list | Rule::leg_ref | Rule::leg_number | Rule::group_ref => {
+            "a leg list like `1-5-3` or `1n-5n-3n`"
+        }
+        Rule::place_mark => "`n`",
+        Rule::walk_stmt => "`walk`",
+        Rule::amount | Rule::cycles => "an amount like `5 cycles` or `150 mm`",
+        Rule::stand_stmt => "`stand`",
+        Rule::setting | Rule::setting_name => "a setting",
+        Rule::value => "a value like `30 mm`, `on`, `off` or \"text\"",
+        Rule::switch => "`on` or `off`",
+        Rule::quantity | Rule::number => "a number like `30 mm` or `0.5 s`",
+        Rule::unit => "a unit",
+        Rule::integer => "a whole number",
+        Rule::string | Rule::string_inner => "a quoted text like \"file.gait\"",
+        Rule::ident => "a name",
+        Rule::lbrace => "`{`",
+        Rule::rbrace => "`}`",
+        Rule::equals => "`=`",
+        Rule::keyword | Rule::file | Rule::WHITESPACE | Rule::COMMENT => return None,
+        _ => return None,
+    })
+}
+
+fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let at = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    // Underline the word (or character) found where something else was expected.
+    let rest = &text[at..];
+    let word_len = rest
+        .char_indices()
+        .find(|&(i, c)| i > 0 && (c.is_whitespace() || !(c.is_alphanumeric() || c == '_')))
+        .map_or(rest.len(), |(i, _)| i);
+    let first_is_word = rest
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_alphanumeric() || c == '_');
+    let len = if first_is_word {
+        word_len
+    } else {
+        rest.chars().next().map_or(0, char::len_utf8)
+    };
+    let span = Span::new(file, at, at + len);
+    let found = match rest.chars().next() {
+        None => "end of file".to_string(),
+        Some('\n') | Some('\r') => "end of line".to_string(),
+        Some(_) => format!("`{}`", &rest[..len]),
+    };
+    let mut expected: Vec<&str> = Vec::new();
+    if let ErrorVariant::ParsingError { positives, .. } = &e.variant {
+        for phrase in positives.iter().flat_map(|r| describe(*r)) {
+            if !expected.contains(&phrase) {
+                expected.push(phrase);
+            }
+        }
+    }
+    // Punctuation first: it is the likeliest fix.
+    expected.sort_by_key(|p| !p.starts_with("`") || p.len() > 3);
+    let message = if expected.is_empty() {
+        format!("unexpected {found}")
+    } else {
+        format!("expected {}, found {found}", join_or(&expected))
+    };
+    let mut d = Diagnostic::error(span, message);
+    if expected.contains(&"`}`") {
+        d = d.help("every `gait NAME {` block needs a closing `}`");
+    }
+    d
+}
+
+fn join_or(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => (*one).to_string(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_design_example() {
+        let src = r#"
+# gaits/tripod.gait
+gait tripod {
+    transition 0.5 s          # one phase transition
+    stride     30 mm
+    heading    90 deg
+    clearance  25 mm
+
+    phase 1-5-3    for 1 s
+    phase 1n-5n-3n
+    phase 6-2-4    for 1 s
+    phase 6n-2n-4n
+}
+
+walk tripod 5 cycles
+"#;
+        let f = parse(FileId(0), src).unwrap();
+        assert_eq!(f.items.len(), 2);
+        let Item::Gait(g) = &f.items[0] else { panic!() };
+        assert_eq!(g.name.node, "tripod");
+        assert_eq!(g.items.len(), 8);
+        let GaitItem::Phase(p) = &g.items[5] else {
+            panic!()
+        };
+        let PhaseKind::Legs(legs) = &p.kind else {
+            panic!()
+        };
+        assert_eq!(legs.len(), 3);
+        assert!(legs.iter().all(|l| l.place));
+        assert_eq!(&src[p.span.start..p.span.end], "phase 1n-5n-3n");
+        let Item::Walk(w) = &f.items[1] else { panic!() };
+        assert_eq!(w.amount.node, Amount::Cycles(5));
+    }
+
+    #[test]
+    fn groups_units_strings_and_switches() {
+        let f = parse(
+            FileId(0),
+            "use \"a.gait\"\ngroup front = 1-6\nbalance off\nkx 0.05; dt 1ms\ngait g { phase front; phase front.n; recovery for 2 transitions }\nwalk g 150 mm\nstand 2 s\n",
+        )
+        .unwrap();
+        assert_eq!(f.items.len(), 8);
+        let Item::Setting(s) = &f.items[4] else {
+            panic!()
+        };
+        let Value::Quantity(q) = &s.value.node else {
+            panic!()
+        };
+        assert_eq!(q.unit.as_ref().unwrap().node, "ms");
+        let Item::Gait(g) = &f.items[5] else { panic!() };
+        let GaitItem::Phase(p) = &g.items[1] else {
+            panic!()
+        };
+        let PhaseKind::Legs(l) = &p.kind else {
+            panic!()
+        };
+        assert_eq!(l[0].target, LegTarget::Group("front".into()));
+        assert!(l[0].place);
+    }
+
+    #[test]
+    fn syntax_errors_speak_plainly() {
+        let e = parse(FileId(0), "gait g {\n  phase 1-5-3\n").unwrap_err();
+        assert_eq!(
+            e.message,
+            "expected `}`, a phase, `recovery`, a group or a setting, found end of file"
+        );
+        let e = parse(FileId(0), "gait g {\n  phase 1-\n}").unwrap_err();
+        assert!(
+            e.message.starts_with("expected a leg list"),
+            "{}",
+            e.message
+        );
+    }
+}

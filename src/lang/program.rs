@@ -1,0 +1,199 @@
+//! The compiled program: plain data the walking engine executes. Settings
+//! are resolved, phases timed, each leg's state and step known, and every
+//! phase keeps the span it came from so a run-time fault can point at it.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use super::settings::Settings;
+use super::span::Span;
+
+/// What one leg does during a phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegState {
+    /// On the ground, holding its foothold.
+    Stance,
+    /// Listed in the phase (`1`): rises and starts towards its new foothold.
+    Lift,
+    /// In the air from an earlier phase, still moving towards the foothold.
+    Carry,
+    /// Listed with `n` (`1n`): comes down onto its new foothold.
+    Place,
+}
+
+impl LegState {
+    pub fn on_ground(self) -> bool {
+        self == LegState::Stance
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            LegState::Stance => "stance",
+            LegState::Lift => "lift",
+            LegState::Carry => "carry",
+            LegState::Place => "place",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PhaseKind {
+    Legs,
+    /// All feet down, the trunk pulled forward by the stride.
+    Recovery,
+}
+
+/// One phase of a gait cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    /// Times from the start of the cycle, s.
+    pub start: f64,
+    pub end: f64,
+    pub kind: PhaseKind,
+    /// Leg `i` is leg number `i + 1`.
+    pub legs: [LegState; 6],
+    /// Where the phase was written, and its line there (for the table).
+    pub span: Span,
+    pub line: usize,
+}
+
+impl Phase {
+    pub fn duration(&self) -> f64 {
+        self.end - self.start
+    }
+
+    pub fn feet_down(&self) -> usize {
+        self.legs.iter().filter(|l| l.on_ground()).count()
+    }
+}
+
+/// One `walk` statement: a gait repeated for whole cycles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walk {
+    pub gait: String,
+    /// The file the gait is defined in.
+    pub file: PathBuf,
+    pub cycles: u32,
+    pub settings: Settings,
+    /// One cycle; the walk repeats it `cycles` times.
+    pub phases: Vec<Phase>,
+    /// Each leg's foothold displacement per cycle, in the trunk frame at the
+    /// cycle's start (x, y), m: the stride along the heading plus the turn.
+    pub steps: [[f64; 2]; 6],
+    /// The `walk` statement.
+    pub span: Span,
+    /// The gait's name in its definition.
+    pub gait_span: Span,
+}
+
+impl Walk {
+    pub fn cycle_time(&self) -> f64 {
+        self.phases.last().map_or(0.0, |p| p.end)
+    }
+
+    pub fn duration(&self) -> f64 {
+        self.cycle_time() * f64::from(self.cycles)
+    }
+
+    /// Stride per cycle over cycle time, m/s.
+    pub fn nominal_velocity(&self) -> f64 {
+        let t = self.cycle_time();
+        if t > 0.0 {
+            self.settings.stride / t
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the trunk moves only in recovery phases (the standard gait).
+    pub fn has_recovery(&self) -> bool {
+        self.phases.iter().any(|p| p.kind == PhaseKind::Recovery)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // a program has a handful of steps
+pub enum Step {
+    Walk(Walk),
+    /// All feet down for a time, s (the balance controller keeps working).
+    Stand {
+        seconds: f64,
+        span: Span,
+    },
+}
+
+/// A checked, compiled gait program.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Program {
+    /// The main file's file-level settings (robot, physics defaults).
+    pub settings: Settings,
+    pub steps: Vec<Step>,
+}
+
+impl Program {
+    pub fn walks(&self) -> impl Iterator<Item = &Walk> {
+        self.steps.iter().filter_map(|s| match s {
+            Step::Walk(w) => Some(w),
+            Step::Stand { .. } => None,
+        })
+    }
+}
+
+impl fmt::Display for Walk {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = &self.settings;
+        writeln!(
+            f,
+            "walk {} x {} cycle{} ({}), cycle {:.3} s, stride {:.1} mm at {:.1} deg, turn {:.1} deg, \
+             clearance {:.1} mm, nominal {:.2} mm/s, balance {}",
+            self.gait,
+            self.cycles,
+            if self.cycles == 1 { "" } else { "s" },
+            self.file.display(),
+            self.cycle_time(),
+            s.stride * 1e3,
+            s.heading.to_degrees(),
+            s.turn.to_degrees(),
+            s.clearance * 1e3,
+            self.nominal_velocity() * 1e3,
+            if s.balance {
+                format!("kx {} ky {}", s.kx, s.ky)
+            } else {
+                "off".to_string()
+            }
+        )?;
+        writeln!(
+            f,
+            "  #   start     end  leg 1   leg 2   leg 3   leg 4   leg 5   leg 6   feet  line"
+        )?;
+        for (i, p) in self.phases.iter().enumerate() {
+            write!(f, "  {:<2} {:>6.3}  {:>6.3} ", i + 1, p.start, p.end)?;
+            for l in p.legs {
+                write!(f, " {:<7}", l.name())?;
+            }
+            let tag = if p.kind == PhaseKind::Recovery {
+                "  recovery"
+            } else {
+                ""
+            };
+            writeln!(f, " {:<5} {}{tag}", p.feet_down(), p.line)?;
+        }
+        write!(f, "  steps (x, y) mm:")?;
+        for (i, st) in self.steps.iter().enumerate() {
+            write!(f, " {}:({:.1}, {:.1})", i + 1, st[0] * 1e3, st[1] * 1e3)?;
+        }
+        writeln!(f)
+    }
+}
+
+impl fmt::Display for Program {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for step in &self.steps {
+            match step {
+                Step::Walk(w) => w.fmt(f)?,
+                Step::Stand { seconds, .. } => writeln!(f, "stand {seconds:.3} s")?,
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,351 @@
+//! The settings a gait file, `--set` or the REPL can change: their names,
+//! dimensions, defaults and valid ranges, and the resolved [`Settings`].
+
+use std::path::PathBuf;
+
+use super::ast::{Setting, Value};
+use super::diagnostic::{did_you_mean, Diagnostic};
+use super::span::Span;
+use super::units::{self, Dim};
+
+/// Every setting, resolved to SI units (m, rad, s, N).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Physics step, s.
+    pub dt: f64,
+    /// Control period of the balance and walking controllers, s.
+    pub control_period: f64,
+    /// QuickStep solver iterations.
+    pub iterations: u32,
+    pub erp: f64,
+    pub cfm: f64,
+    /// Foot–ground friction coefficient.
+    pub friction: f64,
+    /// Joint P gain, 1/s; `None` keeps the robot file's `servo.kp`.
+    pub kp: Option<f64>,
+    /// Balance gains: the fraction of the CoG error the trunk target moves
+    /// per control period (so they depend on `control_period`).
+    pub kx: f64,
+    pub ky: f64,
+    /// `balance off` runs the standard gait: no balance controller.
+    pub balance: bool,
+    /// One phase transition, the default phase duration, s.
+    pub transition: f64,
+    /// Foot displacement per cycle, m.
+    pub stride: f64,
+    /// Walking direction, rad, counter-clockwise from +x (90 deg = forward).
+    pub heading: f64,
+    /// Swing height of a lifted foot, m.
+    pub clearance: f64,
+    /// Rotation of the body per cycle about the vertical, rad (CCW positive).
+    pub turn: f64,
+    /// Hold after the last walk before distance is measured, s.
+    pub settle: f64,
+    /// Static stability margin below which the checker warns, m.
+    pub margin_warning: f64,
+    /// External push on the trunk: force N, start time s (from the walk's
+    /// start), duration s, direction rad (CCW from +x). Force 0 = no push.
+    pub push: f64,
+    pub push_at: f64,
+    pub push_duration: f64,
+    pub push_direction: f64,
+    /// Robot description file (file level only), relative to the gait file.
+    pub robot: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            dt: 0.001,
+            control_period: 0.010,
+            iterations: 20,
+            erp: 0.2,
+            cfm: 1e-5,
+            friction: 1.0,
+            kp: None,
+            kx: 0.05,
+            ky: 0.05,
+            balance: true,
+            transition: 0.5,
+            stride: 0.030,
+            heading: std::f64::consts::FRAC_PI_2,
+            clearance: 0.025,
+            turn: 0.0,
+            settle: 1.5,
+            margin_warning: 0.010,
+            push: 0.0,
+            push_at: 0.0,
+            push_duration: 0.1,
+            push_direction: 0.0,
+            robot: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Quantity(Dim),
+    /// A whole number ≥ 1.
+    Count,
+    Switch,
+    Path,
+}
+
+/// Where a setting may be written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    Anywhere,
+    FileOnly,
+}
+
+/// One row of the settings table (also the source of docs/LANGUAGE.md's table).
+pub struct Spec {
+    pub name: &'static str,
+    pub kind: Kind,
+    pub scope: Scope,
+    pub default: &'static str,
+    pub about: &'static str,
+}
+
+use Kind::*;
+pub const SPECS: &[Spec] = &[
+    Spec { name: "transition", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "0.5 s", about: "one phase transition; a phase without `for` takes one" },
+    Spec { name: "stride", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "30 mm", about: "foot displacement per cycle" },
+    Spec { name: "heading", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "90 deg", about: "walking direction, counter-clockwise from +x (90 deg is forward)" },
+    Spec { name: "clearance", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "25 mm", about: "swing height of a lifted foot" },
+    Spec { name: "turn", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "body rotation per cycle, counter-clockwise positive" },
+    Spec { name: "balance", kind: Switch, scope: Scope::Anywhere, default: "on", about: "`off` runs the standard gait, without the balance controller" },
+    Spec { name: "kx", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain across (x): fraction of the CoG error corrected per control period, 0 to 1" },
+    Spec { name: "ky", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain along (y), as kx" },
+    Spec { name: "kp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "robot file", about: "joint P gain, 1/s (velocity = kp x angle error)" },
+    Spec { name: "dt", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "1 ms", about: "physics step" },
+    Spec { name: "control_period", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "10 ms", about: "period of the balance and walking controllers, a whole number of dt" },
+    Spec { name: "iterations", kind: Count, scope: Scope::Anywhere, default: "20", about: "QuickStep solver iterations" },
+    Spec { name: "erp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.2", about: "ODE error reduction parameter, above 0 and at most 1" },
+    Spec { name: "cfm", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1e-5", about: "ODE constraint force mixing, 0 or more" },
+    Spec { name: "friction", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1.0", about: "foot-ground friction coefficient" },
+    Spec { name: "settle", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "1.5 s", about: "all-feet-down hold after the walk, before the distance is measured" },
+    Spec { name: "margin_warning", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "10 mm", about: "warn when a phase's static stability margin is below this" },
+    Spec { name: "push", kind: Quantity(Dim::Force), scope: Scope::Anywhere, default: "0 N", about: "external force on the trunk during the walk (0: none)" },
+    Spec { name: "push_at", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "0 s", about: "when the push starts, from the walk's start" },
+    Spec { name: "push_duration", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "100 ms", about: "how long the push lasts" },
+    Spec { name: "push_direction", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "direction of the push, counter-clockwise from +x" },
+    Spec { name: "robot", kind: Path, scope: Scope::FileOnly, default: "built-in hexapod", about: "robot description file, relative to this gait file" },
+];
+
+pub fn spec(name: &str) -> Option<&'static Spec> {
+    SPECS.iter().find(|s| s.name == name)
+}
+
+/// A quantity's value in SI units, checked against `dim`.
+pub fn quantity_si(q: &super::ast::Quantity, dim: Dim, what: &str) -> Result<f64, Diagnostic> {
+    if !q.value.is_finite() {
+        return Err(Diagnostic::error(
+            q.span,
+            format!("{what}: the number is too large"),
+        ));
+    }
+    match (&q.unit, dim) {
+        (None, Dim::Number) => Ok(q.value),
+        (None, d) => Err(
+            Diagnostic::error(q.span, format!("{what} needs a unit: {}", d.units()))
+                .label(format!("{d} without a unit"))
+                .help(format!("write e.g. `{} {}`", q.value, first_unit(d))),
+        ),
+        (Some(u), d) => match units::lookup(&u.node) {
+            None => Err(
+                Diagnostic::error(u.span, format!("unknown unit `{}`", u.node))
+                    .help(format!("{what} is {d}: use {}", d.units())),
+            ),
+            Some((_, _)) if d == Dim::Number => Err(Diagnostic::error(
+                u.span,
+                format!("{what} is a plain number, it takes no unit"),
+            )
+            .help(format!("write `{}`", q.value))),
+            Some((got, factor)) if got == d => Ok(q.value * factor),
+            Some((got, _)) => Err(Diagnostic::error(
+                q.span,
+                format!("{what} must be {d}, but `{}` is {got}", u.node),
+            )
+            .label(format!("{got}"))
+            .help(format!("use {}", d.units()))),
+        },
+    }
+}
+
+fn first_unit(d: Dim) -> &'static str {
+    match d {
+        Dim::Length => "mm",
+        Dim::Angle => "deg",
+        Dim::Time => "s",
+        Dim::Force => "N",
+        Dim::Number => "",
+    }
+}
+
+impl Settings {
+    /// Applies one setting as written, checking its name, kind and range.
+    pub fn apply(&mut self, s: &Setting, at_file_level: bool) -> Result<(), Diagnostic> {
+        let name = s.name.node.as_str();
+        let Some(spec) = spec(name) else {
+            let mut d = Diagnostic::error(s.name.span, format!("unknown setting `{name}`"))
+                .label("not a setting");
+            if let Some(m) = did_you_mean(name, SPECS.iter().map(|s| s.name)) {
+                d = d.help(format!("did you mean `{m}`?"));
+            }
+            return Err(d);
+        };
+        if spec.scope == Scope::FileOnly && !at_file_level {
+            return Err(Diagnostic::error(
+                s.span,
+                format!("`{name}` can only be set at file level, outside gait blocks"),
+            ));
+        }
+        let vspan = s.value.span;
+        let what = format!("`{name}`");
+        match (&s.value.node, spec.kind) {
+            (Value::Switch(on), Kind::Switch) => {
+                self.balance = *on;
+                Ok(())
+            }
+            (Value::Text(t), Kind::Path) => {
+                self.robot = Some(PathBuf::from(t));
+                Ok(())
+            }
+            (Value::Quantity(q), Kind::Count) => {
+                let v = quantity_si(q, Dim::Number, &what)?;
+                if v.fract() != 0.0 || !(1.0..=1000.0).contains(&v) {
+                    return Err(Diagnostic::error(
+                        vspan,
+                        format!("{what} must be a whole number from 1 to 1000, got {v}"),
+                    ));
+                }
+                self.iterations = v as u32;
+                Ok(())
+            }
+            (Value::Quantity(q), Kind::Quantity(dim)) => {
+                let v = quantity_si(q, dim, &what)?;
+                self.set_number(name, v, vspan)
+            }
+            (_, kind) => Err(Diagnostic::error(
+                vspan,
+                format!("{what} takes {}", kind_text(kind)),
+            )),
+        }
+    }
+
+    fn set_number(&mut self, name: &str, v: f64, span: Span) -> Result<(), Diagnostic> {
+        let range_err = |rule: &str| Diagnostic::error(span, format!("`{name}` {rule}"));
+        let positive = |v: f64| {
+            if v > 0.0 {
+                Ok(v)
+            } else {
+                Err(range_err(&format!(
+                    "must be above zero, got {}",
+                    shown(name, v)
+                )))
+            }
+        };
+        let non_negative = |v: f64| {
+            if v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(range_err(&format!(
+                    "must not be negative, got {}",
+                    shown(name, v)
+                )))
+            }
+        };
+        match name {
+            "transition" => self.transition = positive(v)?,
+            "stride" => self.stride = non_negative(v)?,
+            "heading" => self.heading = v,
+            "clearance" => self.clearance = non_negative(v)?,
+            "turn" => self.turn = v,
+            "kx" | "ky" => {
+                if !(0.0..=1.0).contains(&v) {
+                    return Err(range_err(&format!(
+                        "must be from 0 to 1 (a fraction per control period), got {v}"
+                    )));
+                }
+                if name == "kx" {
+                    self.kx = v
+                } else {
+                    self.ky = v
+                }
+            }
+            "kp" => self.kp = Some(positive(v)?),
+            "dt" => self.dt = positive(v)?,
+            "control_period" => self.control_period = positive(v)?,
+            "erp" => {
+                if !(v > 0.0 && v <= 1.0) {
+                    return Err(range_err(&format!(
+                        "must be above 0 and at most 1, got {v}"
+                    )));
+                }
+                self.erp = v
+            }
+            "cfm" => self.cfm = non_negative(v)?,
+            "friction" => self.friction = non_negative(v)?,
+            "settle" => self.settle = non_negative(v)?,
+            "margin_warning" => self.margin_warning = non_negative(v)?,
+            "push" => self.push = non_negative(v)?,
+            "push_at" => self.push_at = non_negative(v)?,
+            "push_duration" => self.push_duration = positive(v)?,
+            "push_direction" => self.push_direction = v,
+            other => unreachable!("settings table and set_number disagree on `{other}`"),
+        }
+        Ok(())
+    }
+
+    /// Checks between settings, once all are applied: the control period is
+    /// a whole number of physics steps.
+    pub fn check_consistency(&self, span: Span) -> Result<(), Diagnostic> {
+        let ratio = self.control_period / self.dt;
+        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 {
+            return Err(Diagnostic::error(
+                span,
+                format!(
+                    "`control_period` ({} ms) must be a whole number of `dt` steps ({} ms)",
+                    self.control_period * 1e3,
+                    self.dt * 1e3
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Effective balance gains (zero when balance is off).
+    pub fn gains(&self) -> (f64, f64) {
+        if self.balance {
+            (self.kx, self.ky)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// Physics steps per control period.
+    pub fn steps_per_period(&self) -> u32 {
+        (self.control_period / self.dt).round().max(1.0) as u32
+    }
+}
+
+fn shown(name: &str, v: f64) -> String {
+    match spec(name).map(|s| s.kind) {
+        Some(Kind::Quantity(Dim::Length)) => format!("{} mm", v * 1e3),
+        Some(Kind::Quantity(Dim::Time)) => format!("{} s", v),
+        Some(Kind::Quantity(Dim::Angle)) => format!("{} deg", v.to_degrees()),
+        Some(Kind::Quantity(Dim::Force)) => format!("{} N", v),
+        _ => v.to_string(),
+    }
+}
+
+fn kind_text(kind: Kind) -> String {
+    match kind {
+        Kind::Quantity(Dim::Number) => "a plain number".into(),
+        Kind::Quantity(d) => format!("{d} ({})", d.units()),
+        Kind::Count => "a whole number".into(),
+        Kind::Switch => "`on` or `off`".into(),
+        Kind::Path => "a quoted path like \"robots/hexapod.toml\"".into(),
+    }
+}

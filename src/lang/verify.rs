@@ -1,0 +1,205 @@
+//! Geometry checks on a compiled walk, against the robot: the nominal CoG
+//! inside each phase's support polygon (with the static stability margin),
+//! and every foothold and swing apex within the leg's reach, over every
+//! cycle of the walk.
+//!
+//! The nominal motion: the CoG is the trunk centre (the robot is symmetric
+//! in its stance); with balance on, the trunk moves at constant speed along
+//! the cycle (stride and turn spread over the cycle time), as the balance
+//! controller makes it follow the feet; with `balance off` it moves only in
+//! recovery phases. Feet move from foothold to foothold at their place phase.
+
+use nalgebra::{Isometry2, Point2, Vector2, Vector3};
+
+use super::compile::stance_feet;
+use super::diagnostic::Diagnostic;
+use super::program::{LegState, Phase, PhaseKind, Program, Step, Walk};
+use crate::geometry::Polygon;
+use crate::robot::Robot;
+
+pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
+    let mut diags = Vec::new();
+    for step in &program.steps {
+        if let Step::Walk(w) = step {
+            verify_walk(w, robot, &mut diags);
+        }
+    }
+    diags
+}
+
+/// Where the feet of cycle `c` are aimed: the trunk pose the gait plans
+/// for the start of that cycle (the stride and turn applied `c` times).
+fn planned_pose(w: &Walk, c: u32) -> Isometry2<f64> {
+    let s = &w.settings;
+    let per_cycle = Isometry2::new(
+        Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride,
+        s.turn,
+    );
+    (0..c).fold(Isometry2::identity(), |pose, _| pose * per_cycle)
+}
+
+/// The nominal trunk pose at time `t` of cycle `c` (world, 2D): following
+/// the plan evenly with balance on, in the recovery phases of a standard
+/// gait, and not at all with balance off and no recovery phase.
+fn trunk_pose(w: &Walk, c: u32, t: f64) -> Isometry2<f64> {
+    let s = &w.settings;
+    let fraction = if w.has_recovery() {
+        let (done, total): (f64, f64) = w
+            .phases
+            .iter()
+            .filter(|p| p.kind == PhaseKind::Recovery)
+            .map(|p| ((t.min(p.end) - p.start).max(0.0), p.duration()))
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if total > 0.0 {
+            done / total
+        } else {
+            0.0
+        }
+    } else if s.balance {
+        t / w.cycle_time()
+    } else {
+        return Isometry2::identity();
+    };
+    let part = Isometry2::new(
+        Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride * fraction,
+        s.turn * fraction,
+    );
+    planned_pose(w, c) * part
+}
+
+fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
+    if w.phases.is_empty() || w.cycle_time() <= 0.0 {
+        return;
+    }
+    let feet = stance_feet(robot);
+    let s = &w.settings;
+    // World footholds at the start of the current cycle, and after it.
+    let mut hold: [Point2<f64>; 6] = feet.map(Point2::from);
+    let mut polygon_reported = vec![false; w.phases.len()];
+    let mut reach_reported = [false; 6];
+    let height = robot.stance.trunk_height_m - robot.foot.radius_m;
+    let cycles = w.cycles.min(10_000);
+    for c in 0..cycles {
+        let next_pose = planned_pose(w, c + 1);
+        let target: [Point2<f64>; 6] = feet.map(|p| next_pose * Point2::from(p));
+        for (k, phase) in w.phases.iter().enumerate() {
+            for t in [phase.start, phase.end] {
+                let pose = trunk_pose(w, c, t);
+                // Feet down during the phase, where they stand at time t.
+                let down: Vec<Vector2<f64>> = (0..6)
+                    .filter(|&i| phase.legs[i].on_ground())
+                    .map(|i| foothold(w, i, &hold, &target, k).coords)
+                    .collect();
+                if !polygon_reported[k] && down.len() >= 3 {
+                    let margin = Polygon::hull(&down).margin(pose.translation.vector);
+                    if margin < 0.0 {
+                        polygon_reported[k] = true;
+                        diags.push(
+                            Diagnostic::error(phase.span, format!("the centre of gravity is outside the support polygon in this phase (margin {:.1} mm)", margin * 1e3))
+                                .label(format!("feet down: {}", legs_text(phase)))
+                                .note(format!("in cycle {} of `walk {}`; the robot would tip over", c + 1, w.gait))
+                                .help("keep feet down on both sides of the body, e.g. a tripod 1-5-3 / 6-2-4"),
+                        );
+                    } else if margin < s.margin_warning {
+                        polygon_reported[k] = true;
+                        diags.push(
+                            Diagnostic::warning(
+                                phase.span,
+                                format!(
+                                    "small static stability margin in this phase: {:.1} mm",
+                                    margin * 1e3
+                                ),
+                            )
+                            .label(format!("feet down: {}", legs_text(phase)))
+                            .note(format!(
+                                "below `margin_warning` ({:.1} mm), in cycle {} of `walk {}`",
+                                s.margin_warning * 1e3,
+                                c + 1,
+                                w.gait
+                            )),
+                        );
+                    }
+                }
+                // Every foot on the ground must be within reach of the trunk.
+                for (i, reported) in reach_reported.iter_mut().enumerate() {
+                    if *reported || !phase.legs[i].on_ground() {
+                        continue;
+                    }
+                    let p = foothold(w, i, &hold, &target, k);
+                    if let Some(why) = out_of_reach(robot, i, pose, p, -height) {
+                        *reported = true;
+                        diags.push(reach_error(w, phase, i, c, &why));
+                    }
+                }
+            }
+            // The swing apex: halfway between footholds, at clearance height.
+            for (i, reported) in reach_reported.iter_mut().enumerate() {
+                if *reported || phase.legs[i] != LegState::Lift {
+                    continue;
+                }
+                let mid = Point2::from((hold[i].coords + target[i].coords) / 2.0);
+                let pose = trunk_pose(w, c, (phase.start + phase.end) / 2.0);
+                if let Some(why) = out_of_reach(robot, i, pose, mid, -height + s.clearance) {
+                    *reported = true;
+                    diags.push(reach_error(w, phase, i, c, &why).note("at the top of its swing"));
+                }
+            }
+        }
+        hold = target;
+    }
+}
+
+/// Where leg `i`, on the ground in phase `k`, stands: on its old foothold
+/// before its place phase in this cycle, on the new one after.
+fn foothold(
+    w: &Walk,
+    i: usize,
+    hold: &[Point2<f64>; 6],
+    target: &[Point2<f64>; 6],
+    k: usize,
+) -> Point2<f64> {
+    let placed_before = w.phases[..k].iter().any(|p| p.legs[i] == LegState::Place);
+    if placed_before {
+        target[i]
+    } else {
+        hold[i]
+    }
+}
+
+fn out_of_reach(
+    robot: &Robot,
+    leg: usize,
+    trunk: Isometry2<f64>,
+    foot: Point2<f64>,
+    z: f64,
+) -> Option<String> {
+    let local = trunk.inverse() * foot;
+    let g = robot.leg_geometry(leg as u8 + 1);
+    g.inverse(Vector3::new(local.x, local.y, z))
+        .err()
+        .map(|u| u.reason.to_string())
+}
+
+fn reach_error(w: &Walk, phase: &Phase, leg: usize, cycle: u32, why: &str) -> Diagnostic {
+    let d = Diagnostic::error(
+        phase.span,
+        format!(
+            "leg {} cannot reach its foothold in this phase: {why}",
+            leg + 1
+        ),
+    )
+    .label(format!("in cycle {} of `walk {}`", cycle + 1, w.gait));
+    if !w.settings.balance && !w.has_recovery() {
+        d.help("with `balance off` the trunk moves only in a `recovery` phase; add one, or turn balance on")
+    } else {
+        d.help("shorten the stride, or step more often")
+    }
+}
+
+fn legs_text(p: &Phase) -> String {
+    let down: Vec<String> = (0..6)
+        .filter(|&i| p.legs[i].on_ground())
+        .map(|i| (i + 1).to_string())
+        .collect();
+    down.join(", ")
+}
