@@ -246,9 +246,16 @@ impl<'a> Checker<'a> {
             // Errors in overrides are reported once, by the caller that parsed them.
             let _ = s.apply(o, true);
         }
-        if let Err(d) = s.check_consistency(span) {
-            self.error(d);
+        // Report a dt / control_period mismatch where one of them is written.
+        let written = items
+            .iter()
+            .find(|i| matches!(i.name.node.as_str(), "dt" | "control_period"));
+        if let Some(item) = written {
+            if let Err(d) = s.check_consistency(item.span) {
+                self.error(d);
+            }
         }
+        let _ = span;
         s
     }
 
@@ -430,9 +437,9 @@ impl<'a> Checker<'a> {
                     Diagnostic::error(
                         p.span,
                         format!(
-                            "only {} foot{} on the ground in this phase{}",
+                            "only {} {} on the ground in this phase{}",
                             down.len(),
-                            if down.len() == 1 { "" } else { "s" },
+                            if down.len() == 1 { "foot" } else { "feet" },
                             if down.is_empty() {
                                 String::new()
                             } else {
@@ -454,23 +461,36 @@ impl<'a> Checker<'a> {
                 span: p.span,
             });
         }
-        for (i, lifted) in up.iter().enumerate() {
-            if let Some(span) = lifted {
-                self.error(
-                    Diagnostic::error(
-                        *span,
-                        format!(
-                            "leg {} is lifted but never put down before the cycle ends",
-                            i + 1
-                        ),
-                    )
-                    .help(format!(
-                        "add `{}n` to a later phase of `{}`",
-                        i + 1,
-                        def.name.node
-                    )),
-                );
-            }
+        // Legs still in the air at the end: one diagnostic per lifting phase.
+        let mut spans: Vec<Span> = up.iter().flatten().copied().collect();
+        spans.sort_by_key(|s| s.start);
+        spans.dedup();
+        for span in spans {
+            let legs: Vec<usize> = (0..LEGS)
+                .filter(|&i| up[i] == Some(span))
+                .map(|i| i + 1)
+                .collect();
+            let names: Vec<String> = legs.iter().map(|l| l.to_string()).collect();
+            let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
+            let (what, verb) = if legs.len() == 1 {
+                ("leg", "is")
+            } else {
+                ("legs", "are")
+            };
+            self.error(
+                Diagnostic::error(
+                    span,
+                    format!(
+                        "{what} {} {verb} lifted but never put down before the cycle ends",
+                        names.join(", ")
+                    ),
+                )
+                .help(format!(
+                    "add `{}` to a later phase of `{}`",
+                    places.join("-"),
+                    def.name.node
+                )),
+            );
         }
         if phases.is_empty() {
             self.error(

@@ -285,16 +285,61 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     }
     // Punctuation first: it is the likeliest fix.
     expected.sort_by_key(|p| !p.starts_with("`") || p.len() > 3);
-    let message = if expected.is_empty() {
-        format!("unexpected {found}")
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let first_word: String = text[line_start..]
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .collect();
+    let mut d;
+    if let Some(kw) = keyword_typo(&first_word) {
+        // `wlak tripod 5 cycles` reads as a setting named `wlak`: say what it is.
+        let start = line_start + text[line_start..].len() - text[line_start..].trim_start().len();
+        return Diagnostic::error(
+            Span::new(file, start, start + first_word.len()),
+            format!("unknown statement `{first_word}`"),
+        )
+        .help(format!("did you mean `{kw}`?"));
+    } else if rest.starts_with('"') {
+        d = Diagnostic::error(span, "this text has no closing `\"`")
+            .help("a quoted text ends on the line it starts");
+    } else if rest.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
+        let len = rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '.' || c == '_'))
+            .unwrap_or(rest.len());
+        let token = &rest[..len];
+        d = Diagnostic::error(
+            Span::new(file, at, at + len),
+            format!("`{token}` is not a number"),
+        )
+        .help("numbers are written like `30`, `0.5`, `-2` or `1e-5`, then a unit");
+    } else if expected == ["end of file"] {
+        d = Diagnostic::error(
+            span,
+            format!("unexpected {found} after the end of the statement"),
+        )
+        .help("write one statement per line, or separate them with `;`");
+    } else if expected.is_empty() {
+        d = Diagnostic::error(span, format!("unexpected {found}"));
     } else {
-        format!("expected {}, found {found}", join_or(&expected))
-    };
-    let mut d = Diagnostic::error(span, message);
+        d = Diagnostic::error(
+            span,
+            format!("expected {}, found {found}", join_or(&expected)),
+        );
+    }
     if expected.contains(&"`}`") {
         d = d.help("every `gait NAME {` block needs a closing `}`");
     }
     d
+}
+
+/// The statement keyword a mistyped first word was probably meant to be.
+fn keyword_typo(word: &str) -> Option<&'static str> {
+    const KEYWORDS: [&str; 7] = ["gait", "phase", "recovery", "group", "walk", "stand", "use"];
+    if word.is_empty() || KEYWORDS.contains(&word) || super::settings::spec(word).is_some() {
+        return None;
+    }
+    super::diagnostic::did_you_mean(word, KEYWORDS)
 }
 
 fn join_or(items: &[&str]) -> String {
