@@ -92,6 +92,7 @@ impl Diagnostic {
         let line = text[line_start..line_end].trim_end_matches('\r');
         let end = self.span.end.clamp(start, line_start + line.len());
         let (shown, caret_at, caret_len) = display_line(line, start - line_start, end - line_start);
+        let (shown, caret_at, caret_len) = window(&shown, caret_at, caret_len);
         let _ = writeln!(out, "{line_no} | {shown}");
         let _ = write!(
             out,
@@ -143,15 +144,65 @@ fn display_line(line: &str, from: usize, to: usize) -> (String, usize, usize) {
     (shown, caret_at, caret_end.saturating_sub(caret_at))
 }
 
+/// Widest source line shown whole; longer ones are cut around the caret.
+const MAX_LINE: usize = 120;
+
+/// A window of at most `MAX_LINE` columns of a long displayed line around
+/// the caret, with `...` where it was cut.
+fn window(shown: &str, caret_at: usize, caret_len: usize) -> (String, usize, usize) {
+    let cols: Vec<(usize, char)> = {
+        let mut col = 0;
+        shown
+            .chars()
+            .map(|c| {
+                let at = col;
+                col += c.width().unwrap_or(0);
+                (at, c)
+            })
+            .collect()
+    };
+    let width = cols.last().map_or(0, |(at, c)| at + c.width().unwrap_or(0));
+    if width <= MAX_LINE {
+        return (shown.to_string(), caret_at, caret_len);
+    }
+    let from = caret_at.saturating_sub(MAX_LINE / 3);
+    let to = from + MAX_LINE;
+    let body: String = cols
+        .iter()
+        .filter(|(at, _)| *at >= from && *at < to)
+        .map(|(_, c)| c)
+        .collect();
+    let (prefix, suffix) = (
+        if from > 0 { "..." } else { "" },
+        if to < width { "..." } else { "" },
+    );
+    let caret_len = caret_len.min(to.saturating_sub(caret_at));
+    (
+        format!("{prefix}{body}{suffix}"),
+        caret_at - from + prefix.len(),
+        caret_len,
+    )
+}
+
+/// Most diagnostics rendered for one run; the rest are counted.
+pub const MAX_SHOWN: usize = 50;
+
 /// Renders many diagnostics, errors and warnings each in source order,
-/// errors first so that they are never lost among warnings.
+/// errors first so that they are never lost among warnings; past
+/// `MAX_SHOWN`, a line says how many more there were.
 pub fn render_all(diags: &[Diagnostic], sources: &Sources) -> String {
     let mut sorted: Vec<&Diagnostic> = diags.iter().collect();
     sorted.sort_by_key(|d| (d.severity, d.span.file, d.span.start));
     let mut out = String::new();
-    for d in sorted {
+    for d in sorted.iter().take(MAX_SHOWN) {
         out.push_str(&d.render(sources));
         out.push('\n');
+    }
+    if sorted.len() > MAX_SHOWN {
+        out.push_str(&format!(
+            "... and {} more not shown\n\n",
+            sorted.len() - MAX_SHOWN
+        ));
     }
     out
 }
@@ -226,6 +277,19 @@ mod tests {
         // "    # 歩行    stride x": the two CJK characters are two columns each.
         assert_eq!(lines[3], "1 |     # 歩行    stride x");
         assert_eq!(lines[4], format!("  | {}^", " ".repeat(4 + 2 + 4 + 4 + 7)));
+    }
+
+    #[test]
+    fn a_very_long_line_is_cut_around_the_caret() {
+        let mut s = Sources::new();
+        let line = format!("{}x{}", "a-".repeat(5000), "-b".repeat(5000));
+        let f = s.add("l.gait", line.clone());
+        let d = Diagnostic::error(Span::new(f, 10_000, 10_001), "m");
+        let out = d.render(&s);
+        let lines: Vec<&str> = out.lines().collect();
+        assert!(lines[3].len() < MAX_LINE + 20, "{}", lines[3]);
+        let caret = lines[4].find('^').unwrap();
+        assert_eq!(lines[3].as_bytes()[caret], b'x', "{out}");
     }
 
     #[test]

@@ -47,6 +47,8 @@ pub struct Source {
     /// The path as the user wrote or sees it (relative paths stay relative).
     pub path: PathBuf,
     pub text: String,
+    /// Byte offset of the start of every line, for O(log n) line lookups.
+    line_starts: Vec<usize>,
 }
 
 /// Every source text of one run, so that diagnostics can quote any of them.
@@ -61,9 +63,14 @@ impl Sources {
     }
 
     pub fn add(&mut self, path: impl Into<PathBuf>, text: impl Into<String>) -> FileId {
+        let text = text.into();
+        let line_starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
         self.files.push(Source {
             path: path.into(),
-            text: text.into(),
+            text,
+            line_starts,
         });
         FileId(self.files.len() as u32 - 1)
     }
@@ -88,14 +95,34 @@ impl Sources {
 
     /// 1-based line and 1-based column (in characters) of a byte offset.
     pub fn line_col(&self, file: FileId, at: usize) -> (usize, usize) {
-        let t = self.text(file);
+        let src = self.get(file);
+        let t = &src.text;
         let mut at = at.min(t.len());
         while !t.is_char_boundary(at) {
             at -= 1;
         }
-        let before = &t[..at];
-        let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        // The last line start at or before `at`.
+        let line = src.line_starts.partition_point(|&s| s <= at);
+        let line_start = src.line_starts[line - 1];
         (line, t[line_start..at].chars().count() + 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_on_line_starts_middles_and_ends() {
+        let mut s = Sources::new();
+        let f = s.add("x", "ab\ncé\n\nx");
+        assert_eq!(s.line_col(f, 0), (1, 1));
+        assert_eq!(s.line_col(f, 2), (1, 3), "the newline itself ends line 1");
+        assert_eq!(s.line_col(f, 3), (2, 1));
+        assert_eq!(s.line_col(f, 5), (2, 2), "inside é rounds down to it");
+        assert_eq!(s.line_col(f, 6), (2, 3), "é is one column");
+        assert_eq!(s.line_col(f, 7), (3, 1));
+        assert_eq!(s.line_col(f, 8), (4, 1));
+        assert_eq!(s.line_col(f, 99), (4, 2), "past the end clamps");
     }
 }

@@ -27,44 +27,77 @@ pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
     diags
 }
 
-/// Where the feet of cycle `c` are aimed: the trunk pose the gait plans
-/// for the start of that cycle (the stride and turn applied `c` times).
-fn planned_pose(w: &Walk, c: u32) -> Isometry2<f64> {
-    let s = &w.settings;
-    let per_cycle = Isometry2::new(
-        Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride,
-        s.turn,
-    );
-    (0..c).fold(Isometry2::identity(), |pose, _| pose * per_cycle)
+/// The nominal trunk motion of a walk, precomputed so that each query is
+/// O(1): files of many thousands of phases stay linear.
+struct Nominal {
+    /// Trunk displacement the gait plans per cycle.
+    per_cycle: Isometry2<f64>,
+    /// How the trunk follows the plan within a cycle.
+    mode: Mode,
+    /// Recovery time completed before each phase starts, s.
+    recovery_before: Vec<f64>,
+    recovery_total: f64,
+    cycle_time: f64,
 }
 
-/// The nominal trunk pose at time `t` of cycle `c` (world, 2D): following
-/// the plan evenly with balance on, in the recovery phases of a standard
-/// gait, and not at all with balance off and no recovery phase.
-fn trunk_pose(w: &Walk, c: u32, t: f64) -> Isometry2<f64> {
-    let s = &w.settings;
-    let fraction = if w.has_recovery() {
-        let (done, total): (f64, f64) = w
-            .phases
-            .iter()
-            .filter(|p| p.kind == PhaseKind::Recovery)
-            .map(|p| ((t.min(p.end) - p.start).max(0.0), p.duration()))
-            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
-        if total > 0.0 {
-            done / total
-        } else {
-            0.0
+enum Mode {
+    /// Balance on, no recovery: evenly along the cycle.
+    Even,
+    /// A standard gait: only during its recovery phases.
+    Recovery,
+    /// Balance off and no recovery: never.
+    Still,
+}
+
+impl Nominal {
+    fn new(w: &Walk) -> Nominal {
+        let s = &w.settings;
+        let mut recovery_before = Vec::with_capacity(w.phases.len());
+        let mut total = 0.0;
+        for p in &w.phases {
+            recovery_before.push(total);
+            if p.kind == PhaseKind::Recovery {
+                total += p.duration();
+            }
         }
-    } else if s.balance {
-        t / w.cycle_time()
-    } else {
-        return Isometry2::identity();
-    };
-    let part = Isometry2::new(
-        Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride * fraction,
-        s.turn * fraction,
-    );
-    planned_pose(w, c) * part
+        let mode = if total > 0.0 {
+            Mode::Recovery
+        } else if s.balance {
+            Mode::Even
+        } else {
+            Mode::Still
+        };
+        Nominal {
+            per_cycle: Isometry2::new(
+                Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride,
+                s.turn,
+            ),
+            mode,
+            recovery_before,
+            recovery_total: total,
+            cycle_time: w.cycle_time(),
+        }
+    }
+
+    /// The trunk pose at time `t` (inside phase `k`) of the cycle that
+    /// starts at the planned pose `start`.
+    fn trunk(&self, w: &Walk, start: Isometry2<f64>, k: usize, t: f64) -> Isometry2<f64> {
+        let fraction = match self.mode {
+            Mode::Still => return Isometry2::identity(),
+            Mode::Even => t / self.cycle_time,
+            Mode::Recovery => {
+                let p = &w.phases[k];
+                let inside = if p.kind == PhaseKind::Recovery {
+                    (t - p.start).max(0.0)
+                } else {
+                    0.0
+                };
+                (self.recovery_before[k] + inside) / self.recovery_total
+            }
+        };
+        let d = self.per_cycle.translation.vector * fraction;
+        start * Isometry2::new(d, self.per_cycle.rotation.angle() * fraction)
+    }
 }
 
 fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
@@ -73,22 +106,31 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
     }
     let feet = stance_feet(robot);
     let s = &w.settings;
+    let nominal = Nominal::new(w);
+    let mut planned = Isometry2::identity();
     // World footholds at the start of the current cycle, and after it.
     let mut hold: [Point2<f64>; 6] = feet.map(Point2::from);
     let mut polygon_reported = vec![false; w.phases.len()];
+    // The phase in which each leg is first put down in a cycle (or never).
+    let first_place: [usize; 6] = std::array::from_fn(|i| {
+        w.phases
+            .iter()
+            .position(|p| p.legs[i] == LegState::Place)
+            .unwrap_or(usize::MAX)
+    });
     let mut reach_reported = [false; 6];
     let height = robot.stance.trunk_height_m - robot.foot.radius_m;
     let cycles = w.cycles.min(10_000);
     for c in 0..cycles {
-        let next_pose = planned_pose(w, c + 1);
+        let next_pose = planned * nominal.per_cycle;
         let target: [Point2<f64>; 6] = feet.map(|p| next_pose * Point2::from(p));
         for (k, phase) in w.phases.iter().enumerate() {
             for t in [phase.start, phase.end] {
-                let pose = trunk_pose(w, c, t);
+                let pose = nominal.trunk(w, planned, k, t);
                 // Feet down during the phase, where they stand at time t.
                 let down: Vec<Vector2<f64>> = (0..6)
                     .filter(|&i| phase.legs[i].on_ground())
-                    .map(|i| foothold(w, i, &hold, &target, k).coords)
+                    .map(|i| foothold(&first_place, i, &hold, &target, k).coords)
                     .collect();
                 if !polygon_reported[k] && down.len() >= 3 {
                     let margin = Polygon::hull(&down).margin(pose.translation.vector);
@@ -125,7 +167,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                     if *reported || !phase.legs[i].on_ground() {
                         continue;
                     }
-                    let p = foothold(w, i, &hold, &target, k);
+                    let p = foothold(&first_place, i, &hold, &target, k);
                     if let Some(why) = out_of_reach(robot, i, pose, p, -height) {
                         *reported = true;
                         diags.push(reach_error(w, phase, i, c, &why));
@@ -138,7 +180,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                     continue;
                 }
                 let mid = Point2::from((hold[i].coords + target[i].coords) / 2.0);
-                let pose = trunk_pose(w, c, (phase.start + phase.end) / 2.0);
+                let pose = nominal.trunk(w, planned, k, (phase.start + phase.end) / 2.0);
                 if let Some(why) = out_of_reach(robot, i, pose, mid, -height + s.clearance) {
                     *reported = true;
                     diags.push(reach_error(w, phase, i, c, &why).note("at the top of its swing"));
@@ -146,20 +188,20 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
             }
         }
         hold = target;
+        planned = next_pose;
     }
 }
 
 /// Where leg `i`, on the ground in phase `k`, stands: on its old foothold
 /// before its place phase in this cycle, on the new one after.
 fn foothold(
-    w: &Walk,
+    first_place: &[usize; 6],
     i: usize,
     hold: &[Point2<f64>; 6],
     target: &[Point2<f64>; 6],
     k: usize,
 ) -> Point2<f64> {
-    let placed_before = w.phases[..k].iter().any(|p| p.legs[i] == LegState::Place);
-    if placed_before {
+    if first_place[i] < k {
         target[i]
     } else {
         hold[i]
