@@ -10,6 +10,8 @@ use crate::error::exit;
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::Error;
+use crate::{engine, report};
+use std::time::Instant;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -45,6 +47,37 @@ enum Command {
         /// Override a setting of every gait, e.g. --set stride=20mm (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+    },
+    /// Run a gait program on the simulated robot and print Table 2 per walk.
+    #[command(after_help = "Examples:\n  gait run gaits/tripod.gait\n  \
+        gait run gaits/tripod.gait --set kx=0.1 --json\n  \
+        gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
+        The robot stands up, runs the program, and holds each walk's last stance for\n\
+        `settle` before measuring its distance. Exit code 1 when the gait file has\n\
+        errors or the robot falls (the trace is still written), 2 for usage or I/O.\n\
+        JSON schema: see the README.")]
+    Run {
+        /// The gait program.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// Override a setting of every gait, e.g. --set kx=0.1 (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Robot description (TOML), instead of the file's `robot`.
+        #[arg(long, value_name = "FILE")]
+        robot: Option<PathBuf>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write one CSV row per control period.
+        #[arg(long, value_name = "OUT.csv")]
+        trace: Option<PathBuf>,
+        /// Write an SVG plot of the error over each walk and over one cycle.
+        #[arg(long, value_name = "OUT.svg")]
+        plot: Option<PathBuf>,
+        /// Print the time spent in collision, step, control and output.
+        #[arg(long)]
+        profile: bool,
     },
     /// Stand the robot in simulation and report how well it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
@@ -132,8 +165,142 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
     }
 }
 
+/// Checks a gait file; prints its diagnostics; the program if it has no error.
+fn compile(file: &Path, opts: &lang::Options) -> Result<(lang::Analysis, lang::Program), Error> {
+    let mut analysis = lang::analyze_file(file, opts)?;
+    eprint!("{}", analysis.render());
+    match analysis.program.take() {
+        Some(p) => Ok((analysis, p)),
+        None => {
+            eprintln!("{}: {}", file.display(), plural(analysis.errors(), "error"));
+            Err(Error::Script(analysis.errors()))
+        }
+    }
+}
+
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    let io = |error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    write(&mut f).map_err(io)
+}
+
+/// Where a span is, as `file:line`.
+fn place(sources: &lang::Sources, span: lang::Span) -> String {
+    let (line, _) = sources.line_col(span.file, span.start);
+    format!("{}:{line}", sources.path(span.file).display())
+}
+
+struct RunArgs {
+    json: bool,
+    trace: Option<PathBuf>,
+    plot: Option<PathBuf>,
+    profile: bool,
+}
+
+fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Error> {
+    let (analysis, program) = compile(file, opts)?;
+    let wall = Instant::now();
+    let run_opts = engine::RunOptions {
+        trace: args.trace.is_some() || args.plot.is_some(),
+        profile: args.profile,
+    };
+    let report = engine::run(&program, &analysis.robot, run_opts)?;
+    let run_time = wall.elapsed();
+    let output_start = Instant::now();
+    for (leg, span, why) in &report.clamps {
+        eprintln!(
+            "warning: leg {leg}'s target was out of reach in the phase at {} and was clamped: {why}",
+            place(&analysis.sources, *span)
+        );
+    }
+    let fault = match &report.outcome {
+        engine::Outcome::Completed => None,
+        engine::Outcome::Fell {
+            t, reason, span, ..
+        } => {
+            let at = span
+                .map(|s| format!(" in the phase at {}", place(&analysis.sources, s)))
+                .unwrap_or_default();
+            Some(format!("the robot fell at t = {t:.2} s{at}: {reason}"))
+        }
+    };
+    if let Some(path) = &args.trace {
+        write_file(path, |f| report::trace::write(&report.trace, f))?;
+    }
+    if let Some(path) = &args.plot {
+        let svg = report::plot::svg(&report.trace, &report.windows).map_err(|e| Error::Io {
+            path: path.clone(),
+            error: std::io::Error::other(e),
+        })?;
+        write_file(path, |f| f.write_all(svg.as_bytes()))?;
+    }
+    let text = if args.json {
+        report::json(&report.walks, fault.clone(), report.sim_time) + "\n"
+    } else {
+        report::table(&report.walks, false)
+    };
+    print(&text)?;
+    if let Some(p) = &report.profile {
+        let output = output_start.elapsed();
+        let per = |d: std::time::Duration, n: u64| d.as_secs_f64() * 1e6 / n.max(1) as f64;
+        let total = run_time.as_secs_f64();
+        eprintln!(
+            "profile: {:.2} s simulated in {:.3} s wall, real-time factor {:.1}\n  \
+             collide {:>8.3} s  ({:.2} us/step)\n  step    {:>8.3} s  ({:.2} us/step)\n  \
+             control {:>8.3} s  ({:.2} us/period)\n  output  {:>8.3} s",
+            report.sim_time,
+            total,
+            report.sim_time / total,
+            p.collide.as_secs_f64(),
+            per(p.collide, p.physics_steps),
+            p.step.as_secs_f64(),
+            per(p.step, p.physics_steps),
+            p.control.as_secs_f64(),
+            per(p.control, p.periods),
+            output.as_secs_f64()
+        );
+    }
+    match fault {
+        Some(f) => {
+            eprintln!("error: {f}");
+            Err(Error::Reported(exit::SCRIPT))
+        }
+        None => Ok(()),
+    }
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
+        Command::Run {
+            file,
+            set,
+            robot,
+            json,
+            trace,
+            plot,
+            profile,
+        } => {
+            let opts = lang::Options {
+                robot,
+                overrides: set,
+            };
+            run_file(
+                &file,
+                &opts,
+                RunArgs {
+                    json,
+                    trace,
+                    plot,
+                    profile,
+                },
+            )
+        }
         Command::Check {
             files,
             phases,

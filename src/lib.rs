@@ -4,9 +4,13 @@
 #![forbid(unsafe_code)]
 
 pub mod cli;
+pub mod control;
+pub mod engine;
 pub mod error;
 pub mod geometry;
 pub mod lang;
+pub mod metrics;
+pub mod report;
 pub mod robot;
 pub mod stand;
 

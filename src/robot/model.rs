@@ -71,6 +71,7 @@ pub struct Model {
     dt: f64,
     contact: [bool; 6],
     trunk_contact: bool,
+    energy: f64,
 }
 
 /// Rotation whose columns are the body axes: x along `along`, y along `hinge`.
@@ -193,6 +194,7 @@ impl Model {
             dt: settings.dt,
             contact: [false; 6],
             trunk_contact: false,
+            energy: 0.0,
         })
     }
 
@@ -216,6 +218,17 @@ impl Model {
     /// `FMax` = stall torque) towards `targets` (kinematic, rad), collision of
     /// feet and trunk with the ground, the ODE step, contacts emptied.
     pub fn step(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), OdeError> {
+        self.drive_and_collide(targets);
+        self.advance()
+    }
+
+    /// The first half of [`Model::step`]: joint controllers and collision.
+    pub fn drive_and_collide(&mut self, targets: &[[f64; 3]; 6]) {
+        self.drive(targets);
+        self.collide();
+    }
+
+    fn drive(&mut self, targets: &[[f64; 3]; 6]) {
         for ((joints, offsets), targets) in self.joints.iter().zip(&self.offset).zip(targets) {
             for ((&joint, offset), target) in joints.iter().zip(offsets).zip(targets) {
                 let angle = self.sim.hinge_angle(joint) + offset;
@@ -223,6 +236,9 @@ impl Model {
                 self.sim.set_hinge_param(joint, Param::Vel, vel);
             }
         }
+    }
+
+    fn collide(&mut self) {
         let ground = self.ground;
         let surface = self.surface;
         // Only the ground collides, with the trunk and the feet (the only other
@@ -239,7 +255,35 @@ impl Model {
                 self.contact[leg] = true;
             }
         }
-        self.sim.step(self.dt)
+    }
+
+    /// The second half of [`Model::step`]: integrate `dt`, empty the
+    /// contacts, and add the joints' mechanical work to [`Model::energy`].
+    pub fn advance(&mut self) -> Result<(), OdeError> {
+        self.sim.step(self.dt)?;
+        let mut power = 0.0;
+        for &j in self.joints.iter().flatten() {
+            let axis = Vector3::from(self.sim.hinge_axis(j));
+            let torque = Vector3::from(self.sim.feedback(j).torque1).dot(&axis);
+            power += (torque * self.sim.hinge_rate(j)).abs();
+        }
+        self.energy += power * self.dt;
+        Ok(())
+    }
+
+    /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.
+    pub fn energy(&self) -> f64 {
+        self.energy
+    }
+
+    /// Trunk roll, pitch and yaw (Z-Y-X), rad.
+    pub fn trunk_attitude(&self) -> [f64; 3] {
+        let r = self.trunk_rotation();
+        [
+            r[(2, 1)].atan2(r[(2, 2)]),
+            (-r[(2, 0)]).clamp(-1.0, 1.0).asin(),
+            r[(1, 0)].atan2(r[(0, 0)]),
+        ]
     }
 
     /// Feet touching the ground in the last step.

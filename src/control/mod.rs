@@ -1,0 +1,11 @@
+//! The controllers above the joints: the balance controller (trunk target
+//! from the CoG error), the swing trajectory of a lifted foot, and contact
+//! debouncing. The joint P controllers live with the model
+//! (`robot::model`), and the walking schedule with the engine.
+pub mod balance;
+pub mod contacts;
+pub mod swing;
+
+pub use balance::Balance;
+pub use contacts::Debounce;
+pub use swing::Swing;

@@ -1,0 +1,146 @@
+//! The paper's performance measures (§2.3, eq. 17–18) and Table 2's columns,
+//! accumulated every control period over a walk's time T, plus distance,
+//! velocity, stability margin, energy and cost of transport.
+
+use serde::{Deserialize, Serialize};
+
+/// Running sums over one walk; no allocation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accumulator {
+    /// ∫ d_euc dt, m·s (eq. 18).
+    area: f64,
+    /// ∫ d_euc² dt, m²·s.
+    square: f64,
+    max: f64,
+    time: f64,
+    min_margin: f64,
+}
+
+impl Default for Accumulator {
+    fn default() -> Self {
+        Accumulator {
+            area: 0.0,
+            square: 0.0,
+            max: 0.0,
+            time: 0.0,
+            min_margin: f64::INFINITY,
+        }
+    }
+}
+
+impl Accumulator {
+    /// One control period of length `dt` with error `d_euc` (m) and static
+    /// stability margin `margin` (m).
+    pub fn sample(&mut self, d_euc: f64, margin: f64, dt: f64) {
+        self.area += d_euc * dt;
+        self.square += d_euc * d_euc * dt;
+        self.max = self.max.max(d_euc);
+        self.time += dt;
+        self.min_margin = self.min_margin.min(margin);
+    }
+
+    /// Mean = e / T, mm.
+    pub fn mean_mm(&self) -> f64 {
+        if self.time > 0.0 {
+            self.area / self.time * 1e3
+        } else {
+            0.0
+        }
+    }
+
+    pub fn rms_mm(&self) -> f64 {
+        if self.time > 0.0 {
+            (self.square / self.time).sqrt() * 1e3
+        } else {
+            0.0
+        }
+    }
+
+    /// e = ∫ d_euc dt, mm·s.
+    pub fn area_mm_s(&self) -> f64 {
+        self.area * 1e3
+    }
+
+    pub fn max_mm(&self) -> f64 {
+        self.max * 1e3
+    }
+
+    pub fn min_margin_mm(&self) -> f64 {
+        if self.min_margin.is_finite() {
+            self.min_margin * 1e3
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One row of Table 2, for one walk: what `gait run --json` prints per walk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkMetrics {
+    pub gait: String,
+    /// The file the gait is defined in.
+    pub file: String,
+    pub cycles: u32,
+    /// T: first phase start to last phase end, s.
+    pub duration_s: f64,
+    /// Trunk displacement along the heading, from the walk's start to the end
+    /// of the settle hold after it, mm.
+    pub distance_mm: f64,
+    /// distance / T, mm/s.
+    pub velocity_mm_s: f64,
+    /// stride / cycle time, mm/s.
+    pub nominal_velocity_mm_s: f64,
+    pub mean_error_mm: f64,
+    pub rms_error_mm: f64,
+    pub area_mm_s: f64,
+    pub max_error_mm: f64,
+    /// Smallest static stability margin of the CoG over T (negative: outside).
+    pub min_stability_margin_mm: f64,
+    /// Trunk rotation about the vertical over the walk and its settle hold,
+    /// counter-clockwise, degrees.
+    pub turn_deg: f64,
+    /// Σ∫|τ·ω| dt over the 18 joints during T, J.
+    pub energy_j: f64,
+    /// energy / (m g distance); 0 when the distance is not positive.
+    pub cost_of_transport: f64,
+    /// Control periods in which some leg's target was out of reach (clamped).
+    pub clamped_periods: u32,
+    pub balance: bool,
+    pub fell: bool,
+}
+
+/// Table 2 as the paper printed it (measured on the real robot).
+pub const PAPER_TABLE_2: [(&str, f64, f64, f64, f64, f64); 3] = [
+    ("tripod", 3.62, 4.98, 60.4, 12.62, 10.0),
+    ("quadruped", 2.02, 2.90, 64.41, 8.38, 5.0),
+    ("pentapod", 5.10, 7.01, 241.49, 19.92, 3.33),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_error_gives_equal_mean_rms_and_max() {
+        let mut a = Accumulator::default();
+        for _ in 0..100 {
+            a.sample(0.004, 0.02, 0.01);
+        }
+        // T = 1 s, d = 4 mm: e = 4 mm·s, mean = RMS = max = 4 mm.
+        assert!((a.area_mm_s() - 4.0).abs() < 1e-9);
+        assert!((a.mean_mm() - 4.0).abs() < 1e-9);
+        assert!((a.rms_mm() - 4.0).abs() < 1e-9);
+        assert!((a.max_mm() - 4.0).abs() < 1e-12);
+        assert!((a.min_margin_mm() - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rms_weighs_large_errors_more_than_the_mean() {
+        let mut a = Accumulator::default();
+        a.sample(0.0, 0.0, 0.5);
+        a.sample(0.002, 0.0, 0.5);
+        // mean 1 mm, RMS sqrt(0.5 · 4) = 1.414 mm.
+        assert!((a.mean_mm() - 1.0).abs() < 1e-9);
+        assert!((a.rms_mm() - 2f64.sqrt()).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,81 @@
+//! Table 2, one row per walk, as text or as the documented JSON.
+
+use serde::Serialize;
+
+use crate::metrics::{WalkMetrics, PAPER_TABLE_2};
+
+/// `gait run --json`: `{"walks":[...], "fell": bool, "sim_time_s": ...}`.
+#[derive(Debug, Serialize)]
+pub struct RunJson<'a> {
+    pub walks: &'a [WalkMetrics],
+    pub fell: bool,
+    /// Why the run stopped early, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fault: Option<String>,
+    pub sim_time_s: f64,
+}
+
+pub fn json(walks: &[WalkMetrics], fault: Option<String>, sim_time_s: f64) -> String {
+    let j = RunJson {
+        walks,
+        fell: fault.is_some(),
+        fault,
+        sim_time_s,
+    };
+    serde_json::to_string(&j).expect("metrics serialise")
+}
+
+/// The paper's row for a gait name, if it is one of Table 2's.
+pub fn paper_row(gait: &str) -> Option<(f64, f64, f64, f64, f64)> {
+    PAPER_TABLE_2
+        .iter()
+        .find(|r| r.0 == gait)
+        .map(|r| (r.1, r.2, r.3, r.4, r.5))
+}
+
+/// Table 2's layout, plus distance, duration and stability margin; with
+/// `paper`, the paper's measured row under each of its three gaits.
+pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
+    let mut out = format!(
+        "{:<22} {:>9} {:>8} {:>11} {:>8} {:>15} {:>10} {:>8} {:>10}\n",
+        "walk",
+        "mean mm",
+        "RMS mm",
+        "area mm·s",
+        "max mm",
+        "velocity mm/s",
+        "distance",
+        "T s",
+        "margin mm"
+    );
+    for w in walks {
+        let name = format!(
+            "{} x{}{}",
+            w.gait,
+            w.cycles,
+            if w.fell { " FELL" } else { "" }
+        );
+        out += &format!(
+            "{:<22} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2} ({:>5.2}) {:>10.1} {:>8.1} {:>10.1}\n",
+            name,
+            w.mean_error_mm,
+            w.rms_error_mm,
+            w.area_mm_s,
+            w.max_error_mm,
+            w.velocity_mm_s,
+            w.nominal_velocity_mm_s,
+            w.distance_mm,
+            w.duration_s,
+            w.min_stability_margin_mm
+        );
+        if paper {
+            if let Some((mean, rms, area, max, v)) = paper_row(&w.gait) {
+                out += &format!(
+                    "{:<22} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2}\n",
+                    "  paper (real robot)", mean, rms, area, max, v
+                );
+            }
+        }
+    }
+    out
+}

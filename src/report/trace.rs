@@ -1,0 +1,63 @@
+//! `--trace out.csv`: one row per control period (columns documented in the
+//! README), written after the run or up to the moment it stopped.
+
+use std::io::{self, Write};
+
+use crate::engine::TraceRow;
+
+/// The CSV header.
+pub fn header() -> String {
+    let mut h = String::from(
+        "t_s,segment,walk,phase,cog_x_mm,cog_y_mm,centroid_x_mm,centroid_y_mm,dx_mm,dy_mm,d_euc_mm,margin_mm,\
+         trunk_x_mm,trunk_y_mm,trunk_z_mm,roll_deg,pitch_deg,yaw_deg",
+    );
+    for kind in ["target", "angle"] {
+        for leg in 1..=6 {
+            for joint in ["coxa", "femur", "tibia"] {
+                h += &format!(",{kind}_{leg}_{joint}_deg");
+            }
+        }
+    }
+    h += ",contacts\n";
+    h
+}
+
+pub fn write(rows: &[TraceRow], out: &mut impl Write) -> io::Result<()> {
+    out.write_all(header().as_bytes())?;
+    const SEGMENTS: [&str; 4] = ["startup", "walk", "settle", "stand"];
+    for r in rows {
+        let mm = |v: f64| v * 1e3;
+        write!(
+            out,
+            "{:.3},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4}",
+            r.t,
+            SEGMENTS[usize::from(r.segment.min(3))],
+            r.walk,
+            r.phase,
+            mm(r.cog[0]),
+            mm(r.cog[1]),
+            mm(r.centroid[0]),
+            mm(r.centroid[1]),
+            mm(r.d[0]),
+            mm(r.d[1]),
+            mm(r.d_euc),
+            mm(r.margin),
+            mm(r.trunk[0]),
+            mm(r.trunk[1]),
+            mm(r.trunk[2]),
+            r.trunk[3].to_degrees(),
+            r.trunk[4].to_degrees(),
+            r.trunk[5].to_degrees(),
+        )?;
+        for q in r.targets.iter().chain(&r.angles).flatten() {
+            write!(out, ",{:.3}", q.to_degrees())?;
+        }
+        let contacts: String = r
+            .contacts
+            .iter()
+            .map(|&c| if c { '1' } else { '0' })
+            .collect();
+        writeln!(out, ",{contacts}")?;
+    }
+    out.flush()
+}
