@@ -10,7 +10,7 @@ use crate::error::exit;
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::Error;
-use crate::{engine, report};
+use crate::{compare, engine, report};
 use std::time::Instant;
 
 #[derive(Debug, Parser)]
@@ -78,6 +78,39 @@ enum Command {
         /// Print the time spent in collision, step, control and output.
         #[arg(long)]
         profile: bool,
+    },
+    /// Run several gait programs and compare their walks, in Table 2's layout.
+    #[command(
+        after_help = "Examples:\n  gait compare gaits/tripod.gait gaits/standard-tripod.gait --paper\n  \
+        gait compare gaits/*.gait --write-baseline base.json\n  \
+        gait compare gaits/*.gait --baseline base.json --tolerance 2\n\n\
+        With --baseline, exits 1 and names every metric that drifted past the tolerance."
+    )]
+    Compare {
+        /// Gait programs to run (each in its own simulation, in parallel).
+        #[arg(required = true, value_name = "FILE")]
+        files: Vec<PathBuf>,
+        /// Put the paper's measured Table 2 rows beside the simulated ones.
+        #[arg(long)]
+        paper: bool,
+        /// Compare every metric with this stored baseline.
+        #[arg(long, value_name = "FILE")]
+        baseline: Option<PathBuf>,
+        /// Store the walks as a baseline.
+        #[arg(long, value_name = "FILE")]
+        write_baseline: Option<PathBuf>,
+        /// Allowed drift from the baseline, in percent of each metric.
+        #[arg(long, default_value_t = 5.0, value_name = "PCT")]
+        tolerance: f64,
+        /// Print the walks as JSON (as `gait run --json`, all files together).
+        #[arg(long)]
+        json: bool,
+        /// Override a setting of every gait (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Robot description (TOML), instead of each file's `robot`.
+        #[arg(long, value_name = "FILE")]
+        robot: Option<PathBuf>,
     },
     /// Stand the robot in simulation and report how well it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
@@ -275,8 +308,111 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     }
 }
 
+struct CompareArgs {
+    paper: bool,
+    baseline: Option<PathBuf>,
+    write_baseline: Option<PathBuf>,
+    tolerance: f64,
+    json: bool,
+}
+
+fn compare(files: &[PathBuf], opts: &lang::Options, args: CompareArgs) -> Result<(), Error> {
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--tolerance must be a percentage of 0 or more, got {}",
+            args.tolerance
+        )));
+    }
+    let baseline = args
+        .baseline
+        .as_deref()
+        .map(compare::Baseline::load)
+        .transpose()?;
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let exe = std::env::current_exe().map_err(|error| Error::Io {
+        path: PathBuf::from("<gait binary>"),
+        error,
+    })?;
+    let runs = compare::run_all(&exe, files, opts, jobs);
+    let mut walks = Vec::new();
+    let mut failed = 0;
+    for r in &runs {
+        match &r.result {
+            Ok((w, fault)) => {
+                walks.extend(w.iter().cloned());
+                if let Some(f) = fault {
+                    eprintln!("error: {}: {f}", r.file.display());
+                    failed += 1;
+                }
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                failed += 1;
+            }
+        }
+    }
+    let text = if args.json {
+        report::json(&walks, None, 0.0) + "\n"
+    } else {
+        report::table(&walks, args.paper)
+    };
+    print(&text)?;
+    if let Some(path) = &args.write_baseline {
+        let b = compare::Baseline {
+            walks: walks.clone(),
+        };
+        write_file(path, |f| f.write_all(b.to_json().as_bytes()))?;
+    }
+    if let Some(b) = &baseline {
+        let drifts = compare::drifts(b, &walks, args.tolerance);
+        for d in &drifts {
+            eprintln!("drift: {d}");
+        }
+        if !drifts.is_empty() {
+            eprintln!(
+                "error: {} drifted from the baseline {}",
+                plural(drifts.len(), "metric"),
+                args.baseline
+                    .as_ref()
+                    .map_or(String::new(), |p| p.display().to_string())
+            );
+            return Err(Error::Reported(exit::SCRIPT));
+        }
+    }
+    if failed > 0 {
+        return Err(Error::Reported(exit::SCRIPT));
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
+        Command::Compare {
+            files,
+            paper,
+            baseline,
+            write_baseline,
+            tolerance,
+            json,
+            set,
+            robot,
+        } => {
+            let opts = lang::Options {
+                robot,
+                overrides: set,
+            };
+            compare(
+                &files,
+                &opts,
+                CompareArgs {
+                    paper,
+                    baseline,
+                    write_baseline,
+                    tolerance,
+                    json,
+                },
+            )
+        }
         Command::Run {
             file,
             set,

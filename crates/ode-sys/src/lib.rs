@@ -147,6 +147,11 @@ extern "C" {
     pub fn dCheckConfiguration(token: *const c_char) -> c_int;
     pub fn dGetConfiguration() -> *const c_char;
 
+    // misc.h: the random generator QuickStep uses to reorder constraints.
+    // Its seed is one process-wide static.
+    pub fn dRandGetSeed() -> std::os::raw::c_ulong;
+    pub fn dRandSetSeed(s: std::os::raw::c_ulong);
+
     // objects.h: world
     pub fn dWorldCreate() -> dWorldID;
     pub fn dWorldDestroy(w: dWorldID);

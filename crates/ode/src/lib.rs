@@ -16,6 +16,15 @@
 //! `!Send`, so it is created, stepped and dropped on one thread. Independent
 //! runs on other threads each build their own `Sim`.
 //!
+//! # Determinism
+//! `dWorldQuickStep` reorders constraints with ODE's random generator, whose
+//! seed is a single process-wide static. Each `Sim` keeps a seed of its own
+//! and steps under a process-wide lock that installs it, steps, and saves it
+//! back; so a `Sim` gives the same result bit for bit whatever other `Sim`s
+//! exist or run on other threads. The price: steps of different `Sim`s never
+//! overlap in time, so run independent simulations in separate processes to
+//! use several cores.
+//!
 //! # Units
 //! SI throughout: metres, kilograms, seconds, radians, newtons, N·m.
 //!
@@ -99,6 +108,10 @@ pub fn configuration() -> String {
 }
 
 static LIVE: AtomicIsize = AtomicIsize::new(0);
+
+/// Held while a world steps: the random seed is global state (see the
+/// crate docs on determinism).
+static STEP_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Number of ODE objects (worlds, spaces, joint groups, bodies, joints, geoms)
 /// that some [`Sim`] in this process has created and not yet destroyed.
@@ -422,6 +435,8 @@ pub struct Sim {
     world: World,
     _thread: ThreadGuard,
     solver: Solver,
+    /// This simulation's state of ODE's random generator.
+    seed: std::os::raw::c_ulong,
     found: Vec<Contact>,
     scratch: [sys::dContactGeom; MAX_CONTACTS_PER_PAIR],
 }
@@ -487,6 +502,7 @@ impl Sim {
             world,
             _thread: thread,
             solver,
+            seed: 0,
             found: Vec::with_capacity(64),
             scratch: [sys::dContactGeom::default(); MAX_CONTACTS_PER_PAIR],
         })
@@ -806,11 +822,21 @@ impl Sim {
 
     /// Advances the world by `dt` seconds, then empties the contact group.
     pub fn step(&mut self, dt: f64) -> Result<(), OdeError> {
-        // SAFETY: live world; ODE's per-thread data is held by `_thread`.
-        let ok = unsafe {
-            match self.solver {
-                Solver::Quick => sys::dWorldQuickStep(self.world.id, dt),
-                Solver::Exact => sys::dWorldStep(self.world.id, dt),
+        let ok = {
+            // A poisoned lock only means another thread panicked mid-step;
+            // the seed it guards is still a plain number.
+            let _turn = STEP_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+            // SAFETY: live world; ODE's per-thread data is held by `_thread`;
+            // the seed calls only read and write ODE's global seed, which the
+            // lock makes ours for the duration of the step.
+            unsafe {
+                sys::dRandSetSeed(self.seed);
+                let ok = match self.solver {
+                    Solver::Quick => sys::dWorldQuickStep(self.world.id, dt),
+                    Solver::Exact => sys::dWorldStep(self.world.id, dt),
+                };
+                self.seed = sys::dRandGetSeed();
+                ok
             }
         };
         // SAFETY: live group; its contact joints are no longer needed.

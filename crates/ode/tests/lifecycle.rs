@@ -123,3 +123,44 @@ fn hinge_motor_drives_the_angle_and_reports_rate() {
     );
     assert!((sim.hinge_rate(j) - 1.0).abs() < 1e-3);
 }
+
+/// A falling, tumbling box on a hinge chain: enough contacts and constraints
+/// for QuickStep's random reordering to matter.
+fn tumble(sim: &mut Sim) -> [f64; 3] {
+    let base = sim.add_body([0.0, 0.0, 0.2], ID, &Mass::solid_box(1.0, 0.1, 0.1, 0.1));
+    sim.add_box([0.1, 0.1, 0.1], base, [0.0; 3]);
+    let arm = sim.add_body([0.1, 0.0, 0.25], ID, &Mass::solid_box(0.2, 0.1, 0.02, 0.02));
+    sim.add_box([0.1, 0.02, 0.02], arm, [0.0; 3]);
+    sim.add_hinge(arm, Some(base), [0.05, 0.0, 0.25], [0.0, 1.0, 0.0]);
+    for _ in 0..800 {
+        sim.collide(|a, b| (a.index() == 0 || b.index() == 0).then_some(GROUND));
+        sim.step(0.001).unwrap();
+    }
+    sim.body_position(arm)
+}
+
+fn fresh() -> Sim {
+    let mut sim = Sim::new(&WorldConfig::default(), Solver::Quick).unwrap();
+    sim.add_plane([0.0, 0.0, 1.0], 0.0);
+    sim
+}
+
+/// Regression: QuickStep's random generator has one global seed, so a
+/// second run in the same process, or a run beside another thread's, used
+/// to differ from the first.
+#[test]
+fn same_scene_gives_the_same_result_bit_for_bit_whatever_else_runs() {
+    let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
+    let first = tumble(&mut fresh());
+    // Another simulation consumes random numbers in between.
+    let _ = tumble(&mut fresh());
+    assert_eq!(tumble(&mut fresh()), first);
+    // And two at once on two threads.
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| tumble(&mut fresh()));
+        let b = s.spawn(|| tumble(&mut fresh()));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert_eq!(a, first);
+    assert_eq!(b, first);
+}

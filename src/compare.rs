@@ -1,0 +1,195 @@
+//! `gait compare`: run several programs in parallel, tabulate their walks,
+//! and compare them with a stored baseline.
+//!
+//! Each file runs in a child process (`gait run --json`), not a thread: ODE
+//! keeps global state (its random seed), so simulations in one process take
+//! turns (see the `ode` crate's docs), while processes truly run side by side.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde::{Deserialize, Serialize};
+
+use crate::lang::Options;
+use crate::metrics::WalkMetrics;
+use crate::Error;
+
+/// The result of running one file.
+#[derive(Debug)]
+pub struct FileRun {
+    pub file: PathBuf,
+    /// The walks, and why the run stopped early if it did; or why it could
+    /// not run at all (the child's stderr).
+    pub result: Result<(Vec<WalkMetrics>, Option<String>), String>,
+}
+
+/// What `gait run --json` prints.
+#[derive(Debug, Deserialize)]
+struct RunOutput {
+    walks: Vec<WalkMetrics>,
+    #[serde(default)]
+    fault: Option<String>,
+}
+
+/// Runs every file with `gait` (the binary at `exe`), up to `jobs` at a
+/// time; results in file order.
+pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Vec<FileRun> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<FileRun>>> =
+        files.iter().map(|_| Default::default()).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, files.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(file) = files.get(i) else { break };
+                let result = run_one(exe, file, opts);
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(FileRun {
+                    file: file.clone(),
+                    result,
+                });
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|s| {
+            s.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every file ran")
+        })
+        .collect()
+}
+
+fn run_one(
+    exe: &Path,
+    file: &Path,
+    opts: &Options,
+) -> Result<(Vec<WalkMetrics>, Option<String>), String> {
+    let mut cmd = Command::new(exe);
+    cmd.arg("run").arg(file).arg("--json");
+    for o in &opts.overrides {
+        cmd.arg("--set").arg(o);
+    }
+    if let Some(r) = &opts.robot {
+        cmd.arg("--robot").arg(r);
+    }
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    match serde_json::from_str::<RunOutput>(stdout.trim()) {
+        Ok(r) => Ok((r.walks, r.fault)),
+        Err(_) => Err(String::from_utf8_lossy(&out.stderr).trim_end().to_string()),
+    }
+}
+
+/// A stored set of walks to compare against (`--write-baseline`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Baseline {
+    pub walks: Vec<WalkMetrics>,
+}
+
+impl Baseline {
+    pub fn load(path: &Path) -> Result<Baseline, Error> {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
+            path: path.to_path_buf(),
+            error,
+        })?;
+        serde_json::from_str(&text).map_err(|e| {
+            Error::Usage(format!(
+                "{}: not a baseline written by `gait compare --write-baseline`: {e}",
+                path.display()
+            ))
+        })
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("baseline serialises") + "\n"
+    }
+}
+
+/// The metrics compared with a baseline, with the absolute difference below
+/// which a change never counts (so that a metric near zero, like the turn of
+/// a straight walk, cannot drift by a large percentage of nothing).
+const COMPARED: [(&str, f64); 10] = [
+    ("mean_error_mm", 0.1),
+    ("rms_error_mm", 0.1),
+    ("area_mm_s", 1.0),
+    ("max_error_mm", 0.5),
+    ("velocity_mm_s", 0.05),
+    ("distance_mm", 1.0),
+    ("min_stability_margin_mm", 0.5),
+    ("turn_deg", 0.5),
+    ("energy_j", 0.05),
+    ("duration_s", 1e-9),
+];
+
+fn metric(w: &WalkMetrics, name: &str) -> f64 {
+    match name {
+        "mean_error_mm" => w.mean_error_mm,
+        "rms_error_mm" => w.rms_error_mm,
+        "area_mm_s" => w.area_mm_s,
+        "max_error_mm" => w.max_error_mm,
+        "velocity_mm_s" => w.velocity_mm_s,
+        "distance_mm" => w.distance_mm,
+        "min_stability_margin_mm" => w.min_stability_margin_mm,
+        "turn_deg" => w.turn_deg,
+        "energy_j" => w.energy_j,
+        "duration_s" => w.duration_s,
+        other => unreachable!("not a compared metric: {other}"),
+    }
+}
+
+/// Every drift past `tolerance_pct`, as a line naming the walk and metric.
+/// Walks are matched by file and gait, in order; missing or extra walks and
+/// falls count as drift too.
+pub fn drifts(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut used = vec![false; walks.len()];
+    for old in &baseline.walks {
+        let found = walks
+            .iter()
+            .enumerate()
+            .find(|(i, w)| !used[*i] && w.file == old.file && w.gait == old.gait);
+        let Some((i, new)) = found else {
+            out.push(format!(
+                "{} ({}): in the baseline but not run",
+                old.gait, old.file
+            ));
+            continue;
+        };
+        used[i] = true;
+        if new.fell != old.fell {
+            out.push(format!(
+                "{} ({}): fell {} -> {}",
+                old.gait, old.file, old.fell, new.fell
+            ));
+        }
+        for (name, floor) in COMPARED {
+            let (a, b) = (metric(old, name), metric(new, name));
+            let diff = (b - a).abs();
+            let limit = (a.abs() * tolerance_pct / 100.0).max(floor);
+            // NaN on either side counts as drift.
+            if diff.is_nan() || diff > limit {
+                let pct = if a != 0.0 {
+                    format!("{:+.1}%", (b - a) / a.abs() * 100.0)
+                } else {
+                    "new".into()
+                };
+                out.push(format!(
+                    "{} ({}): {name} {a:.3} -> {b:.3} ({pct}, tolerance {tolerance_pct}%)",
+                    old.gait, old.file
+                ));
+            }
+        }
+    }
+    for (i, w) in walks.iter().enumerate() {
+        if !used[i] {
+            out.push(format!(
+                "{} ({}): run but not in the baseline",
+                w.gait, w.file
+            ));
+        }
+    }
+    out
+}
