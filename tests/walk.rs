@@ -1,0 +1,264 @@
+//! The walking engine on the shipped gaits: the paper's three walk at their
+//! nominal speed, beat the standard gaits, survive a push, every other gait
+//! walks, the turn turns, and two runs are identical.
+mod common;
+use common::*;
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Mutex, OnceLock};
+
+use gaitscript::engine::{self, Outcome, RunOptions, RunReport};
+use gaitscript::lang::{analyze_file, Options};
+use gaitscript::metrics::WalkMetrics;
+
+/// Runs a shipped gait once per test binary (they are deterministic).
+fn run(file: &str, overrides: &[&str], trace: bool) -> RunReport {
+    static CACHE: OnceLock<Mutex<HashMap<String, RunReport>>> = OnceLock::new();
+    let key = format!("{file} {overrides:?} {trace}");
+    if let Some(r) = CACHE
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .get(&key)
+    {
+        return r.clone();
+    }
+    let opts = Options {
+        robot: None,
+        overrides: overrides.iter().map(|s| s.to_string()).collect(),
+    };
+    let a = analyze_file(&root().join(file), &opts).unwrap();
+    let program = a
+        .program
+        .clone()
+        .unwrap_or_else(|| panic!("{file}: {}", a.render()));
+    let report = engine::run(
+        &program,
+        &a.robot,
+        RunOptions {
+            trace,
+            profile: false,
+        },
+    )
+    .unwrap();
+    CACHE
+        .get()
+        .unwrap()
+        .lock()
+        .unwrap()
+        .insert(key, report.clone());
+    report
+}
+
+fn walk(file: &str) -> WalkMetrics {
+    let r = run(file, &[], false);
+    assert_eq!(r.outcome, Outcome::Completed, "{file}");
+    assert_eq!(r.walks.len(), 1, "{file}");
+    r.walks[0].clone()
+}
+
+fn finite(w: &WalkMetrics) -> bool {
+    [
+        w.duration_s,
+        w.distance_mm,
+        w.velocity_mm_s,
+        w.nominal_velocity_mm_s,
+        w.mean_error_mm,
+        w.rms_error_mm,
+        w.area_mm_s,
+        w.max_error_mm,
+        w.min_stability_margin_mm,
+        w.turn_deg,
+        w.energy_j,
+        w.cost_of_transport,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
+}
+
+/// The issue's bars: nominal velocity within 1 % of Table 2's; measured
+/// velocity (distance after the settle hold, over T) within 8 % of it, and
+/// the distance within 8 % of 5 × 30 mm. 8 % is the issue's allowance for
+/// feet landing a little short or slipping; the nominal 1 % only absorbs
+/// the table's rounding of 10/3 to 3.33.
+#[test]
+fn the_paper_gaits_walk_five_cycles_at_their_nominal_velocity() {
+    for (file, nominal) in [
+        ("gaits/tripod.gait", 10.0),
+        ("gaits/quadruped.gait", 5.0),
+        ("gaits/pentapod.gait", 3.33),
+    ] {
+        let w = walk(file);
+        assert!(!w.fell && finite(&w), "{file}: {w:?}");
+        assert_eq!(w.cycles, 5);
+        assert!(
+            (w.nominal_velocity_mm_s - nominal).abs() <= 0.01 * nominal,
+            "{file}: {w:?}"
+        );
+        assert!(
+            (w.velocity_mm_s - w.nominal_velocity_mm_s).abs() <= 0.08 * w.nominal_velocity_mm_s,
+            "{file}: {w:?}"
+        );
+        assert!(
+            (w.distance_mm - 150.0).abs() <= 0.08 * 150.0,
+            "{file}: {w:?}"
+        );
+        assert_eq!(w.clamped_periods, 0, "{file}: every target reachable");
+        assert!(
+            w.min_stability_margin_mm > 0.0,
+            "{file}: CoG always inside the polygon"
+        );
+    }
+}
+
+/// The paper's comparison: with the balance controller the CoG stays
+/// closer to the support centroid than in the standard gait (balance off,
+/// Recovery phase).
+#[test]
+fn each_balanced_paper_gait_has_a_lower_mean_error_than_its_standard_gait() {
+    for g in ["tripod", "quadruped", "pentapod"] {
+        let balanced = walk(&format!("gaits/{g}.gait"));
+        let standard = walk(&format!("gaits/standard-{g}.gait"));
+        assert!(balanced.balance && !standard.balance);
+        assert!(
+            balanced.mean_error_mm < standard.mean_error_mm,
+            "{g}: balanced {} mm, standard {} mm",
+            balanced.mean_error_mm,
+            standard.mean_error_mm
+        );
+        // The standard gait still walks: its recovery phase pulls the trunk.
+        assert!(
+            (standard.distance_mm - 150.0).abs() <= 0.08 * 150.0,
+            "{g}: {standard:?}"
+        );
+    }
+}
+
+/// A 15 N sideways push for 100 ms, 5 s into the tripod walk: 77 % of what
+/// friction can hold (μ m g = 19 N), enough to move the trunk, not to slide
+/// the feet. The robot must not fall, must be moved by at least 3 mm (else
+/// the test proves nothing), and come back within 1 mm of the unpushed walk
+/// by 3 s later.
+#[test]
+fn the_robot_recovers_from_a_push() {
+    let push = [
+        "push=15N",
+        "push_at=5s",
+        "push_duration=100ms",
+        "push_direction=0deg",
+    ];
+    let pushed = run("gaits/tripod.gait", &push, true);
+    let calm = run("gaits/tripod.gait", &[], true);
+    assert_eq!(pushed.outcome, Outcome::Completed);
+    assert!(!pushed.walks[0].fell);
+    let start = 1.0 + 5.0; // start-up, then 5 s into the walk
+    let dev: Vec<(f64, f64)> = pushed
+        .trace
+        .iter()
+        .zip(&calm.trace)
+        .filter(|(a, _)| a.t >= start && a.t <= start + 3.0)
+        .map(|(a, b)| (a.t, (a.trunk[0] - b.trunk[0]) * 1e3))
+        .collect();
+    let biggest = dev.iter().map(|d| d.1.abs()).fold(0.0, f64::max);
+    assert!(biggest >= 3.0, "the push moved the trunk only {biggest} mm");
+    let last = dev.last().unwrap().1.abs();
+    assert!(
+        last < 1.0,
+        "3 s after the push the trunk is still {last} mm off"
+    );
+    assert!((pushed.walks[0].distance_mm - 150.0).abs() <= 0.08 * 150.0);
+}
+
+#[test]
+fn every_other_shipped_gait_walks_without_falling() {
+    for file in [
+        "gaits/wave.gait",
+        "gaits/ripple.gait",
+        "gaits/crab.gait",
+        "gaits/tripod-to-wave.gait",
+    ] {
+        let r = run(file, &[], false);
+        assert_eq!(r.outcome, Outcome::Completed, "{file}");
+        for w in &r.walks {
+            assert!(!w.fell && finite(w), "{file}: {w:?}");
+            // Each walks at least half its nominal distance in its direction.
+            let nominal = w.nominal_velocity_mm_s * w.duration_s;
+            assert!(w.distance_mm > 0.5 * nominal, "{file}: {w:?}");
+        }
+    }
+    assert_eq!(run("gaits/tripod-to-wave.gait", &[], false).walks.len(), 2);
+}
+
+/// turn.gait says `walk turn 90 deg`; the issue allows ±10 %.
+#[test]
+fn turn_gait_turns_by_the_angle_it_states() {
+    let w = walk("gaits/turn.gait");
+    assert!(
+        (w.turn_deg - 90.0).abs() <= 9.0,
+        "turned {} deg",
+        w.turn_deg
+    );
+    assert!(
+        w.distance_mm.abs() < 10.0,
+        "turning in place, moved {} mm",
+        w.distance_mm
+    );
+}
+
+/// Same program, same binary: the same bytes (rapier's
+/// `issue_868_same_machine_determinism` habit).
+#[test]
+fn two_runs_print_bit_identical_json() {
+    let a = gait(&["run", "gaits/quadruped.gait", "--json"]);
+    let b = gait(&["run", "gaits/quadruped.gait", "--json"]);
+    assert_eq!(a.status.code(), Some(0), "{}", stderr(&a));
+    assert!(!a.stdout.is_empty());
+    assert_eq!(a.stdout, b.stdout);
+}
+
+/// A shove far past what friction holds knocks the robot over: exit 1, a
+/// clear message, `"fell": true`, and the trace written up to the fall.
+#[test]
+fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
+    let trace = std::env::temp_dir().join(format!("gaitscript-fall-{}.csv", std::process::id()));
+    let out = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--json",
+        "--set",
+        "push=200N",
+        "--set",
+        "push_at=2s",
+        "--set",
+        "push_duration=300ms",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.starts_with("error: the robot fell at t = "), "{err}");
+    assert!(err.contains("in the phase at gaits/tripod.gait:"), "{err}");
+    let json: serde_json::Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    assert_eq!(json["fell"], true);
+    assert_eq!(json["walks"][0]["fell"], true);
+    let t_fall = json["sim_time_s"].as_f64().unwrap();
+    let csv = std::fs::read_to_string(&trace).unwrap();
+    let last_t: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    // One row per control period, up to the period in which it fell.
+    assert!(
+        (last_t - t_fall).abs() <= 0.011,
+        "trace ends at {last_t}, fall at {t_fall}"
+    );
+    assert!(t_fall < 5.0, "it fell during the push, not later");
+    let _ = std::fs::remove_file(&trace);
+    let _ = Path::new("");
+}
