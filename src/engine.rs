@@ -122,6 +122,16 @@ enum Kind {
     Stand,
 }
 
+/// What the control half of a period hands to the physics half.
+#[derive(Debug, Clone, Copy)]
+struct Tick {
+    seg: Segment,
+    /// The program step being walked, if any.
+    walk: Option<usize>,
+    phase_no: usize,
+    push: Option<Vector3<f64>>,
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Segment {
     kind: Kind,
@@ -360,6 +370,21 @@ impl<'a> Engine<'a> {
         if self.finished() {
             return;
         }
+        let tick = self.control();
+        self.physics(tick);
+    }
+
+    /// Steps 1–9 of a period on their own, without the physics: for the
+    /// control-tick benchmark. (Repeating it without [`Engine::period`]
+    /// re-applies the same period's corrections.)
+    pub fn control_only(&mut self) {
+        if !self.finished() {
+            let _ = self.control();
+        }
+    }
+
+    /// Steps 1–9: from the model's state to the 18 joint targets.
+    fn control(&mut self) -> Tick {
         let started = self.opts.profile.then(Instant::now);
         let seg = self.segments[self.seg];
         let program = self.program;
@@ -441,13 +466,38 @@ impl<'a> Engine<'a> {
         if self.opts.trace {
             self.trace_row(seg.kind, phase_no, cog, &error, attitude);
         }
-        // 10. The period's physics steps.
         let push = walk.and_then(|(_, w)| self.push_force(w, local));
-        for _ in 0..self.steps_per_period {
+        Tick {
+            seg,
+            walk: walk.map(|(i, _)| i),
+            phase_no,
+            push,
+        }
+    }
+
+    /// Step 10: the period's physics steps with the targets, then the fall
+    /// check and the clock.
+    fn physics(&mut self, tick: Tick) {
+        let Tick {
+            seg,
+            walk,
+            phase_no,
+            push,
+        } = tick;
+        let program = self.program;
+        let walk = walk.and_then(|i| match &program.steps[i] {
+            Step::Walk(w) => Some((i, w)),
+            Step::Stand { .. } => None,
+        });
+        for n in 0..self.steps_per_period {
             if let Some(f) = push {
                 self.model.push_trunk(f);
             }
-            let stepped = if let Some(p) = self.report.profile.as_mut() {
+            let stepped = if n + 1 == self.steps_per_period {
+                // Joint power is sampled once per period (see Model).
+                self.model
+                    .step_sampling_power(&self.targets, self.control_period)
+            } else if let Some(p) = self.report.profile.as_mut() {
                 let a = Instant::now();
                 self.model.drive_and_collide(&self.targets);
                 let b = Instant::now();

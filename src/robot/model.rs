@@ -152,7 +152,6 @@ impl Model {
                 sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
                 sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
                 sim.set_hinge_param(joint, Param::FMax, robot.servo.stall_torque_nm);
-                sim.enable_feedback(joint);
                 segments[leg][j] = body;
                 joints[leg][j] = Some(joint);
                 parent = body;
@@ -257,18 +256,35 @@ impl Model {
         }
     }
 
-    /// The second half of [`Model::step`]: integrate `dt`, empty the
-    /// contacts, and add the joints' mechanical work to [`Model::energy`].
+    /// The second half of [`Model::step`]: integrate `dt`, empty the contacts.
     pub fn advance(&mut self) -> Result<(), OdeError> {
-        self.sim.step(self.dt)?;
+        self.sim.step(self.dt)
+    }
+
+    /// Like [`Model::step`], and samples the joints' mechanical power
+    /// Σ|τ·ω| in this step, adding `power × weight_s` to [`Model::energy`].
+    /// Reading joint torques needs ODE's joint feedback, which costs a few
+    /// percent of a step, so the engine samples once per control period
+    /// (weight: the control period) instead of every physics step.
+    pub fn step_sampling_power(
+        &mut self,
+        targets: &[[f64; 3]; 6],
+        weight_s: f64,
+    ) -> Result<(), OdeError> {
+        for &j in self.joints.iter().flatten() {
+            self.sim.enable_feedback(j);
+        }
+        self.drive_and_collide(targets);
+        let stepped = self.advance();
         let mut power = 0.0;
         for &j in self.joints.iter().flatten() {
             let axis = Vector3::from(self.sim.hinge_axis(j));
             let torque = Vector3::from(self.sim.feedback(j).torque1).dot(&axis);
             power += (torque * self.sim.hinge_rate(j)).abs();
+            self.sim.disable_feedback(j);
         }
-        self.energy += power * self.dt;
-        Ok(())
+        self.energy += power * weight_s;
+        stepped
     }
 
     /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.

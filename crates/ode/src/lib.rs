@@ -702,6 +702,8 @@ impl Sim {
     }
 
     /// Asks ODE to record this joint's forces every step (see [`Sim::feedback`]).
+    /// Recording costs a few percent of a step for a robot's worth of joints:
+    /// switch it on only for the steps whose forces are read.
     pub fn enable_feedback(&mut self, j: Joint) {
         let id = self.joint_id(j);
         let fb: *mut sys::dJointFeedback = &mut *self.world.feedback[j.index()];
@@ -709,6 +711,13 @@ impl Sim {
         // is destroyed (World::drop), so ODE never writes to a freed address;
         // the box itself never moves even when the Vec grows.
         unsafe { sys::dJointSetFeedback(id, fb) };
+    }
+
+    /// Stops recording this joint's forces (the last ones stay readable).
+    pub fn disable_feedback(&mut self, j: Joint) {
+        let id = self.joint_id(j);
+        // SAFETY: live joint; a null feedback pointer turns recording off.
+        unsafe { sys::dJointSetFeedback(id, std::ptr::null_mut()) };
     }
 
     /// The forces of the last step, if feedback was enabled for `j`.
