@@ -20,12 +20,15 @@ build: deps
 	$(CARGO) build --release
 
 run: build
-	./target/release/gait stand --seconds 5
+	./target/release/gait run gaits/tripod.gait --plot tripod.svg
+	@echo "make: wrote tripod.svg (d_euc over the walk and over one cycle)"
 
 test: deps
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) test --workspace
+	$(CARGO) run --quiet --example walk -- gaits/tripod.gait
+	$(CARGO) run --quiet --example custom_gait
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
 
