@@ -112,6 +112,19 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         robot: Option<PathBuf>,
     },
+    /// Explore and edit gaits at a prompt (or run a script piped to stdin).
+    #[command(
+        after_help = "Examples:\n  gait repl gaits/tripod.gait\n  gait repl < session.txt\n\n\
+        Type statements of the language, `walk GAIT N cycles`, or commands (`:help`).\n\
+        History is kept in $GAIT_HISTORY, else $XDG_DATA_HOME/gaitscript/history\n\
+        (~/.local/share/gaitscript/history). With stdin piped, the exit code is 1 if\n\
+        any input failed."
+    )]
+    Repl {
+        /// Gait files whose gaits and groups to load first.
+        #[arg(value_name = "FILE")]
+        files: Vec<PathBuf>,
+    },
     /// Stand the robot in simulation and report how well it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
@@ -387,6 +400,10 @@ fn compare(files: &[PathBuf], opts: &lang::Options, args: CompareArgs) -> Result
 
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
+        Command::Repl { files } => match crate::repl::main(&files) {
+            0 => Ok(()),
+            code => Err(Error::Reported(code)),
+        },
         Command::Compare {
             files,
             paper,

@@ -20,6 +20,7 @@
 //! After start-up the tick allocates nothing: all state is in fixed arrays,
 //! and the trace buffer is reserved for the whole run up front.
 
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Rotation2, Vector2, Vector3};
@@ -158,8 +159,10 @@ struct WalkState {
 }
 
 /// The engine: a model, a program, and where the run is.
-pub struct Engine<'a> {
-    program: &'a Program,
+pub struct Engine {
+    /// Shared, so that a period can read the program while it changes the
+    /// engine's state (an `Rc` clone is a count, not an allocation).
+    program: Rc<Program>,
     model: Model,
     legs: [LegGeometry; 6],
     stance_height: f64,
@@ -187,6 +190,10 @@ pub struct Engine<'a> {
     place_of: Vec<Vec<[usize; 6]>>,
     opts: RunOptions,
     report: RunReport,
+    /// The state at the start of the latest period (what `--trace` writes).
+    last: Option<TraceRow>,
+    /// Control periods run so far.
+    periods: u64,
 }
 
 fn rot2(yaw: f64) -> Rotation2<f64> {
@@ -210,8 +217,10 @@ pub fn sim_settings(program: &Program) -> SimSettings {
     }
 }
 
-impl<'a> Engine<'a> {
-    pub fn new(program: &'a Program, robot: &Robot, opts: RunOptions) -> Result<Engine<'a>, Error> {
+impl Engine {
+    pub fn new(program: &Program, robot: &Robot, opts: RunOptions) -> Result<Engine, Error> {
+        let program = Rc::new(program.clone());
+        let program = &program;
         let sim = sim_settings(program);
         let model = Model::build(robot, &sim)?;
         let first = program
@@ -264,7 +273,7 @@ impl<'a> Engine<'a> {
         let legs = std::array::from_fn(|i| robot.leg_geometry(i as u8 + 1));
         let targets = model.joint_angles();
         let mut engine = Engine {
-            program,
+            program: Rc::clone(program),
             legs,
             stance_height: robot.stance.trunk_height_m,
             ground_z: robot.foot.radius_m,
@@ -301,6 +310,8 @@ impl<'a> Engine<'a> {
                 clamps: Vec::new(),
             },
             model,
+            last: None,
+            periods: 0,
         };
         engine.capture_pose();
         engine.apply_settings(first);
@@ -342,6 +353,27 @@ impl<'a> Engine<'a> {
         &self.model
     }
 
+    /// The state at the start of the latest period: time, segment, walk and
+    /// phase, CoG, support centroid, error, trunk pose, joints, contacts.
+    pub fn last(&self) -> Option<&TraceRow> {
+        self.last.as_ref()
+    }
+
+    /// Control periods run so far.
+    pub fn periods(&self) -> u64 {
+        self.periods
+    }
+
+    /// Walks measured so far.
+    pub fn walks(&self) -> &[WalkMetrics] {
+        &self.report.walks
+    }
+
+    /// How the run stands: completed (so far) or fallen.
+    pub fn outcome(&self) -> &Outcome {
+        &self.report.outcome
+    }
+
     /// Whether the run is over (completed or fallen).
     pub fn finished(&self) -> bool {
         self.seg >= self.segments.len() || self.report.outcome != Outcome::Completed
@@ -372,6 +404,7 @@ impl<'a> Engine<'a> {
         }
         let tick = self.control();
         self.physics(tick);
+        self.periods += 1;
     }
 
     /// Steps 1–9 of a period on their own, without the physics: for the
@@ -387,7 +420,7 @@ impl<'a> Engine<'a> {
     fn control(&mut self) -> Tick {
         let started = self.opts.profile.then(Instant::now);
         let seg = self.segments[self.seg];
-        let program = self.program;
+        let program = Rc::clone(&self.program);
         if self.k == 0 {
             self.enter(seg.kind);
         }
@@ -463,9 +496,7 @@ impl<'a> Engine<'a> {
                 p.periods += 1;
             }
         }
-        if self.opts.trace {
-            self.trace_row(seg.kind, phase_no, cog, &error, attitude);
-        }
+        self.trace_row(seg.kind, phase_no, cog, &error, attitude);
         let push = walk.and_then(|(_, w)| self.push_force(w, local));
         Tick {
             seg,
@@ -484,7 +515,7 @@ impl<'a> Engine<'a> {
             phase_no,
             push,
         } = tick;
-        let program = self.program;
+        let program = Rc::clone(&self.program);
         let walk = walk.and_then(|i| match &program.steps[i] {
             Step::Walk(w) => Some((i, w)),
             Step::Stand { .. } => None,
@@ -541,7 +572,8 @@ impl<'a> Engine<'a> {
         match kind {
             Kind::Startup => {}
             Kind::Walk(i) => {
-                let Step::Walk(w) = &self.program.steps[i] else {
+                let program = Rc::clone(&self.program);
+                let Step::Walk(w) = &program.steps[i] else {
                     return;
                 };
                 self.apply_settings(&w.settings);
@@ -745,7 +777,8 @@ impl<'a> Engine<'a> {
     }
 
     fn close_walk(&mut self, ws: WalkState) {
-        let Some(Step::Walk(w)) = self.walk_step_of(&ws) else {
+        let program = Rc::clone(&self.program);
+        let Some(Step::Walk(w)) = self.walk_step_index().map(|i| &program.steps[i]) else {
             return;
         };
         let moved = self.model.trunk_position() - ws.start_pos;
@@ -779,15 +812,14 @@ impl<'a> Engine<'a> {
         });
     }
 
-    /// The program step of the walk now being measured (the walk or settle
-    /// segment just passed).
-    fn walk_step_of(&self, _ws: &WalkState) -> Option<&'a Step> {
-        let program = self.program;
+    /// The index of the program step being measured: the walk or settle
+    /// segment just passed.
+    fn walk_step_index(&self) -> Option<usize> {
         self.segments[..=self.seg.min(self.segments.len() - 1)]
             .iter()
             .rev()
             .find_map(|s| match s.kind {
-                Kind::Walk(i) | Kind::Settle(i) => Some(&program.steps[i]),
+                Kind::Walk(i) | Kind::Settle(i) => Some(i),
                 _ => None,
             })
     }
@@ -835,7 +867,8 @@ impl<'a> Engine<'a> {
             angles: self.model.joint_angles(),
             contacts: self.contacts,
         };
-        if self.report.trace.len() < self.report.trace.capacity() {
+        self.last = Some(row);
+        if self.opts.trace && self.report.trace.len() < self.report.trace.capacity() {
             self.report.trace.push(row);
         }
     }

@@ -11,6 +11,7 @@ pub mod error;
 pub mod geometry;
 pub mod lang;
 pub mod metrics;
+pub mod repl;
 pub mod report;
 pub mod robot;
 pub mod stand;

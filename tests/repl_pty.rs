@@ -1,0 +1,76 @@
+//! `gait repl` on a pseudo-terminal, as a person types: a multi-line block,
+//! tab completion of a gait name, the up arrow recalling history (kept in
+//! the history file across sessions), and Ctrl-C stopping a walk while the
+//! REPL goes on.
+use std::process::Command;
+use std::time::Duration;
+
+use expectrl::{ControlCode, Session};
+
+#[test]
+fn typing_at_the_prompt() {
+    let dir = std::env::temp_dir().join(format!("gaitscript-pty-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let history = dir.join("history");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
+    cmd.arg("repl")
+        .current_dir(&dir)
+        .env("GAIT_HISTORY", &history)
+        .env("TERM", "xterm");
+    let mut p = Session::spawn(cmd).unwrap();
+    // Generous: a debug build on a loaded 2-core machine; nothing here waits
+    // for longer than a short walk.
+    p.set_expect_timeout(Some(Duration::from_secs(60)));
+    p.expect("gait> ").unwrap();
+
+    // A block over several lines continues until its braces balance.
+    for line in [
+        "gait tripod_a {",
+        "  phase 1-5-3 for 1 s",
+        "  phase 1n-5n-3n",
+        "  phase 6-2-4 for 1 s",
+        "  phase 6n-2n-4n",
+        "}",
+    ] {
+        p.send_line(line).unwrap();
+    }
+    p.expect("ok: gait tripod_a").unwrap();
+    p.expect("gait> ").unwrap();
+
+    // Tab completes the gait's name: `trip` becomes `tripod_a`, and the walk
+    // runs (an incomplete name would be an unknown gait).
+    p.send("walk trip").unwrap();
+    p.send("\t").unwrap();
+    p.send_line(" 1 cycle").unwrap();
+    p.expect("tripod_a x1 ").unwrap();
+    p.expect("gait> ").unwrap();
+
+    // The up arrow brings the walk back; Enter runs it again.
+    p.send("\x1b[A").unwrap();
+    p.send("\r").unwrap();
+    p.expect("tripod_a x1 ").unwrap();
+    p.expect("gait> ").unwrap();
+
+    // Ctrl-C during a long walk stops it and the REPL stays.
+    p.send_line("walk tripod_a 500 cycles").unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    p.send(ControlCode::EndOfText).unwrap();
+    p.expect("interrupted at t = ").unwrap();
+    p.expect("gait> ").unwrap();
+    p.send_line(":show gaits").unwrap();
+    p.expect("gaits defined here: tripod_a").unwrap();
+
+    p.send_line(":quit").unwrap();
+    p.expect(expectrl::Eof).unwrap();
+    let kept = std::fs::read_to_string(&history).unwrap();
+    assert!(
+        kept.contains("walk tripod_a 1 cycle"),
+        "history file: {kept}"
+    );
+    assert!(
+        kept.contains("walk tripod_a 500 cycles"),
+        "history file: {kept}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
