@@ -9,6 +9,7 @@ pub mod control;
 pub mod engine;
 pub mod error;
 pub mod geometry;
+pub mod hw;
 pub mod lang;
 pub mod metrics;
 pub mod repl;

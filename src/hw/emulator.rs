@@ -1,0 +1,507 @@
+//! `gait emulate`: an AX-12 bus on a pseudo-terminal. It answers Protocol
+//! 1.0 like the robot's 18 servos — control table, PING, READ_DATA,
+//! WRITE_DATA, REG_WRITE/ACTION, SYNC_WRITE, RESET, checksums, status error
+//! bits, status return level, return delay, angle and torque limits, and a
+//! first-order motion at the moving speed — and injects faults on request.
+
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use serialport::{SerialPort, TTYPort};
+
+use super::protocol::{self, error_bit, instr, Parsed};
+
+/// What can be made to go wrong, and from when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fault {
+    pub kind: FaultKind,
+    /// The servo it affects (`None`: every servo; unused for `disappear`).
+    pub id: Option<u8>,
+    /// Seconds after the first packet.
+    pub after_s: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultKind {
+    /// Never answer.
+    Drop,
+    /// Answer with a wrong checksum.
+    Corrupt,
+    /// Answer 50 ms late, past any sane timeout.
+    Delay,
+    /// Set an error bit in every status.
+    Overload,
+    Overheat,
+    Voltage,
+    /// Close the link: the port is gone.
+    Disappear,
+}
+
+impl Fault {
+    /// `KIND[:id=N][:after=SECONDS]`, e.g. `overload:id=7:after=3`.
+    pub fn parse(spec: &str) -> Result<Fault, String> {
+        let mut parts = spec.split(':');
+        let kind = match parts.next().unwrap_or_default() {
+            "drop" => FaultKind::Drop,
+            "corrupt" => FaultKind::Corrupt,
+            "delay" => FaultKind::Delay,
+            "overload" => FaultKind::Overload,
+            "overheat" => FaultKind::Overheat,
+            "voltage" => FaultKind::Voltage,
+            "disappear" => FaultKind::Disappear,
+            other => {
+                return Err(format!(
+                    "unknown fault `{other}`: use drop, corrupt, delay, overload, overheat, voltage or disappear"
+                ))
+            }
+        };
+        let mut fault = Fault {
+            kind,
+            id: None,
+            after_s: 0.0,
+        };
+        for p in parts {
+            match p.split_once('=') {
+                Some(("id", v)) => {
+                    fault.id = Some(
+                        v.parse()
+                            .map_err(|_| format!("`{p}`: id must be 1 to 253"))?,
+                    )
+                }
+                Some(("after", v)) => {
+                    fault.after_s = v
+                        .trim_end_matches('s')
+                        .parse()
+                        .map_err(|_| format!("`{p}`: after takes seconds"))?
+                }
+                _ => return Err(format!("`{p}` in `{spec}`: expected id=N or after=SECONDS")),
+            }
+        }
+        Ok(fault)
+    }
+}
+
+/// Goal positions one servo received.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Goals {
+    pub count: u64,
+    pub min: u16,
+    pub max: u16,
+}
+
+/// What `--stats` writes on exit.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Stats {
+    pub packets: BTreeMap<String, u64>,
+    pub bytes_in: u64,
+    pub bytes_out: u64,
+    pub checksum_errors: u64,
+    pub goals: BTreeMap<u8, Goals>,
+    /// The angle limits each servo was given (CW, CCW ticks).
+    pub limits: BTreeMap<u8, (u16, u16)>,
+}
+
+const TABLE: usize = 50;
+
+struct Servo {
+    table: [u8; TABLE],
+    /// Present position, ticks (fractional while moving).
+    pos: f64,
+    registered: Option<(u8, Vec<u8>)>,
+}
+
+fn u16_at(t: &[u8], a: usize) -> u16 {
+    u16::from_le_bytes([t[a], t[a + 1]])
+}
+
+impl Servo {
+    fn new(id: u8) -> Servo {
+        let mut t = [0u8; TABLE];
+        t[0] = 12; // model number 12: AX-12
+        t[2] = 24; // firmware
+        t[3] = id;
+        t[4] = 1; // 1 Mbps
+        t[5] = 250; // return delay 500 µs
+        t[6..8].copy_from_slice(&0u16.to_le_bytes());
+        t[8..10].copy_from_slice(&1023u16.to_le_bytes());
+        t[11] = 70; // temperature limit
+        t[12] = 60; // 6.0 V
+        t[13] = 140; // 14.0 V
+        t[14..16].copy_from_slice(&1023u16.to_le_bytes());
+        t[16] = 2; // answer everything
+        t[34..36].copy_from_slice(&1023u16.to_le_bytes());
+        t[30..32].copy_from_slice(&512u16.to_le_bytes());
+        t[36..38].copy_from_slice(&512u16.to_le_bytes());
+        t[42] = 120; // 12.0 V
+        t[43] = 35; // 35 °C
+        Servo {
+            table: t,
+            pos: 512.0,
+            registered: None,
+        }
+    }
+
+    /// Moves towards the goal at the moving speed for `dt` seconds.
+    fn advance(&mut self, dt: f64) {
+        let t = &mut self.table;
+        if t[24] == 0 {
+            return; // torque off: limp
+        }
+        let goal = f64::from(u16_at(t, 30));
+        let speed = u16_at(t, 32) & 0x3FF;
+        // 1 unit = 0.111 rpm; 0 = the no-load maximum, 114 rpm.
+        let rpm = if speed == 0 {
+            114.0
+        } else {
+            f64::from(speed) * 0.111
+        };
+        let ticks_per_s = rpm * 6.0 * 1024.0 / 300.0;
+        let step = ticks_per_s * dt;
+        self.pos += (goal - self.pos).clamp(-step, step);
+        let p = self.pos.round() as u16;
+        t[36..38].copy_from_slice(&p.to_le_bytes());
+        t[46] = u8::from((goal - self.pos).abs() > 0.5);
+    }
+
+    /// Writes `data` at `addr`; returns the error bits (range, angle limit).
+    fn write(&mut self, addr: usize, data: &[u8], stats: &mut Stats) -> u8 {
+        if addr + data.len() > TABLE || addr < 3 {
+            return error_bit::RANGE;
+        }
+        let mut err = 0;
+        if (addr..addr + data.len()).contains(&30) && addr + data.len() >= 32 {
+            let goal = u16::from_le_bytes([data[30 - addr], data[31 - addr]]);
+            let (cw, ccw) = (u16_at(&self.table, 6), u16_at(&self.table, 8));
+            let g = stats.goals.entry(self.table[3]).or_insert(Goals {
+                count: 0,
+                min: u16::MAX,
+                max: 0,
+            });
+            g.count += 1;
+            g.min = g.min.min(goal);
+            g.max = g.max.max(goal);
+            if goal < cw || goal > ccw {
+                err |= error_bit::ANGLE_LIMIT;
+            }
+        }
+        self.table[addr..addr + data.len()].copy_from_slice(data);
+        if addr <= 9 && addr + data.len() > 6 {
+            stats.limits.insert(
+                self.table[3],
+                (u16_at(&self.table, 6), u16_at(&self.table, 8)),
+            );
+        }
+        err
+    }
+}
+
+/// The emulator's state: 18 servos, the faults, the statistics.
+pub struct Emulator {
+    servos: BTreeMap<u8, Servo>,
+    faults: Vec<Fault>,
+    pub stats: Stats,
+    started: Option<Instant>,
+    last_motion: Instant,
+}
+
+impl Emulator {
+    pub fn new(ids: impl IntoIterator<Item = u8>, faults: Vec<Fault>) -> Emulator {
+        Emulator {
+            servos: ids.into_iter().map(|id| (id, Servo::new(id))).collect(),
+            faults,
+            stats: Stats::default(),
+            started: None,
+            last_motion: Instant::now(),
+        }
+    }
+
+    fn active(&self, kind: FaultKind, id: u8) -> bool {
+        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        self.faults
+            .iter()
+            .any(|f| f.kind == kind && f.id.is_none_or(|i| i == id) && t >= f.after_s)
+    }
+
+    /// Whether the link should now close (`disappear`).
+    pub fn gone(&self) -> bool {
+        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        self.started.is_some()
+            && self
+                .faults
+                .iter()
+                .any(|f| f.kind == FaultKind::Disappear && t >= f.after_s)
+    }
+
+    /// Handles every whole packet in `buf` (consumed), appending replies to `out`.
+    pub fn handle(&mut self, buf: &mut Vec<u8>, out: &mut Vec<u8>) {
+        let now = Instant::now();
+        let dt = (now - self.last_motion).as_secs_f64();
+        self.last_motion = now;
+        for s in self.servos.values_mut() {
+            s.advance(dt);
+        }
+        loop {
+            match protocol::parse(buf) {
+                Parsed::Incomplete => return,
+                Parsed::Garbage(n) => {
+                    buf.drain(..n);
+                }
+                Parsed::BadChecksum(id, n) => {
+                    buf.drain(..n);
+                    self.stats.checksum_errors += 1;
+                    self.stats.bytes_in += n as u64;
+                    if self.servos.contains_key(&id) {
+                        self.reply(id, error_bit::CHECKSUM, &[], out);
+                    }
+                }
+                Parsed::Packet(p, n) => {
+                    buf.drain(..n);
+                    self.started.get_or_insert(now);
+                    self.stats.bytes_in += n as u64;
+                    *self
+                        .stats
+                        .packets
+                        .entry(instr::name(p.code).to_string())
+                        .or_default() += 1;
+                    self.execute(p, out);
+                }
+            }
+        }
+    }
+
+    fn execute(&mut self, p: protocol::Packet, out: &mut Vec<u8>) {
+        let broadcast = p.id == protocol::BROADCAST;
+        if p.code == instr::SYNC_WRITE {
+            let [addr, len, rest @ ..] = p.params.as_slice() else {
+                return;
+            };
+            for chunk in rest.chunks(usize::from(*len) + 1) {
+                if let (Some((&id, data)), Some(stats)) =
+                    (chunk.split_first(), Some(&mut self.stats))
+                {
+                    if let Some(s) = self.servos.get_mut(&id) {
+                        s.write(usize::from(*addr), data, stats);
+                    }
+                }
+            }
+            return;
+        }
+        if p.code == instr::ACTION {
+            for s in self.servos.values_mut() {
+                if let Some((addr, data)) = s.registered.take() {
+                    s.write(usize::from(addr), &data, &mut self.stats);
+                }
+            }
+            return;
+        }
+        let ids: Vec<u8> = if broadcast {
+            self.servos.keys().copied().collect()
+        } else {
+            vec![p.id]
+        };
+        for id in ids {
+            let Some(s) = self.servos.get_mut(&id) else {
+                continue;
+            };
+            let (err, data) = match p.code {
+                instr::PING => (0, Vec::new()),
+                instr::READ => match p.params.as_slice() {
+                    [addr, len] if usize::from(*addr) + usize::from(*len) <= TABLE => (
+                        0,
+                        s.table[usize::from(*addr)..usize::from(*addr) + usize::from(*len)]
+                            .to_vec(),
+                    ),
+                    _ => (error_bit::RANGE, Vec::new()),
+                },
+                instr::WRITE => match p.params.split_first() {
+                    Some((addr, data)) => (
+                        s.write(usize::from(*addr), data, &mut self.stats),
+                        Vec::new(),
+                    ),
+                    None => (error_bit::INSTRUCTION, Vec::new()),
+                },
+                instr::REG_WRITE => match p.params.split_first() {
+                    Some((addr, data)) => {
+                        s.registered = Some((*addr, data.to_vec()));
+                        (0, Vec::new())
+                    }
+                    None => (error_bit::INSTRUCTION, Vec::new()),
+                },
+                instr::RESET => {
+                    *s = Servo::new(id);
+                    (0, Vec::new())
+                }
+                _ => (error_bit::INSTRUCTION, Vec::new()),
+            };
+            // Status return level: 0 answers PING only, 1 PING and READ, 2 all.
+            let level = s.table[16];
+            let answers =
+                p.code == instr::PING || level >= 2 || (level == 1 && p.code == instr::READ);
+            let delay = Duration::from_micros(2 * u64::from(s.table[5]));
+            if broadcast || !answers {
+                continue;
+            }
+            std::thread::sleep(delay);
+            self.reply(id, err, &data, out);
+        }
+    }
+
+    fn reply(&mut self, id: u8, mut err: u8, data: &[u8], out: &mut Vec<u8>) {
+        if self.active(FaultKind::Drop, id) {
+            return;
+        }
+        if self.active(FaultKind::Overload, id) {
+            err |= error_bit::OVERLOAD;
+        }
+        if self.active(FaultKind::Overheat, id) {
+            err |= error_bit::OVERHEATING;
+        }
+        if self.active(FaultKind::Voltage, id) {
+            err |= error_bit::INPUT_VOLTAGE;
+        }
+        let mut packet = protocol::packet(id, err, data);
+        if self.active(FaultKind::Corrupt, id) {
+            let last = packet.len() - 1;
+            packet[last] ^= 0x5A;
+        }
+        if self.active(FaultKind::Delay, id) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        self.stats.bytes_out += packet.len() as u64;
+        out.extend_from_slice(&packet);
+    }
+}
+
+/// Serves the emulator on a new pseudo-terminal whose slave end is linked
+/// at `link`, until `stop` is set or a `disappear` fault closes it.
+pub fn serve(link: &Path, emulator: &mut Emulator, stop: &Arc<AtomicBool>) -> Result<(), String> {
+    let (mut master, slave) =
+        TTYPort::pair().map_err(|e| format!("cannot make a pseudo-terminal: {e}"))?;
+    let name = slave.name().ok_or("the pseudo-terminal has no name")?;
+    let _ = std::fs::remove_file(link);
+    std::os::unix::fs::symlink(&name, link)
+        .map_err(|e| format!("cannot create the link {}: {e}", link.display()))?;
+    master
+        .set_timeout(Duration::from_millis(5))
+        .map_err(|e| e.to_string())?;
+    let mut buf = Vec::with_capacity(4096);
+    let mut out = Vec::with_capacity(4096);
+    let mut chunk = [0u8; 1024];
+    while !stop.load(Ordering::SeqCst) && !emulator.gone() {
+        match master.read(&mut chunk) {
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+            Err(e)
+                if e.kind() == std::io::ErrorKind::TimedOut
+                    || e.kind() == std::io::ErrorKind::WouldBlock => {}
+            // No process has the slave open (between clients): keep serving.
+            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+        }
+        emulator.handle(&mut buf, &mut out);
+        if !out.is_empty() {
+            let _ = master.write_all(&out);
+            let _ = master.flush();
+            out.clear();
+        }
+    }
+    let _ = std::fs::remove_file(link);
+    drop(slave);
+    drop(master);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(e: &mut Emulator, bytes: Vec<u8>) -> Vec<u8> {
+        let mut buf = bytes;
+        let mut out = Vec::new();
+        e.handle(&mut buf, &mut out);
+        out
+    }
+
+    #[test]
+    fn answers_ping_read_and_write_like_an_ax12() {
+        let mut e = Emulator::new(1..=18, Vec::new());
+        e.servos.get_mut(&1).unwrap().table[5] = 0;
+        assert_eq!(
+            run(&mut e, protocol::packet(1, instr::PING, &[])),
+            protocol::packet(1, 0, &[])
+        );
+        // Model number 12 at address 0.
+        assert_eq!(
+            run(&mut e, protocol::packet(1, instr::READ, &[0, 2])),
+            protocol::packet(1, 0, &[12, 0])
+        );
+        // A goal outside the angle limits is flagged.
+        run(
+            &mut e,
+            protocol::packet(1, instr::WRITE, &[6, 100, 0, 200, 0]),
+        );
+        let r = run(&mut e, protocol::packet(1, instr::WRITE, &[30, 0xF4, 0x01]));
+        assert_eq!(r, protocol::packet(1, error_bit::ANGLE_LIMIT, &[]));
+        // A broken checksum gets the checksum bit; unknown ids are silent.
+        let mut bad = protocol::packet(1, instr::PING, &[]);
+        bad[5] ^= 1;
+        assert_eq!(
+            run(&mut e, bad),
+            protocol::packet(1, error_bit::CHECKSUM, &[])
+        );
+        assert!(run(&mut e, protocol::packet(40, instr::PING, &[])).is_empty());
+        assert_eq!(e.stats.packets["PING"], 2);
+    }
+
+    #[test]
+    fn sync_write_moves_servos_and_is_counted() {
+        let mut e = Emulator::new(1..=2, Vec::new());
+        for s in e.servos.values_mut() {
+            s.table[24] = 1;
+        }
+        let goal = 600u16.to_le_bytes();
+        let items: [(u8, &[u8]); 2] = [(1, &goal), (2, &goal)];
+        assert!(
+            run(&mut e, protocol::sync_write(30, 2, &items)).is_empty(),
+            "no status for a broadcast"
+        );
+        assert_eq!(e.stats.goals[&1].count, 1);
+        std::thread::sleep(Duration::from_millis(100));
+        run(&mut e, Vec::new());
+        // 114 rpm is 2335 ticks/s: 88 ticks away, there in 100 ms.
+        assert_eq!(u16_at(&e.servos[&1].table, 36), 600);
+    }
+
+    #[test]
+    fn faults_parse_and_act() {
+        assert_eq!(
+            Fault::parse("overload:id=7:after=2").unwrap(),
+            Fault {
+                kind: FaultKind::Overload,
+                id: Some(7),
+                after_s: 2.0
+            }
+        );
+        assert!(Fault::parse("melt")
+            .unwrap_err()
+            .contains("unknown fault `melt`"));
+        let mut e = Emulator::new(
+            1..=2,
+            vec![
+                Fault::parse("overheat:id=2").unwrap(),
+                Fault::parse("drop:id=1").unwrap(),
+            ],
+        );
+        for s in e.servos.values_mut() {
+            s.table[5] = 0;
+        }
+        assert!(run(&mut e, protocol::packet(1, instr::PING, &[])).is_empty());
+        assert_eq!(
+            run(&mut e, protocol::packet(2, instr::PING, &[])),
+            protocol::packet(2, error_bit::OVERHEATING, &[])
+        );
+    }
+}

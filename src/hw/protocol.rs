@@ -1,0 +1,231 @@
+//! Dynamixel Protocol 1.0 framing: `FF FF ID LEN INSTR|ERR PARAMS… CHECKSUM`,
+//! LEN = parameters + 2, CHECKSUM = !(ID + LEN + INSTR + Σ params). The
+//! client side talks through rustypot; this codec is the emulator's (the
+//! servo side) and the reference the tests check both against.
+
+/// Broadcast id: every servo executes, none answers.
+pub const BROADCAST: u8 = 0xFE;
+
+/// Instruction codes.
+pub mod instr {
+    pub const PING: u8 = 0x01;
+    pub const READ: u8 = 0x02;
+    pub const WRITE: u8 = 0x03;
+    pub const REG_WRITE: u8 = 0x04;
+    pub const ACTION: u8 = 0x05;
+    pub const RESET: u8 = 0x06;
+    pub const SYNC_WRITE: u8 = 0x83;
+
+    /// The instruction's name, for statistics and messages.
+    pub fn name(code: u8) -> &'static str {
+        match code {
+            PING => "PING",
+            READ => "READ_DATA",
+            WRITE => "WRITE_DATA",
+            REG_WRITE => "REG_WRITE",
+            ACTION => "ACTION",
+            RESET => "RESET",
+            SYNC_WRITE => "SYNC_WRITE",
+            _ => "UNKNOWN",
+        }
+    }
+}
+
+/// Status error bits (AX-12 e-manual, "Status Packet").
+pub mod error_bit {
+    pub const INPUT_VOLTAGE: u8 = 1 << 0;
+    pub const ANGLE_LIMIT: u8 = 1 << 1;
+    pub const OVERHEATING: u8 = 1 << 2;
+    pub const RANGE: u8 = 1 << 3;
+    pub const CHECKSUM: u8 = 1 << 4;
+    pub const OVERLOAD: u8 = 1 << 5;
+    pub const INSTRUCTION: u8 = 1 << 6;
+
+    /// The names of the bits set in `e`.
+    pub fn names(e: u8) -> Vec<&'static str> {
+        let all = [
+            (INPUT_VOLTAGE, "input voltage"),
+            (ANGLE_LIMIT, "angle limit"),
+            (OVERHEATING, "overheating"),
+            (RANGE, "range"),
+            (CHECKSUM, "checksum"),
+            (OVERLOAD, "overload"),
+            (INSTRUCTION, "instruction"),
+        ];
+        all.iter()
+            .filter(|(b, _)| e & b != 0)
+            .map(|(_, n)| *n)
+            .collect()
+    }
+}
+
+/// `!(sum of bytes) & 0xFF` over ID, LEN, INSTR/ERR and parameters.
+pub fn checksum(body: &[u8]) -> u8 {
+    !body.iter().fold(0u8, |a, &b| a.wrapping_add(b))
+}
+
+/// A whole packet: header, id, length, `code` (instruction or error), parameters, checksum.
+pub fn packet(id: u8, code: u8, params: &[u8]) -> Vec<u8> {
+    let mut p = Vec::with_capacity(params.len() + 6);
+    p.extend_from_slice(&[0xFF, 0xFF, id, (params.len() + 2) as u8, code]);
+    p.extend_from_slice(params);
+    p.push(checksum(&p[2..]));
+    p
+}
+
+/// A SYNC_WRITE of `len` bytes at `addr` for each `(id, data)`.
+pub fn sync_write(addr: u8, len: u8, items: &[(u8, &[u8])]) -> Vec<u8> {
+    let mut params = vec![addr, len];
+    for (id, data) in items {
+        params.push(*id);
+        params.extend_from_slice(data);
+    }
+    packet(BROADCAST, instr::SYNC_WRITE, &params)
+}
+
+/// One packet read from a byte stream.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Packet {
+    pub id: u8,
+    /// Instruction (from a client) or error byte (from a servo).
+    pub code: u8,
+    pub params: Vec<u8>,
+}
+
+/// What the parser found at the front of a buffer.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Parsed {
+    /// A packet, and how many bytes it took.
+    Packet(Packet, usize),
+    /// A well-framed packet whose checksum is wrong, and its length.
+    BadChecksum(u8, usize),
+    /// Not enough bytes yet.
+    Incomplete,
+    /// Bytes to skip before the next possible header.
+    Garbage(usize),
+}
+
+/// Parses the packet at the start of `buf`.
+pub fn parse(buf: &[u8]) -> Parsed {
+    let Some(start) = buf.windows(2).position(|w| w == [0xFF, 0xFF]) else {
+        // Keep a trailing 0xFF: it may start the next header. Never skip 0.
+        let keep = usize::from(buf.last() == Some(&0xFF));
+        return match buf.len() - keep {
+            0 => Parsed::Incomplete,
+            n => Parsed::Garbage(n),
+        };
+    };
+    if start > 0 {
+        return Parsed::Garbage(start);
+    }
+    // A third 0xFF is a header byte repeated, not an id.
+    if buf.len() > 2 && buf[2] == 0xFF {
+        return Parsed::Garbage(1);
+    }
+    if buf.len() < 4 {
+        return Parsed::Incomplete;
+    }
+    let (id, len) = (buf[2], usize::from(buf[3]));
+    if len < 2 {
+        return Parsed::Garbage(2);
+    }
+    let total = 4 + len;
+    if buf.len() < total {
+        return Parsed::Incomplete;
+    }
+    if checksum(&buf[2..total - 1]) != buf[total - 1] {
+        return Parsed::BadChecksum(id, total);
+    }
+    Parsed::Packet(
+        Packet {
+            id,
+            code: buf[4],
+            params: buf[5..total - 1].to_vec(),
+        },
+        total,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hex(s: &str) -> Vec<u8> {
+        s.split_whitespace()
+            .map(|b| u8::from_str_radix(b, 16).unwrap())
+            .collect()
+    }
+
+    // The byte strings below are the examples of the ROBOTIS Protocol 1.0
+    // e-manual (instruction and status packets of its PING, READ, WRITE,
+    // RESET and SYNC_WRITE sections).
+
+    #[test]
+    fn ping_and_its_status() {
+        assert_eq!(packet(1, instr::PING, &[]), hex("FF FF 01 02 01 FB"));
+        assert_eq!(packet(1, 0, &[]), hex("FF FF 01 02 00 FC"));
+    }
+
+    #[test]
+    fn read_the_temperature_and_its_status() {
+        assert_eq!(
+            packet(1, instr::READ, &[0x2B, 0x01]),
+            hex("FF FF 01 04 02 2B 01 CC")
+        );
+        assert_eq!(packet(1, 0, &[0x20]), hex("FF FF 01 03 00 20 DB"));
+    }
+
+    #[test]
+    fn write_an_id_by_broadcast() {
+        assert_eq!(
+            packet(BROADCAST, instr::WRITE, &[0x03, 0x01]),
+            hex("FF FF FE 04 03 03 01 F6")
+        );
+    }
+
+    #[test]
+    fn reset() {
+        assert_eq!(packet(0, instr::RESET, &[]), hex("FF FF 00 02 06 F7"));
+    }
+
+    #[test]
+    fn sync_write_goal_positions_and_speeds_of_four_servos() {
+        let items: [(u8, &[u8]); 4] = [
+            (0, &[0x10, 0x00, 0x50, 0x01]),
+            (1, &[0x20, 0x02, 0x60, 0x03]),
+            (2, &[0x30, 0x00, 0x70, 0x01]),
+            (3, &[0x20, 0x02, 0x80, 0x03]),
+        ];
+        assert_eq!(
+            sync_write(0x1E, 4, &items),
+            hex("FF FF FE 18 83 1E 04 00 10 00 50 01 01 20 02 60 03 02 30 00 70 01 03 20 02 80 03 12")
+        );
+    }
+
+    #[test]
+    fn parser_reads_frames_and_rejects_bad_checksums() {
+        let mut bytes = hex("00 FF FF 01 04 02 2B 01 CC");
+        assert_eq!(parse(&bytes), Parsed::Garbage(1));
+        bytes.remove(0);
+        assert_eq!(
+            parse(&bytes),
+            Parsed::Packet(
+                Packet {
+                    id: 1,
+                    code: instr::READ,
+                    params: vec![0x2B, 0x01]
+                },
+                8
+            )
+        );
+        assert_eq!(parse(&bytes[..5]), Parsed::Incomplete);
+        bytes[7] ^= 1;
+        assert_eq!(parse(&bytes), Parsed::BadChecksum(1, 8));
+        assert_eq!(error_bit::names(0x24), vec!["overheating", "overload"]);
+        // Regression: an empty buffer or a lone 0xFF once made the caller
+        // loop forever skipping nothing.
+        assert_eq!(parse(&[]), Parsed::Incomplete);
+        assert_eq!(parse(&[0xFF]), Parsed::Incomplete);
+        assert_eq!(parse(&[7, 0xFF]), Parsed::Garbage(1));
+    }
+}
