@@ -63,9 +63,16 @@ enum Command {
         /// Override a setting of every gait, e.g. --set kx=0.1 (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Robot description (TOML), instead of the file's `robot`.
-        #[arg(long, value_name = "FILE")]
-        robot: Option<PathBuf>,
+        /// A robot description (a FILE.toml, instead of the file's `robot`), or the
+        /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
+        #[arg(long, value_name = "FILE.toml|PORT")]
+        robot: Option<String>,
+        /// Robot mode: the bus's baud rate.
+        #[arg(long, default_value_t = 1_000_000)]
+        baud: u32,
+        /// Robot mode: on a fault, hold the last pose or turn the torque off.
+        #[arg(long, value_enum, default_value = "hold")]
+        on_fault: crate::hw::robot::OnFault,
         /// Print the result as JSON.
         #[arg(long)]
         json: bool,
@@ -124,6 +131,28 @@ enum Command {
         /// Gait files whose gaits and groups to load first.
         #[arg(value_name = "FILE")]
         files: Vec<PathBuf>,
+    },
+    /// Emulate the robot's AX-12 servo bus on a pseudo-terminal, to try robot mode.
+    #[command(
+        after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
+        gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
+        Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
+        corrupt (bad checksums), delay (50 ms late), overload, overheat, voltage (error\n\
+        bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
+    )]
+    Emulate {
+        /// Where to put the link to the emulated bus (use it as --robot PORT).
+        #[arg(long, value_name = "PATH")]
+        link: PathBuf,
+        /// A fault to inject (repeatable).
+        #[arg(long = "fault", value_name = "SPEC")]
+        faults: Vec<String>,
+        /// Write statistics (packets per instruction, bytes, goals per id) on exit.
+        #[arg(long, value_name = "FILE.json")]
+        stats: Option<PathBuf>,
+        /// Robot description whose servo ids to emulate.
+        #[arg(long = "robot-file", value_name = "FILE.toml")]
+        robot_file: Option<PathBuf>,
     },
     /// Stand the robot in simulation and report how well it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
@@ -243,6 +272,9 @@ fn place(sources: &lang::Sources, span: lang::Span) -> String {
 }
 
 struct RunArgs {
+    port: Option<String>,
+    baud: u32,
+    on_fault: crate::hw::robot::OnFault,
     json: bool,
     trace: Option<PathBuf>,
     plot: Option<PathBuf>,
@@ -256,7 +288,26 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         trace: args.trace.is_some() || args.plot.is_some(),
         profile: args.profile,
     };
-    let report = engine::run(&program, &analysis.robot, run_opts)?;
+    let mut engine = engine::Engine::new(&program, &analysis.robot, run_opts)?;
+    let link = match &args.port {
+        Some(port) => Some(robot_up(port, &analysis.robot, &engine, &args)?),
+        None => None,
+    };
+    if let Some(l) = &link {
+        let l = std::rc::Rc::clone(l);
+        engine.set_hook(Box::new(move |targets| l.borrow_mut().period(targets)));
+    }
+    let report = engine.run();
+    // Sit down and turn the torque off after a walk; after a fault, hold
+    // or turn it off. Reported after the results, which are never lost.
+    let mut shutdown = Ok(());
+    if let Some(l) = &link {
+        let mut l = l.borrow_mut();
+        match report.outcome {
+            engine::Outcome::Completed => shutdown = l.shut_down(&sit_pose(&analysis.robot)),
+            _ => l.on_fault(),
+        }
+    }
     let run_time = wall.elapsed();
     let output_start = Instant::now();
     for (leg, span, why) in &report.clamps {
@@ -267,6 +318,14 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     }
     let fault = match &report.outcome {
         engine::Outcome::Completed => None,
+        engine::Outcome::Fault { t, reason } => Some(format!(
+            "robot fault at t = {t:.2} s: {reason}; {}",
+            if args.on_fault == crate::hw::robot::OnFault::Hold {
+                "the servos hold their last pose"
+            } else {
+                "the torque is off"
+            }
+        )),
         engine::Outcome::Fell {
             t, reason, span, ..
         } => {
@@ -287,7 +346,14 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         write_file(path, |f| f.write_all(svg.as_bytes()))?;
     }
     let text = if args.json {
-        report::json(&report.walks, fault.clone(), report.sim_time) + "\n"
+        let fell = matches!(report.outcome, engine::Outcome::Fell { .. });
+        let mut j = report::json(&report.walks, fell, fault.clone(), report.sim_time);
+        if let Some(l) = &link {
+            let mut v: serde_json::Value = serde_json::from_str(&j).expect("our JSON");
+            v["robot"] = serde_json::to_value(&l.borrow().stats).expect("stats serialise");
+            j = v.to_string();
+        }
+        j + "\n"
     } else {
         report::table(&report.walks, false)
     };
@@ -312,13 +378,87 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
             output.as_secs_f64()
         );
     }
+    if let (true, Some(l)) = (args.profile, &link) {
+        eprintln!("{}", l.borrow().bus_cost());
+    }
+    shutdown.map_err(Error::Hardware)?;
     match fault {
         Some(f) => {
             eprintln!("error: {f}");
-            Err(Error::Reported(exit::SCRIPT))
+            let code = if matches!(report.outcome, engine::Outcome::Fault { .. }) {
+                exit::USAGE_IO_HARDWARE
+            } else {
+                exit::SCRIPT
+            };
+            Err(Error::Reported(code))
         }
         None => Ok(()),
     }
+}
+
+/// Robot mode: opens the bus, checks the servos and stands the robot up
+/// slowly into the engine's stance.
+fn robot_up(
+    port: &str,
+    robot: &Robot,
+    engine: &engine::Engine,
+    args: &RunArgs,
+) -> Result<std::rc::Rc<std::cell::RefCell<crate::hw::robot::RobotLink>>, Error> {
+    let period = engine.control_period();
+    let mut link = crate::hw::robot::RobotLink::open(port, args.baud, robot, args.on_fault, period)
+        .map_err(Error::Hardware)?;
+    link.start().map_err(Error::Hardware)?;
+    link.move_to(&engine.targets(), 2.0)
+        .map_err(Error::Hardware)?;
+    Ok(std::rc::Rc::new(std::cell::RefCell::new(link)))
+}
+
+/// The joint angles with the trunk resting on the ground, feet where they stand.
+fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
+    let h = robot.trunk.size_m[2] / 2.0 + 0.005;
+    std::array::from_fn(|i| {
+        let g = robot.leg_geometry(i as u8 + 1);
+        let foot = g.stance_foot(robot.stance.foot_reach_m, h, robot.foot.radius_m);
+        g.inverse(foot).unwrap_or_else(|u| u.clamped)
+    })
+}
+
+/// `--robot X`: a robot description if X names a .toml file, else a port.
+fn robot_arg(robot: Option<String>) -> (Option<PathBuf>, Option<String>) {
+    match robot {
+        Some(r) if r.ends_with(".toml") => (Some(PathBuf::from(r)), None),
+        Some(port) => (None, Some(port)),
+        None => (None, None),
+    }
+}
+
+fn emulate(
+    link: &Path,
+    faults: &[String],
+    stats: Option<&Path>,
+    robot_file: Option<&Path>,
+) -> Result<(), Error> {
+    let robot = load_robot(robot_file)?;
+    let faults = faults
+        .iter()
+        .map(|f| crate::hw::emulator::Fault::parse(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(Error::Usage)?;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = std::sync::Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
+    let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults);
+    eprintln!(
+        "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
+        robot.servo.map.len(),
+        link.display()
+    );
+    crate::hw::emulator::serve(link, &mut emu, &stop).map_err(Error::Hardware)?;
+    if let Some(path) = stats {
+        let json = serde_json::to_string_pretty(&emu.stats).expect("stats serialise") + "\n";
+        write_file(path, |f| f.write_all(json.as_bytes()))?;
+    }
+    Ok(())
 }
 
 struct CompareArgs {
@@ -365,7 +505,7 @@ fn compare(files: &[PathBuf], opts: &lang::Options, args: CompareArgs) -> Result
         }
     }
     let text = if args.json {
-        report::json(&walks, None, 0.0) + "\n"
+        report::json(&walks, false, None, 0.0) + "\n"
     } else {
         report::table(&walks, args.paper)
     };
@@ -430,15 +570,24 @@ fn run(cli: Cli) -> Result<(), Error> {
                 },
             )
         }
+        Command::Emulate {
+            link,
+            faults,
+            stats,
+            robot_file,
+        } => emulate(&link, &faults, stats.as_deref(), robot_file.as_deref()),
         Command::Run {
             file,
             set,
             robot,
+            baud,
+            on_fault,
             json,
             trace,
             plot,
             profile,
         } => {
+            let (robot, port) = robot_arg(robot);
             let opts = lang::Options {
                 robot,
                 overrides: set,
@@ -447,6 +596,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &file,
                 &opts,
                 RunArgs {
+                    port,
+                    baud,
+                    on_fault,
                     json,
                     trace,
                     plot,

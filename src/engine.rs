@@ -92,6 +92,11 @@ pub struct Profile {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     Completed,
+    /// Robot mode: the servo bus failed (step 11); exit code 2.
+    Fault {
+        t: f64,
+        reason: String,
+    },
     Fell {
         t: f64,
         reason: String,
@@ -194,7 +199,13 @@ pub struct Engine {
     last: Option<TraceRow>,
     /// Control periods run so far.
     periods: u64,
+    /// Step 11 in robot mode: the period's targets to the servos.
+    hook: Option<Hook>,
 }
+
+/// Called once per control period with the joint targets (robot mode: send
+/// them to the servos); an error stops the run as a fault.
+pub type Hook = Box<dyn FnMut(&[[f64; 3]; 6]) -> Result<(), String>>;
 
 fn rot2(yaw: f64) -> Rotation2<f64> {
     Rotation2::new(yaw)
@@ -312,6 +323,7 @@ impl Engine {
             model,
             last: None,
             periods: 0,
+            hook: None,
         };
         engine.capture_pose();
         engine.apply_settings(first);
@@ -357,6 +369,21 @@ impl Engine {
     /// phase, CoG, support centroid, error, trunk pose, joints, contacts.
     pub fn last(&self) -> Option<&TraceRow> {
         self.last.as_ref()
+    }
+
+    /// The control period, s.
+    pub fn control_period(&self) -> f64 {
+        self.control_period
+    }
+
+    /// Installs step 11 (robot mode).
+    pub fn set_hook(&mut self, hook: Hook) {
+        self.hook = Some(hook);
+    }
+
+    /// The joint targets of the latest period (at first: the stance).
+    pub fn targets(&self) -> [[f64; 3]; 6] {
+        self.targets
     }
 
     /// Control periods run so far.
@@ -547,6 +574,13 @@ impl Engine {
                     walk.map(|(i, _)| i),
                     None,
                 );
+                return;
+            }
+        }
+        // 11. Robot mode: the same targets to the servos.
+        if let Some(hook) = self.hook.as_mut() {
+            if let Err(reason) = hook(&self.targets) {
+                self.report.outcome = Outcome::Fault { t: self.t, reason };
                 return;
             }
         }

@@ -27,6 +27,8 @@ pub enum Error {
     Diverged(String),
     /// Diagnostics were already printed; the count of files or walks that failed.
     Script(usize),
+    /// The servo bus or another device failed.
+    Hardware(String),
     /// Already printed; just exit with this code.
     Reported(i32),
 }
@@ -36,9 +38,11 @@ impl Error {
         match self {
             Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,
             Error::Reported(code) => *code,
-            Error::Robot(_) | Error::Ode(_) | Error::Io { .. } | Error::Usage(_) => {
-                exit::USAGE_IO_HARDWARE
-            }
+            Error::Robot(_)
+            | Error::Ode(_)
+            | Error::Io { .. }
+            | Error::Usage(_)
+            | Error::Hardware(_) => exit::USAGE_IO_HARDWARE,
         }
     }
 }
@@ -50,6 +54,7 @@ impl fmt::Display for Error {
             Error::Ode(e) => write!(f, "physics engine: {e}"),
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Usage(m) | Error::Diverged(m) => f.write_str(m),
+            Error::Hardware(m) => write!(f, "robot: {m}"),
             Error::Reported(code) => write!(f, "failed (exit code {code})"),
             Error::Script(n) => write!(
                 f,

@@ -2,4 +2,5 @@
 //! and an AX-12 bus emulator on a pseudo-terminal to test robot mode on.
 pub mod emulator;
 pub mod protocol;
+pub mod robot;
 pub mod servo_map;

@@ -8,6 +8,7 @@ use crate::metrics::{WalkMetrics, PAPER_TABLE_2};
 #[derive(Debug, Serialize)]
 pub struct RunJson<'a> {
     pub walks: &'a [WalkMetrics],
+    /// The robot fell (a bus fault is not a fall: see `fault`).
     pub fell: bool,
     /// Why the run stopped early, if it did.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -15,10 +16,10 @@ pub struct RunJson<'a> {
     pub sim_time_s: f64,
 }
 
-pub fn json(walks: &[WalkMetrics], fault: Option<String>, sim_time_s: f64) -> String {
+pub fn json(walks: &[WalkMetrics], fell: bool, fault: Option<String>, sim_time_s: f64) -> String {
     let j = RunJson {
         walks,
-        fell: fault.is_some(),
+        fell,
         fault,
         sim_time_s,
     };

@@ -1,0 +1,329 @@
+//! Robot mode: the engine's 18 joint targets go to the AX-12 servos over a
+//! Protocol 1.0 bus (rustypot over serialport), paced to the control period.
+//! Start-up pings and checks every servo, writes its limits and stands the
+//! robot up slowly; every period sends one SYNC_WRITE of 18 goal positions
+//! and reads one servo's position, load, voltage and temperature (round
+//! robin); any fault stops new motion, holds or turns the torque off, and
+//! says what happened on which servo.
+
+use std::io;
+use std::time::{Duration, Instant};
+
+use rustypot::{CommunicationErrorKind, DynamixelProtocolHandler};
+use serde::Serialize;
+use serialport::SerialPort;
+
+use super::protocol::error_bit;
+use super::servo_map::ServoMap;
+use crate::robot::kinematics::JOINT_NAMES;
+use crate::robot::Robot;
+
+/// What to do when a fault stops the walk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnFault {
+    /// Keep the last goal positions: the servos hold the pose.
+    Hold,
+    /// Turn every servo's torque off.
+    TorqueOff,
+}
+
+/// Bus traffic and readings, reported by `gait run --robot --json`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct LinkStats {
+    pub periods: u64,
+    pub sync_writes: u64,
+    pub reads: u64,
+    pub retries: u64,
+    pub checksum_errors: u64,
+    /// Bytes sent and received (whole packets).
+    pub bytes_out: u64,
+    pub bytes_in: u64,
+    /// The last reading of each servo: id, position (ticks), load, voltage (0.1 V), temperature (°C).
+    pub last_status: Vec<(u8, u16, u16, u8, u8)>,
+}
+
+/// How long to wait for a status packet. An AX-12 answers within a
+/// millisecond; the emulator, through a pseudo-terminal on a loaded machine,
+/// sometimes takes over 10 ms.
+pub const BUS_TIMEOUT_MS: u64 = 30;
+
+/// Tries per read before a servo counts as not answering.
+pub const RETRY_BUDGET: u32 = 3;
+/// More checksum errors than this in the last 100 periods is a fault.
+pub const CHECKSUM_LIMIT: u32 = 3;
+
+const SYNC_WRITE_BYTES: u64 = 8 + 18 * 3;
+const READ_BYTES: u64 = 8;
+const STATUS_BYTES: u64 = 6;
+
+pub struct RobotLink {
+    port: Box<dyn SerialPort>,
+    dph: DynamixelProtocolHandler,
+    map: ServoMap,
+    pub on_fault: OnFault,
+    pub baud: u32,
+    period: Duration,
+    next_read: usize,
+    recent_checksum: Vec<u64>,
+    deadline: Option<Instant>,
+    pub stats: LinkStats,
+    last_goals: [(u8, u16); 18],
+}
+
+fn describe(map: &ServoMap, id: u8) -> String {
+    match map.joints.iter().find(|j| j.id == id) {
+        Some(j) => format!("servo {id} (leg {} {})", j.leg + 1, JOINT_NAMES[j.joint]),
+        None => format!("servo {id}"),
+    }
+}
+
+impl RobotLink {
+    /// Opens the serial port at `baud`.
+    pub fn open(
+        path: &str,
+        baud: u32,
+        robot: &Robot,
+        on_fault: OnFault,
+        period: f64,
+    ) -> Result<RobotLink, String> {
+        let port = serialport::new(path, baud)
+            .timeout(Duration::from_millis(BUS_TIMEOUT_MS))
+            .open()
+            .map_err(|e| format!("cannot open the servo bus {path}: {e}"))?;
+        Ok(RobotLink {
+            port,
+            dph: DynamixelProtocolHandler::v1(),
+            map: ServoMap::new(robot),
+            on_fault,
+            baud,
+            period: Duration::from_secs_f64(period),
+            next_read: 0,
+            recent_checksum: Vec::new(),
+            deadline: None,
+            stats: LinkStats::default(),
+            last_goals: [(0, 512); 18],
+        })
+    }
+
+    fn comm_error(&mut self, id: u8, e: &(dyn std::error::Error + 'static)) -> String {
+        let who = describe(&self.map, id);
+        if let Some(c) = e.downcast_ref::<CommunicationErrorKind>() {
+            return match c {
+                CommunicationErrorKind::TimeoutError => format!("{who} does not answer (timeout)"),
+                CommunicationErrorKind::ChecksumError => {
+                    format!("{who} answers with bad checksums")
+                }
+                other => format!("{who}: {other}"),
+            };
+        }
+        if let Some(io) = e.downcast_ref::<io::Error>() {
+            if io.kind() == io::ErrorKind::TimedOut {
+                return format!("{who} does not answer (timeout)");
+            }
+            return format!("the servo bus is gone ({io})");
+        }
+        format!("{who}: {e}")
+    }
+
+    /// Reads `len` bytes at `addr` of `id`, retrying up to the budget.
+    fn read(&mut self, id: u8, addr: u8, len: u8) -> Result<Vec<u8>, String> {
+        let mut last = String::new();
+        for attempt in 0..RETRY_BUDGET {
+            if attempt > 0 {
+                self.stats.retries += 1;
+            }
+            self.stats.reads += 1;
+            self.stats.bytes_out += READ_BYTES;
+            match self.dph.read_with_error(self.port.as_mut(), id, addr, len) {
+                Ok((data, status)) => {
+                    self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
+                    if !status.is_ok() {
+                        let bits = error_bit::names(status.byte());
+                        return Err(format!(
+                            "{} reports an error: {}",
+                            describe(&self.map, id),
+                            bits.join(", ")
+                        ));
+                    }
+                    return Ok(data);
+                }
+                Err(e) => {
+                    // A port that is gone is final; a timeout is retried.
+                    if e.downcast_ref::<io::Error>()
+                        .is_some_and(|io| io.kind() != io::ErrorKind::TimedOut)
+                    {
+                        return Err(self.comm_error(id, e.as_ref()));
+                    }
+                    if matches!(
+                        e.downcast_ref::<CommunicationErrorKind>(),
+                        Some(CommunicationErrorKind::ChecksumError)
+                    ) {
+                        self.stats.checksum_errors += 1;
+                        self.recent_checksum.push(self.stats.periods);
+                    }
+                    last = self.comm_error(id, e.as_ref());
+                }
+            }
+        }
+        Err(format!("{last}, {RETRY_BUDGET} tries"))
+    }
+
+    fn write(&mut self, id: u8, addr: u8, data: &[u8]) -> Result<(), String> {
+        self.stats.bytes_out += 7 + data.len() as u64;
+        self.dph
+            .write(self.port.as_mut(), id, addr, data)
+            .map_err(|e| self.comm_error(id, e.as_ref()))?;
+        self.stats.bytes_in += STATUS_BYTES;
+        Ok(())
+    }
+
+    /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
+    /// 18), writes its return delay, angle and torque limits, and turns its
+    /// torque on.
+    pub fn start(&mut self) -> Result<(), String> {
+        let joints = self.map.joints.clone();
+        for j in &joints {
+            let model = self.read(j.id, 0, 2)?;
+            let model = u16::from_le_bytes([model[0], model[1]]);
+            if model != 12 && model != 18 {
+                return Err(format!(
+                    "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
+                    describe(&self.map, j.id)
+                ));
+            }
+            let (lo, hi) = self.map.limit_ticks(j);
+            self.write(j.id, 5, &[5])?; // return delay 10 µs
+            let mut limits = [0u8; 4];
+            limits[..2].copy_from_slice(&lo.to_le_bytes());
+            limits[2..].copy_from_slice(&hi.to_le_bytes());
+            self.write(j.id, 6, &limits)?;
+            self.write(j.id, 34, &1023u16.to_le_bytes())?; // torque limit: the full stall torque
+        }
+        for j in &joints {
+            self.write(j.id, 24, &[1])?;
+        }
+        Ok(())
+    }
+
+    /// Moves from the servos' present positions to `targets` over `seconds`,
+    /// one SYNC_WRITE per control period (the stand-up).
+    pub fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String> {
+        let goals = self.map.goals(targets);
+        let mut start = [0.0f64; 18];
+        for (k, (id, _)) in goals.iter().enumerate() {
+            let p = self.read(*id, 36, 2)?;
+            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]));
+        }
+        let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
+        for step in 1..=n {
+            let f = f64::from(step) / f64::from(n);
+            let mut g = goals;
+            for (k, slot) in g.iter_mut().enumerate() {
+                slot.1 = (start[k] + (f64::from(goals[k].1) - start[k]) * f).round() as u16;
+            }
+            self.send(&g)?;
+            self.pace();
+        }
+        Ok(())
+    }
+
+    fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), String> {
+        let ids: Vec<u8> = goals.iter().map(|g| g.0).collect();
+        let data: Vec<Vec<u8>> = goals.iter().map(|g| g.1.to_le_bytes().to_vec()).collect();
+        self.dph
+            .sync_write(self.port.as_mut(), &ids, 30, &data)
+            .map_err(|e| {
+                format!(
+                    "cannot write to the servo bus: {}",
+                    self.comm_error(0, e.as_ref())
+                )
+            })?;
+        self.stats.sync_writes += 1;
+        self.stats.bytes_out += SYNC_WRITE_BYTES;
+        self.last_goals = *goals;
+        Ok(())
+    }
+
+    /// Sleeps until the next control period is due.
+    fn pace(&mut self) {
+        let now = Instant::now();
+        let due = self.deadline.map_or(now + self.period, |d| d + self.period);
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+        self.deadline = Some(due.max(now - self.period));
+        self.stats.periods += 1;
+    }
+
+    /// Step 11 of a control period: one SYNC_WRITE of the targets, one
+    /// servo's status read (round robin), then wait for the period's end.
+    pub fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), String> {
+        let goals = self.map.goals(targets);
+        self.send(&goals)?;
+        let id = self.map.joints[self.next_read].id;
+        self.next_read = (self.next_read + 1) % self.map.joints.len();
+        let status = self.read(id, 36, 8)?;
+        let (pos, load) = (
+            u16::from_le_bytes([status[0], status[1]]),
+            u16::from_le_bytes([status[4], status[5]]),
+        );
+        match self.stats.last_status.iter_mut().find(|s| s.0 == id) {
+            Some(s) => *s = (id, pos, load, status[6], status[7]),
+            None => self
+                .stats
+                .last_status
+                .push((id, pos, load, status[6], status[7])),
+        }
+        let window = self.stats.periods.saturating_sub(100);
+        self.recent_checksum.retain(|&p| p >= window);
+        if self.recent_checksum.len() as u32 > CHECKSUM_LIMIT {
+            return Err(format!(
+                "{} checksum errors in the last 100 periods (limit {CHECKSUM_LIMIT}), last from {}",
+                self.recent_checksum.len(),
+                describe(&self.map, id)
+            ));
+        }
+        self.pace();
+        Ok(())
+    }
+
+    /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
+    /// broadcast WRITE would leave the client waiting for a status).
+    fn torque_off(&mut self) -> Result<(), String> {
+        let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
+        let data = vec![vec![0u8]; ids.len()];
+        self.stats.bytes_out += 8 + 2 * ids.len() as u64;
+        self.dph
+            .sync_write(self.port.as_mut(), &ids, 24, &data)
+            .map_err(|e| format!("cannot turn the torque off: {e}"))
+    }
+
+    /// After a fault: hold the last pose, or turn the torque off.
+    pub fn on_fault(&mut self) {
+        if self.on_fault == OnFault::TorqueOff {
+            let _ = self.torque_off();
+        }
+    }
+
+    /// Sits down (the trunk lowered onto its belly over 1.5 s) and turns
+    /// the torque off.
+    pub fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String> {
+        self.move_to(sit, 1.5)?;
+        self.torque_off()
+    }
+
+    /// Bytes on the wire per control period, and the time they take at the
+    /// baud rate (10 bits a byte), beside the minimum: one SYNC_WRITE of 18
+    /// goal positions.
+    pub fn bus_cost(&self) -> String {
+        let periods = self.stats.periods.max(1) as f64;
+        let bytes = (self.stats.bytes_out + self.stats.bytes_in) as f64 / periods;
+        let ms = |b: f64| b * 10.0 / f64::from(self.baud) * 1e3;
+        format!(
+            "bus: {bytes:.1} bytes per control period, {:.3} ms at {} baud (minimum: one SYNC_WRITE of 18 goals, {SYNC_WRITE_BYTES} bytes, {:.3} ms)",
+            ms(bytes),
+            self.baud,
+            ms(SYNC_WRITE_BYTES as f64)
+        )
+    }
+}
