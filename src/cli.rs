@@ -137,7 +137,7 @@ enum Command {
         after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
         gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
-        corrupt (bad checksums), delay (50 ms late), overload, overheat, voltage (error\n\
+        corrupt (bad checksums), delay (200 ms late), overload, overheat, voltage (error\n\
         bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
     )]
     Emulate {

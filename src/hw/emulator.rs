@@ -32,7 +32,8 @@ pub enum FaultKind {
     Drop,
     /// Answer with a wrong checksum.
     Corrupt,
-    /// Answer 50 ms late, past any sane timeout.
+    /// Answer 200 ms late: past the client's timeout and all its retries
+    /// (a shorter delay lets a retry pick up the stale reply).
     Delay,
     /// Set an error bit in every status.
     Overload,
@@ -370,7 +371,7 @@ impl Emulator {
             packet[last] ^= 0x5A;
         }
         if self.active(FaultKind::Delay, id) {
-            std::thread::sleep(Duration::from_millis(50));
+            std::thread::sleep(Duration::from_millis(200));
         }
         self.stats.bytes_out += packet.len() as u64;
         out.extend_from_slice(&packet);

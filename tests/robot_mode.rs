@@ -1,0 +1,248 @@
+//! Robot mode end to end against the AX-12 bus emulator (`gait emulate`) on
+//! a pseudo-terminal: the tripod walks its 5 cycles with one SYNC_WRITE per
+//! control period, every goal inside the limits and the same metrics as the
+//! simulation alone; and each injected fault stops the walk with exit 2, a
+//! message naming the fault and the servo, and the trace kept up to it.
+mod common;
+use common::*;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+struct Emulator {
+    child: Child,
+    link: PathBuf,
+    stats: PathBuf,
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitscript-robot-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn emulate(dir: &Path, faults: &[&str]) -> Emulator {
+    let link = dir.join("bus");
+    let stats = dir.join("stats.json");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
+    cmd.args(["emulate", "--link"])
+        .arg(&link)
+        .arg("--stats")
+        .arg(&stats)
+        .stderr(Stdio::null());
+    for f in faults {
+        cmd.args(["--fault", f]);
+    }
+    let child = cmd.spawn().unwrap();
+    let t = Instant::now();
+    while !link.exists() {
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "the emulator made no link"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Emulator { child, link, stats }
+}
+
+impl Emulator {
+    /// Stops it (SIGTERM, as Ctrl-C) and reads the statistics it writes.
+    fn stop(mut self) -> Value {
+        let _ = Command::new("kill")
+            .arg("-TERM")
+            .arg(self.child.id().to_string())
+            .status();
+        let _ = self.child.wait();
+        serde_json::from_str(&std::fs::read_to_string(&self.stats).unwrap()).unwrap()
+    }
+}
+
+fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "run",
+        "gaits/tripod.gait",
+        "--robot",
+        link.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    gait(&args)
+}
+
+#[test]
+fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
+    let dir = scratch("walk");
+    let emu = emulate(&dir, &[]);
+    let out = run_robot(&emu.link, &[]);
+    let stats = emu.stop();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let robot: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let w = &robot["walks"][0];
+    assert_eq!(w["cycles"], 5);
+    assert_eq!(robot["fell"], false);
+
+    // One SYNC_WRITE per control period (stand-up, walk, sit-down), plus the
+    // one that turns the torque off.
+    let periods = robot["robot"]["periods"].as_u64().unwrap();
+    assert!(periods > 1750, "{periods} periods");
+    assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(periods + 1));
+    assert_eq!(robot["robot"]["sync_writes"].as_u64(), Some(periods));
+
+    // Every goal position the servos received is inside the limits they were
+    // given at start-up, and there are 18 of them.
+    let goals = stats["goals"].as_object().unwrap();
+    assert_eq!(goals.len(), 18);
+    for (id, g) in goals {
+        let limits = &stats["limits"][id];
+        let (lo, hi) = (limits[0].as_u64().unwrap(), limits[1].as_u64().unwrap());
+        let (min, max) = (g["min"].as_u64().unwrap(), g["max"].as_u64().unwrap());
+        assert!(
+            lo <= min && max <= hi,
+            "servo {id}: goals {min}..{max} outside {lo}..{hi}"
+        );
+        assert!(g["count"].as_u64().unwrap() >= periods, "servo {id}");
+    }
+
+    // The metrics are those of the simulation alone, within 1 %.
+    let sim = gait(&["run", "gaits/tripod.gait", "--json"]);
+    let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
+    for m in [
+        "mean_error_mm",
+        "rms_error_mm",
+        "area_mm_s",
+        "max_error_mm",
+        "distance_mm",
+        "velocity_mm_s",
+    ] {
+        let (a, b) = (w[m].as_f64().unwrap(), sim["walks"][0][m].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 0.01 * b.abs(),
+            "{m}: robot {a}, simulation {b}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs the tripod against an emulator with `fault` and checks the outcome:
+/// exit 2, `expected` in the message, and the trace written up to the fault
+/// (its last row within 2 control periods of the fault's time).
+fn fault_case(name: &str, fault: &str, expected: &str) {
+    let dir = scratch(name);
+    let emu = emulate(&dir, &[fault]);
+    let trace = dir.join("trace.csv");
+    let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
+    let _ = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(
+        err.contains(expected),
+        "{name}: expected `{expected}` in:\n{err}"
+    );
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap_or(Value::Null);
+    let fault_msg = json["fault"].as_str().unwrap_or_default().to_string();
+    assert!(
+        fault_msg.starts_with("robot fault at t = "),
+        "{name}: {fault_msg}"
+    );
+    assert_eq!(json["fell"], false);
+    let t_fault: f64 = fault_msg["robot fault at t = ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let csv = std::fs::read_to_string(&trace).unwrap();
+    let last: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        t_fault - last <= 0.02 + 1e-9 && last <= t_fault + 1e-9,
+        "{name}: trace ends {last}, fault {t_fault}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_dropped_reply() {
+    fault_case(
+        "drop",
+        "drop:id=5:after=2.5",
+        "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
+    );
+}
+
+#[test]
+fn a_corrupt_checksum() {
+    fault_case(
+        "corrupt",
+        "corrupt:id=8:after=2.5",
+        "servo 8 (leg 3 femur) answers with bad checksums, 3 tries",
+    );
+}
+
+#[test]
+fn a_reply_past_the_timeout() {
+    fault_case(
+        "delay",
+        "delay:id=13:after=2.5",
+        "servo 13 (leg 5 coxa) does not answer (timeout), 3 tries",
+    );
+}
+
+#[test]
+fn an_overload_bit() {
+    fault_case(
+        "overload",
+        "overload:id=7:after=2.5",
+        "servo 7 (leg 3 coxa) reports an error: overload",
+    );
+}
+
+#[test]
+fn an_overheat_bit() {
+    fault_case(
+        "overheat",
+        "overheat:id=2:after=2.5",
+        "servo 2 (leg 1 femur) reports an error: overheating",
+    );
+}
+
+#[test]
+fn a_voltage_bit() {
+    fault_case(
+        "voltage",
+        "voltage:id=18:after=2.5",
+        "servo 18 (leg 6 tibia) reports an error: input voltage",
+    );
+}
+
+#[test]
+fn the_bus_disappears() {
+    fault_case("disappear", "disappear:after=2.5", "the servo bus is gone");
+}
+
+#[test]
+fn no_bus_at_all_is_an_error_with_exit_2() {
+    let out = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--robot",
+        "/nonexistent/ttyUSB9",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).starts_with("error: robot: cannot open the servo bus /nonexistent/ttyUSB9: "),
+        "{}",
+        stderr(&out)
+    );
+}
