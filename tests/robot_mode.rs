@@ -155,16 +155,7 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
         .unwrap()
         .parse()
         .unwrap();
-    let csv = std::fs::read_to_string(&trace).unwrap();
-    let last: f64 = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let last = last_trace_time(&trace);
     assert!(
         t_fault - last <= 0.02 + 1e-9 && last <= t_fault + 1e-9,
         "{name}: trace ends {last}, fault {t_fault}"

@@ -243,16 +243,7 @@ fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
     assert_eq!(json["fell"], true);
     assert_eq!(json["walks"][0]["fell"], true);
     let t_fall = json["sim_time_s"].as_f64().unwrap();
-    let csv = std::fs::read_to_string(&trace).unwrap();
-    let last_t: f64 = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let last_t = last_trace_time(&trace);
     // One row per control period, up to the period in which it fell.
     assert!(
         (last_t - t_fall).abs() <= 0.011,

@@ -28,3 +28,13 @@ pub fn stderr(o: &Output) -> String {
 pub fn rel(p: &Path) -> String {
     p.strip_prefix(root()).unwrap_or(p).display().to_string()
 }
+
+/// The time of the last row of a `--trace` CSV file, s.
+pub fn last_trace_time(path: &Path) -> f64 {
+    let csv = std::fs::read_to_string(path).expect("the trace was written");
+    let last = csv.lines().last().expect("the trace has rows");
+    last.split(',')
+        .next()
+        .and_then(|t| t.parse().ok())
+        .expect("a time in the first column")
+}
