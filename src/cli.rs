@@ -159,12 +159,16 @@ enum Command {
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README).")]
     Stand {
-        /// Robot description (TOML); the built-in hexapod by default.
-        #[arg(long, value_name = "FILE")]
-        robot: Option<PathBuf>,
-        /// Simulated time to stand, in seconds.
+        /// A robot description (FILE.toml; the built-in hexapod by default), or the
+        /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
+        #[arg(long, value_name = "FILE.toml|PORT")]
+        robot: Option<String>,
+        /// Time to stand, in seconds.
         #[arg(long, default_value_t = 5.0, value_name = "S")]
         seconds: f64,
+        /// Robot mode: the bus's baud rate.
+        #[arg(long, default_value_t = 1_000_000)]
+        baud: u32,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
@@ -423,6 +427,38 @@ fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
     })
 }
 
+/// `gait stand --robot PORT`: start-up checks, stand up over 2 s, hold the
+/// stance (paced, with the same fault checks as a walk), sit down, torque off.
+fn stand_robot(robot: &Robot, port: &str, baud: u32, seconds: f64) -> Result<(), Error> {
+    let model = crate::robot::Model::build(robot, &SimSettings::default())?;
+    let stance = model.joint_angles();
+    let period = lang::Settings::default().control_period;
+    let mut link = crate::hw::robot::RobotLink::open(
+        port,
+        baud,
+        robot,
+        crate::hw::robot::OnFault::Hold,
+        period,
+    )
+    .map_err(Error::Hardware)?;
+    link.start().map_err(Error::Hardware)?;
+    link.move_to(&stance, 2.0).map_err(Error::Hardware)?;
+    for _ in 0..(seconds / period).round() as u64 {
+        if let Err(e) = link.period(&stance) {
+            link.on_fault();
+            return Err(Error::Hardware(format!(
+                "{e}; the servos hold their last pose"
+            )));
+        }
+    }
+    link.shut_down(&sit_pose(robot)).map_err(Error::Hardware)?;
+    print(&format!(
+        "{} stood {seconds:.1} s on {port} and sat down; {}\n",
+        robot.name,
+        link.bus_cost()
+    ))
+}
+
 /// `--robot X`: a robot description if X names a .toml file, else a port.
 fn robot_arg(robot: Option<String>) -> (Option<PathBuf>, Option<String>) {
     match robot {
@@ -621,9 +657,14 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Stand {
             robot,
             seconds,
+            baud,
             json,
         } => {
-            let robot = load_robot(robot.as_deref())?;
+            let (file, port) = robot_arg(robot);
+            let robot = load_robot(file.as_deref())?;
+            if let Some(port) = port {
+                return stand_robot(&robot, &port, baud, seconds);
+            }
             let report = crate::stand::stand(&robot, &SimSettings::default(), seconds)?;
             if json {
                 let mut s = serde_json::to_string(&report).expect("report serialises");

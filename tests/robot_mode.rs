@@ -237,3 +237,26 @@ fn no_bus_at_all_is_an_error_with_exit_2() {
         stderr(&out)
     );
 }
+
+#[test]
+fn stand_on_the_robot_stands_up_holds_and_sits_down() {
+    let dir = scratch("stand");
+    let emu = emulate(&dir, &[]);
+    let out = gait(&[
+        "stand",
+        "--robot",
+        emu.link.to_str().unwrap(),
+        "--seconds",
+        "1",
+    ]);
+    let stats = emu.stop();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stdout(&out).starts_with("hexapod stood 1.0 s on "),
+        "{}",
+        stdout(&out)
+    );
+    // 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then torque off.
+    assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(451));
+    let _ = std::fs::remove_dir_all(&dir);
+}
