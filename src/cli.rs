@@ -54,7 +54,8 @@ enum Command {
         gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
         The robot stands up, runs the program, and holds each walk's last stance for\n\
         `settle` before measuring its distance. Exit code 1 when the gait file has\n\
-        errors or the robot falls (the trace is still written), 2 for usage or I/O.\n\
+        errors or the robot falls (the trace is still written), 2 for usage, I/O\n\
+        or a fault of the real robot's servo bus (--robot PORT).\n\
         JSON schema: see the README.")]
     Run {
         /// The gait program.
