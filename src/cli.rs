@@ -48,7 +48,7 @@ enum Command {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// Run a gait program on the simulated robot and print Table 2 per walk.
+    /// Run a gait program on the simulated robot (or the real one) and print Table 2 per walk.
     #[command(after_help = "Examples:\n  gait run gaits/tripod.gait\n  \
         gait run gaits/tripod.gait --set kx=0.1 --json\n  \
         gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
@@ -155,7 +155,7 @@ enum Command {
         #[arg(long = "robot-file", value_name = "FILE.toml")]
         robot_file: Option<PathBuf>,
     },
-    /// Stand the robot in simulation and report how well it holds its stance.
+    /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README).")]
