@@ -12,6 +12,15 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+/// One emulator and client pair at a time: both run in real time (the
+/// client paces itself to the control period), and several pairs at once on
+/// a 2-core machine miss the bus timeout from CPU starvation alone.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn turn() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 struct Emulator {
     child: Child,
     link: PathBuf,
@@ -75,6 +84,7 @@ fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
 
 #[test]
 fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
+    let _turn = turn();
     let dir = scratch("walk");
     let emu = emulate(&dir, &[]);
     let out = run_robot(&emu.link, &[]);
@@ -131,6 +141,7 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
 /// exit 2, `expected` in the message, and the trace written up to the fault
 /// (its last row within 2 control periods of the fault's time).
 fn fault_case(name: &str, fault: &str, expected: &str) {
+    let _turn = turn();
     let dir = scratch(name);
     let emu = emulate(&dir, &[fault]);
     let trace = dir.join("trace.csv");
@@ -240,6 +251,7 @@ fn no_bus_at_all_is_an_error_with_exit_2() {
 
 #[test]
 fn stand_on_the_robot_stands_up_holds_and_sits_down() {
+    let _turn = turn();
     let dir = scratch("stand");
     let emu = emulate(&dir, &[]);
     let out = gait(&[

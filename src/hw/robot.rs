@@ -122,6 +122,9 @@ impl RobotLink {
             }
             return format!("the servo bus is gone ({io})");
         }
+        if let Some(se) = e.downcast_ref::<serialport::Error>() {
+            return format!("the servo bus is gone ({se})");
+        }
         format!("{who}: {e}")
     }
 
