@@ -74,6 +74,11 @@ enum Command {
         /// Robot mode: on a fault, hold the last pose or turn the torque off.
         #[arg(long, value_enum, default_value = "hold")]
         on_fault: crate::hw::robot::OnFault,
+        /// Where the trunk's measured roll and pitch come from (step 1): none (the
+        /// model's own), sim (an IMU simulated on the model), or an MPU on Linux I2C,
+        /// mpu6050:/dev/i2c-N[@0xAA] or mpu9150:... (a build with --features mpu).
+        #[arg(long, value_name = "SOURCE", default_value = "none")]
+        imu: crate::hw::imu::ImuSpec,
         /// Print the result as JSON.
         #[arg(long)]
         json: bool,
@@ -280,6 +285,7 @@ struct RunArgs {
     port: Option<String>,
     baud: u32,
     on_fault: crate::hw::robot::OnFault,
+    imu: crate::hw::imu::ImuSpec,
     json: bool,
     trace: Option<PathBuf>,
     plot: Option<PathBuf>,
@@ -294,6 +300,9 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         profile: args.profile,
     };
     let mut engine = engine::Engine::new(&program, &analysis.robot, run_opts)?;
+    if let Some(imu) = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)? {
+        engine.set_imu(imu);
+    }
     let link = match &args.port {
         Some(port) => Some(robot_up(port, &analysis.robot, &engine, &args)?),
         None => None,
@@ -323,14 +332,15 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     }
     let fault = match &report.outcome {
         engine::Outcome::Completed => None,
-        engine::Outcome::Fault { t, reason } => Some(format!(
-            "robot fault at t = {t:.2} s: {reason}; {}",
-            if args.on_fault == crate::hw::robot::OnFault::Hold {
-                "the servos hold their last pose"
-            } else {
-                "the torque is off"
+        engine::Outcome::Fault { t, reason } => Some(match (&link, args.on_fault) {
+            (None, _) => format!("fault at t = {t:.2} s: {reason}"),
+            (Some(_), crate::hw::robot::OnFault::Hold) => {
+                format!("robot fault at t = {t:.2} s: {reason}; the servos hold their last pose")
             }
-        )),
+            (Some(_), crate::hw::robot::OnFault::TorqueOff) => {
+                format!("robot fault at t = {t:.2} s: {reason}; the torque is off")
+            }
+        }),
         engine::Outcome::Fell {
             t, reason, span, ..
         } => {
@@ -619,6 +629,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             robot,
             baud,
             on_fault,
+            imu,
             json,
             trace,
             plot,
@@ -636,6 +647,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     port,
                     baud,
                     on_fault,
+                    imu,
                     json,
                     trace,
                     plot,

@@ -5,7 +5,8 @@
 //! walk (time T, measured) and a settle hold after it (all feet down, not
 //! counted in T, ending where the distance is measured), and for every
 //! `stand` a stand. Every control period, in this order:
-//! 1. inclination: the trunk's attitude (from the model in simulation);
+//! 1. inclination: the trunk's attitude (the model's, turned to the IMU's
+//!    roll and pitch when there is an IMU);
 //! 2. contacts: which feet touched the ground, debounced over the period;
 //! 3. CoG; 4. its error against the support polygon's centroid;
 //! 5. and 6. the balance controller moves the trunk target (if `balance on`);
@@ -201,7 +202,17 @@ pub struct Engine {
     periods: u64,
     /// Step 11 in robot mode: the period's targets to the servos.
     hook: Option<Hook>,
+    /// Step 1 with an IMU: its roll and pitch are applied to the model.
+    imu: Option<Box<dyn crate::hw::imu::Imu>>,
 }
+
+/// The share of the difference between the IMU's roll/pitch and the
+/// model's that step 1 applies each period (an observer gain: a time
+/// constant of about three periods). Applying all of it turns the model
+/// rigidly by the IMU's noise every period, and the feet off the pivot jump
+/// into and out of the ground: with `--imu sim`, turn.gait's stability
+/// margin fell from 73 to −116 mm at 1.0, and stayed within 1 mm at 0.3.
+pub const IMU_GAIN: f64 = 0.3;
 
 /// Called once per control period with the joint targets (robot mode: send
 /// them to the servos); an error stops the run as a fault.
@@ -324,6 +335,7 @@ impl Engine {
             last: None,
             periods: 0,
             hook: None,
+            imu: None,
         };
         engine.capture_pose();
         engine.apply_settings(first);
@@ -374,6 +386,12 @@ impl Engine {
     /// The control period, s.
     pub fn control_period(&self) -> f64 {
         self.control_period
+    }
+
+    /// Installs an IMU: each period starts by turning the model's trunk to
+    /// its roll and pitch (step 1); a failed reading stops the run as a fault.
+    pub fn set_imu(&mut self, imu: Box<dyn crate::hw::imu::Imu>) {
+        self.imu = Some(imu);
     }
 
     /// Installs step 11 (robot mode).
@@ -429,6 +447,20 @@ impl Engine {
         if self.finished() {
             return;
         }
+        // 1. Inclination: with an IMU, its roll and pitch become the model's.
+        if let Some(imu) = self.imu.as_mut() {
+            match imu.read(&self.model, self.control_period) {
+                Ok([roll, pitch]) => {
+                    let [r, p, _] = self.model.trunk_attitude();
+                    self.model
+                        .tilt_to(r + IMU_GAIN * (roll - r), p + IMU_GAIN * (pitch - p));
+                }
+                Err(reason) => {
+                    self.report.outcome = Outcome::Fault { t: self.t, reason };
+                    return;
+                }
+            }
+        }
         let tick = self.control();
         self.physics(tick);
         self.periods += 1;
@@ -460,7 +492,8 @@ impl Engine {
             _ => None,
         };
 
-        // 1. Inclination (simulation: the model's own trunk).
+        // 1. Inclination: the model's trunk (turned to the IMU's reading, if
+        // there is one, in `period`).
         let attitude = self.model.trunk_attitude();
         let yaw_step = wrap(attitude[2] - self.last_yaw);
         self.last_yaw = attitude[2];

@@ -1,39 +1,295 @@
-//! The IMU seam: where the trunk's roll and pitch come from. `none` and
-//! `sim` (the model's own trunk) exist; an MPU-9150/6050 driver over Linux
-//! I2C does not yet. The complementary filter turns gyro and accelerometer
-//! samples into roll and pitch: the gyro for fast changes, gravity for the
-//! long-term level.
+//! The IMU: where the trunk's measured roll and pitch come from (step 1 of
+//! the control loop). Sources (`--imu`):
+//!
+//! - `none`: no IMU; the model's own trunk is the inclination.
+//! - `sim`: an IMU simulated on the model's trunk (gyro from its angular
+//!   velocity, accelerometer from its acceleration and gravity), through the
+//!   same complementary filter as a real one.
+//! - `mpu6050:/dev/i2c-N[@0xAA]` or `mpu9150:...`: an InvenSense MPU-6050 or
+//!   MPU-9150 on Linux I2C (address 0x68 by default), built with
+//!   `--features mpu`. Its axes must be those of the trunk: x forward, y
+//!   left, z up.
+//!
+//! The complementary filter turns gyro and accelerometer samples into roll
+//! and pitch: the gyro for fast changes, gravity for the long-term level.
+
+use nalgebra::Vector3;
+
+use crate::robot::Model;
 
 /// A source of the trunk's inclination, read once per control period.
 pub trait Imu {
-    /// Roll and pitch, rad; `None` when the source has no reading.
-    fn inclination(&mut self) -> Option<[f64; 2]>;
+    /// Roll and pitch, rad. `model` is the ODE model (what `sim` measures),
+    /// `dt` the time since the last reading, s.
+    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String>;
 }
 
-/// No IMU: the model's own trunk is the only inclination.
-pub struct NoImu;
+/// The filter's time constant, s: how long the accelerometer takes to pull
+/// the estimate back to gravity (α = τ / (τ + dt), 0.995 at 10 ms). Shorter
+/// trusts an accelerometer that also feels the trunk's sway: with `--imu
+/// sim` on the tripod, τ = 0.5 s (α = 0.98) erred by up to 2.1° against
+/// the model's true roll and pitch (mean 0.31°), τ = 2 s by 0.78° (mean
+/// 0.18°). Longer lets a gyro bias b offset the estimate by b·τ: 0.6° for
+/// 0.005 rad/s left after the start-up calibration.
+pub const FILTER_TIME_CONSTANT: f64 = 2.0;
 
-impl Imu for NoImu {
-    fn inclination(&mut self) -> Option<[f64; 2]> {
-        None
+/// Standard gravity, m/s².
+const G: f64 = 9.81;
+
+/// What `--imu` names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ImuSpec {
+    None,
+    Sim,
+    /// An MPU-6050 or MPU-9150 (`model` 6050 or 9150) on an I2C bus.
+    Mpu {
+        model: u16,
+        bus: String,
+        address: u16,
+    },
+}
+
+impl std::str::FromStr for ImuSpec {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<ImuSpec, String> {
+        let usage = "expected `none`, `sim`, or `mpu6050:/dev/i2c-N[@0xAA]` (or `mpu9150:...`)";
+        match s {
+            "none" => return Ok(ImuSpec::None),
+            "sim" => return Ok(ImuSpec::Sim),
+            _ => {}
+        }
+        let (kind, rest) = s
+            .split_once(':')
+            .ok_or_else(|| format!("unknown IMU `{s}`: {usage}"))?;
+        let model = match kind {
+            "mpu6050" => 6050,
+            "mpu9150" => 9150,
+            _ => return Err(format!("unknown IMU `{kind}`: {usage}")),
+        };
+        let (bus, address) = match rest.split_once('@') {
+            Some((bus, a)) => {
+                let hex = a.strip_prefix("0x").unwrap_or(a);
+                let address = u16::from_str_radix(hex, 16)
+                    .ok()
+                    .filter(|&a| a == 0x68 || a == 0x69)
+                    .ok_or_else(|| {
+                        format!("IMU address `{a}`: an MPU answers at 0x68 or 0x69 (AD0 high)")
+                    })?;
+                (bus, address)
+            }
+            None => (rest, 0x68),
+        };
+        if bus.is_empty() {
+            return Err(format!("IMU `{s}` names no I2C bus: {usage}"));
+        }
+        Ok(ImuSpec::Mpu {
+            model,
+            bus: bus.to_string(),
+            address,
+        })
+    }
+}
+
+/// Opens the IMU a spec names; `None` for `none`.
+pub fn open(spec: &ImuSpec) -> Result<Option<Box<dyn Imu>>, String> {
+    match spec {
+        ImuSpec::None => Ok(None),
+        ImuSpec::Sim => Ok(Some(Box::new(SimImu::new()))),
+        ImuSpec::Mpu {
+            model,
+            bus,
+            address,
+        } => open_mpu(*model, bus, *address),
+    }
+}
+
+#[cfg(feature = "mpu")]
+fn open_mpu(model: u16, bus: &str, address: u16) -> Result<Option<Box<dyn Imu>>, String> {
+    let dev = linux::I2c::open(bus, address)?;
+    let mpu = Mpu::start(dev, model).map_err(|e| format!("MPU-{model} on {bus}: {e}"))?;
+    Ok(Some(Box::new(mpu)))
+}
+
+#[cfg(not(feature = "mpu"))]
+fn open_mpu(model: u16, bus: &str, _address: u16) -> Result<Option<Box<dyn Imu>>, String> {
+    Err(format!(
+        "the MPU-{model} on {bus} needs the I2C driver, which this build leaves out: \
+         rebuild with `cargo build --release --features mpu`"
+    ))
+}
+
+/// An IMU simulated on the model's trunk: what a perfect, bias-free sensor
+/// fixed to it would read, through the complementary filter.
+pub struct SimImu {
+    filter: ComplementaryFilter,
+    last_velocity: Option<Vector3<f64>>,
+}
+
+impl SimImu {
+    pub fn new() -> SimImu {
+        SimImu {
+            filter: ComplementaryFilter::new(FILTER_TIME_CONSTANT),
+            last_velocity: None,
+        }
+    }
+}
+
+impl Default for SimImu {
+    fn default() -> SimImu {
+        SimImu::new()
+    }
+}
+
+impl Imu for SimImu {
+    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String> {
+        let r = model.trunk_rotation();
+        let v = model.trunk_velocity();
+        let a = self
+            .last_velocity
+            .map_or(Vector3::zeros(), |v0| (v - v0) / dt);
+        self.last_velocity = Some(v);
+        // Body-frame rates, and the specific force: acceleration minus gravity.
+        let gyro = r.transpose() * model.trunk_angular_velocity();
+        let force = r.transpose() * (a + Vector3::new(0.0, 0.0, G));
+        Ok(self.filter.update(gyro.into(), force.into(), dt))
+    }
+}
+
+/// Register access to an MPU over some bus (Linux I2C, or a test's fake).
+pub trait Registers {
+    fn write_register(&mut self, register: u8, value: u8) -> Result<(), String>;
+    /// Reads `out.len()` registers from `register` on.
+    fn read_registers(&mut self, register: u8, out: &mut [u8]) -> Result<(), String>;
+}
+
+/// MPU-6050 / MPU-9150 registers (InvenSense register map, rev. 4.2).
+mod reg {
+    pub const SMPLRT_DIV: u8 = 0x19;
+    pub const CONFIG: u8 = 0x1A;
+    pub const GYRO_CONFIG: u8 = 0x1B;
+    pub const ACCEL_CONFIG: u8 = 0x1C;
+    pub const ACCEL_XOUT_H: u8 = 0x3B;
+    pub const PWR_MGMT_1: u8 = 0x6B;
+    pub const WHO_AM_I: u8 = 0x75;
+}
+
+/// ±2 g full scale: 16384 LSB per g.
+const ACCEL_LSB_PER_G: f64 = 16384.0;
+/// ±250 °/s full scale: 131 LSB per °/s.
+const GYRO_LSB_PER_DEG_S: f64 = 131.0;
+/// Samples averaged for the gyro bias at start-up (the robot must be still).
+pub const BIAS_SAMPLES: usize = 100;
+
+/// An MPU-6050 or MPU-9150 (its accelerometer and gyro; the MPU-9150's
+/// magnetometer is not used: roll and pitch need only gravity).
+pub struct Mpu<R: Registers> {
+    regs: R,
+    filter: ComplementaryFilter,
+    gyro_bias: [f64; 3],
+}
+
+impl<R: Registers> Mpu<R> {
+    /// Checks WHO_AM_I, wakes the sensor, sets ±2 g, ±250 °/s and the 44 Hz
+    /// low-pass filter, and averages [`BIAS_SAMPLES`] gyro samples as its
+    /// bias.
+    pub fn start(mut regs: R, model: u16) -> Result<Mpu<R>, String> {
+        let mut who = [0u8];
+        regs.read_registers(reg::WHO_AM_I, &mut who)?;
+        if who[0] & 0x7E != 0x68 {
+            return Err(format!(
+                "WHO_AM_I reads 0x{:02x}, not 0x68: no MPU-{model} at this address",
+                who[0]
+            ));
+        }
+        regs.write_register(reg::PWR_MGMT_1, 0x01)?; // awake, clock from the X gyro
+        regs.write_register(reg::SMPLRT_DIV, 0)?;
+        regs.write_register(reg::CONFIG, 3)?; // DLPF 44 Hz
+        regs.write_register(reg::GYRO_CONFIG, 0)?; // ±250 °/s
+        regs.write_register(reg::ACCEL_CONFIG, 0)?; // ±2 g
+        let mut mpu = Mpu {
+            regs,
+            filter: ComplementaryFilter::new(FILTER_TIME_CONSTANT),
+            gyro_bias: [0.0; 3],
+        };
+        let mut sum = [0.0; 3];
+        for _ in 0..BIAS_SAMPLES {
+            let (gyro, _) = mpu.sample()?;
+            for k in 0..3 {
+                sum[k] += gyro[k];
+            }
+        }
+        mpu.gyro_bias = sum.map(|s| s / BIAS_SAMPLES as f64);
+        Ok(mpu)
+    }
+
+    /// One sample: gyro (rad/s, bias removed) and accelerometer (m/s²).
+    pub fn sample(&mut self) -> Result<([f64; 3], [f64; 3]), String> {
+        let mut raw = [0u8; 14];
+        self.regs.read_registers(reg::ACCEL_XOUT_H, &mut raw)?;
+        let word = |k: usize| f64::from(i16::from_be_bytes([raw[2 * k], raw[2 * k + 1]]));
+        let accel = [0, 1, 2].map(|k| word(k) / ACCEL_LSB_PER_G * G);
+        // Words 3 is the temperature; 4–6 the gyro.
+        let gyro = [4, 5, 6].map(|k| (word(k) / GYRO_LSB_PER_DEG_S).to_radians());
+        let gyro = [0, 1, 2].map(|k| gyro[k] - self.gyro_bias[k]);
+        Ok((gyro, accel))
+    }
+}
+
+impl<R: Registers> Imu for Mpu<R> {
+    fn read(&mut self, _model: &Model, dt: f64) -> Result<[f64; 2], String> {
+        let (gyro, accel) = self.sample().map_err(|e| format!("the IMU: {e}"))?;
+        Ok(self.filter.update(gyro, accel, dt))
+    }
+}
+
+#[cfg(feature = "mpu")]
+mod linux {
+    use i2cdev::core::I2CDevice;
+    use i2cdev::linux::LinuxI2CDevice;
+
+    /// An I2C device through /dev/i2c-N.
+    pub struct I2c(LinuxI2CDevice);
+
+    impl I2c {
+        pub fn open(bus: &str, address: u16) -> Result<I2c, String> {
+            LinuxI2CDevice::new(bus, address)
+                .map(I2c)
+                .map_err(|e| format!("cannot open the IMU at {bus}@0x{address:02x}: {e}"))
+        }
+    }
+
+    impl super::Registers for I2c {
+        fn write_register(&mut self, register: u8, value: u8) -> Result<(), String> {
+            self.0
+                .smbus_write_byte_data(register, value)
+                .map_err(|e| format!("I2C write of register 0x{register:02x}: {e}"))
+        }
+
+        fn read_registers(&mut self, register: u8, out: &mut [u8]) -> Result<(), String> {
+            self.0
+                .write(&[register])
+                .and_then(|()| self.0.read(out))
+                .map_err(|e| format!("I2C read of register 0x{register:02x}: {e}"))
+        }
     }
 }
 
 /// Roll and pitch from gyro rates and accelerometer readings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComplementaryFilter {
-    /// Weight of the integrated gyro, 0..1 (e.g. 0.98 at 100 Hz: a time
-    /// constant of about half a second for the accelerometer's correction).
-    pub alpha: f64,
+    /// Time constant of the accelerometer's correction, s: each sample
+    /// weighs the integrated gyro by α = τ / (τ + dt).
+    pub tau: f64,
     pub roll: f64,
     pub pitch: f64,
     started: bool,
 }
 
 impl ComplementaryFilter {
-    pub fn new(alpha: f64) -> ComplementaryFilter {
+    pub fn new(tau: f64) -> ComplementaryFilter {
         ComplementaryFilter {
-            alpha,
+            tau,
             roll: 0.0,
             pitch: 0.0,
             started: false,
@@ -52,8 +308,9 @@ impl ComplementaryFilter {
             self.pitch = pitch_acc;
             self.started = true;
         } else {
-            self.roll = self.alpha * (self.roll + gyro[0] * dt) + (1.0 - self.alpha) * roll_acc;
-            self.pitch = self.alpha * (self.pitch + gyro[1] * dt) + (1.0 - self.alpha) * pitch_acc;
+            let alpha = self.tau / (self.tau + dt);
+            self.roll = alpha * (self.roll + gyro[0] * dt) + (1.0 - alpha) * roll_acc;
+            self.pitch = alpha * (self.pitch + gyro[1] * dt) + (1.0 - alpha) * pitch_acc;
         }
         [self.roll, self.pitch]
     }
@@ -109,7 +366,7 @@ mod tests {
 
     #[test]
     fn follows_a_tilt_within_half_a_degree_despite_bias_and_noise() {
-        let mut f = ComplementaryFilter::new(0.98);
+        let mut f = ComplementaryFilter::new(0.49);
         let mut worst: f64 = 0.0;
         for (k, (truth, gyro, accel)) in recording().into_iter().enumerate() {
             let [roll, pitch] = f.update(gyro, accel, 0.01);
@@ -122,8 +379,8 @@ mod tests {
                 );
             }
         }
-        // The gyro bias b leaves a steady offset α·b·dt/(1−α) = 0.98 · 0.02
-        // · 0.01 / 0.02 = 0.56°; the sensor noise adds about 0.1° (0.68°
+        // τ = 0.49 s is α = 0.98 at 100 Hz. The gyro bias b leaves a steady
+        // offset b·τ = 0.02 · 0.49 = 0.56°; the sensor noise adds about 0.1° (0.68°
         // measured). 0.8° bounds both; a filter that lost the accelerometer
         // would drift by degrees.
         assert!(
@@ -137,7 +394,7 @@ mod tests {
     fn gyro_only_drifts_and_the_filter_does_not() {
         let samples = recording();
         let mut integrated = 0.0;
-        let mut f = ComplementaryFilter::new(0.98);
+        let mut f = ComplementaryFilter::new(0.49);
         for (_, gyro, accel) in &samples {
             integrated += gyro[0] * 0.01;
             f.update(*gyro, *accel, 0.01);
@@ -149,6 +406,125 @@ mod tests {
             "filter roll {} deg at rest",
             f.roll.to_degrees()
         );
-        assert!(NoImu.inclination().is_none());
+    }
+
+    #[test]
+    fn specs_parse_and_bad_ones_say_what_is_expected() {
+        assert_eq!("none".parse(), Ok(ImuSpec::None));
+        assert_eq!("sim".parse(), Ok(ImuSpec::Sim));
+        assert_eq!(
+            "mpu9150:/dev/i2c-1@0x69".parse(),
+            Ok(ImuSpec::Mpu {
+                model: 9150,
+                bus: "/dev/i2c-1".into(),
+                address: 0x69
+            })
+        );
+        assert_eq!(
+            "mpu6050:/dev/i2c-1".parse::<ImuSpec>().map(|s| match s {
+                ImuSpec::Mpu { address, .. } => address,
+                _ => 0,
+            }),
+            Ok(0x68)
+        );
+        let e = "bno055:/dev/i2c-1".parse::<ImuSpec>().unwrap_err();
+        assert!(
+            e.contains("unknown IMU `bno055`") && e.contains("mpu6050"),
+            "{e}"
+        );
+        let e = "mpu6050:/dev/i2c-1@0x70".parse::<ImuSpec>().unwrap_err();
+        assert!(e.contains("0x68 or 0x69"), "{e}");
+        assert!("mpu6050:"
+            .parse::<ImuSpec>()
+            .unwrap_err()
+            .contains("no I2C bus"));
+        assert!("imu"
+            .parse::<ImuSpec>()
+            .unwrap_err()
+            .contains("expected `none`"));
+    }
+
+    /// A register file standing in for the chip: WHO_AM_I, and the 14 data
+    /// bytes a read from ACCEL_XOUT_H returns; writes are recorded.
+    struct FakeMpu {
+        who: u8,
+        data: [i16; 7],
+        writes: Vec<(u8, u8)>,
+        fail_reads_after: Option<usize>,
+        reads: usize,
+    }
+
+    impl Registers for FakeMpu {
+        fn write_register(&mut self, register: u8, value: u8) -> Result<(), String> {
+            self.writes.push((register, value));
+            Ok(())
+        }
+
+        fn read_registers(&mut self, register: u8, out: &mut [u8]) -> Result<(), String> {
+            self.reads += 1;
+            if self.fail_reads_after.is_some_and(|n| self.reads > n) {
+                return Err("I2C read of register 0x3b: Remote I/O error".into());
+            }
+            match register {
+                0x75 => out[0] = self.who,
+                0x3B => {
+                    for (k, w) in self.data.iter().enumerate() {
+                        out[2 * k..2 * k + 2].copy_from_slice(&w.to_be_bytes());
+                    }
+                }
+                r => return Err(format!("unexpected read of 0x{r:02x}")),
+            }
+            Ok(())
+        }
+    }
+
+    fn fake(data: [i16; 7]) -> FakeMpu {
+        FakeMpu {
+            who: 0x68,
+            data,
+            writes: Vec::new(),
+            fail_reads_after: None,
+            reads: 0,
+        }
+    }
+
+    #[test]
+    fn mpu_start_configures_the_chip_and_converts_raw_words() {
+        // Tilted 30° in roll: gravity (1 g = 16384 LSB) on y and z; the gyro
+        // reads a constant 131 LSB (1 °/s) on x: its bias, removed at start.
+        let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+        let ay = (16384.0 * s).round() as i16;
+        let az = (16384.0 * c).round() as i16;
+        let mut mpu = Mpu::start(fake([0, ay, az, 0, 131, 0, 0]), 6050).unwrap();
+        assert_eq!(
+            mpu.regs.writes,
+            vec![(0x6B, 0x01), (0x19, 0), (0x1A, 3), (0x1B, 0), (0x1C, 0)]
+        );
+        assert!((mpu.gyro_bias[0] - 1f64.to_radians()).abs() < 1e-12);
+        let (gyro, accel) = mpu.sample().unwrap();
+        // 1 LSB of the accelerometer is 0.0006 m/s²: the rounding above.
+        assert!((accel[1] - G * s).abs() < 1e-3 && (accel[2] - G * c).abs() < 1e-3);
+        // The bias is a mean of 100 equal samples: equal to them but for rounding.
+        assert!(gyro.iter().all(|g| g.abs() < 1e-12), "{gyro:?}");
+        let mut f = ComplementaryFilter::new(FILTER_TIME_CONSTANT);
+        let [roll, pitch] = f.update(gyro, accel, 0.01);
+        assert!((roll.to_degrees() - 30.0).abs() < 0.01, "{roll}");
+        assert!(pitch.abs() < 1e-9);
+    }
+
+    #[test]
+    fn mpu_errors_name_the_register_or_the_chip() {
+        let mut wrong = fake([0; 7]);
+        wrong.who = 0x00;
+        let e = Mpu::start(wrong, 9150).err().unwrap();
+        assert!(
+            e.contains("WHO_AM_I reads 0x00") && e.contains("MPU-9150"),
+            "{e}"
+        );
+        let mut failing = fake([0, 0, 16384, 0, 0, 0, 0]);
+        failing.fail_reads_after = Some(1 + BIAS_SAMPLES);
+        let mut mpu = Mpu::start(failing, 6050).unwrap();
+        let e = mpu.sample().unwrap_err();
+        assert!(e.contains("register 0x3b"), "{e}");
     }
 }

@@ -5,7 +5,7 @@
 //! The model is built in the stance pose, so ODE's hinge angle is zero there;
 //! the kinematic angle is ODE's plus that build angle (`offset`).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
 
 use super::description::{Robot, Segment};
@@ -322,6 +322,57 @@ impl Model {
         Matrix3::new(
             r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
         )
+    }
+
+    /// Trunk angular velocity, world frame, rad/s.
+    pub fn trunk_angular_velocity(&self) -> Vector3<f64> {
+        Vector3::from(self.sim.body_angular_velocity(self.trunk))
+    }
+
+    /// Trunk linear velocity (centre of mass), world frame, m/s.
+    pub fn trunk_velocity(&self) -> Vector3<f64> {
+        Vector3::from(self.sim.body_linear_velocity(self.trunk))
+    }
+
+    /// Step 1 in robot mode: turns the whole model, rigidly, so that its
+    /// trunk has the measured `roll` and `pitch` (rad) and keeps its yaw.
+    /// The pivot is the mean of the feet on the ground (the trunk's centre
+    /// when none is), so the stance feet move as little as a rigid turn
+    /// allows; velocities turn with the bodies.
+    pub fn tilt_to(&mut self, roll: f64, pitch: f64) {
+        let yaw = self.trunk_attitude()[2];
+        let want = Rotation3::from_euler_angles(roll, pitch, yaw);
+        let turn = want.matrix() * self.trunk_rotation().transpose();
+        let feet = self.foot_positions();
+        let (mut sum, mut n) = (Vector3::zeros(), 0.0);
+        for (p, _) in feet.iter().zip(&self.contact).filter(|(_, &c)| c) {
+            sum += p;
+            n += 1.0;
+        }
+        let pivot = if n > 0.0 {
+            sum / n
+        } else {
+            self.trunk_position()
+        };
+        let segments = self.segments;
+        for b in std::iter::once(self.trunk).chain(segments.into_iter().flatten()) {
+            let p = Vector3::from(self.sim.body_position(b));
+            let r = self.sim.body_rotation(b);
+            let r = Matrix3::new(
+                r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
+            );
+            let v = Vector3::from(self.sim.body_linear_velocity(b));
+            let w = Vector3::from(self.sim.body_angular_velocity(b));
+            let r = turn * r;
+            let rows = [
+                [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+                [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+                [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+            ];
+            self.sim
+                .set_body_pose(b, arr(pivot + turn * (p - pivot)), rows);
+            self.sim.set_body_velocity(b, arr(turn * v), arr(turn * w));
+        }
     }
 
     /// Angle between the trunk's up axis and the world's, rad.

@@ -615,6 +615,15 @@ impl Sim {
         }
     }
 
+    /// Sets a body's linear (m/s) and angular (rad/s, world frame) velocity.
+    pub fn set_body_velocity(&mut self, b: Body, linear: [f64; 3], angular: [f64; 3]) {
+        // SAFETY: live body; ODE copies the values.
+        unsafe {
+            sys::dBodySetLinearVel(self.body_id(b), linear[0], linear[1], linear[2]);
+            sys::dBodySetAngularVel(self.body_id(b), angular[0], angular[1], angular[2]);
+        }
+    }
+
     // ---- joints -----------------------------------------------------------
 
     /// A hinge between `b1` and `b2` (`None` = the static world) at `anchor`

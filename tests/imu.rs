@@ -1,0 +1,151 @@
+//! Step 1 with an IMU: its roll and pitch turn the model's trunk, a failed
+//! reading stops the run as a fault, and the simulated IMU walks the tripod
+//! like the model's own inclination does.
+mod common;
+use common::*;
+
+use gaitscript::engine::{Engine, Outcome, RunOptions, IMU_GAIN};
+use gaitscript::hw::imu::{Imu, SimImu};
+use gaitscript::lang::{analyze_file, Options};
+use gaitscript::robot::{Model, Robot, SimSettings};
+
+/// An IMU that reads a fixed roll and pitch, and fails from a given period on.
+struct Fixed {
+    roll_pitch: [f64; 2],
+    fail_from: Option<u32>,
+    reads: u32,
+}
+
+impl Imu for Fixed {
+    fn read(&mut self, _model: &Model, _dt: f64) -> Result<[f64; 2], String> {
+        self.reads += 1;
+        match self.fail_from {
+            Some(n) if self.reads > n => {
+                Err("the IMU: I2C read of register 0x3b: timed out".into())
+            }
+            _ => Ok(self.roll_pitch),
+        }
+    }
+}
+
+fn engine(file: &str, trace: bool) -> Engine {
+    let a = analyze_file(&root().join(file), &Options::default()).unwrap();
+    let program = a.program.clone().unwrap();
+    let opts = RunOptions {
+        trace,
+        profile: false,
+    };
+    Engine::new(&program, &a.robot, opts).unwrap()
+}
+
+#[test]
+fn tilt_to_turns_the_whole_model_rigidly() {
+    let robot = Robot::default_hexapod();
+    let mut m = Model::build(&robot, &SimSettings::default()).unwrap();
+    let joints = m.joint_angles();
+    let apart = m.max_joint_error();
+    let yaw = m.trunk_attitude()[2];
+    m.tilt_to(0.05, -0.03);
+    let [roll, pitch, yaw_after] = m.trunk_attitude();
+    // A rotation matrix round trip: exact but for rounding.
+    assert!((roll - 0.05).abs() < 1e-12 && (pitch + 0.03).abs() < 1e-12);
+    assert!((yaw_after - yaw).abs() < 1e-12);
+    // Rigid: no joint moved, none came apart.
+    for (a, b) in joints
+        .iter()
+        .flatten()
+        .zip(m.joint_angles().iter().flatten())
+    {
+        assert!((a - b).abs() < 1e-9, "{a} {b}");
+    }
+    assert!(m.max_joint_error() < apart + 1e-9);
+}
+
+#[test]
+fn each_period_turns_the_model_part_of_the_way_to_the_imu() {
+    let mut e = engine("gaits/tripod.gait", false);
+    let (roll, pitch) = (3f64.to_radians(), -2f64.to_radians());
+    e.set_imu(Box::new(Fixed {
+        roll_pitch: [roll, pitch],
+        fail_from: None,
+        reads: 0,
+    }));
+    let before = e.model().trunk_attitude();
+    e.period();
+    let row = e.last().unwrap();
+    // The trace row is taken after step 1: the model's attitude plus the
+    // gain's share of the difference (the model is built level, so ~0.9°).
+    for (k, want) in [(3, roll), (4, pitch)] {
+        let expect = before[k - 3] + IMU_GAIN * (want - before[k - 3]);
+        assert!(
+            (row.trunk[k] - expect).abs() < 1e-9,
+            "axis {k}: {} vs {}",
+            row.trunk[k],
+            expect
+        );
+    }
+}
+
+#[test]
+fn a_failed_imu_reading_stops_the_run_as_a_fault_and_keeps_the_trace() {
+    let mut e = engine("gaits/tripod.gait", true);
+    e.set_imu(Box::new(Fixed {
+        roll_pitch: [0.0, 0.0],
+        fail_from: Some(20),
+        reads: 0,
+    }));
+    let report = e.run();
+    match &report.outcome {
+        Outcome::Fault { t, reason } => {
+            // 20 periods of 10 ms ran; the 21st read failed before its control.
+            assert!((t - 0.2).abs() < 1e-9, "t = {t}");
+            assert!(
+                reason.contains("IMU") && reason.contains("0x3b"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(report.trace.len(), 20);
+}
+
+#[test]
+fn the_simulated_imu_walks_the_tripod_like_the_models_own_inclination() {
+    let plain = engine("gaits/tripod.gait", false).run();
+    let mut e = engine("gaits/tripod.gait", false);
+    e.set_imu(Box::new(SimImu::new()));
+    let with_imu = e.run();
+    assert_eq!(with_imu.outcome, Outcome::Completed);
+    let (a, b) = (&plain.walks[0], &with_imu.walks[0]);
+    // The filter's estimate is off the model's true tilt by up to 0.8°
+    // (the accelerometer feels the trunk's sway), applied at IMU_GAIN per
+    // period: the mean error moved 1.2 % (8.55 → 8.65 mm) and the distance
+    // 0.9 %. 5 % catches a wrong sign or axis, or the gain at 1.0 (tripod
+    // mean 9.4 mm, margin 60 → 12 mm).
+    for (name, x, y) in [
+        ("mean error", a.mean_error_mm, b.mean_error_mm),
+        ("RMS error", a.rms_error_mm, b.rms_error_mm),
+        ("distance", a.distance_mm, b.distance_mm),
+    ] {
+        assert!(
+            ((y - x) / x).abs() < 0.05,
+            "{name}: {x} without the IMU, {y} with it"
+        );
+    }
+    assert!(b.min_stability_margin_mm > 0.5 * a.min_stability_margin_mm);
+}
+
+#[cfg(not(feature = "mpu"))]
+#[test]
+fn an_mpu_without_the_feature_is_a_clear_error_with_exit_2() {
+    let out = gait(&["run", "gaits/tripod.gait", "--imu", "mpu6050:/dev/i2c-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains("MPU-6050 on /dev/i2c-1") && err.contains("--features mpu"),
+        "{err}"
+    );
+    let out = gait(&["run", "gaits/tripod.gait", "--imu", "mpu6050"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("expected `none`, `sim`"));
+}
