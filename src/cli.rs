@@ -309,7 +309,9 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     };
     if let Some(l) = &link {
         let l = std::rc::Rc::clone(l);
-        engine.set_hook(Box::new(move |targets| l.borrow_mut().period(targets)));
+        engine.set_hook(Box::new(move |targets| {
+            l.borrow_mut().period(targets).map(Some)
+        }));
     }
     let report = engine.run();
     // Sit down and turn the torque off after a walk; after a fault, hold

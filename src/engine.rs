@@ -66,6 +66,22 @@ pub struct TraceRow {
     pub targets: [[f64; 3]; 6],
     pub angles: [[f64; 3]; 6],
     pub contacts: [bool; 6],
+    /// Robot mode: the servo read this period (one per period, in turn).
+    pub servo: Option<ServoReading>,
+}
+
+/// One servo's status, read in robot mode (round robin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoReading {
+    pub id: u8,
+    /// Present position as the joint's kinematic angle, rad.
+    pub angle: f64,
+    /// Present load, a fraction of the stall torque, signed like the joint.
+    pub load: f64,
+    /// Supply voltage, V.
+    pub voltage: f64,
+    /// Internal temperature, °C.
+    pub temperature: f64,
 }
 
 /// Where each walk sits in the run, for plots.
@@ -215,8 +231,9 @@ pub struct Engine {
 pub const IMU_GAIN: f64 = 0.3;
 
 /// Called once per control period with the joint targets (robot mode: send
-/// them to the servos); an error stops the run as a fault.
-pub type Hook = Box<dyn FnMut(&[[f64; 3]; 6]) -> Result<(), String>>;
+/// them to the servos, and return the servo read, if any, for the trace); an
+/// error stops the run as a fault.
+pub type Hook = Box<dyn FnMut(&[[f64; 3]; 6]) -> Result<Option<ServoReading>, String>>;
 
 fn rot2(yaw: f64) -> Rotation2<f64> {
     Rotation2::new(yaw)
@@ -612,9 +629,22 @@ impl Engine {
         }
         // 11. Robot mode: the same targets to the servos.
         if let Some(hook) = self.hook.as_mut() {
-            if let Err(reason) = hook(&self.targets) {
-                self.report.outcome = Outcome::Fault { t: self.t, reason };
-                return;
+            match hook(&self.targets) {
+                Ok(Some(reading)) => {
+                    if let Some(row) = self.last.as_mut() {
+                        row.servo = Some(reading);
+                    }
+                    if let Some(row) = self.report.trace.last_mut() {
+                        if row.t == self.t {
+                            row.servo = Some(reading);
+                        }
+                    }
+                }
+                Ok(None) => {}
+                Err(reason) => {
+                    self.report.outcome = Outcome::Fault { t: self.t, reason };
+                    return;
+                }
             }
         }
         self.t += self.control_period;
@@ -933,6 +963,7 @@ impl Engine {
             targets: self.targets,
             angles: self.model.joint_angles(),
             contacts: self.contacts,
+            servo: None,
         };
         self.last = Some(row);
         if self.opts.trace && self.report.trace.len() < self.report.trace.capacity() {

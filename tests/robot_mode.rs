@@ -87,9 +87,11 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
     let _turn = turn();
     let dir = scratch("walk");
     let emu = emulate(&dir, &[]);
-    let out = run_robot(&emu.link, &[]);
+    let trace = dir.join("trace.csv");
+    let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    servo_readings_are_in_the_trace(&trace);
     let robot: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
     let w = &robot["walks"][0];
     assert_eq!(w["cycles"], 5);
@@ -135,6 +137,48 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every period of the trace has the reading of one servo, in turn (ids 1,
+/// 2, ... 18, 1, ...), at the emulator's 12.0 V and 35 °C, and where the
+/// servo was sent: the emulator moves each servo at the AX-12's no-load
+/// speed (114 rpm, 6.8° per 10 ms period), so a reading taken right after
+/// the SYNC_WRITE lags its goal by under one period's travel (1.8° seen);
+/// 7° allows that and fails on a wrong sign, offset or tick scale.
+fn servo_readings_are_in_the_trace(trace: &Path) {
+    let text = std::fs::read_to_string(trace).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (id_col, angle_col) = (col("servo_id"), col("servo_angle_deg"));
+    let (volt_col, temp_col) = (col("servo_voltage_v"), col("servo_temp_c"));
+    let mut previous: Option<u32> = None;
+    let mut rows = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let id: u32 = f[id_col]
+            .parse()
+            .unwrap_or_else(|_| panic!("no servo in {line}"));
+        if let Some(p) = previous {
+            assert_eq!(id, p % 18 + 1, "round robin broken at {line}");
+        }
+        previous = Some(id);
+        let (leg, joint) = (
+            (id - 1) / 3 + 1,
+            ["coxa", "femur", "tibia"][(id as usize - 1) % 3],
+        );
+        let target: f64 = f[col(&format!("target_{leg}_{joint}_deg"))]
+            .parse()
+            .unwrap();
+        let angle: f64 = f[angle_col].parse().unwrap();
+        assert!(
+            (angle - target).abs() < 7.0,
+            "servo {id} at {angle}°, sent {target}°"
+        );
+        assert_eq!((f[volt_col], f[temp_col]), ("12.0", "35"));
+        rows += 1;
+    }
+    assert!(rows > 1700, "{rows} rows");
 }
 
 /// Runs the tripod against an emulator with `fault` and checks the outcome:

@@ -15,6 +15,7 @@ use serialport::SerialPort;
 
 use super::protocol::error_bit;
 use super::servo_map::ServoMap;
+use crate::engine::ServoReading;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
 
@@ -260,10 +261,11 @@ impl RobotLink {
 
     /// Step 11 of a control period: one SYNC_WRITE of the targets, one
     /// servo's status read (round robin), then wait for the period's end.
-    pub fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), String> {
+    pub fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String> {
         let goals = self.map.goals(targets);
         self.send(&goals)?;
-        let id = self.map.joints[self.next_read].id;
+        let joint = self.map.joints[self.next_read];
+        let id = joint.id;
         self.next_read = (self.next_read + 1) % self.map.joints.len();
         let status = self.read(id, 36, 8)?;
         let (pos, load) = (
@@ -287,7 +289,17 @@ impl RobotLink {
             ));
         }
         self.pace();
-        Ok(())
+        // Present load: 10 bits of magnitude (of 1023, the stall torque),
+        // bit 10 set when turning clockwise (negative servo angles).
+        let magnitude = f64::from(load & 0x3FF) / 1023.0;
+        let servo_sign = if load & 0x400 != 0 { -1.0 } else { 1.0 };
+        Ok(ServoReading {
+            id,
+            angle: self.map.to_angle(&joint, pos),
+            load: magnitude * servo_sign * self.map.sign(&joint),
+            voltage: f64::from(status[6]) / 10.0,
+            temperature: f64::from(status[7]),
+        })
     }
 
     /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a

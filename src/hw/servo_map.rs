@@ -73,6 +73,11 @@ impl ServoMap {
         ((f64::from(ticks) - self.center) / self.ticks_per_rad - j.offset_rad) / j.sign
     }
 
+    /// +1 when the servo turns with the joint, −1 against it.
+    pub fn sign(&self, j: &ServoJoint) -> f64 {
+        j.sign
+    }
+
     /// The joint's limits as ticks, (low, high).
     pub fn limit_ticks(&self, j: &ServoJoint) -> (u16, u16) {
         let (a, b) = (self.to_ticks(j, j.min), self.to_ticks(j, j.max));

@@ -18,7 +18,7 @@ pub fn header() -> String {
             }
         }
     }
-    h += ",contacts\n";
+    h += ",contacts,servo_id,servo_angle_deg,servo_load_pct,servo_voltage_v,servo_temp_c\n";
     h
 }
 
@@ -57,7 +57,19 @@ pub fn write(rows: &[TraceRow], out: &mut impl Write) -> io::Result<()> {
             .iter()
             .map(|&c| if c { '1' } else { '0' })
             .collect();
-        writeln!(out, ",{contacts}")?;
+        write!(out, ",{contacts}")?;
+        match &r.servo {
+            Some(s) => writeln!(
+                out,
+                ",{},{:.2},{:.1},{:.1},{:.0}",
+                s.id,
+                s.angle.to_degrees(),
+                s.load * 100.0,
+                s.voltage,
+                s.temperature
+            )?,
+            None => writeln!(out, ",,,,,")?,
+        }
     }
     out.flush()
 }
