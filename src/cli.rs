@@ -422,11 +422,16 @@ fn robot_up(
     args: &RunArgs,
 ) -> Result<std::rc::Rc<std::cell::RefCell<crate::hw::robot::RobotLink>>, Error> {
     let period = engine.control_period();
+    crate::hw::robot::catch_interrupts();
     let mut link = crate::hw::robot::RobotLink::open(port, args.baud, robot, args.on_fault, period)
         .map_err(Error::Hardware)?;
-    link.start().map_err(Error::Hardware)?;
-    link.move_to(&engine.targets(), 2.0)
-        .map_err(Error::Hardware)?;
+    if let Err(e) = link
+        .start()
+        .and_then(|()| link.move_to(&engine.targets(), 2.0))
+    {
+        link.on_fault();
+        return Err(Error::Hardware(e));
+    }
     Ok(std::rc::Rc::new(std::cell::RefCell::new(link)))
 }
 
@@ -446,6 +451,7 @@ fn stand_robot(robot: &Robot, port: &str, baud: u32, seconds: f64) -> Result<(),
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
+    crate::hw::robot::catch_interrupts();
     let mut link = crate::hw::robot::RobotLink::open(
         port,
         baud,
@@ -504,7 +510,7 @@ fn emulate(
     );
     crate::hw::emulator::serve(link, &mut emu, &stop).map_err(Error::Hardware)?;
     if let Some(path) = stats {
-        let json = serde_json::to_string_pretty(&emu.stats).expect("stats serialise") + "\n";
+        let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
         write_file(path, |f| f.write_all(json.as_bytes()))?;
     }
     Ok(())

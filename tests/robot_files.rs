@@ -97,3 +97,12 @@ fn missing_file() {
          No such file or directory (os error 2)\n"
     );
 }
+
+#[test]
+fn moving_speed_beyond_the_register() {
+    assert_eq!(
+        refused("moving-speed-too-fast.toml"),
+        "error: robot file tests/robots/moving-speed-too-fast.toml: field `servo.moving_speed_rpm`: \
+         must be from 0.111 to 113.6 rpm (the AX-12's moving speed register), got 200\n"
+    );
+}

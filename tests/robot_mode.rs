@@ -190,9 +190,18 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
     let emu = emulate(&dir, &[fault]);
     let trace = dir.join("trace.csv");
     let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
-    let _ = emu.stop();
+    let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    // --on-fault hold: the servos that can still hear keep their torque (a
+    // vanished bus leaves them as they were, which the emulator cannot see).
+    if name != "disappear" {
+        assert_eq!(
+            stats["torque_on"].as_array().map(Vec::len),
+            Some(18),
+            "{name}: {stats}"
+        );
+    }
     assert!(
         err.contains(expected),
         "{name}: expected `{expected}` in:\n{err}"
@@ -275,6 +284,67 @@ fn a_voltage_bit() {
 #[test]
 fn the_bus_disappears() {
     fault_case("disappear", "disappear:after=2.5", "the servo bus is gone");
+}
+
+/// A robot file with a moving speed, a SIGINT (Ctrl-C) 4 s in, and
+/// `--on-fault torque-off`: every goal went out with its speed, the walk
+/// stopped within 2 periods of the signal as a fault, the trace was kept,
+/// and every servo's torque is off.
+#[test]
+fn ctrl_c_stops_a_walk_with_moving_speeds_and_turns_the_torque_off() {
+    let _turn = turn();
+    let dir = scratch("ctrl-c");
+    let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    let slow = hexapod.replace("kp = 20.0", "kp = 20.0\nmoving_speed_rpm = 50.0");
+    assert_ne!(slow, hexapod);
+    std::fs::write(dir.join("slow.toml"), slow).unwrap();
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let gait_file = dir.join("slow-tripod.gait");
+    std::fs::write(&gait_file, format!("robot \"slow.toml\"\n{tripod}")).unwrap();
+    let emu = emulate(&dir, &[]);
+    let trace = dir.join("trace.csv");
+    let child = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .current_dir(root())
+        .args(["run", gait_file.to_str().unwrap(), "--robot"])
+        .arg(&emu.link)
+        .args(["--on-fault", "torque-off", "--json", "--trace"])
+        .arg(&trace)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(4));
+    let _ = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status();
+    let out = child.wait_with_output().unwrap();
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("interrupted (Ctrl-C or SIGTERM); the torque is off"),
+        "{err}"
+    );
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let fault = json["fault"].as_str().unwrap();
+    let t_fault: f64 = fault["robot fault at t = ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let last = last_trace_time(&trace);
+    assert!(
+        t_fault - last <= 0.02 + 1e-9,
+        "trace ends {last}, fault {t_fault}"
+    );
+    // 50 rpm in 0.111 rpm units, to every servo, with every goal.
+    let speeds = stats["moving_speeds"].as_object().unwrap();
+    assert_eq!(speeds.len(), 18);
+    assert!(speeds.values().all(|v| v == 450), "{speeds:?}");
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -105,6 +105,10 @@ pub struct Stats {
     pub goals: BTreeMap<u8, Goals>,
     /// The angle limits each servo was given (CW, CCW ticks).
     pub limits: BTreeMap<u8, (u16, u16)>,
+    /// The moving speed each servo was last given (0.111 rpm units).
+    pub moving_speeds: BTreeMap<u8, u16>,
+    /// The servos whose torque was on when the emulator stopped.
+    pub torque_on: Vec<u8>,
 }
 
 const TABLE: usize = 50;
@@ -191,6 +195,11 @@ impl Servo {
             }
         }
         self.table[addr..addr + data.len()].copy_from_slice(data);
+        if addr <= 32 && addr + data.len() >= 34 {
+            stats
+                .moving_speeds
+                .insert(self.table[3], u16_at(&self.table, 32));
+        }
         if addr <= 9 && addr + data.len() > 6 {
             stats.limits.insert(
                 self.table[3],
@@ -219,6 +228,17 @@ impl Emulator {
             started: None,
             last_motion: Instant::now(),
         }
+    }
+
+    /// The statistics, with the torque state at this moment.
+    pub fn final_stats(&mut self) -> &Stats {
+        self.stats.torque_on = self
+            .servos
+            .iter()
+            .filter(|(_, s)| s.table[24] != 0)
+            .map(|(&id, _)| id)
+            .collect();
+        &self.stats
     }
 
     fn active(&self, kind: FaultKind, id: u8) -> bool {

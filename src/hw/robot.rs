@@ -7,6 +7,7 @@
 //! says what happened on which servo.
 
 use std::io;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use rustypot::{CommunicationErrorKind, DynamixelProtocolHandler};
@@ -53,7 +54,11 @@ pub const RETRY_BUDGET: u32 = 3;
 /// More checksum errors than this in the last 100 periods is a fault.
 pub const CHECKSUM_LIMIT: u32 = 3;
 
+/// One SYNC_WRITE of 18 goal positions: header, id, length, instruction,
+/// address, data length, 18 × (id + 2 bytes), checksum.
 const SYNC_WRITE_BYTES: u64 = 8 + 18 * 3;
+/// The same with each servo's moving speed after its goal (2 more bytes).
+const SYNC_WRITE_SPEED_BYTES: u64 = 8 + 18 * 5;
 const READ_BYTES: u64 = 8;
 const STATUS_BYTES: u64 = 6;
 
@@ -69,6 +74,19 @@ pub struct RobotLink {
     deadline: Option<Instant>,
     pub stats: LinkStats,
     last_goals: [(u8, u16); 18],
+    /// The moving speed register's value, sent after every goal, if set.
+    moving_speed: Option<u16>,
+}
+
+/// Set by Ctrl-C (or SIGTERM) in robot mode: the next bus write fails.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Robot mode: Ctrl-C or SIGTERM becomes a fault at the next control period
+/// (the walk stops, the servos hold or go limp, the trace is kept, exit 2)
+/// instead of killing the process mid-packet.
+pub fn catch_interrupts() {
+    // A second call (a REPL session, a test) keeps the first handler.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
 }
 
 fn describe(map: &ServoMap, id: u8) -> String {
@@ -103,6 +121,7 @@ impl RobotLink {
             deadline: None,
             stats: LinkStats::default(),
             last_goals: [(0, 512); 18],
+            moving_speed: robot.servo.moving_speed_units(),
         })
     }
 
@@ -232,8 +251,21 @@ impl RobotLink {
     }
 
     fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), String> {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            return Err("interrupted (Ctrl-C or SIGTERM)".into());
+        }
         let ids: Vec<u8> = goals.iter().map(|g| g.0).collect();
-        let data: Vec<Vec<u8>> = goals.iter().map(|g| g.1.to_le_bytes().to_vec()).collect();
+        // Goal position (address 30), then the moving speed (32) if set.
+        let data: Vec<Vec<u8>> = goals
+            .iter()
+            .map(|g| {
+                let mut d = g.1.to_le_bytes().to_vec();
+                if let Some(speed) = self.moving_speed {
+                    d.extend_from_slice(&speed.to_le_bytes());
+                }
+                d
+            })
+            .collect();
         self.dph
             .sync_write(self.port.as_mut(), &ids, 30, &data)
             .map_err(|e| {
@@ -243,7 +275,7 @@ impl RobotLink {
                 )
             })?;
         self.stats.sync_writes += 1;
-        self.stats.bytes_out += SYNC_WRITE_BYTES;
+        self.stats.bytes_out += self.sync_write_bytes();
         self.last_goals = *goals;
         Ok(())
     }
@@ -327,18 +359,32 @@ impl RobotLink {
         self.torque_off()
     }
 
+    fn sync_write_bytes(&self) -> u64 {
+        if self.moving_speed.is_some() {
+            SYNC_WRITE_SPEED_BYTES
+        } else {
+            SYNC_WRITE_BYTES
+        }
+    }
+
     /// Bytes on the wire per control period, and the time they take at the
     /// baud rate (10 bits a byte), beside the minimum: one SYNC_WRITE of 18
-    /// goal positions.
+    /// goal positions (and moving speeds, when they are set).
     pub fn bus_cost(&self) -> String {
         let periods = self.stats.periods.max(1) as f64;
         let bytes = (self.stats.bytes_out + self.stats.bytes_in) as f64 / periods;
         let ms = |b: f64| b * 10.0 / f64::from(self.baud) * 1e3;
+        let min = self.sync_write_bytes();
+        let what = if self.moving_speed.is_some() {
+            "goals and speeds"
+        } else {
+            "goals"
+        };
         format!(
-            "bus: {bytes:.1} bytes per control period, {:.3} ms at {} baud (minimum: one SYNC_WRITE of 18 goals, {SYNC_WRITE_BYTES} bytes, {:.3} ms)",
+            "bus: {bytes:.1} bytes per control period, {:.3} ms at {} baud (minimum: one SYNC_WRITE of 18 {what}, {min} bytes, {:.3} ms)",
             ms(bytes),
             self.baud,
-            ms(SYNC_WRITE_BYTES as f64)
+            ms(min as f64)
         )
     }
 }

@@ -100,13 +100,30 @@ pub struct Servo {
     pub baud: u32,
     /// Joint P gain, 1/s.
     pub kp: f64,
+    /// A speed limit for every servo, rpm: sent with the goal positions in
+    /// robot mode (the AX-12's moving speed) and obeyed by the model. Absent:
+    /// the servos move at full speed and only goals are sent.
+    #[serde(default)]
+    pub moving_speed_rpm: Option<f64>,
     pub map: Vec<ServoMapEntry>,
 }
 
+/// One unit of the AX-12's moving speed register, rpm (1023 units: 113.6 rpm).
+pub const AX_SPEED_UNIT_RPM: f64 = 0.111;
+
 impl Servo {
-    /// Top speed, rad/s.
+    /// Top speed, rad/s: the moving speed if one is set, else the no-load speed.
     pub fn max_speed(&self) -> f64 {
-        self.no_load_speed_rpm * std::f64::consts::TAU / 60.0
+        let rpm = self
+            .moving_speed_rpm
+            .map_or(self.no_load_speed_rpm, |m| m.min(self.no_load_speed_rpm));
+        rpm * std::f64::consts::TAU / 60.0
+    }
+
+    /// The moving speed register's value, if a moving speed is set.
+    pub fn moving_speed_units(&self) -> Option<u16> {
+        self.moving_speed_rpm
+            .map(|rpm| (rpm / AX_SPEED_UNIT_RPM).round().clamp(1.0, 1023.0) as u16)
     }
 }
 
@@ -286,6 +303,17 @@ impl Robot {
             self.servo.no_load_speed_rpm,
             "rpm",
         )?;
+        if let Some(rpm) = self.servo.moving_speed_rpm {
+            let top = 1023.0 * AX_SPEED_UNIT_RPM;
+            if !(rpm.is_finite() && rpm >= AX_SPEED_UNIT_RPM && rpm <= top) {
+                return Err((
+                    "servo.moving_speed_rpm".into(),
+                    format!(
+                        "must be from {AX_SPEED_UNIT_RPM} to {top:.1} rpm (the AX-12's moving speed register), got {rpm}"
+                    ),
+                ));
+            }
+        }
         positive("servo.range_deg", self.servo.range_deg, "deg")?;
         positive("servo.kp", self.servo.kp, "1/s")?;
         if self.servo.ticks < 2 || self.servo.center_tick >= self.servo.ticks {
