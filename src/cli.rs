@@ -153,10 +153,11 @@ enum Command {
         /// A fault to inject (repeatable).
         #[arg(long = "fault", value_name = "SPEC")]
         faults: Vec<String>,
-        /// Write statistics (packets per instruction, bytes, goals per id) on exit.
+        /// Write statistics on exit: packets per instruction, bytes, checksum errors, and
+        /// per id the goals (count, min, max), angle limits, moving speed and torque state.
         #[arg(long, value_name = "FILE.json")]
         stats: Option<PathBuf>,
-        /// Robot description whose servo ids to emulate.
+        /// Robot description whose servos to emulate (their ids and no-load speed).
         #[arg(long = "robot-file", value_name = "FILE.toml")]
         robot_file: Option<PathBuf>,
     },
@@ -502,7 +503,8 @@ fn emulate(
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = std::sync::Arc::clone(&stop);
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
-    let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults);
+    let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
+        .with_top_speed(robot.servo.no_load_speed_rpm);
     eprintln!(
         "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
         robot.servo.map.len(),

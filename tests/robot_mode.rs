@@ -141,10 +141,10 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
 
 /// Every period of the trace has the reading of one servo, in turn (ids 1,
 /// 2, ... 18, 1, ...), at the emulator's 12.0 V and 35 °C, and where the
-/// servo was sent: the emulator moves each servo at the AX-12's no-load
-/// speed (114 rpm, 6.8° per 10 ms period), so a reading taken right after
-/// the SYNC_WRITE lags its goal by under one period's travel (1.8° seen);
-/// 7° allows that and fails on a wrong sign, offset or tick scale.
+/// servo was sent: the emulator turns each servo at the robot file's
+/// no-load speed (59 rpm, 3.5° per 10 ms period), so a reading taken right
+/// after the SYNC_WRITE lags its goal a little (2.3° at most, seen); 5°
+/// allows that, and a wrong sign, offset or tick scale is off by tens.
 fn servo_readings_are_in_the_trace(trace: &Path) {
     let text = std::fs::read_to_string(trace).unwrap();
     let mut lines = text.lines();
@@ -172,7 +172,7 @@ fn servo_readings_are_in_the_trace(trace: &Path) {
             .unwrap();
         let angle: f64 = f[angle_col].parse().unwrap();
         assert!(
-            (angle - target).abs() < 7.0,
+            (angle - target).abs() < 5.0,
             "servo {id} at {angle}°, sent {target}°"
         );
         assert_eq!((f[volt_col], f[temp_col]), ("12.0", "35"));

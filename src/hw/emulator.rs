@@ -15,6 +15,7 @@ use serde::Serialize;
 use serialport::{SerialPort, TTYPort};
 
 use super::protocol::{self, error_bit, instr, Parsed};
+use crate::robot::description::AX_SPEED_UNIT_RPM;
 
 /// What can be made to go wrong, and from when.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -151,19 +152,20 @@ impl Servo {
         }
     }
 
-    /// Moves towards the goal at the moving speed for `dt` seconds.
-    fn advance(&mut self, dt: f64) {
+    /// Moves towards the goal at the moving speed for `dt` seconds, never
+    /// faster than `top_rpm` (the servo's no-load speed).
+    fn advance(&mut self, dt: f64, top_rpm: f64) {
         let t = &mut self.table;
         if t[24] == 0 {
             return; // torque off: limp
         }
         let goal = f64::from(u16_at(t, 30));
         let speed = u16_at(t, 32) & 0x3FF;
-        // 1 unit = 0.111 rpm; 0 = the no-load maximum, 114 rpm.
+        // 1 unit = 0.111 rpm; 0 = as fast as it goes.
         let rpm = if speed == 0 {
-            114.0
+            top_rpm
         } else {
-            f64::from(speed) * 0.111
+            (f64::from(speed) * AX_SPEED_UNIT_RPM).min(top_rpm)
         };
         let ticks_per_s = rpm * 6.0 * 1024.0 / 300.0;
         let step = ticks_per_s * dt;
@@ -217,7 +219,13 @@ pub struct Emulator {
     pub stats: Stats,
     started: Option<Instant>,
     last_motion: Instant,
+    /// The servos' no-load speed, rpm.
+    top_rpm: f64,
 }
+
+/// The no-load speed the emulated servos reach unless told otherwise: the
+/// top of the AX-12's moving speed register (1023 × 0.111 rpm).
+pub const DEFAULT_TOP_RPM: f64 = 113.6;
 
 impl Emulator {
     pub fn new(ids: impl IntoIterator<Item = u8>, faults: Vec<Fault>) -> Emulator {
@@ -227,7 +235,14 @@ impl Emulator {
             stats: Stats::default(),
             started: None,
             last_motion: Instant::now(),
+            top_rpm: DEFAULT_TOP_RPM,
         }
+    }
+
+    /// Servos that turn no faster than `rpm` (a robot file's no-load speed).
+    pub fn with_top_speed(mut self, rpm: f64) -> Emulator {
+        self.top_rpm = rpm;
+        self
     }
 
     /// The statistics, with the torque state at this moment.
@@ -264,7 +279,7 @@ impl Emulator {
         let dt = (now - self.last_motion).as_secs_f64();
         self.last_motion = now;
         for s in self.servos.values_mut() {
-            s.advance(dt);
+            s.advance(dt, self.top_rpm);
         }
         loop {
             match protocol::parse(buf) {
@@ -492,7 +507,7 @@ mod tests {
         assert_eq!(e.stats.goals[&1].count, 1);
         std::thread::sleep(Duration::from_millis(100));
         run(&mut e, Vec::new());
-        // 114 rpm is 2335 ticks/s: 88 ticks away, there in 100 ms.
+        // 113.6 rpm is 2327 ticks/s: 88 ticks away, there in 100 ms.
         assert_eq!(u16_at(&e.servos[&1].table, 36), 600);
     }
 
