@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 
 use crate::error::exit;
+use crate::hw::robot::ServoBus;
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::Error;
@@ -368,7 +369,7 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         let mut j = report::json(&report.walks, fell, fault.clone(), report.sim_time);
         if let Some(l) = &link {
             let mut v: serde_json::Value = serde_json::from_str(&j).expect("our JSON");
-            v["robot"] = serde_json::to_value(&l.borrow().stats).expect("stats serialise");
+            v["robot"] = serde_json::to_value(l.borrow().stats()).expect("stats serialise");
             j = v.to_string();
         }
         j + "\n"
@@ -421,7 +422,7 @@ fn robot_up(
     robot: &Robot,
     engine: &engine::Engine,
     args: &RunArgs,
-) -> Result<std::rc::Rc<std::cell::RefCell<crate::hw::robot::RobotLink>>, Error> {
+) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
     let mut link = crate::hw::robot::RobotLink::open(port, args.baud, robot, args.on_fault, period)

@@ -62,6 +62,29 @@ const SYNC_WRITE_SPEED_BYTES: u64 = 8 + 18 * 5;
 const READ_BYTES: u64 = 8;
 const STATUS_BYTES: u64 = 6;
 
+/// The robot's servos as the engine sees them: joint angles in radians,
+/// leg-major (leg 1 coxa first), never a goal outside the joint limits.
+/// [`RobotLink`] is the Dynamixel Protocol 1.0 implementation (AX-12,
+/// AX-12A, AX-18A over serialport, through rustypot).
+pub trait ServoBus {
+    /// Start-up: find every servo, check its model, write its return delay,
+    /// angle and torque limits, turn its torque on.
+    fn start(&mut self) -> Result<(), String>;
+    /// Moves from the present positions to `targets` over `seconds`, paced.
+    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String>;
+    /// Step 11: the period's targets to the servos, one servo's status read
+    /// (in turn), then the wait for the period's end.
+    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String>;
+    /// After a fault: hold the last pose, or turn the torque off.
+    fn on_fault(&mut self);
+    /// Sits down into `sit` and turns the torque off.
+    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String>;
+    /// What the bus carried per control period, for `--profile`.
+    fn bus_cost(&self) -> String;
+    /// Traffic and readings so far, for `--json`.
+    fn stats(&self) -> &LinkStats;
+}
+
 pub struct RobotLink {
     port: Box<dyn SerialPort>,
     dph: DynamixelProtocolHandler,
@@ -200,56 +223,6 @@ impl RobotLink {
         Ok(())
     }
 
-    /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
-    /// 18), writes its return delay, angle and torque limits, and turns its
-    /// torque on.
-    pub fn start(&mut self) -> Result<(), String> {
-        let joints = self.map.joints.clone();
-        for j in &joints {
-            let model = self.read(j.id, 0, 2)?;
-            let model = u16::from_le_bytes([model[0], model[1]]);
-            if model != 12 && model != 18 {
-                return Err(format!(
-                    "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
-                    describe(&self.map, j.id)
-                ));
-            }
-            let (lo, hi) = self.map.limit_ticks(j);
-            self.write(j.id, 5, &[5])?; // return delay 10 µs
-            let mut limits = [0u8; 4];
-            limits[..2].copy_from_slice(&lo.to_le_bytes());
-            limits[2..].copy_from_slice(&hi.to_le_bytes());
-            self.write(j.id, 6, &limits)?;
-            self.write(j.id, 34, &1023u16.to_le_bytes())?; // torque limit: the full stall torque
-        }
-        for j in &joints {
-            self.write(j.id, 24, &[1])?;
-        }
-        Ok(())
-    }
-
-    /// Moves from the servos' present positions to `targets` over `seconds`,
-    /// one SYNC_WRITE per control period (the stand-up).
-    pub fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String> {
-        let goals = self.map.goals(targets);
-        let mut start = [0.0f64; 18];
-        for (k, (id, _)) in goals.iter().enumerate() {
-            let p = self.read(*id, 36, 2)?;
-            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]));
-        }
-        let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
-        for step in 1..=n {
-            let f = f64::from(step) / f64::from(n);
-            let mut g = goals;
-            for (k, slot) in g.iter_mut().enumerate() {
-                slot.1 = (start[k] + (f64::from(goals[k].1) - start[k]) * f).round() as u16;
-            }
-            self.send(&g)?;
-            self.pace();
-        }
-        Ok(())
-    }
-
     fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), String> {
         if INTERRUPTED.load(Ordering::SeqCst) {
             return Err("interrupted (Ctrl-C or SIGTERM)".into());
@@ -291,9 +264,80 @@ impl RobotLink {
         self.stats.periods += 1;
     }
 
+    /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
+    /// broadcast WRITE would leave the client waiting for a status).
+    fn torque_off(&mut self) -> Result<(), String> {
+        let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
+        let data = vec![vec![0u8]; ids.len()];
+        self.stats.bytes_out += 8 + 2 * ids.len() as u64;
+        self.dph
+            .sync_write(self.port.as_mut(), &ids, 24, &data)
+            .map_err(|e| format!("cannot turn the torque off: {e}"))
+    }
+
+    fn sync_write_bytes(&self) -> u64 {
+        if self.moving_speed.is_some() {
+            SYNC_WRITE_SPEED_BYTES
+        } else {
+            SYNC_WRITE_BYTES
+        }
+    }
+}
+
+impl ServoBus for RobotLink {
+    /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
+    /// 18), writes its return delay, angle and torque limits, and turns its
+    /// torque on.
+    fn start(&mut self) -> Result<(), String> {
+        let joints = self.map.joints.clone();
+        for j in &joints {
+            let model = self.read(j.id, 0, 2)?;
+            let model = u16::from_le_bytes([model[0], model[1]]);
+            if model != 12 && model != 18 {
+                return Err(format!(
+                    "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
+                    describe(&self.map, j.id)
+                ));
+            }
+            let (lo, hi) = self.map.limit_ticks(j);
+            self.write(j.id, 5, &[5])?; // return delay 10 µs
+            let mut limits = [0u8; 4];
+            limits[..2].copy_from_slice(&lo.to_le_bytes());
+            limits[2..].copy_from_slice(&hi.to_le_bytes());
+            self.write(j.id, 6, &limits)?;
+            self.write(j.id, 34, &1023u16.to_le_bytes())?; // torque limit: the full stall torque
+        }
+        for j in &joints {
+            self.write(j.id, 24, &[1])?;
+        }
+        Ok(())
+    }
+
+    /// Moves from the servos' present positions to `targets` over `seconds`,
+    /// one SYNC_WRITE per control period (the stand-up).
+    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String> {
+        let goals = self.map.goals(targets);
+        let mut start = [0.0f64; 18];
+        for (k, (id, _)) in goals.iter().enumerate() {
+            let p = self.read(*id, 36, 2)?;
+            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]));
+        }
+        let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
+        for step in 1..=n {
+            let f = f64::from(step) / f64::from(n);
+            let mut g = goals;
+            for (k, slot) in g.iter_mut().enumerate() {
+                slot.1 = (start[k] + (f64::from(goals[k].1) - start[k]) * f).round() as u16;
+            }
+            self.send(&g)?;
+            self.pace();
+        }
+        Ok(())
+    }
+
     /// Step 11 of a control period: one SYNC_WRITE of the targets, one
     /// servo's status read (round robin), then wait for the period's end.
-    pub fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String> {
+    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String> {
         let goals = self.map.goals(targets);
         self.send(&goals)?;
         let joint = self.map.joints[self.next_read];
@@ -334,19 +378,8 @@ impl RobotLink {
         })
     }
 
-    /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
-    /// broadcast WRITE would leave the client waiting for a status).
-    fn torque_off(&mut self) -> Result<(), String> {
-        let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
-        let data = vec![vec![0u8]; ids.len()];
-        self.stats.bytes_out += 8 + 2 * ids.len() as u64;
-        self.dph
-            .sync_write(self.port.as_mut(), &ids, 24, &data)
-            .map_err(|e| format!("cannot turn the torque off: {e}"))
-    }
-
     /// After a fault: hold the last pose, or turn the torque off.
-    pub fn on_fault(&mut self) {
+    fn on_fault(&mut self) {
         if self.on_fault == OnFault::TorqueOff {
             let _ = self.torque_off();
         }
@@ -354,23 +387,15 @@ impl RobotLink {
 
     /// Sits down (the trunk lowered onto its belly over 1.5 s) and turns
     /// the torque off.
-    pub fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String> {
+    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String> {
         self.move_to(sit, 1.5)?;
         self.torque_off()
-    }
-
-    fn sync_write_bytes(&self) -> u64 {
-        if self.moving_speed.is_some() {
-            SYNC_WRITE_SPEED_BYTES
-        } else {
-            SYNC_WRITE_BYTES
-        }
     }
 
     /// Bytes on the wire per control period, and the time they take at the
     /// baud rate (10 bits a byte), beside the minimum: one SYNC_WRITE of 18
     /// goal positions (and moving speeds, when they are set).
-    pub fn bus_cost(&self) -> String {
+    fn bus_cost(&self) -> String {
         let periods = self.stats.periods.max(1) as f64;
         let bytes = (self.stats.bytes_out + self.stats.bytes_in) as f64 / periods;
         let ms = |b: f64| b * 10.0 / f64::from(self.baud) * 1e3;
@@ -386,5 +411,9 @@ impl RobotLink {
             self.baud,
             ms(min as f64)
         )
+    }
+
+    fn stats(&self) -> &LinkStats {
+        &self.stats
     }
 }
