@@ -55,8 +55,9 @@ enum Command {
         gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
         The robot stands up, runs the program, and holds each walk's last stance for\n\
         `settle` before measuring its distance. Exit code 1 when the gait file has\n\
-        errors or the robot falls (the trace is still written), 2 for usage, I/O\n\
-        or a fault of the real robot's servo bus (--robot PORT).\n\
+        errors or the simulated robot falls (the trace is still written), 2 for usage\n\
+        or I/O, and in robot mode (--robot PORT) for every fault: the bus, a servo,\n\
+        the IMU, the model falling, Ctrl-C (the servos hold, or go limp).\n\
         JSON schema: see the README.")]
     Run {
         /// The gait program.
@@ -334,16 +335,17 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
             place(&analysis.sources, *span)
         );
     }
+    // In robot mode every way a run can stop early is a fault of the robot:
+    // the servos were told to hold (or went limp), and the exit code is 2.
+    let safe_pose = match args.on_fault {
+        crate::hw::robot::OnFault::Hold => "the servos hold their last pose",
+        crate::hw::robot::OnFault::TorqueOff => "the torque is off",
+    };
     let fault = match &report.outcome {
         engine::Outcome::Completed => None,
-        engine::Outcome::Fault { t, reason } => Some(match (&link, args.on_fault) {
-            (None, _) => format!("fault at t = {t:.2} s: {reason}"),
-            (Some(_), crate::hw::robot::OnFault::Hold) => {
-                format!("robot fault at t = {t:.2} s: {reason}; the servos hold their last pose")
-            }
-            (Some(_), crate::hw::robot::OnFault::TorqueOff) => {
-                format!("robot fault at t = {t:.2} s: {reason}; the torque is off")
-            }
+        engine::Outcome::Fault { t, reason } => Some(match &link {
+            None => format!("fault at t = {t:.2} s: {reason}"),
+            Some(_) => format!("robot fault at t = {t:.2} s: {reason}; {safe_pose}"),
         }),
         engine::Outcome::Fell {
             t, reason, span, ..
@@ -351,7 +353,12 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
             let at = span
                 .map(|s| format!(" in the phase at {}", place(&analysis.sources, s)))
                 .unwrap_or_default();
-            Some(format!("the robot fell at t = {t:.2} s{at}: {reason}"))
+            Some(match &link {
+                None => format!("the robot fell at t = {t:.2} s{at}: {reason}"),
+                Some(_) => format!(
+                    "robot fault at t = {t:.2} s: the model fell{at}: {reason}; {safe_pose}"
+                ),
+            })
         }
     };
     if let Some(path) = &args.trace {
@@ -404,7 +411,8 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     match fault {
         Some(f) => {
             eprintln!("error: {f}");
-            let code = if matches!(report.outcome, engine::Outcome::Fault { .. }) {
+            let code = if link.is_some() || matches!(report.outcome, engine::Outcome::Fault { .. })
+            {
                 exit::USAGE_IO_HARDWARE
             } else {
                 exit::SCRIPT

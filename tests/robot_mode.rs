@@ -347,6 +347,46 @@ fn ctrl_c_stops_a_walk_with_moving_speeds_and_turns_the_torque_off() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The model falls (a simulated 200 N push) while the real robot walks: a
+/// fault like any other, exit 2, the servos told to hold, the trace kept.
+#[test]
+fn a_fall_of_the_model_is_a_robot_fault() {
+    let _turn = turn();
+    let dir = scratch("fall");
+    let emu = emulate(&dir, &[]);
+    let trace = dir.join("trace.csv");
+    let out = run_robot(
+        &emu.link,
+        &[
+            "--set",
+            "push=200N",
+            "--set",
+            "push_at=2s",
+            "--set",
+            "push_duration=300ms",
+            "--trace",
+            trace.to_str().unwrap(),
+        ],
+    );
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(": the model fell in the phase at gaits/tripod.gait:")
+            && err.contains("; the servos hold their last pose"),
+        "{err}"
+    );
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    assert_eq!(json["fell"], true);
+    let last = last_trace_time(&trace);
+    assert!(
+        (last - json["sim_time_s"].as_f64().unwrap()).abs() <= 0.011,
+        "trace ends at {last}"
+    );
+    assert_eq!(stats["torque_on"].as_array().map(Vec::len), Some(18));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn no_bus_at_all_is_an_error_with_exit_2() {
     let out = gait(&[
