@@ -55,8 +55,8 @@ enum Command {
         gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
         The robot stands up, runs the program, and holds each walk's last stance for\n\
         `settle` before measuring its distance. Exit code 1 when the gait file has\n\
-        errors or the simulated robot falls (the trace is still written), 2 for usage\n\
-        or I/O, and in robot mode (--robot PORT) for every fault: the bus, a servo,\n\
+        errors or the simulated robot falls (the trace is still written), 2 for usage,\n\
+        I/O or hardware, and in robot mode (--robot PORT) for every fault: the bus, a servo,\n\
         the IMU, the model falling, Ctrl-C (the servos hold, or go limp).\n\
         JSON schema: see the README.")]
     Run {
