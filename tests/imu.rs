@@ -5,7 +5,7 @@ mod common;
 use common::*;
 
 use gaitscript::engine::{Engine, Outcome, RunOptions, IMU_GAIN};
-use gaitscript::hw::imu::{Imu, SimImu};
+use gaitscript::hw::imu::{ComplementaryFilter, Imu, SimImu, FILTER_TIME_CONSTANT};
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::robot::{Model, Robot, SimSettings};
 
@@ -148,4 +148,64 @@ fn an_mpu_without_the_feature_is_a_clear_error_with_exit_2() {
     let out = gait(&["run", "gaits/tripod.gait", "--imu", "mpu6050"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("expected `none`, `sim`"));
+}
+
+/// Samples of the simulated IMU on the tripod's walk (t, gyro, accelerometer
+/// and the model's true roll and pitch), recorded once into
+/// tests/data/imu-tripod.csv; `GAIT_BLESS=1` records them again.
+fn recorded_tripod_samples() -> Vec<[f64; 9]> {
+    let path = root().join("tests/data/imu-tripod.csv");
+    if std::env::var_os("GAIT_BLESS").is_some() {
+        let mut e = engine("gaits/tripod.gait", false);
+        let mut sensor = SimImu::new();
+        let dt = e.control_period();
+        let mut csv = String::from("t_s,gx,gy,gz,ax,ay,az,roll,pitch\n");
+        while !e.finished() {
+            e.period();
+            let (g, a) = sensor.sample(e.model(), dt);
+            let [roll, pitch, _] = e.model().trunk_attitude();
+            let row = [e.time(), g[0], g[1], g[2], a[0], a[1], a[2], roll, pitch];
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.6e}")).collect();
+            csv += &(cells.join(",") + "\n");
+        }
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, csv).unwrap();
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            std::array::from_fn(|k| v[k])
+        })
+        .collect()
+}
+
+/// The worst roll or pitch error, deg, of a filter with time constant `tau`
+/// over the samples after the first second (the stand-up drop).
+fn worst_error_deg(samples: &[[f64; 9]], tau: f64) -> f64 {
+    let mut f = ComplementaryFilter::new(tau);
+    let mut worst: f64 = 0.0;
+    for s in samples {
+        let [roll, pitch] = f.update([s[1], s[2], s[3]], [s[4], s[5], s[6]], 0.01);
+        if s[0] > 1.0 {
+            worst = worst.max((roll - s[7]).abs()).max((pitch - s[8]).abs());
+        }
+    }
+    worst.to_degrees()
+}
+
+#[test]
+fn the_filter_follows_the_tripods_recorded_walk_within_a_degree() {
+    let samples = recorded_tripod_samples();
+    assert!(samples.len() > 1700, "{} samples", samples.len());
+    // The walk's true tilt stays within about ±0.7°; the accelerometer also
+    // feels the trunk's sway. With the default 2 s time constant the worst
+    // error is 0.74° on this recording; 1° bounds it. A 0.49 s constant
+    // (α = 0.98 at 100 Hz) trusts the swaying accelerometer and errs by
+    // 2.07°: the reason for the default.
+    let default = worst_error_deg(&samples, FILTER_TIME_CONSTANT);
+    assert!(default < 1.0, "{default:.2} deg");
+    let short = worst_error_deg(&samples, 0.49);
+    assert!(short > 1.5, "{short:.2} deg");
 }

@@ -28,8 +28,8 @@ pub trait Imu {
 /// the estimate back to gravity (α = τ / (τ + dt), 0.995 at 10 ms). Shorter
 /// trusts an accelerometer that also feels the trunk's sway: with `--imu
 /// sim` on the tripod, τ = 0.5 s (α = 0.98) erred by up to 2.1° against
-/// the model's true roll and pitch (mean 0.31°), τ = 2 s by 0.78° (mean
-/// 0.18°). Longer lets a gyro bias b offset the estimate by b·τ: 0.6° for
+/// the model's true roll and pitch, τ = 2 s by 0.74° (tests/imu.rs, on
+/// samples recorded from that walk). Longer lets a gyro bias b offset the estimate by b·τ: 0.6° for
 /// 0.005 rad/s left after the start-up calibration.
 pub const FILTER_TIME_CONSTANT: f64 = 2.0;
 
@@ -141,18 +141,27 @@ impl Default for SimImu {
     }
 }
 
-impl Imu for SimImu {
-    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String> {
+impl SimImu {
+    /// What the sensor reads now: body rates (rad/s) and specific force
+    /// (m/s²: the trunk's acceleration over the last `dt` minus gravity),
+    /// both in the trunk's axes.
+    pub fn sample(&mut self, model: &Model, dt: f64) -> ([f64; 3], [f64; 3]) {
         let r = model.trunk_rotation();
         let v = model.trunk_velocity();
         let a = self
             .last_velocity
             .map_or(Vector3::zeros(), |v0| (v - v0) / dt);
         self.last_velocity = Some(v);
-        // Body-frame rates, and the specific force: acceleration minus gravity.
         let gyro = r.transpose() * model.trunk_angular_velocity();
         let force = r.transpose() * (a + Vector3::new(0.0, 0.0, G));
-        Ok(self.filter.update(gyro.into(), force.into(), dt))
+        (gyro.into(), force.into())
+    }
+}
+
+impl Imu for SimImu {
+    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String> {
+        let (gyro, force) = self.sample(model, dt);
+        Ok(self.filter.update(gyro, force, dt))
     }
 }
 
