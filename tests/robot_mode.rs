@@ -207,24 +207,25 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
         "{name}: expected `{expected}` in:\n{err}"
     );
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap_or(Value::Null);
-    let fault_msg = json["fault"].as_str().unwrap_or_default().to_string();
-    assert!(
-        fault_msg.starts_with("robot fault at t = "),
-        "{name}: {fault_msg}"
-    );
     assert_eq!(json["fell"], false);
-    let t_fault: f64 = fault_msg["robot fault at t = ".len()..]
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    let last = last_trace_time(&trace);
+    trace_ends_at_the_fault(name, &json, &trace);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The JSON's `fault` is a robot fault at some time t, and the trace's last
+/// row is within 2 control periods before it.
+fn trace_ends_at_the_fault(name: &str, json: &Value, trace: &Path) {
+    let fault = json["fault"].as_str().unwrap_or_default();
+    let t_fault: f64 = fault
+        .strip_prefix("robot fault at t = ")
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{name}: fault `{fault}`"));
+    let last = last_trace_time(trace);
     assert!(
         t_fault - last <= 0.02 + 1e-9 && last <= t_fault + 1e-9,
         "{name}: trace ends {last}, fault {t_fault}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -327,18 +328,7 @@ fn ctrl_c_stops_a_walk_with_moving_speeds_and_turns_the_torque_off() {
         "{err}"
     );
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
-    let fault = json["fault"].as_str().unwrap();
-    let t_fault: f64 = fault["robot fault at t = ".len()..]
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    let last = last_trace_time(&trace);
-    assert!(
-        t_fault - last <= 0.02 + 1e-9,
-        "trace ends {last}, fault {t_fault}"
-    );
+    trace_ends_at_the_fault("ctrl-c", &json, &trace);
     // 50 rpm in 0.111 rpm units, to every servo, with every goal.
     let speeds = stats["moving_speeds"].as_object().unwrap();
     assert_eq!(speeds.len(), 18);
@@ -355,19 +345,9 @@ fn a_fall_of_the_model_is_a_robot_fault() {
     let dir = scratch("fall");
     let emu = emulate(&dir, &[]);
     let trace = dir.join("trace.csv");
-    let out = run_robot(
-        &emu.link,
-        &[
-            "--set",
-            "push=200N",
-            "--set",
-            "push_at=2s",
-            "--set",
-            "push_duration=300ms",
-            "--trace",
-            trace.to_str().unwrap(),
-        ],
-    );
+    let mut args = vec!["--trace", trace.to_str().unwrap()];
+    args.extend(FALLING_PUSH);
+    let out = run_robot(&emu.link, &args);
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");

@@ -222,19 +222,10 @@ fn two_runs_print_bit_identical_json() {
 #[test]
 fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
     let trace = std::env::temp_dir().join(format!("gaitscript-fall-{}.csv", std::process::id()));
-    let out = gait(&[
-        "run",
-        "gaits/tripod.gait",
-        "--json",
-        "--set",
-        "push=200N",
-        "--set",
-        "push_at=2s",
-        "--set",
-        "push_duration=300ms",
-        "--trace",
-        trace.to_str().unwrap(),
-    ]);
+    let mut args = vec!["run", "gaits/tripod.gait", "--json", "--trace"];
+    args.push(trace.to_str().unwrap());
+    args.extend(FALLING_PUSH);
+    let out = gait(&args);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let err = stderr(&out);
     assert!(err.starts_with("error: the robot fell at t = "), "{err}");

@@ -38,3 +38,13 @@ pub fn last_trace_time(path: &Path) -> f64 {
         .and_then(|t| t.parse().ok())
         .expect("a time in the first column")
 }
+
+/// Settings that knock the tripod over: 200 N sideways at 2 s for 300 ms.
+pub const FALLING_PUSH: [&str; 6] = [
+    "--set",
+    "push=200N",
+    "--set",
+    "push_at=2s",
+    "--set",
+    "push_duration=300ms",
+];
