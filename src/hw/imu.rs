@@ -170,6 +170,8 @@ pub trait Registers {
     fn write_register(&mut self, register: u8, value: u8) -> Result<(), String>;
     /// Reads `out.len()` registers from `register` on.
     fn read_registers(&mut self, register: u8, out: &mut [u8]) -> Result<(), String>;
+    /// Waits for a fresh sample (between the start-up's bias samples).
+    fn wait_for_sample(&mut self) {}
 }
 
 /// MPU-6050 / MPU-9150 registers (InvenSense register map, rev. 4.2).
@@ -187,7 +189,8 @@ mod reg {
 const ACCEL_LSB_PER_G: f64 = 16384.0;
 /// ±250 °/s full scale: 131 LSB per °/s.
 const GYRO_LSB_PER_DEG_S: f64 = 131.0;
-/// Samples averaged for the gyro bias at start-up (the robot must be still).
+/// Samples averaged for the gyro bias at start-up, 5 ms apart (the robot
+/// must be still for that half second).
 pub const BIAS_SAMPLES: usize = 100;
 
 /// An MPU-6050 or MPU-9150 (its accelerometer and gyro; the MPU-9150's
@@ -223,6 +226,7 @@ impl<R: Registers> Mpu<R> {
         };
         let mut sum = [0.0; 3];
         for _ in 0..BIAS_SAMPLES {
+            mpu.regs.wait_for_sample();
             let (gyro, _) = mpu.sample()?;
             for k in 0..3 {
                 sum[k] += gyro[k];
@@ -280,6 +284,12 @@ mod linux {
                 .write(&[register])
                 .and_then(|()| self.0.read(out))
                 .map_err(|e| format!("I2C read of register 0x{register:02x}: {e}"))
+        }
+
+        /// 5 ms: the 44 Hz low-pass filter's delay, so that the 100 bias
+        /// samples span half a second rather than repeat one reading.
+        fn wait_for_sample(&mut self) {
+            std::thread::sleep(std::time::Duration::from_millis(5));
         }
     }
 }
