@@ -145,8 +145,8 @@ enum Command {
         after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
         gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
-        corrupt (bad checksums), delay (200 ms late), overload, overheat, voltage (error\n\
-        bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
+        corrupt (bad checksums), short (a data byte missing), delay (200 ms late),\n\
+        overload, overheat, voltage (error bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
     )]
     Emulate {
         /// Where to put the link to the emulated bus (use it as --robot PORT).

@@ -238,6 +238,15 @@ fn a_dropped_reply() {
 }
 
 #[test]
+fn a_short_reply() {
+    fault_case(
+        "short",
+        "short:id=11:after=2.5",
+        "servo 11 (leg 4 femur) answers 7 bytes to a read of 8 (a malformed status), 3 tries",
+    );
+}
+
+#[test]
 fn a_corrupt_checksum() {
     fault_case(
         "corrupt",

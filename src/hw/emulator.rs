@@ -33,6 +33,8 @@ pub enum FaultKind {
     Drop,
     /// Answer with a wrong checksum.
     Corrupt,
+    /// Answer with the last data byte missing (and a checksum to match).
+    Short,
     /// Answer 200 ms late: past the client's timeout and all its retries
     /// (a shorter delay lets a retry pick up the stale reply).
     Delay,
@@ -51,6 +53,7 @@ impl Fault {
         let kind = match parts.next().unwrap_or_default() {
             "drop" => FaultKind::Drop,
             "corrupt" => FaultKind::Corrupt,
+            "short" => FaultKind::Short,
             "delay" => FaultKind::Delay,
             "overload" => FaultKind::Overload,
             "overheat" => FaultKind::Overheat,
@@ -58,7 +61,7 @@ impl Fault {
             "disappear" => FaultKind::Disappear,
             other => {
                 return Err(format!(
-                    "unknown fault `{other}`: use drop, corrupt, delay, overload, overheat, voltage or disappear"
+                    "unknown fault `{other}`: use drop, corrupt, short, delay, overload, overheat, voltage or disappear"
                 ))
             }
         };
@@ -400,6 +403,10 @@ impl Emulator {
         if self.active(FaultKind::Voltage, id) {
             err |= error_bit::INPUT_VOLTAGE;
         }
+        let data = match data.split_last() {
+            Some((_, most)) if self.active(FaultKind::Short, id) => most,
+            _ => data,
+        };
         let mut packet = protocol::packet(id, err, data);
         if self.active(FaultKind::Corrupt, id) {
             let last = packet.len() - 1;

@@ -181,6 +181,15 @@ impl RobotLink {
             self.stats.reads += 1;
             self.stats.bytes_out += READ_BYTES;
             match self.dph.read_with_error(self.port.as_mut(), id, addr, len) {
+                Ok((data, _)) if data.len() != usize::from(len) => {
+                    // A malformed status: retried like a bad checksum.
+                    self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
+                    last = format!(
+                        "{} answers {} bytes to a read of {len} (a malformed status)",
+                        describe(&self.map, id),
+                        data.len()
+                    );
+                }
                 Ok((data, status)) => {
                     self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
                     if !status.is_ok() {
