@@ -98,11 +98,13 @@ enum Command {
     #[command(
         after_help = "Examples:\n  gait compare gaits/tripod.gait gaits/standard-tripod.gait --paper\n  \
         gait compare gaits/*.gait --write-baseline base.json\n  \
-        gait compare gaits/*.gait --baseline base.json --tolerance 2\n\n\
+        gait compare gaits/*.gait --baseline base.json --tolerance 2\n  \
+        gait compare shard-0.jsonl shard-1.jsonl      (merge `gait sweep --json` shards)\n\n\
         With --baseline, exits 1 and names every metric that drifted past the tolerance."
     )]
     Compare {
-        /// Gait programs to run (each in its own simulation, in parallel).
+        /// Gait programs to run (each in its own simulation, in parallel), and
+        /// `gait sweep --json` outputs (.jsonl) to read, in variant order.
         #[arg(required = true, value_name = "FILE")]
         files: Vec<PathBuf>,
         /// Put the paper's measured Table 2 rows beside the simulated ones.
@@ -126,6 +128,40 @@ enum Command {
         /// Robot description (TOML), instead of each file's `robot`.
         #[arg(long, value_name = "FILE")]
         robot: Option<PathBuf>,
+    },
+    /// Run one gait file over every combination of some settings' values, in parallel.
+    #[command(
+        after_help = "Examples:\n  gait sweep gaits/tripod.gait --vary kx=0.02,0.05,0.1 --vary ky=0.02,0.05,0.1\n  \
+        gait sweep gaits/tripod.gait --vary stride=20mm..40mm/5 --json > stride.jsonl\n  \
+        gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --shard $SLURM_ARRAY_TASK_ID/8 --json > kx-$SLURM_ARRAY_TASK_ID.jsonl\n  \
+        gait compare kx-*.jsonl\n\n\
+        Variant k (from 0, the first --vary varying slowest) runs on shard k mod N.\n\
+        Every variant is checked before any runs: exit 1 if one has errors. A variant\n\
+        that falls is a result (FELL in the table, \"fell\" in its JSON), not a failure.\n\
+        JSON: one line per variant, {index, label, set, walks, fault?, error?}."
+    )]
+    Sweep {
+        /// The gait program.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// A setting and its values: NAME=V1,V2,... or NAME=FROM..TO/COUNT (repeatable).
+        #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
+        vary: Vec<crate::sweep::Axis>,
+        /// Override a setting in every variant (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Robot description (TOML), instead of the file's `robot`.
+        #[arg(long, value_name = "FILE")]
+        robot: Option<PathBuf>,
+        /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
+        #[arg(long, value_name = "I/N", default_value = "0/1")]
+        shard: crate::sweep::Shard,
+        /// Runs at a time (default: one per core).
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+        /// Print one JSON line per variant instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Explore and edit gaits at a prompt (or run a script piped to stdin).
     #[command(
@@ -527,6 +563,111 @@ fn emulate(
     Ok(())
 }
 
+/// `gait sweep`: check every variant of this shard, run them, print a table
+/// (or JSON lines).
+fn sweep(
+    file: &Path,
+    axes: &[crate::sweep::Axis],
+    set: &[String],
+    robot: Option<PathBuf>,
+    shard: crate::sweep::Shard,
+    jobs: Option<usize>,
+    json: bool,
+) -> Result<(), Error> {
+    if jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    let all = crate::sweep::variants(axes);
+    let mine: Vec<usize> = (0..all.len()).filter(|&k| shard.owns(k)).collect();
+    // Check each variant first: a typo in a value fails now, not after an
+    // hour of runs.
+    let mut bad = 0;
+    for &k in &mine {
+        let mut overrides = set.to_vec();
+        overrides.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
+        let opts = lang::Options {
+            robot: robot.clone(),
+            overrides,
+        };
+        let analysis = lang::analyze_file(file, &opts)?;
+        if analysis.program.is_none() {
+            bad += 1;
+            if bad <= 3 {
+                eprintln!(
+                    "error: variant {k} ({}) does not check:",
+                    crate::sweep::label(&all[k])
+                );
+                eprint!("{}", analysis.render());
+            }
+        }
+    }
+    if bad > 0 {
+        eprintln!(
+            "{}: nothing ran: {bad} of {} variants failed the check",
+            file.display(),
+            mine.len()
+        );
+        return Err(Error::Reported(exit::SCRIPT));
+    }
+    let exe = std::env::current_exe().map_err(|error| Error::Io {
+        path: PathBuf::from("<gait binary>"),
+        error,
+    })?;
+    let list: Vec<compare::Job> = mine
+        .iter()
+        .map(|&k| {
+            let mut overrides = set.to_vec();
+            overrides.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
+            compare::Job {
+                file: file.to_path_buf(),
+                overrides,
+            }
+        })
+        .collect();
+    let parallel =
+        jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let results = compare::run_jobs(&exe, &list, robot.as_deref(), parallel);
+    let mut lines = Vec::new();
+    for (&k, result) in mine.iter().zip(results) {
+        let (walks, fault, error) = match result {
+            Ok((walks, fault)) => (walks, fault, None),
+            Err(e) => (Vec::new(), None, Some(e)),
+        };
+        lines.push(crate::sweep::SweepLine {
+            index: k,
+            label: crate::sweep::label(&all[k]),
+            set: all[k].iter().cloned().collect(),
+            walks,
+            fault,
+            error,
+        });
+    }
+    let mut text = String::new();
+    if json {
+        for l in &lines {
+            text += &(serde_json::to_string(l).expect("sweep lines serialise") + "\n");
+        }
+    } else {
+        let walks: Vec<_> = lines.iter().flat_map(|l| l.labelled_walks()).collect();
+        text = report::table(&walks, false);
+    }
+    print(&text)?;
+    let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
+    for l in &failed {
+        eprintln!(
+            "error: variant {} ({}) did not run: {}",
+            l.index,
+            l.label,
+            l.error.as_deref().unwrap_or_default()
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Reported(exit::SCRIPT))
+    }
+}
+
 struct CompareArgs {
     paper: bool,
     baseline: Option<PathBuf>,
@@ -552,9 +693,28 @@ fn compare(files: &[PathBuf], opts: &lang::Options, args: CompareArgs) -> Result
         path: PathBuf::from("<gait binary>"),
         error,
     })?;
-    let runs = compare::run_all(&exe, files, opts, jobs);
-    let mut walks = Vec::new();
-    let mut failed = 0;
+    // Sweep outputs (`gait sweep --json`, .jsonl) are read, not run: their
+    // variants, from all of them, in index order.
+    let (sweeps, gaits): (Vec<PathBuf>, Vec<PathBuf>) = files
+        .iter()
+        .cloned()
+        .partition(|f| f.extension().is_some_and(|e| e == "jsonl"));
+    let mut lines = Vec::new();
+    for path in &sweeps {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
+            path: path.clone(),
+            error,
+        })?;
+        lines.extend(crate::sweep::read_lines(path, &text).map_err(Error::Usage)?);
+    }
+    lines.sort_by_key(|l| l.index);
+    let runs = compare::run_all(&exe, &gaits, opts, jobs);
+    let mut walks: Vec<crate::metrics::WalkMetrics> =
+        lines.iter().flat_map(|l| l.labelled_walks()).collect();
+    let mut failed = lines
+        .iter()
+        .filter(|l| l.error.is_some() || l.fault.is_some())
+        .count();
     for r in &runs {
         match &r.result {
             Ok((w, fault)) => {
@@ -610,6 +770,15 @@ fn run(cli: Cli) -> Result<(), Error> {
             0 => Ok(()),
             code => Err(Error::Reported(code)),
         },
+        Command::Sweep {
+            file,
+            vary,
+            set,
+            robot,
+            shard,
+            jobs,
+            json,
+        } => sweep(&file, &vary, &set, robot, shard, jobs, json),
         Command::Compare {
             files,
             paper,

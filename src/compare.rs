@@ -20,7 +20,7 @@ pub struct FileRun {
     pub file: PathBuf,
     /// The walks, and why the run stopped early if it did; or why it could
     /// not run at all (the child's stderr).
-    pub result: Result<(Vec<WalkMetrics>, Option<String>), String>,
+    pub result: RunResult,
 }
 
 /// What `gait run --json` prints.
@@ -31,22 +31,50 @@ struct RunOutput {
     fault: Option<String>,
 }
 
+/// What one child run gave: its walks and why it stopped early, if it did;
+/// or why it could not run at all (the child's stderr).
+pub type RunResult = Result<(Vec<WalkMetrics>, Option<String>), String>;
+
+/// One child run: a gait file and its `--set` overrides.
+#[derive(Debug, Clone)]
+pub struct Job {
+    pub file: PathBuf,
+    pub overrides: Vec<String>,
+}
+
 /// Runs every file with `gait` (the binary at `exe`), up to `jobs` at a
 /// time; results in file order.
 pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Vec<FileRun> {
+    let list: Vec<Job> = files
+        .iter()
+        .map(|f| Job {
+            file: f.clone(),
+            overrides: opts.overrides.clone(),
+        })
+        .collect();
+    run_jobs(exe, &list, opts.robot.as_deref(), jobs)
+        .into_iter()
+        .zip(files)
+        .map(|(result, file)| FileRun {
+            file: file.clone(),
+            result,
+        })
+        .collect()
+}
+
+/// Runs every job in its own `gait run --json` child, up to `parallel` at
+/// a time; results in job order.
+pub fn run_jobs(exe: &Path, jobs: &[Job], robot: Option<&Path>, parallel: usize) -> Vec<RunResult> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<FileRun>>> =
-        files.iter().map(|_| Default::default()).collect();
+    let slots: Vec<std::sync::Mutex<Option<RunResult>>> =
+        jobs.iter().map(|_| Default::default()).collect();
     std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, files.len().max(1)) {
+        for _ in 0..parallel.clamp(1, jobs.len().max(1)) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                let Some(file) = files.get(i) else { break };
-                let result = run_one(exe, file, opts);
-                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(FileRun {
-                    file: file.clone(),
-                    result,
-                });
+                let Some(job) = jobs.get(i) else { break };
+                let result = run_one(exe, job, robot);
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
             });
         }
     });
@@ -55,22 +83,18 @@ pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Ve
         .map(|s| {
             s.into_inner()
                 .unwrap_or_else(|e| e.into_inner())
-                .expect("every file ran")
+                .expect("every job ran")
         })
         .collect()
 }
 
-fn run_one(
-    exe: &Path,
-    file: &Path,
-    opts: &Options,
-) -> Result<(Vec<WalkMetrics>, Option<String>), String> {
+fn run_one(exe: &Path, job: &Job, robot: Option<&Path>) -> RunResult {
     let mut cmd = Command::new(exe);
-    cmd.arg("run").arg(file).arg("--json");
-    for o in &opts.overrides {
+    cmd.arg("run").arg(&job.file).arg("--json");
+    for o in &job.overrides {
         cmd.arg("--set").arg(o);
     }
-    if let Some(r) = &opts.robot {
+    if let Some(r) = robot {
         cmd.arg("--robot").arg(r);
     }
     let out = cmd

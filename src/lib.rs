@@ -16,5 +16,6 @@ pub mod repl;
 pub mod report;
 pub mod robot;
 pub mod stand;
+pub mod sweep;
 
 pub use error::Error;

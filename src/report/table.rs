@@ -37,8 +37,21 @@ pub fn paper_row(gait: &str) -> Option<(f64, f64, f64, f64, f64)> {
 /// Table 2's layout, plus distance, duration and stability margin; with
 /// `paper`, the paper's measured row under each of its three gaits.
 pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
+    let names: Vec<String> = walks
+        .iter()
+        .map(|w| {
+            format!(
+                "{} x{}{}",
+                w.gait,
+                w.cycles,
+                if w.fell { " FELL" } else { "" }
+            )
+        })
+        .collect();
+    // Wide enough for the longest name (a sweep's variants are long).
+    let width = names.iter().map(|n| n.chars().count()).fold(22, usize::max);
     let mut out = format!(
-        "{:<22} {:>9} {:>8} {:>11} {:>8} {:>15} {:>10} {:>8} {:>10}\n",
+        "{:<width$} {:>9} {:>8} {:>11} {:>8} {:>15} {:>10} {:>8} {:>10}\n",
         "walk",
         "mean mm",
         "RMS mm",
@@ -49,15 +62,9 @@ pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
         "T s",
         "margin mm"
     );
-    for w in walks {
-        let name = format!(
-            "{} x{}{}",
-            w.gait,
-            w.cycles,
-            if w.fell { " FELL" } else { "" }
-        );
+    for (w, name) in walks.iter().zip(&names) {
         out += &format!(
-            "{:<22} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2} ({:>5.2}) {:>10.1} {:>8.1} {:>10.1}\n",
+            "{:<width$} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2} ({:>5.2}) {:>10.1} {:>8.1} {:>10.1}\n",
             name,
             w.mean_error_mm,
             w.rms_error_mm,
@@ -72,7 +79,7 @@ pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
         if paper {
             if let Some((mean, rms, area, max, v)) = paper_row(&w.gait) {
                 out += &format!(
-                    "{:<22} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2}\n",
+                    "{:<width$} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2}\n",
                     "  paper (real robot)", mean, rms, area, max, v
                 );
             }

@@ -1,0 +1,149 @@
+//! `gait sweep`: every variant runs with its own settings (the runs are the
+//! real ones: a variant equals `gait run --set` of the same values), shards
+//! split a sweep and `gait compare` merges them back, and a variant that
+//! does not check stops the sweep before anything runs.
+mod common;
+use common::*;
+
+use serde_json::Value;
+
+fn lines(out: &std::process::Output) -> Vec<Value> {
+    stdout(out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn each_variant_is_the_run_with_its_settings() {
+    let out = gait(&[
+        "sweep",
+        "gaits/tripod.gait",
+        "--vary",
+        "kx=0.02,0.05",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = lines(&out);
+    assert_eq!(v.len(), 2);
+    assert_eq!(v[0]["index"], 0);
+    assert_eq!(v[0]["label"], "kx=0.02");
+    assert_eq!(v[1]["set"]["kx"], "0.05");
+    // kx = 0.05 is the default: its walk is `gait run`'s, bit for bit (runs
+    // are deterministic), and kx = 0.02 is a different walk.
+    let plain = gait(&["run", "gaits/tripod.gait", "--json"]);
+    let plain: Value = serde_json::from_str(stdout(&plain).trim()).unwrap();
+    assert_eq!(v[1]["walks"], plain["walks"]);
+    assert_ne!(
+        v[0]["walks"][0]["mean_error_mm"],
+        plain["walks"][0]["mean_error_mm"]
+    );
+}
+
+#[test]
+fn shards_split_a_sweep_and_compare_merges_them() {
+    let dir = std::env::temp_dir().join(format!("gaitscript-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sweep = |shard: &str| {
+        let out = gait(&[
+            "sweep",
+            "gaits/tripod.gait",
+            "--vary",
+            "stride=20mm..30mm/2",
+            "--vary",
+            "clearance=20mm,25mm",
+            "--shard",
+            shard,
+            "--json",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let whole = sweep("0/1");
+    let (a, b) = (sweep("0/2"), sweep("1/2"));
+    // Round robin: shard 0 has variants 0 and 2, shard 1 has 1 and 3.
+    let index = |text: &str| -> Vec<u64> {
+        text.lines()
+            .map(|l| {
+                serde_json::from_str::<Value>(l).unwrap()["index"]
+                    .as_u64()
+                    .unwrap()
+            })
+            .collect()
+    };
+    assert_eq!(index(&a), [0, 2]);
+    assert_eq!(index(&b), [1, 3]);
+    let mut merged: Vec<&str> = a.lines().chain(b.lines()).collect();
+    merged.sort_by_key(|l| serde_json::from_str::<Value>(l).unwrap()["index"].as_u64());
+    assert_eq!(merged, whole.lines().collect::<Vec<_>>());
+
+    // `gait compare` reads the shards (second one first) in variant order.
+    let (pa, pb) = (dir.join("s0.jsonl"), dir.join("s1.jsonl"));
+    std::fs::write(&pa, &a).unwrap();
+    std::fs::write(&pb, &b).unwrap();
+    let out = gait(&["compare", pb.to_str().unwrap(), pa.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let table = stdout(&out);
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "{table}");
+    assert!(
+        rows[0].starts_with("tripod [stride=20mm clearance=20mm] x5 "),
+        "{table}"
+    );
+    assert!(
+        rows[3].starts_with("tripod [stride=30mm clearance=25mm] x5 "),
+        "{table}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_variant_that_does_not_check_stops_the_sweep_before_it_runs() {
+    let out = gait(&[
+        "sweep",
+        "gaits/tripod.gait",
+        "--vary",
+        "kx=0.05,2",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stdout(&out).is_empty(), "nothing ran");
+    let err = stderr(&out);
+    assert!(
+        err.starts_with("error: variant 1 (kx=2) does not check:"),
+        "{err}"
+    );
+    assert!(err.contains("must be from 0 to 1"), "{err}");
+    assert!(
+        err.contains("nothing ran: 1 of 2 variants failed the check"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_sweep_options_are_usage_errors() {
+    for (args, expected) in [
+        (&["--vary", "kx"][..], "expected NAME=V1,V2"),
+        (&["--vary", "kx=0..1/1"][..], "2 to 10000 values"),
+        (
+            &["--vary", "kx=0.1", "--shard", "2/2"][..],
+            "expected I/N with 0 <= I < N",
+        ),
+        (
+            &["--vary", "kx=0.1", "--jobs", "0"][..],
+            "--jobs must be 1 or more",
+        ),
+    ] {
+        let mut all = vec!["sweep", "gaits/tripod.gait"];
+        all.extend_from_slice(args);
+        let out = gait(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&out).contains(expected),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
+    let out = gait(&["sweep", "gaits/tripod.gait"]);
+    assert_eq!(out.status.code(), Some(2), "--vary is required");
+}
