@@ -579,15 +579,18 @@ fn sweep(
     }
     let all = crate::sweep::variants(axes);
     let mine: Vec<usize> = (0..all.len()).filter(|&k| shard.owns(k)).collect();
+    let overrides = |k: usize| -> Vec<String> {
+        let mut o = set.to_vec();
+        o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
+        o
+    };
     // Check each variant first: a typo in a value fails now, not after an
     // hour of runs.
     let mut bad = 0;
     for &k in &mine {
-        let mut overrides = set.to_vec();
-        overrides.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         let opts = lang::Options {
             robot: robot.clone(),
-            overrides,
+            overrides: overrides(k),
         };
         let analysis = lang::analyze_file(file, &opts)?;
         if analysis.program.is_none() {
@@ -615,13 +618,9 @@ fn sweep(
     })?;
     let list: Vec<compare::Job> = mine
         .iter()
-        .map(|&k| {
-            let mut overrides = set.to_vec();
-            overrides.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
-            compare::Job {
-                file: file.to_path_buf(),
-                overrides,
-            }
+        .map(|&k| compare::Job {
+            file: file.to_path_buf(),
+            overrides: overrides(k),
         })
         .collect();
     let parallel =
