@@ -106,3 +106,12 @@ fn moving_speed_beyond_the_register() {
          must be from 0.111 to 113.6 rpm (the AX-12's moving speed register), got 200\n"
     );
 }
+
+#[test]
+fn compliance_slope_the_servo_cannot_take() {
+    assert_eq!(
+        refused("compliance-slope.toml"),
+        "error: robot file tests/robots/compliance-slope.toml: field `servo.compliance.slope_ticks`: \
+         must be 2, 4, 8, 16, 32, 64 or 128 (an AX-12 keeps only those), got 30\n"
+    );
+}

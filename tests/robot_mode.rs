@@ -296,16 +296,19 @@ fn the_bus_disappears() {
     fault_case("disappear", "disappear:after=2.5", "the servo bus is gone");
 }
 
-/// A robot file with a moving speed, a SIGINT (Ctrl-C) 4 s in, and
-/// `--on-fault torque-off`: every goal went out with its speed, the walk
-/// stopped within 2 periods of the signal as a fault, the trace was kept,
-/// and every servo's torque is off.
+/// A robot file with a moving speed and a compliance, a SIGINT (Ctrl-C) 4 s
+/// in, and `--on-fault torque-off`: every goal went out with its speed, the
+/// compliance reached every servo, the walk stopped within 2 periods of the
+/// signal as a fault, the trace was kept, and every servo's torque is off.
 #[test]
-fn ctrl_c_stops_a_walk_with_moving_speeds_and_turns_the_torque_off() {
+fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off() {
     let _turn = turn();
     let dir = scratch("ctrl-c");
     let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
-    let slow = hexapod.replace("kp = 20.0", "kp = 20.0\nmoving_speed_rpm = 50.0");
+    let slow = hexapod.replace(
+        "kp = 20.0",
+        "kp = 20.0\nmoving_speed_rpm = 50.0\ncompliance = { margin_ticks = 2, slope_ticks = 64, punch = 50 }",
+    );
     assert_ne!(slow, hexapod);
     std::fs::write(dir.join("slow.toml"), slow).unwrap();
     let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
@@ -343,6 +346,16 @@ fn ctrl_c_stops_a_walk_with_moving_speeds_and_turns_the_torque_off() {
     assert_eq!(speeds.len(), 18);
     assert!(speeds.values().all(|v| v == 450), "{speeds:?}");
     assert_eq!(stats["torque_on"], serde_json::json!([]));
+    // The robot file's compliance was written to every servo at start-up
+    // (the emulated ones leave the factory at 1, 32, 32).
+    let compliance = stats["compliance"].as_object().unwrap();
+    assert_eq!(compliance.len(), 18);
+    assert!(
+        compliance
+            .values()
+            .all(|c| c == &serde_json::json!([2, 64, 50])),
+        "{compliance:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

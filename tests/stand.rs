@@ -54,3 +54,31 @@ fn seconds_below_the_settling_time_is_a_usage_error() {
         "error: --seconds must be a number above 1 (the settling time), got 0.2\n"
     );
 }
+
+/// With the AX-12's compliance modelled, a loaded joint gives way until the
+/// torque it may use carries its load: a slope of 128 ticks (the softest an
+/// AX-12 takes) stood 3.0 mm lower than the stiff servos after 3 s. Stiff
+/// servos hold within 0.3 mm of their settled height, so 1.5 mm lower shows
+/// the compliance acting; the robot still stands, level, on six feet.
+#[test]
+fn compliant_servos_give_way_under_the_load() {
+    let stand = |robot: Option<&str>| -> Value {
+        let mut args = vec!["stand", "--seconds", "3", "--json"];
+        if let Some(r) = robot {
+            args.extend(["--robot", r]);
+        }
+        let out = gait(&args);
+        assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+        serde_json::from_str(&stdout(&out)).unwrap()
+    };
+    let (stiff, soft) = (stand(None), stand(Some("tests/robots/compliant.toml")));
+    let end = |v: &Value| v["trunk_height_mm"]["end"].as_f64().unwrap();
+    assert!(
+        end(&soft) < end(&stiff) - 1.5,
+        "{} vs {}",
+        end(&soft),
+        end(&stiff)
+    );
+    assert_eq!(soft["feet_in_contact"].as_u64(), Some(6));
+    assert!(soft["max_tilt_deg"].as_f64().unwrap() < 1.0, "{soft}");
+}

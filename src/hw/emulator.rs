@@ -113,6 +113,8 @@ pub struct Stats {
     pub moving_speeds: BTreeMap<u8, u16>,
     /// The servos whose torque was on when the emulator stopped.
     pub torque_on: Vec<u8>,
+    /// Each servo's compliance when it stopped: CW margin, CW slope, punch.
+    pub compliance: BTreeMap<u8, (u8, u8, u16)>,
 }
 
 const TABLE: usize = 50;
@@ -146,6 +148,8 @@ impl Servo {
         t[34..36].copy_from_slice(&1023u16.to_le_bytes());
         t[30..32].copy_from_slice(&512u16.to_le_bytes());
         t[36..38].copy_from_slice(&512u16.to_le_bytes());
+        t[26..30].copy_from_slice(&[1, 1, 32, 32]); // compliance margins and slopes
+        t[48..50].copy_from_slice(&32u16.to_le_bytes()); // punch
         t[42] = 120; // 12.0 V
         t[43] = 35; // 35 °C
         Servo {
@@ -255,6 +259,11 @@ impl Emulator {
             .iter()
             .filter(|(_, s)| s.table[24] != 0)
             .map(|(&id, _)| id)
+            .collect();
+        self.stats.compliance = self
+            .servos
+            .iter()
+            .map(|(&id, s)| (id, (s.table[26], s.table[28], u16_at(&s.table, 48))))
             .collect();
         &self.stats
     }

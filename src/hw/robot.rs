@@ -17,6 +17,7 @@ use serialport::SerialPort;
 use super::protocol::error_bit;
 use super::servo_map::ServoMap;
 use crate::engine::ServoReading;
+use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
 
@@ -99,6 +100,8 @@ pub struct RobotLink {
     last_goals: [(u8, u16); 18],
     /// The moving speed register's value, sent after every goal, if set.
     moving_speed: Option<u16>,
+    /// Written to every servo at start-up, if the robot file sets it.
+    compliance: Option<Compliance>,
 }
 
 /// Set by Ctrl-C (or SIGTERM) in robot mode: the next bus write fails.
@@ -145,6 +148,7 @@ impl RobotLink {
             stats: LinkStats::default(),
             last_goals: [(0, 512); 18],
             moving_speed: robot.servo.moving_speed_units(),
+            compliance: robot.servo.compliance,
         })
     }
 
@@ -295,8 +299,8 @@ impl RobotLink {
 
 impl ServoBus for RobotLink {
     /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
-    /// 18), writes its return delay, angle and torque limits, and turns its
-    /// torque on.
+    /// 18), writes its return delay, angle and torque limits (and the
+    /// compliance, if the robot file sets it), and turns its torque on.
     fn start(&mut self) -> Result<(), String> {
         let joints = self.map.joints.clone();
         for j in &joints {
@@ -315,6 +319,12 @@ impl ServoBus for RobotLink {
             limits[2..].copy_from_slice(&hi.to_le_bytes());
             self.write(j.id, 6, &limits)?;
             self.write(j.id, 34, &1023u16.to_le_bytes())?; // torque limit: the full stall torque
+            if let Some(c) = self.compliance {
+                // CW and CCW margins, CW and CCW slopes; then the punch.
+                let (m, sl) = (c.margin_ticks, c.slope_ticks);
+                self.write(j.id, 26, &[m, m, sl, sl])?;
+                self.write(j.id, 48, &c.punch.to_le_bytes())?;
+            }
         }
         for j in &joints {
             self.write(j.id, 24, &[1])?;

@@ -105,7 +105,24 @@ pub struct Servo {
     /// the servos move at full speed and only goals are sent.
     #[serde(default)]
     pub moving_speed_rpm: Option<f64>,
+    /// The AX-12's compliance, written to every servo at start-up in robot
+    /// mode and modelled by the simulated servos. Absent: the model's
+    /// servos are stiff and the real ones keep their own settings.
+    #[serde(default)]
+    pub compliance: Option<Compliance>,
     pub map: Vec<ServoMapEntry>,
+}
+
+/// AX-12 compliance: no torque within `margin_ticks` of the goal, then a
+/// torque that grows from `punch` (of 1023, the stall torque) to the full
+/// stall torque over `slope_ticks`. An AX-12 leaves the factory at 1, 32, 32.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Compliance {
+    pub margin_ticks: u8,
+    /// One of 2, 4, 8, 16, 32, 64, 128 (the servo keeps only the top bit).
+    pub slope_ticks: u8,
+    pub punch: u16,
 }
 
 /// One unit of the AX-12's moving speed register, rpm (1023 units: 113.6 rpm).
@@ -311,6 +328,23 @@ impl Robot {
                     format!(
                         "must be from {AX_SPEED_UNIT_RPM} to {top:.1} rpm (the AX-12's moving speed register), got {rpm}"
                     ),
+                ));
+            }
+        }
+        if let Some(c) = &self.servo.compliance {
+            if ![2, 4, 8, 16, 32, 64, 128].contains(&c.slope_ticks) {
+                return Err((
+                    "servo.compliance.slope_ticks".into(),
+                    format!(
+                        "must be 2, 4, 8, 16, 32, 64 or 128 (an AX-12 keeps only those), got {}",
+                        c.slope_ticks
+                    ),
+                ));
+            }
+            if c.punch > 1023 {
+                return Err((
+                    "servo.compliance.punch".into(),
+                    format!("must be 0 to 1023 (of the stall torque), got {}", c.punch),
                 ));
             }
         }

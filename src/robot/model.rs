@@ -67,11 +67,28 @@ pub struct Model {
     total_mass: f64,
     kp: f64,
     vmax: f64,
+    /// The servos' compliance, if the robot file models it.
+    compliance: Option<ServoCompliance>,
     surface: Surface,
     dt: f64,
     contact: [bool; 6],
     trunk_contact: bool,
     energy: f64,
+}
+
+/// An AX-12's compliance in the model's units: the motor's torque limit is
+/// `stall · clamp((|error| − margin) / slope, punch, 1)`, so a loaded joint
+/// gives way until the torque it may use carries the load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ServoCompliance {
+    /// rad
+    margin: f64,
+    /// rad
+    slope: f64,
+    /// Share of the stall torque at the margin's edge.
+    punch: f64,
+    /// N·m
+    stall: f64,
 }
 
 /// Rotation whose columns are the body axes: x along `along`, y along `hinge`.
@@ -185,6 +202,15 @@ impl Model {
             total_mass: masses.iter().sum(),
             kp: settings.kp.unwrap_or(robot.servo.kp),
             vmax: robot.servo.max_speed(),
+            compliance: robot.servo.compliance.map(|c| {
+                let tick = robot.servo.range_deg.to_radians() / f64::from(robot.servo.ticks);
+                ServoCompliance {
+                    margin: f64::from(c.margin_ticks) * tick,
+                    slope: f64::from(c.slope_ticks) * tick,
+                    punch: f64::from(c.punch) / 1023.0,
+                    stall: robot.servo.stall_torque_nm,
+                }
+            }),
             surface: Surface {
                 mu: settings.mu,
                 soft_erp: settings.contact_erp,
@@ -214,7 +240,7 @@ impl Model {
     }
 
     /// One physics step: the 18 P controllers (`vel = clamp(kp·err, ±vmax)`,
-    /// `FMax` = stall torque) towards `targets` (kinematic, rad), collision of
+    /// `FMax` = stall torque, or less near the goal with compliance) towards `targets` (kinematic, rad), collision of
     /// feet and trunk with the ground, the ODE step, contacts emptied.
     pub fn step(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), OdeError> {
         self.drive_and_collide(targets);
@@ -233,6 +259,11 @@ impl Model {
                 let angle = self.sim.hinge_angle(joint) + offset;
                 let vel = (self.kp * (target - angle)).clamp(-self.vmax, self.vmax);
                 self.sim.set_hinge_param(joint, Param::Vel, vel);
+                if let Some(c) = &self.compliance {
+                    let share = (((target - angle).abs() - c.margin) / c.slope).clamp(c.punch, 1.0);
+                    self.sim
+                        .set_hinge_param(joint, Param::FMax, c.stall * share);
+                }
             }
         }
     }
