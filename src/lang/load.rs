@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::ast;
 use super::diagnostic::Diagnostic;
-use super::parse::parse;
+use super::parse::parse_file;
 use super::span::{FileId, Sources, Span};
 
 /// One parsed file.
@@ -90,10 +90,10 @@ struct Loader {
 
 impl Loader {
     fn add(&mut self, sources: &mut Sources, id: FileId, key: PathBuf) -> Option<usize> {
-        let ast = match parse(id, sources.text(id)) {
+        let ast = match parse_file(id, sources.text(id)) {
             Ok(ast) => ast,
             Err(d) => {
-                self.diags.push(d);
+                self.diags.extend(d);
                 ast::File { items: Vec::new() }
             }
         };

@@ -14,7 +14,8 @@ use super::span::{FileId, Span, Spanned};
 #[grammar = "../grammar/gait.pest"]
 struct GaitParser;
 
-/// Parses one source. A syntax error stops the parse (one diagnostic).
+/// Parses one source (a `--set` value, a REPL line). A syntax error stops
+/// the parse (one diagnostic); [`parse_file`] goes on after one.
 pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
     let mut pairs = GaitParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
     let top = pairs.next().expect("pest returns the file rule");
@@ -26,6 +27,69 @@ pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
         }
     }
     Ok(File { items })
+}
+
+/// Syntax errors reported per file at most (the diagnostics stop at 50 anyway).
+const MAX_SYNTAX_ERRORS: usize = 20;
+
+/// Parses a whole file. After a syntax error it goes on from the next
+/// top-level statement (a line that starts with `gait`, `walk`, `stand`,
+/// `use` or `group`), parsing the rest as if what came before were blank,
+/// so that one run reports every statement's syntax error. A file with a
+/// syntax error gives no AST: its half-parsed statements would only add
+/// errors that follow from the first.
+pub fn parse_file(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
+    let first = match parse(file, text) {
+        Ok(ast) => return Ok(ast),
+        Err(d) => d,
+    };
+    let mut at = first.span.start;
+    let mut diags = vec![first];
+    let mut masked = text.as_bytes().to_vec();
+    while diags.len() < MAX_SYNTAX_ERRORS {
+        let Some(resume) = next_statement(text, at) else {
+            break;
+        };
+        // Blank out everything before `resume`, keeping the newlines (and
+        // so every position and line number); spaces keep it UTF-8.
+        for b in &mut masked[..resume] {
+            if *b != b'\n' {
+                *b = b' ';
+            }
+        }
+        let rest = std::str::from_utf8(&masked).expect("ASCII spaces keep the text UTF-8");
+        match GaitParser::parse(Rule::file, rest) {
+            Ok(_) => break,
+            Err(e) => {
+                let d = syntax_error(file, text, e);
+                if d.span.start < resume {
+                    break;
+                }
+                at = d.span.start;
+                diags.push(d);
+            }
+        }
+    }
+    Err(diags)
+}
+
+/// The start of the first line after the one holding `at` that begins a
+/// top-level statement.
+fn next_statement(text: &str, at: usize) -> Option<usize> {
+    const STARTS: [&str; 5] = ["gait", "walk", "stand", "use", "group"];
+    let mut line = text[at..].find('\n')? + at + 1;
+    while line < text.len() {
+        let l = &text[line..];
+        let starts = STARTS.iter().any(|k| {
+            l.strip_prefix(k)
+                .is_some_and(|after| after.starts_with([' ', '\t']))
+        });
+        if starts {
+            return Some(line);
+        }
+        line += l.find('\n')? + 1;
+    }
+    None
 }
 
 fn first(p: Pair<'_, Rule>) -> Pair<'_, Rule> {
