@@ -467,6 +467,13 @@ impl Engine {
         // 1. Inclination: with an IMU, its roll and pitch become the model's.
         if let Some(imu) = self.imu.as_mut() {
             match imu.read(&self.model, self.control_period) {
+                Ok([roll, pitch]) if !(roll.is_finite() && pitch.is_finite()) => {
+                    self.report.outcome = Outcome::Fault {
+                        t: self.t,
+                        reason: format!("the IMU reads roll {roll}, pitch {pitch}"),
+                    };
+                    return;
+                }
                 Ok([roll, pitch]) => {
                     let [r, p, _] = self.model.trunk_attitude();
                     self.model

@@ -110,6 +110,24 @@ fn a_failed_imu_reading_stops_the_run_as_a_fault_and_keeps_the_trace() {
 }
 
 #[test]
+fn a_nan_from_the_imu_is_a_fault_not_a_turn_of_the_model() {
+    let mut e = engine("gaits/tripod.gait", false);
+    e.set_imu(Box::new(Fixed {
+        roll_pitch: [f64::NAN, 0.0],
+        fail_from: None,
+        reads: 0,
+    }));
+    let report = e.run();
+    match &report.outcome {
+        Outcome::Fault { t, reason } => {
+            assert_eq!(*t, 0.0);
+            assert_eq!(reason, "the IMU reads roll NaN, pitch 0");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn the_simulated_imu_walks_the_tripod_like_the_models_own_inclination() {
     let plain = engine("gaits/tripod.gait", false).run();
     let mut e = engine("gaits/tripod.gait", false);
