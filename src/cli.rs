@@ -199,6 +199,27 @@ enum Command {
         #[arg(long = "robot-file", value_name = "FILE.toml")]
         robot_file: Option<PathBuf>,
     },
+    /// List the servos on the real robot's bus, against the robot file's servo map.
+    #[command(after_help = "Example:\n  gait servos --robot /dev/ttyUSB0\n\n\
+        Reads each mapped servo's control table (changing nothing): model, firmware,\n\
+        position (ticks and the joint's angle), supply voltage, temperature, torque.\n\
+        Exit code 2 when a servo does not answer, reports an error bit or is not an\n\
+        AX-12 or AX-18A; notes (a position outside the joint limits, a supply outside\n\
+        9..12.6 V, a servo at its temperature limit) do not change it.")]
+    Servos {
+        /// The serial PORT of the servo bus, e.g. /dev/ttyUSB0.
+        #[arg(long, value_name = "PORT")]
+        robot: String,
+        /// Robot description whose servo map to check (the built-in hexapod by default).
+        #[arg(long = "robot-file", value_name = "FILE.toml")]
+        robot_file: Option<PathBuf>,
+        /// The bus's baud rate.
+        #[arg(long, default_value_t = 1_000_000)]
+        baud: u32,
+        /// Print one JSON object per servo, as an array.
+        #[arg(long)]
+        json: bool,
+    },
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
@@ -522,6 +543,71 @@ fn stand_robot(robot: &Robot, port: &str, baud: u32, seconds: f64) -> Result<(),
         robot.name,
         link.bus_cost()
     ))
+}
+
+/// `gait servos`: what each mapped servo answers, as a table or JSON.
+fn servos(port: &str, robot_file: Option<&Path>, baud: u32, json: bool) -> Result<(), Error> {
+    let robot = load_robot(robot_file)?;
+    let period = lang::Settings::default().control_period;
+    let mut link = crate::hw::robot::RobotLink::open(
+        port,
+        baud,
+        &robot,
+        crate::hw::robot::OnFault::Hold,
+        period,
+    )
+    .map_err(Error::Hardware)?;
+    let found = link.survey();
+    let text = if json {
+        serde_json::to_string(&found).expect("survey serialises") + "\n"
+    } else {
+        let mut t = format!(
+            "{:>5}  {:<12} {:<7} {:>18}  {:>7}  {:>5}  {}\n",
+            "servo", "joint", "model", "position", "supply", "temp", "torque"
+        );
+        for s in &found {
+            let joint = format!("leg {} {}", s.leg, s.joint);
+            match (&s.error, s.model) {
+                (Some(e), None) => t += &format!("{:>5}  {joint:<12} {e}\n", s.id),
+                _ => {
+                    let model = match s.model {
+                        Some(12) => "AX-12".to_string(),
+                        Some(18) => "AX-18A".to_string(),
+                        Some(m) => format!("model {m}"),
+                        None => String::new(),
+                    };
+                    t += &format!(
+                        "{:>5}  {joint:<12} {model:<7} {:>4} ({:>7.1} deg)  {:>5.1} V  {:>2} °C  {}\n",
+                        s.id,
+                        s.position_ticks.unwrap_or_default(),
+                        s.angle_deg.unwrap_or_default(),
+                        s.voltage_v.unwrap_or_default(),
+                        s.temperature_c.unwrap_or_default(),
+                        if s.torque_on == Some(true) { "on" } else { "off" }
+                    );
+                }
+            }
+            for n in &s.notes {
+                t += &format!("{:>5}  note: {n}\n", "");
+            }
+        }
+        let ok = found.iter().filter(|s| s.error.is_none()).count();
+        t += &format!(
+            "{ok} of {} servos answer as mapped on {port} at {baud} baud\n",
+            found.len()
+        );
+        t
+    };
+    print(&text)?;
+    let bad: Vec<&String> = found.iter().filter_map(|s| s.error.as_ref()).collect();
+    match bad.first() {
+        None => Ok(()),
+        Some(first) => Err(Error::Hardware(format!(
+            "{} of {} servos are not as mapped; first: {first}",
+            bad.len(),
+            found.len()
+        ))),
+    }
 }
 
 /// `--robot X`: a robot description if X names a .toml file, else a port.
@@ -854,6 +940,12 @@ fn run(cli: Cli) -> Result<(), Error> {
             };
             check(&files, phases, &opts)
         }
+        Command::Servos {
+            robot,
+            robot_file,
+            baud,
+            json,
+        } => servos(&robot, robot_file.as_deref(), baud, json),
         Command::Stand {
             robot,
             seconds,

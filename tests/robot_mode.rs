@@ -389,6 +389,52 @@ fn a_fall_of_the_model_is_a_robot_fault() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `gait servos` reads every mapped servo and changes nothing: the 17 that
+/// answer show the emulator's AX-12 at its centre (512 ticks: 0° for a coxa
+/// or femur, −90° for a tibia, whose servo is offset by 90°), 12.0 V, 35 °C,
+/// torque off; the silent one is named, and the exit code is 2.
+#[test]
+fn servos_lists_the_bus_and_names_the_servo_that_is_missing() {
+    let _turn = turn();
+    let dir = scratch("servos");
+    let emu = emulate(&dir, &["drop:id=7"]);
+    let out = gait(&["servos", "--robot", emu.link.to_str().unwrap(), "--json"]);
+    let stats = emu.stop();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("1 of 18 servos are not as mapped; first: servo 7 (leg 3 coxa) does not answer (timeout), 3 tries"),
+        "{}",
+        stderr(&out)
+    );
+    let found: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let found = found.as_array().unwrap();
+    assert_eq!(found.len(), 18);
+    for s in found {
+        let id = s["id"].as_u64().unwrap();
+        if id == 7 {
+            assert!(s["model"].is_null() && s["error"].is_string(), "{s}");
+            continue;
+        }
+        let tibia = s["joint"] == "tibia";
+        assert_eq!(s["model"], 12, "{s}");
+        assert_eq!(s["position_ticks"], 512, "{s}");
+        assert_eq!(
+            s["angle_deg"].as_f64(),
+            Some(if tibia { -90.0 } else { 0.0 }),
+            "{s}"
+        );
+        assert_eq!(
+            (s["voltage_v"].as_f64(), &s["temperature_c"]),
+            (Some(12.0), &Value::from(35))
+        );
+        assert_eq!(s["torque_on"], false);
+    }
+    // Only reads went out: nothing was written, no torque turned on.
+    assert!(stats["packets"].get("WRITE_DATA").is_none(), "{stats}");
+    assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn no_bus_at_all_is_an_error_with_exit_2() {
     let out = gait(&[

@@ -45,6 +45,31 @@ pub struct LinkStats {
     pub last_status: Vec<(u8, u16, u16, u8, u8)>,
 }
 
+/// One servo as `gait servos` finds it: what it answers to a read of its
+/// control table, against the robot file's map.
+#[derive(Debug, Clone, Serialize)]
+pub struct ServoSurvey {
+    pub id: u8,
+    pub leg: usize,
+    pub joint: &'static str,
+    /// Why it could not be read (no answer, an error bit); the rest is empty then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    pub model: Option<u16>,
+    pub firmware: Option<u8>,
+    pub position_ticks: Option<u16>,
+    /// The present position as the joint's kinematic angle.
+    pub angle_deg: Option<f64>,
+    pub voltage_v: Option<f64>,
+    pub temperature_c: Option<u8>,
+    pub torque_on: Option<bool>,
+    /// What is worth a look but does not stop a walk.
+    pub notes: Vec<String>,
+}
+
+/// The AX-12's supply range, V (below it the servo flags a voltage error).
+const SUPPLY_V: (f64, f64) = (9.0, 12.6);
+
 /// How long to wait for a status packet. An AX-12 answers within a
 /// millisecond; the emulator, through a pseudo-terminal on a loaded machine,
 /// sometimes takes over 10 ms.
@@ -294,6 +319,74 @@ impl RobotLink {
         } else {
             SYNC_WRITE_BYTES
         }
+    }
+}
+
+impl RobotLink {
+    /// Reads every mapped servo's control table (addresses 0–49, one READ
+    /// each) without changing anything: `gait servos`.
+    pub fn survey(&mut self) -> Vec<ServoSurvey> {
+        let joints = self.map.joints.clone();
+        joints
+            .iter()
+            .map(|j| {
+                let mut s = ServoSurvey {
+                    id: j.id,
+                    leg: j.leg + 1,
+                    joint: JOINT_NAMES[j.joint],
+                    error: None,
+                    model: None,
+                    firmware: None,
+                    position_ticks: None,
+                    angle_deg: None,
+                    voltage_v: None,
+                    temperature_c: None,
+                    torque_on: None,
+                    notes: Vec::new(),
+                };
+                let t = match self.read(j.id, 0, 50) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        s.error = Some(e);
+                        return s;
+                    }
+                };
+                let word = |a: usize| u16::from_le_bytes([t[a], t[a + 1]]);
+                let model = word(0);
+                if model != 12 && model != 18 {
+                    s.error = Some(format!(
+                        "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
+                        describe(&self.map, j.id)
+                    ));
+                }
+                let position = word(36);
+                let volts = f64::from(t[42]) / 10.0;
+                let (lo, hi) = self.map.limit_ticks(j);
+                if !(lo..=hi).contains(&position) {
+                    s.notes.push(format!(
+                        "at {position} ticks, outside its joint's limits ({lo}..{hi}): the stand-up moves it in slowly"
+                    ));
+                }
+                if !(SUPPLY_V.0..=SUPPLY_V.1).contains(&volts) {
+                    s.notes.push(format!(
+                        "supply {volts:.1} V, outside the AX-12's {:.1}..{:.1} V",
+                        SUPPLY_V.0, SUPPLY_V.1
+                    ));
+                }
+                if t[43] >= t[11] {
+                    s.notes.push(format!("{} °C, at its {} °C limit", t[43], t[11]));
+                }
+                s.model = Some(model);
+                s.firmware = Some(t[2]);
+                s.position_ticks = Some(position);
+                // `+ 0.0` turns a mirrored joint's −0.0 into 0.0.
+                s.angle_deg = Some(self.map.to_angle(j, position).to_degrees() + 0.0);
+                s.voltage_v = Some(volts);
+                s.temperature_c = Some(t[43]);
+                s.torque_on = Some(t[24] != 0);
+                s
+            })
+            .collect()
     }
 }
 
