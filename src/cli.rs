@@ -122,6 +122,10 @@ enum Command {
         /// Print the walks as JSON (as `gait run --json`, all files together).
         #[arg(long)]
         json: bool,
+        /// Order the walks by a metric, e.g. mean_error_mm (`-` first: descending;
+        /// walks that fell come last).
+        #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
+        sort: Option<crate::compare::SortKey>,
         /// Override a setting of every gait (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
@@ -159,6 +163,10 @@ enum Command {
         /// Runs at a time (default: one per core).
         #[arg(long, value_name = "N")]
         jobs: Option<usize>,
+        /// Order the table by a metric, e.g. mean_error_mm (`-` first: descending;
+        /// walks that fell come last). JSON lines stay in variant order.
+        #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
+        sort: Option<crate::compare::SortKey>,
         /// Print one JSON line per variant instead of the table.
         #[arg(long)]
         json: bool,
@@ -651,15 +659,26 @@ fn emulate(
 
 /// `gait sweep`: check every variant of this shard, run them, print a table
 /// (or JSON lines).
+struct SweepArgs {
+    shard: crate::sweep::Shard,
+    jobs: Option<usize>,
+    sort: Option<crate::compare::SortKey>,
+    json: bool,
+}
+
 fn sweep(
     file: &Path,
     axes: &[crate::sweep::Axis],
     set: &[String],
     robot: Option<PathBuf>,
-    shard: crate::sweep::Shard,
-    jobs: Option<usize>,
-    json: bool,
+    args: SweepArgs,
 ) -> Result<(), Error> {
+    let SweepArgs {
+        shard,
+        jobs,
+        sort,
+        json,
+    } = args;
     if jobs == Some(0) {
         return Err(Error::Usage("--jobs must be 1 or more".into()));
     }
@@ -733,7 +752,10 @@ fn sweep(
             text += &(serde_json::to_string(l).expect("sweep lines serialise") + "\n");
         }
     } else {
-        let walks: Vec<_> = lines.iter().flat_map(|l| l.labelled_walks()).collect();
+        let mut walks: Vec<_> = lines.iter().flat_map(|l| l.labelled_walks()).collect();
+        if let Some(key) = &sort {
+            key.sort(&mut walks);
+        }
         text = report::table(&walks, false);
     }
     print(&text)?;
@@ -754,6 +776,7 @@ fn sweep(
 }
 
 struct CompareArgs {
+    sort: Option<compare::SortKey>,
     paper: bool,
     baseline: Option<PathBuf>,
     write_baseline: Option<PathBuf>,
@@ -815,6 +838,9 @@ fn compare(files: &[PathBuf], opts: &lang::Options, args: CompareArgs) -> Result
             }
         }
     }
+    if let Some(key) = &args.sort {
+        key.sort(&mut walks);
+    }
     let text = if args.json {
         report::json(&walks, false, None, 0.0) + "\n"
     } else {
@@ -862,8 +888,20 @@ fn run(cli: Cli) -> Result<(), Error> {
             robot,
             shard,
             jobs,
+            sort,
             json,
-        } => sweep(&file, &vary, &set, robot, shard, jobs, json),
+        } => sweep(
+            &file,
+            &vary,
+            &set,
+            robot,
+            SweepArgs {
+                shard,
+                jobs,
+                sort,
+                json,
+            },
+        ),
         Command::Compare {
             files,
             paper,
@@ -871,6 +909,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             write_baseline,
             tolerance,
             json,
+            sort,
             set,
             robot,
         } => {
@@ -882,6 +921,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &files,
                 &opts,
                 CompareArgs {
+                    sort,
                     paper,
                     baseline,
                     write_baseline,

@@ -148,8 +148,57 @@ const COMPARED: [(&str, f64); 10] = [
     ("duration_s", 1e-9),
 ];
 
+/// `--sort [-]METRIC`: walks ordered by one metric, ascending (descending
+/// with `-`), walks that fell last.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SortKey {
+    pub metric: &'static str,
+    pub descending: bool,
+}
+
+impl std::str::FromStr for SortKey {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<SortKey, String> {
+        let (descending, name) = match s.strip_prefix('-') {
+            Some(rest) => (true, rest),
+            None => (false, s),
+        };
+        let metric = COMPARED
+            .iter()
+            .map(|(m, _)| *m)
+            .chain(["cost_of_transport"])
+            .find(|m| *m == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = COMPARED.iter().map(|(m, _)| *m).collect();
+                format!(
+                    "`{name}` is not a metric: use {} or cost_of_transport, `-` first for descending",
+                    names.join(", ")
+                )
+            })?;
+        Ok(SortKey { metric, descending })
+    }
+}
+
+impl SortKey {
+    /// Sorts `walks` in place (stable: ties keep their order).
+    pub fn sort(&self, walks: &mut [WalkMetrics]) {
+        let key = |w: &WalkMetrics| {
+            let v = metric(w, self.metric);
+            let v = if self.descending { -v } else { v };
+            // Falls, then NaNs, after every walk that stood.
+            (w.fell, v.is_nan(), v)
+        };
+        walks.sort_by(|a, b| {
+            let (ka, kb) = (key(a), key(b));
+            (ka.0, ka.1).cmp(&(kb.0, kb.1)).then(ka.2.total_cmp(&kb.2))
+        });
+    }
+}
+
 fn metric(w: &WalkMetrics, name: &str) -> f64 {
     match name {
+        "cost_of_transport" => w.cost_of_transport,
         "mean_error_mm" => w.mean_error_mm,
         "rms_error_mm" => w.rms_error_mm,
         "area_mm_s" => w.area_mm_s,
@@ -216,4 +265,47 @@ pub fn drifts(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) ->
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(gait: &str, mean: f64, fell: bool) -> WalkMetrics {
+        let mut w: WalkMetrics = serde_json::from_str(
+            r#"{"gait":"g","file":"f","cycles":5,"duration_s":15.0,"distance_mm":150.0,
+                "velocity_mm_s":10.0,"nominal_velocity_mm_s":10.0,"mean_error_mm":1.0,
+                "rms_error_mm":1.0,"area_mm_s":1.0,"max_error_mm":1.0,
+                "min_stability_margin_mm":50.0,"turn_deg":0.0,"energy_j":1.0,
+                "cost_of_transport":1.0,"clamped_periods":0,"balance":true,"fell":false}"#,
+        )
+        .unwrap();
+        w.gait = gait.into();
+        w.mean_error_mm = mean;
+        w.fell = fell;
+        w
+    }
+
+    #[test]
+    fn sort_orders_by_a_metric_with_falls_and_nans_last() {
+        let mut walks = vec![
+            walk("fell", 0.5, true),
+            walk("nan", f64::NAN, false),
+            walk("b", 3.0, false),
+            walk("a", 2.0, false),
+        ];
+        let up: SortKey = "mean_error_mm".parse().unwrap();
+        up.sort(&mut walks);
+        let order: Vec<&str> = walks.iter().map(|w| w.gait.as_str()).collect();
+        assert_eq!(order, ["a", "b", "nan", "fell"]);
+        let down: SortKey = "-mean_error_mm".parse().unwrap();
+        down.sort(&mut walks);
+        let order: Vec<&str> = walks.iter().map(|w| w.gait.as_str()).collect();
+        assert_eq!(order, ["b", "a", "nan", "fell"]);
+        let e = "mean".parse::<SortKey>().unwrap_err();
+        assert!(
+            e.contains("`mean` is not a metric: use mean_error_mm"),
+            "{e}"
+        );
+    }
 }

@@ -94,6 +94,25 @@ fn shards_split_a_sweep_and_compare_merges_them() {
         rows[3].starts_with("tripod [stride=30mm clearance=25mm] x5 "),
         "{table}"
     );
+    // --sort orders the rows by the metric (the first number is the mean).
+    let out = gait(&[
+        "compare",
+        pa.to_str().unwrap(),
+        pb.to_str().unwrap(),
+        "--sort",
+        "-mean_error_mm",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let means: Vec<f64> = stdout(&out)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let after = l.split("] x5").nth(1).unwrap();
+            after.split_whitespace().next().unwrap().parse().unwrap()
+        })
+        .collect();
+    assert_eq!(means.len(), 4);
+    assert!(means.windows(2).all(|w| w[0] >= w[1]), "{means:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
