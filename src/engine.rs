@@ -227,7 +227,7 @@ pub struct Engine {
 /// constant of about three periods). Applying all of it turns the model
 /// rigidly by the IMU's noise every period, and the feet off the pivot jump
 /// into and out of the ground: with `--imu sim`, turn.gait's stability
-/// margin fell from 73 to −116 mm at 1.0, and stayed within 1 mm at 0.3.
+/// margin fell from 73 to −116 mm at 1.0, and stayed within 1.5 mm at 0.3.
 pub const IMU_GAIN: f64 = 0.3;
 
 /// Called once per control period with the joint targets (robot mode: send
@@ -405,8 +405,9 @@ impl Engine {
         self.control_period
     }
 
-    /// Installs an IMU: each period starts by turning the model's trunk to
-    /// its roll and pitch (step 1); a failed reading stops the run as a fault.
+    /// Installs an IMU: each period starts by turning the model toward its
+    /// roll and pitch (step 1, by [`IMU_GAIN`]); a failed or NaN reading
+    /// stops the run as a fault.
     pub fn set_imu(&mut self, imu: Box<dyn crate::hw::imu::Imu>) {
         self.imu = Some(imu);
     }
@@ -466,14 +467,16 @@ impl Engine {
         }
         // 1. Inclination: with an IMU, its roll and pitch become the model's.
         if let Some(imu) = self.imu.as_mut() {
-            match imu.read(&self.model, self.control_period) {
-                Ok([roll, pitch]) if !(roll.is_finite() && pitch.is_finite()) => {
-                    self.report.outcome = Outcome::Fault {
-                        t: self.t,
-                        reason: format!("the IMU reads roll {roll}, pitch {pitch}"),
-                    };
-                    return;
-                }
+            let reading = imu
+                .read(&self.model, self.control_period)
+                .and_then(|[r, p]| {
+                    if r.is_finite() && p.is_finite() {
+                        Ok([r, p])
+                    } else {
+                        Err(format!("the IMU reads roll {r}, pitch {p}"))
+                    }
+                });
+            match reading {
                 Ok([roll, pitch]) => {
                     let [r, p, _] = self.model.trunk_attitude();
                     self.model
