@@ -43,6 +43,48 @@ pub struct LinkStats {
     pub bytes_in: u64,
     /// The last reading of each servo: id, position (ticks), load, voltage (0.1 V), temperature (°C).
     pub last_status: Vec<(u8, u16, u16, u8, u8)>,
+    /// Periods whose work (bus traffic, and the engine before it) ended after
+    /// the period was due, and the latest of them, ms.
+    pub overruns: u64,
+    pub worst_overrun_ms: f64,
+}
+
+/// Paces a loop to a fixed period: called when a period's work is done, it
+/// returns how long to sleep until the period's end, and counts the periods
+/// whose work ran past it. A late period is followed at once by the next,
+/// which gets a whole period: the loop never hurries to catch up.
+#[derive(Debug, Clone)]
+pub struct Pacer {
+    period: Duration,
+    /// When the current period started (None before the first).
+    start: Option<Instant>,
+    pub overruns: u64,
+    pub worst_overrun: Duration,
+}
+
+impl Pacer {
+    pub fn new(period: Duration) -> Pacer {
+        Pacer {
+            period,
+            start: None,
+            overruns: 0,
+            worst_overrun: Duration::ZERO,
+        }
+    }
+
+    /// The end of a period's work at `now`: the sleep until the period ends
+    /// (the first period ends a whole period after the first call).
+    pub fn tick(&mut self, now: Instant) -> Duration {
+        let end = self.start.unwrap_or(now) + self.period;
+        if now > end {
+            self.overruns += 1;
+            self.worst_overrun = self.worst_overrun.max(now - end);
+            self.start = Some(now);
+            return Duration::ZERO;
+        }
+        self.start = Some(end);
+        end - now
+    }
 }
 
 /// One servo as `gait servos` finds it: what it answers to a read of its
@@ -120,7 +162,7 @@ pub struct RobotLink {
     period: Duration,
     next_read: usize,
     recent_checksum: Vec<u64>,
-    deadline: Option<Instant>,
+    pacer: Pacer,
     pub stats: LinkStats,
     last_goals: [(u8, u16); 18],
     /// The moving speed register's value, sent after every goal, if set.
@@ -169,7 +211,7 @@ impl RobotLink {
             period: Duration::from_secs_f64(period),
             next_read: 0,
             recent_checksum: Vec::new(),
-            deadline: None,
+            pacer: Pacer::new(Duration::from_secs_f64(period)),
             stats: LinkStats::default(),
             last_goals: [(0, 512); 18],
             moving_speed: robot.servo.moving_speed_units(),
@@ -293,13 +335,10 @@ impl RobotLink {
 
     /// Sleeps until the next control period is due.
     fn pace(&mut self) {
-        let now = Instant::now();
-        let due = self.deadline.map_or(now + self.period, |d| d + self.period);
-        if due > now {
-            std::thread::sleep(due - now);
-        }
-        self.deadline = Some(due.max(now - self.period));
+        std::thread::sleep(self.pacer.tick(Instant::now()));
         self.stats.periods += 1;
+        self.stats.overruns = self.pacer.overruns;
+        self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;
     }
 
     /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
@@ -518,14 +557,48 @@ impl ServoBus for RobotLink {
             "goals"
         };
         format!(
-            "bus: {bytes:.1} bytes per control period, {:.3} ms at {} baud (minimum: one SYNC_WRITE of 18 {what}, {min} bytes, {:.3} ms)",
+            "bus: {bytes:.1} bytes per control period, {:.3} ms at {} baud (minimum: one SYNC_WRITE of 18 {what}, {min} bytes, {:.3} ms)\n\
+             pacing: {} of {} periods overran (worst {:.1} ms late)",
             ms(bytes),
             self.baud,
-            ms(min as f64)
+            ms(min as f64),
+            self.stats.overruns,
+            self.stats.periods,
+            self.stats.worst_overrun_ms
         )
     }
 
     fn stats(&self) -> &LinkStats {
         &self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pacer_sleeps_to_each_periods_end_and_counts_late_ones() {
+        let ms = Duration::from_millis;
+        let t0 = Instant::now();
+        let mut p = Pacer::new(ms(10));
+        assert_eq!(p.tick(t0), ms(10), "the first period ends at t0 + 10");
+        // 3 ms of work: sleep the other 7, to t0 + 20.
+        assert_eq!(p.tick(t0 + ms(13)), ms(7));
+        // 14 ms of work ends 4 ms past t0 + 30: counted, no sleep, and the
+        // next period runs from now, t0 + 34, to t0 + 44.
+        assert_eq!(p.tick(t0 + ms(34)), Duration::ZERO);
+        assert_eq!((p.overruns, p.worst_overrun), (1, ms(4)));
+        assert_eq!(p.tick(t0 + ms(39)), ms(5));
+        assert_eq!(p.tick(t0 + ms(56)), Duration::ZERO, "2 ms late");
+        assert_eq!((p.overruns, p.worst_overrun), (2, ms(4)));
+        // Work always under the period: never late.
+        let mut q = Pacer::new(ms(10));
+        let mut now = t0 + q.tick(t0);
+        for _ in 0..100 {
+            now += ms(6);
+            now += q.tick(now);
+        }
+        assert_eq!(q.overruns, 0);
     }
 }
