@@ -759,6 +759,30 @@ fn sweep(
         text = report::table(&walks, false);
     }
     print(&text)?;
+    // The children's warnings are not shown: say which variants had some.
+    let which = |has: &dyn Fn(&crate::metrics::WalkMetrics) -> bool| -> Vec<String> {
+        lines
+            .iter()
+            .filter(|l| l.walks.iter().any(has))
+            .map(|l| l.index.to_string())
+            .collect()
+    };
+    for (what, variants) in [
+        (
+            "had targets out of reach (clamped_periods)",
+            which(&|w| w.clamped_periods > 0),
+        ),
+        ("fell", which(&|w| w.fell)),
+    ] {
+        if !variants.is_empty() {
+            eprintln!(
+                "warning: {} of {} variants {what}: {}",
+                variants.len(),
+                lines.len(),
+                variants.join(", ")
+            );
+        }
+    }
     let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
     for l in &failed {
         eprintln!(

@@ -166,3 +166,25 @@ fn bad_sweep_options_are_usage_errors() {
     let out = gait(&["sweep", "gaits/tripod.gait"]);
     assert_eq!(out.status.code(), Some(2), "--vary is required");
 }
+
+/// A variant's warnings stay in its child process; the sweep says which
+/// variants had targets out of reach. Gains of 0.2 and 0.3 per period are
+/// past the stable 0.15 (README) and clamp the tripod's legs.
+#[test]
+fn the_sweep_names_the_variants_that_clamped() {
+    let out = gait(&[
+        "sweep",
+        "gaits/tripod.gait",
+        "--vary",
+        "kx=0.2",
+        "--vary",
+        "ky=0.3",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out)
+            .contains("warning: 1 of 1 variants had targets out of reach (clamped_periods): 0"),
+        "{}",
+        stderr(&out)
+    );
+}
