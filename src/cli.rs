@@ -70,9 +70,8 @@ enum Command {
         /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
         #[arg(long, value_name = "FILE.toml|PORT")]
         robot: Option<String>,
-        /// Robot mode: the bus's baud rate.
-        #[arg(long, default_value_t = 1_000_000)]
-        baud: u32,
+        #[command(flatten)]
+        bus: BusArgs,
         /// Robot mode: on a fault, hold the last pose or turn the torque off.
         #[arg(long, value_enum, default_value = "hold")]
         on_fault: crate::hw::robot::OnFault,
@@ -189,7 +188,8 @@ enum Command {
         after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
         gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
-        corrupt (bad checksums), short (a data byte missing), delay (200 ms late),\n\
+        corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
+        delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
         overload, overheat, voltage (error bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
     )]
     Emulate {
@@ -221,9 +221,8 @@ enum Command {
         /// Robot description whose servo map to check (the built-in hexapod by default).
         #[arg(long = "robot-file", value_name = "FILE.toml")]
         robot_file: Option<PathBuf>,
-        /// The bus's baud rate.
-        #[arg(long, default_value_t = 1_000_000)]
-        baud: u32,
+        #[command(flatten)]
+        bus: BusArgs,
         /// Print one JSON object per servo, as an array.
         #[arg(long)]
         json: bool,
@@ -240,13 +239,33 @@ enum Command {
         /// Time to stand, in seconds.
         #[arg(long, default_value_t = 5.0, value_name = "S")]
         seconds: f64,
-        /// Robot mode: the bus's baud rate.
-        #[arg(long, default_value_t = 1_000_000)]
-        baud: u32,
+        #[command(flatten)]
+        bus: BusArgs,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+struct BusArgs {
+    /// Robot mode: the bus's baud rate.
+    #[arg(long, default_value_t = 1_000_000)]
+    baud: u32,
+    /// Robot mode: how long a servo may take to answer before the read is tried
+    /// again (3 tries, then a fault), in milliseconds.
+    #[arg(long = "bus-timeout", value_name = "MS", default_value_t = crate::hw::robot::BUS_TIMEOUT_MS)]
+    bus_timeout: u64,
+}
+
+impl BusArgs {
+    fn settings(self) -> crate::hw::robot::BusSettings {
+        crate::hw::robot::BusSettings {
+            baud: self.baud,
+            timeout: std::time::Duration::from_millis(self.bus_timeout),
+        }
+    }
 }
 
 fn load_robot(path: Option<&Path>) -> Result<Robot, Error> {
@@ -351,7 +370,7 @@ fn place(sources: &lang::Sources, span: lang::Span) -> String {
 
 struct RunArgs {
     port: Option<String>,
-    baud: u32,
+    bus: BusArgs,
     on_fault: crate::hw::robot::OnFault,
     imu: crate::hw::imu::ImuSpec,
     json: bool,
@@ -498,8 +517,9 @@ fn robot_up(
 ) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
-    let mut link = crate::hw::robot::RobotLink::open(port, args.baud, robot, args.on_fault, period)
-        .map_err(Error::Hardware)?;
+    let mut link =
+        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
+            .map_err(Error::Hardware)?;
     if let Err(e) = link
         .start()
         .and_then(|()| link.move_to(&engine.targets(), 2.0))
@@ -522,14 +542,14 @@ fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
 
 /// `gait stand --robot PORT`: start-up checks, stand up over 2 s, hold the
 /// stance (paced, with the same fault checks as a walk), sit down, torque off.
-fn stand_robot(robot: &Robot, port: &str, baud: u32, seconds: f64) -> Result<(), Error> {
+fn stand_robot(robot: &Robot, port: &str, bus: BusArgs, seconds: f64) -> Result<(), Error> {
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
     crate::hw::robot::catch_interrupts();
     let mut link = crate::hw::robot::RobotLink::open(
         port,
-        baud,
+        bus.settings(),
         robot,
         crate::hw::robot::OnFault::Hold,
         period,
@@ -554,12 +574,12 @@ fn stand_robot(robot: &Robot, port: &str, baud: u32, seconds: f64) -> Result<(),
 }
 
 /// `gait servos`: what each mapped servo answers, as a table or JSON.
-fn servos(port: &str, robot_file: Option<&Path>, baud: u32, json: bool) -> Result<(), Error> {
+fn servos(port: &str, robot_file: Option<&Path>, bus: BusArgs, json: bool) -> Result<(), Error> {
     let robot = load_robot(robot_file)?;
     let period = lang::Settings::default().control_period;
     let mut link = crate::hw::robot::RobotLink::open(
         port,
-        baud,
+        bus.settings(),
         &robot,
         crate::hw::robot::OnFault::Hold,
         period,
@@ -601,8 +621,9 @@ fn servos(port: &str, robot_file: Option<&Path>, baud: u32, json: bool) -> Resul
         }
         let ok = found.iter().filter(|s| s.error.is_none()).count();
         t += &format!(
-            "{ok} of {} servos answer as mapped on {port} at {baud} baud\n",
-            found.len()
+            "{ok} of {} servos answer as mapped on {port} at {} baud\n",
+            found.len(),
+            bus.baud
         );
         t
     };
@@ -964,7 +985,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             file,
             set,
             robot,
-            baud,
+            bus,
             on_fault,
             imu,
             json,
@@ -982,7 +1003,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &opts,
                 RunArgs {
                     port,
-                    baud,
+                    bus,
                     on_fault,
                     imu,
                     json,
@@ -1007,19 +1028,19 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Servos {
             robot,
             robot_file,
-            baud,
+            bus,
             json,
-        } => servos(&robot, robot_file.as_deref(), baud, json),
+        } => servos(&robot, robot_file.as_deref(), bus, json),
         Command::Stand {
             robot,
             seconds,
-            baud,
+            bus,
             json,
         } => {
             let (file, port) = robot_arg(robot);
             let robot = load_robot(file.as_deref())?;
             if let Some(port) = port {
-                return stand_robot(&robot, &port, baud, seconds);
+                return stand_robot(&robot, &port, bus, seconds);
             }
             let report = crate::stand::stand(&robot, &SimSettings::default(), seconds)?;
             if json {

@@ -17,6 +17,13 @@ use serde_json::Value;
 /// a 2-core machine miss the bus timeout from CPU starvation alone.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// The client's `--bus-timeout` here, 250 ms a try where a real bus gets 30:
+/// the emulator, on a pseudo-terminal of a shared 2-core machine, has been
+/// seen to stall 265 ms, and one stall past 3 × 30 ms on a clean CI machine
+/// failed a test with a timeout that no fault had injected. The faults'
+/// own detection does not depend on it (the `delay` fault is set to 1 s).
+const BUS_TIMEOUT: [&str; 2] = ["--bus-timeout", "250"];
+
 fn turn() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
@@ -78,6 +85,7 @@ fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
         link.to_str().unwrap(),
         "--json",
     ];
+    args.extend_from_slice(&BUS_TIMEOUT);
     args.extend_from_slice(extra);
     gait(&args)
 }
@@ -259,7 +267,7 @@ fn a_corrupt_checksum() {
 fn a_reply_past_the_timeout() {
     fault_case(
         "delay",
-        "delay:id=13:after=2.5",
+        "delay:id=13:after=2.5:ms=1000",
         "servo 13 (leg 5 coxa) does not answer (timeout), 3 tries",
     );
 }
@@ -320,6 +328,7 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
         .current_dir(root())
         .args(["run", gait_file.to_str().unwrap(), "--robot"])
         .arg(&emu.link)
+        .args(BUS_TIMEOUT)
         .args(["--on-fault", "torque-off", "--json", "--trace"])
         .arg(&trace)
         .stdout(Stdio::piped())
@@ -398,7 +407,14 @@ fn servos_lists_the_bus_and_names_the_servo_that_is_missing() {
     let _turn = turn();
     let dir = scratch("servos");
     let emu = emulate(&dir, &["drop:id=7"]);
-    let out = gait(&["servos", "--robot", emu.link.to_str().unwrap(), "--json"]);
+    let out = gait(&[
+        "servos",
+        "--robot",
+        emu.link.to_str().unwrap(),
+        "--json",
+        BUS_TIMEOUT[0],
+        BUS_TIMEOUT[1],
+    ]);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(
@@ -462,6 +478,8 @@ fn stand_on_the_robot_stands_up_holds_and_sits_down() {
         emu.link.to_str().unwrap(),
         "--seconds",
         "1",
+        BUS_TIMEOUT[0],
+        BUS_TIMEOUT[1],
     ]);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));

@@ -25,7 +25,13 @@ pub struct Fault {
     pub id: Option<u8>,
     /// Seconds after the first packet.
     pub after_s: f64,
+    /// How late a `delay` answers, in milliseconds.
+    pub delay_ms: u64,
 }
+
+/// A `delay` fault's lateness unless `ms=` says otherwise: past the client's
+/// default timeout and all its retries (3 × 30 ms).
+pub const DEFAULT_DELAY_MS: u64 = 200;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaultKind {
@@ -35,8 +41,8 @@ pub enum FaultKind {
     Corrupt,
     /// Answer with the last data byte missing (and a checksum to match).
     Short,
-    /// Answer 200 ms late: past the client's timeout and all its retries
-    /// (a shorter delay lets a retry pick up the stale reply).
+    /// Answer late (`ms=`, 200 by default): past the client's timeout and
+    /// all its retries (a shorter delay lets a retry pick up the stale reply).
     Delay,
     /// Set an error bit in every status.
     Overload,
@@ -47,7 +53,8 @@ pub enum FaultKind {
 }
 
 impl Fault {
-    /// `KIND[:id=N][:after=SECONDS]`, e.g. `overload:id=7:after=3`.
+    /// `KIND[:id=N][:after=SECONDS][:ms=N]`, e.g. `overload:id=7:after=3`
+    /// (`ms=` is a `delay`'s lateness).
     pub fn parse(spec: &str) -> Result<Fault, String> {
         let mut parts = spec.split(':');
         let kind = match parts.next().unwrap_or_default() {
@@ -69,6 +76,7 @@ impl Fault {
             kind,
             id: None,
             after_s: 0.0,
+            delay_ms: DEFAULT_DELAY_MS,
         };
         for p in parts {
             match p.split_once('=') {
@@ -84,7 +92,16 @@ impl Fault {
                         .parse()
                         .map_err(|_| format!("`{p}`: after takes seconds"))?
                 }
-                _ => return Err(format!("`{p}` in `{spec}`: expected id=N or after=SECONDS")),
+                Some(("ms", v)) if kind == FaultKind::Delay => {
+                    fault.delay_ms = v
+                        .parse()
+                        .map_err(|_| format!("`{p}`: ms takes whole milliseconds"))?
+                }
+                _ => {
+                    return Err(format!(
+                        "`{p}` in `{spec}`: expected id=N, after=SECONDS or (for delay) ms=N"
+                    ))
+                }
             }
         }
         Ok(fault)
@@ -275,6 +292,17 @@ impl Emulator {
             .any(|f| f.kind == kind && f.id.is_none_or(|i| i == id) && t >= f.after_s)
     }
 
+    /// How late an active `delay` makes `id`'s answer, in milliseconds.
+    fn delay(&self, id: u8) -> Option<u64> {
+        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        self.faults
+            .iter()
+            .filter(|f| f.kind == FaultKind::Delay && f.id.is_none_or(|i| i == id))
+            .filter(|f| t >= f.after_s)
+            .map(|f| f.delay_ms)
+            .max()
+    }
+
     /// Whether the link should now close (`disappear`).
     pub fn gone(&self) -> bool {
         let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
@@ -421,8 +449,8 @@ impl Emulator {
             let last = packet.len() - 1;
             packet[last] ^= 0x5A;
         }
-        if self.active(FaultKind::Delay, id) {
-            std::thread::sleep(Duration::from_millis(200));
+        if let Some(ms) = self.delay(id) {
+            std::thread::sleep(Duration::from_millis(ms));
         }
         self.stats.bytes_out += packet.len() as u64;
         out.extend_from_slice(&packet);
@@ -534,9 +562,14 @@ mod tests {
             Fault {
                 kind: FaultKind::Overload,
                 id: Some(7),
-                after_s: 2.0
+                after_s: 2.0,
+                delay_ms: DEFAULT_DELAY_MS,
             }
         );
+        assert_eq!(Fault::parse("delay:ms=900").unwrap().delay_ms, 900);
+        assert!(Fault::parse("drop:ms=900")
+            .unwrap_err()
+            .contains("(for delay) ms=N"));
         assert!(Fault::parse("melt")
             .unwrap_err()
             .contains("unknown fault `melt`"));

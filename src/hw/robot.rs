@@ -112,10 +112,28 @@ pub struct ServoSurvey {
 /// The AX-12's supply range, V (below it the servo flags a voltage error).
 const SUPPLY_V: (f64, f64) = (9.0, 12.6);
 
-/// How long to wait for a status packet. An AX-12 answers within a
-/// millisecond; the emulator, through a pseudo-terminal on a loaded machine,
-/// sometimes takes over 10 ms.
+/// How long to wait for a status packet by default (`--bus-timeout`). An
+/// AX-12 answers within a millisecond (plus its return delay, 500 µs at the
+/// factory's setting, and a USB adapter's latency timer); the emulator,
+/// through a pseudo-terminal on a loaded machine, sometimes takes over 10 ms.
 pub const BUS_TIMEOUT_MS: u64 = 30;
+
+/// How the bus is driven: its baud rate, and how long a status packet may
+/// take before the read is tried again (up to [`RETRY_BUDGET`] tries).
+#[derive(Debug, Clone, Copy)]
+pub struct BusSettings {
+    pub baud: u32,
+    pub timeout: Duration,
+}
+
+impl Default for BusSettings {
+    fn default() -> Self {
+        BusSettings {
+            baud: 1_000_000,
+            timeout: Duration::from_millis(BUS_TIMEOUT_MS),
+        }
+    }
+}
 
 /// Tries per read before a servo counts as not answering.
 pub const RETRY_BUDGET: u32 = 3;
@@ -190,16 +208,16 @@ fn describe(map: &ServoMap, id: u8) -> String {
 }
 
 impl RobotLink {
-    /// Opens the serial port at `baud`.
+    /// Opens the serial port at the bus's baud rate and timeout.
     pub fn open(
         path: &str,
-        baud: u32,
+        bus: BusSettings,
         robot: &Robot,
         on_fault: OnFault,
         period: f64,
     ) -> Result<RobotLink, String> {
-        let port = serialport::new(path, baud)
-            .timeout(Duration::from_millis(BUS_TIMEOUT_MS))
+        let port = serialport::new(path, bus.baud)
+            .timeout(bus.timeout)
             .open()
             .map_err(|e| format!("cannot open the servo bus {path}: {e}"))?;
         Ok(RobotLink {
@@ -207,7 +225,7 @@ impl RobotLink {
             dph: DynamixelProtocolHandler::v1(),
             map: ServoMap::new(robot),
             on_fault,
-            baud,
+            baud: bus.baud,
             period: Duration::from_secs_f64(period),
             next_read: 0,
             recent_checksum: Vec::new(),
