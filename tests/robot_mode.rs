@@ -304,8 +304,9 @@ fn the_bus_disappears() {
     fault_case("disappear", "disappear:after=2.5", "the servo bus is gone");
 }
 
-/// A robot file with a moving speed and a compliance, a SIGINT (Ctrl-C) 4 s
-/// in, and `--on-fault torque-off`: every goal went out with its speed, the
+/// A robot file with a moving speed and a compliance, a SIGINT (Ctrl-C) 6 s
+/// in (the walk starts after start-up and the 2 s stand-up, under 3 s even on
+/// a loaded machine, and lasts 17.5 s), and `--on-fault torque-off`: every goal went out with its speed, the
 /// compliance reached every servo, the walk stopped within 2 periods of the
 /// signal as a fault, the trace was kept, and every servo's torque is off.
 #[test]
@@ -335,7 +336,7 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_secs(4));
+    std::thread::sleep(Duration::from_secs(6));
     let _ = Command::new("kill")
         .arg("-INT")
         .arg(child.id().to_string())
