@@ -594,6 +594,65 @@ impl ServoBus for RobotLink {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::{Read, Write};
+
+    fn hex(s: &str) -> Vec<u8> {
+        s.split_whitespace()
+            .map(|b| u8::from_str_radix(b, 16).unwrap())
+            .collect()
+    }
+
+    /// A pseudo-terminal pair: rustypot writes on one end, the test reads
+    /// the bytes it put on the wire from the other.
+    fn wire() -> (serialport::TTYPort, serialport::TTYPort) {
+        let (mut master, mut slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
+        master.set_timeout(Duration::from_secs(2)).unwrap();
+        slave.set_timeout(Duration::from_secs(2)).unwrap();
+        (master, slave)
+    }
+
+    /// The library the link delegates to, called as `RobotLink` calls it,
+    /// writes the bytes of the e-manual's Protocol 1.0 SYNC_WRITE example
+    /// (goal position and moving speed of ids 0 to 3).
+    #[test]
+    fn rustypot_sync_write_is_the_robotis_example() {
+        let (mut master, mut slave) = wire();
+        let data = vec![
+            vec![0x10, 0x00, 0x50, 0x01],
+            vec![0x20, 0x02, 0x60, 0x03],
+            vec![0x30, 0x00, 0x70, 0x01],
+            vec![0x20, 0x02, 0x80, 0x03],
+        ];
+        DynamixelProtocolHandler::v1()
+            .sync_write(&mut slave, &[0, 1, 2, 3], 0x1E, &data)
+            .unwrap();
+        let want = hex(
+            "FF FF FE 18 83 1E 04 00 10 00 50 01 01 20 02 60 03 02 30 00 70 01 03 20 02 80 03 12",
+        );
+        let mut got = vec![0; want.len()];
+        master.read_exact(&mut got).unwrap();
+        assert_eq!(got, want);
+    }
+
+    /// And its READ_DATA is the e-manual's (the temperature of id 1), and it
+    /// takes the example's status packet apart: one byte, 0x20 (32 °C).
+    #[test]
+    fn rustypot_read_is_the_robotis_example() {
+        let (mut master, mut slave) = wire();
+        let servo = std::thread::spawn(move || {
+            let mut got = [0; 8];
+            master.read_exact(&mut got).unwrap();
+            master.write_all(&hex("FF FF 01 03 00 20 DB")).unwrap();
+            // Handed back, not dropped: a closed master end fails the read.
+            (got, master)
+        });
+        let (data, status) = DynamixelProtocolHandler::v1()
+            .read_with_error(&mut slave, 1, 0x2B, 1)
+            .unwrap();
+        let (sent, _master) = servo.join().unwrap();
+        assert_eq!(sent.to_vec(), hex("FF FF 01 04 02 2B 01 CC"));
+        assert_eq!((data, status.is_ok()), (vec![0x20], true));
+    }
 
     #[test]
     fn the_pacer_sleeps_to_each_periods_end_and_counts_late_ones() {
