@@ -419,6 +419,11 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
             place(&analysis.sources, *span)
         );
     }
+    for w in &report.walks {
+        if let Some(warning) = w.chatter_warning() {
+            eprintln!("{warning}");
+        }
+    }
     // In robot mode every way a run can stop early is a fault of the robot:
     // the servos were told to hold (or went limp), and the exit code is 2.
     let safe_pose = match args.on_fault {
@@ -792,6 +797,10 @@ fn sweep(
         (
             "had targets out of reach (clamped_periods)",
             which(&|w| w.clamped_periods > 0),
+        ),
+        (
+            "chattered (contact_changes past 1.5 × 2 per swing)",
+            which(&|w| w.chattered()),
         ),
         ("fell", which(&|w| w.fell)),
     ] {

@@ -178,6 +178,10 @@ struct WalkState {
     cycle_yaw: f64,
     recovery_per_cycle: f64,
     fell: bool,
+    /// Feet that lifted or touched down (debounced), period by period.
+    contact_changes: u32,
+    /// Legs lifted by the program: each explains one lift and one touchdown.
+    swings: u32,
 }
 
 /// The engine: a model, a program, and where the run is.
@@ -529,7 +533,12 @@ impl Engine {
         }
         // 2. Contacts, debounced over the last period.
         if self.k > 0 || self.seg > 0 {
+            let before = self.contacts;
             self.contacts = self.debounce.take();
+            if let Some(ws) = self.walk.as_mut() {
+                let changed = before.iter().zip(&self.contacts).filter(|(a, b)| a != b);
+                ws.contact_changes += changed.count() as u32;
+            }
         }
         // 3–4. CoG and its error against the support polygon.
         let cog3 = self.model.cog();
@@ -706,6 +715,8 @@ impl Engine {
                         .map(|p| p.duration())
                         .sum(),
                     fell: false,
+                    contact_changes: 0,
+                    swings: 0,
                 });
             }
             Kind::Settle(_) | Kind::Stand => {}
@@ -746,11 +757,11 @@ impl Engine {
             ws.cycle = cycle;
             ws.phase = 0;
             ws.cycle_yaw = self.yaw_target;
-            self.enter_phase(step, w, 0, cycle, ws.cycle_yaw);
+            ws.swings += self.enter_phase(step, w, 0, cycle, ws.cycle_yaw);
         }
         while ws.phase + 1 < w.phases.len() && tc >= w.phases[ws.phase].end - 1e-9 {
             ws.phase += 1;
-            self.enter_phase(step, w, ws.phase, cycle, ws.cycle_yaw);
+            ws.swings += self.enter_phase(step, w, ws.phase, cycle, ws.cycle_yaw);
         }
         let phase = &w.phases[ws.phase];
         let s = &w.settings;
@@ -771,14 +782,17 @@ impl Engine {
         phase_index
     }
 
-    /// Entering phase `k` of cycle `cycle`: every leg it lifts starts its swing.
-    fn enter_phase(&mut self, step: usize, w: &Walk, k: usize, cycle: u32, cycle_yaw: f64) {
+    /// Entering phase `k` of cycle `cycle`: every leg it lifts starts its
+    /// swing. Returns how many legs it lifted.
+    fn enter_phase(&mut self, step: usize, w: &Walk, k: usize, cycle: u32, cycle_yaw: f64) -> u32 {
         let walk_start = self.t - self.k as f64 * self.control_period;
         let cycle_start = walk_start + f64::from(cycle) * w.cycle_time();
+        let mut lifted = 0;
         for leg in 0..6 {
             if w.phases[k].legs[leg] != LegState::Lift {
                 continue;
             }
+            lifted += 1;
             let from = match self.swing[leg].take() {
                 // Lifted again before touchdown was registered: from where it is.
                 Some(_) => self.foot_fk(leg),
@@ -797,6 +811,7 @@ impl Engine {
                 clearance: w.settings.clearance,
             });
         }
+        lifted
     }
 
     /// Step 9: joint targets for the feet's targets, against the level trunk
@@ -914,6 +929,8 @@ impl Engine {
                 0.0
             },
             clamped_periods: ws.clamped,
+            contact_changes: ws.contact_changes,
+            swings: ws.swings,
             balance: w.settings.balance,
             fell: ws.fell,
         });

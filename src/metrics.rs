@@ -105,8 +105,48 @@ pub struct WalkMetrics {
     pub cost_of_transport: f64,
     /// Control periods in which some leg's target was out of reach (clamped).
     pub clamped_periods: u32,
+    /// Feet that lifted or touched down over the walk and its settle hold
+    /// (debounced contacts, counted period by period).
+    #[serde(default)]
+    pub contact_changes: u32,
+    /// Legs the program lifted: each explains two contact changes.
+    #[serde(default)]
+    pub swings: u32,
     pub balance: bool,
     pub fell: bool,
+}
+
+/// How many times more often a walk's debounced contacts may change than its
+/// swings explain (a lift and a touchdown each) before the feet count as
+/// chattering. Every shipped gait changes exactly twice per swing (1.00); the
+/// AX-12's factory compliance, 1.10; a bounce at touchdown (two more changes)
+/// on every other swing is 1.5. Past the balance gains' stable range the
+/// tripod reaches 1.63 (kx = ky = 0.18, margin −108 mm) and 7.8 (kx 0.2,
+/// ky 0.3, margin −303 mm): there the error and the margin are measured
+/// against a support polygon that flickers, and say more about the contact
+/// detection than about the balance.
+pub const CHATTER_RATIO: f64 = 1.5;
+
+impl WalkMetrics {
+    /// Whether the feet chattered (see [`CHATTER_RATIO`]).
+    pub fn chattered(&self) -> bool {
+        f64::from(self.contact_changes) > CHATTER_RATIO * 2.0 * f64::from(self.swings)
+    }
+
+    /// The warning for a walk whose feet chattered.
+    pub fn chatter_warning(&self) -> Option<String> {
+        self.chattered().then(|| {
+            format!(
+                "warning: the feet chattered in the walk of `{}`: their contacts changed {} times, where its {} \
+                 swings explain {} (a lift and a touchdown each), so the error and the margin were measured \
+                 against a flickering support polygon",
+                self.gait,
+                self.contact_changes,
+                self.swings,
+                2 * self.swings
+            )
+        })
+    }
 }
 
 /// Table 2 as the paper printed it (measured on the real robot).
@@ -119,6 +159,30 @@ pub const PAPER_TABLE_2: [(&str, f64, f64, f64, f64, f64); 3] = [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chatter_is_more_than_three_contact_changes_per_swing_on_average() {
+        let mut w: WalkMetrics = serde_json::from_str(
+            r#"{"gait":"g","file":"f","cycles":5,"duration_s":1.0,"distance_mm":1.0,
+                "velocity_mm_s":1.0,"nominal_velocity_mm_s":1.0,"mean_error_mm":1.0,
+                "rms_error_mm":1.0,"area_mm_s":1.0,"max_error_mm":1.0,
+                "min_stability_margin_mm":1.0,"turn_deg":0.0,"energy_j":1.0,
+                "cost_of_transport":1.0,"clamped_periods":0,"balance":true,"fell":false}"#,
+        )
+        .unwrap();
+        // A walk stored before contacts were counted: nothing to say.
+        assert_eq!((w.contact_changes, w.swings), (0, 0));
+        assert!(!w.chattered());
+        w.swings = 30;
+        w.contact_changes = 90;
+        assert!(!w.chattered(), "1.5 × 2 per swing is still allowed");
+        w.contact_changes = 91;
+        let warning = w.chatter_warning().unwrap();
+        assert!(
+            warning.contains("changed 91 times, where its 30 swings explain 60"),
+            "{warning}"
+        );
+    }
 
     #[test]
     fn constant_error_gives_equal_mean_rms_and_max() {

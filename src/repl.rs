@@ -318,6 +318,11 @@ impl Session {
             let _ = writeln!(out, "interrupted at t = {t:.2} s; the walk so far:");
         }
         out.push_str(&report::table(&report.walks, false));
+        for w in &report.walks {
+            if let Some(warning) = w.chatter_warning() {
+                let _ = writeln!(out, "{warning}");
+            }
+        }
         if let Outcome::Fell { t, reason, .. } = &report.outcome {
             let _ = writeln!(out, "error: the robot fell at t = {t:.2} s: {reason}");
             status = Status::Failed;

@@ -66,9 +66,11 @@ fn a_scripted_session_prints_exactly_its_transcript() {
     let session_rows: Vec<&str> = text.lines().filter(|l| l.starts_with("tri x2")).collect();
     assert_eq!(
         session_rows.len(),
-        4,
-        "two walks, :show metrics, and the run after :load"
+        5,
+        "two walks, :show metrics, the run after :load, and the walk that chatters"
     );
+    // Only that last walk is warned of (the transcript has its words).
+    assert_eq!(text.matches("warning: the feet chattered").count(), 1);
     assert_eq!(
         session_rows[2], row,
         "the saved file walks like the session's second walk"

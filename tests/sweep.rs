@@ -168,10 +168,11 @@ fn bad_sweep_options_are_usage_errors() {
 }
 
 /// A variant's warnings stay in its child process; the sweep says which
-/// variants had targets out of reach. Gains of 0.2 and 0.3 per period are
-/// past the stable 0.15 (README) and clamp the tripod's legs.
+/// variants had targets out of reach or chattered. Gains of 0.2 and 0.3 per
+/// period are past the stable 0.15 (README): they clamp the tripod's legs,
+/// and its stance feet chatter, which `gait run` warns of too.
 #[test]
-fn the_sweep_names_the_variants_that_clamped() {
+fn the_sweep_names_the_variants_that_clamped_or_chattered() {
     let out = gait(&[
         "sweep",
         "gaits/tripod.gait",
@@ -186,5 +187,28 @@ fn the_sweep_names_the_variants_that_clamped() {
             .contains("warning: 1 of 1 variants had targets out of reach (clamped_periods): 0"),
         "{}",
         stderr(&out)
+    );
+    assert!(
+        stderr(&out).contains(
+            "warning: 1 of 1 variants chattered (contact_changes past 1.5 × 2 per swing): 0"
+        ),
+        "{}",
+        stderr(&out)
+    );
+    let run = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--set",
+        "kx=0.2",
+        "--set",
+        "ky=0.3",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains(
+            "warning: the feet chattered in the walk of `tripod`: their contacts changed "
+        ),
+        "{}",
+        stderr(&run)
     );
 }

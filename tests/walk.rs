@@ -190,6 +190,31 @@ fn every_other_shipped_gait_walks_without_falling() {
     assert_eq!(run("gaits/tripod-to-wave.gait", &[], false).walks.len(), 2);
 }
 
+/// Debounced, a foot's contact changes once at its lift and once at its
+/// touchdown: for the paper's gaits, balanced and standard, exactly twice per
+/// swing (each leg swings once a cycle). Past the balance gains' stable range
+/// (kx = ky = 0.18; 0.15 is stable) the stance feet chatter, and the walk says
+/// so rather than passing its flickering margin off as balance.
+#[test]
+fn feet_change_contact_twice_per_swing_unless_they_chatter() {
+    for g in ["tripod", "quadruped", "pentapod"] {
+        for file in [
+            format!("gaits/{g}.gait"),
+            format!("gaits/standard-{g}.gait"),
+        ] {
+            let w = walk(&file);
+            assert_eq!(w.swings, 6 * w.cycles, "{file}");
+            assert_eq!(w.contact_changes, 2 * w.swings, "{file}");
+            assert!(w.chatter_warning().is_none(), "{file}");
+        }
+    }
+    let r = run("gaits/tripod.gait", &["kx=0.18", "ky=0.18"], false);
+    let w = &r.walks[0];
+    assert!(w.chattered(), "{w:?}");
+    assert!(w.contact_changes > 3 * w.swings, "{w:?}");
+    assert!(w.min_stability_margin_mm < 0.0, "{w:?}");
+}
+
 /// turn.gait says `walk turn 90 deg`; the issue allows ±10 %.
 #[test]
 fn turn_gait_turns_by_the_angle_it_states() {
