@@ -369,6 +369,45 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Ctrl-C during start-up, which takes seconds here (every status 150 ms
+/// late: 72 of them before the first torque goes on): start-up stops before
+/// the next servo, no torque was turned on, exit 2. The signal goes at 3 s,
+/// long after the client has set its handler even on a loaded machine.
+#[test]
+fn ctrl_c_during_start_up_turns_no_torque_on() {
+    let _turn = turn();
+    let dir = scratch("ctrl-c-start");
+    let emu = emulate(&dir, &["delay:ms=150"]);
+    let child = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .current_dir(root())
+        .args(["run", "gaits/tripod.gait", "--robot"])
+        .arg(&emu.link)
+        .args(["--bus-timeout", "1000"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    let _ = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status();
+    let out = child.wait_with_output().unwrap();
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("interrupted (Ctrl-C or SIGTERM) during start-up, before servo ")
+            && err.contains("; no torque was turned on"),
+        "{err}"
+    );
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
+    let writes = stats["packets"]["WRITE_DATA"].as_u64().unwrap_or(0);
+    assert!(writes < 54, "start-up went on: {writes} writes");
+    assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The model falls (a simulated 200 N push) while the real robot walks: a
 /// fault like any other, exit 2, the servos told to hold, the trace kept.
 #[test]

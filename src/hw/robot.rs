@@ -454,6 +454,13 @@ impl ServoBus for RobotLink {
     fn start(&mut self) -> Result<(), String> {
         let joints = self.map.joints.clone();
         for j in &joints {
+            // Ctrl-C before the torque goes on: stop here, nothing moves.
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                return Err(format!(
+                    "interrupted (Ctrl-C or SIGTERM) during start-up, before {}; no torque was turned on",
+                    describe(&self.map, j.id)
+                ));
+            }
             let model = self.read(j.id, 0, 2)?;
             let model = u16::from_le_bytes([model[0], model[1]]);
             if model != 12 && model != 18 {
