@@ -272,14 +272,7 @@ mod tests {
     use super::*;
 
     fn walk(gait: &str, mean: f64, fell: bool) -> WalkMetrics {
-        let mut w: WalkMetrics = serde_json::from_str(
-            r#"{"gait":"g","file":"f","cycles":5,"duration_s":15.0,"distance_mm":150.0,
-                "velocity_mm_s":10.0,"nominal_velocity_mm_s":10.0,"mean_error_mm":1.0,
-                "rms_error_mm":1.0,"area_mm_s":1.0,"max_error_mm":1.0,
-                "min_stability_margin_mm":50.0,"turn_deg":0.0,"energy_j":1.0,
-                "cost_of_transport":1.0,"clamped_periods":0,"balance":true,"fell":false}"#,
-        )
-        .unwrap();
+        let mut w = WalkMetrics::stored_before_contacts_were_counted();
         w.gait = gait.into();
         w.mean_error_mm = mean;
         w.fell = fell;

@@ -149,6 +149,22 @@ impl WalkMetrics {
     }
 }
 
+#[cfg(test)]
+impl WalkMetrics {
+    /// A tripod-like walk as an older `--json` stored it (no contact
+    /// counts): 150 mm in 15 s, every error 1 mm, margin 50 mm.
+    pub fn stored_before_contacts_were_counted() -> WalkMetrics {
+        serde_json::from_str(
+            r#"{"gait":"g","file":"f","cycles":5,"duration_s":15.0,"distance_mm":150.0,
+                "velocity_mm_s":10.0,"nominal_velocity_mm_s":10.0,"mean_error_mm":1.0,
+                "rms_error_mm":1.0,"area_mm_s":1.0,"max_error_mm":1.0,
+                "min_stability_margin_mm":50.0,"turn_deg":0.0,"energy_j":1.0,
+                "cost_of_transport":1.0,"clamped_periods":0,"balance":true,"fell":false}"#,
+        )
+        .expect("a walk as stored")
+    }
+}
+
 /// Table 2 as the paper printed it (measured on the real robot).
 pub const PAPER_TABLE_2: [(&str, f64, f64, f64, f64, f64); 3] = [
     ("tripod", 3.62, 4.98, 60.4, 12.62, 10.0),
@@ -162,14 +178,7 @@ mod tests {
 
     #[test]
     fn chatter_is_more_than_three_contact_changes_per_swing_on_average() {
-        let mut w: WalkMetrics = serde_json::from_str(
-            r#"{"gait":"g","file":"f","cycles":5,"duration_s":1.0,"distance_mm":1.0,
-                "velocity_mm_s":1.0,"nominal_velocity_mm_s":1.0,"mean_error_mm":1.0,
-                "rms_error_mm":1.0,"area_mm_s":1.0,"max_error_mm":1.0,
-                "min_stability_margin_mm":1.0,"turn_deg":0.0,"energy_j":1.0,
-                "cost_of_transport":1.0,"clamped_periods":0,"balance":true,"fell":false}"#,
-        )
-        .unwrap();
+        let mut w = WalkMetrics::stored_before_contacts_were_counted();
         // A walk stored before contacts were counted: nothing to say.
         assert_eq!((w.contact_changes, w.swings), (0, 0));
         assert!(!w.chattered());

@@ -77,6 +77,22 @@ impl Emulator {
     }
 }
 
+/// Runs `cmd` in the project root and sends it a SIGINT (Ctrl-C) `after`.
+fn interrupted_after(mut cmd: Command, after: Duration) -> std::process::Output {
+    let child = cmd
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(after);
+    let _ = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status();
+    child.wait_with_output().unwrap()
+}
+
 fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec![
         "run",
@@ -325,23 +341,13 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
     std::fs::write(&gait_file, format!("robot \"slow.toml\"\n{tripod}")).unwrap();
     let emu = emulate(&dir, &[]);
     let trace = dir.join("trace.csv");
-    let child = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .current_dir(root())
-        .args(["run", gait_file.to_str().unwrap(), "--robot"])
+    let mut run = Command::new(env!("CARGO_BIN_EXE_gait"));
+    run.args(["run", gait_file.to_str().unwrap(), "--robot"])
         .arg(&emu.link)
         .args(BUS_TIMEOUT)
         .args(["--on-fault", "torque-off", "--json", "--trace"])
-        .arg(&trace)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_secs(6));
-    let _ = Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status();
-    let out = child.wait_with_output().unwrap();
+        .arg(&trace);
+    let out = interrupted_after(run, Duration::from_secs(6));
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
@@ -378,21 +384,11 @@ fn ctrl_c_during_start_up_turns_no_torque_on() {
     let _turn = turn();
     let dir = scratch("ctrl-c-start");
     let emu = emulate(&dir, &["delay:ms=150"]);
-    let child = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .current_dir(root())
-        .args(["run", "gaits/tripod.gait", "--robot"])
+    let mut run = Command::new(env!("CARGO_BIN_EXE_gait"));
+    run.args(["run", "gaits/tripod.gait", "--robot"])
         .arg(&emu.link)
-        .args(["--bus-timeout", "1000"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_secs(3));
-    let _ = Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status();
-    let out = child.wait_with_output().unwrap();
+        .args(["--bus-timeout", "1000"]);
+    let out = interrupted_after(run, Duration::from_secs(3));
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
