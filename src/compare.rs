@@ -135,7 +135,7 @@ impl Baseline {
 /// The metrics compared with a baseline, with the absolute difference below
 /// which a change never counts (so that a metric near zero, like the turn of
 /// a straight walk, cannot drift by a large percentage of nothing).
-const COMPARED: [(&str, f64); 10] = [
+const COMPARED: [(&str, f64); 11] = [
     ("mean_error_mm", 0.1),
     ("rms_error_mm", 0.1),
     ("area_mm_s", 1.0),
@@ -146,6 +146,8 @@ const COMPARED: [(&str, f64); 10] = [
     ("turn_deg", 0.5),
     ("energy_j", 0.05),
     ("duration_s", 1e-9),
+    // One bounce of one foot (off and on again) is a change worth naming.
+    ("contact_changes", 2.0),
 ];
 
 /// `--sort [-]METRIC`: walks ordered by one metric, ascending (descending
@@ -209,6 +211,7 @@ fn metric(w: &WalkMetrics, name: &str) -> f64 {
         "turn_deg" => w.turn_deg,
         "energy_j" => w.energy_j,
         "duration_s" => w.duration_s,
+        "contact_changes" => f64::from(w.contact_changes),
         other => unreachable!("not a compared metric: {other}"),
     }
 }
@@ -239,6 +242,10 @@ pub fn drifts(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) ->
             ));
         }
         for (name, floor) in COMPARED {
+            // A baseline written before contacts were counted has none.
+            if name == "contact_changes" && old.swings == 0 {
+                continue;
+            }
             let (a, b) = (metric(old, name), metric(new, name));
             let diff = (b - a).abs();
             let limit = (a.abs() * tolerance_pct / 100.0).max(floor);
@@ -299,6 +306,27 @@ mod tests {
         assert!(
             e.contains("`mean` is not a metric: use mean_error_mm"),
             "{e}"
+        );
+    }
+
+    /// Contact changes drift like any metric (past 2, one foot's bounce), and
+    /// a baseline stored before they were counted does not report them.
+    #[test]
+    fn contact_changes_drift_unless_the_baseline_never_counted_them() {
+        let old = WalkMetrics::stored_before_contacts_were_counted();
+        let mut new = old.clone();
+        (new.swings, new.contact_changes) = (30, 60);
+        let base = |w: &WalkMetrics| Baseline {
+            walks: vec![w.clone()],
+        };
+        assert!(drifts(&base(&old), std::slice::from_ref(&new), 5.0).is_empty());
+        let counted = new.clone();
+        new.contact_changes = 62;
+        assert!(drifts(&base(&counted), std::slice::from_ref(&new), 1.0).is_empty());
+        new.contact_changes = 63;
+        assert_eq!(
+            drifts(&base(&counted), std::slice::from_ref(&new), 1.0),
+            ["g (f): contact_changes 60.000 -> 63.000 (+5.0%, tolerance 1%)"]
         );
     }
 }
