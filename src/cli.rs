@@ -86,7 +86,8 @@ enum Command {
         /// Write one CSV row per control period.
         #[arg(long, value_name = "OUT.csv")]
         trace: Option<PathBuf>,
-        /// Write an SVG plot of the error over each walk and over one cycle.
+        /// Write an SVG plot of the error over each walk and over one cycle, each
+        /// above a footfall diagram (when each foot was on the ground).
         #[arg(long, value_name = "OUT.svg")]
         plot: Option<PathBuf>,
         /// Print the time spent in collision, step, control and output.

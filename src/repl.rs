@@ -53,7 +53,11 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "show a part of the state",
     ),
     (":set", "NAME = VALUE", "change a setting of every gait"),
-    (":plot", "FILE.svg", "plot the last run's error"),
+    (
+        ":plot",
+        "FILE.svg",
+        "plot the last run's error and footfalls",
+    ),
     (":trace", "FILE.csv", "write the last run's trace"),
     (":save", "FILE", "write the session as a gait file"),
     (":reset", "", "forget every definition, setting and run"),

@@ -215,6 +215,28 @@ fn feet_change_contact_twice_per_swing_unless_they_chatter() {
     assert!(w.min_stability_margin_mm < 0.0, "{w:?}");
 }
 
+/// The footfall diagram of `--plot`, on the tripod's trace: each leg stands
+/// 6 times over the 5 cycles (before its first swing and after each one),
+/// and at least 3 feet are on the ground in every period of the walk.
+#[test]
+fn the_tripods_footfall_diagram_has_six_stances_per_leg() {
+    let r = run("gaits/tripod.gait", &[], true);
+    let w = &r.windows[0];
+    let total = w.cycle_time * f64::from(w.cycles);
+    let stances = gaitscript::report::plot::stances(&r.trace, 1, w.start, 0.0, total);
+    for leg in 0..6 {
+        let n = stances.iter().filter(|s| s.leg == leg).count();
+        assert_eq!(n, 6, "leg {}", leg + 1);
+    }
+    let fewest = r
+        .trace
+        .iter()
+        .filter(|row| row.walk == 1 && row.segment == 1)
+        .map(|row| row.contacts.iter().filter(|&&c| c).count())
+        .min();
+    assert_eq!(fewest, Some(3));
+}
+
 /// turn.gait says `walk turn 90 deg`; the issue allows ±10 %.
 #[test]
 fn turn_gait_turns_by_the_angle_it_states() {
@@ -243,12 +265,15 @@ fn two_runs_print_bit_identical_json() {
 }
 
 /// A shove far past what friction holds knocks the robot over: exit 1, a
-/// clear message, `"fell": true`, and the trace written up to the fall.
+/// clear message, `"fell": true`, and the trace and plot written up to the
+/// fall.
 #[test]
 fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
     let trace = std::env::temp_dir().join(format!("gaitscript-fall-{}.csv", std::process::id()));
+    let plot = trace.with_extension("svg");
     let mut args = vec!["run", "gaits/tripod.gait", "--json", "--trace"];
     args.push(trace.to_str().unwrap());
+    args.extend(["--plot", plot.to_str().unwrap()]);
     args.extend(FALLING_PUSH);
     let out = gait(&args);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
@@ -266,6 +291,14 @@ fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
         "trace ends at {last_t}, fall at {t_fall}"
     );
     assert!(t_fall < 5.0, "it fell during the push, not later");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("tripod: d_euc over the walk"),
+        "{svg}"
+    );
+    // The footfall diagram shows the stances up to the fall: some, not none.
+    assert!(svg.matches("fill=\"#3C3C3C\"").count() >= 6, "{svg}");
     let _ = std::fs::remove_file(&trace);
+    let _ = std::fs::remove_file(&plot);
     let _ = Path::new("");
 }
