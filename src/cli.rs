@@ -191,7 +191,8 @@ enum Command {
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
         corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
         delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
-        overload, overheat, voltage (error bits), disappear (close the link). Runs until Ctrl-C or SIGTERM, then writes --stats."
+        overload, overheat, voltage (error bits), disappear (close the link), stuck\n\
+        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats."
     )]
     Emulate {
         /// Where to put the link to the emulated bus (use it as --robot PORT).

@@ -108,6 +108,15 @@ fn moving_speed_beyond_the_register() {
 }
 
 #[test]
+fn no_following_error_allowed_at_all() {
+    assert_eq!(
+        refused("following-error-zero.toml"),
+        "error: robot file tests/robots/following-error-zero.toml: field `servo.max_following_error_deg`: \
+         must be above 0 and at most servo.range_deg (300 deg), got 0\n"
+    );
+}
+
+#[test]
 fn compliance_slope_the_servo_cannot_take() {
     assert_eq!(
         refused("compliance-slope.toml"),

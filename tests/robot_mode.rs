@@ -125,6 +125,11 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
     // one that turns the torque off.
     let periods = robot["robot"]["periods"].as_u64().unwrap();
     assert!(periods > 1750, "{periods} periods");
+    // Every servo read kept within 5° of its goal (the fault limit is 20°).
+    let following = robot["robot"]["worst_following_error_deg"]
+        .as_f64()
+        .unwrap();
+    assert!(following < 5.0, "{following}°");
     assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(periods + 1));
     assert_eq!(robot["robot"]["sync_writes"].as_u64(), Some(periods));
 
@@ -313,6 +318,14 @@ fn a_voltage_bit() {
         "voltage:id=18:after=2.5",
         "servo 18 (leg 6 tibia) reports an error: input voltage",
     );
+}
+
+/// A joint that stops moving (blocked) with no error bit: its goal moves on
+/// (leg 2's tibia spans 53° over a tripod cycle) and the next reading of it
+/// past 20° from its goal stops the walk.
+#[test]
+fn a_servo_that_stops_following() {
+    fault_case("stuck", "stuck:id=6:after=2.5", "servo 6 (leg 2 tibia) is ");
 }
 
 #[test]

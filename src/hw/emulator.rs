@@ -50,6 +50,8 @@ pub enum FaultKind {
     Voltage,
     /// Close the link: the port is gone.
     Disappear,
+    /// Stop moving (a blocked joint), answering as usual, no error bit.
+    Stuck,
 }
 
 impl Fault {
@@ -66,9 +68,10 @@ impl Fault {
             "overheat" => FaultKind::Overheat,
             "voltage" => FaultKind::Voltage,
             "disappear" => FaultKind::Disappear,
+            "stuck" => FaultKind::Stuck,
             other => {
                 return Err(format!(
-                    "unknown fault `{other}`: use drop, corrupt, short, delay, overload, overheat, voltage or disappear"
+                    "unknown fault `{other}`: use drop, corrupt, short, delay, overload, overheat, voltage, disappear or stuck"
                 ))
             }
         };
@@ -318,8 +321,16 @@ impl Emulator {
         let now = Instant::now();
         let dt = (now - self.last_motion).as_secs_f64();
         self.last_motion = now;
-        for s in self.servos.values_mut() {
-            s.advance(dt, self.top_rpm);
+        let stuck: Vec<u8> = self
+            .servos
+            .keys()
+            .copied()
+            .filter(|&id| self.active(FaultKind::Stuck, id))
+            .collect();
+        for (id, s) in self.servos.iter_mut() {
+            if !stuck.contains(id) {
+                s.advance(dt, self.top_rpm);
+            }
         }
         loop {
             match protocol::parse(buf) {
@@ -553,6 +564,21 @@ mod tests {
         run(&mut e, Vec::new());
         // 113.6 rpm is 2327 ticks/s: 88 ticks away, there in 100 ms.
         assert_eq!(u16_at(&e.servos[&1].table, 36), 600);
+    }
+
+    #[test]
+    fn a_stuck_servo_stays_where_it_was() {
+        let mut e = Emulator::new(1..=2, vec![Fault::parse("stuck:id=2").unwrap()]);
+        for s in e.servos.values_mut() {
+            s.table[24] = 1;
+        }
+        let goal = 600u16.to_le_bytes();
+        let items: [(u8, &[u8]); 2] = [(1, &goal), (2, &goal)];
+        run(&mut e, protocol::sync_write(30, 2, &items));
+        std::thread::sleep(Duration::from_millis(100));
+        run(&mut e, Vec::new());
+        assert_eq!(u16_at(&e.servos[&1].table, 36), 600, "servo 1 moved");
+        assert_eq!(u16_at(&e.servos[&2].table, 36), 512, "servo 2 did not");
     }
 
     #[test]

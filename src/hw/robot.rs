@@ -47,6 +47,9 @@ pub struct LinkStats {
     /// the period was due, and the latest of them, ms.
     pub overruns: u64,
     pub worst_overrun_ms: f64,
+    /// The largest distance of a servo read from its goal, degrees, and its id.
+    pub worst_following_error_deg: f64,
+    pub worst_following_id: u8,
 }
 
 /// Paces a loop to a fixed period: called when a period's work is done, it
@@ -187,6 +190,9 @@ pub struct RobotLink {
     moving_speed: Option<u16>,
     /// Written to every servo at start-up, if the robot file sets it.
     compliance: Option<Compliance>,
+    /// Degrees per position tick, and the following error that is a fault.
+    deg_per_tick: f64,
+    max_following_error_deg: f64,
 }
 
 /// Set by Ctrl-C (or SIGTERM) in robot mode: the next bus write fails.
@@ -234,6 +240,8 @@ impl RobotLink {
             last_goals: [(0, 512); 18],
             moving_speed: robot.servo.moving_speed_units(),
             compliance: robot.servo.compliance,
+            deg_per_tick: robot.servo.range_deg / f64::from(robot.servo.ticks),
+            max_following_error_deg: robot.servo.max_following_error_deg,
         })
     }
 
@@ -530,6 +538,21 @@ impl ServoBus for RobotLink {
                 .stats
                 .last_status
                 .push((id, pos, load, status[6], status[7])),
+        }
+        // The servo had the last period to reach this goal (or the one
+        // before it, one period's step away at most, under 1°).
+        let goal = goals.iter().find(|g| g.0 == id).map_or(pos, |g| g.1);
+        let following = f64::from(pos.abs_diff(goal)) * self.deg_per_tick;
+        if following > self.stats.worst_following_error_deg {
+            self.stats.worst_following_error_deg = following;
+            self.stats.worst_following_id = id;
+        }
+        if following > self.max_following_error_deg {
+            return Err(format!(
+                "{} is {following:.1}° from its goal (limit {}°, servo.max_following_error_deg): blocked, or too weak for its load",
+                describe(&self.map, id),
+                self.max_following_error_deg
+            ));
         }
         let window = self.stats.periods.saturating_sub(100);
         self.recent_checksum.retain(|&p| p >= window);

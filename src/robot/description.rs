@@ -110,7 +110,20 @@ pub struct Servo {
     /// servos are stiff and the real ones keep their own settings.
     #[serde(default)]
     pub compliance: Option<Compliance>,
+    /// Robot mode: a servo read this far from its goal, degrees, is a fault
+    /// (a blocked joint, or a servo too weak for its load).
+    #[serde(default = "default_following_error_deg")]
+    pub max_following_error_deg: f64,
     pub map: Vec<ServoMapEntry>,
+}
+
+/// Twice the span over which an AX-12 at its factory compliance (slope 32
+/// ticks, 9.4°) ramps up to its stall torque: a servo past it is not holding
+/// its goal. On the emulated bus the servos stay within 2.3° over the tripod
+/// walk; the goals of a joint span 15° to 53° over it, so a servo that stops
+/// moving is caught within a cycle.
+fn default_following_error_deg() -> f64 {
+    20.0
 }
 
 /// AX-12 compliance: no torque within `margin_ticks` of the goal, then a
@@ -349,6 +362,16 @@ impl Robot {
             }
         }
         positive("servo.range_deg", self.servo.range_deg, "deg")?;
+        let limit = self.servo.max_following_error_deg;
+        if !(limit.is_finite() && limit > 0.0 && limit <= self.servo.range_deg) {
+            return Err((
+                "servo.max_following_error_deg".into(),
+                format!(
+                    "must be above 0 and at most servo.range_deg ({} deg), got {limit}",
+                    self.servo.range_deg
+                ),
+            ));
+        }
         positive("servo.kp", self.servo.kp, "1/s")?;
         if self.servo.ticks < 2 || self.servo.center_tick >= self.servo.ticks {
             return Err((
