@@ -232,7 +232,9 @@ enum Command {
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
-        feet_in_contact, max_tilt_deg, max_joint_error_mm (see README).")]
+        feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
+        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings).\n\
+        Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
     Stand {
         /// A robot description (FILE.toml; the built-in hexapod by default), or the
         /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
@@ -243,6 +245,9 @@ enum Command {
         seconds: f64,
         #[command(flatten)]
         bus: BusArgs,
+        /// Robot mode: on a fault, hold the last pose or turn the torque off.
+        #[arg(long, value_enum, default_value = "hold")]
+        on_fault: crate::hw::robot::OnFault,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
@@ -409,7 +414,12 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     if let Some(l) = &link {
         let mut l = l.borrow_mut();
         match report.outcome {
-            engine::Outcome::Completed => shutdown = l.shut_down(&sit_pose(&analysis.robot)),
+            engine::Outcome::Completed => {
+                shutdown = l.shut_down(&sit_pose(&analysis.robot));
+                if shutdown.is_err() {
+                    l.on_fault();
+                }
+            }
             _ => l.on_fault(),
         }
     }
@@ -428,10 +438,7 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     }
     // In robot mode every way a run can stop early is a fault of the robot:
     // the servos were told to hold (or went limp), and the exit code is 2.
-    let safe_pose = match args.on_fault {
-        crate::hw::robot::OnFault::Hold => "the servos hold their last pose",
-        crate::hw::robot::OnFault::TorqueOff => "the torque is off",
-    };
+    let safe_pose = args.on_fault.outcome();
     let fault = match &report.outcome {
         engine::Outcome::Completed => None,
         engine::Outcome::Fault { t, reason } => Some(match &link {
@@ -498,7 +505,7 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     if let (true, Some(l)) = (args.profile, &link) {
         eprintln!("{}", l.borrow().bus_cost());
     }
-    shutdown.map_err(Error::Hardware)?;
+    shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
     match fault {
         Some(f) => {
             eprintln!("error: {f}");
@@ -549,30 +556,52 @@ fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
 
 /// `gait stand --robot PORT`: start-up checks, stand up over 2 s, hold the
 /// stance (paced, with the same fault checks as a walk), sit down, torque off.
-fn stand_robot(robot: &Robot, port: &str, bus: BusArgs, seconds: f64) -> Result<(), Error> {
+/// `gait stand --robot PORT`'s options.
+struct StandArgs {
+    bus: BusArgs,
+    seconds: f64,
+    on_fault: crate::hw::robot::OnFault,
+    json: bool,
+}
+
+fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
     crate::hw::robot::catch_interrupts();
-    let mut link = crate::hw::robot::RobotLink::open(
-        port,
-        bus.settings(),
-        robot,
-        crate::hw::robot::OnFault::Hold,
-        period,
-    )
-    .map_err(Error::Hardware)?;
-    link.start().map_err(Error::Hardware)?;
-    link.move_to(&stance, 2.0).map_err(Error::Hardware)?;
-    for _ in 0..(seconds / period).round() as u64 {
-        if let Err(e) = link.period(&stance) {
-            link.on_fault();
-            return Err(Error::Hardware(format!(
-                "{e}; the servos hold their last pose"
-            )));
-        }
+    let mut link =
+        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
+            .map_err(Error::Hardware)?;
+    let stood = link
+        .start()
+        .and_then(|()| link.move_to(&stance, 2.0))
+        .and_then(|()| {
+            for _ in 0..(args.seconds / period).round() as u64 {
+                link.period(&stance)?;
+            }
+            Ok(())
+        });
+    if let Err(e) = stood {
+        link.on_fault();
+        return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
     }
-    link.shut_down(&sit_pose(robot)).map_err(Error::Hardware)?;
+    if let Err(e) = link.shut_down(&sit_pose(robot)) {
+        link.on_fault();
+        return Err(Error::Hardware(format!(
+            "{e} while sitting down; {}",
+            args.on_fault.outcome()
+        )));
+    }
+    let seconds = args.seconds;
+    if args.json {
+        let v = serde_json::json!({
+            "robot": robot.name,
+            "port": port,
+            "seconds": seconds,
+            "link": link.stats(),
+        });
+        return print(&(v.to_string() + "\n"));
+    }
     print(&format!(
         "{} stood {seconds:.1} s on {port} and sat down; {}\n",
         robot.name,
@@ -1046,12 +1075,19 @@ fn run(cli: Cli) -> Result<(), Error> {
             robot,
             seconds,
             bus,
+            on_fault,
             json,
         } => {
             let (file, port) = robot_arg(robot);
             let robot = load_robot(file.as_deref())?;
             if let Some(port) = port {
-                return stand_robot(&robot, &port, bus, seconds);
+                let args = StandArgs {
+                    bus,
+                    seconds,
+                    on_fault,
+                    json,
+                };
+                return stand_robot(&robot, &port, args);
             }
             let report = crate::stand::stand(&robot, &SimSettings::default(), seconds)?;
             if json {

@@ -527,17 +527,49 @@ fn stand_on_the_robot_stands_up_holds_and_sits_down() {
         emu.link.to_str().unwrap(),
         "--seconds",
         "1",
+        "--json",
         BUS_TIMEOUT[0],
         BUS_TIMEOUT[1],
     ]);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    assert!(
-        stdout(&out).starts_with("hexapod stood 1.0 s on "),
-        "{}",
-        stdout(&out)
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    assert_eq!(
+        (json["robot"].as_str(), json["seconds"].as_f64()),
+        (Some("hexapod"), Some(1.0))
     );
     // 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then torque off.
+    assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
     assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(451));
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A fault while the robot stands, with `--on-fault torque-off`: named,
+/// exit 2, every servo limp.
+#[test]
+fn a_fault_while_standing_turns_the_torque_off() {
+    let _turn = turn();
+    let dir = scratch("stand-fault");
+    let emu = emulate(&dir, &["overload:id=3:after=2.5"]);
+    let out = gait(&[
+        "stand",
+        "--robot",
+        emu.link.to_str().unwrap(),
+        "--seconds",
+        "3",
+        "--on-fault",
+        "torque-off",
+        BUS_TIMEOUT[0],
+        BUS_TIMEOUT[1],
+    ]);
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("servo 3 (leg 1 tibia) reports an error: overload; the torque is off"),
+        "{err}"
+    );
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -30,6 +30,16 @@ pub enum OnFault {
     TorqueOff,
 }
 
+impl OnFault {
+    /// What the servos do after a fault, for the message.
+    pub fn outcome(self) -> &'static str {
+        match self {
+            OnFault::Hold => "the servos hold their last pose",
+            OnFault::TorqueOff => "the torque is off",
+        }
+    }
+}
+
 /// Bus traffic and readings, reported by `gait run --robot --json`.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct LinkStats {
