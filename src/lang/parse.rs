@@ -34,7 +34,8 @@ const MAX_SYNTAX_ERRORS: usize = 20;
 
 /// Parses a whole file. After a syntax error it goes on from the next
 /// top-level statement (a line that starts with `gait`, `walk`, `stand`,
-/// `use` or `group`), parsing the rest as if what came before were blank,
+/// `use` or `group`, or any line outside braces that starts with a name, as
+/// a setting does), parsing the rest as if what came before were blank,
 /// so that one run reports every statement's syntax error. A file with a
 /// syntax error gives no AST: its half-parsed statements would only add
 /// errors that follow from the first.
@@ -74,20 +75,38 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
 }
 
 /// The start of the first line after the one holding `at` that begins a
-/// top-level statement.
+/// top-level statement: a keyword that only starts one, or, outside every
+/// brace, a name (a setting). Braces in comments and strings do not count;
+/// inside a block left open by the error, only the keywords do.
 fn next_statement(text: &str, at: usize) -> Option<usize> {
     const STARTS: [&str; 5] = ["gait", "walk", "stand", "use", "group"];
-    let mut line = text[at..].find('\n')? + at + 1;
-    while line < text.len() {
-        let l = &text[line..];
-        let starts = STARTS.iter().any(|k| {
-            l.strip_prefix(k)
-                .is_some_and(|after| after.starts_with([' ', '\t']))
-        });
-        if starts {
-            return Some(line);
+    let mut depth = 0i32;
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let here = start;
+        start += line.len();
+        if here > at {
+            let l = line.trim_start_matches([' ', '\t']);
+            let keyword = STARTS.iter().any(|k| {
+                line.strip_prefix(k)
+                    .is_some_and(|after| after.starts_with([' ', '\t']))
+            });
+            let setting =
+                depth == 0 && l.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+            if keyword || setting {
+                return Some(here);
+            }
         }
-        line += l.find('\n')? + 1;
+        let mut in_string = false;
+        for c in line.chars() {
+            match c {
+                '"' => in_string = !in_string,
+                '#' if !in_string => break,
+                '{' if !in_string => depth += 1,
+                '}' if !in_string => depth -= 1,
+                _ => {}
+            }
+        }
     }
     None
 }
@@ -393,6 +412,11 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     }
     if expected.contains(&"`}`") {
         d = d.help("every `gait NAME {` block needs a closing `}`");
+    } else if rest.starts_with('=') && !first_word.is_empty() {
+        // `kx = 0.1`: the REPL's `:set` form, typed into a file.
+        d = d.help(format!(
+            "a setting takes no `=`: write `{first_word} VALUE` (`:set {first_word} = VALUE` is the REPL's form)"
+        ));
     }
     d
 }
@@ -417,6 +441,22 @@ fn join_or(items: &[&str]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn resumes_at_a_keyword_or_at_a_name_outside_braces() {
+        let text = "x = 1\ngait a { # }\n  kx 1\n  \"}\"\n}\nky 2\n";
+        let line = |n: usize| {
+            text.split_inclusive('\n')
+                .take(n - 1)
+                .map(str::len)
+                .sum::<usize>()
+        };
+        assert_eq!(next_statement(text, 0), Some(line(2)), "the keyword");
+        // Inside the block (its `}`s are in a comment and a string), only a
+        // keyword would do; after it, the setting on line 6.
+        assert_eq!(next_statement(text, line(2)), Some(line(6)));
+        assert_eq!(next_statement(text, line(6)), None);
+    }
 
     #[test]
     fn parses_the_design_example() {
