@@ -261,8 +261,13 @@ struct BusArgs {
     #[arg(long, default_value_t = 1_000_000)]
     baud: u32,
     /// Robot mode: how long a servo may take to answer before the read is tried
-    /// again (3 tries, then a fault), in milliseconds.
-    #[arg(long = "bus-timeout", value_name = "MS", default_value_t = crate::hw::robot::BUS_TIMEOUT_MS)]
+    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
+    #[arg(
+        long = "bus-timeout",
+        value_name = "MS",
+        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
+        value_parser = clap::value_parser!(u64).range(1..=10_000)
+    )]
     bus_timeout: u64,
 }
 
