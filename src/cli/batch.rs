@@ -1,0 +1,258 @@
+//! `gait sweep` and `gait compare`: many runs, one table.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::{plural, print, write_file};
+use crate::error::exit;
+use crate::{compare, lang, report, Error};
+
+/// `gait sweep`: check every variant of this shard, run them, print a table
+/// (or JSON lines).
+pub(super) struct SweepArgs {
+    pub(super) shard: crate::sweep::Shard,
+    pub(super) jobs: Option<usize>,
+    pub(super) sort: Option<crate::compare::SortKey>,
+    pub(super) json: bool,
+}
+
+pub(super) fn sweep(
+    file: &Path,
+    axes: &[crate::sweep::Axis],
+    set: &[String],
+    robot: Option<PathBuf>,
+    args: SweepArgs,
+) -> Result<(), Error> {
+    let SweepArgs {
+        shard,
+        jobs,
+        sort,
+        json,
+    } = args;
+    if jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    let all = crate::sweep::variants(axes);
+    let mine: Vec<usize> = (0..all.len()).filter(|&k| shard.owns(k)).collect();
+    let overrides = |k: usize| -> Vec<String> {
+        let mut o = set.to_vec();
+        o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
+        o
+    };
+    // Check each variant first: a typo in a value fails now, not after an
+    // hour of runs.
+    let mut bad = 0;
+    for &k in &mine {
+        let opts = lang::Options {
+            robot: robot.clone(),
+            overrides: overrides(k),
+        };
+        let analysis = lang::analyze_file(file, &opts)?;
+        if analysis.program.is_none() {
+            bad += 1;
+            if bad <= 3 {
+                eprintln!(
+                    "error: variant {k} ({}) does not check:",
+                    crate::sweep::label(&all[k])
+                );
+                eprint!("{}", analysis.render());
+            }
+        }
+    }
+    if bad > 0 {
+        eprintln!(
+            "{}: nothing ran: {bad} of {} variants failed the check",
+            file.display(),
+            mine.len()
+        );
+        return Err(Error::Reported(exit::SCRIPT));
+    }
+    let exe = std::env::current_exe().map_err(|error| Error::Io {
+        path: PathBuf::from("<gait binary>"),
+        error,
+    })?;
+    let list: Vec<compare::Job> = mine
+        .iter()
+        .map(|&k| compare::Job {
+            file: file.to_path_buf(),
+            overrides: overrides(k),
+        })
+        .collect();
+    let parallel =
+        jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let results = compare::run_jobs(&exe, &list, robot.as_deref(), parallel);
+    let mut lines = Vec::new();
+    for (&k, result) in mine.iter().zip(results) {
+        let (walks, fault, error) = match result {
+            Ok((walks, fault)) => (walks, fault, None),
+            Err(e) => (Vec::new(), None, Some(e)),
+        };
+        lines.push(crate::sweep::SweepLine {
+            index: k,
+            label: crate::sweep::label(&all[k]),
+            set: all[k].iter().cloned().collect(),
+            walks,
+            fault,
+            error,
+        });
+    }
+    let mut text = String::new();
+    if json {
+        for l in &lines {
+            text += &(serde_json::to_string(l).expect("sweep lines serialise") + "\n");
+        }
+    } else {
+        let mut walks: Vec<_> = lines.iter().flat_map(|l| l.labelled_walks()).collect();
+        if let Some(key) = &sort {
+            key.sort(&mut walks);
+        }
+        text = report::table(&walks, false);
+    }
+    print(&text)?;
+    // The children's warnings are not shown: say which variants had some.
+    let which = |has: &dyn Fn(&crate::metrics::WalkMetrics) -> bool| -> Vec<String> {
+        lines
+            .iter()
+            .filter(|l| l.walks.iter().any(has))
+            .map(|l| l.index.to_string())
+            .collect()
+    };
+    for (what, variants) in [
+        (
+            "had targets out of reach (clamped_periods)",
+            which(&|w| w.clamped_periods > 0),
+        ),
+        (
+            "chattered (contact_changes past 1.5 × 2 per swing)",
+            which(&|w| w.chattered()),
+        ),
+        ("fell", which(&|w| w.fell)),
+    ] {
+        if !variants.is_empty() {
+            eprintln!(
+                "warning: {} of {} variants {what}: {}",
+                variants.len(),
+                lines.len(),
+                variants.join(", ")
+            );
+        }
+    }
+    let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
+    for l in &failed {
+        eprintln!(
+            "error: variant {} ({}) did not run: {}",
+            l.index,
+            l.label,
+            l.error.as_deref().unwrap_or_default()
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Reported(exit::SCRIPT))
+    }
+}
+
+pub(super) struct CompareArgs {
+    pub(super) sort: Option<compare::SortKey>,
+    pub(super) paper: bool,
+    pub(super) baseline: Option<PathBuf>,
+    pub(super) write_baseline: Option<PathBuf>,
+    pub(super) tolerance: f64,
+    pub(super) json: bool,
+}
+
+pub(super) fn compare(
+    files: &[PathBuf],
+    opts: &lang::Options,
+    args: CompareArgs,
+) -> Result<(), Error> {
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--tolerance must be a percentage of 0 or more, got {}",
+            args.tolerance
+        )));
+    }
+    let baseline = args
+        .baseline
+        .as_deref()
+        .map(compare::Baseline::load)
+        .transpose()?;
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let exe = std::env::current_exe().map_err(|error| Error::Io {
+        path: PathBuf::from("<gait binary>"),
+        error,
+    })?;
+    // Sweep outputs (`gait sweep --json`, .jsonl) are read, not run: their
+    // variants, from all of them, in index order.
+    let (sweeps, gaits): (Vec<PathBuf>, Vec<PathBuf>) = files
+        .iter()
+        .cloned()
+        .partition(|f| f.extension().is_some_and(|e| e == "jsonl"));
+    let mut lines = Vec::new();
+    for path in &sweeps {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
+            path: path.clone(),
+            error,
+        })?;
+        lines.extend(crate::sweep::read_lines(path, &text).map_err(Error::Usage)?);
+    }
+    lines.sort_by_key(|l| l.index);
+    let runs = compare::run_all(&exe, &gaits, opts, jobs);
+    let mut walks: Vec<crate::metrics::WalkMetrics> =
+        lines.iter().flat_map(|l| l.labelled_walks()).collect();
+    let mut failed = lines
+        .iter()
+        .filter(|l| l.error.is_some() || l.fault.is_some())
+        .count();
+    for r in &runs {
+        match &r.result {
+            Ok((w, fault)) => {
+                walks.extend(w.iter().cloned());
+                if let Some(f) = fault {
+                    eprintln!("error: {}: {f}", r.file.display());
+                    failed += 1;
+                }
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                failed += 1;
+            }
+        }
+    }
+    if let Some(key) = &args.sort {
+        key.sort(&mut walks);
+    }
+    let text = if args.json {
+        report::json(&walks, false, None, 0.0) + "\n"
+    } else {
+        report::table(&walks, args.paper)
+    };
+    print(&text)?;
+    if let Some(path) = &args.write_baseline {
+        let b = compare::Baseline {
+            walks: walks.clone(),
+        };
+        write_file(path, |f| f.write_all(b.to_json().as_bytes()))?;
+    }
+    if let Some(b) = &baseline {
+        let drifts = compare::drifts(b, &walks, args.tolerance);
+        for d in &drifts {
+            eprintln!("drift: {d}");
+        }
+        if !drifts.is_empty() {
+            eprintln!(
+                "error: {} drifted from the baseline {}",
+                plural(drifts.len(), "metric"),
+                args.baseline
+                    .as_ref()
+                    .map_or(String::new(), |p| p.display().to_string())
+            );
+            return Err(Error::Reported(exit::SCRIPT));
+        }
+    }
+    if failed > 0 {
+        return Err(Error::Reported(exit::SCRIPT));
+    }
+    Ok(())
+}

@@ -1,0 +1,227 @@
+//! Robot mode's commands: the bus options, standing up before a walk and
+//! sitting down after it, `gait stand --robot`, `gait servos` and
+//! `gait emulate`.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::{load_robot, print, write_file, RunArgs};
+use crate::hw::robot::ServoBus;
+use crate::lang;
+use crate::robot::{Robot, SimSettings};
+use crate::{engine, Error};
+
+/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub(super) struct BusArgs {
+    /// Robot mode: the bus's baud rate.
+    #[arg(long, default_value_t = 1_000_000)]
+    baud: u32,
+    /// Robot mode: how long a servo may take to answer before the read is tried
+    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
+    #[arg(
+        long = "bus-timeout",
+        value_name = "MS",
+        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
+        value_parser = clap::value_parser!(u64).range(1..=10_000)
+    )]
+    bus_timeout: u64,
+}
+
+impl BusArgs {
+    fn settings(self) -> crate::hw::robot::BusSettings {
+        crate::hw::robot::BusSettings {
+            baud: self.baud,
+            timeout: std::time::Duration::from_millis(self.bus_timeout),
+        }
+    }
+}
+
+/// Robot mode: opens the bus, checks the servos and stands the robot up
+/// slowly into the engine's stance.
+pub(super) fn robot_up(
+    port: &str,
+    robot: &Robot,
+    engine: &engine::Engine,
+    args: &RunArgs,
+) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
+    let period = engine.control_period();
+    crate::hw::robot::catch_interrupts();
+    let mut link =
+        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
+            .map_err(Error::Hardware)?;
+    if let Err(e) = link
+        .start()
+        .and_then(|()| link.move_to(&engine.targets(), 2.0))
+    {
+        link.on_fault();
+        return Err(Error::Hardware(e));
+    }
+    Ok(std::rc::Rc::new(std::cell::RefCell::new(link)))
+}
+
+/// The joint angles with the trunk resting on the ground, feet where they stand.
+pub(super) fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
+    let h = robot.trunk.size_m[2] / 2.0 + 0.005;
+    std::array::from_fn(|i| {
+        let g = robot.leg_geometry(i as u8 + 1);
+        let foot = g.stance_foot(robot.stance.foot_reach_m, h, robot.foot.radius_m);
+        g.inverse(foot).unwrap_or_else(|u| u.clamped)
+    })
+}
+
+/// `gait stand --robot PORT`: start-up checks, stand up over 2 s, hold the
+/// stance (paced, with the same fault checks as a walk), sit down, torque off.
+/// `gait stand --robot PORT`'s options.
+pub(super) struct StandArgs {
+    pub(super) bus: BusArgs,
+    pub(super) seconds: f64,
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    pub(super) json: bool,
+}
+
+pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
+    let model = crate::robot::Model::build(robot, &SimSettings::default())?;
+    let stance = model.joint_angles();
+    let period = lang::Settings::default().control_period;
+    crate::hw::robot::catch_interrupts();
+    let mut link =
+        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
+            .map_err(Error::Hardware)?;
+    let stood = link
+        .start()
+        .and_then(|()| link.move_to(&stance, 2.0))
+        .and_then(|()| {
+            for _ in 0..(args.seconds / period).round() as u64 {
+                link.period(&stance)?;
+            }
+            Ok(())
+        });
+    if let Err(e) = stood {
+        link.on_fault();
+        return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
+    }
+    if let Err(e) = link.shut_down(&sit_pose(robot)) {
+        link.on_fault();
+        return Err(Error::Hardware(format!(
+            "{e} while sitting down; {}",
+            args.on_fault.outcome()
+        )));
+    }
+    let seconds = args.seconds;
+    if args.json {
+        let v = serde_json::json!({
+            "robot": robot.name,
+            "port": port,
+            "seconds": seconds,
+            "link": link.stats(),
+        });
+        return print(&(v.to_string() + "\n"));
+    }
+    print(&format!(
+        "{} stood {seconds:.1} s on {port} and sat down; {}\n",
+        robot.name,
+        link.bus_cost()
+    ))
+}
+
+/// `gait servos`: what each mapped servo answers, as a table or JSON.
+pub(super) fn servos(
+    port: &str,
+    robot_file: Option<&Path>,
+    bus: BusArgs,
+    json: bool,
+) -> Result<(), Error> {
+    let robot = load_robot(robot_file)?;
+    let period = lang::Settings::default().control_period;
+    let mut link = crate::hw::robot::RobotLink::open(
+        port,
+        bus.settings(),
+        &robot,
+        crate::hw::robot::OnFault::Hold,
+        period,
+    )
+    .map_err(Error::Hardware)?;
+    let found = link.survey();
+    let text = if json {
+        serde_json::to_string(&found).expect("survey serialises") + "\n"
+    } else {
+        let mut t = format!(
+            "{:>5}  {:<12} {:<7} {:>18}  {:>7}  {:>5}  {}\n",
+            "servo", "joint", "model", "position", "supply", "temp", "torque"
+        );
+        for s in &found {
+            let joint = format!("leg {} {}", s.leg, s.joint);
+            match (&s.error, s.model) {
+                (Some(e), None) => t += &format!("{:>5}  {joint:<12} {e}\n", s.id),
+                _ => {
+                    let model = match s.model {
+                        Some(12) => "AX-12".to_string(),
+                        Some(18) => "AX-18A".to_string(),
+                        Some(m) => format!("model {m}"),
+                        None => String::new(),
+                    };
+                    t += &format!(
+                        "{:>5}  {joint:<12} {model:<7} {:>4} ({:>7.1} deg)  {:>5.1} V  {:>2} °C  {}\n",
+                        s.id,
+                        s.position_ticks.unwrap_or_default(),
+                        s.angle_deg.unwrap_or_default(),
+                        s.voltage_v.unwrap_or_default(),
+                        s.temperature_c.unwrap_or_default(),
+                        if s.torque_on == Some(true) { "on" } else { "off" }
+                    );
+                }
+            }
+            for n in &s.notes {
+                t += &format!("{:>5}  note: {n}\n", "");
+            }
+        }
+        let ok = found.iter().filter(|s| s.error.is_none()).count();
+        t += &format!(
+            "{ok} of {} servos answer as mapped on {port} at {} baud\n",
+            found.len(),
+            bus.baud
+        );
+        t
+    };
+    print(&text)?;
+    let bad: Vec<&String> = found.iter().filter_map(|s| s.error.as_ref()).collect();
+    match bad.first() {
+        None => Ok(()),
+        Some(first) => Err(Error::Hardware(format!(
+            "{} of {} servos are not as mapped; first: {first}",
+            bad.len(),
+            found.len()
+        ))),
+    }
+}
+
+pub(super) fn emulate(
+    link: &Path,
+    faults: &[String],
+    stats: Option<&Path>,
+    robot_file: Option<&Path>,
+) -> Result<(), Error> {
+    let robot = load_robot(robot_file)?;
+    let faults = faults
+        .iter()
+        .map(|f| crate::hw::emulator::Fault::parse(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(Error::Usage)?;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = std::sync::Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
+    let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
+        .with_top_speed(robot.servo.no_load_speed_rpm);
+    eprintln!(
+        "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
+        robot.servo.map.len(),
+        link.display()
+    );
+    crate::hw::emulator::serve(link, &mut emu, &stop).map_err(Error::Hardware)?;
+    if let Some(path) = stats {
+        let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
+        write_file(path, |f| f.write_all(json.as_bytes()))?;
+    }
+    Ok(())
+}
