@@ -245,6 +245,10 @@ enum Command {
         /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
         #[arg(long, value_name = "FILE.toml|PORT")]
         robot: Option<String>,
+        /// Robot mode: the robot description whose servo map and stance to use
+        /// (the built-in hexapod by default).
+        #[arg(long = "robot-file", value_name = "FILE.toml")]
+        robot_file: Option<PathBuf>,
         /// Time to stand, in seconds.
         #[arg(long, default_value_t = 5.0, value_name = "S")]
         seconds: f64,
@@ -627,13 +631,21 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => servos(&robot, robot_file.as_deref(), bus, json),
         Command::Stand {
             robot,
+            robot_file,
             seconds,
             bus,
             on_fault,
             json,
         } => {
             let (file, port) = robot_arg(robot);
-            let robot = load_robot(file.as_deref())?;
+            if port.is_none() && robot_file.is_some() {
+                return Err(Error::Usage(
+                    "--robot-file is for robot mode (--robot PORT); in simulation give the \
+                     description as --robot FILE.toml"
+                        .into(),
+                ));
+            }
+            let robot = load_robot(file.or(robot_file).as_deref())?;
             if let Some(port) = port {
                 let args = StandArgs {
                     bus,

@@ -545,6 +545,79 @@ fn stand_on_the_robot_stands_up_holds_and_sits_down() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A robot file whose tibia limits stop at `ceiling`° (the emulated servos
+/// sit at their centre, −90° for a tibia).
+fn tibia_limited(dir: &Path, ceiling: &str) -> PathBuf {
+    let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    let limited = hexapod.replace(
+        "tibia = [-160.0, 0.0]",
+        &format!("tibia = [-160.0, {ceiling}]"),
+    );
+    assert_ne!(limited, hexapod);
+    let path = dir.join(format!("tibia{ceiling}.toml"));
+    std::fs::write(&path, limited).unwrap();
+    path
+}
+
+fn stand_with(link: &Path, robot_file: &Path) -> std::process::Output {
+    gait(&[
+        "stand",
+        "--robot",
+        link.to_str().unwrap(),
+        "--robot-file",
+        robot_file.to_str().unwrap(),
+        "--seconds",
+        "1",
+        BUS_TIMEOUT[0],
+        BUS_TIMEOUT[1],
+    ])
+}
+
+/// A servo 15° outside its joint's limits at start-up: nothing moves, no
+/// torque goes on, and the message says which servo and what to do.
+#[test]
+fn start_up_refuses_a_servo_far_outside_its_limits() {
+    let _turn = turn();
+    let dir = scratch("far-outside");
+    let file = tibia_limited(&dir, "-105.0");
+    let emu = emulate(&dir, &[]);
+    let out = stand_with(&emu.link, &file);
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(
+        err,
+        "error: robot: servo 3 (leg 1 tibia) is at -90.0°, 14.9° outside its joint's limits \
+         (-160.0 to -104.9°): move the leg inside them by hand (no torque was turned on)\n"
+    );
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
+    assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// 5° outside (within the 10° allowed): the stand-up starts from the
+/// nearest limit, so no goal ever leaves the limits.
+#[test]
+fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
+    let _turn = turn();
+    let dir = scratch("near-outside");
+    let file = tibia_limited(&dir, "-95.0");
+    let emu = emulate(&dir, &[]);
+    let out = stand_with(&emu.link, &file);
+    let stats = emu.stop();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    for (id, g) in stats["goals"].as_object().unwrap() {
+        let limits = &stats["limits"][id];
+        assert!(
+            limits[0].as_u64() <= g["min"].as_u64() && g["max"].as_u64() <= limits[1].as_u64(),
+            "servo {id}: goals {g} outside {limits}"
+        );
+    }
+    // The tibias' goals reached their new limit (495 ticks, −95°).
+    assert_eq!(stats["goals"]["3"]["max"], stats["limits"]["3"][1]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A fault while the robot stands, with `--on-fault torque-off`: named,
 /// exit 2, every servo limp.
 #[test]

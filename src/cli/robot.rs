@@ -50,14 +50,24 @@ pub(super) fn robot_up(
     let mut link =
         crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
             .map_err(Error::Hardware)?;
-    if let Err(e) = link
-        .start()
-        .and_then(|()| link.move_to(&engine.targets(), 2.0))
-    {
+    start_up(&mut link)?;
+    if let Err(e) = link.move_to(&engine.targets(), 2.0) {
         link.on_fault();
-        return Err(Error::Hardware(e));
+        return Err(Error::Hardware(format!(
+            "{e} while standing up; {}",
+            args.on_fault.outcome()
+        )));
     }
     Ok(std::rc::Rc::new(std::cell::RefCell::new(link)))
+}
+
+/// Start-up's checks and settings. It fails before any torque is on, or
+/// while turning it on: `on_fault` then turns it off again if so asked.
+fn start_up(link: &mut crate::hw::robot::RobotLink) -> Result<(), Error> {
+    link.start().map_err(|e| {
+        link.on_fault();
+        Error::Hardware(e)
+    })
 }
 
 /// The joint angles with the trunk resting on the ground, feet where they stand.
@@ -88,15 +98,13 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
     let mut link =
         crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
             .map_err(Error::Hardware)?;
-    let stood = link
-        .start()
-        .and_then(|()| link.move_to(&stance, 2.0))
-        .and_then(|()| {
-            for _ in 0..(args.seconds / period).round() as u64 {
-                link.period(&stance)?;
-            }
-            Ok(())
-        });
+    start_up(&mut link)?;
+    let stood = link.move_to(&stance, 2.0).and_then(|()| {
+        for _ in 0..(args.seconds / period).round() as u64 {
+            link.period(&stance)?;
+        }
+        Ok(())
+    });
     if let Err(e) = stood {
         link.on_fault();
         return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));

@@ -148,6 +148,12 @@ impl Default for BusSettings {
     }
 }
 
+/// How far outside its joint's limits a servo may be at start-up, degrees:
+/// the stand-up moves it onto the nearest limit in its first period (at the
+/// moving speed, under 30 ms for 10°). Further out, start-up refuses rather
+/// than swing the leg.
+pub const OUTSIDE_LIMITS_DEG: f64 = 10.0;
+
 /// Tries per read before a servo counts as not answering.
 pub const RETRY_BUDGET: u32 = 3;
 /// More checksum errors than this in the last 100 periods is a fault.
@@ -488,6 +494,20 @@ impl ServoBus for RobotLink {
                 ));
             }
             let (lo, hi) = self.map.limit_ticks(j);
+            let p = self.read(j.id, 36, 2)?;
+            let present = u16::from_le_bytes([p[0], p[1]]);
+            let outside = f64::from(lo.saturating_sub(present).max(present.saturating_sub(hi)));
+            if outside * self.deg_per_tick > OUTSIDE_LIMITS_DEG {
+                let deg = |ticks: u16| self.map.to_angle(j, ticks).to_degrees();
+                let (a, b) = (deg(lo).min(deg(hi)), deg(lo).max(deg(hi)));
+                return Err(format!(
+                    "{} is at {:.1}°, {:.1}° outside its joint's limits ({a:.1} to {b:.1}°): \
+                     move the leg inside them by hand (no torque was turned on)",
+                    describe(&self.map, j.id),
+                    deg(present),
+                    outside * self.deg_per_tick
+                ));
+            }
             self.write(j.id, 5, &[5])?; // return delay 10 µs
             let mut limits = [0u8; 4];
             limits[..2].copy_from_slice(&lo.to_le_bytes());
@@ -514,7 +534,10 @@ impl ServoBus for RobotLink {
         let mut start = [0.0f64; 18];
         for (k, (id, _)) in goals.iter().enumerate() {
             let p = self.read(*id, 36, 2)?;
-            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]));
+            // From inside the limits: a servo a little outside them (start-up
+            // allows OUTSIDE_LIMITS_DEG) goes to the nearest one first.
+            let (lo, hi) = self.map.limit_ticks(&self.map.joints[k]);
+            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]).clamp(lo, hi));
         }
         let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
         for step in 1..=n {
