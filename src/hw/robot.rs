@@ -555,6 +555,20 @@ impl ServoBus for RobotLink {
     /// Step 11 of a control period: one SYNC_WRITE of the targets, one
     /// servo's status read (round robin), then wait for the period's end.
     fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String> {
+        // A NaN would become the middle of the joint's range (see
+        // `ServoMap::to_ticks`): a jump. Nothing is sent instead.
+        if let Some(j) = self
+            .map
+            .joints
+            .iter()
+            .find(|j| !targets[j.leg][j.joint].is_finite())
+        {
+            return Err(format!(
+                "the engine's target for {} is {}; nothing was sent",
+                describe(&self.map, j.id),
+                targets[j.leg][j.joint]
+            ));
+        }
         let goals = self.map.goals(targets);
         self.send(&goals)?;
         let joint = self.map.joints[self.next_read];
@@ -715,6 +729,52 @@ mod tests {
         let (sent, _master) = servo.join().unwrap();
         assert_eq!(sent.to_vec(), hex("FF FF 01 04 02 2B 01 CC"));
         assert_eq!((data, status.is_ok()), (vec![0x20], true));
+    }
+
+    /// A NaN target is a fault before anything goes out: the emulated bus
+    /// sees the start-up and the stand-up, and no SYNC_WRITE after them.
+    #[test]
+    fn a_nan_target_sends_nothing() {
+        use crate::hw::emulator::{serve, Emulator};
+        use std::sync::Arc;
+        let robot = Robot::default_hexapod();
+        let link = std::env::temp_dir().join(format!("gaitscript-nan-{}", std::process::id()));
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&stop);
+        let ids: Vec<u8> = robot.servo.map.iter().map(|m| m.id).collect();
+        let path = link.clone();
+        let bus = std::thread::spawn(move || {
+            let mut emu = Emulator::new(ids, Vec::new());
+            serve(&path, &mut emu, &flag).unwrap();
+            emu.final_stats().packets.get("SYNC_WRITE").copied()
+        });
+        while !link.exists() {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let settings = BusSettings {
+            timeout: Duration::from_millis(250),
+            ..BusSettings::default()
+        };
+        let mut l = RobotLink::open(
+            link.to_str().unwrap(),
+            settings,
+            &robot,
+            OnFault::Hold,
+            0.01,
+        )
+        .unwrap();
+        l.start().unwrap();
+        let mut targets = [[0.0, 0.5, -1.5]; 6];
+        l.move_to(&targets, 0.05).unwrap();
+        targets[3][1] = f64::NAN;
+        let e = l.period(&targets).unwrap_err();
+        assert_eq!(
+            e,
+            "the engine's target for servo 11 (leg 4 femur) is NaN; nothing was sent"
+        );
+        stop.store(true, Ordering::SeqCst);
+        // The stand-up's 5 periods, and not one more.
+        assert_eq!(bus.join().unwrap(), Some(5));
     }
 
     #[test]

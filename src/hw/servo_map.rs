@@ -57,7 +57,8 @@ impl ServoMap {
     }
 
     /// Goal ticks for a kinematic angle: clamped to the joint's limits
-    /// (a NaN becomes the middle of them), then to the servo's range.
+    /// (a NaN becomes the middle of them, though robot mode refuses to send
+    /// one: `RobotLink::period`), then to the servo's range.
     pub fn to_ticks(&self, j: &ServoJoint, angle: f64) -> u16 {
         let a = if angle.is_nan() {
             (j.min + j.max) / 2.0
