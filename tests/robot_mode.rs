@@ -261,7 +261,7 @@ fn trace_ends_at_the_fault(name: &str, json: &Value, trace: &Path) {
 fn a_dropped_reply() {
     fault_case(
         "drop",
-        "drop:id=5:after=2.5",
+        "drop:id=5:after=4",
         "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
     );
 }
@@ -270,7 +270,7 @@ fn a_dropped_reply() {
 fn a_short_reply() {
     fault_case(
         "short",
-        "short:id=11:after=2.5",
+        "short:id=11:after=4",
         "servo 11 (leg 4 femur) answers 7 bytes to a read of 8 (a malformed status), 3 tries",
     );
 }
@@ -279,7 +279,7 @@ fn a_short_reply() {
 fn a_corrupt_checksum() {
     fault_case(
         "corrupt",
-        "corrupt:id=8:after=2.5",
+        "corrupt:id=8:after=4",
         "servo 8 (leg 3 femur) answers with bad checksums, 3 tries",
     );
 }
@@ -288,7 +288,7 @@ fn a_corrupt_checksum() {
 fn a_reply_past_the_timeout() {
     fault_case(
         "delay",
-        "delay:id=13:after=2.5:ms=1000",
+        "delay:id=13:after=4:ms=1000",
         "servo 13 (leg 5 coxa) does not answer (timeout), 3 tries",
     );
 }
@@ -297,7 +297,7 @@ fn a_reply_past_the_timeout() {
 fn an_overload_bit() {
     fault_case(
         "overload",
-        "overload:id=7:after=2.5",
+        "overload:id=7:after=4",
         "servo 7 (leg 3 coxa) reports an error: overload",
     );
 }
@@ -306,7 +306,7 @@ fn an_overload_bit() {
 fn an_overheat_bit() {
     fault_case(
         "overheat",
-        "overheat:id=2:after=2.5",
+        "overheat:id=2:after=4",
         "servo 2 (leg 1 femur) reports an error: overheating",
     );
 }
@@ -315,7 +315,7 @@ fn an_overheat_bit() {
 fn a_voltage_bit() {
     fault_case(
         "voltage",
-        "voltage:id=18:after=2.5",
+        "voltage:id=18:after=4",
         "servo 18 (leg 6 tibia) reports an error: input voltage",
     );
 }
@@ -325,12 +325,12 @@ fn a_voltage_bit() {
 /// past 20° from its goal stops the walk.
 #[test]
 fn a_servo_that_stops_following() {
-    fault_case("stuck", "stuck:id=6:after=2.5", "servo 6 (leg 2 tibia) is ");
+    fault_case("stuck", "stuck:id=6:after=4", "servo 6 (leg 2 tibia) is ");
 }
 
 #[test]
 fn the_bus_disappears() {
-    fault_case("disappear", "disappear:after=2.5", "the servo bus is gone");
+    fault_case("disappear", "disappear:after=4", "the servo bus is gone");
 }
 
 /// A robot file with a moving speed and a compliance, a SIGINT (Ctrl-C) 6 s
@@ -573,6 +573,30 @@ fn stand_with(link: &Path, robot_file: &Path) -> std::process::Output {
     ])
 }
 
+/// The stand-up is watched like the walk: an overload bit 1 s in (start-up
+/// takes a fraction of that) stops it part way, before any walking.
+#[test]
+fn a_fault_during_the_stand_up() {
+    let _turn = turn();
+    let dir = scratch("stand-up");
+    let emu = emulate(&dir, &["overload:id=5:after=1"]);
+    let out = run_robot(&emu.link, &[]);
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(
+            "servo 5 (leg 2 femur) reports an error: overload while standing up; the servos hold their last pose"
+        ),
+        "{err}"
+    );
+    // Part of the stand-up's 200 periods went out, and nothing after them.
+    let syncs = stats["packets"]["SYNC_WRITE"].as_u64().unwrap_or(0);
+    assert!((1..200).contains(&syncs), "{syncs} SYNC_WRITEs");
+    assert!(stdout(&out).is_empty(), "no walk, no results");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A servo 15° outside its joint's limits at start-up: nothing moves, no
 /// torque goes on, and the message says which servo and what to do.
 #[test]
@@ -624,7 +648,7 @@ fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
 fn a_fault_while_standing_turns_the_torque_off() {
     let _turn = turn();
     let dir = scratch("stand-fault");
-    let emu = emulate(&dir, &["overload:id=3:after=2.5"]);
+    let emu = emulate(&dir, &["overload:id=3:after=4"]);
     let out = gait(&[
         "stand",
         "--robot",

@@ -345,6 +345,65 @@ impl RobotLink {
         Ok(())
     }
 
+    /// One paced control period on the bus: the goals in one SYNC_WRITE,
+    /// one servo's status read (round robin) and checked (error bits,
+    /// following error, the checksum error rate), then the wait for the
+    /// period's end. The walk, the stand-up and the sit-down all go through it.
+    fn step(&mut self, goals: &[(u8, u16); 18]) -> Result<ServoReading, String> {
+        self.send(goals)?;
+        let joint = self.map.joints[self.next_read];
+        let id = joint.id;
+        self.next_read = (self.next_read + 1) % self.map.joints.len();
+        let status = self.read(id, 36, 8)?;
+        let (pos, load) = (
+            u16::from_le_bytes([status[0], status[1]]),
+            u16::from_le_bytes([status[4], status[5]]),
+        );
+        match self.stats.last_status.iter_mut().find(|s| s.0 == id) {
+            Some(s) => *s = (id, pos, load, status[6], status[7]),
+            None => self
+                .stats
+                .last_status
+                .push((id, pos, load, status[6], status[7])),
+        }
+        // The servo had the last period to reach this goal (or the one
+        // before it, one period's step away at most, under 1°).
+        let goal = goals.iter().find(|g| g.0 == id).map_or(pos, |g| g.1);
+        let following = f64::from(pos.abs_diff(goal)) * self.deg_per_tick;
+        if following > self.stats.worst_following_error_deg {
+            self.stats.worst_following_error_deg = following;
+            self.stats.worst_following_id = id;
+        }
+        if following > self.max_following_error_deg {
+            return Err(format!(
+                "{} is {following:.1}° from its goal (limit {}°, servo.max_following_error_deg): blocked, or too weak for its load",
+                describe(&self.map, id),
+                self.max_following_error_deg
+            ));
+        }
+        let window = self.stats.periods.saturating_sub(100);
+        self.recent_checksum.retain(|&p| p >= window);
+        if self.recent_checksum.len() as u32 > CHECKSUM_LIMIT {
+            return Err(format!(
+                "{} checksum errors in the last 100 periods (limit {CHECKSUM_LIMIT}), last from {}",
+                self.recent_checksum.len(),
+                describe(&self.map, id)
+            ));
+        }
+        self.pace();
+        // Present load: 10 bits of magnitude (of 1023, the stall torque),
+        // bit 10 set when turning clockwise (negative servo angles).
+        let magnitude = f64::from(load & 0x3FF) / 1023.0;
+        let servo_sign = if load & 0x400 != 0 { -1.0 } else { 1.0 };
+        Ok(ServoReading {
+            id,
+            angle: self.map.to_angle(&joint, pos),
+            load: magnitude * servo_sign * self.map.sign(&joint),
+            voltage: f64::from(status[6]) / 10.0,
+            temperature: f64::from(status[7]),
+        })
+    }
+
     fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), String> {
         if INTERRUPTED.load(Ordering::SeqCst) {
             return Err("interrupted (Ctrl-C or SIGTERM)".into());
@@ -546,8 +605,7 @@ impl ServoBus for RobotLink {
             for (k, slot) in g.iter_mut().enumerate() {
                 slot.1 = (start[k] + (f64::from(goals[k].1) - start[k]) * f).round() as u16;
             }
-            self.send(&g)?;
-            self.pace();
+            self.step(&g)?;
         }
         Ok(())
     }
@@ -570,58 +628,7 @@ impl ServoBus for RobotLink {
             ));
         }
         let goals = self.map.goals(targets);
-        self.send(&goals)?;
-        let joint = self.map.joints[self.next_read];
-        let id = joint.id;
-        self.next_read = (self.next_read + 1) % self.map.joints.len();
-        let status = self.read(id, 36, 8)?;
-        let (pos, load) = (
-            u16::from_le_bytes([status[0], status[1]]),
-            u16::from_le_bytes([status[4], status[5]]),
-        );
-        match self.stats.last_status.iter_mut().find(|s| s.0 == id) {
-            Some(s) => *s = (id, pos, load, status[6], status[7]),
-            None => self
-                .stats
-                .last_status
-                .push((id, pos, load, status[6], status[7])),
-        }
-        // The servo had the last period to reach this goal (or the one
-        // before it, one period's step away at most, under 1°).
-        let goal = goals.iter().find(|g| g.0 == id).map_or(pos, |g| g.1);
-        let following = f64::from(pos.abs_diff(goal)) * self.deg_per_tick;
-        if following > self.stats.worst_following_error_deg {
-            self.stats.worst_following_error_deg = following;
-            self.stats.worst_following_id = id;
-        }
-        if following > self.max_following_error_deg {
-            return Err(format!(
-                "{} is {following:.1}° from its goal (limit {}°, servo.max_following_error_deg): blocked, or too weak for its load",
-                describe(&self.map, id),
-                self.max_following_error_deg
-            ));
-        }
-        let window = self.stats.periods.saturating_sub(100);
-        self.recent_checksum.retain(|&p| p >= window);
-        if self.recent_checksum.len() as u32 > CHECKSUM_LIMIT {
-            return Err(format!(
-                "{} checksum errors in the last 100 periods (limit {CHECKSUM_LIMIT}), last from {}",
-                self.recent_checksum.len(),
-                describe(&self.map, id)
-            ));
-        }
-        self.pace();
-        // Present load: 10 bits of magnitude (of 1023, the stall torque),
-        // bit 10 set when turning clockwise (negative servo angles).
-        let magnitude = f64::from(load & 0x3FF) / 1023.0;
-        let servo_sign = if load & 0x400 != 0 { -1.0 } else { 1.0 };
-        Ok(ServoReading {
-            id,
-            angle: self.map.to_angle(&joint, pos),
-            load: magnitude * servo_sign * self.map.sign(&joint),
-            voltage: f64::from(status[6]) / 10.0,
-            temperature: f64::from(status[7]),
-        })
+        self.step(&goals)
     }
 
     /// After a fault: hold the last pose, or turn the torque off.
