@@ -135,16 +135,8 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
 
     // Every goal position the servos received is inside the limits they were
     // given at start-up, and there are 18 of them.
-    let goals = stats["goals"].as_object().unwrap();
-    assert_eq!(goals.len(), 18);
-    for (id, g) in goals {
-        let limits = &stats["limits"][id];
-        let (lo, hi) = (limits[0].as_u64().unwrap(), limits[1].as_u64().unwrap());
-        let (min, max) = (g["min"].as_u64().unwrap(), g["max"].as_u64().unwrap());
-        assert!(
-            lo <= min && max <= hi,
-            "servo {id}: goals {min}..{max} outside {lo}..{hi}"
-        );
+    every_goal_is_inside_its_limits(&stats);
+    for (id, g) in stats["goals"].as_object().unwrap() {
         assert!(g["count"].as_u64().unwrap() >= periods, "servo {id}");
     }
 
@@ -174,6 +166,22 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
 /// no-load speed (59 rpm, 3.5° per 10 ms period), so a reading taken right
 /// after the SYNC_WRITE lags its goal a little (2.3° at most, seen); 5°
 /// allows that, and a wrong sign, offset or tick scale is off by tens.
+/// The emulator's stats: 18 servos got goals, every one inside the angle
+/// limits written at start-up.
+fn every_goal_is_inside_its_limits(stats: &Value) {
+    let goals = stats["goals"].as_object().unwrap();
+    assert_eq!(goals.len(), 18);
+    for (id, g) in goals {
+        let limits = &stats["limits"][id];
+        let (lo, hi) = (limits[0].as_u64().unwrap(), limits[1].as_u64().unwrap());
+        let (min, max) = (g["min"].as_u64().unwrap(), g["max"].as_u64().unwrap());
+        assert!(
+            lo <= min && max <= hi,
+            "servo {id}: goals {min}..{max} outside {lo}..{hi}"
+        );
+    }
+}
+
 fn servo_readings_are_in_the_trace(trace: &Path) {
     let text = std::fs::read_to_string(trace).unwrap();
     let mut lines = text.lines();
@@ -630,13 +638,7 @@ fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
     let out = stand_with(&emu.link, &file);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    for (id, g) in stats["goals"].as_object().unwrap() {
-        let limits = &stats["limits"][id];
-        assert!(
-            limits[0].as_u64() <= g["min"].as_u64() && g["max"].as_u64() <= limits[1].as_u64(),
-            "servo {id}: goals {g} outside {limits}"
-        );
-    }
+    every_goal_is_inside_its_limits(&stats);
     // The tibias' goals reached their new limit (495 ticks, −95°).
     assert_eq!(stats["goals"]["3"]["max"], stats["limits"]["3"][1]);
     let _ = std::fs::remove_dir_all(&dir);
