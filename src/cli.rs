@@ -257,6 +257,11 @@ enum Command {
         /// Robot mode: on a fault, hold the last pose or turn the torque off.
         #[arg(long, value_enum, default_value = "hold")]
         on_fault: crate::hw::robot::OnFault,
+        /// Robot mode: an IMU to read while the robot holds its stance (as `gait
+        /// run --imu`), to check its mounting before a walk: standing level,
+        /// it should read about 0°.
+        #[arg(long, value_name = "SOURCE", default_value = "none")]
+        imu: crate::hw::imu::ImuSpec,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
@@ -635,9 +640,16 @@ fn run(cli: Cli) -> Result<(), Error> {
             seconds,
             bus,
             on_fault,
+            imu,
             json,
         } => {
             let (file, port) = robot_arg(robot);
+            if port.is_none() && imu != crate::hw::imu::ImuSpec::None {
+                return Err(Error::Usage(
+                    "--imu is for robot mode (--robot PORT): the simulated stand reports its tilt itself"
+                        .into(),
+                ));
+            }
             if port.is_none() && robot_file.is_some() {
                 return Err(Error::Usage(
                     "--robot-file is for robot mode (--robot PORT); in simulation give the \
@@ -651,6 +663,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     bus,
                     seconds,
                     on_fault,
+                    imu,
                     json,
                 };
                 return stand_robot(&robot, &port, args);

@@ -536,6 +536,8 @@ fn stand_on_the_robot_stands_up_holds_and_sits_down() {
         "--seconds",
         "1",
         "--json",
+        "--imu",
+        "sim",
         BUS_TIMEOUT[0],
         BUS_TIMEOUT[1],
     ]);
@@ -548,6 +550,10 @@ fn stand_on_the_robot_stands_up_holds_and_sits_down() {
     );
     // 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then torque off.
     assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
+    // The simulated IMU on the level model: gravity alone, so about 0° (0.1°
+    // is far below a mounting error worth a look).
+    let tilt = json["imu"]["max_deg"].as_f64().unwrap();
+    assert!(tilt.abs() < 0.1, "{tilt}°");
     assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(451));
     assert_eq!(stats["torque_on"], serde_json::json!([]));
     let _ = std::fs::remove_dir_all(&dir);

@@ -82,3 +82,23 @@ fn compliant_servos_give_way_under_the_load() {
     assert_eq!(soft["feet_in_contact"].as_u64(), Some(6));
     assert!(soft["max_tilt_deg"].as_f64().unwrap() < 1.0, "{soft}");
 }
+
+/// The robot-mode options of `gait stand` are refused in simulation, with
+/// what to do instead, exit 2.
+#[test]
+fn robot_mode_options_without_a_port_are_a_usage_error() {
+    for (args, says) in [
+        (
+            ["stand", "--imu", "sim"],
+            "error: --imu is for robot mode (--robot PORT)",
+        ),
+        (
+            ["stand", "--robot-file", "robots/hexapod.toml"],
+            "error: --robot-file is for robot mode (--robot PORT); in simulation give the description as --robot FILE.toml",
+        ),
+    ] {
+        let out = gait(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&out).starts_with(says), "{}", stderr(&out));
+    }
+}

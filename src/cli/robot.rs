@@ -87,7 +87,17 @@ pub(super) struct StandArgs {
     pub(super) bus: BusArgs,
     pub(super) seconds: f64,
     pub(super) on_fault: crate::hw::robot::OnFault,
+    pub(super) imu: crate::hw::imu::ImuSpec,
     pub(super) json: bool,
+}
+
+/// What the IMU read while the robot held its stance, degrees.
+#[derive(Debug, Default, serde::Serialize)]
+struct Tilt {
+    roll_deg: f64,
+    pitch_deg: f64,
+    /// The largest of |roll| and |pitch| over the hold.
+    max_deg: f64,
 }
 
 pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
@@ -98,10 +108,20 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
     let mut link =
         crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
             .map_err(Error::Hardware)?;
+    let mut imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
+    let mut tilt = imu.as_ref().map(|_| Tilt::default());
     start_up(&mut link)?;
     let stood = link.move_to(&stance, 2.0).and_then(|()| {
         for _ in 0..(args.seconds / period).round() as u64 {
             link.period(&stance)?;
+            if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
+                let [r, p] = imu.read(&model, period)?;
+                if !(r.is_finite() && p.is_finite()) {
+                    return Err(format!("the IMU reads roll {r}, pitch {p}"));
+                }
+                (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
+                t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
+            }
         }
         Ok(())
     });
@@ -123,11 +143,18 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
             "port": port,
             "seconds": seconds,
             "link": link.stats(),
+            "imu": tilt,
         });
         return print(&(v.to_string() + "\n"));
     }
+    let imu_line = tilt.map_or(String::new(), |t| {
+        format!(
+            "IMU at the end of the hold: roll {:.1}°, pitch {:.1}° (largest {:.1}°)\n",
+            t.roll_deg, t.pitch_deg, t.max_deg
+        )
+    });
     print(&format!(
-        "{} stood {seconds:.1} s on {port} and sat down; {}\n",
+        "{} stood {seconds:.1} s on {port} and sat down; {}\n{imu_line}",
         robot.name,
         link.bus_cost()
     ))
