@@ -238,7 +238,8 @@ enum Command {
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
-        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings).\n\
+        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings),\n\
+        imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
         Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
     Stand {
         /// A robot description (FILE.toml; the built-in hexapod by default), or the
