@@ -21,7 +21,7 @@ build: deps
 
 run: build
 	./target/release/gait run gaits/tripod.gait --plot tripod.svg
-	@echo "make: wrote tripod.svg (d_euc over the walk and over one cycle)"
+	@echo "make: wrote tripod.svg (d_euc over the walk and over one cycle, with footfalls)"
 
 test: deps
 	$(CARGO) fmt --all -- --check
