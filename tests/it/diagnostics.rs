@@ -2,8 +2,8 @@
 //! the `.stderr` file beside it and exit 1. Files in `tests/warnings/` only
 //! warn: exact stderr, exit 0. Set GAIT_BLESS=1 to rewrite the expectations
 //! (then read every changed one before committing).
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use std::fs;
 use std::path::Path;

@@ -1,8 +1,8 @@
 //! A bad robot file is refused with the file, the field and the problem, and
 //! exit code 2, never a panic. One test per kind of mistake; the expected
 //! stderr is literal.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 fn refused(file: &str) -> String {
     let path = format!("tests/robots/{file}");

@@ -1,6 +1,6 @@
 //! `gait stand`: the hexapod settles and holds its stance, deterministically.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use serde_json::Value;
 

@@ -1,8 +1,8 @@
 //! Step 1 with an IMU: its roll and pitch turn the model's trunk, a failed
 //! reading stops the run as a fault, and the simulated IMU walks the tripod
 //! like the model's own inclination does.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use gaitscript::engine::{Engine, Outcome, RunOptions, IMU_GAIN};
 use gaitscript::hw::imu::{ComplementaryFilter, Imu, SimImu, FILTER_TIME_CONSTANT};

@@ -6,7 +6,7 @@ use gaitscript::lang::{analyze_file, Options};
 
 #[test]
 fn shipped_gaits_compile_to_their_phase_tables() {
-    insta::glob!("../gaits", "*.gait", |path| {
+    insta::glob!("../../gaits", "*.gait", |path| {
         let a = analyze_file(path, &Options::default()).unwrap();
         assert_eq!(a.diagnostics, vec![], "{}", a.render());
         let program = a.program.expect("no errors, so a program");

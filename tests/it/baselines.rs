@@ -2,8 +2,8 @@
 //! tests/baselines/ (written by `gait compare gaits/*.gait --write-baseline
 //! tests/baselines/shipped-gaits.json`; rewrite it only for a change meant
 //! to alter the walks, and say so in the commit).
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use gaitscript::compare::Baseline;
 

@@ -1,7 +1,7 @@
 //! `gait repl` with stdin piped: a scripted session's whole output, and a
 //! saved session that checks clean and walks the same.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use std::io::Write;
 use std::process::{Command, Stdio};

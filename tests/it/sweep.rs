@@ -2,8 +2,8 @@
 //! real ones: a variant equals `gait run --set` of the same values), shards
 //! split a sweep and `gait compare` merges them back, and a variant that
 //! does not check stops the sweep before anything runs.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use serde_json::Value;
 

@@ -89,12 +89,12 @@ const TOKENS: &[&str] = &[
 ];
 
 const SHIPPED: &[&str] = &[
-    include_str!("../gaits/tripod.gait"),
-    include_str!("../gaits/quadruped.gait"),
-    include_str!("../gaits/pentapod.gait"),
-    include_str!("../gaits/standard-tripod.gait"),
-    include_str!("../gaits/ripple.gait"),
-    include_str!("../gaits/turn.gait"),
+    include_str!("../../gaits/tripod.gait"),
+    include_str!("../../gaits/quadruped.gait"),
+    include_str!("../../gaits/pentapod.gait"),
+    include_str!("../../gaits/standard-tripod.gait"),
+    include_str!("../../gaits/ripple.gait"),
+    include_str!("../../gaits/turn.gait"),
 ];
 
 #[derive(Debug, Clone)]

@@ -1,8 +1,8 @@
 //! The walking engine on the shipped gaits: the paper's three walk at their
 //! nominal speed, beat the standard gaits, survive a push, every other gait
 //! walks, the turn turns, and two runs are identical.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use std::collections::HashMap;
 use std::path::Path;

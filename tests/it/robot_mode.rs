@@ -3,8 +3,8 @@
 //! control period, every goal inside the limits and the same metrics as the
 //! simulation alone; and each injected fault stops the walk with exit 2, a
 //! message naming the fault and the servo, and the trace kept up to it.
-mod common;
-use common::*;
+
+use crate::common::*;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

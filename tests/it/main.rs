@@ -1,0 +1,20 @@
+//! Every integration test in one binary: one link instead of fourteen, and
+//! the tests of all modules share the test harness's threads. `no_alloc`
+//! stays a binary of its own (it installs a counting global allocator).
+#![allow(dead_code)]
+
+mod common;
+
+mod baselines;
+mod diagnostics;
+mod docs;
+mod imu;
+mod phase_tables;
+mod repl;
+mod repl_pty;
+mod robot_files;
+mod robot_mode;
+mod robustness;
+mod stand;
+mod sweep;
+mod walk;
