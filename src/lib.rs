@@ -8,6 +8,7 @@ pub mod compare;
 pub mod control;
 pub mod engine;
 pub mod error;
+pub mod files;
 pub mod geometry;
 pub mod hw;
 pub mod lang;

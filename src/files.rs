@@ -1,0 +1,182 @@
+//! Reading the user's input files with a size limit, and writing outputs so
+//! that a failed write never leaves a half-written file, nor replaces one
+//! the user did not ask to replace.
+
+use std::fmt;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Size limits of the input files, documented in the README. Each is far
+/// above any real file of its kind and far below what would hurt: a gait
+/// file of 1 MiB is some 20,000 phases.
+pub mod limit {
+    /// A `.gait` file.
+    pub const GAIT: u64 = 1 << 20;
+    /// A robot description (TOML), a world file.
+    pub const TOML: u64 = 1 << 20;
+    /// A URDF.
+    pub const URDF: u64 = 8 << 20;
+    /// A trace (CSV) or a baseline, a sweep's JSON lines.
+    pub const DATA: u64 = 256 << 20;
+}
+
+/// Why an input could not be read or an output not written.
+#[derive(Debug)]
+pub enum FileError {
+    Io(std::io::Error),
+    /// Not a regular file (a directory, a device, a pipe).
+    NotAFile,
+    /// Larger than the limit, bytes.
+    TooLarge(u64),
+    /// The output exists, and replacing it was not asked for.
+    Exists,
+}
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FileError::Io(e) => e.fmt(f),
+            FileError::NotAFile => f.write_str("not a regular file"),
+            FileError::TooLarge(limit) => write!(f, "larger than the limit of {}", bytes(*limit)),
+            FileError::Exists => f.write_str("already exists (not overwritten)"),
+        }
+    }
+}
+
+impl std::error::Error for FileError {}
+
+impl From<std::io::Error> for FileError {
+    fn from(e: std::io::Error) -> Self {
+        FileError::Io(e)
+    }
+}
+
+fn bytes(n: u64) -> String {
+    if n >= 1 << 20 && n % (1 << 20) == 0 {
+        format!("{} MiB", n >> 20)
+    } else if n >= 1 << 10 && n % (1 << 10) == 0 {
+        format!("{} KiB", n >> 10)
+    } else {
+        format!("{n} bytes")
+    }
+}
+
+/// Reads a regular file of at most `limit` bytes. `/dev/zero`, a FIFO or a
+/// directory is refused before anything is read; a file that grows past the
+/// limit while it is read is refused once the limit is passed.
+pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, FileError> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(FileError::NotAFile);
+    }
+    if meta.len() > limit {
+        return Err(FileError::TooLarge(limit));
+    }
+    let file = std::fs::File::open(path)?;
+    let mut buf = Vec::with_capacity(meta.len() as usize);
+    file.take(limit + 1).read_to_end(&mut buf)?;
+    if buf.len() as u64 > limit {
+        return Err(FileError::TooLarge(limit));
+    }
+    Ok(buf)
+}
+
+/// Whether [`write_atomic`] may replace an existing file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overwrite {
+    /// Refuse with [`FileError::Exists`].
+    No,
+    Yes,
+}
+
+/// Writes `path` through a temporary file in the same folder and a rename:
+/// readers see the old file or the new one, never half of one, and a failed
+/// write leaves the old file whole.
+pub fn write_atomic(
+    path: &Path,
+    overwrite: Overwrite,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), FileError> {
+    if overwrite == Overwrite::No && std::fs::symlink_metadata(path).is_ok() {
+        return Err(FileError::Exists);
+    }
+    let tmp = temporary_beside(path);
+    let result = (|| {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        write(&mut f)?;
+        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        if overwrite == Overwrite::No && std::fs::symlink_metadata(path).is_ok() {
+            return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+        }
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(if e.kind() == std::io::ErrorKind::AlreadyExists {
+            FileError::Exists
+        } else {
+            FileError::Io(e)
+        });
+    }
+    Ok(())
+}
+
+fn temporary_beside(path: &Path) -> PathBuf {
+    let name = path.file_name().map_or_else(
+        || "output".into(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_device_and_a_folder_are_not_files() {
+        assert!(matches!(
+            read_limited(Path::new("/dev/zero"), limit::GAIT),
+            Err(FileError::NotAFile)
+        ));
+        assert!(matches!(
+            read_limited(Path::new("/"), limit::GAIT),
+            Err(FileError::NotAFile)
+        ));
+    }
+
+    #[test]
+    fn a_file_past_the_limit_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("big.gait");
+        std::fs::write(&p, vec![b'#'; 11]).unwrap();
+        assert!(matches!(read_limited(&p, 10), Err(FileError::TooLarge(10))));
+        assert_eq!(read_limited(&p, 11).unwrap().len(), 11);
+    }
+
+    #[test]
+    fn an_existing_file_is_kept_unless_overwriting_is_asked() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.txt");
+        std::fs::write(&p, "old").unwrap();
+        let e = write_atomic(&p, Overwrite::No, |w| w.write_all(b"new"));
+        assert!(matches!(e, Err(FileError::Exists)));
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        write_atomic(&p, Overwrite::Yes, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.txt");
+        std::fs::write(&p, "old").unwrap();
+        let e = write_atomic(&p, Overwrite::Yes, |w| {
+            w.write_all(b"half")?;
+            Err(std::io::Error::other("disk full"))
+        });
+        assert!(matches!(e, Err(FileError::Io(_))));
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
