@@ -182,6 +182,8 @@ struct WalkState {
     contact_changes: u32,
     /// Legs lifted by the program: each explains one lift and one touchdown.
     swings: u32,
+    /// When the walk started, s of the run.
+    t0: f64,
 }
 
 /// The engine: a model, a program, and where the run is.
@@ -454,12 +456,13 @@ impl Engine {
         self.finish()
     }
 
-    /// The report so far (after `run`, or after a fall).
+    /// The report so far (after `run`, or after a fall, a fault or an
+    /// interruption).
     pub fn finish(mut self) -> RunReport {
         self.report.sim_time = self.t;
         if let Some(ws) = self.walk.take() {
-            // Interrupted (a fall): report the walk as it stood.
-            self.close_walk(ws);
+            // Its settle hold did not end: report what was walked.
+            self.close_walk(ws, true);
         }
         self.report
     }
@@ -717,6 +720,7 @@ impl Engine {
                     fell: false,
                     contact_changes: 0,
                     swings: 0,
+                    t0: self.t,
                 });
             }
             Kind::Settle(_) | Kind::Stand => {}
@@ -739,7 +743,7 @@ impl Engine {
             }
             Kind::Settle(_) => {
                 if let Some(ws) = self.walk.take() {
-                    self.close_walk(ws);
+                    self.close_walk(ws, false);
                 }
             }
             Kind::Startup | Kind::Stand => {}
@@ -898,14 +902,25 @@ impl Engine {
         };
     }
 
-    fn close_walk(&mut self, ws: WalkState) {
+    /// The walk's row of Table 2. `interrupted`: the run stopped before the
+    /// settle hold ended, so T is the time walked (never more than planned).
+    fn close_walk(&mut self, ws: WalkState, interrupted: bool) {
         let program = Rc::clone(&self.program);
         let Some(Step::Walk(w)) = self.walk_step_index().map(|i| &program.steps[i]) else {
             return;
         };
         let moved = self.model.trunk_position() - ws.start_pos;
         let distance = Vector2::new(moved.x, moved.y).dot(&ws.heading_world);
-        let t = w.duration();
+        let t = if interrupted {
+            (self.t - ws.t0).clamp(0.0, w.duration())
+        } else {
+            w.duration()
+        };
+        let cycles_walked = if interrupted && w.cycle_time() > 0.0 {
+            t / w.cycle_time()
+        } else {
+            f64::from(w.cycles)
+        };
         let energy = ws.energy - ws.energy0;
         let weight = self.model.total_mass() * 9.81;
         self.report.walks.push(WalkMetrics {
@@ -933,6 +948,8 @@ impl Engine {
             swings: ws.swings,
             balance: w.settings.balance,
             fell: ws.fell,
+            interrupted,
+            cycles_walked,
         });
     }
 

@@ -114,6 +114,15 @@ pub struct WalkMetrics {
     pub swings: u32,
     pub balance: bool,
     pub fell: bool,
+    /// The run stopped before the walk's settle hold ended (Ctrl-C, a
+    /// fault, a fall): `duration_s` is then the time walked, not the planned
+    /// T, and the velocity is over that time.
+    #[serde(default)]
+    pub interrupted: bool,
+    /// Cycles walked: `cycles` when the walk ran to its end, else the
+    /// fraction of them walked.
+    #[serde(default)]
+    pub cycles_walked: f64,
 }
 
 /// How many times more often a walk's debounced contacts may change than its
@@ -128,6 +137,20 @@ pub struct WalkMetrics {
 pub const CHATTER_RATIO: f64 = 1.5;
 
 impl WalkMetrics {
+    /// The walk's name in a table: `tripod x5`, `tripod x2.37 of 300
+    /// interrupted`, `tripod x5 FELL`.
+    pub fn label(&self) -> String {
+        let fell = if self.fell { " FELL" } else { "" };
+        if self.interrupted && !self.fell {
+            format!(
+                "{} x{:.2} of {} interrupted",
+                self.gait, self.cycles_walked, self.cycles
+            )
+        } else {
+            format!("{} x{}{fell}", self.gait, self.cycles)
+        }
+    }
+
     /// Whether the feet chattered (see [`CHATTER_RATIO`]).
     pub fn chattered(&self) -> bool {
         f64::from(self.contact_changes) > CHATTER_RATIO * 2.0 * f64::from(self.swings)

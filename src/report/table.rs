@@ -37,17 +37,7 @@ pub fn paper_row(gait: &str) -> Option<(f64, f64, f64, f64, f64)> {
 /// Table 2's layout, plus distance, duration and stability margin; with
 /// `paper`, the paper's measured row under each of its three gaits.
 pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
-    let names: Vec<String> = walks
-        .iter()
-        .map(|w| {
-            format!(
-                "{} x{}{}",
-                w.gait,
-                w.cycles,
-                if w.fell { " FELL" } else { "" }
-            )
-        })
-        .collect();
+    let names: Vec<String> = walks.iter().map(WalkMetrics::label).collect();
     // Wide enough for the longest name (a sweep's variants are long).
     let width = names.iter().map(|n| n.chars().count()).fold(22, usize::max);
     let mut out = format!(

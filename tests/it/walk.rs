@@ -302,3 +302,34 @@ fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
     let _ = std::fs::remove_file(&plot);
     let _ = Path::new("");
 }
+
+/// Issue 10, bug 3: a walk stopped part way (Ctrl-C in the REPL) reported
+/// its planned T (720 s for 300 cycles) and the distance so far over it.
+/// Stopped after 7.5 s of a 15 s tripod walk, it reports 7.5 s, 2.5 of its
+/// 5 cycles, the velocity over those 7.5 s, and `interrupted`.
+#[test]
+fn an_interrupted_walk_reports_what_was_walked() {
+    let opts = Options {
+        robot: None,
+        overrides: vec![],
+    };
+    let a = analyze_file(&root().join("gaits/tripod.gait"), &opts).unwrap();
+    let program = a.program.clone().unwrap();
+    let mut e = engine::Engine::new(&program, &a.robot, RunOptions::default()).unwrap();
+    // 1 s of start-up, then 7.5 s of the walk: 850 periods of 10 ms.
+    for _ in 0..850 {
+        e.period();
+    }
+    let r = e.finish();
+    let w = &r.walks[0];
+    assert!(w.interrupted && !w.fell, "{w:?}");
+    // Within one control period of 7.5 s (the period that crossed it).
+    assert!((w.duration_s - 7.5).abs() <= 0.0101, "{w:?}");
+    assert!((w.cycles_walked - 2.5).abs() <= 0.01 / 3.0 + 1e-9, "{w:?}");
+    assert_eq!(w.velocity_mm_s, w.distance_mm / w.duration_s);
+    // Half the walk, at about the nominal 10 mm/s: between 5 and 15 mm/s.
+    assert!((5.0..15.0).contains(&w.velocity_mm_s), "{w:?}");
+    assert_eq!(w.label(), "tripod x2.50 of 5 interrupted");
+    let full = walk("gaits/tripod.gait");
+    assert!(!full.interrupted && full.cycles_walked == 5.0, "{full:?}");
+}
