@@ -16,6 +16,7 @@ pub mod metrics;
 pub mod repl;
 pub mod report;
 pub mod robot;
+pub mod run;
 pub mod stand;
 pub mod sweep;
 

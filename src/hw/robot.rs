@@ -16,10 +16,10 @@ use serialport::SerialPort;
 
 use super::protocol::error_bit;
 use super::servo_map::ServoMap;
-use crate::engine::ServoReading;
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
+use crate::run::ServoReading;
 
 /// What to do when a fault stops the walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

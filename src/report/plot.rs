@@ -7,7 +7,7 @@
 
 use plotters::prelude::*;
 
-use crate::engine::{TraceRow, WalkWindow};
+use crate::run::{TraceRow, WalkWindow};
 
 const PANEL_W: u32 = 640;
 const PANEL_H: u32 = 300;

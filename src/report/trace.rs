@@ -3,7 +3,7 @@
 
 use std::io::{self, Write};
 
-use crate::engine::TraceRow;
+use crate::run::TraceRow;
 
 /// The CSV header.
 pub fn header() -> String {
