@@ -90,7 +90,7 @@ struct Stepper {
     engine: Engine,
     /// Periods at which a phase (or segment) began, in order.
     boundaries: Vec<u64>,
-    key: (u8, u16, u16),
+    key: (crate::run::Segment, u16, u16),
 }
 
 /// One REPL session.
@@ -117,7 +117,7 @@ pub enum Status {
     Quit,
 }
 
-fn key_of(row: &TraceRow) -> (u8, u16, u16) {
+fn key_of(row: &TraceRow) -> (crate::run::Segment, u16, u16) {
     (row.segment, row.walk, row.phase)
 }
 
@@ -493,7 +493,7 @@ impl Session {
                         robot: a.robot,
                         engine,
                         boundaries: vec![0],
-                        key: (0, 0, 0),
+                        key: (crate::run::Segment::Startup, 0, 0),
                     })
                 }
                 Err(e) => {
@@ -553,7 +553,7 @@ impl Session {
                 };
                 s.engine = engine;
                 s.boundaries = vec![0];
-                s.key = (0, 0, 0);
+                s.key = (crate::run::Segment::Startup, 0, 0);
                 while s.engine.periods() < target + 1 {
                     advance(s);
                 }
@@ -711,7 +711,6 @@ fn state_line(e: &Engine) -> String {
     let Some(r) = e.last() else {
         return "not started\n".into();
     };
-    const SEGMENTS: [&str; 4] = ["start-up", "walk", "settle", "stand"];
     let contacts: String = r
         .contacts
         .iter()
@@ -720,8 +719,8 @@ fn state_line(e: &Engine) -> String {
     let mut s = format!(
         "t = {:.3} s, {}{}, feet {contacts}, d_euc {:.2} mm",
         r.t,
-        SEGMENTS[usize::from(r.segment.min(3))],
-        if r.segment == 1 {
+        r.segment,
+        if r.segment == crate::run::Segment::Walk {
             format!(" {} phase {}", r.walk, r.phase)
         } else {
             String::new()

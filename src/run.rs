@@ -2,17 +2,61 @@
 //! prints it and by hw/ that adds the servo readings: the trace's rows, the
 //! walks' windows, the profile's counters, how the run ended.
 
+use std::cell::RefCell;
+use std::fmt;
+use std::rc::Rc;
 use std::time::Duration;
 
 use crate::lang::Span;
 use crate::metrics::WalkMetrics;
+use crate::robot::JointAngles;
+
+/// Settling on the feet before the program starts, s: the run's start-up
+/// segment, and the settling time `gait stand` leaves out of its figures.
+pub const STARTUP_S: f64 = 1.0;
+
+/// The part of a run a control period belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Segment {
+    /// Standing up before the program ([`STARTUP_S`]).
+    #[default]
+    Startup,
+    /// A walk's time T, measured.
+    Walk,
+    /// The hold after a walk, all feet down, until its distance is measured.
+    Settle,
+    /// A `stand` of the program.
+    Stand,
+}
+
+impl Segment {
+    /// The name in the trace's `segment` column.
+    pub fn csv(self) -> &'static str {
+        match self {
+            Segment::Startup => "startup",
+            Segment::Walk => "walk",
+            Segment::Settle => "settle",
+            Segment::Stand => "stand",
+        }
+    }
+}
+
+impl fmt::Display for Segment {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Segment::Startup => "start-up",
+            Segment::Walk => "walk",
+            Segment::Settle => "settle",
+            Segment::Stand => "stand",
+        })
+    }
+}
 
 /// One control period of the trace (`--trace`): everything in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceRow {
     pub t: f64,
-    /// Segment: 0 start-up, 1 walk, 2 settle, 3 stand.
-    pub segment: u8,
+    pub segment: Segment,
     /// Walk number from 1 (0 outside walks) and phase number from 1.
     pub walk: u16,
     pub phase: u16,
@@ -23,8 +67,8 @@ pub struct TraceRow {
     pub margin: f64,
     /// x, y, z, roll, pitch, yaw.
     pub trunk: [f64; 6],
-    pub targets: [[f64; 3]; 6],
-    pub angles: [[f64; 3]; 6],
+    pub targets: JointAngles,
+    pub angles: JointAngles,
     pub contacts: [bool; 6],
     /// Robot mode: the servo read this period (one per period, in turn).
     pub servo: Option<ServoReading>,
@@ -55,14 +99,48 @@ pub struct WalkWindow {
     pub boundaries: Vec<f64>,
 }
 
-/// Time spent per stage (`--profile`).
+/// Time spent per stage of a run (`--profile`), counted the way rapier's
+/// `Counters` are: every physics step's collision and integration, the
+/// joint-power sampling after it, and each control period's steps 1–9.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Profile {
     pub collide: Duration,
     pub step: Duration,
+    /// Reading the joints' torques and rates for the energy (every step).
+    pub power: Duration,
     pub control: Duration,
+    /// Trace rows handed to their sink (the CSV writer, the plot's points).
+    pub trace: Duration,
     pub periods: u64,
     pub physics_steps: u64,
+}
+
+impl Profile {
+    /// Everything counted, s.
+    pub fn total(&self) -> Duration {
+        self.collide + self.step + self.power + self.control + self.trace
+    }
+}
+
+/// Where trace rows go as the run makes them, one per control period: a
+/// CSV file, a plot's points, a test's vector. Rows are handed over at the
+/// end of their period (with the servo read in robot mode), and the last
+/// row is the period a run stopped in.
+pub trait TraceSink {
+    fn row(&mut self, row: &TraceRow);
+}
+
+impl TraceSink for Vec<TraceRow> {
+    fn row(&mut self, row: &TraceRow) {
+        self.push(*row);
+    }
+}
+
+/// A sink shared with its owner, who reads it after the run.
+impl<T: TraceSink> TraceSink for Rc<RefCell<T>> {
+    fn row(&mut self, row: &TraceRow) {
+        self.borrow_mut().row(row);
+    }
 }
 
 /// How a run ended.
@@ -89,6 +167,8 @@ pub struct RunReport {
     pub outcome: Outcome,
     /// Simulated time, s.
     pub sim_time: f64,
+    /// Every period's row with [`RunOptions::trace`](crate::engine::RunOptions)
+    /// (kept in memory: tests and short runs; the CLI streams to a sink).
     pub trace: Vec<TraceRow>,
     pub windows: Vec<WalkWindow>,
     pub profile: Option<Profile>,

@@ -115,7 +115,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
         for _ in 0..(args.seconds / period).round() as u64 {
             link.period(&stance)?;
             if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                let [r, p] = imu.read(&model, period)?;
+                let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
                 if !(r.is_finite() && p.is_finite()) {
                     return Err(format!("the IMU reads roll {r}, pitch {p}"));
                 }

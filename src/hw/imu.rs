@@ -13,15 +13,37 @@
 //! The complementary filter turns gyro and accelerometer samples into roll
 //! and pitch: the gyro for fast changes, gravity for the long-term level.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
-use crate::robot::Model;
+use crate::robot::{Model, GRAVITY};
+
+/// The trunk's state a simulated IMU measures, taken from the model each
+/// period: IMUs read a snapshot, never the model itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImuInput {
+    /// Trunk to world.
+    pub rotation: Matrix3<f64>,
+    /// World frame, m/s.
+    pub velocity: Vector3<f64>,
+    /// World frame, rad/s.
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl ImuInput {
+    pub fn of(model: &Model) -> ImuInput {
+        ImuInput {
+            rotation: model.trunk_rotation(),
+            velocity: model.trunk_velocity(),
+            angular_velocity: model.trunk_angular_velocity(),
+        }
+    }
+}
 
 /// A source of the trunk's inclination, read once per control period.
 pub trait Imu {
-    /// Roll and pitch, rad. `model` is the ODE model (what `sim` measures),
-    /// `dt` the time since the last reading, s.
-    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String>;
+    /// Roll and pitch, rad. `trunk` is the model's trunk (what `sim`
+    /// measures), `dt` the time since the last reading, s.
+    fn read(&mut self, trunk: &ImuInput, dt: f64) -> Result<[f64; 2], String>;
 }
 
 /// The filter's time constant, s: how long the accelerometer takes to pull
@@ -34,7 +56,7 @@ pub trait Imu {
 pub const FILTER_TIME_CONSTANT: f64 = 2.0;
 
 /// Standard gravity, m/s².
-const G: f64 = 9.81;
+const G: f64 = GRAVITY;
 
 /// What `--imu` names.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -145,22 +167,22 @@ impl SimImu {
     /// What the sensor reads now: body rates (rad/s) and specific force
     /// (m/s²: the trunk's acceleration over the last `dt` minus gravity),
     /// both in the trunk's axes.
-    pub fn sample(&mut self, model: &Model, dt: f64) -> ([f64; 3], [f64; 3]) {
-        let r = model.trunk_rotation();
-        let v = model.trunk_velocity();
+    pub fn sample(&mut self, trunk: &ImuInput, dt: f64) -> ([f64; 3], [f64; 3]) {
+        let r = trunk.rotation;
+        let v = trunk.velocity;
         let a = self
             .last_velocity
             .map_or(Vector3::zeros(), |v0| (v - v0) / dt);
         self.last_velocity = Some(v);
-        let gyro = r.transpose() * model.trunk_angular_velocity();
+        let gyro = r.transpose() * trunk.angular_velocity;
         let force = r.transpose() * (a + Vector3::new(0.0, 0.0, G));
         (gyro.into(), force.into())
     }
 }
 
 impl Imu for SimImu {
-    fn read(&mut self, model: &Model, dt: f64) -> Result<[f64; 2], String> {
-        let (gyro, force) = self.sample(model, dt);
+    fn read(&mut self, trunk: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
+        let (gyro, force) = self.sample(trunk, dt);
         Ok(self.filter.update(gyro, force, dt))
     }
 }
@@ -250,7 +272,7 @@ impl<R: Registers> Mpu<R> {
 }
 
 impl<R: Registers> Imu for Mpu<R> {
-    fn read(&mut self, _model: &Model, dt: f64) -> Result<[f64; 2], String> {
+    fn read(&mut self, _trunk: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
         let (gyro, accel) = self.sample().map_err(|e| format!("the IMU: {e}"))?;
         Ok(self.filter.update(gyro, accel, dt))
     }
@@ -368,7 +390,7 @@ mod tests {
                 let t = k as f64 * 0.01;
                 let rate = (roll_at(t + 0.005) - roll_at(t - 0.005)) / 0.01;
                 let roll = roll_at(t);
-                let g = 9.81;
+                let g = GRAVITY;
                 let accel = [
                     noise(0.3),
                     g * roll.sin() + noise(0.3),

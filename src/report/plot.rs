@@ -7,7 +7,7 @@
 
 use plotters::prelude::*;
 
-use crate::run::{TraceRow, WalkWindow};
+use crate::run::{Segment, TraceRow, WalkWindow};
 
 const PANEL_W: u32 = 640;
 const PANEL_H: u32 = 300;
@@ -34,7 +34,10 @@ pub fn stances(rows: &[TraceRow], walk_no: u16, start: f64, t0: f64, t1: f64) ->
     let mut out = Vec::new();
     let mut open: [Option<f64>; 6] = [None; 6];
     let mut last = 0.0;
-    for r in rows.iter().filter(|r| r.walk == walk_no && r.segment == 1) {
+    for r in rows
+        .iter()
+        .filter(|r| r.walk == walk_no && r.segment == Segment::Walk)
+    {
         let t = r.t - start;
         if t < t0 || t >= t1 {
             continue;
@@ -76,7 +79,7 @@ pub fn svg(rows: &[TraceRow], windows: &[WalkWindow]) -> Result<String, String> 
             let walk_no = (i + 1) as u16;
             let pts: Vec<(f64, f64)> = rows
                 .iter()
-                .filter(|r| r.walk == walk_no && r.segment == 1 && r.d_euc.is_finite())
+                .filter(|r| r.walk == walk_no && r.segment == Segment::Walk && r.d_euc.is_finite())
                 .map(|r| (r.t - w.start, r.d_euc * 1e3))
                 .collect();
             let total = w.cycle_time * f64::from(w.cycles);
@@ -219,7 +222,7 @@ mod tests {
     use super::*;
 
     /// A trace row of walk 1 at `t` (segment 1) with feet `down`.
-    fn row(t: f64, segment: u8, down: [bool; 6]) -> TraceRow {
+    fn row(t: f64, segment: Segment, down: [bool; 6]) -> TraceRow {
         TraceRow {
             t,
             segment,
@@ -246,12 +249,12 @@ mod tests {
     /// span are not drawn.
     fn trace() -> Vec<TraceRow> {
         vec![
-            row(10.0, 1, DOWN),
-            row(10.1, 1, DOWN),
-            row(10.2, 1, UP),
-            row(10.3, 1, DOWN),
-            row(10.4, 1, DOWN),
-            row(10.5, 2, UP),
+            row(10.0, Segment::Walk, DOWN),
+            row(10.1, Segment::Walk, DOWN),
+            row(10.2, Segment::Walk, UP),
+            row(10.3, Segment::Walk, DOWN),
+            row(10.4, Segment::Walk, DOWN),
+            row(10.5, Segment::Settle, UP),
         ]
     }
 

@@ -24,14 +24,13 @@ pub fn header() -> String {
 
 pub fn write(rows: &[TraceRow], out: &mut impl Write) -> io::Result<()> {
     out.write_all(header().as_bytes())?;
-    const SEGMENTS: [&str; 4] = ["startup", "walk", "settle", "stand"];
     for r in rows {
         let mm = |v: f64| v * 1e3;
         write!(
             out,
             "{:.3},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},{:.4}",
             r.t,
-            SEGMENTS[usize::from(r.segment.min(3))],
+            r.segment.csv(),
             r.walk,
             r.phase,
             mm(r.cog[0]),

@@ -6,3 +6,12 @@ pub mod model;
 pub use description::{JointKind, Robot, RobotError};
 pub use kinematics::{LegGeometry, Reach, Unreachable};
 pub use model::{Model, SimSettings};
+
+/// The legs of a hexapod, numbered 1–6 clockwise from the front right.
+pub const LEGS: usize = 6;
+
+/// Per leg (1–6 as 0–5), the coxa, femur and tibia angles, rad.
+pub type JointAngles = [[f64; 3]; LEGS];
+
+/// Standard gravity, m/s²: the model's world and the simulated IMU.
+pub const GRAVITY: f64 = 9.81;

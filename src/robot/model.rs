@@ -119,6 +119,7 @@ impl Model {
             erp: settings.erp,
             cfm: settings.cfm,
             quickstep_iterations: settings.iterations,
+            gravity: [0.0, 0.0, -super::GRAVITY],
             ..WorldConfig::default()
         };
         let mut sim = Sim::new(&cfg, settings.solver)?;
@@ -302,11 +303,23 @@ impl Model {
         targets: &[[f64; 3]; 6],
         weight_s: f64,
     ) -> Result<(), OdeError> {
+        self.begin_power_sample();
+        self.drive_and_collide(targets);
+        let stepped = self.advance();
+        self.end_power_sample(weight_s);
+        stepped
+    }
+
+    /// Before a step whose power is sampled: the joints' feedback on.
+    pub fn begin_power_sample(&mut self) {
         for &j in self.joints.iter().flatten() {
             self.sim.enable_feedback(j);
         }
-        self.drive_and_collide(targets);
-        let stepped = self.advance();
+    }
+
+    /// After that step: Σ|τ·ω| over the joints, times `weight_s`, added to
+    /// [`Model::energy`]; the feedback off again.
+    pub fn end_power_sample(&mut self, weight_s: f64) {
         let mut power = 0.0;
         for &j in self.joints.iter().flatten() {
             let axis = Vector3::from(self.sim.hinge_axis(j));
@@ -315,7 +328,6 @@ impl Model {
             self.sim.disable_feedback(j);
         }
         self.energy += power * weight_s;
-        stepped
     }
 
     /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.

@@ -17,7 +17,11 @@ struct Fixed {
 }
 
 impl Imu for Fixed {
-    fn read(&mut self, _model: &Model, _dt: f64) -> Result<[f64; 2], String> {
+    fn read(
+        &mut self,
+        _trunk: &gaitscript::hw::imu::ImuInput,
+        _dt: f64,
+    ) -> Result<[f64; 2], String> {
         self.reads += 1;
         match self.fail_from {
             Some(n) if self.reads > n => {
@@ -180,7 +184,7 @@ fn recorded_tripod_samples() -> Vec<[f64; 9]> {
         let mut csv = String::from("t_s,gx,gy,gz,ax,ay,az,roll,pitch\n");
         while !e.finished() {
             e.period();
-            let (g, a) = sensor.sample(e.model(), dt);
+            let (g, a) = sensor.sample(&gaitscript::hw::imu::ImuInput::of(e.model()), dt);
             let [roll, pitch, _] = e.model().trunk_attitude();
             let row = [e.time(), g[0], g[1], g[2], a[0], a[1], a[2], roll, pitch];
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.6e}")).collect();

@@ -231,7 +231,7 @@ fn the_tripods_footfall_diagram_has_six_stances_per_leg() {
     let fewest = r
         .trace
         .iter()
-        .filter(|row| row.walk == 1 && row.segment == 1)
+        .filter(|row| row.walk == 1 && row.segment == gaitscript::run::Segment::Walk)
         .map(|row| row.contacts.iter().filter(|&&c| c).count())
         .min();
     assert_eq!(fewest, Some(3));

@@ -1,0 +1,251 @@
+//! What a run measures: each walk's Table 2 sums from its start to the end
+//! of its settle hold, the fall and divergence checks, and the trace row of
+//! every period.
+
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector3};
+
+use super::plan::{Plan, Stretch};
+use super::{State, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
+use crate::control::balance::BalanceError;
+use crate::lang::Span;
+use crate::metrics::{Accumulator, WalkMetrics};
+use crate::robot::{GRAVITY, LEGS};
+use crate::run::{Outcome, Segment, TraceRow};
+
+/// Per-walk state that lives from the walk's start to the end of its settle.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct WalkState {
+    /// Index into the plan's walks.
+    pub walk: usize,
+    pub acc: Accumulator,
+    pub start_pos: Vector3<f64>,
+    pub heading_world: Vector2<f64>,
+    pub yaw_turned: f64,
+    pub energy0: f64,
+    pub energy: f64,
+    pub clamped: u32,
+    pub clamp_reported: bool,
+    pub cycle: u32,
+    pub phase: usize,
+    /// Target yaw at the start of the current cycle (steps are turned by it).
+    pub cycle_yaw: f64,
+    pub fell: bool,
+    /// Feet that lifted or touched down (debounced), period by period.
+    pub contact_changes: u32,
+    /// Legs lifted by the program: each explains one lift and one touchdown.
+    pub swings: u32,
+    /// When the walk started, s of the run.
+    pub t0: f64,
+}
+
+impl State {
+    /// The first period of a stretch.
+    pub(super) fn enter(&mut self, plan: &Plan, stretch: Stretch) {
+        let (Segment::Walk, Some(i)) = (stretch.segment, stretch.walk) else {
+            return;
+        };
+        let w = &plan.walks[i].walk;
+        self.apply_settings(&w.settings);
+        self.capture_pose(plan);
+        let yaw = self.model.trunk_attitude()[2];
+        let h = w.settings.heading + yaw;
+        self.walk = Some(WalkState {
+            walk: i,
+            acc: Accumulator::default(),
+            start_pos: self.model.trunk_position(),
+            heading_world: Vector2::new(h.cos(), h.sin()),
+            yaw_turned: 0.0,
+            energy0: self.model.energy(),
+            energy: self.model.energy(),
+            clamped: 0,
+            clamp_reported: false,
+            cycle: u32::MAX,
+            phase: 0,
+            cycle_yaw: self.yaw_target,
+            fell: false,
+            contact_changes: 0,
+            swings: 0,
+            t0: self.t,
+        });
+    }
+
+    /// After the last period of a stretch.
+    pub(super) fn leave(&mut self, plan: &Plan, stretch: Stretch) {
+        match stretch.segment {
+            Segment::Walk => {
+                // The last place phase has ended: every foot is down.
+                for leg in 0..LEGS {
+                    if self.swing[leg].take().is_some() {
+                        self.land(plan, leg);
+                    }
+                }
+                if let Some(ws) = self.walk.as_mut() {
+                    ws.energy = self.model.energy();
+                }
+            }
+            Segment::Settle => {
+                if let Some(ws) = self.walk.take() {
+                    self.close_walk(plan, ws, false);
+                }
+            }
+            Segment::Startup | Segment::Stand => {}
+        }
+    }
+
+    /// Why the robot counts as fallen or the model as diverged, if it does.
+    pub(super) fn fallen(&self, plan: &Plan) -> Option<String> {
+        let p = self.model.trunk_position();
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Some("the simulation diverged (the trunk position is not finite)".into());
+        }
+        if self.model.max_joint_error() > 0.01 {
+            return Some(format!(
+                "the simulation diverged (a joint came {:.1} mm apart)",
+                self.model.max_joint_error() * 1e3
+            ));
+        }
+        if p.z < FALL_HEIGHT_FRACTION * plan.stance_height {
+            return Some(format!(
+                "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
+                p.z * 1e3,
+                plan.stance_height * 1e3
+            ));
+        }
+        let tilt = self.model.tilt().to_degrees();
+        if tilt > FALL_TILT_DEG {
+            return Some(format!("the trunk tilted {tilt:.0} deg"));
+        }
+        None
+    }
+
+    /// `step`: the program step being walked; `span`: its phase.
+    pub(super) fn fall(&mut self, reason: String, step: Option<usize>, span: Option<Span>) {
+        if let Some(ws) = self.walk.as_mut() {
+            ws.fell = true;
+        }
+        self.report.outcome = Outcome::Fell {
+            t: self.t,
+            reason,
+            walk: step,
+            span,
+        };
+    }
+
+    /// The walk's row of Table 2. `interrupted`: the run stopped before the
+    /// settle hold ended, so T is the time walked (never more than planned).
+    pub(super) fn close_walk(&mut self, plan: &Plan, ws: WalkState, interrupted: bool) {
+        let w = &plan.walks[ws.walk].walk;
+        let moved = self.model.trunk_position() - ws.start_pos;
+        let distance = Vector2::new(moved.x, moved.y).dot(&ws.heading_world);
+        let t = if interrupted {
+            (self.t - ws.t0).clamp(0.0, w.duration())
+        } else {
+            w.duration()
+        };
+        let cycles_walked = if interrupted && w.cycle_time() > 0.0 {
+            t / w.cycle_time()
+        } else {
+            f64::from(w.cycles)
+        };
+        let energy = ws.energy - ws.energy0;
+        let weight = self.model.total_mass() * GRAVITY;
+        self.report.walks.push(WalkMetrics {
+            gait: w.gait.clone(),
+            file: w.file.display().to_string(),
+            cycles: w.cycles,
+            duration_s: t,
+            distance_mm: distance * 1e3,
+            velocity_mm_s: if t > 0.0 { distance / t * 1e3 } else { 0.0 },
+            nominal_velocity_mm_s: w.nominal_velocity() * 1e3,
+            mean_error_mm: ws.acc.mean_mm(),
+            rms_error_mm: ws.acc.rms_mm(),
+            area_mm_s: ws.acc.area_mm_s(),
+            max_error_mm: ws.acc.max_mm(),
+            min_stability_margin_mm: ws.acc.min_margin_mm(),
+            turn_deg: ws.yaw_turned.to_degrees(),
+            energy_j: energy,
+            cost_of_transport: if distance > 0.0 {
+                energy / (weight * distance)
+            } else {
+                0.0
+            },
+            clamped_periods: ws.clamped,
+            contact_changes: ws.contact_changes,
+            swings: ws.swings,
+            balance: w.settings.balance,
+            fell: ws.fell,
+            interrupted,
+            cycles_walked,
+        });
+    }
+
+    /// The period's row, as it starts (after steps 1–9).
+    pub(super) fn trace_row(
+        &mut self,
+        segment: Segment,
+        phase_no: usize,
+        cog: Vector2<f64>,
+        e: &Option<BalanceError>,
+        attitude: [f64; 3],
+    ) {
+        let p = self.model.trunk_position();
+        let walk_no = self.report.walks.len() + usize::from(self.walk.is_some());
+        let (centroid, d, d_euc, margin) = match e {
+            Some(e) => (
+                [e.centroid.x, e.centroid.y],
+                [e.d.x, e.d.y],
+                e.d_euc,
+                e.margin,
+            ),
+            None => ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, f64::NAN),
+        };
+        self.last = Some(TraceRow {
+            t: self.t,
+            segment,
+            walk: if self.walk.is_some() {
+                walk_no as u16
+            } else {
+                0
+            },
+            phase: phase_no as u16,
+            cog: [cog.x, cog.y],
+            centroid,
+            d,
+            d_euc,
+            margin,
+            trunk: [p.x, p.y, p.z, attitude[0], attitude[1], attitude[2]],
+            targets: self.targets,
+            angles: self.model.joint_angles(),
+            contacts: self.contacts,
+            servo: None,
+        });
+    }
+
+    /// At the end of a period (also one that stopped the run): its row to
+    /// the report's trace and to the sink.
+    pub(super) fn emit_row(&mut self) {
+        let Some(row) = self.last else { return };
+        let started = self.report.profile.is_some().then(Instant::now);
+        if self.opts.trace {
+            self.report.trace.push(row);
+        }
+        if let Some(sink) = self.sink.as_mut() {
+            sink.row(&row);
+        }
+        if let (Some(t0), Some(p)) = (started, self.report.profile.as_mut()) {
+            p.trace += t0.elapsed();
+        }
+    }
+}
+
+pub(super) fn wrap(a: f64) -> f64 {
+    let mut a = a % std::f64::consts::TAU;
+    if a > std::f64::consts::PI {
+        a -= std::f64::consts::TAU;
+    } else if a < -std::f64::consts::PI {
+        a += std::f64::consts::TAU;
+    }
+    a
+}

@@ -1,0 +1,392 @@
+//! The walking engine: the compiled program driven through the paper's
+//! layered controller (§2.2, steps 1–11) on the ODE model.
+//!
+//! A run is laid out once as a [`plan`]: a start-up stand, then for every
+//! `walk` its walk (time T, measured) and a settle hold after it (all feet
+//! down, not counted in T, ending where the distance is measured), and for
+//! every `stand` a stand. Every control period, [`Engine::period`] runs, in
+//! this order:
+//! 1. inclination: the trunk's attitude (the model's, turned toward the
+//!    IMU's roll and pitch when there is an IMU);
+//! 2. contacts: which feet touched the ground, debounced over the period;
+//! 3. CoG; 4. its error against the support polygon's centroid;
+//! 5. and 6. the balance controller moves the trunk target (if `balance on`);
+//! 7. footholds: a foot that has landed gets its world foothold from forward
+//!    kinematics of the model ([`walking`]);
+//! 8. the walking controller: stance feet stay put, swing feet follow their
+//!    trajectory to the new foothold (stride along the heading, plus turn);
+//! 9. inverse kinematics for the 18 joint targets (out of reach: clamped,
+//!    counted, reported with the phase's span);
+//! 10. the targets drive the joint controllers for the period's physics
+//!    steps ([`physics`]);
+//! 11. robot mode: the same targets to the servos (the hook).
+//!
+//! [`measure`] keeps each walk's Table 2 sums, the fall checks and the trace
+//! rows. After start-up the tick allocates nothing: all state is in fixed
+//! arrays, and trace rows go to a sink as they are made.
+
+mod measure;
+mod physics;
+mod plan;
+mod walking;
+
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector3};
+
+use crate::control::{Balance, Debounce, Swing};
+use crate::hw::imu::{Imu, ImuInput};
+use crate::lang::{Program, Settings};
+use crate::metrics::WalkMetrics;
+use crate::robot::{JointAngles, Model, Robot, LEGS};
+pub use crate::run::{
+    Outcome, Profile, RunReport, Segment, ServoReading, TraceRow, TraceSink, WalkWindow, STARTUP_S,
+};
+use crate::Error;
+use measure::WalkState;
+pub use plan::{first_settings, sim_settings};
+use plan::{Plan, Stretch};
+
+/// The run ends as a fall when the trunk is lower than this fraction of its
+/// stance height, or tilts more than `FALL_TILT_DEG`.
+pub const FALL_HEIGHT_FRACTION: f64 = 0.5;
+pub const FALL_TILT_DEG: f64 = 45.0;
+
+/// The share of the difference between the IMU's roll/pitch and the
+/// model's that step 1 applies each period (an observer gain: a time
+/// constant of about three periods). Applying all of it turns the model
+/// rigidly by the IMU's noise every period, and the feet off the pivot jump
+/// into and out of the ground: with `--imu sim`, turn.gait's stability
+/// margin fell from 73 to −116 mm at 1.0, and stayed within 1.5 mm at 0.3.
+pub const IMU_GAIN: f64 = 0.3;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunOptions {
+    /// Keep every period's trace row in [`RunReport::trace`] (in memory;
+    /// for long runs hand rows to a sink with [`Engine::set_trace_sink`]).
+    pub trace: bool,
+    /// Time the collision, step, power and control stages.
+    pub profile: bool,
+}
+
+/// Called once per control period with the joint targets (robot mode: send
+/// them to the servos, and return the servo read, if any, for the trace); an
+/// error stops the run as a fault.
+pub type Hook = Box<dyn FnMut(&JointAngles) -> Result<Option<ServoReading>, String>>;
+
+/// The engine: a plan, read-only, and the state of the run along it.
+pub struct Engine {
+    plan: Plan,
+    st: State,
+}
+
+/// Where the run is: the model, the controllers' state, the clock, and what
+/// has been measured.
+struct State {
+    model: Model,
+    /// The stretch of the plan being run, and the period within it.
+    stretch: usize,
+    k: u64,
+    t: f64,
+    /// Control periods run so far.
+    periods: u64,
+    balance: Balance,
+    balance_on: bool,
+    trunk_target: Vector3<f64>,
+    yaw_target: f64,
+    last_yaw: f64,
+    foothold: [Vector3<f64>; LEGS],
+    swing: [Option<Swing>; LEGS],
+    targets: JointAngles,
+    debounce: Debounce,
+    contacts: [bool; LEGS],
+    walk: Option<WalkState>,
+    opts: RunOptions,
+    report: RunReport,
+    /// The state at the start of the latest period (what `--trace` writes).
+    last: Option<TraceRow>,
+    sink: Option<Box<dyn TraceSink>>,
+    /// Step 11 in robot mode: the period's targets to the servos.
+    hook: Option<Hook>,
+    /// Step 1 with an IMU: its roll and pitch are applied to the model.
+    imu: Option<Box<dyn Imu>>,
+}
+
+/// What the control half of a period hands to the physics half.
+#[derive(Debug, Clone, Copy)]
+struct Tick {
+    stretch: Stretch,
+    /// The walk being walked (index into the plan's walks), if any.
+    walk: Option<usize>,
+    phase_no: usize,
+    push: Option<Vector3<f64>>,
+}
+
+impl Engine {
+    pub fn new(program: &Program, robot: &Robot, opts: RunOptions) -> Result<Engine, Error> {
+        let plan = Plan::new(program, robot);
+        let model = Model::build(robot, &sim_settings(program))?;
+        let targets = model.joint_angles();
+        let mut st = State {
+            model,
+            stretch: 0,
+            k: 0,
+            t: 0.0,
+            periods: 0,
+            balance: Balance { kx: 0.0, ky: 0.0 },
+            balance_on: false,
+            trunk_target: Vector3::zeros(),
+            yaw_target: 0.0,
+            last_yaw: 0.0,
+            foothold: [Vector3::zeros(); LEGS],
+            swing: [None; LEGS],
+            targets,
+            debounce: Debounce::default(),
+            contacts: [false; LEGS],
+            walk: None,
+            opts,
+            report: RunReport {
+                walks: Vec::new(),
+                outcome: Outcome::Completed,
+                sim_time: 0.0,
+                trace: Vec::new(),
+                windows: plan.windows.clone(),
+                profile: opts.profile.then(Profile::default),
+                clamps: Vec::new(),
+            },
+            last: None,
+            sink: None,
+            hook: None,
+            imu: None,
+        };
+        st.capture_pose(&plan);
+        st.apply_settings(&plan.first);
+        Ok(Engine { plan, st })
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.st.t
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.st.model
+    }
+
+    /// The state at the start of the latest period: time, segment, walk and
+    /// phase, CoG, support centroid, error, trunk pose, joints, contacts.
+    pub fn last(&self) -> Option<&TraceRow> {
+        self.st.last.as_ref()
+    }
+
+    /// The control period, s.
+    pub fn control_period(&self) -> f64 {
+        self.plan.control_period
+    }
+
+    /// Installs an IMU: each period starts by turning the model toward its
+    /// roll and pitch (step 1, by [`IMU_GAIN`]); a failed or NaN reading
+    /// stops the run as a fault.
+    pub fn set_imu(&mut self, imu: Box<dyn Imu>) {
+        self.st.imu = Some(imu);
+    }
+
+    /// Installs step 11 (robot mode).
+    pub fn set_hook(&mut self, hook: Hook) {
+        self.st.hook = Some(hook);
+    }
+
+    /// Hands every period's trace row to `sink` as the run goes (memory
+    /// does not grow with the run's length).
+    pub fn set_trace_sink(&mut self, sink: Box<dyn TraceSink>) {
+        self.st.sink = Some(sink);
+    }
+
+    /// The joint targets of the latest period (at first: the stance).
+    pub fn targets(&self) -> JointAngles {
+        self.st.targets
+    }
+
+    /// Control periods run so far.
+    pub fn periods(&self) -> u64 {
+        self.st.periods
+    }
+
+    /// Walks measured so far.
+    pub fn walks(&self) -> &[WalkMetrics] {
+        &self.st.report.walks
+    }
+
+    /// How the run stands: completed (so far) or fallen.
+    pub fn outcome(&self) -> &Outcome {
+        &self.st.report.outcome
+    }
+
+    /// Whether the run is over (completed or fallen).
+    pub fn finished(&self) -> bool {
+        self.st.finished(&self.plan)
+    }
+
+    /// Runs to the end and returns the report.
+    pub fn run(mut self) -> RunReport {
+        while !self.finished() {
+            self.period();
+        }
+        self.finish()
+    }
+
+    /// The report so far (after `run`, or after a fall, a fault or an
+    /// interruption).
+    pub fn finish(self) -> RunReport {
+        let Engine { plan, mut st } = self;
+        st.report.sim_time = st.t;
+        if let Some(ws) = st.walk.take() {
+            // Its settle hold did not end: report what was walked.
+            st.close_walk(&plan, ws, true);
+        }
+        st.report
+    }
+
+    /// One control period: steps 1–11. Does nothing once the run is
+    /// finished.
+    pub fn period(&mut self) {
+        let Engine { plan, st } = self;
+        if st.finished(plan) {
+            return;
+        }
+        if let Err(reason) = st.inclination(plan.control_period) {
+            st.report.outcome = Outcome::Fault { t: st.t, reason };
+            return;
+        }
+        let tick = st.control(plan);
+        st.physics(plan, tick);
+        st.emit_row();
+        st.periods += 1;
+    }
+
+    /// Steps 2–9 of a period on their own, without the physics: for the
+    /// control-tick benchmark. (Repeating it without [`Engine::period`]
+    /// re-applies the same period's corrections.)
+    pub fn control_only(&mut self) {
+        let Engine { plan, st } = self;
+        if !st.finished(plan) {
+            let _ = st.control(plan);
+        }
+    }
+}
+
+impl State {
+    fn finished(&self, plan: &Plan) -> bool {
+        self.stretch >= plan.stretches.len() || self.report.outcome != Outcome::Completed
+    }
+
+    fn apply_settings(&mut self, s: &Settings) {
+        let (kx, ky) = s.gains();
+        self.balance = Balance { kx, ky };
+        self.balance_on = s.balance;
+    }
+
+    /// Step 1 with an IMU: its roll and pitch become the model's, by
+    /// [`IMU_GAIN`]. A failed or NaN reading is a fault.
+    fn inclination(&mut self, control_period: f64) -> Result<(), String> {
+        let Some(imu) = self.imu.as_mut() else {
+            return Ok(());
+        };
+        let [roll, pitch] = imu.read(&ImuInput::of(&self.model), control_period)?;
+        if !(roll.is_finite() && pitch.is_finite()) {
+            return Err(format!("the IMU reads roll {roll}, pitch {pitch}"));
+        }
+        let [r, p, _] = self.model.trunk_attitude();
+        self.model
+            .tilt_to(r + IMU_GAIN * (roll - r), p + IMU_GAIN * (pitch - p));
+        Ok(())
+    }
+
+    /// Steps 2–9: from the model's state to the 18 joint targets.
+    fn control(&mut self, plan: &Plan) -> Tick {
+        let started = self.opts.profile.then(Instant::now);
+        let stretch = plan.stretches[self.stretch];
+        if self.k == 0 {
+            self.enter(plan, stretch);
+        }
+        let local = self.k as f64 * plan.control_period;
+        let walk = match stretch.segment {
+            Segment::Walk => stretch.walk,
+            _ => None,
+        };
+        // 1. Inclination: the model's trunk (turned toward the IMU's
+        // reading, if there is one, in `inclination`).
+        let attitude = self.model.trunk_attitude();
+        let yaw_step = measure::wrap(attitude[2] - self.last_yaw);
+        self.last_yaw = attitude[2];
+        if let Some(ws) = self.walk.as_mut() {
+            ws.yaw_turned += yaw_step;
+        }
+        // 2. Contacts, debounced over the last period.
+        if self.k > 0 || self.stretch > 0 {
+            let before = self.contacts;
+            self.contacts = self.debounce.take();
+            if let Some(ws) = self.walk.as_mut() {
+                let changed = before.iter().zip(&self.contacts).filter(|(a, b)| a != b);
+                ws.contact_changes += changed.count() as u32;
+            }
+        }
+        // 3–4. CoG and its error against the support polygon.
+        let cog3 = self.model.cog();
+        let cog = Vector2::new(cog3.x, cog3.y);
+        let mut feet = [Vector2::zeros(); LEGS];
+        let mut n = 0;
+        let positions = self.model.foot_positions();
+        for (c, p) in self.contacts.iter().zip(&positions) {
+            if *c {
+                feet[n] = Vector2::new(p.x, p.y);
+                n += 1;
+            }
+        }
+        let error = Balance::error(cog, &feet[..n]);
+        // 5–6. Balance: move the trunk target against the error.
+        if let (true, Some(e)) = (self.balance_on, &error) {
+            let c = self.balance.correction(e);
+            self.trunk_target.x += c.x;
+            self.trunk_target.y += c.y;
+        }
+        let mut phase_no = 0;
+        if let Some(i) = walk {
+            if let Some(e) = &error {
+                if let Some(ws) = self.walk.as_mut() {
+                    ws.acc.sample(e.d_euc, e.margin, plan.control_period);
+                }
+            }
+            // 7–8. The walking controller.
+            phase_no = self.schedule(plan, i, local) + 1;
+        }
+        // 7. Feet whose swing has ended are down: foothold from kinematics.
+        self.land_swings(plan);
+        // 9. Inverse kinematics against the target trunk pose.
+        let clamped = self.inverse_kinematics(plan, walk.map(|i| (i, phase_no)));
+        if clamped {
+            if let Some(ws) = self.walk.as_mut() {
+                ws.clamped += 1;
+            }
+        }
+        if let Some(t0) = started {
+            if let Some(p) = self.report.profile.as_mut() {
+                p.control += t0.elapsed();
+                p.periods += 1;
+            }
+        }
+        self.trace_row(stretch.segment, phase_no, cog, &error, attitude);
+        let push = walk.and_then(|i| self.push_force(&plan.walks[i].walk, local));
+        Tick {
+            stretch,
+            walk,
+            phase_no,
+            push,
+        }
+    }
+}
+
+/// Runs a whole program on the simulated model.
+pub fn run(program: &Program, robot: &Robot, opts: RunOptions) -> Result<RunReport, Error> {
+    Ok(Engine::new(program, robot, opts)?.run())
+}

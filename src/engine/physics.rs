@@ -1,0 +1,101 @@
+//! Steps 10 and 11: the period's physics steps with its joint targets (and
+//! any push), timed stage by stage under `--profile`; then the robot's
+//! servos, the fall check and the clock.
+
+use std::time::Instant;
+
+use super::plan::Plan;
+use super::{State, Tick};
+use crate::run::Outcome;
+
+impl State {
+    pub(super) fn physics(&mut self, plan: &Plan, tick: Tick) {
+        let Tick {
+            stretch,
+            walk,
+            phase_no,
+            push,
+        } = tick;
+        let step_of = |i: usize| plan.walks[i].step;
+        for n in 0..plan.steps_per_period {
+            if let Some(f) = push {
+                self.model.push_trunk(f);
+            }
+            // Joint power is sampled once per period, in its last step (see
+            // Model::step_sampling_power).
+            let sample = n + 1 == plan.steps_per_period;
+            let stepped = self.physics_step(sample, plan.control_period);
+            self.debounce.record(&self.model.feet_in_contact());
+            if let Err(e) = stepped {
+                self.fall(
+                    format!("the physics engine failed: {e}"),
+                    walk.map(step_of),
+                    None,
+                );
+                return;
+            }
+        }
+        // 11. Robot mode: the same targets to the servos.
+        if let Some(hook) = self.hook.as_mut() {
+            match hook(&self.targets) {
+                Ok(Some(reading)) => {
+                    if let Some(row) = self.last.as_mut() {
+                        row.servo = Some(reading);
+                    }
+                }
+                Ok(None) => {}
+                Err(reason) => {
+                    self.report.outcome = Outcome::Fault { t: self.t, reason };
+                    return;
+                }
+            }
+        }
+        self.t += plan.control_period;
+        if let Some(ws) = self.walk.as_mut() {
+            ws.energy = self.model.energy();
+        }
+        if let Some(reason) = self.fallen(plan) {
+            let span = walk.and_then(|i| {
+                let phases = &plan.walks[i].walk.phases;
+                phases.get(phase_no.wrapping_sub(1)).map(|p| p.span)
+            });
+            self.fall(reason, walk.map(step_of), span);
+            return;
+        }
+        self.k += 1;
+        if self.k >= stretch.periods {
+            self.leave(plan, stretch);
+            self.stretch += 1;
+            self.k = 0;
+        }
+    }
+
+    /// One physics step towards the period's targets; with `sample`, the
+    /// joints' power is read after it and weighted by `period` s.
+    fn physics_step(&mut self, sample: bool, period: f64) -> Result<(), ode::OdeError> {
+        let Some(p) = self.report.profile.as_mut() else {
+            return if sample {
+                self.model.step_sampling_power(&self.targets, period)
+            } else {
+                self.model.step(&self.targets)
+            };
+        };
+        let start = Instant::now();
+        if sample {
+            self.model.begin_power_sample();
+        }
+        let a = Instant::now();
+        self.model.drive_and_collide(&self.targets);
+        let b = Instant::now();
+        let stepped = self.model.advance();
+        let c = Instant::now();
+        if sample {
+            self.model.end_power_sample(period);
+        }
+        p.power += (a - start) + c.elapsed();
+        p.collide += b - a;
+        p.step += c - b;
+        p.physics_steps += 1;
+        stepped
+    }
+}

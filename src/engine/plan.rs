@@ -1,0 +1,158 @@
+//! The run laid out once, before the first period, from the program and the
+//! robot: its segments (start-up, each walk and its settle hold, stands),
+//! each walk with what its periods look up, and the robot's fixed numbers.
+//! Read-only while the run goes.
+
+use crate::lang::{LegState, PhaseKind, Program, Settings, Step, Walk};
+use crate::robot::{LegGeometry, Robot, SimSettings, LEGS};
+use crate::run::{Segment, WalkWindow, STARTUP_S};
+
+/// One stretch of the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Stretch {
+    pub segment: Segment,
+    /// The walk it belongs to (index into [`Plan::walks`]): walks and
+    /// settles.
+    pub walk: Option<usize>,
+    pub periods: u64,
+}
+
+/// A walk of the program and what its periods look up.
+#[derive(Debug, Clone)]
+pub(super) struct WalkPlan {
+    pub walk: Walk,
+    /// Its index among the program's steps.
+    pub step: usize,
+    /// For each phase, for each leg, the index of the place phase that ends
+    /// the swing a lift in this phase starts.
+    pub place_of: Vec<[usize; LEGS]>,
+    /// Time per cycle spent in recovery phases, s (0: a balanced gait).
+    pub recovery_per_cycle: f64,
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Plan {
+    pub stretches: Vec<Stretch>,
+    pub walks: Vec<WalkPlan>,
+    pub windows: Vec<WalkWindow>,
+    /// The settings the run starts with (those of the first walk).
+    pub first: Settings,
+    pub control_period: f64,
+    pub steps_per_period: u32,
+    pub legs: [LegGeometry; LEGS],
+    pub stance_height: f64,
+    /// Height of a foot's centre standing on the ground, m.
+    pub ground_z: f64,
+}
+
+/// The settings the run's physics is built with: those of its first walk.
+pub fn first_settings(program: &Program) -> &Settings {
+    program
+        .walks()
+        .next()
+        .map_or(&program.settings, |w| &w.settings)
+}
+
+/// The engine's physics settings from the program (those of its first walk).
+pub fn sim_settings(program: &Program) -> SimSettings {
+    let s = first_settings(program);
+    SimSettings {
+        dt: s.dt,
+        iterations: s.iterations,
+        erp: s.erp,
+        cfm: s.cfm,
+        mu: s.friction,
+        kp: s.kp,
+        ..SimSettings::default()
+    }
+}
+
+impl Plan {
+    pub fn new(program: &Program, robot: &Robot) -> Plan {
+        let first = first_settings(program).clone();
+        let control_period = first.control_period;
+        let periods = |s: f64| (s / control_period).round().max(0.0) as u64;
+        let mut stretches = vec![Stretch {
+            segment: Segment::Startup,
+            walk: None,
+            periods: periods(STARTUP_S),
+        }];
+        let mut walks = Vec::new();
+        let mut windows = Vec::new();
+        let mut t = STARTUP_S;
+        for (step, s) in program.steps.iter().enumerate() {
+            match s {
+                Step::Walk(w) => {
+                    let i = walks.len();
+                    stretches.push(Stretch {
+                        segment: Segment::Walk,
+                        walk: Some(i),
+                        periods: periods(w.duration()),
+                    });
+                    stretches.push(Stretch {
+                        segment: Segment::Settle,
+                        walk: Some(i),
+                        periods: periods(w.settings.settle),
+                    });
+                    let mut boundaries = vec![0.0];
+                    boundaries.extend(w.phases.iter().map(|p| p.end));
+                    windows.push(WalkWindow {
+                        gait: w.gait.clone(),
+                        start: t,
+                        cycle_time: w.cycle_time(),
+                        cycles: w.cycles,
+                        boundaries,
+                    });
+                    t += w.duration() + w.settings.settle;
+                    walks.push(WalkPlan {
+                        place_of: place_phases(w),
+                        recovery_per_cycle: w
+                            .phases
+                            .iter()
+                            .filter(|p| p.kind == PhaseKind::Recovery)
+                            .map(|p| p.duration())
+                            .sum(),
+                        walk: w.clone(),
+                        step,
+                    });
+                }
+                Step::Stand { seconds, .. } => {
+                    stretches.push(Stretch {
+                        segment: Segment::Stand,
+                        walk: None,
+                        periods: periods(*seconds),
+                    });
+                    t += seconds;
+                }
+            }
+        }
+        Plan {
+            stretches,
+            walks,
+            windows,
+            steps_per_period: first.steps_per_period(),
+            control_period,
+            first,
+            legs: std::array::from_fn(|i| robot.leg_geometry(i as u8 + 1)),
+            stance_height: robot.stance.trunk_height_m,
+            ground_z: robot.foot.radius_m,
+        }
+    }
+}
+
+/// For each phase, for each leg lifted in it, the index of the phase that
+/// puts it down (the check guarantees one exists in the cycle).
+fn place_phases(w: &Walk) -> Vec<[usize; LEGS]> {
+    let n = w.phases.len();
+    let mut out = vec![[n.saturating_sub(1); LEGS]; n];
+    let mut next = [n.saturating_sub(1); LEGS];
+    for k in (0..n).rev() {
+        for (leg, slot) in next.iter_mut().enumerate() {
+            if w.phases[k].legs[leg] == LegState::Place {
+                *slot = k;
+            }
+        }
+        out[k] = next;
+    }
+    out
+}

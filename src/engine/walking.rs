@@ -1,0 +1,183 @@
+//! Steps 7–9: footholds from forward kinematics, the walking controller's
+//! schedule of swings and the trunk's feed-forward motion, and inverse
+//! kinematics for the joint targets.
+
+use nalgebra::{Rotation2, Vector2, Vector3};
+
+use super::plan::{Plan, WalkPlan};
+use super::State;
+use crate::control::Swing;
+use crate::lang::{LegState, PhaseKind, Walk};
+use crate::robot::LEGS;
+
+fn rot2(yaw: f64) -> Rotation2<f64> {
+    Rotation2::new(yaw)
+}
+
+impl State {
+    /// Takes the trunk's current pose as its target and every foot's
+    /// current position as its foothold (all feet are down).
+    pub(super) fn capture_pose(&mut self, plan: &Plan) {
+        let p = self.model.trunk_position();
+        self.trunk_target = Vector3::new(p.x, p.y, plan.stance_height);
+        self.yaw_target = self.model.trunk_attitude()[2];
+        self.last_yaw = self.yaw_target;
+        for i in 0..LEGS {
+            self.land(plan, i);
+        }
+    }
+
+    /// Step 7: a foot's world position from the model's trunk pose and joint
+    /// angles (forward kinematics).
+    pub(super) fn foot_fk(&self, plan: &Plan, leg: usize) -> Vector3<f64> {
+        let q = self.model.joint_angles()[leg];
+        self.model.trunk_position() + self.model.trunk_rotation() * plan.legs[leg].forward(q)
+    }
+
+    /// A foot is down: its foothold is where kinematics puts it, on the
+    /// ground.
+    pub(super) fn land(&mut self, plan: &Plan, leg: usize) {
+        self.foothold[leg] = self.foot_fk(plan, leg);
+        self.foothold[leg].z = plan.ground_z;
+    }
+
+    /// Step 7: feet whose swing has ended are down.
+    pub(super) fn land_swings(&mut self, plan: &Plan) {
+        for leg in 0..LEGS {
+            if let Some(s) = self.swing[leg] {
+                if self.t >= s.t1 - 1e-9 {
+                    self.land(plan, leg);
+                    self.swing[leg] = None;
+                }
+            }
+        }
+    }
+
+    /// Steps 7–8 for walk `walk` at time `local` from its start: phase
+    /// entries, new swings, and the trunk's feed-forward motion. Returns the
+    /// phase index.
+    pub(super) fn schedule(&mut self, plan: &Plan, walk: usize, local: f64) -> usize {
+        let wp = &plan.walks[walk];
+        let w = &wp.walk;
+        let tc_len = w.cycle_time();
+        let cycle = ((local / tc_len).floor() as u32).min(w.cycles.saturating_sub(1));
+        let tc = local - f64::from(cycle) * tc_len;
+        let Some(mut ws) = self.walk else { return 0 };
+        if ws.cycle != cycle {
+            ws.cycle = cycle;
+            ws.phase = 0;
+            ws.cycle_yaw = self.yaw_target;
+            ws.swings += self.enter_phase(plan, wp, 0, cycle, ws.cycle_yaw);
+        }
+        while ws.phase + 1 < w.phases.len() && tc >= w.phases[ws.phase].end - 1e-9 {
+            ws.phase += 1;
+            ws.swings += self.enter_phase(plan, wp, ws.phase, cycle, ws.cycle_yaw);
+        }
+        let phase = &w.phases[ws.phase];
+        let s = &w.settings;
+        // The trunk's feed-forward motion: a standard gait's recovery phase
+        // pulls it by the stride (and turn); a balanced gait turns evenly.
+        if phase.kind == PhaseKind::Recovery && wp.recovery_per_cycle > 0.0 {
+            let f = plan.control_period / wp.recovery_per_cycle;
+            let advance =
+                rot2(ws.cycle_yaw) * Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride * f;
+            self.trunk_target.x += advance.x;
+            self.trunk_target.y += advance.y;
+            self.yaw_target += s.turn * f;
+        } else if wp.recovery_per_cycle == 0.0 && s.balance {
+            self.yaw_target += s.turn * plan.control_period / tc_len;
+        }
+        let phase_index = ws.phase;
+        self.walk = Some(ws);
+        phase_index
+    }
+
+    /// Entering phase `k` of cycle `cycle`: every leg it lifts starts its
+    /// swing. Returns how many legs it lifted.
+    fn enter_phase(
+        &mut self,
+        plan: &Plan,
+        wp: &WalkPlan,
+        k: usize,
+        cycle: u32,
+        cycle_yaw: f64,
+    ) -> u32 {
+        let w = &wp.walk;
+        let walk_start = self.t - self.k as f64 * plan.control_period;
+        let cycle_start = walk_start + f64::from(cycle) * w.cycle_time();
+        let mut lifted = 0;
+        for leg in 0..LEGS {
+            if w.phases[k].legs[leg] != LegState::Lift {
+                continue;
+            }
+            lifted += 1;
+            let from = match self.swing[leg].take() {
+                // Lifted again before touchdown was registered: from where it is.
+                Some(_) => self.foot_fk(plan, leg),
+                None => self.foothold[leg],
+            };
+            let st = w.steps[leg];
+            let d = rot2(cycle_yaw) * Vector2::new(st[0], st[1]);
+            let to = Vector3::new(from.x + d.x, from.y + d.y, plan.ground_z);
+            let place = wp.place_of[k][leg].min(w.phases.len() - 1);
+            self.swing[leg] = Some(Swing {
+                from,
+                to,
+                t0: cycle_start + w.phases[k].start,
+                t_place: cycle_start + w.phases[place].start,
+                t1: cycle_start + w.phases[place].end,
+                clearance: w.settings.clearance,
+            });
+        }
+        lifted
+    }
+
+    /// Step 9: joint targets for the feet's targets, against the level trunk
+    /// target pose. `walk`: the walk and phase number being walked, for the
+    /// report of a clamp. Returns whether some target had to be clamped.
+    pub(super) fn inverse_kinematics(&mut self, plan: &Plan, walk: Option<(usize, usize)>) -> bool {
+        let inv = rot2(-self.yaw_target);
+        let mut clamped = false;
+        for leg in 0..LEGS {
+            let world = match &self.swing[leg] {
+                Some(s) => s.at(self.t),
+                None => self.foothold[leg],
+            };
+            let rel = world - self.trunk_target;
+            let xy = inv * Vector2::new(rel.x, rel.y);
+            let local = Vector3::new(xy.x, xy.y, rel.z);
+            match plan.legs[leg].inverse(local) {
+                Ok(q) => self.targets[leg] = q,
+                Err(u) => {
+                    self.targets[leg] = u.clamped;
+                    clamped = true;
+                    if let (Some((i, phase_no)), Some(ws)) = (walk, self.walk.as_mut()) {
+                        if !ws.clamp_reported {
+                            ws.clamp_reported = true;
+                            let w = &plan.walks[i].walk;
+                            let span = w
+                                .phases
+                                .get(phase_no.wrapping_sub(1))
+                                .map_or(w.span, |p| p.span);
+                            self.report
+                                .clamps
+                                .push((leg + 1, span, u.reason.to_string()));
+                        }
+                    }
+                }
+            }
+        }
+        clamped
+    }
+
+    /// The push a walk's settings apply to the trunk at `local` s into it.
+    pub(super) fn push_force(&self, w: &Walk, local: f64) -> Option<Vector3<f64>> {
+        let s = &w.settings;
+        let active =
+            s.push > 0.0 && local >= s.push_at - 1e-9 && local < s.push_at + s.push_duration - 1e-9;
+        active.then(|| {
+            let dir = self.yaw_target + s.push_direction;
+            Vector3::new(dir.cos(), dir.sin(), 0.0) * s.push
+        })
+    }
+}
