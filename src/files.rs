@@ -97,28 +97,72 @@ pub fn write_atomic(
     overwrite: Overwrite,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), FileError> {
-    if overwrite == Overwrite::No && std::fs::symlink_metadata(path).is_ok() {
-        return Err(FileError::Exists);
-    }
-    let tmp = temporary_beside(path);
-    let result = (|| {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        write(&mut f)?;
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    let mut f = AtomicFile::create(path, overwrite)?;
+    write(&mut f)?;
+    f.commit()
+}
+
+/// An output written as it goes (a trace streamed through a long run) into
+/// a temporary file beside `path`, which [`AtomicFile::commit`] renames to
+/// `path`. Dropped without a commit, the temporary file is removed and
+/// `path` is left as it was.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    overwrite: Overwrite,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl AtomicFile {
+    pub fn create(path: &Path, overwrite: Overwrite) -> Result<AtomicFile, FileError> {
         if overwrite == Overwrite::No && std::fs::symlink_metadata(path).is_ok() {
-            return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+            return Err(FileError::Exists);
         }
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(if e.kind() == std::io::ErrorKind::AlreadyExists {
-            FileError::Exists
-        } else {
-            FileError::Io(e)
-        });
+        let tmp = temporary_beside(path);
+        let file = std::fs::File::create(&tmp)?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            overwrite,
+            file: Some(std::io::BufWriter::new(file)),
+        })
     }
-    Ok(())
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn commit(mut self) -> Result<(), FileError> {
+        let file = self.file.take().expect("not yet committed");
+        let result = (|| {
+            let file = file.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            if self.overwrite == Overwrite::No && std::fs::symlink_metadata(&self.path).is_ok() {
+                return Err(FileError::Exists);
+            }
+            std::fs::rename(&self.tmp, &self.path)?;
+            Ok(())
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("not yet committed").write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("not yet committed").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 fn temporary_beside(path: &Path) -> PathBuf {

@@ -136,6 +136,15 @@ impl TraceSink for Vec<TraceRow> {
     }
 }
 
+/// Several sinks, each handed every row.
+impl TraceSink for Vec<Box<dyn TraceSink>> {
+    fn row(&mut self, row: &TraceRow) {
+        for s in self.iter_mut() {
+            s.row(row);
+        }
+    }
+}
+
 /// A sink shared with its owner, who reads it after the run.
 impl<T: TraceSink> TraceSink for Rc<RefCell<T>> {
     fn row(&mut self, row: &TraceRow) {

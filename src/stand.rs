@@ -5,8 +5,8 @@ use serde::Serialize;
 use crate::robot::{Model, Robot, SimSettings};
 use crate::Error;
 
-/// Time after which the robot counts as settled, s.
-pub const SETTLE_S: f64 = 1.0;
+/// The settling time left out of the figures: the run's start-up.
+pub const SETTLE_S: f64 = crate::run::STARTUP_S;
 
 /// Trunk heights over a stand, mm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

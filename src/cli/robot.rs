@@ -5,7 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::{load_robot, print, write_file, RunArgs};
+use super::args::RunCmd;
+use super::{load_robot, print, write_file};
 use crate::hw::robot::ServoBus;
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
@@ -43,7 +44,7 @@ pub(super) fn robot_up(
     port: &str,
     robot: &Robot,
     engine: &engine::Engine,
-    args: &RunArgs,
+    args: &RunCmd,
 ) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();

@@ -179,6 +179,11 @@ impl Engine {
         self.st.last.as_ref()
     }
 
+    /// Where each walk sits in the run (for plots).
+    pub fn windows(&self) -> &[WalkWindow] {
+        &self.plan.windows
+    }
+
     /// The control period, s.
     pub fn control_period(&self) -> f64 {
         self.plan.control_period

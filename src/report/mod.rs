@@ -4,4 +4,4 @@ pub mod plot;
 pub mod table;
 pub mod trace;
 
-pub use table::{json, table};
+pub use table::{json, table, RunJson};

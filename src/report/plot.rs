@@ -7,7 +7,7 @@
 
 use plotters::prelude::*;
 
-use crate::run::{Segment, TraceRow, WalkWindow};
+use crate::run::{Segment, TraceRow, TraceSink, WalkWindow};
 
 const PANEL_W: u32 = 640;
 const PANEL_H: u32 = 300;
@@ -15,6 +15,144 @@ const PANEL_H: u32 = 300;
 const FEET_H: u32 = 160;
 /// The colour of a foot on the ground.
 pub const STANCE: RGBColor = RGBColor(60, 60, 60);
+
+/// Points kept of a walk's whole span: past this many, every other point
+/// goes and only every second row after it is kept (then every fourth, …),
+/// so a plot of any walk holds at most this many, evenly spaced. The middle
+/// cycle's panel keeps every row.
+pub const MAX_POINTS: usize = 8192;
+
+/// What a plot needs of a walk's trace row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotRow {
+    pub t: f64,
+    /// Walk number from 1.
+    pub walk: u16,
+    pub d_euc: f64,
+    pub contacts: [bool; 6],
+}
+
+impl From<&TraceRow> for PlotRow {
+    fn from(r: &TraceRow) -> PlotRow {
+        PlotRow {
+            t: r.t,
+            walk: r.walk,
+            d_euc: r.d_euc,
+            contacts: r.contacts,
+        }
+    }
+}
+
+/// A plot's points, collected as a trace sink while the run goes: memory
+/// stays bounded however long the walks are.
+#[derive(Debug, Clone)]
+pub struct Points {
+    windows: Vec<WalkWindow>,
+    walks: Vec<WalkPoints>,
+}
+
+#[derive(Debug, Clone, Default)]
+struct WalkPoints {
+    /// The whole walk, one row every `stride`.
+    whole: Vec<PlotRow>,
+    stride: u64,
+    seen: u64,
+    /// Every row of the middle cycle.
+    middle: Vec<PlotRow>,
+}
+
+impl Points {
+    pub fn new(windows: &[WalkWindow]) -> Points {
+        Points {
+            windows: windows.to_vec(),
+            walks: vec![
+                WalkPoints {
+                    stride: 1,
+                    ..WalkPoints::default()
+                };
+                windows.len()
+            ],
+        }
+    }
+
+    /// The points of a trace kept whole.
+    pub fn of_trace(rows: &[TraceRow], windows: &[WalkWindow]) -> Points {
+        let mut p = Points::new(windows);
+        for r in rows {
+            p.row(r);
+        }
+        p
+    }
+
+    /// The rows kept of walk `walk_no`'s whole span.
+    pub fn whole(&self, walk_no: u16) -> &[PlotRow] {
+        self.walks
+            .get(usize::from(walk_no).wrapping_sub(1))
+            .map_or(&[], |w| &w.whole)
+    }
+}
+
+impl TraceSink for Points {
+    fn row(&mut self, r: &TraceRow) {
+        let i = usize::from(r.walk).wrapping_sub(1);
+        let (Segment::Walk, Some(w), Some(p)) =
+            (r.segment, self.windows.get(i), self.walks.get_mut(i))
+        else {
+            return;
+        };
+        let row = PlotRow::from(r);
+        let (c0, c1) = middle_cycle(w);
+        let t = r.t - w.start;
+        if t >= c0 && t < c1 {
+            p.middle.push(row);
+        }
+        if p.seen % p.stride == 0 {
+            p.whole.push(row);
+            if p.whole.len() > MAX_POINTS {
+                let mut k = 0;
+                p.whole.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                p.stride *= 2;
+            }
+        }
+        p.seen += 1;
+    }
+}
+
+/// Most grey lines drawn across a whole walk's panel: a walk of more
+/// cycles than this shows only the start of every n-th cycle, so a long
+/// walk's plot is not mostly boundary lines.
+pub const MAX_BOUNDARIES: u32 = 200;
+
+/// The phase boundaries drawn across a whole walk, s from its start.
+fn whole_boundaries(w: &WalkWindow) -> Vec<f64> {
+    let per_cycle = w.boundaries.len() as u32;
+    if w.cycles.saturating_mul(per_cycle) <= MAX_BOUNDARIES {
+        return (0..w.cycles)
+            .flat_map(|c| {
+                w.boundaries
+                    .iter()
+                    .map(move |b| b + f64::from(c) * w.cycle_time)
+            })
+            .collect();
+    }
+    let every = w.cycles.div_ceil(MAX_BOUNDARIES);
+    (0..=w.cycles)
+        .step_by(every as usize)
+        .map(|c| f64::from(c) * w.cycle_time)
+        .collect()
+}
+
+/// The middle cycle of a walk, s from its start.
+fn middle_cycle(w: &WalkWindow) -> (f64, f64) {
+    let mid = w.cycles / 2;
+    (
+        f64::from(mid) * w.cycle_time,
+        f64::from(mid + 1) * w.cycle_time,
+    )
+}
 
 /// One stretch of time a foot spent on the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,14 +168,11 @@ pub struct Stance {
 /// segment, not the settle hold), between `t0` and `t1` s after the walk's
 /// `start`, with times from `t0`. A stretch runs from the first period its
 /// foot is down to the first it is up (or the span's last period).
-pub fn stances(rows: &[TraceRow], walk_no: u16, start: f64, t0: f64, t1: f64) -> Vec<Stance> {
+pub fn stances(rows: &[PlotRow], walk_no: u16, start: f64, t0: f64, t1: f64) -> Vec<Stance> {
     let mut out = Vec::new();
     let mut open: [Option<f64>; 6] = [None; 6];
     let mut last = 0.0;
-    for r in rows
-        .iter()
-        .filter(|r| r.walk == walk_no && r.segment == Segment::Walk)
-    {
+    for r in rows.iter().filter(|r| r.walk == walk_no) {
         let t = r.t - start;
         if t < t0 || t >= t1 {
             continue;
@@ -67,8 +202,15 @@ pub fn stances(rows: &[TraceRow], walk_no: u16, start: f64, t0: f64, t1: f64) ->
     out
 }
 
-/// Draws one row of two panels per walk into an SVG string.
+/// Draws one row of two panels per walk into an SVG string, from a whole
+/// trace.
 pub fn svg(rows: &[TraceRow], windows: &[WalkWindow]) -> Result<String, String> {
+    svg_of(&Points::of_trace(rows, windows))
+}
+
+/// Draws one row of two panels per walk into an SVG string.
+pub fn svg_of(points: &Points) -> Result<String, String> {
+    let windows = &points.windows;
     let mut text = String::new();
     {
         let height = (PANEL_H + FEET_H) * windows.len().max(1) as u32;
@@ -77,30 +219,20 @@ pub fn svg(rows: &[TraceRow], windows: &[WalkWindow]) -> Result<String, String> 
         let rows_of = root.split_evenly((windows.len().max(1), 2));
         for (i, w) in windows.iter().enumerate() {
             let walk_no = (i + 1) as u16;
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.walk == walk_no && r.segment == Segment::Walk && r.d_euc.is_finite())
-                .map(|r| (r.t - w.start, r.d_euc * 1e3))
-                .collect();
+            let kept = &points.walks[i];
+            let series = |rows: &[PlotRow], from: f64| -> Vec<(f64, f64)> {
+                rows.iter()
+                    .filter(|r| r.d_euc.is_finite())
+                    .map(|r| (r.t - w.start - from, r.d_euc * 1e3))
+                    .collect()
+            };
+            let pts = series(&kept.whole, 0.0);
             let total = w.cycle_time * f64::from(w.cycles);
-            let whole: Vec<f64> = (0..w.cycles)
-                .flat_map(|c| {
-                    w.boundaries
-                        .iter()
-                        .map(move |b| b + f64::from(c) * w.cycle_time)
-                })
-                .collect();
+            let whole = whole_boundaries(w);
             // The middle cycle, shown from its own start.
             let mid = w.cycles / 2;
-            let (c0, c1) = (
-                f64::from(mid) * w.cycle_time,
-                f64::from(mid + 1) * w.cycle_time,
-            );
-            let one: Vec<(f64, f64)> = pts
-                .iter()
-                .filter(|(t, _)| *t >= c0 && *t < c1)
-                .map(|(t, d)| (t - c0, *d))
-                .collect();
+            let (c0, c1) = middle_cycle(w);
+            let one = series(&kept.middle, c0);
             let (top, bottom) = rows_of[2 * i].split_vertically(PANEL_H);
             panel(
                 &top,
@@ -111,7 +243,7 @@ pub fn svg(rows: &[TraceRow], windows: &[WalkWindow]) -> Result<String, String> 
             )?;
             feet(
                 &bottom,
-                &stances(rows, walk_no, w.start, 0.0, total),
+                &stances(&kept.whole, walk_no, w.start, 0.0, total),
                 total,
                 &whole,
             )?;
@@ -125,7 +257,7 @@ pub fn svg(rows: &[TraceRow], windows: &[WalkWindow]) -> Result<String, String> 
             )?;
             feet(
                 &bottom,
-                &stances(rows, walk_no, w.start, c0, c1),
+                &stances(&kept.middle, walk_no, w.start, c0, c1),
                 w.cycle_time,
                 &w.boundaries,
             )?;
@@ -258,9 +390,25 @@ mod tests {
         ]
     }
 
+    fn window(cycles: u32) -> WalkWindow {
+        WalkWindow {
+            gait: "g".into(),
+            start: 10.0,
+            cycle_time: 0.5,
+            cycles,
+            boundaries: vec![0.0, 0.25, 0.5],
+        }
+    }
+
+    /// The walk rows of `trace()`, as the plot keeps them.
+    fn walk_rows() -> Vec<PlotRow> {
+        Points::of_trace(&trace(), &[window(1)]).whole(1).to_vec()
+    }
+
     #[test]
     fn stances_run_from_touchdown_to_lift() {
-        let s = stances(&trace(), 1, 10.0, 0.0, 1.0);
+        assert_eq!(walk_rows().len(), 5, "the settle row is not the walk's");
+        let s = stances(&walk_rows(), 1, 10.0, 0.0, 1.0);
         let leg1: Vec<(f64, f64)> = s
             .iter()
             .filter(|s| s.leg == 0)
@@ -272,23 +420,19 @@ mod tests {
         // The other five legs stood throughout: one stretch each.
         assert_eq!(s.len(), 2 + 5);
         // A window from 0.25 s: leg 1's second stretch only, from its start.
-        let later = stances(&trace(), 1, 10.0, 0.25, 1.0);
+        let later = stances(&walk_rows(), 1, 10.0, 0.25, 1.0);
         let first = later.iter().find(|s| s.leg == 0).unwrap();
         assert!((first.from - 0.05).abs() < 1e-9, "{first:?}");
-        assert!(stances(&trace(), 2, 10.0, 0.0, 1.0).is_empty(), "no walk 2");
+        assert!(
+            stances(&walk_rows(), 2, 10.0, 0.0, 1.0).is_empty(),
+            "no walk 2"
+        );
     }
 
     /// Every stretch is drawn as one bar, in both spans of the walk.
     #[test]
     fn the_svg_draws_a_bar_per_stance() {
-        let window = WalkWindow {
-            gait: "g".into(),
-            start: 10.0,
-            cycle_time: 0.5,
-            cycles: 1,
-            boundaries: vec![0.0, 0.25, 0.5],
-        };
-        let svg = svg(&trace(), &[window]).unwrap();
+        let svg = svg(&trace(), &[window(1)]).unwrap();
         let bars = svg.matches("fill=\"#3C3C3C\"").count();
         // Whole walk (0–0.5 s) and its one cycle (the same span): 7 each.
         assert_eq!(bars, 2 * 7, "{svg}");
@@ -297,5 +441,33 @@ mod tests {
             svg.contains("\nleg 1\n") && svg.contains("\nleg 6\n"),
             "lane labels"
         );
+    }
+
+    /// Issue 10, bug 17: a plot of a long walk kept every row. A walk of
+    /// 100,000 periods keeps at most MAX_POINTS of them, evenly spaced from
+    /// its first, and every row of its middle cycle.
+    #[test]
+    fn a_long_walk_keeps_a_bounded_evenly_spaced_share_of_its_rows() {
+        let period = 0.01;
+        let cycles = 2000; // 0.5 s each: 100,000 periods
+        let mut p = Points::new(&[window(cycles)]);
+        for k in 0..100_000u32 {
+            p.row(&row(10.0 + f64::from(k) * period, Segment::Walk, DOWN));
+        }
+        let whole = p.whole(1);
+        assert!(
+            whole.len() <= MAX_POINTS && whole.len() > MAX_POINTS / 2,
+            "{}",
+            whole.len()
+        );
+        let step = whole[1].t - whole[0].t;
+        assert!((whole[0].t - 10.0).abs() < 1e-9);
+        assert!(whole
+            .windows(2)
+            .all(|w| ((w[1].t - w[0].t) - step).abs() < 1e-6));
+        // 100,000 / 16 = 6,250 points at a stride of 16 periods.
+        assert!((step - 16.0 * period).abs() < 1e-6, "{step}");
+        // The middle cycle (cycle 1001, 50 periods) whole.
+        assert_eq!(p.walks[0].middle.len(), 50);
     }
 }

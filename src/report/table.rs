@@ -14,16 +14,28 @@ pub struct RunJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault: Option<String>,
     pub sim_time_s: f64,
+    /// Robot mode: the bus's traffic and the servos' readings.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<serde_json::Value>,
+}
+
+impl RunJson<'_> {
+    /// One line of JSON, without the newline.
+    pub fn to_line(&self) -> String {
+        // Plain data with string keys: serialising cannot fail.
+        serde_json::to_string(self).expect("metrics serialise")
+    }
 }
 
 pub fn json(walks: &[WalkMetrics], fell: bool, fault: Option<String>, sim_time_s: f64) -> String {
-    let j = RunJson {
+    RunJson {
         walks,
         fell,
         fault,
         sim_time_s,
-    };
-    serde_json::to_string(&j).expect("metrics serialise")
+        robot: None,
+    }
+    .to_line()
 }
 
 /// The paper's row for a gait name, if it is one of Table 2's.

@@ -223,7 +223,8 @@ fn the_tripods_footfall_diagram_has_six_stances_per_leg() {
     let r = run("gaits/tripod.gait", &[], true);
     let w = &r.windows[0];
     let total = w.cycle_time * f64::from(w.cycles);
-    let stances = gaitscript::report::plot::stances(&r.trace, 1, w.start, 0.0, total);
+    let points = gaitscript::report::plot::Points::of_trace(&r.trace, &r.windows);
+    let stances = gaitscript::report::plot::stances(points.whole(1), 1, w.start, 0.0, total);
     for leg in 0..6 {
         let n = stances.iter().filter(|s| s.leg == leg).count();
         assert_eq!(n, 6, "leg {}", leg + 1);

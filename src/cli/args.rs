@@ -1,0 +1,323 @@
+//! The command line as clap parses it: one `Args` struct per subcommand.
+//! What the values mean is checked where they are used (cli.rs and its
+//! rooms), once, into the types the commands take.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use clap::{Args, Parser, Subcommand};
+
+use super::robot::BusArgs;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "gait",
+    version,
+    about = "A gait scripting interpreter for six-legged robots, balanced by an ODE model",
+    after_help = "Exit codes: 0 success; 1 the gait program has errors or the walk failed; \
+                  2 usage, I/O, robot file or hardware error."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub(super) command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub(super) enum Command {
+    /// Check gait files: syntax, names, units, legs, support polygon and reach.
+    #[command(
+        after_help = "Examples:\n  gait check gaits/*.gait\n  gait check --phases gaits/tripod.gait\n\n\
+        Prints the diagnostics on stderr and one line per file. Exit code 0 when no file\n\
+        has errors (warnings allowed), 1 when one has, 2 when a file cannot be read."
+    )]
+    Check(CheckCmd),
+    /// Run a gait program on the simulated robot (or the real one) and print Table 2 per walk.
+    #[command(after_help = "Examples:\n  gait run gaits/tripod.gait\n  \
+        gait run gaits/tripod.gait --set kx=0.1 --json\n  \
+        gait run gaits/tripod.gait --trace tripod.csv --plot tripod.svg --profile\n\n\
+        The robot stands up, runs the program, and holds each walk's last stance for\n\
+        `settle` before measuring its distance. Exit code 1 when the gait file has\n\
+        errors or the simulated robot falls (the trace is still written), 2 for usage,\n\
+        I/O or hardware, and in robot mode (--robot PORT) for every fault: the bus, a servo,\n\
+        the IMU, the model falling, Ctrl-C (the servos hold, or go limp).\n\
+        JSON schema: see the README.")]
+    Run(RunCmd),
+    /// Run several gait programs and compare their walks, in Table 2's layout.
+    #[command(
+        after_help = "Examples:\n  gait compare gaits/tripod.gait gaits/standard-tripod.gait --paper\n  \
+        gait compare gaits/*.gait --write-baseline base.json\n  \
+        gait compare gaits/*.gait --baseline base.json --tolerance 2\n  \
+        gait compare shard-0.jsonl shard-1.jsonl      (merge `gait sweep --json` shards)\n\n\
+        With --baseline, exits 1 and names every metric that drifted past the tolerance."
+    )]
+    Compare(CompareCmd),
+    /// Run one gait file over every combination of some settings' values, in parallel.
+    #[command(
+        after_help = "Examples:\n  gait sweep gaits/tripod.gait --vary kx=0.02,0.05,0.1 --vary ky=0.02,0.05,0.1\n  \
+        gait sweep gaits/tripod.gait --vary stride=20mm..40mm/5 --json > stride.jsonl\n  \
+        gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --shard $SLURM_ARRAY_TASK_ID/8 --json > kx-$SLURM_ARRAY_TASK_ID.jsonl\n  \
+        gait compare kx-*.jsonl\n\n\
+        Variant k (from 0, the first --vary varying slowest) runs on shard k mod N.\n\
+        Every variant is checked before any runs: exit 1 if one has errors. A variant\n\
+        that falls is a result (FELL in the table, \"fell\" in its JSON), not a failure.\n\
+        JSON: one line per variant, {index, label, set, walks, fault?, error?}."
+    )]
+    Sweep(SweepCmd),
+    /// Explore and edit gaits at a prompt (or run a script piped to stdin).
+    #[command(
+        after_help = "Examples:\n  gait repl gaits/tripod.gait\n  gait repl < session.txt\n\n\
+        Type statements of the language, `walk GAIT N cycles`, or commands (`:help`).\n\
+        History is kept in $GAIT_HISTORY, else $XDG_DATA_HOME/gaitscript/history\n\
+        (~/.local/share/gaitscript/history). With stdin piped, the exit code is 1 if\n\
+        any input failed."
+    )]
+    Repl(ReplCmd),
+    /// Emulate the robot's AX-12 servo bus on a pseudo-terminal, to try robot mode.
+    #[command(
+        after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
+        gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
+        Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
+        corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
+        delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
+        overload, overheat, voltage (error bits), disappear (close the link), stuck\n\
+        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats."
+    )]
+    Emulate(EmulateCmd),
+    /// List the servos on the real robot's bus, against the robot file's servo map.
+    #[command(after_help = "Example:\n  gait servos --robot /dev/ttyUSB0\n\n\
+        Reads each mapped servo's control table (changing nothing): model, firmware,\n\
+        position (ticks and the joint's angle), supply voltage, temperature, torque.\n\
+        Exit code 2 when a servo does not answer, reports an error bit or is not an\n\
+        AX-12 or AX-18A; notes (a position outside the joint limits, a supply outside\n\
+        9..12.6 V, a servo at its temperature limit) do not change it.")]
+    Servos(ServosCmd),
+    /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
+    #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
+        JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
+        feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
+        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings),\n\
+        imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
+        Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
+    Stand(StandCmd),
+}
+
+/// `gait check`.
+#[derive(Debug, Args)]
+pub(super) struct CheckCmd {
+    /// Gait files to check.
+    #[arg(required = true, value_name = "FILE")]
+    pub(super) files: Vec<PathBuf>,
+    /// Also print each file's compiled phase table.
+    #[arg(long)]
+    pub(super) phases: bool,
+    /// Robot description (TOML) to check against, instead of the file's `robot`.
+    #[arg(long, value_name = "FILE")]
+    pub(super) robot: Option<PathBuf>,
+    /// Override a setting of every gait, e.g. --set stride=20mm (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+}
+
+/// `gait run`.
+#[derive(Debug, Args)]
+pub(super) struct RunCmd {
+    /// The gait program.
+    #[arg(value_name = "FILE")]
+    pub(super) file: PathBuf,
+    /// Override a setting of every gait, e.g. --set kx=0.1 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+    /// A robot description (a FILE.toml, instead of the file's `robot`), or the
+    /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
+    #[arg(long, value_name = "FILE.toml|PORT")]
+    pub(super) robot: Option<RobotArg>,
+    #[command(flatten)]
+    pub(super) bus: BusArgs,
+    /// Robot mode: on a fault, hold the last pose or turn the torque off.
+    #[arg(long, value_enum, default_value = "hold")]
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    /// Where the trunk's measured roll and pitch come from (step 1): none (the
+    /// model's own), sim (an IMU simulated on the model), or an MPU on Linux I2C,
+    /// mpu6050:/dev/i2c-N[@0xAA] or mpu9150:... (a build with --features mpu).
+    #[arg(long, value_name = "SOURCE", default_value = "none")]
+    pub(super) imu: crate::hw::imu::ImuSpec,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub(super) json: bool,
+    /// Write one CSV row per control period.
+    #[arg(long, value_name = "OUT.csv")]
+    pub(super) trace: Option<PathBuf>,
+    /// Write an SVG plot of the error over each walk and over one cycle, each
+    /// above a footfall diagram (when each foot was on the ground).
+    #[arg(long, value_name = "OUT.svg")]
+    pub(super) plot: Option<PathBuf>,
+    /// Print the time spent in collision, step, control and output.
+    #[arg(long)]
+    pub(super) profile: bool,
+}
+
+/// `gait compare`.
+#[derive(Debug, Args)]
+pub(super) struct CompareCmd {
+    /// Gait programs to run (each in its own simulation, in parallel), and
+    /// `gait sweep --json` outputs (.jsonl) to read, in variant order.
+    #[arg(required = true, value_name = "FILE")]
+    pub(super) files: Vec<PathBuf>,
+    /// Put the paper's measured Table 2 rows beside the simulated ones.
+    #[arg(long)]
+    pub(super) paper: bool,
+    /// Compare every metric with this stored baseline.
+    #[arg(long, value_name = "FILE")]
+    pub(super) baseline: Option<PathBuf>,
+    /// Store the walks as a baseline.
+    #[arg(long, value_name = "FILE")]
+    pub(super) write_baseline: Option<PathBuf>,
+    /// Allowed drift from the baseline, in percent of each metric.
+    #[arg(long, default_value_t = 5.0, value_name = "PCT")]
+    pub(super) tolerance: f64,
+    /// Print the walks as JSON (as `gait run --json`, all files together).
+    #[arg(long)]
+    pub(super) json: bool,
+    /// Order the walks by a metric, e.g. mean_error_mm (`-` first: descending;
+    /// walks that fell come last).
+    #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
+    pub(super) sort: Option<crate::compare::SortKey>,
+    /// Override a setting of every gait (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Robot description (TOML), instead of each file's `robot`.
+    #[arg(long, value_name = "FILE")]
+    pub(super) robot: Option<PathBuf>,
+}
+
+/// `gait sweep`.
+#[derive(Debug, Args)]
+pub(super) struct SweepCmd {
+    /// The gait program.
+    #[arg(value_name = "FILE")]
+    pub(super) file: PathBuf,
+    /// A setting and its values: NAME=V1,V2,... or NAME=FROM..TO/COUNT (repeatable).
+    #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
+    pub(super) vary: Vec<crate::sweep::Axis>,
+    /// Override a setting in every variant (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Robot description (TOML), instead of the file's `robot`.
+    #[arg(long, value_name = "FILE")]
+    pub(super) robot: Option<PathBuf>,
+    /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
+    #[arg(long, value_name = "I/N", default_value = "0/1")]
+    pub(super) shard: crate::sweep::Shard,
+    /// Runs at a time (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub(super) jobs: Option<usize>,
+    /// Order the table by a metric, e.g. mean_error_mm (`-` first: descending;
+    /// walks that fell come last). JSON lines stay in variant order.
+    #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
+    pub(super) sort: Option<crate::compare::SortKey>,
+    /// Print one JSON line per variant instead of the table.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// `gait repl`.
+#[derive(Debug, Args)]
+pub(super) struct ReplCmd {
+    /// Gait files whose gaits and groups to load first.
+    #[arg(value_name = "FILE")]
+    pub(super) files: Vec<PathBuf>,
+}
+
+/// `gait emulate`.
+#[derive(Debug, Args)]
+pub(super) struct EmulateCmd {
+    /// Where to put the link to the emulated bus (use it as --robot PORT).
+    #[arg(long, value_name = "PATH")]
+    pub(super) link: PathBuf,
+    /// A fault to inject (repeatable).
+    #[arg(long = "fault", value_name = "SPEC")]
+    pub(super) faults: Vec<String>,
+    /// Write statistics on exit: packets per instruction, bytes, checksum errors, and
+    /// per id the goals (count, min, max), angle limits, moving speed and torque state.
+    #[arg(long, value_name = "FILE.json")]
+    pub(super) stats: Option<PathBuf>,
+    /// Robot description whose servos to emulate (their ids and no-load speed).
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
+}
+
+/// `gait servos`.
+#[derive(Debug, Args)]
+pub(super) struct ServosCmd {
+    /// The serial PORT of the servo bus, e.g. /dev/ttyUSB0.
+    #[arg(long, value_name = "PORT")]
+    pub(super) robot: String,
+    /// Robot description whose servo map to check (the built-in hexapod by default).
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) bus: BusArgs,
+    /// Print one JSON object per servo, as an array.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// `gait stand`.
+#[derive(Debug, Args)]
+pub(super) struct StandCmd {
+    /// A robot description (FILE.toml; the built-in hexapod by default), or the
+    /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
+    #[arg(long, value_name = "FILE.toml|PORT")]
+    pub(super) robot: Option<RobotArg>,
+    /// Robot mode: the robot description whose servo map and stance to use
+    /// (the built-in hexapod by default).
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
+    /// Time to stand, in seconds.
+    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    pub(super) seconds: f64,
+    #[command(flatten)]
+    pub(super) bus: BusArgs,
+    /// Robot mode: on a fault, hold the last pose or turn the torque off.
+    #[arg(long, value_enum, default_value = "hold")]
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    /// Robot mode: an IMU to read while the robot holds its stance (as `gait
+    /// run --imu`), to check its mounting before a walk: standing level,
+    /// it should read about 0°.
+    #[arg(long, value_name = "SOURCE", default_value = "none")]
+    pub(super) imu: crate::hw::imu::ImuSpec,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// `--robot X`: a robot description when X names a `.toml` file, else the
+/// serial port of the real robot's servo bus (robot mode).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) enum RobotArg {
+    File(PathBuf),
+    Port(String),
+}
+
+impl FromStr for RobotArg {
+    type Err = std::convert::Infallible;
+
+    fn from_str(s: &str) -> Result<RobotArg, Self::Err> {
+        Ok(if s.ends_with(".toml") {
+            RobotArg::File(PathBuf::from(s))
+        } else {
+            RobotArg::Port(s.to_string())
+        })
+    }
+}
+
+impl RobotArg {
+    /// The description file and the port, whichever was given.
+    pub(super) fn split(arg: Option<RobotArg>) -> (Option<PathBuf>, Option<String>) {
+        match arg {
+            Some(RobotArg::File(f)) => (Some(f), None),
+            Some(RobotArg::Port(p)) => (None, Some(p)),
+            None => (None, None),
+        }
+    }
+}

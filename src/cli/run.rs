@@ -1,0 +1,267 @@
+//! `gait run`: check the file, build the engine (and, in robot mode, the
+//! link to the servos), run it with its outputs streaming, then report:
+//! warnings, the fault if any, Table 2 (or JSON), the profile.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use super::args::{RobotArg, RunCmd};
+use super::robot::{robot_up, sit_pose};
+use super::{compile, place, print};
+use crate::error::exit;
+use crate::files::{AtomicFile, Overwrite};
+use crate::hw::robot::ServoBus;
+use crate::lang;
+use crate::report::{self, plot::Points, trace::Csv, RunJson};
+use crate::run::{Outcome, Profile, RunReport};
+use crate::{engine, Error};
+
+type Link = Rc<RefCell<dyn ServoBus>>;
+
+pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
+    let (robot_file, port) = RobotArg::split(cmd.robot.clone());
+    let opts = lang::Options {
+        robot: robot_file,
+        overrides: cmd.set.clone(),
+    };
+    let (analysis, program) = compile(&cmd.file, &opts)?;
+    let wall = Instant::now();
+    let run_opts = engine::RunOptions {
+        trace: false,
+        profile: cmd.profile,
+    };
+    let mut engine = engine::Engine::new(&program, &analysis.robot, run_opts)?;
+    if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
+        engine.set_imu(imu);
+    }
+    let outputs = Outputs::attach(&mut engine, &cmd)?;
+    let link = match &port {
+        Some(port) => Some(robot_up(port, &analysis.robot, &engine, &cmd)?),
+        None => None,
+    };
+    if let Some(l) = &link {
+        let l = Rc::clone(l);
+        engine.set_hook(Box::new(move |targets| {
+            l.borrow_mut().period(targets).map(Some)
+        }));
+    }
+    let report = engine.run();
+    // Sit down and turn the torque off after a walk; after a fault, hold
+    // or turn it off. Reported after the results, which are never lost.
+    let shutdown = link.as_ref().map_or(Ok(()), |l| {
+        shut_down(&mut *l.borrow_mut(), &report, &analysis.robot)
+    });
+    let run_time = wall.elapsed();
+    let output_start = Instant::now();
+    let safe_pose = cmd.on_fault.outcome();
+    let fault = fault_message(&report, &analysis.sources, link.is_some(), safe_pose);
+    warn(&report, &analysis.sources);
+    // The outputs first: a trace ends at a fault, and is kept.
+    outputs.finish()?;
+    print(&results(&cmd, &report, fault.clone(), link.as_ref()))?;
+    if let Some(p) = &report.profile {
+        let output = output_start.elapsed();
+        eprint!("{}", profile_text(p, report.sim_time, run_time, output));
+        if let Some(l) = &link {
+            eprintln!("{}", l.borrow().bus_cost());
+        }
+    }
+    shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
+    match fault {
+        Some(f) => {
+            eprintln!("error: {f}");
+            let code = if link.is_some() || matches!(report.outcome, Outcome::Fault { .. }) {
+                exit::USAGE_IO_HARDWARE
+            } else {
+                exit::SCRIPT
+            };
+            Err(Error::Reported(code))
+        }
+        None => Ok(()),
+    }
+}
+
+fn shut_down(
+    link: &mut dyn ServoBus,
+    report: &RunReport,
+    robot: &crate::robot::Robot,
+) -> Result<(), String> {
+    if report.outcome != Outcome::Completed {
+        link.on_fault();
+        return Ok(());
+    }
+    let done = link.shut_down(&sit_pose(robot));
+    if done.is_err() {
+        link.on_fault();
+    }
+    done
+}
+
+/// `--trace` and `--plot`: sinks the engine hands every row to as the run
+/// goes, so memory does not grow with the walk.
+struct Outputs {
+    trace: Option<(std::path::PathBuf, Rc<RefCell<Csv<AtomicFile>>>)>,
+    plot: Option<(std::path::PathBuf, Rc<RefCell<Points>>)>,
+}
+
+impl Outputs {
+    fn attach(engine: &mut engine::Engine, cmd: &RunCmd) -> Result<Outputs, Error> {
+        let mut sinks: Vec<Box<dyn crate::run::TraceSink>> = Vec::new();
+        let trace = match &cmd.trace {
+            Some(path) => {
+                let file =
+                    AtomicFile::create(path, Overwrite::Yes).map_err(|e| file_error(path, e))?;
+                let csv = Rc::new(RefCell::new(Csv::new(file)));
+                sinks.push(Box::new(Rc::clone(&csv)));
+                Some((path.clone(), csv))
+            }
+            None => None,
+        };
+        let plot = cmd.plot.as_ref().map(|path| {
+            let points = Rc::new(RefCell::new(Points::new(engine.windows())));
+            sinks.push(Box::new(Rc::clone(&points)));
+            (path.clone(), points)
+        });
+        if !sinks.is_empty() {
+            engine.set_trace_sink(Box::new(sinks));
+        }
+        Ok(Outputs { trace, plot })
+    }
+
+    /// Writes what was collected: the trace renamed into place, the plot.
+    fn finish(self) -> Result<(), Error> {
+        if let Some((path, csv)) = self.trace {
+            let csv = Rc::try_unwrap(csv)
+                .map_err(|_| ())
+                .expect("the engine is gone")
+                .into_inner();
+            let file = csv.finish().map_err(|e| Error::Io {
+                path: path.clone(),
+                error: e,
+            })?;
+            file.commit().map_err(|e| file_error(&path, e))?;
+        }
+        if let Some((path, points)) = self.plot {
+            let svg = report::plot::svg_of(&points.borrow()).map_err(|e| Error::Io {
+                path: path.clone(),
+                error: std::io::Error::other(e),
+            })?;
+            crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(svg.as_bytes()))
+                .map_err(|e| file_error(&path, e))?;
+        }
+        Ok(())
+    }
+}
+
+fn file_error(path: &std::path::Path, e: crate::files::FileError) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        error: match e {
+            crate::files::FileError::Io(e) => e,
+            other => std::io::Error::other(other.to_string()),
+        },
+    }
+}
+
+/// The out-of-reach targets and chattering feet of the walks.
+fn warn(report: &RunReport, sources: &lang::Sources) {
+    for (leg, span, why) in &report.clamps {
+        eprintln!(
+            "warning: leg {leg}'s target was out of reach in the phase at {} and was clamped: {why}",
+            place(sources, *span)
+        );
+    }
+    for w in &report.walks {
+        if let Some(warning) = w.chatter_warning() {
+            eprintln!("{warning}");
+        }
+    }
+}
+
+/// Why the run stopped early, if it did. In robot mode every way a run can
+/// stop early is a fault of the robot: the servos were told to hold (or
+/// went limp).
+fn fault_message(
+    report: &RunReport,
+    sources: &lang::Sources,
+    robot_mode: bool,
+    safe_pose: &str,
+) -> Option<String> {
+    match &report.outcome {
+        Outcome::Completed => None,
+        Outcome::Fault { t, reason } => Some(if robot_mode {
+            format!("robot fault at t = {t:.2} s: {reason}; {safe_pose}")
+        } else {
+            format!("fault at t = {t:.2} s: {reason}")
+        }),
+        Outcome::Fell {
+            t, reason, span, ..
+        } => {
+            let at = span
+                .map(|s| format!(" in the phase at {}", place(sources, s)))
+                .unwrap_or_default();
+            Some(if robot_mode {
+                format!("robot fault at t = {t:.2} s: the model fell{at}: {reason}; {safe_pose}")
+            } else {
+                format!("the robot fell at t = {t:.2} s{at}: {reason}")
+            })
+        }
+    }
+}
+
+/// Table 2, or the JSON of `--json`.
+fn results(cmd: &RunCmd, report: &RunReport, fault: Option<String>, link: Option<&Link>) -> String {
+    if !cmd.json {
+        return report::table(&report.walks, false);
+    }
+    let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));
+    let j = RunJson {
+        walks: &report.walks,
+        fell: matches!(report.outcome, Outcome::Fell { .. }),
+        fault,
+        sim_time_s: report.sim_time,
+        robot,
+    };
+    j.to_line() + "\n"
+}
+
+/// `--profile`: time per stage, the real-time factor, peak memory.
+fn profile_text(p: &Profile, sim_time: f64, run_time: Duration, output: Duration) -> String {
+    let per = |d: Duration, n: u64| d.as_secs_f64() * 1e6 / n.max(1) as f64;
+    let total = run_time.as_secs_f64();
+    let other = run_time.saturating_sub(p.total());
+    let mut s = format!(
+        "profile: {sim_time:.2} s simulated in {total:.3} s wall, real-time factor {:.1}\n  \
+         collide {:>8.3} s  ({:.2} us/step)\n  \
+         step    {:>8.3} s  ({:.2} us/step)\n  \
+         power   {:>8.3} s  ({:.2} us/period: joint feedback, sampled once per period)\n  \
+         control {:>8.3} s  ({:.2} us/period)\n  \
+         trace   {:>8.3} s  (rows to --trace and --plot)\n  \
+         other   {:>8.3} s  (model build, IMU, servo bus, the rest of the loop)\n  \
+         output  {:>8.3} s\n",
+        sim_time / total,
+        p.collide.as_secs_f64(),
+        per(p.collide, p.physics_steps),
+        p.step.as_secs_f64(),
+        per(p.step, p.physics_steps),
+        p.power.as_secs_f64(),
+        per(p.power, p.periods),
+        p.control.as_secs_f64(),
+        per(p.control, p.periods),
+        p.trace.as_secs_f64(),
+        other.as_secs_f64(),
+        output.as_secs_f64()
+    );
+    if let Some(kb) = peak_memory_kb() {
+        s += &format!("  peak memory {:.1} MB\n", kb as f64 / 1024.0);
+    }
+    s
+}
+
+/// The process's peak resident memory (Linux's VmHWM), KiB.
+fn peak_memory_kb() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
