@@ -11,6 +11,7 @@ mod docs;
 mod imu;
 mod memory;
 mod phase_tables;
+mod profile;
 mod repl;
 mod repl_pty;
 mod robot_files;
