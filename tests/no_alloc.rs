@@ -1,6 +1,7 @@
 //! After start-up, the engine's tick allocates nothing: dhat's heap
 //! statistics see no new allocation in 1,000 control periods of the tripod
-//! walk, with the trace on. (ODE's own memory comes from C's malloc and its
+//! walk, with the trace streaming as CSV (as `--trace` does, to a sink that
+//! discards it here). (ODE's own memory comes from C's malloc and its
 //! step arena, which it reuses between steps; this counts Rust's heap.)
 //! The only test in this binary, so nothing else allocates meanwhile.
 use gaitscript::engine::{Engine, RunOptions};
@@ -19,11 +20,13 @@ fn a_thousand_control_periods_allocate_nothing() {
         &program,
         &a.robot,
         RunOptions {
-            trace: true,
+            trace: false,
             profile: false,
         },
     )
     .unwrap();
+    let csv = gaitscript::report::trace::Csv::new(std::io::sink());
+    engine.set_trace_sink(Box::new(csv));
     // Start-up (1 s) and the first half second of the walk: buffers warm.
     for _ in 0..150 {
         engine.period();

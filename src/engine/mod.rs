@@ -18,7 +18,7 @@
 //! 9. inverse kinematics for the 18 joint targets (out of reach: clamped,
 //!    counted, reported with the phase's span);
 //! 10. the targets drive the joint controllers for the period's physics
-//!    steps ([`physics`]);
+//!     steps ([`physics`]);
 //! 11. robot mode: the same targets to the servos (the hook).
 //!
 //! [`measure`] keeps each walk's Table 2 sums, the fall checks and the trace
