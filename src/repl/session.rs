@@ -1,0 +1,274 @@
+//! The session's state: its definitions, overrides and loaded files, and
+//! its last run. Inputs are checked as a whole program every time.
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use super::step::Stepper;
+use crate::engine::{Engine, Outcome, RunOptions, RunReport};
+use crate::lang::{self, ast, settings::SPECS, Program};
+use crate::report;
+
+/// One REPL session.
+pub struct Session {
+    /// Definitions typed here, keyed `gait NAME`, `group NAME`, `use PATH`.
+    pub(super) chunks: Vec<(String, String)>,
+    /// Settings typed here or `:set`, over every file and gait setting.
+    pub(super) overrides: BTreeMap<String, String>,
+    pub(super) loaded: Vec<PathBuf>,
+    pub(super) dir: PathBuf,
+    pub(super) last_walks: Vec<String>,
+    pub(super) last_program: Option<Program>,
+    pub(super) last_report: Option<RunReport>,
+    pub(super) stepper: Option<Stepper>,
+    pub(super) interrupt: Arc<AtomicBool>,
+    /// Names for completion, shared with the line editor.
+    names: Rc<RefCell<Vec<String>>>,
+    inputs: usize,
+}
+
+/// What executing one input did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Failed,
+    Quit,
+}
+
+impl Session {
+    pub fn new(dir: &Path, interrupt: Arc<AtomicBool>) -> Session {
+        Session {
+            chunks: Vec::new(),
+            overrides: BTreeMap::new(),
+            loaded: Vec::new(),
+            dir: dir.to_path_buf(),
+            last_walks: Vec::new(),
+            last_program: None,
+            last_report: None,
+            stepper: None,
+            interrupt,
+            names: Rc::new(RefCell::new(Vec::new())),
+            inputs: 0,
+        }
+    }
+
+    /// The names completion offers (keywords aside), shared with the line
+    /// editor.
+    pub fn names(&self) -> Rc<RefCell<Vec<String>>> {
+        Rc::clone(&self.names)
+    }
+
+    /// The session's definitions as gait source, followed by `statements`.
+    pub(super) fn source(&self, statements: &[String]) -> String {
+        let mut s = String::new();
+        for f in &self.loaded {
+            let _ = writeln!(s, "use \"{}\"", f.display());
+        }
+        for (_, text) in &self.chunks {
+            s.push_str(text);
+            s.push('\n');
+        }
+        for st in statements {
+            s.push_str(st);
+            s.push('\n');
+        }
+        s
+    }
+
+    fn options(&self) -> lang::Options {
+        lang::Options {
+            robot: None,
+            overrides: self
+                .overrides
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect(),
+        }
+    }
+
+    /// Checks the session with `statements`; prints diagnostics to `out`.
+    pub(super) fn analyze(
+        &mut self,
+        statements: &[String],
+        out: &mut String,
+    ) -> Option<lang::Analysis> {
+        match lang::analyze_text(
+            "<repl>",
+            &self.source(statements),
+            &self.dir,
+            &self.options(),
+        ) {
+            Ok(a) => {
+                out.push_str(&a.render());
+                let mut names: Vec<String> = SPECS.iter().map(|s| s.name.to_string()).collect();
+                if let Some(p) = &a.program {
+                    names.extend(p.walks().map(|w| w.gait.clone()));
+                }
+                names.extend(self.chunks.iter().filter_map(|(k, _)| {
+                    k.strip_prefix("gait ")
+                        .or_else(|| k.strip_prefix("group "))
+                        .map(String::from)
+                }));
+                *self.names.borrow_mut() = names;
+                Some(a)
+            }
+            Err(e) => {
+                let _ = writeln!(out, "error: {e}");
+                None
+            }
+        }
+    }
+
+    /// Executes one input (a statement, a block, or a command) and appends
+    /// what it prints to `out`.
+    pub fn execute(&mut self, input: &str, out: &mut String) -> Status {
+        let trimmed = input.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            return Status::Ok;
+        }
+        self.inputs += 1;
+        if let Some(cmd) = trimmed.strip_prefix(':') {
+            return self.command(cmd, out);
+        }
+        self.statements(input, out)
+    }
+
+    pub(super) fn statements(&mut self, input: &str, out: &mut String) -> Status {
+        let mut sources = lang::Sources::new();
+        let id = sources.add("<repl>", input);
+        let file = match lang::parse::parse(id, input) {
+            Ok(f) => f,
+            Err(d) => {
+                out.push_str(&d.render(&sources));
+                return Status::Failed;
+            }
+        };
+        let text = |span: lang::Span| input[span.start..span.end].to_string();
+        let saved = (self.chunks.clone(), self.overrides.clone());
+        let mut runs = Vec::new();
+        for item in &file.items {
+            match item {
+                ast::Item::Setting(s) => {
+                    let value = text(s.value.span);
+                    if let Err(d) = lang::Settings::default().apply(s, true) {
+                        out.push_str(&d.render(&sources));
+                        (self.chunks, self.overrides) = saved;
+                        return Status::Failed;
+                    }
+                    self.overrides.insert(s.name.node.clone(), value);
+                }
+                ast::Item::Gait(g) => self.define(format!("gait {}", g.name.node), text(g.span)),
+                ast::Item::Group(g) => self.define(format!("group {}", g.name.node), text(g.span)),
+                ast::Item::Use(u) => {
+                    self.define(format!("use {}", u.node), format!("use \"{}\"", u.node))
+                }
+                ast::Item::Walk(w) => runs.push(text(w.span)),
+                ast::Item::Stand(s) => runs.push(text(s.span)),
+                ast::Item::StrayPhase(p) => {
+                    let d = lang::Diagnostic::error(
+                        p.span,
+                        "a phase must be inside a `gait NAME { ... }` block",
+                    );
+                    out.push_str(&d.render(&sources));
+                    (self.chunks, self.overrides) = saved;
+                    return Status::Failed;
+                }
+            }
+        }
+        // The whole session must still check, or the input is taken back.
+        let Some(a) = self.analyze(&runs, out) else {
+            (self.chunks, self.overrides) = saved;
+            return Status::Failed;
+        };
+        if a.errors() > 0 {
+            (self.chunks, self.overrides) = saved;
+            return Status::Failed;
+        }
+        if runs.is_empty() {
+            let defined: Vec<String> = file
+                .items
+                .iter()
+                .filter_map(|i| match i {
+                    ast::Item::Gait(g) => Some(format!("gait {}", g.name.node)),
+                    ast::Item::Group(g) => Some(format!("group {}", g.name.node)),
+                    ast::Item::Setting(s) => {
+                        Some(format!("{} = {}", s.name.node, text(s.value.span)))
+                    }
+                    ast::Item::Use(u) => Some(format!("use \"{}\"", u.node)),
+                    _ => None,
+                })
+                .collect();
+            let _ = writeln!(out, "ok: {}", defined.join(", "));
+            return Status::Ok;
+        }
+        self.run(runs, a, out)
+    }
+
+    fn define(&mut self, key: String, text: String) {
+        match self.chunks.iter_mut().find(|(k, _)| *k == key) {
+            Some(slot) => slot.1 = text,
+            None => self.chunks.push((key, text)),
+        }
+    }
+
+    /// Runs a checked program to its end, or until Ctrl-C.
+    pub(super) fn run(
+        &mut self,
+        statements: Vec<String>,
+        a: lang::Analysis,
+        out: &mut String,
+    ) -> Status {
+        let Some(program) = a.program else {
+            return Status::Failed;
+        };
+        let mut engine = match Engine::new(
+            &program,
+            &a.robot,
+            RunOptions {
+                trace: true,
+                profile: false,
+            },
+        ) {
+            Ok(e) => e,
+            Err(e) => {
+                let _ = writeln!(out, "error: {e}");
+                return Status::Failed;
+            }
+        };
+        self.interrupt.store(false, Ordering::SeqCst);
+        let mut interrupted = false;
+        while !engine.finished() {
+            if self.interrupt.swap(false, Ordering::SeqCst) {
+                interrupted = true;
+                break;
+            }
+            engine.period();
+        }
+        let t = engine.time();
+        let report = engine.finish();
+        let mut status = Status::Ok;
+        if interrupted {
+            let _ = writeln!(out, "interrupted at t = {t:.2} s; the walk so far:");
+        }
+        out.push_str(&report::table(&report.walks, false));
+        for w in &report.walks {
+            if let Some(warning) = w.chatter_warning() {
+                let _ = writeln!(out, "{warning}");
+            }
+        }
+        if let Outcome::Fell { t, reason, .. } = &report.outcome {
+            let _ = writeln!(out, "error: the robot fell at t = {t:.2} s: {reason}");
+            status = Status::Failed;
+        }
+        self.last_walks = statements;
+        self.last_program = Some(program);
+        self.last_report = Some(report);
+        self.stepper = None;
+        status
+    }
+}
