@@ -5,8 +5,12 @@ use std::sync::Arc;
 
 use super::session::{Session, Status};
 use super::COMMANDS;
+use crate::files::{write_atomic, FileError, Overwrite};
 use crate::lang;
 use crate::report;
+
+/// The language's statements, which `:help` knows are not commands.
+const STATEMENTS: [&str; 7] = ["gait", "group", "walk", "stand", "use", "phase", "recovery"];
 
 /// Prints `error: MSG` and fails.
 pub(super) fn fail(out: &mut String, msg: impl std::fmt::Display) -> Status {
@@ -19,6 +23,19 @@ impl Session {
     pub(super) fn command(&mut self, cmd: &str, out: &mut String) -> Status {
         let (name, rest) = cmd.split_once(char::is_whitespace).unwrap_or((cmd, ""));
         let rest = rest.trim();
+        // `:save! FILE`, as in vim: replace FILE if it exists.
+        let (name, overwrite) = match name.strip_suffix('!') {
+            Some(n) if matches!(n, "save" | "plot" | "trace") => (n, Overwrite::Yes),
+            Some(n) => {
+                return fail(
+                    out,
+                    format!(
+                    "`:{n}!`: only `:save!`, `:plot!` and `:trace!` take a `!` (replace the file)"
+                ),
+                )
+            }
+            None => (name, Overwrite::No),
+        };
         match name {
             "quit" | "q" | "exit" => Status::Quit,
             "help" | "h" => {
@@ -32,8 +49,8 @@ impl Session {
             "run" => self.run_command(rest, out),
             "step" | "phase" | "back" => self.step(name, rest, out),
             "show" => self.show(rest, out),
-            "plot" | "trace" => self.write_output(name, rest, out),
-            "save" => self.save(rest, out),
+            "plot" | "trace" => self.write_output(name, rest, overwrite, out),
+            "save" => self.save(rest, overwrite, out),
             other => {
                 let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
                 let hint = lang::diagnostic::did_you_mean(other, known.iter().copied())
@@ -46,7 +63,10 @@ impl Session {
 
     /// `:reset`
     fn reset(&mut self, out: &mut String) -> Status {
-        *self = Session::new(&self.dir.clone(), Arc::clone(&self.interrupt));
+        // The line editor holds the names: keep them, emptied of the old
+        // session's, so that completion offers the new session's.
+        let names = self.names();
+        *self = Session::with_names(&self.dir.clone(), Arc::clone(&self.interrupt), names);
         let _ = writeln!(out, "ok: the session is empty");
         Status::Ok
     }
@@ -85,11 +105,17 @@ impl Session {
         }
     }
 
-    /// `:set NAME = VALUE`
+    /// `:set NAME = VALUE`, or `:set NAME VALUE` as in a file.
     fn set(&mut self, rest: &str, out: &mut String) -> Status {
-        let Some((n, v)) = rest.split_once('=') else {
+        let Some((n, v)) = rest
+            .split_once('=')
+            .or_else(|| rest.split_once(char::is_whitespace))
+        else {
             return fail(out, "`:set` takes NAME = VALUE, e.g. `:set kx = 0.1`");
         };
+        if n.trim().is_empty() || v.trim().is_empty() {
+            return fail(out, "`:set` takes NAME = VALUE, e.g. `:set kx = 0.1`");
+        }
         self.statements(&format!("{} {}", n.trim(), v.trim()), out)
     }
 
@@ -115,8 +141,14 @@ impl Session {
         }
     }
 
-    /// `:plot FILE.svg`, `:trace FILE.csv`
-    fn write_output(&mut self, name: &str, rest: &str, out: &mut String) -> Status {
+    /// `:plot FILE.svg`, `:trace FILE.csv` (`:plot!`, `:trace!` replace).
+    fn write_output(
+        &mut self,
+        name: &str,
+        rest: &str,
+        overwrite: Overwrite,
+        out: &mut String,
+    ) -> Status {
         let Some(r) = &self.last_report else {
             return fail(out, format!("nothing to {name} yet: run a walk first"));
         };
@@ -125,45 +157,61 @@ impl Session {
         }
         let path = self.dir.join(rest);
         let written = if name == "plot" {
-            report::plot::svg(&r.trace, &r.windows)
-                .and_then(|svg| std::fs::write(&path, svg).map_err(|e| e.to_string()))
-        } else {
-            std::fs::File::create(&path)
-                .and_then(|f| report::trace::write(&r.trace, &mut std::io::BufWriter::new(f)))
-                .map_err(|e| e.to_string())
-        };
-        match written {
-            Ok(()) => {
-                let _ = writeln!(out, "ok: wrote {rest}");
-                Status::Ok
+            match report::plot::svg(&r.trace, &r.windows) {
+                Ok(svg) => write_atomic(&path, overwrite, |w| w.write_all(svg.as_bytes())),
+                Err(e) => return fail(out, format!("cannot plot the last run: {e}")),
             }
-            Err(e) => fail(out, format!("cannot write `{rest}`: {e}")),
-        }
+        } else {
+            write_atomic(&path, overwrite, |mut w| {
+                report::trace::write(&r.trace, &mut w)
+            })
+        };
+        wrote(out, name, rest, written, "ok: wrote")
     }
 
-    /// `:save FILE`
-    fn save(&mut self, rest: &str, out: &mut String) -> Status {
+    /// `:save FILE` (`:save! FILE` replaces FILE).
+    fn save(&mut self, rest: &str, overwrite: Overwrite, out: &mut String) -> Status {
         if rest.is_empty() {
             return fail(out, "`:save` needs a file name");
         }
-        match std::fs::write(self.dir.join(rest), self.saved_file()) {
-            Ok(()) => {
-                let _ = writeln!(out, "ok: saved {rest}");
-                Status::Ok
+        let text = self.saved_file();
+        // The file must check as the session does, or it is not written.
+        match lang::analyze_text(rest, &text, &self.dir, &lang::Options::default()) {
+            Ok(a) if a.errors() == 0 => {}
+            Ok(a) => {
+                out.push_str(&a.render());
+                return fail(
+                    out,
+                    format!("`{rest}` not written: the saved session would not check"),
+                );
             }
-            Err(e) => fail(out, format!("cannot write `{rest}`: {e}")),
+            Err(e) => return fail(out, format!("`{rest}` not written: {e}")),
         }
+        let written = write_atomic(&self.dir.join(rest), overwrite, |w| {
+            w.write_all(text.as_bytes())
+        });
+        wrote(out, "save", rest, written, "ok: saved")
     }
+}
 
-    /// The session as a gait file: settings at file level, the definitions,
-    /// and the last run's walks.
-    pub fn saved_file(&self) -> String {
-        let mut s = String::from("# Saved from a gait repl session.\n");
-        for (k, v) in &self.overrides {
-            let _ = writeln!(s, "{k} {v}");
+/// Reports how writing `file` for `:name` went.
+fn wrote(
+    out: &mut String,
+    name: &str,
+    file: &str,
+    written: Result<(), FileError>,
+    ok: &str,
+) -> Status {
+    match written {
+        Ok(()) => {
+            let _ = writeln!(out, "{ok} {file}");
+            Status::Ok
         }
-        s.push_str(&self.source(&self.last_walks));
-        s
+        Err(FileError::Exists) => fail(
+            out,
+            format!("`{file}` already exists; `:{name}! {file}` replaces it"),
+        ),
+        Err(e) => fail(out, format!("cannot write `{file}`: {e}")),
     }
 }
 
@@ -173,7 +221,21 @@ fn help(topic: &str) -> String {
     if let Some((name, args, about)) = COMMANDS.iter().find(|c| &c.0[1..] == topic) {
         return format!("{name} {args}\n  {about}\n");
     }
-    let mut s = String::from(
+    let mut s = String::new();
+    if !topic.is_empty() {
+        let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
+        let _ = write!(s, "no command `:{topic}`");
+        if let Some(m) = lang::diagnostic::did_you_mean(topic, known.iter().copied()) {
+            let _ = write!(s, "; did you mean `:{m}`?");
+        } else if STATEMENTS.contains(&topic) {
+            let _ = write!(
+                s,
+                "; `{topic}` is a statement of the language (docs/LANGUAGE.md), typed as it is"
+            );
+        }
+        s.push('\n');
+    }
+    s.push_str(
         "Type gait statements (a `gait NAME { ... }` block may span lines), `walk GAIT N cycles`, or a command:\n",
     );
     for (name, args, about) in COMMANDS {

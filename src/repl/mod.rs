@@ -12,15 +12,19 @@
 //!
 //! Rooms: `session` (the state, statements and runs), `commands` (one
 //! function per `:command`), `step` (the paused simulation of `:step`,
-//! `:phase`, `:back`), `show` (`:show`), `editor` (the rustyline helper),
+//! `:phase`, `:back`), `show` (`:show`), `save` (`:save`'s gait file), `locate` (where a diagnostic points), `editor` (the rustyline helper),
 //! `term` (writing to the terminal).
 
 mod commands;
 mod editor;
+mod locate;
+mod save;
 mod session;
 mod show;
 mod step;
 mod term;
+#[cfg(test)]
+mod tests;
 
 use std::fmt::Write as _;
 use std::io::{BufRead, IsTerminal};
@@ -59,10 +63,18 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
     (
         ":plot",
         "FILE.svg",
-        "plot the last run's error and footfalls",
+        "plot the last run's error and footfalls (`:plot!` replaces the file)",
     ),
-    (":trace", "FILE.csv", "write the last run's trace"),
-    (":save", "FILE", "write the session as a gait file"),
+    (
+        ":trace",
+        "FILE.csv",
+        "write the last run's trace (`:trace!` replaces the file)",
+    ),
+    (
+        ":save",
+        "FILE",
+        "write the session as a gait file (`:save!` replaces FILE)",
+    ),
     (":reset", "", "forget every definition, setting and run"),
     (":help", "[CMD]", "list the commands, or explain one"),
     (":quit", "", "leave (Ctrl-D does too)"),

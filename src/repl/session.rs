@@ -9,6 +9,7 @@ use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use super::locate::{self, Entries};
 use super::step::Stepper;
 use crate::engine::{Engine, Outcome, RunOptions, RunReport};
 use crate::lang::{self, ast, settings::SPECS, Program};
@@ -30,6 +31,10 @@ pub struct Session {
     /// Names for completion, shared with the line editor.
     names: Rc<RefCell<Vec<String>>>,
     inputs: usize,
+    /// Control periods the last run ran: `:step` goes on from there.
+    pub(super) position: u64,
+    /// Test hook: a run stops after this many periods, as at Ctrl-C.
+    interrupt_after: Option<u64>,
 }
 
 /// What executing one input did.
@@ -42,7 +47,16 @@ pub enum Status {
 
 impl Session {
     pub fn new(dir: &Path, interrupt: Arc<AtomicBool>) -> Session {
-        Session {
+        Session::with_names(dir, interrupt, Rc::default())
+    }
+
+    /// A new session that writes its completion names into `names`.
+    pub(super) fn with_names(
+        dir: &Path,
+        interrupt: Arc<AtomicBool>,
+        names: Rc<RefCell<Vec<String>>>,
+    ) -> Session {
+        let s = Session {
             chunks: Vec::new(),
             overrides: BTreeMap::new(),
             loaded: Vec::new(),
@@ -52,9 +66,13 @@ impl Session {
             last_report: None,
             stepper: None,
             interrupt,
-            names: Rc::new(RefCell::new(Vec::new())),
+            names,
             inputs: 0,
-        }
+            position: 0,
+            interrupt_after: None,
+        };
+        s.update_names();
+        s
     }
 
     /// The names completion offers (keywords aside), shared with the line
@@ -63,21 +81,70 @@ impl Session {
         Rc::clone(&self.names)
     }
 
+    /// The session's definitions as gait source, followed by `statements`,
+    /// each part named for diagnostics.
+    pub(super) fn entries(&self, statements: &[String]) -> Entries {
+        let mut e = Entries::default();
+        for f in &self.loaded {
+            let shown = f.strip_prefix(&self.dir).unwrap_or(f);
+            e.push(
+                format!("<:load {}>", shown.display()),
+                &format!("use \"{}\"", f.display()),
+            );
+        }
+        for (key, text) in &self.chunks {
+            e.push(format!("<{key}>"), text);
+        }
+        if !statements.is_empty() {
+            e.push(locate::INPUT.into(), &statements.join("\n"));
+        }
+        e
+    }
+
     /// The session's definitions as gait source, followed by `statements`.
     pub(super) fn source(&self, statements: &[String]) -> String {
-        let mut s = String::new();
-        for f in &self.loaded {
-            let _ = writeln!(s, "use \"{}\"", f.display());
+        self.entries(statements).text
+    }
+
+    /// Every gait the session knows, by the file it is defined in (`None`:
+    /// typed here), in the order they are defined.
+    pub(super) fn gaits_by_file(&self) -> Vec<(Option<PathBuf>, Vec<String>)> {
+        let mut sources = lang::Sources::new();
+        let (loaded, _) =
+            lang::load::load_text(locate::WHOLE, &self.source(&[]), &self.dir, &mut sources);
+        loaded
+            .modules
+            .iter()
+            .enumerate()
+            .map(|(m, module)| {
+                let file = (m > 0).then(|| sources.path(module.file).to_path_buf());
+                let gaits = module
+                    .ast
+                    .items
+                    .iter()
+                    .filter_map(|i| match i {
+                        ast::Item::Gait(g) => Some(g.name.node.clone()),
+                        _ => None,
+                    })
+                    .collect();
+                (file, gaits)
+            })
+            .collect()
+    }
+
+    /// Recomputes the names completion offers: settings, groups typed
+    /// here, and every gait, the loaded files' too.
+    pub(super) fn update_names(&self) {
+        let mut names: Vec<String> = SPECS.iter().map(|s| s.name.to_string()).collect();
+        names.extend(
+            self.chunks
+                .iter()
+                .filter_map(|(k, _)| k.strip_prefix("group ").map(String::from)),
+        );
+        for (_, gaits) in self.gaits_by_file() {
+            names.extend(gaits);
         }
-        for (_, text) in &self.chunks {
-            s.push_str(text);
-            s.push('\n');
-        }
-        for st in statements {
-            s.push_str(st);
-            s.push('\n');
-        }
-        s
+        *self.names.borrow_mut() = names;
     }
 
     fn options(&self) -> lang::Options {
@@ -97,24 +164,11 @@ impl Session {
         statements: &[String],
         out: &mut String,
     ) -> Option<lang::Analysis> {
-        match lang::analyze_text(
-            "<repl>",
-            &self.source(statements),
-            &self.dir,
-            &self.options(),
-        ) {
+        let entries = self.entries(statements);
+        match lang::analyze_text(locate::WHOLE, &entries.text, &self.dir, &self.options()) {
             Ok(a) => {
-                out.push_str(&a.render());
-                let mut names: Vec<String> = SPECS.iter().map(|s| s.name.to_string()).collect();
-                if let Some(p) = &a.program {
-                    names.extend(p.walks().map(|w| w.gait.clone()));
-                }
-                names.extend(self.chunks.iter().filter_map(|(k, _)| {
-                    k.strip_prefix("gait ")
-                        .or_else(|| k.strip_prefix("group "))
-                        .map(String::from)
-                }));
-                *self.names.borrow_mut() = names;
+                out.push_str(&entries.render(&a));
+                self.update_names();
                 Some(a)
             }
             Err(e) => {
@@ -140,7 +194,7 @@ impl Session {
 
     pub(super) fn statements(&mut self, input: &str, out: &mut String) -> Status {
         let mut sources = lang::Sources::new();
-        let id = sources.add("<repl>", input);
+        let id = sources.add(locate::INPUT, input);
         let file = match lang::parse::parse(id, input) {
             Ok(f) => f,
             Err(d) => {
@@ -243,13 +297,16 @@ impl Session {
         self.interrupt.store(false, Ordering::SeqCst);
         let mut interrupted = false;
         while !engine.finished() {
-            if self.interrupt.swap(false, Ordering::SeqCst) {
+            if self.interrupt.swap(false, Ordering::SeqCst)
+                || self.interrupt_after.is_some_and(|n| engine.periods() >= n)
+            {
                 interrupted = true;
                 break;
             }
             engine.period();
         }
         let t = engine.time();
+        self.position = engine.periods();
         let report = engine.finish();
         let mut status = Status::Ok;
         if interrupted {
@@ -270,5 +327,12 @@ impl Session {
         self.last_report = Some(report);
         self.stepper = None;
         status
+    }
+
+    /// Test hook: every run stops after `periods` control periods, as if
+    /// Ctrl-C were pressed then.
+    #[cfg(test)]
+    pub(super) fn interrupt_after(&mut self, periods: u64) {
+        self.interrupt_after = Some(periods);
     }
 }

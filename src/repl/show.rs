@@ -85,23 +85,26 @@ impl Session {
         Status::Ok
     }
 
+    /// The gaits typed here, then those of each loaded file (and of the
+    /// files they use).
     fn show_gaits(&self, out: &mut String) {
-        let gaits: Vec<&str> = self
-            .chunks
-            .iter()
-            .filter_map(|(k, _)| k.strip_prefix("gait "))
-            .collect();
-        let _ = writeln!(
-            out,
-            "gaits defined here: {}",
+        let list = |gaits: &[String]| {
             if gaits.is_empty() {
-                "none".into()
+                "none".to_string()
             } else {
                 gaits.join(", ")
             }
-        );
-        for f in &self.loaded {
-            let _ = writeln!(out, "loaded: {}", f.display());
+        };
+        for (file, gaits) in self.gaits_by_file() {
+            match file {
+                None => {
+                    let _ = writeln!(out, "gaits defined here: {}", list(&gaits));
+                }
+                Some(f) => {
+                    let shown = f.strip_prefix(&self.dir).unwrap_or(&f);
+                    let _ = writeln!(out, "gaits of {}: {}", shown.display(), list(&gaits));
+                }
+            }
         }
     }
 
@@ -120,11 +123,19 @@ impl Session {
                     mm(r.cog[1])
                 );
             }
+            "polygon" if !r.centroid[0].is_finite() || !r.d_euc.is_finite() => {
+                let down = r.contacts.iter().filter(|&&c| c).count();
+                let _ = writeln!(
+                    out,
+                    "t = {:.3} s: no support polygon yet ({down} feet down), so no CoG error",
+                    r.t
+                );
+            }
             "polygon" => {
                 let _ = writeln!(
                     out,
-                    "t = {:.3} s: support centroid ({:.1}, {:.1}) mm, CoG error ({:.1}, {:.1}) mm, d_euc {:.2} mm, margin {:.1} mm",
-                    r.t, mm(r.centroid[0]), mm(r.centroid[1]), mm(r.d[0]), mm(r.d[1]), mm(r.d_euc), mm(r.margin)
+                    "t = {:.3} s: support centroid ({:.1}, {:.1}) mm, CoG error ({:.1}, {:.1}) mm, {}, margin {:.1} mm",
+                    r.t, mm(r.centroid[0]), mm(r.centroid[1]), mm(r.d[0]), mm(r.d[1]), super::step::d_euc(&r), mm(r.margin)
                 );
             }
             "contacts" => {

@@ -1,7 +1,11 @@
-//! The paused simulation of `:step`, `:phase` and `:back`.
+//! The paused simulation of `:step`, `:phase` and `:back`. It goes on from
+//! where the last run stopped (the end of the run, or where Ctrl-C stopped
+//! it): runs are deterministic, so replaying the run's periods gives its
+//! state, and `:back` replays from the start to a phase boundary.
 
 use std::fmt::Write as _;
 
+use super::commands::fail;
 use super::session::{Session, Status};
 use crate::engine::{Engine, RunOptions, TraceRow};
 use crate::lang::Program;
@@ -20,108 +24,129 @@ fn key_of(row: &TraceRow) -> (u8, u16, u16) {
     (row.segment, row.walk, row.phase)
 }
 
-impl Session {
-    pub(super) fn step(&mut self, name: &str, rest: &str, out: &mut String) -> Status {
-        if self.stepper.is_none() {
-            let Some(program) = self.last_program.clone() else {
-                let _ = writeln!(out, "error: nothing to step through yet: run a walk first");
-                return Status::Failed;
-            };
-            let Some(a) = self.analyze(&self.last_walks.clone(), out) else {
-                return Status::Failed;
-            };
-            match Engine::new(&program, &a.robot, RunOptions::default()) {
-                Ok(engine) => {
-                    self.stepper = Some(Stepper {
-                        program,
-                        robot: a.robot,
-                        engine,
-                        boundaries: vec![0],
-                        key: (0, 0, 0),
-                    })
-                }
-                Err(e) => {
-                    let _ = writeln!(out, "error: {e}");
-                    return Status::Failed;
-                }
+impl Stepper {
+    fn new(program: Program, robot: crate::robot::Robot) -> Result<Stepper, String> {
+        let engine =
+            Engine::new(&program, &robot, RunOptions::default()).map_err(|e| e.to_string())?;
+        Ok(Stepper {
+            program,
+            robot,
+            engine,
+            boundaries: vec![0],
+            key: (0, 0, 0),
+        })
+    }
+
+    /// One control period, noting where a phase begins.
+    fn advance(&mut self) {
+        if self.engine.finished() {
+            return;
+        }
+        self.engine.period();
+        if let Some(row) = self.engine.last() {
+            let key = key_of(row);
+            if key != self.key {
+                self.key = key;
+                self.boundaries.push(self.engine.periods() - 1);
             }
         }
-        let s = self.stepper.as_mut().expect("made above");
-        match name {
-            "step" => {
-                let n: u64 = match rest.parse() {
-                    Ok(n) => n,
-                    Err(_) if rest.is_empty() => 1,
-                    Err(_) => {
-                        let _ = writeln!(
-                            out,
-                            "error: `:step` takes a number of control periods, got `{rest}`"
-                        );
-                        return Status::Failed;
-                    }
-                };
-                for _ in 0..n {
-                    advance(s);
-                }
+    }
+
+    /// Runs until `periods` control periods have run, or the run ends.
+    fn advance_to(&mut self, periods: u64) {
+        while self.engine.periods() < periods && !self.engine.finished() {
+            self.advance();
+        }
+    }
+
+    /// Back to where the current phase began; if we are at that very period
+    /// already, to where the phase before it began. The state shown after n
+    /// periods is that of period n - 1.
+    fn back(&mut self) -> Result<(), String> {
+        let shown = self.engine.periods().saturating_sub(1);
+        let before = |b: u64| self.boundaries.iter().rev().copied().find(|&x| x <= b);
+        let start = before(shown).unwrap_or(0);
+        let target = if start == shown {
+            before(start.saturating_sub(1))
+                .filter(|_| start > 0)
+                .unwrap_or(0)
+        } else {
+            start
+        };
+        *self = Stepper::new(self.program.clone(), self.robot.clone())?;
+        self.advance_to(target + 1);
+        Ok(())
+    }
+}
+
+impl Session {
+    /// `:step [N]`, `:phase`, `:back`.
+    pub(super) fn step(&mut self, name: &str, rest: &str, out: &mut String) -> Status {
+        let n: u64 = match (name, rest.parse()) {
+            ("step", Ok(n)) => n,
+            ("step", Err(_)) if !rest.is_empty() => {
+                return fail(
+                    out,
+                    format!("`:step` takes a number of control periods, got `{rest}`"),
+                )
             }
+            _ => 1,
+        };
+        if self.stepper.is_none() {
+            match self.start_stepper(out) {
+                Some(s) => self.stepper = Some(s),
+                None => return Status::Failed,
+            }
+        }
+        let Some(s) = self.stepper.as_mut() else {
+            return Status::Failed;
+        };
+        let at_end = s.engine.finished();
+        match name {
+            "step" => s.advance_to(s.engine.periods() + n),
             "phase" => {
                 let start = s.boundaries.len();
                 while !s.engine.finished() && s.boundaries.len() == start {
-                    advance(s);
+                    s.advance();
                 }
             }
             _ => {
-                // Back to where the current phase began; if we are at that
-                // very period already, to where the phase before it began.
-                // The state shown after n periods is that of period n - 1.
-                let shown = s.engine.periods().saturating_sub(1);
-                let start = s
-                    .boundaries
-                    .iter()
-                    .rev()
-                    .copied()
-                    .find(|&b| b <= shown)
-                    .unwrap_or(0);
-                let target = if start == shown {
-                    s.boundaries
-                        .iter()
-                        .rev()
-                        .copied()
-                        .find(|&b| b < start)
-                        .unwrap_or(0)
-                } else {
-                    start
-                };
-                let Ok(engine) = Engine::new(&s.program, &s.robot, RunOptions::default()) else {
-                    return Status::Failed;
-                };
-                s.engine = engine;
-                s.boundaries = vec![0];
-                s.key = (0, 0, 0);
-                while s.engine.periods() < target + 1 {
-                    advance(s);
+                if let Err(e) = s.back() {
+                    return fail(out, e);
                 }
             }
         }
         out.push_str(&state_line(&s.engine));
+        if at_end && name != "back" {
+            let _ = writeln!(
+                out,
+                "the run is over: `:back` returns to the phase before, `:run` walks again"
+            );
+        }
         Status::Ok
     }
-}
 
-fn advance(s: &mut Stepper) {
-    if s.engine.finished() {
-        return;
-    }
-    s.engine.period();
-    if let Some(row) = s.engine.last() {
-        let key = key_of(row);
-        if key != s.key {
-            s.key = key;
-            s.boundaries.push(s.engine.periods() - 1);
+    /// A paused simulation of the last run, where that run stopped.
+    fn start_stepper(&mut self, out: &mut String) -> Option<Stepper> {
+        let Some(program) = self.last_program.clone() else {
+            fail(out, "nothing to step through yet: run a walk first");
+            return None;
+        };
+        let a = self.analyze(&self.last_walks.clone(), out)?;
+        match Stepper::new(program, a.robot) {
+            Ok(mut s) => {
+                s.advance_to(self.position);
+                Some(s)
+            }
+            Err(e) => {
+                fail(out, e);
+                None
+            }
         }
     }
 }
 
+/// The simulation's state in a line: time, segment, phase, feet, error.
 fn state_line(e: &Engine) -> String {
     let Some(r) = e.last() else {
         return "not started\n".into();
@@ -133,7 +158,7 @@ fn state_line(e: &Engine) -> String {
         .map(|&c| if c { '1' } else { '0' })
         .collect();
     let mut s = format!(
-        "t = {:.3} s, {}{}, feet {contacts}, d_euc {:.2} mm",
+        "t = {:.3} s, {}{}, feet {contacts}, {}",
         r.t,
         SEGMENTS[usize::from(r.segment.min(3))],
         if r.segment == 1 {
@@ -141,11 +166,20 @@ fn state_line(e: &Engine) -> String {
         } else {
             String::new()
         },
-        r.d_euc * 1e3
+        d_euc(r)
     );
     if e.finished() {
         s += " (end of the run)";
     }
     s.push('\n');
     s
+}
+
+/// `d_euc 3.21 mm`, or why there is none yet.
+pub(super) fn d_euc(r: &TraceRow) -> String {
+    if r.d_euc.is_finite() {
+        format!("d_euc {:.2} mm", r.d_euc * 1e3)
+    } else {
+        "no support polygon yet (d_euc not defined)".into()
+    }
 }

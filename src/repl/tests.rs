@@ -1,0 +1,321 @@
+//! The session without a terminal: each test drives a [`Session`] as the
+//! prompt would and checks what it printed and what it left behind.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use rustyline::completion::Completer;
+use rustyline::history::DefaultHistory;
+
+use super::editor::ReplHelper;
+use super::{Session, Status};
+use crate::engine::{self, RunOptions};
+use crate::lang;
+use crate::metrics::WalkMetrics;
+
+/// A tripod of 4 phases of one transition each: 2 s a cycle, 10 mm/s.
+const TRI: &str = "gait tri {\n  stride 20 mm\n  phase 1-5-3\n  phase 1n-5n-3n\n  phase 6-2-4\n  phase 6n-2n-4n\n}\n";
+
+/// A file of its own settings and groups, for `:load`.
+const LOADED: &str = "stride 20 mm\nclearance 30 mm\ngroup right = 1-5-3\n\
+    gait lg {\n  phase right\n  phase right.n\n  phase 6-2-4\n  phase 6n-2n-4n\n}\n";
+
+fn session(dir: &Path) -> Session {
+    Session::new(dir, Arc::new(AtomicBool::new(false)))
+}
+
+/// Executes `input`; returns its status and what it printed.
+fn exec(s: &mut Session, input: &str) -> (Status, String) {
+    let mut out = String::new();
+    let status = s.execute(input, &mut out);
+    (status, out)
+}
+
+/// Executes `input` and asserts that it succeeded.
+fn ok(s: &mut Session, input: &str) -> String {
+    let (status, out) = exec(s, input);
+    assert_eq!(status, Status::Ok, "`{input}` failed:\n{out}");
+    out
+}
+
+/// A walk's metrics without the name of the file its gait came from (the
+/// session's `<repl>` against the saved file's path): every number.
+fn numbers(walks: &[WalkMetrics]) -> Vec<WalkMetrics> {
+    walks
+        .iter()
+        .map(|w| WalkMetrics {
+            file: String::new(),
+            ..w.clone()
+        })
+        .collect()
+}
+
+// Issue 10, bug 2: `:set stride = 25 mm` went to the saved file's file
+// level, where the gait's own `stride 20 mm` won: the file walked 8.41 mm/s
+// where the session had walked 10.59.
+#[test]
+fn a_saved_session_walks_bit_for_bit_as_the_session_did() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("loaded.gait"), LOADED).unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, ":load loaded.gait");
+    ok(&mut s, TRI);
+    ok(&mut s, ":set stride = 25 mm");
+    ok(&mut s, "kx 0.1");
+    ok(&mut s, "walk tri 1 cycle; walk lg 1 cycle");
+    ok(&mut s, ":save saved.gait");
+    let session_walks = numbers(&s.last_report.as_ref().unwrap().walks);
+    assert_eq!(session_walks.len(), 2);
+    // The overrides made a difference: 25 mm a cycle of 2 s is 12.5 mm/s.
+    assert_eq!(session_walks[0].nominal_velocity_mm_s, 12.5);
+
+    let a = lang::analyze_file(&dir.path().join("saved.gait"), &lang::Options::default()).unwrap();
+    assert_eq!(a.errors(), 0, "{}", a.render());
+    assert_eq!(a.warnings(), 0, "{}", a.render());
+    let program = a.program.unwrap();
+    let opts = RunOptions {
+        trace: true,
+        profile: false,
+    };
+    let report = engine::run(&program, &a.robot, opts).unwrap();
+    // Exactly equal: the simulation is deterministic, so the same program
+    // walks the same to the last bit.
+    assert_eq!(numbers(&report.walks), session_walks);
+}
+
+// Issue 10, bug 15: `:save FILE` replaced an existing file without a word.
+#[test]
+fn save_refuses_an_existing_file_unless_asked_with_a_bang() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("tripod.gait");
+    let tripod = std::fs::read_to_string("gaits/tripod.gait").unwrap();
+    std::fs::write(&target, &tripod).unwrap();
+    let mut s = session(dir.path());
+    let (status, out) = exec(&mut s, ":save tripod.gait");
+    assert_eq!(status, Status::Failed);
+    assert_eq!(
+        out,
+        "error: `tripod.gait` already exists; `:save! tripod.gait` replaces it\n"
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), tripod);
+    assert_eq!(ok(&mut s, ":save! tripod.gait"), "ok: saved tripod.gait\n");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), s.saved_file());
+    // Nothing but the file itself: the temporary was renamed onto it.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    let (status, out) = exec(&mut s, ":run! tri");
+    assert_eq!(status, Status::Failed);
+    assert!(
+        out.contains("only `:save!`, `:plot!` and `:trace!` take a `!`"),
+        "{out}"
+    );
+}
+
+// Issue 10, bug 15: `:plot` and `:trace` wrote over existing files too.
+#[test]
+fn plot_and_trace_refuse_an_existing_file_unless_asked_with_a_bang() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    ok(&mut s, "walk tri 1 cycle");
+    for (cmd, file, starts) in [("plot", "p.svg", "<svg"), ("trace", "t.csv", "t")] {
+        let path = dir.path().join(file);
+        std::fs::write(&path, "keep me").unwrap();
+        let (status, out) = exec(&mut s, &format!(":{cmd} {file}"));
+        assert_eq!(status, Status::Failed, "{out}");
+        assert!(
+            out.contains(&format!("`:{cmd}! {file}` replaces it")),
+            "{out}"
+        );
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "keep me");
+        ok(&mut s, &format!(":{cmd}! {file}"));
+        let written = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            written.starts_with(starts),
+            "{cmd}: {}",
+            &written[..40.min(written.len())]
+        );
+    }
+}
+
+// Issue 10, bug 3: Ctrl-C during `walk g 300 cycles` printed `x300`, T =
+// the planned 600 s, and the distance so far over that T.
+#[test]
+fn an_interrupted_walk_reports_the_time_and_cycles_walked() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    // 800 periods of 10 ms: the 1 s start-up, then 7 s of walking.
+    s.interrupt_after(800);
+    let out = ok(&mut s, "walk tri 300 cycles");
+    let w = &s.last_report.as_ref().unwrap().walks[0];
+    assert!(w.interrupted && !w.fell);
+    assert_eq!(w.cycles, 300);
+    // Within float rounding of 800 sums of 10 ms (1e-9 s is far above it
+    // and far below a period).
+    assert!((w.duration_s - 7.0).abs() < 1e-9, "{}", w.duration_s);
+    assert!((w.cycles_walked - 3.5).abs() < 1e-9, "{}", w.cycles_walked);
+    assert_eq!(w.velocity_mm_s, w.distance_mm / 1e3 / w.duration_s * 1e3);
+    // It walked near its nominal 10 mm/s, not the distance over 600 s.
+    assert!((w.velocity_mm_s - 10.0).abs() < 2.0, "{}", w.velocity_mm_s);
+    assert!(
+        out.starts_with("interrupted at t = 8.00 s; the walk so far:\n"),
+        "{out}"
+    );
+    let row = out.lines().nth(2).unwrap();
+    assert!(row.starts_with("tri x3.50 of 300 interrupted "), "{row}");
+    assert!(
+        row.contains(&format!(" {:.1} ", w.duration_s)),
+        "T is the time walked: {row}"
+    );
+}
+
+// Issue 10, bug 10: `:step` restarted from t = 0 and showed `d_euc NaN mm`,
+// and so did `:show polygon`.
+#[test]
+fn step_goes_on_from_where_the_run_stopped_and_never_shows_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    s.interrupt_after(250);
+    ok(&mut s, "walk tri 300 cycles");
+    // The state after 250 periods is that of the start of period 250.
+    let line = ok(&mut s, ":step");
+    assert!(line.starts_with("t = 2.500 s, walk 1 phase 4,"), "{line}");
+    let line = ok(&mut s, ":step 10");
+    assert!(line.starts_with("t = 2.600 s,"), "{line}");
+    for _ in 0..4 {
+        ok(&mut s, ":back");
+    }
+    let line = ok(&mut s, ":back");
+    assert!(line.starts_with("t = 0.000 s, start-up,"), "{line}");
+    assert!(line.contains("no support polygon yet"), "{line}");
+    let polygon = ok(&mut s, ":show polygon");
+    assert_eq!(
+        polygon,
+        "t = 0.000 s: no support polygon yet (0 feet down), so no CoG error\n"
+    );
+    for text in [line, polygon] {
+        assert!(!text.contains("NaN"), "{text}");
+    }
+}
+
+// Issue 10, bug 10: after a completed run, `:step` says the run is over
+// rather than starting it again.
+#[test]
+fn step_after_a_completed_run_stays_at_its_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    ok(&mut s, "walk tri 1 cycle");
+    let end = s.last_report.as_ref().unwrap().trace.last().unwrap().t;
+    let out = ok(&mut s, ":step");
+    assert!(
+        out.starts_with(&format!("t = {end:.3} s, settle,")),
+        "{out}"
+    );
+    assert!(out.contains("(end of the run)\nthe run is over"), "{out}");
+}
+
+// Issue 10, bug 10: locations like `<repl>:14:13` matched nothing typed.
+#[test]
+fn a_diagnostic_names_the_entry_and_its_own_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    ok(&mut s, "group front = 1-6");
+    // The second gait's error: line 3 of what was typed, not of the session.
+    let (status, out) = exec(&mut s, "gait two {\n  phase front\n  phase 9\n}\n");
+    assert_eq!(status, Status::Failed);
+    assert!(out.contains(" --> <gait two>:3:9\n"), "{out}");
+    assert!(out.contains("3 |   phase 9\n"), "{out}");
+    assert!(!out.contains("<repl>"), "{out}");
+    // A second definition points at the first, by its entry.
+    let (_, out) = exec(&mut s, "use \"x.gait\"");
+    assert!(!out.contains("<repl>"), "{out}");
+    std::fs::write(dir.path().join("dup.gait"), TRI).unwrap();
+    let (status, out) = exec(&mut s, ":load dup.gait");
+    assert_eq!(status, Status::Failed);
+    assert!(out.contains("first defined at <gait tri>:1:6"), "{out}");
+    // A walk's error is in the input just typed.
+    let (_, out) = exec(&mut s, "walk tir 1 cycle");
+    assert!(out.contains(" --> <input>:1:6\n"), "{out}");
+}
+
+// Issue 10, bug 10: `:help walk` printed the general help as if asked for.
+#[test]
+fn help_on_an_unknown_topic_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    let out = ok(&mut s, ":help walk");
+    assert!(
+        out.starts_with("no command `:walk`; `walk` is a statement"),
+        "{out}"
+    );
+    let out = ok(&mut s, ":help sve");
+    assert!(
+        out.starts_with("no command `:sve`; did you mean `:save`?\n"),
+        "{out}"
+    );
+    assert_eq!(ok(&mut s, ":help save").lines().count(), 2);
+    assert!(!ok(&mut s, ":help").contains("no command"));
+}
+
+// Issue 10, bug 10: `:show gaits` after `:load` said none.
+#[test]
+fn show_gaits_lists_the_loaded_files_gaits() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("loaded.gait"), LOADED).unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, ":load loaded.gait");
+    assert_eq!(
+        ok(&mut s, ":show gaits"),
+        "gaits defined here: none\ngaits of loaded.gait: lg\n"
+    );
+}
+
+// Issue 10, bug 10: `:set kx 0.1` was refused; only `:set kx = 0.1` worked.
+#[test]
+fn set_takes_a_value_with_or_without_equals() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    assert_eq!(ok(&mut s, ":set kx 0.1"), "ok: kx = 0.1\n");
+    assert_eq!(ok(&mut s, ":set stride = 25 mm"), "ok: stride = 25 mm\n");
+    assert_eq!(s.overrides["kx"], "0.1");
+    assert_eq!(s.overrides["stride"], "25 mm");
+    let (status, out) = exec(&mut s, ":set kx");
+    assert_eq!(status, Status::Failed);
+    assert!(out.contains("`:set` takes NAME = VALUE"), "{out}");
+}
+
+/// What Tab offers at the end of `line`.
+fn completions(helper: &ReplHelper, line: &str) -> Vec<String> {
+    let history = DefaultHistory::new();
+    let ctx = rustyline::Context::new(&history);
+    let (_, found) = helper.complete(line, line.len(), &ctx).unwrap();
+    found.into_iter().map(|p| p.replacement).collect()
+}
+
+// Issue 10, bug 10: after `:reset`, Tab still offered the forgotten gaits and
+// not the new ones: the editor kept the old session's names.
+#[test]
+fn completion_follows_the_live_session_across_reset() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("loaded.gait"), LOADED).unwrap();
+    let mut s = session(dir.path());
+    let helper = ReplHelper::new(s.names());
+    ok(&mut s, TRI);
+    ok(&mut s, ":load loaded.gait");
+    assert_eq!(
+        completions(&helper, "walk t"),
+        ["transition", "transitions", "tri", "turn"]
+    );
+    assert_eq!(completions(&helper, "walk l"), ["lg"], "a loaded gait");
+    ok(&mut s, ":reset");
+    assert_eq!(
+        completions(&helper, "walk t"),
+        ["transition", "transitions", "turn"]
+    );
+    ok(&mut s, "gait fresh {\n  phase 1\n  phase 1n\n}");
+    assert_eq!(completions(&helper, "walk fr"), ["fresh", "friction"]);
+}
