@@ -12,7 +12,8 @@
 //!
 //! Rooms: `session` (the state, statements and runs), `commands` (one
 //! function per `:command`), `step` (the paused simulation of `:step`,
-//! `:phase`, `:back`), `show` (`:show`), `save` (`:save`'s gait file), `locate` (where a diagnostic points), `editor` (the rustyline helper),
+//! `:phase`, `:back`), `show` (`:show`), `save` (`:save`'s gait file),
+//! `locate` (where a diagnostic points), `editor` (the rustyline helper),
 //! `term` (writing to the terminal).
 
 mod commands;
@@ -59,7 +60,7 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "cog|polygon|contacts|joints|metrics|settings|phases|gaits",
         "show a part of the state",
     ),
-    (":set", "NAME = VALUE", "change a setting of every gait"),
+    (":set", "NAME [=] VALUE", "change a setting of every gait"),
     (
         ":plot",
         "FILE.svg",
@@ -168,7 +169,7 @@ pub fn interactive(session: &mut Session) {
     let mut rl: Editor<editor::ReplHelper, DefaultHistory> = match Editor::new() {
         Ok(rl) => rl,
         Err(e) => {
-            eprintln!("error: cannot start the line editor: {e}");
+            term::error(format_args!("cannot start the line editor: {e}"));
             return;
         }
     };
@@ -196,7 +197,7 @@ pub fn interactive(session: &mut Session) {
             Err(ReadlineError::Interrupted) => continue,
             Err(ReadlineError::Eof) => break,
             Err(e) => {
-                eprintln!("error: {e}");
+                term::error(e);
                 break;
             }
         }

@@ -30,7 +30,6 @@ pub struct Session {
     pub(super) interrupt: Arc<AtomicBool>,
     /// Names for completion, shared with the line editor.
     names: Rc<RefCell<Vec<String>>>,
-    inputs: usize,
     /// Control periods the last run ran: `:step` goes on from there.
     pub(super) position: u64,
     /// Test hook: a run stops after this many periods, as at Ctrl-C.
@@ -67,7 +66,6 @@ impl Session {
             stepper: None,
             interrupt,
             names,
-            inputs: 0,
             position: 0,
             interrupt_after: None,
         };
@@ -185,7 +183,6 @@ impl Session {
         if trimmed.is_empty() || trimmed.starts_with('#') {
             return Status::Ok;
         }
-        self.inputs += 1;
         if let Some(cmd) = trimmed.strip_prefix(':') {
             return self.command(cmd, out);
         }

@@ -11,3 +11,9 @@ pub fn flush(out: &mut String) {
     let _ = stdout.flush();
     out.clear();
 }
+
+/// Writes `error: MSG` to stderr; a closed stderr drops it.
+pub fn error(msg: impl std::fmt::Display) {
+    let mut stderr = std::io::stderr().lock();
+    let _ = writeln!(stderr, "error: {msg}");
+}

@@ -319,3 +319,16 @@ fn completion_follows_the_live_session_across_reset() {
     ok(&mut s, "gait fresh {\n  phase 1\n  phase 1n\n}");
     assert_eq!(completions(&helper, "walk fr"), ["fresh", "friction"]);
 }
+
+/// The README's REPL section names every command `:help` lists, and the
+/// `!` that replaces a file.
+#[test]
+fn the_readme_lists_every_command() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let start = readme.find("### `gait repl").unwrap();
+    let section = &readme[start..start + readme[start + 4..].find("\n### ").unwrap()];
+    for (name, _, _) in super::COMMANDS {
+        assert!(section.contains(&format!("`{name}")), "README lacks {name}");
+    }
+    assert!(section.contains("`:save! FILE`"));
+}

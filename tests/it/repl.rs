@@ -26,25 +26,53 @@ fn repl(dir: &std::path::Path, script: &str) -> std::process::Output {
     child.wait_with_output().unwrap()
 }
 
-fn scratch(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitscript-repl-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A temporary folder, removed when the test ends, however it ends.
+fn scratch() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+/// Compares `text` with the expected file. `GAIT_BLESS=1` (never under
+/// `CI=true`) writes `text` there when they differ, and still fails with
+/// what changed, so a bless never passes silently.
+fn expect_file(path: &std::path::Path, text: &str) {
+    let expected = std::fs::read_to_string(path).unwrap_or_default();
+    if text == expected {
+        return;
+    }
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    let blessed = std::env::var_os("GAIT_BLESS").is_some() && !ci;
+    if blessed {
+        std::fs::write(path, text).unwrap();
+    }
+    let changed: Vec<String> = expected
+        .lines()
+        .zip(text.lines())
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| format!("- {a}\n+ {b}"))
+        .collect();
+    panic!(
+        "{} {}: {} line(s) expected, {} printed; changed:\n{}",
+        path.display(),
+        if blessed {
+            "blessed, check the change"
+        } else {
+            "differs"
+        },
+        expected.lines().count(),
+        text.lines().count(),
+        changed.join("\n")
+    );
 }
 
 #[test]
 fn a_scripted_session_prints_exactly_its_transcript() {
-    let dir = scratch("session");
+    let tmp = scratch();
+    let dir = tmp.path();
     let script = std::fs::read_to_string(root().join("tests/repl/session.txt")).unwrap();
-    let out = repl(&dir, &script);
+    let out = repl(dir, &script);
     let text = stdout(&out);
-    let expected_path = root().join("tests/repl/session.out");
-    if std::env::var_os("GAIT_BLESS").is_some() {
-        std::fs::write(&expected_path, &text).unwrap();
-    }
     assert_eq!(out.status.code(), Some(0), "{text}{}", stderr(&out));
-    assert_eq!(text, std::fs::read_to_string(&expected_path).unwrap());
+    expect_file(&root().join("tests/repl/session.out"), &text);
 
     // The saved file passes `gait check`, and running it prints the same
     // Table 2 row as the session's last walk (kx 0.1).
@@ -80,14 +108,13 @@ fn a_scripted_session_prints_exactly_its_transcript() {
         "and so does its gait, loaded into a fresh session"
     );
     assert_ne!(session_rows[0], row, "the gain change made a difference");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_failing_input_does_not_end_the_session_but_sets_exit_code_1() {
-    let dir = scratch("fail");
+    let dir = scratch();
     let out = repl(
-        &dir,
+        dir.path(),
         "walk nowhere 2 cycles\n:show wibble\ngait g {\n  phase 1\n  phase 1n\n}\n:run g 1\n",
     );
     assert_eq!(out.status.code(), Some(1));
@@ -99,14 +126,32 @@ fn a_failing_input_does_not_end_the_session_but_sets_exit_code_1() {
     );
     assert!(text.contains("ok: gait g"), "the session went on: {text}");
     assert!(text.contains("\ng x1 "), "and walked: {text}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn an_unclosed_block_at_the_end_of_input_is_an_error() {
-    let dir = scratch("unclosed");
-    let out = repl(&dir, "gait g {\n  phase 1\n");
+    let dir = scratch();
+    let out = repl(dir.path(), "gait g {\n  phase 1\n");
     assert_eq!(out.status.code(), Some(1));
     assert!(stdout(&out).ends_with("error: the input ended inside a block (a `}` is missing)\n"));
-    let _ = std::fs::remove_dir_all(&dir);
+}
+
+// Issue 10, bug 15: an empty session saved over a copy of gaits/tripod.gait
+// erased the gait.
+#[test]
+fn save_over_an_existing_file_is_refused_and_the_file_kept() {
+    let dir = scratch();
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    std::fs::write(dir.path().join("tripod.gait"), &tripod).unwrap();
+    let out = repl(dir.path(), ":save tripod.gait\n");
+    assert_eq!(out.status.code(), Some(1), "{}", stdout(&out));
+    assert_eq!(
+        stdout(&out),
+        "gait> :save tripod.gait\n\
+         error: `tripod.gait` already exists; `:save! tripod.gait` replaces it\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("tripod.gait")).unwrap(),
+        tripod
+    );
 }

@@ -9,13 +9,12 @@ use expectrl::{ControlCode, Session};
 
 #[test]
 fn typing_at_the_prompt() {
-    let dir = std::env::temp_dir().join(format!("gaitscript-pty-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let history = dir.join("history");
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
     cmd.arg("repl")
-        .current_dir(&dir)
+        .current_dir(dir)
         .env("GAIT_HISTORY", &history)
         .env("TERM", "xterm");
     let mut p = Session::spawn(cmd).unwrap();
@@ -57,6 +56,8 @@ fn typing_at_the_prompt() {
     std::thread::sleep(Duration::from_millis(1500));
     p.send(ControlCode::EndOfText).unwrap();
     p.expect("interrupted at t = ").unwrap();
+    // The row says how much of the walk was walked (issue 10, bug 3).
+    p.expect(" of 500 interrupted ").unwrap();
     p.expect("gait> ").unwrap();
     p.send_line(":show gaits").unwrap();
     p.expect("gaits defined here: tripod_a").unwrap();
@@ -72,5 +73,4 @@ fn typing_at_the_prompt() {
         kept.contains("walk tripod_a 500 cycles"),
         "history file: {kept}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
