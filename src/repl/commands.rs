@@ -1,0 +1,245 @@
+//! The `:commands`, one function each.
+
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+use super::session::{Session, Status};
+use super::COMMANDS;
+use crate::files::{write_atomic, FileError, Overwrite};
+use crate::lang;
+use crate::report;
+
+/// The language's statements, which `:help` knows are not commands.
+const STATEMENTS: [&str; 7] = ["gait", "group", "walk", "stand", "use", "phase", "recovery"];
+
+/// Prints `error: MSG` and fails.
+pub(super) fn fail(out: &mut String, msg: impl std::fmt::Display) -> Status {
+    let _ = writeln!(out, "error: {msg}");
+    Status::Failed
+}
+
+impl Session {
+    /// Executes `:NAME REST` (the colon already taken off).
+    pub(super) fn command(&mut self, cmd: &str, out: &mut String) -> Status {
+        let (name, rest) = cmd.split_once(char::is_whitespace).unwrap_or((cmd, ""));
+        let rest = rest.trim();
+        // `:save! FILE`, as in vim: replace FILE if it exists.
+        let (name, overwrite) = match name.strip_suffix('!') {
+            Some(n) if matches!(n, "save" | "plot" | "trace") => (n, Overwrite::Yes),
+            Some(n) => {
+                return fail(
+                    out,
+                    format!(
+                    "`:{n}!`: only `:save!`, `:plot!` and `:trace!` take a `!` (replace the file)"
+                ),
+                )
+            }
+            None => (name, Overwrite::No),
+        };
+        match name {
+            "quit" | "q" | "exit" => Status::Quit,
+            "help" | "h" => {
+                out.push_str(&help(rest));
+                Status::Ok
+            }
+            "reset" => self.reset(out),
+            "load" => self.load(rest, out),
+            "reload" => self.reload(out),
+            "set" => self.set(rest, out),
+            "run" => self.run_command(rest, out),
+            "step" | "phase" | "back" => self.step(name, rest, out),
+            "show" => self.show(rest, out),
+            "plot" | "trace" => self.write_output(name, rest, overwrite, out),
+            "save" => self.save(rest, overwrite, out),
+            other => {
+                let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
+                let hint = lang::diagnostic::did_you_mean(other, known.iter().copied())
+                    .map(|m| format!("; did you mean `:{m}`?"))
+                    .unwrap_or_else(|| "; `:help` lists the commands".into());
+                fail(out, format!("unknown command `:{other}`{hint}"))
+            }
+        }
+    }
+
+    /// `:reset`
+    fn reset(&mut self, out: &mut String) -> Status {
+        // The line editor holds the names: keep them, emptied of the old
+        // session's, so that completion offers the new session's.
+        let names = self.names();
+        *self = Session::with_names(&self.dir.clone(), Arc::clone(&self.interrupt), names);
+        let _ = writeln!(out, "ok: the session is empty");
+        Status::Ok
+    }
+
+    /// `:load FILE`
+    fn load(&mut self, rest: &str, out: &mut String) -> Status {
+        if rest.is_empty() {
+            return fail(out, "`:load` needs a file: `:load gaits/tripod.gait`");
+        }
+        let path = self.dir.join(rest);
+        if !path.is_file() {
+            return fail(out, format!("cannot read `{rest}`: no such file"));
+        }
+        self.loaded.push(path);
+        match self.analyze(&[], out) {
+            Some(a) if a.errors() == 0 => {
+                let _ = writeln!(out, "ok: loaded {rest}");
+                Status::Ok
+            }
+            _ => {
+                self.loaded.pop();
+                Status::Failed
+            }
+        }
+    }
+
+    /// `:reload`
+    fn reload(&mut self, out: &mut String) -> Status {
+        match self.analyze(&[], out) {
+            Some(a) if a.errors() == 0 => {
+                let _ = writeln!(out, "ok: reloaded {} file(s)", self.loaded.len());
+                self.stepper = None;
+                Status::Ok
+            }
+            _ => Status::Failed,
+        }
+    }
+
+    /// `:set NAME = VALUE`, or `:set NAME VALUE` as in a file.
+    fn set(&mut self, rest: &str, out: &mut String) -> Status {
+        let Some((n, v)) = rest
+            .split_once('=')
+            .or_else(|| rest.split_once(char::is_whitespace))
+        else {
+            return fail(out, "`:set` takes NAME = VALUE, e.g. `:set kx = 0.1`");
+        };
+        if n.trim().is_empty() || v.trim().is_empty() {
+            return fail(out, "`:set` takes NAME = VALUE, e.g. `:set kx = 0.1`");
+        }
+        self.statements(&format!("{} {}", n.trim(), v.trim()), out)
+    }
+
+    /// `:run [GAIT [N]]`
+    fn run_command(&mut self, rest: &str, out: &mut String) -> Status {
+        let statements = if rest.is_empty() {
+            if self.last_walks.is_empty() {
+                return fail(
+                    out,
+                    "nothing to run yet: `walk GAIT N cycles`, or `:run GAIT`",
+                );
+            }
+            self.last_walks.clone()
+        } else {
+            let mut words = rest.split_whitespace();
+            let gait = words.next().unwrap_or_default();
+            let n = words.next().unwrap_or("1");
+            vec![format!("walk {gait} {n} cycles")]
+        };
+        match self.analyze(&statements, out) {
+            Some(a) if a.errors() == 0 => self.run(statements, a, out),
+            _ => Status::Failed,
+        }
+    }
+
+    /// `:plot FILE.svg`, `:trace FILE.csv` (`:plot!`, `:trace!` replace).
+    fn write_output(
+        &mut self,
+        name: &str,
+        rest: &str,
+        overwrite: Overwrite,
+        out: &mut String,
+    ) -> Status {
+        let Some(r) = &self.last_report else {
+            return fail(out, format!("nothing to {name} yet: run a walk first"));
+        };
+        if rest.is_empty() {
+            return fail(out, format!("`:{name}` needs a file name"));
+        }
+        let path = self.dir.join(rest);
+        let written = if name == "plot" {
+            match report::plot::svg(&r.trace, &r.windows) {
+                Ok(svg) => write_atomic(&path, overwrite, |w| w.write_all(svg.as_bytes())),
+                Err(e) => return fail(out, format!("cannot plot the last run: {e}")),
+            }
+        } else {
+            write_atomic(&path, overwrite, |mut w| {
+                report::trace::write(&r.trace, &mut w)
+            })
+        };
+        wrote(out, name, rest, written, "ok: wrote")
+    }
+
+    /// `:save FILE` (`:save! FILE` replaces FILE).
+    fn save(&mut self, rest: &str, overwrite: Overwrite, out: &mut String) -> Status {
+        if rest.is_empty() {
+            return fail(out, "`:save` needs a file name");
+        }
+        let text = self.saved_file();
+        // The file must check as the session does, or it is not written.
+        match lang::analyze_text(rest, &text, &self.dir, &lang::Options::default()) {
+            Ok(a) if a.errors() == 0 => {}
+            Ok(a) => {
+                out.push_str(&a.render());
+                return fail(
+                    out,
+                    format!("`{rest}` not written: the saved session would not check"),
+                );
+            }
+            Err(e) => return fail(out, format!("`{rest}` not written: {e}")),
+        }
+        let written = write_atomic(&self.dir.join(rest), overwrite, |w| {
+            w.write_all(text.as_bytes())
+        });
+        wrote(out, "save", rest, written, "ok: saved")
+    }
+}
+
+/// Reports how writing `file` for `:name` went.
+fn wrote(
+    out: &mut String,
+    name: &str,
+    file: &str,
+    written: Result<(), FileError>,
+    ok: &str,
+) -> Status {
+    match written {
+        Ok(()) => {
+            let _ = writeln!(out, "{ok} {file}");
+            Status::Ok
+        }
+        Err(FileError::Exists) => fail(
+            out,
+            format!("`{file}` already exists; `:{name}! {file}` replaces it"),
+        ),
+        Err(e) => fail(out, format!("cannot write `{file}`: {e}")),
+    }
+}
+
+/// `:help [CMD]`
+fn help(topic: &str) -> String {
+    let topic = topic.trim_start_matches(':');
+    if let Some((name, args, about)) = COMMANDS.iter().find(|c| &c.0[1..] == topic) {
+        return format!("{name} {args}\n  {about}\n");
+    }
+    let mut s = String::new();
+    if !topic.is_empty() {
+        let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
+        let _ = write!(s, "no command `:{topic}`");
+        if let Some(m) = lang::diagnostic::did_you_mean(topic, known.iter().copied()) {
+            let _ = write!(s, "; did you mean `:{m}`?");
+        } else if STATEMENTS.contains(&topic) {
+            let _ = write!(
+                s,
+                "; `{topic}` is a statement of the language (docs/LANGUAGE.md), typed as it is"
+            );
+        }
+        s.push('\n');
+    }
+    s.push_str(
+        "Type gait statements (a `gait NAME { ... }` block may span lines), `walk GAIT N cycles`, or a command:\n",
+    );
+    for (name, args, about) in COMMANDS {
+        let _ = writeln!(s, "  {:<30} {about}", format!("{name} {args}"));
+    }
+    s
+}
