@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
 
 use super::description::{Robot, Segment};
+use super::JointAngles;
 
 /// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,7 +63,7 @@ pub struct Model {
     ground: Geom,
     trunk_geom: Geom,
     /// Kinematic angle at ODE angle zero (the build pose), rad.
-    offset: [[f64; 3]; 6],
+    offset: JointAngles,
     masses: [f64; BODIES],
     total_mass: f64,
     kp: f64,
@@ -230,7 +231,7 @@ impl Model {
     }
 
     /// Kinematic joint angles of all legs, rad.
-    pub fn joint_angles(&self) -> [[f64; 3]; 6] {
+    pub fn joint_angles(&self) -> JointAngles {
         let mut q = self.offset;
         for (leg, joints) in self.joints.iter().enumerate() {
             for (j, &joint) in joints.iter().enumerate() {
@@ -243,18 +244,18 @@ impl Model {
     /// One physics step: the 18 P controllers (`vel = clamp(kp·err, ±vmax)`,
     /// `FMax` = stall torque, or less near the goal with compliance) towards `targets` (kinematic, rad), collision of
     /// feet and trunk with the ground, the ODE step, contacts emptied.
-    pub fn step(&mut self, targets: &[[f64; 3]; 6]) -> Result<(), OdeError> {
+    pub fn step(&mut self, targets: &JointAngles) -> Result<(), OdeError> {
         self.drive_and_collide(targets);
         self.advance()
     }
 
     /// The first half of [`Model::step`]: joint controllers and collision.
-    pub fn drive_and_collide(&mut self, targets: &[[f64; 3]; 6]) {
+    pub fn drive_and_collide(&mut self, targets: &JointAngles) {
         self.drive(targets);
         self.collide();
     }
 
-    fn drive(&mut self, targets: &[[f64; 3]; 6]) {
+    fn drive(&mut self, targets: &JointAngles) {
         for ((joints, offsets), targets) in self.joints.iter().zip(&self.offset).zip(targets) {
             for ((&joint, offset), target) in joints.iter().zip(offsets).zip(targets) {
                 let angle = self.sim.hinge_angle(joint) + offset;
@@ -300,7 +301,7 @@ impl Model {
     /// (weight: the control period) instead of every physics step.
     pub fn step_sampling_power(
         &mut self,
-        targets: &[[f64; 3]; 6],
+        targets: &JointAngles,
         weight_s: f64,
     ) -> Result<(), OdeError> {
         self.begin_power_sample();
