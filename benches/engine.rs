@@ -9,10 +9,11 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use gaitscript::engine::{self, Engine, RunOptions};
 use gaitscript::lang::{analyze_file, Options};
+use gaitscript::robot::Robot;
 
-fn tripod() -> (gaitscript::lang::Program, gaitscript::robot::Robot) {
+fn tripod() -> (gaitscript::lang::Program, Robot) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("gaits/tripod.gait");
-    let a = analyze_file(&file, &Options::default()).unwrap();
+    let a = analyze_file(&file, &Options::default(), &Robot::load).unwrap();
     (a.program.unwrap(), a.robot)
 }
 

@@ -297,7 +297,7 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
     let mut failed = 0;
     let mut io_error = None;
     for file in files {
-        let analysis = match lang::analyze_file(file, opts) {
+        let analysis = match lang::analyze_file(file, opts, &Robot::load).map_err(Error::from) {
             Ok(a) => a,
             Err(e @ Error::Io { .. }) => {
                 eprintln!("error: {e}");
@@ -340,7 +340,7 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
 
 /// Checks a gait file; prints its diagnostics; the program if it has no error.
 fn compile(file: &Path, opts: &lang::Options) -> Result<(lang::Analysis, lang::Program), Error> {
-    let mut analysis = lang::analyze_file(file, opts)?;
+    let mut analysis = lang::analyze_file(file, opts, &Robot::load)?;
     eprint!("{}", analysis.render());
     match analysis.program.take() {
         Some(p) => Ok((analysis, p)),

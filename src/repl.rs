@@ -173,6 +173,7 @@ impl Session {
             &self.source(statements),
             &self.dir,
             &self.options(),
+            &crate::robot::Robot::load,
         ) {
             Ok(a) => {
                 out.push_str(&a.render());

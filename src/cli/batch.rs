@@ -47,7 +47,7 @@ pub(super) fn sweep(
             robot: robot.clone(),
             overrides: overrides(k),
         };
-        let analysis = lang::analyze_file(file, &opts)?;
+        let analysis = lang::analyze_file(file, &opts, &crate::robot::Robot::load)?;
         if analysis.program.is_none() {
             bad += 1;
             if bad <= 3 {

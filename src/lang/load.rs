@@ -7,6 +7,7 @@ use super::ast;
 use super::diagnostic::Diagnostic;
 use super::parse::parse_file;
 use super::span::{FileId, Sources, Span};
+use crate::files::{self, limit, FileError};
 
 /// One parsed file.
 #[derive(Debug, Clone)]
@@ -24,12 +25,10 @@ pub struct Loaded {
 }
 
 /// Loads `path` and its includes into `sources`. A file that cannot be read
-/// or parsed is a diagnostic, except the main file being unreadable, which
-/// is an I/O error for the caller.
-pub fn load(
-    path: &Path,
-    sources: &mut Sources,
-) -> Result<(Loaded, Vec<Diagnostic>), std::io::Error> {
+/// or parsed is a diagnostic at its `use`, except the main file being
+/// unreadable (missing, not a regular file, past [`limit::GAIT`], not
+/// UTF-8), which is an error for the caller.
+pub fn load(path: &Path, sources: &mut Sources) -> Result<(Loaded, Vec<Diagnostic>), FileError> {
     let text = read_text(path)?;
     let mut loader = Loader {
         loaded: Loaded::default(),
@@ -62,16 +61,18 @@ pub fn load_text(
     (loader.loaded, loader.diags)
 }
 
-fn read_text(path: &Path) -> Result<String, std::io::Error> {
-    let bytes = std::fs::read(path)?;
+/// A gait file's text: a regular file of at most [`limit::GAIT`] bytes
+/// (`/dev/zero` would otherwise be read without end), in UTF-8.
+fn read_text(path: &Path) -> Result<String, FileError> {
+    let bytes = files::read_limited(path, limit::GAIT)?;
     String::from_utf8(bytes).map_err(|e| {
-        std::io::Error::new(
+        FileError::Io(std::io::Error::new(
             std::io::ErrorKind::InvalidData,
             format!(
                 "not a text file: invalid UTF-8 at byte {}",
                 e.utf8_error().valid_up_to()
             ),
-        )
+        ))
     })
 }
 

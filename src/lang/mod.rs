@@ -7,6 +7,7 @@ pub mod ast;
 pub mod check;
 pub mod compile;
 pub mod diagnostic;
+pub mod error;
 pub mod load;
 pub mod parse;
 pub mod program;
@@ -18,12 +19,17 @@ pub mod verify;
 use std::path::{Path, PathBuf};
 
 pub use diagnostic::{render_all, Diagnostic, Severity};
+pub use error::LangError;
 pub use program::{LegState, Phase, PhaseKind, Program, Step, Walk};
 pub use settings::Settings;
 pub use span::{FileId, Sources, Span};
 
-use crate::robot::Robot;
-use crate::Error;
+use crate::robot::{Robot, RobotError};
+
+/// Loads the robot file a program asks for (`--robot`, or its `robot`
+/// setting, relative to the gait file). The caller chooses how: the CLI
+/// passes `&Robot::load`; lang itself reads no robot file.
+pub type RobotLoader<'a> = &'a dyn Fn(&Path) -> Result<Robot, RobotError>;
 
 /// Everything a check of one program found.
 #[derive(Debug)]
@@ -93,11 +99,16 @@ pub fn parse_overrides(
     (out, diags)
 }
 
-/// Checks and compiles the gait file at `path`.
-pub fn analyze_file(path: &Path, opts: &Options) -> Result<Analysis, Error> {
+/// Checks and compiles the gait file at `path`, against the robot that
+/// `robots` loads (or the built-in hexapod when the program names none).
+pub fn analyze_file(
+    path: &Path,
+    opts: &Options,
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let mut sources = Sources::new();
     let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
-    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| Error::Io {
+    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| LangError::Read {
         path: path.to_path_buf(),
         error,
     })?;
@@ -109,17 +120,24 @@ pub fn analyze_file(path: &Path, opts: &Options) -> Result<Analysis, Error> {
         diags,
         opts,
         path.parent().unwrap_or(Path::new("")),
+        robots,
     )
 }
 
 /// Checks and compiles source text (the REPL's, or a test's); `use` and
 /// `robot` paths are relative to `dir`.
-pub fn analyze_text(name: &str, text: &str, dir: &Path, opts: &Options) -> Result<Analysis, Error> {
+pub fn analyze_text(
+    name: &str,
+    text: &str,
+    dir: &Path,
+    opts: &Options,
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let mut sources = Sources::new();
     let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
     let (loaded, load_diags) = load::load_text(name, text, dir, &mut sources);
     diags.extend(load_diags);
-    finish(sources, loaded, overrides, diags, opts, dir)
+    finish(sources, loaded, overrides, diags, opts, dir, robots)
 }
 
 fn finish(
@@ -129,7 +147,8 @@ fn finish(
     mut diags: Vec<Diagnostic>,
     opts: &Options,
     dir: &Path,
-) -> Result<Analysis, Error> {
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let (checked, check_diags) = check::check(&loaded, &sources, &overrides);
     diags.extend(check_diags);
     let robot_file = opts.robot.clone().or_else(|| {
@@ -139,7 +158,7 @@ fn finish(
             .map(|r| dir.join(r))
     });
     let robot = match robot_file {
-        Some(p) => Robot::load(&p)?,
+        Some(p) => robots(&p)?,
         None => Robot::default_hexapod(),
     };
     let mut program = None;

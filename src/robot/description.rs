@@ -210,7 +210,8 @@ impl Robot {
             .expect("the built-in robots/hexapod.toml is valid (tested)")
     }
 
-    /// Reads and validates a robot file.
+    /// Reads and validates a robot file: a regular file of at most
+    /// [`limit::TOML`](crate::files::limit::TOML) bytes.
     pub fn load(path: &Path) -> Result<Robot, RobotError> {
         let err = |problem: String| RobotError {
             file: path.to_path_buf(),
@@ -218,7 +219,8 @@ impl Robot {
             field: String::new(),
             problem,
         };
-        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read it: {e}")))?;
+        let bytes = crate::files::read_limited(path, crate::files::limit::TOML)
+            .map_err(|e| err(format!("cannot read it: {e}")))?;
         let text = String::from_utf8(bytes).map_err(|e| {
             err(format!(
                 "not a text file: invalid UTF-8 at byte {}",

@@ -29,7 +29,7 @@ impl Imu for Fixed {
 }
 
 fn engine(file: &str, trace: bool) -> Engine {
-    let a = analyze_file(&root().join(file), &Options::default()).unwrap();
+    let a = analyze_file(&root().join(file), &Options::default(), &Robot::load).unwrap();
     let program = a.program.clone().unwrap();
     let opts = RunOptions {
         trace,

@@ -9,6 +9,7 @@ mod baselines;
 mod diagnostics;
 mod docs;
 mod imu;
+mod lang_bugs;
 mod phase_tables;
 mod repl;
 mod repl_pty;

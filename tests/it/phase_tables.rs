@@ -3,11 +3,12 @@
 //! a diff to review. Update with `INSTA_UPDATE=always cargo test`, then read
 //! the diff.
 use gaitscript::lang::{analyze_file, Options};
+use gaitscript::robot::Robot;
 
 #[test]
 fn shipped_gaits_compile_to_their_phase_tables() {
     insta::glob!("../../gaits", "*.gait", |path| {
-        let a = analyze_file(path, &Options::default()).unwrap();
+        let a = analyze_file(path, &Options::default(), &Robot::load).unwrap();
         assert_eq!(a.diagnostics, vec![], "{}", a.render());
         let program = a.program.expect("no errors, so a program");
         // Paths in the table are as given; make them independent of the checkout.
@@ -27,7 +28,7 @@ fn the_paper_gaits_have_the_cycle_times_and_velocities_of_table_2() {
         ("gaits/pentapod.gait", 9.0, 30.0 / 9.0),
     ] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-        let p = analyze_file(&path, &Options::default())
+        let p = analyze_file(&path, &Options::default(), &Robot::load)
             .unwrap()
             .program
             .unwrap();

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use gaitscript::lang::{analyze_text, Options};
+use gaitscript::robot::Robot;
 use proptest::prelude::*;
 
 /// An empty directory, so `use` in random input finds nothing to read.
@@ -15,7 +16,7 @@ fn empty_dir() -> PathBuf {
 
 /// Runs the whole front end and checks its invariants.
 fn check_never_panics(text: &str, dir: &Path) {
-    match analyze_text("fuzz.gait", text, dir, &Options::default()) {
+    match analyze_text("fuzz.gait", text, dir, &Options::default(), &Robot::load) {
         Ok(a) => {
             // A program exists exactly when there is no error, and every
             // diagnostic renders.
