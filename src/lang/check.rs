@@ -7,54 +7,13 @@
 use std::collections::HashMap;
 
 use super::ast::{self, Amount, GaitItem, Item, LegTarget, PhaseKind as AstKind};
+pub use super::checked::{Checked, CheckedGait, CheckedPhase, CheckedStep, LEGS};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::load::Loaded;
-use super::program::{LegState, PhaseKind};
+use super::sequence::{sequence, Fault, Written, WrittenPhase};
 use super::settings::{quantity_si, Settings};
 use super::span::{Sources, Span};
 use super::units::{self, Dim};
-
-/// Legs of the robot (the engine's arrays are fixed at six).
-pub const LEGS: usize = 6;
-
-/// A phase with its resolved legs and duration (s).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CheckedPhase {
-    pub kind: PhaseKind,
-    pub legs: [LegState; LEGS],
-    pub duration: f64,
-    pub span: Span,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct CheckedGait {
-    pub name: String,
-    pub module: usize,
-    pub settings: Settings,
-    pub phases: Vec<CheckedPhase>,
-    pub span: Span,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub enum CheckedStep {
-    Walk {
-        gait: usize,
-        cycles: u32,
-        span: Span,
-    },
-    Stand {
-        seconds: f64,
-        span: Span,
-    },
-}
-
-/// The checked program, ready to compile.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Checked {
-    pub file_settings: Settings,
-    pub gaits: Vec<CheckedGait>,
-    pub steps: Vec<CheckedStep>,
-}
 
 /// Checks everything; returns the checked program only if there is no error.
 /// `overrides` (`--set`, REPL `:set`) apply over every file and gait setting.
@@ -107,13 +66,7 @@ impl<'a> Checker<'a> {
                     }
                 })
                 .collect();
-            module_settings.push(self.settings(
-                &Settings::default(),
-                &settings,
-                true,
-                overrides,
-                module_span(module),
-            ));
+            module_settings.push(self.settings(&Settings::default(), &settings, true, overrides));
             let mut groups = Groups::new();
             for item in &module.ast.items {
                 match item {
@@ -220,7 +173,6 @@ impl<'a> Checker<'a> {
         items: &[&ast::Setting],
         file_level: bool,
         overrides: &[ast::Setting],
-        span: Span,
     ) -> Settings {
         let mut s = base.clone();
         let mut seen: HashMap<&str, Span> = HashMap::new();
@@ -255,7 +207,6 @@ impl<'a> Checker<'a> {
                 self.error(d);
             }
         }
-        let _ = span;
         s
     }
 
@@ -342,7 +293,7 @@ impl<'a> Checker<'a> {
                 }
             })
             .collect();
-        let settings = self.settings(file_settings, &items, false, overrides, def.name.span);
+        let settings = self.settings(file_settings, &items, false, overrides);
         let mut groups = file_groups.clone();
         for item in &def.items {
             if let GaitItem::Group(g) = item {
@@ -350,148 +301,41 @@ impl<'a> Checker<'a> {
             }
         }
 
-        let mut phases = Vec::new();
-        // For each leg: the span of the phase that lifted it, while in the air.
-        let mut up: [Option<Span>; LEGS] = [None; LEGS];
+        let mut written = Vec::new();
+        let mut durations = Vec::new();
         for item in &def.items {
             let GaitItem::Phase(p) = item else { continue };
-            let duration = self.duration(p, &settings);
-            let mut legs = [LegState::Stance; LEGS];
-            for (i, l) in legs.iter_mut().enumerate() {
-                if up[i].is_some() {
-                    *l = LegState::Carry;
-                }
-            }
-            let kind = match &p.kind {
-                AstKind::Recovery => {
-                    let airborne: Vec<String> = (0..LEGS)
-                        .filter(|&i| up[i].is_some())
-                        .map(|i| (i + 1).to_string())
-                        .collect();
-                    if !airborne.is_empty() {
-                        self.error(Diagnostic::error(
-                            p.span,
-                            format!(
-                                "`recovery` needs every foot down, but leg{} {} still in the air",
-                                if airborne.len() == 1 { "" } else { "s" },
-                                if airborne.len() == 1 {
-                                    format!("{} is", airborne[0])
-                                } else {
-                                    format!("{} are", airborne.join(", "))
-                                }
-                            ),
-                        ));
-                    }
-                    PhaseKind::Recovery
-                }
-                AstKind::Legs(refs) => {
-                    let mut listed = [false; LEGS];
-                    for r in refs {
-                        for (i, place) in self.resolve(r, &groups) {
-                            if listed[i] {
-                                self.error(Diagnostic::error(
-                                    r.span,
-                                    format!("leg {} appears twice in this phase", i + 1),
-                                ));
-                                continue;
-                            }
-                            listed[i] = true;
-                            match (place, up[i]) {
-                                (false, None) => {
-                                    legs[i] = LegState::Lift;
-                                    up[i] = Some(p.span);
-                                }
-                                (false, Some(lifted)) => {
-                                    let note = format!("lifted at {}", self.here(lifted));
-                                    self.error(
-                                        Diagnostic::error(r.span, format!("leg {} is lifted again while it is still in the air", i + 1))
-                                            .note(note)
-                                            .help(format!("put it down first with `{}n`", i + 1)),
-                                    );
-                                }
-                                (true, Some(_)) => {
-                                    legs[i] = LegState::Place;
-                                    up[i] = None;
-                                }
-                                (true, None) => self.error(
-                                    Diagnostic::error(
-                                        r.span,
-                                        format!("leg {} is put down but was never lifted", i + 1),
-                                    )
-                                    .help(format!("lift it in an earlier phase with `{}`", i + 1)),
-                                ),
-                            }
-                        }
-                    }
-                    PhaseKind::Legs
-                }
+            durations.push(self.duration(p, &settings));
+            let legs = match &p.kind {
+                AstKind::Recovery => Written::Recovery,
+                AstKind::Legs(refs) => Written::Legs(
+                    refs.iter()
+                        .flat_map(|r| {
+                            self.resolve(r, &groups)
+                                .into_iter()
+                                .map(move |(i, place)| (i, place, r.span))
+                        })
+                        .collect(),
+                ),
             };
-            let down: Vec<String> = legs
-                .iter()
-                .enumerate()
-                .filter(|(_, l)| l.on_ground())
-                .map(|(i, _)| (i + 1).to_string())
-                .collect();
-            if down.len() < 3 {
-                self.error(
-                    Diagnostic::error(
-                        p.span,
-                        format!(
-                            "only {} {} on the ground in this phase{}",
-                            down.len(),
-                            if down.len() == 1 { "foot" } else { "feet" },
-                            if down.is_empty() {
-                                String::new()
-                            } else {
-                                format!(
-                                    " (leg{} {})",
-                                    if down.len() == 1 { "" } else { "s" },
-                                    down.join(", ")
-                                )
-                            }
-                        ),
-                    )
-                    .note("a statically stable stance needs at least three feet down"),
-                );
-            }
-            phases.push(CheckedPhase {
+            written.push(WrittenPhase { span: p.span, legs });
+        }
+        let (states, faults) = sequence(&written);
+        for (fault, span) in faults {
+            let d = self.sequence_diagnostic(fault, span, &def.name.node);
+            self.error(d);
+        }
+        let phases: Vec<CheckedPhase> = states
+            .into_iter()
+            .zip(&written)
+            .zip(durations)
+            .map(|(((kind, legs), w), duration)| CheckedPhase {
                 kind,
                 legs,
                 duration,
-                span: p.span,
-            });
-        }
-        // Legs still in the air at the end: one diagnostic per lifting phase.
-        let mut spans: Vec<Span> = up.iter().flatten().copied().collect();
-        spans.sort_by_key(|s| s.start);
-        spans.dedup();
-        for span in spans {
-            let legs: Vec<usize> = (0..LEGS)
-                .filter(|&i| up[i] == Some(span))
-                .map(|i| i + 1)
-                .collect();
-            let names: Vec<String> = legs.iter().map(|l| l.to_string()).collect();
-            let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
-            let (what, verb) = if legs.len() == 1 {
-                ("leg", "is")
-            } else {
-                ("legs", "are")
-            };
-            self.error(
-                Diagnostic::error(
-                    span,
-                    format!(
-                        "{what} {} {verb} lifted but never put down before the cycle ends",
-                        names.join(", ")
-                    ),
-                )
-                .help(format!(
-                    "add `{}` to a later phase of `{}`",
-                    places.join("-"),
-                    def.name.node
-                )),
-            );
-        }
+                span: w.span,
+            })
+            .collect();
         if phases.is_empty() {
             self.error(
                 Diagnostic::error(
@@ -507,6 +351,75 @@ impl<'a> Checker<'a> {
             settings,
             phases,
             span: def.name.span,
+            stride_span: None,
+        }
+    }
+
+    /// A sequencing fault in words.
+    fn sequence_diagnostic(&self, fault: Fault, span: Span, gait: &str) -> Diagnostic {
+        match fault {
+            Fault::TwiceInPhase { leg } => {
+                Diagnostic::error(span, format!("leg {leg} appears twice in this phase"))
+            }
+            Fault::LiftedAgain { leg, lifted } => Diagnostic::error(
+                span,
+                format!("leg {leg} is lifted again while it is still in the air"),
+            )
+            .note(format!("lifted at {}", self.here(lifted)))
+            .help(format!("put it down first with `{leg}n`")),
+            Fault::PlacedUnlifted { leg } => {
+                Diagnostic::error(span, format!("leg {leg} is put down but was never lifted"))
+                    .help(format!("lift it in an earlier phase with `{leg}`"))
+            }
+            Fault::RecoveryInAir { legs } => Diagnostic::error(
+                span,
+                format!(
+                    "`recovery` needs every foot down, but leg{} {} still in the air",
+                    if legs.len() == 1 { "" } else { "s" },
+                    if legs.len() == 1 {
+                        format!("{} is", legs[0])
+                    } else {
+                        format!("{} are", join(&legs, ", "))
+                    }
+                ),
+            ),
+            Fault::TooFewFeet { down } => Diagnostic::error(
+                span,
+                format!(
+                    "only {} {} on the ground in this phase{}",
+                    down.len(),
+                    if down.len() == 1 { "foot" } else { "feet" },
+                    if down.is_empty() {
+                        String::new()
+                    } else {
+                        format!(
+                            " (leg{} {})",
+                            if down.len() == 1 { "" } else { "s" },
+                            join(&down, ", ")
+                        )
+                    }
+                ),
+            )
+            .note("a statically stable stance needs at least three feet down"),
+            Fault::NeverPlaced { legs } => {
+                let (what, verb) = if legs.len() == 1 {
+                    ("leg", "is")
+                } else {
+                    ("legs", "are")
+                };
+                let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
+                Diagnostic::error(
+                    span,
+                    format!(
+                        "{what} {} {verb} lifted but never put down before the cycle ends",
+                        join(&legs, ", ")
+                    ),
+                )
+                .help(format!(
+                    "add `{}` to a later phase of `{gait}`",
+                    places.join("-")
+                ))
+            }
         }
     }
 
@@ -634,8 +547,11 @@ impl<'a> Checker<'a> {
     }
 }
 
-fn module_span(m: &super::load::Module) -> Span {
-    Span::new(m.file, 0, 0)
+fn join(legs: &[usize], sep: &str) -> String {
+    legs.iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(sep)
 }
 
 fn sorted_names(names: &HashMap<&str, usize>) -> String {

@@ -5,12 +5,14 @@
 
 pub mod ast;
 pub mod check;
+pub mod checked;
 pub mod compile;
 pub mod diagnostic;
 pub mod error;
 pub mod load;
 pub mod parse;
 pub mod program;
+pub mod sequence;
 pub mod settings;
 pub mod span;
 pub mod units;

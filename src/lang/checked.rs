@@ -1,0 +1,51 @@
+//! The checked program: what `check` hands to `compile`. Names are
+//! resolved, settings applied, each phase's legs and duration known.
+
+use super::program::{LegState, PhaseKind};
+use super::settings::Settings;
+use super::span::Span;
+
+/// Legs of the robot (the engine's arrays are fixed at six).
+pub const LEGS: usize = 6;
+
+/// A phase with its resolved legs and duration (s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedPhase {
+    pub kind: PhaseKind,
+    pub legs: [LegState; LEGS],
+    pub duration: f64,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedGait {
+    pub name: String,
+    pub module: usize,
+    pub settings: Settings,
+    pub phases: Vec<CheckedPhase>,
+    pub span: Span,
+    /// Where the gait's `stride` was set (its own, a file's or `--set`);
+    /// `None` for the default.
+    pub stride_span: Option<Span>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum CheckedStep {
+    Walk {
+        gait: usize,
+        cycles: u32,
+        span: Span,
+    },
+    Stand {
+        seconds: f64,
+        span: Span,
+    },
+}
+
+/// The checked program, ready to compile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checked {
+    pub file_settings: Settings,
+    pub gaits: Vec<CheckedGait>,
+    pub steps: Vec<CheckedStep>,
+}
