@@ -39,11 +39,12 @@ pub enum Fault {
     NeverPlaced { legs: Vec<usize> },
 }
 
+/// Each phase's kind and what every leg does in it.
+pub type States = Vec<(PhaseKind, [LegState; LEGS])>;
+
 /// Runs the state machine over one cycle: each phase's kind and legs, and
 /// every fault with its span, in the order found.
-pub fn sequence(
-    phases: &[WrittenPhase],
-) -> (Vec<(PhaseKind, [LegState; LEGS])>, Vec<(Fault, Span)>) {
+pub fn sequence(phases: &[WrittenPhase]) -> (States, Vec<(Fault, Span)>) {
     let mut out = Vec::with_capacity(phases.len());
     let mut faults = Vec::new();
     // For each leg: the span of the phase that lifted it, while in the air.
