@@ -115,7 +115,9 @@ pub fn analyze_file(
         error,
     })?;
     diags.extend(load_diags);
-    finish(
+    let walks = walks_anything(&loaded);
+    let main = loaded.modules[0].file;
+    let mut analysis = finish(
         sources,
         loaded,
         overrides,
@@ -123,7 +125,28 @@ pub fn analyze_file(
         opts,
         path.parent().unwrap_or(Path::new("")),
         robots,
-    )
+    )?;
+    // Only when all else is right: an error says enough.
+    if !walks && analysis.errors() == 0 {
+        analysis.diagnostics.push(
+            Diagnostic::warning(
+                Span::new(main, 0, 0),
+                "nothing to walk: this file has no `walk`",
+            )
+            .help("add one, e.g. `walk tripod 5 cycles` (a file of gaits that others `use` needs none)"),
+        );
+    }
+    Ok(analysis)
+}
+
+/// Whether the main file has a `walk` statement. (Only files get the
+/// warning: the REPL's session has none until the user walks.)
+fn walks_anything(loaded: &load::Loaded) -> bool {
+    loaded.modules[0]
+        .ast
+        .items
+        .iter()
+        .any(|i| matches!(i, ast::Item::Walk(_)))
 }
 
 /// Checks and compiles source text (the REPL's, or a test's); `use` and

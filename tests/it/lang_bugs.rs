@@ -116,3 +116,71 @@ fn lang_loads_the_robot_through_the_callers_loader() {
     .unwrap();
     assert_eq!(a.robot, Robot::default_hexapod());
 }
+
+/// The cycles of each walk of a program that checks.
+fn cycles(a: &Analysis) -> Vec<u32> {
+    let p = a
+        .program
+        .as_ref()
+        .unwrap_or_else(|| panic!("{}", a.render()));
+    p.walks().map(|w| w.cycles).collect()
+}
+
+// Issue 10, bug 1: 0.27 m / 0.03 m = 9.000000000000002 was rounded up to 10
+// cycles (302.7 mm walked); 330 mm gave 12.
+#[test]
+fn a_distance_of_whole_strides_walks_that_many_cycles() {
+    let a = analyze(
+        "use \"gaits/tripod.gait\"\nwalk tripod 270 mm\nwalk tripod 330 mm\nwalk tripod 90 mm\n",
+    );
+    assert_eq!(a.diagnostics, vec![], "{}", a.render());
+    assert_eq!(cycles(&a), [9, 11, 3]);
+    // A real fraction is still rounded up, with its warning.
+    let a = analyze("use \"gaits/tripod.gait\"\nwalk tripod 271 mm\n");
+    assert_eq!(cycles(&a), [10]);
+    assert_eq!(
+        a.diagnostics[0].message,
+        "this is 9.03 cycles of `tripod`; the walk makes 10"
+    );
+}
+
+// Issue 10, bug 1: a distance past 1e6 cycles was capped to 1e6 silently,
+// while `N cycles` past 1e6 was an error: both are errors, at one limit.
+#[test]
+fn a_distance_past_the_cycle_limit_is_an_error_as_a_count_is() {
+    let a = analyze("use \"gaits/tripod.gait\"\nwalk tripod 30000 m\n");
+    assert_eq!(cycles(&a), [1_000_000], "exactly the limit is allowed");
+    for (amount, message) in [
+        (
+            "30000.03 m",
+            "this makes 1000001 cycles of `tripod`; a walk lasts at most 1000000",
+        ),
+        (
+            "1000001 cycles",
+            "a walk lasts a whole number of cycles, from 1 to 1000000, got 1000001",
+        ),
+    ] {
+        let a = analyze(&format!(
+            "use \"gaits/tripod.gait\"\nwalk tripod {amount}\n"
+        ));
+        assert!(a.program.is_none(), "{amount}");
+        assert_eq!(a.errors(), 1, "{}", a.render());
+        assert_eq!(a.diagnostics[0].message, message);
+    }
+}
+
+// Issue 10, bug 11: an empty file checked (and ran an empty table) without
+// a word.
+#[test]
+fn an_empty_file_warns_that_there_is_nothing_to_walk() {
+    let (out, dir) = check_text("empty.gait", "");
+    assert_eq!(out.status.code(), Some(0));
+    let path = dir.path().join("empty.gait");
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "warning: nothing to walk: this file has no `walk`\n --> {}:1:1\n  |\n1 | \n  | ^\n  |\n  = help: add one, e.g. `walk tripod 5 cycles` (a file of gaits that others `use` needs none)\n\n",
+            path.display()
+        )
+    );
+}
