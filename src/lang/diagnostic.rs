@@ -29,6 +29,9 @@ pub struct Extra {
     pub label: Option<String>,
     pub help: Option<String>,
     pub note: Option<String>,
+    /// A second place the message is about, with its label (drawn under
+    /// the first, `-` under the span).
+    pub also: Option<(Span, String)>,
 }
 
 impl Diagnostic {
@@ -63,6 +66,11 @@ impl Diagnostic {
         self
     }
 
+    pub fn also(mut self, span: Span, label: impl Into<String>) -> Self {
+        self.extra.also = Some((span, label.into()));
+        self
+    }
+
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
@@ -75,35 +83,42 @@ impl Diagnostic {
             Severity::Warning => "warning",
         };
         let _ = writeln!(out, "{kind}: {}", self.message);
-        let text = sources.text(self.span.file);
-        let (line_no, col) = sources.line_col(self.span.file, self.span.start);
-        let gutter = line_no.to_string().len();
+        let line_of = |span: Span| sources.line_col(span.file, span.start).0;
+        let gutter = self
+            .extra
+            .also
+            .as_ref()
+            .map_or(0, |(span, _)| line_of(*span))
+            .max(line_of(self.span))
+            .to_string()
+            .len();
         let pad = " ".repeat(gutter);
+        let (line_no, col) = sources.line_col(self.span.file, self.span.start);
         let _ = writeln!(
             out,
             "{pad}--> {}:{line_no}:{col}",
             sources.path(self.span.file).display()
         );
         let _ = writeln!(out, "{pad} |");
-
-        let start = self.span.start.min(text.len());
-        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
-        let line = text[line_start..line_end].trim_end_matches('\r');
-        let end = self.span.end.clamp(start, line_start + line.len());
-        let (shown, caret_at, caret_len) = display_line(line, start - line_start, end - line_start);
-        let (shown, caret_at, caret_len) = window(&shown, caret_at, caret_len);
-        let _ = writeln!(out, "{line_no} | {shown}");
-        let _ = write!(
-            out,
-            "{pad} | {}{}",
-            " ".repeat(caret_at),
-            "^".repeat(caret_len.max(1))
+        snippet(
+            &mut out,
+            sources,
+            self.span,
+            '^',
+            self.extra.label.as_deref(),
+            &pad,
         );
-        if let Some(label) = &self.extra.label {
-            let _ = write!(out, " {label}");
+        if let Some((span, label)) = &self.extra.also {
+            let (line_no, col) = sources.line_col(span.file, span.start);
+            let _ = writeln!(out, "{pad} |");
+            let _ = writeln!(
+                out,
+                "{pad}::: {}:{line_no}:{col}",
+                sources.path(span.file).display()
+            );
+            let _ = writeln!(out, "{pad} |");
+            snippet(&mut out, sources, *span, '-', Some(label), &pad);
         }
-        out.push('\n');
         if self.extra.help.is_some() || self.extra.note.is_some() {
             let _ = writeln!(out, "{pad} |");
         }
@@ -115,6 +130,37 @@ impl Diagnostic {
         }
         out
     }
+}
+
+/// The line of `span` and a row of `mark` under it, with the label.
+fn snippet(
+    out: &mut String,
+    sources: &Sources,
+    span: Span,
+    mark: char,
+    label: Option<&str>,
+    pad: &str,
+) {
+    let text = sources.text(span.file);
+    let line_no = sources.line_col(span.file, span.start).0;
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line = text[line_start..line_end].trim_end_matches('\r');
+    let end = span.end.clamp(start, line_start + line.len());
+    let (shown, caret_at, caret_len) = display_line(line, start - line_start, end - line_start);
+    let (shown, caret_at, caret_len) = window(&shown, caret_at, caret_len);
+    let _ = writeln!(out, "{line_no:>width$} | {shown}", width = pad.len());
+    let _ = write!(
+        out,
+        "{pad} | {}{}",
+        " ".repeat(caret_at),
+        mark.to_string().repeat(caret_len.max(1))
+    );
+    if let Some(label) = label {
+        let _ = write!(out, " {label}");
+    }
+    out.push('\n');
 }
 
 const TAB: &str = "    ";

@@ -411,6 +411,16 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         );
     }
     if expected.contains(&"`}`") {
+        // Only where the block ends unclosed: at the end of the file or at
+        // a statement that cannot be inside a block, not at a typo inside it.
+        let outside = rest.is_empty()
+            || ["gait", "walk", "stand", "use"].iter().any(|k| {
+                rest.strip_prefix(k)
+                    .is_some_and(|r| r.starts_with([' ', '\t']))
+            });
+        if let Some(open) = unclosed_brace(&text[..at]).filter(|_| outside) {
+            d = d.also(Span::new(file, open, open + 1), "this `{` is never closed");
+        }
         d = d.help("every `gait NAME {` block needs a closing `}`");
     } else if rest.starts_with('=') && !first_word.is_empty() {
         // `kx = 0.1`: the REPL's `:set` form, typed into a file.
@@ -419,6 +429,28 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         ));
     }
     d
+}
+
+/// The position of the last `{` in `text` that no `}` closes (braces in
+/// comments and strings do not count).
+fn unclosed_brace(text: &str) -> Option<usize> {
+    let mut open = Vec::new();
+    let (mut in_string, mut in_comment) = (false, false);
+    for (i, c) in text.char_indices() {
+        match c {
+            '\n' => (in_string, in_comment) = (false, false),
+            _ if in_comment => {}
+            '"' => in_string = !in_string,
+            _ if in_string => {}
+            '#' => in_comment = true,
+            '{' => open.push(i),
+            '}' => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    open.pop()
 }
 
 /// The statement keyword a mistyped first word was probably meant to be.
@@ -518,6 +550,24 @@ walk tripod 5 cycles
         };
         assert_eq!(l[0].target, LegTarget::Group("front".into()));
         assert!(l[0].place);
+    }
+
+    #[test]
+    fn the_unclosed_brace_is_the_last_one_left_open() {
+        assert_eq!(
+            unclosed_brace("gait a { }\ngait b {\n  # {\n  \"{\"\n"),
+            Some(18)
+        );
+        assert_eq!(unclosed_brace("gait a { }\n"), None);
+    }
+
+    // Issue 10, bug 9: an unclosed `{` was reported only at the next `walk`.
+    #[test]
+    fn a_missing_brace_also_points_at_the_brace_it_should_close() {
+        let e = parse(FileId(0), "gait g {\n  phase 1-5-3\nwalk g 1 cycle\n").unwrap_err();
+        let (span, label) = e.extra.also.expect("the opening brace is shown");
+        assert_eq!((span.start, span.end), (7, 8));
+        assert_eq!(label, "this `{` is never closed");
     }
 
     #[test]
