@@ -10,6 +10,7 @@ use super::ast::{self, Amount, GaitItem, Item, LegTarget, PhaseKind as AstKind};
 pub use super::checked::{Checked, CheckedGait, CheckedPhase, CheckedStep, LEGS};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::load::Loaded;
+use super::program::PhaseKind;
 use super::sequence::{sequence, Fault, Written, WrittenPhase};
 use super::settings::{quantity_si, Settings};
 use super::span::{Sources, Span};
@@ -339,6 +340,21 @@ impl<'a> Checker<'a> {
                 span: w.span,
             })
             .collect();
+        let moves = settings.stride != 0.0 || settings.turn != 0.0;
+        let recovers = phases.iter().any(|p| p.kind == PhaseKind::Recovery);
+        if !settings.balance && moves && !recovers && !phases.is_empty() {
+            self.diags.push(
+                Diagnostic::warning(
+                    def.name.span,
+                    format!(
+                        "with `balance off` and no `recovery`, the trunk of `{}` never moves forward",
+                        def.name.node
+                    ),
+                )
+                .note("the legs step by the stride and the trunk stays where it started: the walk goes nowhere")
+                .help("add a `recovery` phase (all feet down, it pulls the trunk by the stride), or turn balance on"),
+            );
+        }
         if phases.is_empty() {
             self.error(
                 Diagnostic::error(
