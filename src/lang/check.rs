@@ -55,6 +55,7 @@ impl<'a> Checker<'a> {
     fn run(&mut self, loaded: &'a Loaded, overrides: &[ast::Setting]) -> Option<Checked> {
         // File-level settings and groups of every module.
         let mut module_settings = Vec::new();
+        let mut module_items: Vec<Vec<&'a ast::Setting>> = Vec::new();
         let mut module_groups: Vec<Groups<'a>> = Vec::new();
         let mut gait_defs: Vec<(usize, &'a ast::GaitDef)> = Vec::new();
         for (m, module) in loaded.modules.iter().enumerate() {
@@ -71,6 +72,7 @@ impl<'a> Checker<'a> {
                 })
                 .collect();
             module_settings.push(self.settings(&Settings::default(), &settings, true, overrides));
+            module_items.push(settings);
             let mut groups = Groups::new();
             for item in &module.ast.items {
                 match item {
@@ -108,7 +110,8 @@ impl<'a> Checker<'a> {
                 );
                 continue;
             }
-            let gait = self.gait(def, m, &module_settings[m], &module_groups[m], overrides);
+            let (base, stride_span) = file_level(&module_settings[m], &module_items, m);
+            let gait = self.gait(def, m, &base, stride_span, &module_groups[m], overrides);
             by_name.insert(def.name.node.as_str(), gaits.len());
             gaits.push(gait);
         }
@@ -283,6 +286,7 @@ impl<'a> Checker<'a> {
         def: &'a ast::GaitDef,
         module: usize,
         file_settings: &Settings,
+        file_stride: Option<Span>,
         file_groups: &Groups<'a>,
         overrides: &[ast::Setting],
     ) -> CheckedGait {
@@ -370,7 +374,9 @@ impl<'a> Checker<'a> {
             settings,
             phases,
             span: def.name.span,
-            stride_span: None,
+            stride_span: stride_span(overrides.iter())
+                .or_else(|| stride_span(items.iter().copied()))
+                .or(file_stride),
         }
     }
 
@@ -622,6 +628,31 @@ impl<'a> Checker<'a> {
                 .help("write e.g. `walk tripod 5 cycles`, `walk tripod 150 mm`, `walk turn 90 deg` or `walk tripod 15 s`"),
         );
     }
+}
+
+/// The file-level settings a gait of module `m` starts from: its own
+/// file's, then, for a gait `use`d from another file, the main file's (the
+/// file that walks it); the gait's own settings and `--set` go over these.
+/// Also where its stride was set. Errors in the main file's settings were
+/// reported with that file.
+fn file_level(own: &Settings, items: &[Vec<&ast::Setting>], m: usize) -> (Settings, Option<Span>) {
+    let mut s = own.clone();
+    let mut stride = stride_span(items[m].iter().copied());
+    if m != 0 {
+        for item in &items[0] {
+            let _ = s.apply(item, true);
+        }
+        stride = stride_span(items[0].iter().copied()).or(stride);
+    }
+    (s, stride)
+}
+
+/// The span of the last `stride` among `items`.
+fn stride_span<'s>(items: impl Iterator<Item = &'s ast::Setting>) -> Option<Span> {
+    items
+        .filter(|i| i.name.node == "stride")
+        .last()
+        .map(|i| i.span)
 }
 
 fn join(legs: &[usize], sep: &str) -> String {

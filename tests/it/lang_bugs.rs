@@ -184,3 +184,26 @@ fn an_empty_file_warns_that_there_is_nothing_to_walk() {
         )
     );
 }
+
+// Issue 10, bug 6: file-level settings in a file that `use`s another file's
+// gait applied to nothing (a 300 N push there was ignored). They apply to
+// the gaits it walks, over the gait's own file's; the gait's own settings
+// still win, and `--set` wins over all, as within one file.
+#[test]
+fn the_walking_files_settings_apply_to_a_used_gait() {
+    let text = "use \"gaits/tripod.gait\"\nkx 0.1\npush 300 N\nstride 40 mm\nwalk tripod 1 cycle\n";
+    let a = analyze(text);
+    let p = a.program.as_ref().unwrap_or_else(|| panic!("{}", a.render()));
+    let w = p.walks().next().unwrap();
+    assert_eq!(w.settings.kx, 0.1);
+    assert_eq!(w.settings.push, 300.0);
+    assert_eq!(w.settings.stride, 0.030, "tripod's own `stride 30 mm` wins");
+    assert!(p.to_string().contains("balance kx 0.1 ky 0.05"), "{p}");
+
+    let opts = Options {
+        robot: None,
+        overrides: vec!["kx=0.02".into()],
+    };
+    let a = analyze_text("t.gait", text, &root(), &opts, &Robot::load).unwrap();
+    assert_eq!(a.program.unwrap().walks().next().unwrap().settings.kx, 0.02);
+}
