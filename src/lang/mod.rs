@@ -189,7 +189,11 @@ fn finish(
     let mut program = None;
     if let Some(checked) = checked {
         let p = compile::compile(&checked, &robot, &sources);
-        diags.extend(verify::verify(&p, &robot));
+        let found = verify::verify(&p, &robot);
+        if found.iter().any(Diagnostic::is_error) {
+            diags.extend(stride_diagnostics(&checked, &p, &robot));
+        }
+        diags.extend(found);
         program = Some(p);
     }
     if diags.iter().any(Diagnostic::is_error) {
@@ -201,4 +205,56 @@ fn finish(
         diagnostics: diags,
         robot,
     })
+}
+
+/// For each walk that fails its geometry only because of its stride, an
+/// error at the stride (where it was set: the gait, a file, `--set`; else
+/// at the walk) that says the longest stride that fits.
+fn stride_diagnostics(
+    checked: &check::Checked,
+    program: &Program,
+    robot: &Robot,
+) -> Vec<Diagnostic> {
+    let mut out: Vec<Diagnostic> = Vec::new();
+    for (step, walk) in checked.steps.iter().zip(&program.steps) {
+        let (check::CheckedStep::Walk { gait, .. }, Step::Walk(w)) = (step, walk) else {
+            continue;
+        };
+        // Balance off and no recovery: the trunk never follows, which its
+        // own warning says; any stride fails given cycles enough.
+        if !w.settings.balance && !w.has_recovery() {
+            continue;
+        }
+        let Some(longest) = verify::longest_stride(w, robot) else {
+            continue;
+        };
+        let stride_span = checked.gaits[*gait].stride_span;
+        // Floored to the tenth of a millimetre shown, so the stride shown fits.
+        let shown = (longest * 1e4).floor() / 10.0;
+        let d = Diagnostic::error(
+            stride_span.unwrap_or(w.span),
+            format!(
+                "the stride of `{}` ({:.1} mm) is too long for this robot: the longest that fits is {shown:.1} mm",
+                w.gait,
+                w.settings.stride * 1e3,
+            ),
+        )
+        .label(if stride_span.is_some() {
+            "too long"
+        } else {
+            "with the default `stride`"
+        })
+        .note(format!(
+            "found by the same checks as the errors at the phases, over every cycle of `walk {}`",
+            w.gait
+        ))
+        .help(format!("write `stride {shown:.1} mm` or less"));
+        if !out
+            .iter()
+            .any(|o| o.span == d.span && o.message == d.message)
+        {
+            out.push(d);
+        }
+    }
+    out
 }

@@ -11,7 +11,7 @@
 
 use nalgebra::{Isometry2, Point2, Vector2, Vector3};
 
-use super::compile::stance_feet;
+use super::compile::{cycle_steps, stance_feet};
 use super::diagnostic::Diagnostic;
 use super::program::{LegState, Phase, PhaseKind, Program, Step, Walk};
 use crate::geometry::Polygon;
@@ -25,6 +25,47 @@ pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
         }
     }
     diags
+}
+
+/// Whether the walk fails its geometry checks (warnings aside).
+fn fails(w: &Walk, robot: &Robot) -> bool {
+    let mut diags = Vec::new();
+    verify_walk(w, robot, &mut diags);
+    diags.iter().any(Diagnostic::is_error)
+}
+
+/// Resolution of [`longest_stride`], m: a tenth of a millimetre, the
+/// precision the stride is shown with, and far finer than a servo's step.
+const STRIDE_RESOLUTION: f64 = 1e-4;
+
+/// When a walk fails its geometry checks only because of its stride (it
+/// passes with the same phases, turn and cycles at stride zero), the
+/// longest stride that passes, m, to a tenth of a millimetre below the
+/// boundary, found by bisection over the same checks.
+pub fn longest_stride(w: &Walk, robot: &Robot) -> Option<f64> {
+    if w.settings.stride <= 0.0 || !fails(w, robot) {
+        return None;
+    }
+    let feet = stance_feet(robot);
+    let with = |stride: f64| {
+        let mut v = w.clone();
+        v.settings.stride = stride;
+        v.steps = cycle_steps(&feet, stride, v.settings.heading, v.settings.turn);
+        v
+    };
+    if fails(&with(0.0), robot) {
+        return None;
+    }
+    let (mut fits, mut too_long) = (0.0, w.settings.stride);
+    while too_long - fits > STRIDE_RESOLUTION {
+        let mid = (fits + too_long) / 2.0;
+        if fails(&with(mid), robot) {
+            too_long = mid;
+        } else {
+            fits = mid;
+        }
+    }
+    Some(fits)
 }
 
 /// The nominal trunk motion of a walk, precomputed so that each query is
@@ -140,7 +181,11 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                             Diagnostic::error(phase.span, format!("the centre of gravity is outside the support polygon in this phase (margin {:.1} mm)", margin * 1e3))
                                 .label(format!("feet down: {}", legs_text(phase)))
                                 .note(format!("in cycle {} of `walk {}`; the robot would tip over", c + 1, w.gait))
-                                .help("keep feet down on both sides of the body, e.g. a tripod 1-5-3 / 6-2-4"),
+                                .help(if both_sides(phase, &feet) {
+                                    "the feet down are on both sides of the body: shorten the stride, so that the trunk travels less over them"
+                                } else {
+                                    "keep feet down on both sides of the body, e.g. a tripod 1-5-3 / 6-2-4"
+                                }),
                         );
                     } else if margin < s.margin_warning {
                         polygon_reported[k] = true;
@@ -236,6 +281,13 @@ fn reach_error(w: &Walk, phase: &Phase, leg: usize, cycle: u32, why: &str) -> Di
     } else {
         d.help("shorten the stride, or step more often")
     }
+}
+
+/// Whether the feet down in `p` stand on both sides of the body (left and
+/// right of its long axis): then no other choice of legs would help.
+fn both_sides(p: &Phase, feet: &[Vector2<f64>; 6]) -> bool {
+    let down = || (0..6).filter(|&i| p.legs[i].on_ground());
+    down().any(|i| feet[i].x > 0.0) && down().any(|i| feet[i].x < 0.0)
 }
 
 fn legs_text(p: &Phase) -> String {

@@ -193,7 +193,10 @@ fn an_empty_file_warns_that_there_is_nothing_to_walk() {
 fn the_walking_files_settings_apply_to_a_used_gait() {
     let text = "use \"gaits/tripod.gait\"\nkx 0.1\npush 300 N\nstride 40 mm\nwalk tripod 1 cycle\n";
     let a = analyze(text);
-    let p = a.program.as_ref().unwrap_or_else(|| panic!("{}", a.render()));
+    let p = a
+        .program
+        .as_ref()
+        .unwrap_or_else(|| panic!("{}", a.render()));
     let w = p.walks().next().unwrap();
     assert_eq!(w.settings.kx, 0.1);
     assert_eq!(w.settings.push, 300.0);
@@ -206,4 +209,37 @@ fn the_walking_files_settings_apply_to_a_used_gait() {
     };
     let a = analyze_text("t.gait", text, &root(), &opts, &Robot::load).unwrap();
     assert_eq!(a.program.unwrap().walks().next().unwrap().settings.kx, 0.02);
+}
+
+fn tripod_with_stride(mm: f64) -> Analysis {
+    analyze(&format!(
+        "gait t {{\n  stride {mm} mm\n  phase 1-5-3 for 1 s\n  phase 1n-5n-3n\n  phase 6-2-4 for 1 s\n  phase 6n-2n-4n\n}}\nwalk t 2 cycles\n"
+    ))
+}
+
+// Issue 10, bug 8: a stride too long gave errors at the phases only, none at
+// the `stride` line, and suggested "a tripod 1-5-3 / 6-2-4" to a tripod.
+#[test]
+fn a_stride_too_long_is_pointed_at_with_the_longest_that_fits() {
+    let a = tripod_with_stride(250.0);
+    let text = a.render();
+    assert!(!text.contains("e.g. a tripod"), "{text}");
+    let at_stride: Vec<_> = a
+        .diagnostics
+        .iter()
+        .filter(|d| a.sources.slice(d.span) == "stride 250 mm")
+        .collect();
+    assert_eq!(at_stride.len(), 1, "{text}");
+    let message = &at_stride[0].message;
+    let prefix = "the stride of `t` (250.0 mm) is too long for this robot: the longest that fits is ";
+    let longest: f64 = message
+        .strip_prefix(prefix)
+        .and_then(|m| m.strip_suffix(" mm"))
+        .unwrap_or_else(|| panic!("{message}"))
+        .parse()
+        .unwrap();
+    // The stride named fits; 0.2 mm more does not: the bisection stops
+    // within 0.1 mm of the boundary and the value shown is floored to 0.1 mm.
+    assert_eq!(tripod_with_stride(longest).errors(), 0);
+    assert!(tripod_with_stride(longest + 0.2).errors() > 0);
 }
