@@ -34,14 +34,14 @@ pub fn paper_row(gait: &str) -> Option<(f64, f64, f64, f64, f64)> {
         .map(|r| (r.1, r.2, r.3, r.4, r.5))
 }
 
-/// Table 2's layout, plus distance, duration and stability margin; with
+/// Table 2's layout, plus distance, duration, stability margin and turn; with
 /// `paper`, the paper's measured row under each of its three gaits.
 pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
     let names: Vec<String> = walks.iter().map(WalkMetrics::label).collect();
     // Wide enough for the longest name (a sweep's variants are long).
     let width = names.iter().map(|n| n.chars().count()).fold(22, usize::max);
     let mut out = format!(
-        "{:<width$} {:>9} {:>8} {:>11} {:>8} {:>15} {:>10} {:>8} {:>10}\n",
+        "{:<width$} {:>9} {:>8} {:>11} {:>8} {:>15} {:>10} {:>8} {:>10} {:>9}\n",
         "walk",
         "mean mm",
         "RMS mm",
@@ -50,11 +50,12 @@ pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
         "velocity mm/s",
         "distance",
         "T s",
-        "margin mm"
+        "margin mm",
+        "turn deg"
     );
     for (w, name) in walks.iter().zip(&names) {
         out += &format!(
-            "{:<width$} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2} ({:>5.2}) {:>10.1} {:>8.1} {:>10.1}\n",
+            "{:<width$} {:>9.2} {:>8.2} {:>11.1} {:>8.2} {:>7.2} ({:>5.2}) {:>10.1} {:>8.1} {:>10.1} {:>9.1}\n",
             name,
             w.mean_error_mm,
             w.rms_error_mm,
@@ -64,7 +65,8 @@ pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
             w.nominal_velocity_mm_s,
             w.distance_mm,
             w.duration_s,
-            w.min_stability_margin_mm
+            w.min_stability_margin_mm,
+            w.turn_deg
         );
         if paper {
             if let Some((mean, rms, area, max, v)) = paper_row(&w.gait) {
@@ -76,4 +78,21 @@ pub fn table(walks: &[WalkMetrics], paper: bool) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Issue 10, bug 11: the table had no turn column though `walk … deg` exists.
+    #[test]
+    fn the_table_ends_with_the_turn_in_degrees() {
+        let mut w = WalkMetrics::stored_before_contacts_were_counted();
+        w.turn_deg = -32.46;
+        let t = table(&[w], false);
+        let lines: Vec<&str> = t.lines().collect();
+        assert!(lines[0].ends_with("margin mm  turn deg"), "{t}");
+        assert!(lines[1].ends_with("      50.0     -32.5"), "{t}");
+        assert_eq!(lines[0].len(), lines[1].len() + "·".len() - 1, "{t}");
+    }
 }
