@@ -116,7 +116,22 @@ impl<'a> Checker<'a> {
             gaits.push(gait);
         }
 
-        // The main module's statements, in order.
+        let steps = self.steps(loaded, &gaits, &by_name);
+        let file_settings = module_settings.into_iter().next().unwrap_or_default();
+        Some(Checked {
+            file_settings,
+            gaits,
+            steps,
+        })
+    }
+
+    /// The main module's statements, in order.
+    fn steps(
+        &mut self,
+        loaded: &Loaded,
+        gaits: &[CheckedGait],
+        by_name: &HashMap<&str, usize>,
+    ) -> Vec<CheckedStep> {
         let mut steps = Vec::new();
         for item in loaded
             .modules
@@ -137,7 +152,7 @@ impl<'a> Checker<'a> {
                             None if by_name.is_empty() => d.help(
                                 "define it with `gait NAME { ... }` or `use` a file that does",
                             ),
-                            None => d.note(format!("the gaits are: {}", sorted_names(&by_name))),
+                            None => d.note(format!("the gaits are: {}", sorted_names(by_name))),
                         };
                         self.error(d);
                         continue;
@@ -164,12 +179,7 @@ impl<'a> Checker<'a> {
                 _ => {}
             }
         }
-        let file_settings = module_settings.into_iter().next().unwrap_or_default();
-        Some(Checked {
-            file_settings,
-            gaits,
-            steps,
-        })
+        steps
     }
 
     /// Applies settings over `base`, reporting unknown names, duplicates and

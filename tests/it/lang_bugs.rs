@@ -231,7 +231,8 @@ fn a_stride_too_long_is_pointed_at_with_the_longest_that_fits() {
         .collect();
     assert_eq!(at_stride.len(), 1, "{text}");
     let message = &at_stride[0].message;
-    let prefix = "the stride of `t` (250.0 mm) is too long for this robot: the longest that fits is ";
+    let prefix =
+        "the stride of `t` (250.0 mm) is too long for this robot: the longest that fits is ";
     let longest: f64 = message
         .strip_prefix(prefix)
         .and_then(|m| m.strip_suffix(" mm"))
