@@ -7,54 +7,17 @@
 use std::collections::HashMap;
 
 use super::ast::{self, Amount, GaitItem, Item, LegTarget, PhaseKind as AstKind};
+pub use super::checked::{Checked, CheckedGait, CheckedPhase, CheckedStep, LEGS};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::load::Loaded;
-use super::program::{LegState, PhaseKind};
+use super::program::PhaseKind;
+use super::sequence::{sequence, Fault, Written, WrittenPhase};
 use super::settings::{quantity_si, Settings};
 use super::span::{Sources, Span};
 use super::units::{self, Dim};
 
-/// Legs of the robot (the engine's arrays are fixed at six).
-pub const LEGS: usize = 6;
-
-/// A phase with its resolved legs and duration (s).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CheckedPhase {
-    pub kind: PhaseKind,
-    pub legs: [LegState; LEGS],
-    pub duration: f64,
-    pub span: Span,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct CheckedGait {
-    pub name: String,
-    pub module: usize,
-    pub settings: Settings,
-    pub phases: Vec<CheckedPhase>,
-    pub span: Span,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub enum CheckedStep {
-    Walk {
-        gait: usize,
-        cycles: u32,
-        span: Span,
-    },
-    Stand {
-        seconds: f64,
-        span: Span,
-    },
-}
-
-/// The checked program, ready to compile.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Checked {
-    pub file_settings: Settings,
-    pub gaits: Vec<CheckedGait>,
-    pub steps: Vec<CheckedStep>,
-}
+/// Most cycles a walk may last (its trace and its checks stay bounded).
+pub const MAX_CYCLES: u32 = 1_000_000;
 
 /// Checks everything; returns the checked program only if there is no error.
 /// `overrides` (`--set`, REPL `:set`) apply over every file and gait setting.
@@ -92,6 +55,7 @@ impl<'a> Checker<'a> {
     fn run(&mut self, loaded: &'a Loaded, overrides: &[ast::Setting]) -> Option<Checked> {
         // File-level settings and groups of every module.
         let mut module_settings = Vec::new();
+        let mut module_items: Vec<Vec<&'a ast::Setting>> = Vec::new();
         let mut module_groups: Vec<Groups<'a>> = Vec::new();
         let mut gait_defs: Vec<(usize, &'a ast::GaitDef)> = Vec::new();
         for (m, module) in loaded.modules.iter().enumerate() {
@@ -107,13 +71,8 @@ impl<'a> Checker<'a> {
                     }
                 })
                 .collect();
-            module_settings.push(self.settings(
-                &Settings::default(),
-                &settings,
-                true,
-                overrides,
-                module_span(module),
-            ));
+            module_settings.push(self.settings(&Settings::default(), &settings, true, overrides));
+            module_items.push(settings);
             let mut groups = Groups::new();
             for item in &module.ast.items {
                 match item {
@@ -151,12 +110,28 @@ impl<'a> Checker<'a> {
                 );
                 continue;
             }
-            let gait = self.gait(def, m, &module_settings[m], &module_groups[m], overrides);
+            let (base, stride_span) = file_level(&module_settings[m], &module_items, m);
+            let gait = self.gait(def, m, &base, stride_span, &module_groups[m], overrides);
             by_name.insert(def.name.node.as_str(), gaits.len());
             gaits.push(gait);
         }
 
-        // The main module's statements, in order.
+        let steps = self.steps(loaded, &gaits, &by_name);
+        let file_settings = module_settings.into_iter().next().unwrap_or_default();
+        Some(Checked {
+            file_settings,
+            gaits,
+            steps,
+        })
+    }
+
+    /// The main module's statements, in order.
+    fn steps(
+        &mut self,
+        loaded: &Loaded,
+        gaits: &[CheckedGait],
+        by_name: &HashMap<&str, usize>,
+    ) -> Vec<CheckedStep> {
         let mut steps = Vec::new();
         for item in loaded
             .modules
@@ -177,7 +152,7 @@ impl<'a> Checker<'a> {
                             None if by_name.is_empty() => d.help(
                                 "define it with `gait NAME { ... }` or `use` a file that does",
                             ),
-                            None => d.note(format!("the gaits are: {}", sorted_names(&by_name))),
+                            None => d.note(format!("the gaits are: {}", sorted_names(by_name))),
                         };
                         self.error(d);
                         continue;
@@ -204,12 +179,7 @@ impl<'a> Checker<'a> {
                 _ => {}
             }
         }
-        let file_settings = module_settings.into_iter().next().unwrap_or_default();
-        Some(Checked {
-            file_settings,
-            gaits,
-            steps,
-        })
+        steps
     }
 
     /// Applies settings over `base`, reporting unknown names, duplicates and
@@ -220,7 +190,6 @@ impl<'a> Checker<'a> {
         items: &[&ast::Setting],
         file_level: bool,
         overrides: &[ast::Setting],
-        span: Span,
     ) -> Settings {
         let mut s = base.clone();
         let mut seen: HashMap<&str, Span> = HashMap::new();
@@ -255,7 +224,6 @@ impl<'a> Checker<'a> {
                 self.error(d);
             }
         }
-        let _ = span;
         s
     }
 
@@ -328,6 +296,7 @@ impl<'a> Checker<'a> {
         def: &'a ast::GaitDef,
         module: usize,
         file_settings: &Settings,
+        file_stride: Option<Span>,
         file_groups: &Groups<'a>,
         overrides: &[ast::Setting],
     ) -> CheckedGait {
@@ -342,7 +311,7 @@ impl<'a> Checker<'a> {
                 }
             })
             .collect();
-        let settings = self.settings(file_settings, &items, false, overrides, def.name.span);
+        let settings = self.settings(file_settings, &items, false, overrides);
         let mut groups = file_groups.clone();
         for item in &def.items {
             if let GaitItem::Group(g) = item {
@@ -350,146 +319,54 @@ impl<'a> Checker<'a> {
             }
         }
 
-        let mut phases = Vec::new();
-        // For each leg: the span of the phase that lifted it, while in the air.
-        let mut up: [Option<Span>; LEGS] = [None; LEGS];
+        let mut written = Vec::new();
+        let mut durations = Vec::new();
         for item in &def.items {
             let GaitItem::Phase(p) = item else { continue };
-            let duration = self.duration(p, &settings);
-            let mut legs = [LegState::Stance; LEGS];
-            for (i, l) in legs.iter_mut().enumerate() {
-                if up[i].is_some() {
-                    *l = LegState::Carry;
-                }
-            }
-            let kind = match &p.kind {
-                AstKind::Recovery => {
-                    let airborne: Vec<String> = (0..LEGS)
-                        .filter(|&i| up[i].is_some())
-                        .map(|i| (i + 1).to_string())
-                        .collect();
-                    if !airborne.is_empty() {
-                        self.error(Diagnostic::error(
-                            p.span,
-                            format!(
-                                "`recovery` needs every foot down, but leg{} {} still in the air",
-                                if airborne.len() == 1 { "" } else { "s" },
-                                if airborne.len() == 1 {
-                                    format!("{} is", airborne[0])
-                                } else {
-                                    format!("{} are", airborne.join(", "))
-                                }
-                            ),
-                        ));
-                    }
-                    PhaseKind::Recovery
-                }
-                AstKind::Legs(refs) => {
-                    let mut listed = [false; LEGS];
-                    for r in refs {
-                        for (i, place) in self.resolve(r, &groups) {
-                            if listed[i] {
-                                self.error(Diagnostic::error(
-                                    r.span,
-                                    format!("leg {} appears twice in this phase", i + 1),
-                                ));
-                                continue;
-                            }
-                            listed[i] = true;
-                            match (place, up[i]) {
-                                (false, None) => {
-                                    legs[i] = LegState::Lift;
-                                    up[i] = Some(p.span);
-                                }
-                                (false, Some(lifted)) => {
-                                    let note = format!("lifted at {}", self.here(lifted));
-                                    self.error(
-                                        Diagnostic::error(r.span, format!("leg {} is lifted again while it is still in the air", i + 1))
-                                            .note(note)
-                                            .help(format!("put it down first with `{}n`", i + 1)),
-                                    );
-                                }
-                                (true, Some(_)) => {
-                                    legs[i] = LegState::Place;
-                                    up[i] = None;
-                                }
-                                (true, None) => self.error(
-                                    Diagnostic::error(
-                                        r.span,
-                                        format!("leg {} is put down but was never lifted", i + 1),
-                                    )
-                                    .help(format!("lift it in an earlier phase with `{}`", i + 1)),
-                                ),
-                            }
-                        }
-                    }
-                    PhaseKind::Legs
-                }
+            durations.push(self.duration(p, &settings));
+            let legs = match &p.kind {
+                AstKind::Recovery => Written::Recovery,
+                AstKind::Legs(refs) => Written::Legs(
+                    refs.iter()
+                        .flat_map(|r| {
+                            self.resolve(r, &groups)
+                                .into_iter()
+                                .map(move |(i, place)| (i, place, r.span))
+                        })
+                        .collect(),
+                ),
             };
-            let down: Vec<String> = legs
-                .iter()
-                .enumerate()
-                .filter(|(_, l)| l.on_ground())
-                .map(|(i, _)| (i + 1).to_string())
-                .collect();
-            if down.len() < 3 {
-                self.error(
-                    Diagnostic::error(
-                        p.span,
-                        format!(
-                            "only {} {} on the ground in this phase{}",
-                            down.len(),
-                            if down.len() == 1 { "foot" } else { "feet" },
-                            if down.is_empty() {
-                                String::new()
-                            } else {
-                                format!(
-                                    " (leg{} {})",
-                                    if down.len() == 1 { "" } else { "s" },
-                                    down.join(", ")
-                                )
-                            }
-                        ),
-                    )
-                    .note("a statically stable stance needs at least three feet down"),
-                );
-            }
-            phases.push(CheckedPhase {
+            written.push(WrittenPhase { span: p.span, legs });
+        }
+        let (states, faults) = sequence(&written);
+        for (fault, span) in faults {
+            let d = self.sequence_diagnostic(fault, span, &def.name.node);
+            self.error(d);
+        }
+        let phases: Vec<CheckedPhase> = states
+            .into_iter()
+            .zip(&written)
+            .zip(durations)
+            .map(|(((kind, legs), w), duration)| CheckedPhase {
                 kind,
                 legs,
                 duration,
-                span: p.span,
-            });
-        }
-        // Legs still in the air at the end: one diagnostic per lifting phase.
-        let mut spans: Vec<Span> = up.iter().flatten().copied().collect();
-        spans.sort_by_key(|s| s.start);
-        spans.dedup();
-        for span in spans {
-            let legs: Vec<usize> = (0..LEGS)
-                .filter(|&i| up[i] == Some(span))
-                .map(|i| i + 1)
-                .collect();
-            let names: Vec<String> = legs.iter().map(|l| l.to_string()).collect();
-            let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
-            let (what, verb) = if legs.len() == 1 {
-                ("leg", "is")
-            } else {
-                ("legs", "are")
-            };
-            self.error(
-                Diagnostic::error(
-                    span,
+                span: w.span,
+            })
+            .collect();
+        let moves = settings.stride != 0.0 || settings.turn != 0.0;
+        let recovers = phases.iter().any(|p| p.kind == PhaseKind::Recovery);
+        if !settings.balance && moves && !recovers && !phases.is_empty() {
+            self.diags.push(
+                Diagnostic::warning(
+                    def.name.span,
                     format!(
-                        "{what} {} {verb} lifted but never put down before the cycle ends",
-                        names.join(", ")
+                        "with `balance off` and no `recovery`, the trunk of `{}` never moves forward",
+                        def.name.node
                     ),
                 )
-                .help(format!(
-                    "add `{}` to a later phase of `{}`",
-                    places.join("-"),
-                    def.name.node
-                )),
+                .note("the legs step by the stride and the trunk stays where it started: the walk goes nowhere")
+                .help("add a `recovery` phase (all feet down, it pulls the trunk by the stride), or turn balance on"),
             );
         }
         if phases.is_empty() {
@@ -507,6 +384,77 @@ impl<'a> Checker<'a> {
             settings,
             phases,
             span: def.name.span,
+            stride_span: stride_span(overrides.iter())
+                .or_else(|| stride_span(items.iter().copied()))
+                .or(file_stride),
+        }
+    }
+
+    /// A sequencing fault in words.
+    fn sequence_diagnostic(&self, fault: Fault, span: Span, gait: &str) -> Diagnostic {
+        match fault {
+            Fault::TwiceInPhase { leg } => {
+                Diagnostic::error(span, format!("leg {leg} appears twice in this phase"))
+            }
+            Fault::LiftedAgain { leg, lifted } => Diagnostic::error(
+                span,
+                format!("leg {leg} is lifted again while it is still in the air"),
+            )
+            .note(format!("lifted at {}", self.here(lifted)))
+            .help(format!("put it down first with `{leg}n`")),
+            Fault::PlacedUnlifted { leg } => {
+                Diagnostic::error(span, format!("leg {leg} is put down but was never lifted"))
+                    .help(format!("lift it in an earlier phase with `{leg}`"))
+            }
+            Fault::RecoveryInAir { legs } => Diagnostic::error(
+                span,
+                format!(
+                    "`recovery` needs every foot down, but leg{} {} still in the air",
+                    if legs.len() == 1 { "" } else { "s" },
+                    if legs.len() == 1 {
+                        format!("{} is", legs[0])
+                    } else {
+                        format!("{} are", join(&legs, ", "))
+                    }
+                ),
+            ),
+            Fault::TooFewFeet { down } => Diagnostic::error(
+                span,
+                format!(
+                    "only {} {} on the ground in this phase{}",
+                    down.len(),
+                    if down.len() == 1 { "foot" } else { "feet" },
+                    if down.is_empty() {
+                        String::new()
+                    } else {
+                        format!(
+                            " (leg{} {})",
+                            if down.len() == 1 { "" } else { "s" },
+                            join(&down, ", ")
+                        )
+                    }
+                ),
+            )
+            .note("a statically stable stance needs at least three feet down"),
+            Fault::NeverPlaced { legs } => {
+                let (what, verb) = if legs.len() == 1 {
+                    ("leg", "is")
+                } else {
+                    ("legs", "are")
+                };
+                let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
+                Diagnostic::error(
+                    span,
+                    format!(
+                        "{what} {} {verb} lifted but never put down before the cycle ends",
+                        join(&legs, ", ")
+                    ),
+                )
+                .help(format!(
+                    "add `{}` to a later phase of `{gait}`",
+                    places.join("-")
+                ))
+            }
         }
     }
 
@@ -572,41 +520,25 @@ impl<'a> Checker<'a> {
     fn cycles(&mut self, w: &ast::Walk, gait: &CheckedGait) -> Option<u32> {
         let s = &gait.settings;
         let span = w.amount.span;
-        let (cycles, per_cycle, unit, scale) = match &w.amount.node {
-            Amount::Cycles(n) => {
-                if *n == 0 || *n > 1_000_000 {
-                    self.error(Diagnostic::error(
-                        span,
-                        format!("a walk needs 1 to 1000000 cycles, got {n}"),
-                    ));
-                    return None;
-                }
-                return Some(*n as u32);
-            }
-            Amount::Quantity(q) => {
-                let dim = q
-                    .unit
-                    .as_ref()
-                    .and_then(|u| units::lookup(&u.node))
-                    .map(|(d, _)| d);
-                let (per, unit, scale) = match dim {
-                    Some(Dim::Length) => (s.stride, "mm", 1e3),
-                    Some(Dim::Angle) => (s.turn, "deg", 180.0 / std::f64::consts::PI),
-                    Some(Dim::Time) => (gait.phases.iter().map(|p| p.duration).sum(), "s", 1.0),
-                    _ => {
-                        self.error(
-                            Diagnostic::error(span, "a walk lasts a number of cycles, a distance, a turn or a time")
-                                .help("write e.g. `walk tripod 5 cycles`, `walk tripod 150 mm`, `walk turn 90 deg` or `walk tripod 15 s`"),
-                        );
-                        return None;
-                    }
-                };
-                let amount = quantity_si(q, dim.unwrap_or(Dim::Number), "the walk").ok()?;
-                (amount / per, per, unit, scale)
+        let q = match &w.amount.node {
+            Amount::Cycles(n) => return self.whole_cycles(*n as f64, span),
+            Amount::Quantity(q) => q,
+        };
+        let unit = q.unit.as_ref();
+        let dim = unit.and_then(|u| units::lookup(&u.node)).map(|(d, _)| d);
+        let (per_cycle, unit_name, scale) = match dim {
+            Some(Dim::Length) => (s.stride, "mm", 1e3),
+            Some(Dim::Angle) => (s.turn, "deg", 180.0 / std::f64::consts::PI),
+            Some(Dim::Time) => (gait.phases.iter().map(|p| p.duration).sum(), "s", 1.0),
+            _ => {
+                self.not_an_amount(q, span);
+                return None;
             }
         };
+        let amount = quantity_si(q, dim.unwrap_or(Dim::Number), "the walk").ok()?;
+        let cycles = amount / per_cycle;
         if per_cycle == 0.0 || per_cycle.is_nan() || !cycles.is_finite() || cycles <= 0.0 {
-            let what = match unit {
+            let what = match unit_name {
                 "mm" => "its stride is zero",
                 "deg" => "it does not turn, or turns the other way",
                 _ => "its cycle takes no time",
@@ -617,8 +549,38 @@ impl<'a> Checker<'a> {
             ));
             return None;
         }
-        let whole = cycles.ceil().min(1e6) as u32;
-        if (cycles - cycles.round()).abs() > 1e-9 {
+        // 0.27 m / 0.03 m is 9.000000000000002: a ratio this close to a whole
+        // number is that number. Each operand carries a relative rounding
+        // error of about 1e-16 (parsing, the unit factor, the division), so
+        // 1e-9 of the count is a million times that, and still far below a
+        // fraction a user can mean: 1 mm over the 1e6 cycles of a 30 mm
+        // stride is 3e-8 of the count.
+        let nearest = cycles.round();
+        let snapped = (cycles - nearest).abs() <= 1e-9 * nearest.max(1.0);
+        let cycles = if snapped { nearest } else { cycles };
+        let whole = cycles.ceil();
+        if whole > f64::from(MAX_CYCLES) {
+            self.error(
+                Diagnostic::error(
+                    span,
+                    format!(
+                        "this makes {} cycles of `{}`; a walk lasts at most {MAX_CYCLES}",
+                        if whole < 1e15 {
+                            format!("{whole:.0}")
+                        } else {
+                            "more than 10^15".to_string()
+                        },
+                        gait.name
+                    ),
+                )
+                .note(format!(
+                    "one cycle covers {:.3} {unit_name}",
+                    per_cycle * scale
+                )),
+            );
+            return None;
+        }
+        if !snapped {
             self.diags.push(
                 Diagnostic::warning(
                     span,
@@ -627,15 +589,87 @@ impl<'a> Checker<'a> {
                         gait.name
                     ),
                 )
-                .note(format!("one cycle covers {:.3} {unit}", per_cycle * scale)),
+                .note(format!(
+                    "one cycle covers {:.3} {unit_name}",
+                    per_cycle * scale
+                )),
             );
         }
-        Some(whole)
+        Some(whole as u32)
+    }
+
+    /// `N cycles`: a whole number from 1 to [`MAX_CYCLES`].
+    fn whole_cycles(&mut self, n: f64, span: Span) -> Option<u32> {
+        if n.fract() == 0.0 && (1.0..=f64::from(MAX_CYCLES)).contains(&n) {
+            return Some(n as u32);
+        }
+        let shown = if n >= 1e15 {
+            "a very large number".to_string()
+        } else {
+            n.to_string()
+        };
+        self.error(Diagnostic::error(
+            span,
+            format!("a walk lasts a whole number of cycles, from 1 to {MAX_CYCLES}, got {shown}"),
+        ));
+        None
+    }
+
+    /// A walk's amount that is no amount: a part or too many cycles, a
+    /// misspelt `cycles`, or a quantity of another kind.
+    fn not_an_amount(&mut self, q: &ast::Quantity, span: Span) {
+        let unit = q.unit.as_ref().map(|u| u.node.as_str());
+        if matches!(unit, Some("cycles" | "cycle")) {
+            self.whole_cycles(q.value, span);
+            return;
+        }
+        if let (Some(u), Some(_)) = (
+            &q.unit,
+            unit.and_then(|u| did_you_mean(u, ["cycles", "cycle"])),
+        ) {
+            self.error(
+                Diagnostic::error(u.span, format!("unknown unit `{}`", u.node))
+                    .help("did you mean `cycles`?"),
+            );
+            return;
+        }
+        self.error(
+            Diagnostic::error(span, "a walk lasts a number of cycles, a distance, a turn or a time")
+                .help("write e.g. `walk tripod 5 cycles`, `walk tripod 150 mm`, `walk turn 90 deg` or `walk tripod 15 s`"),
+        );
     }
 }
 
-fn module_span(m: &super::load::Module) -> Span {
-    Span::new(m.file, 0, 0)
+/// The file-level settings a gait of module `m` starts from: its own
+/// file's, then, for a gait `use`d from another file, the main file's (the
+/// file that walks it); the gait's own settings and `--set` go over these.
+/// Also where its stride was set. Errors in the main file's settings were
+/// reported with that file.
+fn file_level(own: &Settings, items: &[Vec<&ast::Setting>], m: usize) -> (Settings, Option<Span>) {
+    let mut s = own.clone();
+    let mut stride = stride_span(items[m].iter().copied());
+    if m != 0 {
+        for item in &items[0] {
+            let _ = s.apply(item, true);
+        }
+        stride = stride_span(items[0].iter().copied()).or(stride);
+    }
+    (s, stride)
+}
+
+/// The span of the last `stride` among `items`.
+fn stride_span<'s>(items: impl Iterator<Item = &'s ast::Setting>) -> Option<Span> {
+    items
+        .filter(|i| i.name.node == "stride")
+        .last()
+        .map(|i| i.span)
+}
+
+fn join(legs: &[usize], sep: &str) -> String {
+    legs.iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(sep)
 }
 
 fn sorted_names(names: &HashMap<&str, usize>) -> String {

@@ -5,11 +5,14 @@
 
 pub mod ast;
 pub mod check;
+pub mod checked;
 pub mod compile;
 pub mod diagnostic;
+pub mod error;
 pub mod load;
 pub mod parse;
 pub mod program;
+pub mod sequence;
 pub mod settings;
 pub mod span;
 pub mod units;
@@ -18,12 +21,17 @@ pub mod verify;
 use std::path::{Path, PathBuf};
 
 pub use diagnostic::{render_all, Diagnostic, Severity};
+pub use error::LangError;
 pub use program::{LegState, Phase, PhaseKind, Program, Step, Walk};
 pub use settings::Settings;
 pub use span::{FileId, Sources, Span};
 
-use crate::robot::Robot;
-use crate::Error;
+use crate::robot::{Robot, RobotError};
+
+/// Loads the robot file a program asks for (`--robot`, or its `robot`
+/// setting, relative to the gait file). The caller chooses how: the CLI
+/// passes `&Robot::load`; lang itself reads no robot file.
+pub type RobotLoader<'a> = &'a dyn Fn(&Path) -> Result<Robot, RobotError>;
 
 /// Everything a check of one program found.
 #[derive(Debug)]
@@ -93,33 +101,68 @@ pub fn parse_overrides(
     (out, diags)
 }
 
-/// Checks and compiles the gait file at `path`.
-pub fn analyze_file(path: &Path, opts: &Options) -> Result<Analysis, Error> {
+/// Checks and compiles the gait file at `path`, against the robot that
+/// `robots` loads (or the built-in hexapod when the program names none).
+pub fn analyze_file(
+    path: &Path,
+    opts: &Options,
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let mut sources = Sources::new();
     let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
-    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| Error::Io {
+    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| LangError::Read {
         path: path.to_path_buf(),
         error,
     })?;
     diags.extend(load_diags);
-    finish(
+    let walks = walks_anything(&loaded);
+    let main = loaded.modules[0].file;
+    let mut analysis = finish(
         sources,
         loaded,
         overrides,
         diags,
         opts,
         path.parent().unwrap_or(Path::new("")),
-    )
+        robots,
+    )?;
+    // Only when all else is right: an error says enough.
+    if !walks && analysis.errors() == 0 {
+        analysis.diagnostics.push(
+            Diagnostic::warning(
+                Span::new(main, 0, 0),
+                "nothing to walk: this file has no `walk`",
+            )
+            .help("add one, e.g. `walk tripod 5 cycles` (a file of gaits that others `use` needs none)"),
+        );
+    }
+    Ok(analysis)
+}
+
+/// Whether the main file has a `walk` statement. (Only files get the
+/// warning: the REPL's session has none until the user walks.)
+fn walks_anything(loaded: &load::Loaded) -> bool {
+    loaded.modules[0]
+        .ast
+        .items
+        .iter()
+        .any(|i| matches!(i, ast::Item::Walk(_)))
 }
 
 /// Checks and compiles source text (the REPL's, or a test's); `use` and
 /// `robot` paths are relative to `dir`.
-pub fn analyze_text(name: &str, text: &str, dir: &Path, opts: &Options) -> Result<Analysis, Error> {
+pub fn analyze_text(
+    name: &str,
+    text: &str,
+    dir: &Path,
+    opts: &Options,
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let mut sources = Sources::new();
     let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
     let (loaded, load_diags) = load::load_text(name, text, dir, &mut sources);
     diags.extend(load_diags);
-    finish(sources, loaded, overrides, diags, opts, dir)
+    finish(sources, loaded, overrides, diags, opts, dir, robots)
 }
 
 fn finish(
@@ -129,7 +172,8 @@ fn finish(
     mut diags: Vec<Diagnostic>,
     opts: &Options,
     dir: &Path,
-) -> Result<Analysis, Error> {
+    robots: RobotLoader<'_>,
+) -> Result<Analysis, LangError> {
     let (checked, check_diags) = check::check(&loaded, &sources, &overrides);
     diags.extend(check_diags);
     let robot_file = opts.robot.clone().or_else(|| {
@@ -139,13 +183,17 @@ fn finish(
             .map(|r| dir.join(r))
     });
     let robot = match robot_file {
-        Some(p) => Robot::load(&p)?,
+        Some(p) => robots(&p)?,
         None => Robot::default_hexapod(),
     };
     let mut program = None;
     if let Some(checked) = checked {
         let p = compile::compile(&checked, &robot, &sources);
-        diags.extend(verify::verify(&p, &robot));
+        let found = verify::verify(&p, &robot);
+        if found.iter().any(Diagnostic::is_error) {
+            diags.extend(stride_diagnostics(&checked, &p, &robot));
+        }
+        diags.extend(found);
         program = Some(p);
     }
     if diags.iter().any(Diagnostic::is_error) {
@@ -157,4 +205,56 @@ fn finish(
         diagnostics: diags,
         robot,
     })
+}
+
+/// For each walk that fails its geometry only because of its stride, an
+/// error at the stride (where it was set: the gait, a file, `--set`; else
+/// at the walk) that says the longest stride that fits.
+fn stride_diagnostics(
+    checked: &check::Checked,
+    program: &Program,
+    robot: &Robot,
+) -> Vec<Diagnostic> {
+    let mut out: Vec<Diagnostic> = Vec::new();
+    for (step, walk) in checked.steps.iter().zip(&program.steps) {
+        let (check::CheckedStep::Walk { gait, .. }, Step::Walk(w)) = (step, walk) else {
+            continue;
+        };
+        // Balance off and no recovery: the trunk never follows, which its
+        // own warning says; any stride fails given cycles enough.
+        if !w.settings.balance && !w.has_recovery() {
+            continue;
+        }
+        let Some(longest) = verify::longest_stride(w, robot) else {
+            continue;
+        };
+        let stride_span = checked.gaits[*gait].stride_span;
+        // Floored to the tenth of a millimetre shown, so the stride shown fits.
+        let shown = (longest * 1e4).floor() / 10.0;
+        let d = Diagnostic::error(
+            stride_span.unwrap_or(w.span),
+            format!(
+                "the stride of `{}` ({:.1} mm) is too long for this robot: the longest that fits is {shown:.1} mm",
+                w.gait,
+                w.settings.stride * 1e3,
+            ),
+        )
+        .label(if stride_span.is_some() {
+            "too long"
+        } else {
+            "with the default `stride`"
+        })
+        .note(format!(
+            "found by the same checks as the errors at the phases, over every cycle of `walk {}`",
+            w.gait
+        ))
+        .help(format!("write `stride {shown:.1} mm` or less"));
+        if !out
+            .iter()
+            .any(|o| o.span == d.span && o.message == d.message)
+        {
+            out.push(d);
+        }
+    }
+    out
 }

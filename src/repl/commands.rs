@@ -176,7 +176,13 @@ impl Session {
         }
         let text = self.saved_file();
         // The file must check as the session does, or it is not written.
-        match lang::analyze_text(rest, &text, &self.dir, &lang::Options::default()) {
+        match lang::analyze_text(
+            rest,
+            &text,
+            &self.dir,
+            &lang::Options::default(),
+            &crate::robot::Robot::load,
+        ) {
             Ok(a) if a.errors() == 0 => {}
             Ok(a) => {
                 out.push_str(&a.render());

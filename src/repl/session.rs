@@ -163,7 +163,13 @@ impl Session {
         out: &mut String,
     ) -> Option<lang::Analysis> {
         let entries = self.entries(statements);
-        match lang::analyze_text(locate::WHOLE, &entries.text, &self.dir, &self.options()) {
+        match lang::analyze_text(
+            locate::WHOLE,
+            &entries.text,
+            &self.dir,
+            &self.options(),
+            &crate::robot::Robot::load,
+        ) {
             Ok(a) => {
                 out.push_str(&entries.render(&a));
                 self.update_names();

@@ -70,7 +70,12 @@ fn a_saved_session_walks_bit_for_bit_as_the_session_did() {
     // The overrides made a difference: 25 mm a cycle of 2 s is 12.5 mm/s.
     assert_eq!(session_walks[0].nominal_velocity_mm_s, 12.5);
 
-    let a = lang::analyze_file(&dir.path().join("saved.gait"), &lang::Options::default()).unwrap();
+    let a = lang::analyze_file(
+        &dir.path().join("saved.gait"),
+        &lang::Options::default(),
+        &crate::robot::Robot::load,
+    )
+    .unwrap();
     assert_eq!(a.errors(), 0, "{}", a.render());
     assert_eq!(a.warnings(), 0, "{}", a.render());
     let program = a.program.unwrap();

@@ -9,6 +9,7 @@ mod baselines;
 mod diagnostics;
 mod docs;
 mod imu;
+mod lang_bugs;
 mod memory;
 mod phase_tables;
 mod profile;
