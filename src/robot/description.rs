@@ -8,10 +8,10 @@ use serde::Deserialize;
 
 use super::kinematics::{LegGeometry, JOINT_NAMES};
 
-/// One rigid segment of a leg.
+/// One rigid link of a leg (coxa, femur or tibia).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Segment {
+pub struct Link {
     /// Side of the square cross-section, m (only the inertia depends on it).
     pub width_m: f64,
     pub length_m: f64,
@@ -163,9 +163,9 @@ impl Servo {
 pub struct Robot {
     pub name: String,
     pub trunk: Trunk,
-    pub coxa: Segment,
-    pub femur: Segment,
-    pub tibia: Segment,
+    pub coxa: Link,
+    pub femur: Link,
+    pub tibia: Link,
     pub foot: Foot,
     pub limits_deg: Limits,
     pub stance: Stance,
@@ -303,16 +303,19 @@ impl Robot {
         self.trunk.mass_kg + 6.0 * (self.coxa.mass_kg + self.femur.mass_kg + self.tibia.mass_kg)
     }
 
-    /// Checks what serde cannot: signs, ranges, uniqueness, reach.
+    /// Checks what serde cannot: signs, ranges, uniqueness, reach, in
+    /// that order (the first problem is reported).
     /// Returns the dotted field path and the problem.
     fn validate(&self) -> Result<(), (String, String)> {
-        fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err((field.into(), format!("must be positive, got {v} {unit}")))
-            }
-        }
+        self.validate_bodies()?;
+        self.validate_servo()?;
+        self.validate_legs()?;
+        self.validate_servo_map()?;
+        self.validate_reach()
+    }
+
+    /// Sizes and masses.
+    fn validate_bodies(&self) -> Result<(), (String, String)> {
         for (i, s) in self.trunk.size_m.iter().enumerate() {
             positive(&format!("trunk.size_m[{i}]"), *s, "m")?;
         }
@@ -328,7 +331,11 @@ impl Robot {
         }
         positive("foot.radius_m", self.foot.radius_m, "m")?;
         positive("stance.trunk_height_m", self.stance.trunk_height_m, "m")?;
-        positive("stance.foot_reach_m", self.stance.foot_reach_m, "m")?;
+        positive("stance.foot_reach_m", self.stance.foot_reach_m, "m")
+    }
+
+    /// The servo's figures.
+    fn validate_servo(&self) -> Result<(), (String, String)> {
         positive("servo.stall_torque_nm", self.servo.stall_torque_nm, "N·m")?;
         positive(
             "servo.no_load_speed_rpm",
@@ -384,6 +391,11 @@ impl Robot {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// Joint limits and the list of legs.
+    fn validate_legs(&self) -> Result<(), (String, String)> {
         for (j, name) in JOINT_NAMES.iter().enumerate() {
             let (lo, hi) = self.limits_rad(j);
             let ordered = lo < hi && lo >= -std::f64::consts::PI && hi <= std::f64::consts::PI;
@@ -416,10 +428,11 @@ impl Robot {
                 ));
             }
         }
+        Ok(())
+    }
 
-        self.validate_servo_map()?;
-
-        // Every leg must reach the ground in the stance, inside its limits.
+    /// Every leg must reach the ground in the stance, inside its limits.
+    fn validate_reach(&self) -> Result<(), (String, String)> {
         for n in 1..=6u8 {
             let g = self.leg_geometry(n);
             let foot = g.stance_foot(
@@ -528,6 +541,14 @@ impl FloorCharBoundary for str {
             at -= 1;
         }
         at
+    }
+}
+
+fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((field.into(), format!("must be positive, got {v} {unit}")))
     }
 }
 

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
 
-use super::description::{Robot, Segment};
+use super::description::{Link, Robot};
 use super::JointAngles;
 
 /// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
@@ -105,8 +105,34 @@ fn frame(along: Vector3<f64>, hinge: Vector3<f64>) -> [[f64; 3]; 3] {
     ]
 }
 
-fn segment_mass(s: &Segment) -> Mass {
+fn link_mass(s: &Link) -> Mass {
     Mass::solid_box(s.mass_kg, s.length_m, s.width_m, s.width_m)
+}
+
+/// The AX-12's compliance in the joint's units, if the robot file sets it.
+fn compliance_of(robot: &Robot) -> Option<ServoCompliance> {
+    robot.servo.compliance.map(|c| {
+        let tick = robot.servo.range_deg.to_radians() / f64::from(robot.servo.ticks);
+        ServoCompliance {
+            margin: f64::from(c.margin_ticks) * tick,
+            slope: f64::from(c.slope_ticks) * tick,
+            punch: f64::from(c.punch) / 1023.0,
+            stall: robot.servo.stall_torque_nm,
+        }
+    })
+}
+
+/// Each body's mass, kg: the trunk, then per leg its coxa, femur, tibia.
+fn body_masses(robot: &Robot) -> [f64; BODIES] {
+    let specs = [&robot.coxa, &robot.femur, &robot.tibia];
+    let mut masses = [0.0; BODIES];
+    masses[0] = robot.trunk.mass_kg;
+    for leg in 0..6 {
+        for j in 0..3 {
+            masses[1 + 3 * leg + j] = specs[j].mass_kg;
+        }
+    }
+    masses
 }
 
 fn arr(v: Vector3<f64>) -> [f64; 3] {
@@ -163,7 +189,7 @@ impl Model {
                 let body = sim.add_body(
                     arr((from + to) / 2.0),
                     frame(to - from, lift_axis),
-                    &segment_mass(specs[j]),
+                    &link_mass(specs[j]),
                 );
                 let axis = if j == 0 { Vector3::z() } else { lift_axis };
                 let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
@@ -184,13 +210,7 @@ impl Model {
         }
         let joints = joints.map(|leg| leg.map(|j| j.expect("every joint was made above")));
 
-        let mut masses = [0.0; BODIES];
-        masses[0] = t.mass_kg;
-        for leg in 0..6 {
-            for j in 0..3 {
-                masses[1 + 3 * leg + j] = specs[j].mass_kg;
-            }
-        }
+        let masses = body_masses(robot);
         Ok(Model {
             sim,
             trunk,
@@ -204,15 +224,7 @@ impl Model {
             total_mass: masses.iter().sum(),
             kp: settings.kp.unwrap_or(robot.servo.kp),
             vmax: robot.servo.max_speed(),
-            compliance: robot.servo.compliance.map(|c| {
-                let tick = robot.servo.range_deg.to_radians() / f64::from(robot.servo.ticks);
-                ServoCompliance {
-                    margin: f64::from(c.margin_ticks) * tick,
-                    slope: f64::from(c.slope_ticks) * tick,
-                    punch: f64::from(c.punch) / 1023.0,
-                    stall: robot.servo.stall_torque_nm,
-                }
-            }),
+            compliance: compliance_of(robot),
             surface: Surface {
                 mu: settings.mu,
                 soft_erp: settings.contact_erp,
