@@ -47,3 +47,31 @@ pub const FALLING_PUSH: [&str; 6] = [
     "--set",
     "push_duration=300ms",
 ];
+
+/// Whether a test may rewrite its expected output: `GAIT_BLESS` is set and
+/// this is not CI (`CI=true`), where nothing is ever blessed. A test that
+/// blesses still fails, with what changed, so a bless never passes silently.
+pub fn bless_allowed() -> bool {
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    std::env::var_os("GAIT_BLESS").is_some() && !ci
+}
+
+/// The lines that differ between `expected` and `got`, as `- old` / `+ new`.
+pub fn line_diff(expected: &str, got: &str) -> String {
+    let (a, b): (Vec<&str>, Vec<&str>) = (expected.lines().collect(), got.lines().collect());
+    let mut out = Vec::new();
+    for i in 0..a.len().max(b.len()) {
+        match (a.get(i), b.get(i)) {
+            (Some(x), Some(y)) if x == y => {}
+            (x, y) => {
+                if let Some(x) = x {
+                    out.push(format!("- {x}"));
+                }
+                if let Some(y) = y {
+                    out.push(format!("+ {y}"));
+                }
+            }
+        }
+    }
+    out.join("\n")
+}

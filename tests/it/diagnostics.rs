@@ -19,7 +19,7 @@ fn cases(dir: &str) -> Vec<std::path::PathBuf> {
 }
 
 fn run_cases(dir: &str, expected_code: i32) -> usize {
-    let bless = std::env::var_os("GAIT_BLESS").is_some();
+    let bless = bless_allowed();
     let mut failures = Vec::new();
     let files = cases(dir);
     for file in &files {
@@ -27,9 +27,6 @@ fn run_cases(dir: &str, expected_code: i32) -> usize {
         let out = gait(&["check", &rel]);
         let err = stderr(&out);
         let expected_path = file.with_extension("stderr");
-        if bless {
-            fs::write(&expected_path, &err).unwrap();
-        }
         let expected = fs::read_to_string(&expected_path).unwrap_or_default();
         if out.status.code() != Some(expected_code) {
             failures.push(format!(
@@ -37,8 +34,17 @@ fn run_cases(dir: &str, expected_code: i32) -> usize {
                 out.status.code()
             ));
         } else if err != expected {
+            if bless {
+                fs::write(&expected_path, &err).unwrap();
+            }
             failures.push(format!(
-                "{rel}: stderr differs\n--- expected\n{expected}--- got\n{err}"
+                "{rel}: stderr {}\n{}",
+                if bless {
+                    "blessed, check the change"
+                } else {
+                    "differs"
+                },
+                line_diff(&expected, &err)
             ));
         } else if err.contains("panicked") {
             failures.push(format!("{rel}: panicked"));

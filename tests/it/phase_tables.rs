@@ -1,12 +1,35 @@
 //! A snapshot of every shipped gait's compiled phase table (`gait check
 //! --phases`), so that a change in the language or the compiler shows up as
-//! a diff to review. Update with `INSTA_UPDATE=always cargo test`, then read
-//! the diff.
+//! a diff to review. Update with `INSTA_UPDATE=always cargo test` (never
+//! under `CI=true`): the test then fails, naming the snapshots it rewrote.
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::robot::Robot;
 
+/// Every snapshot file and its text.
+fn snapshots() -> Vec<(std::path::PathBuf, String)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/snapshots");
+    let mut out: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "snap"))
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            (p, text)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
 #[test]
 fn shipped_gaits_compile_to_their_phase_tables() {
+    let update = std::env::var("INSTA_UPDATE").unwrap_or_default();
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    assert!(
+        !(ci && (update == "always" || update == "new")),
+        "INSTA_UPDATE={update} under CI=true: nothing is blessed in CI"
+    );
+    let before = snapshots();
     insta::glob!("../../gaits", "*.gait", |path| {
         let a = analyze_file(path, &Options::default(), &Robot::load).unwrap();
         assert_eq!(a.diagnostics, vec![], "{}", a.render());
@@ -17,6 +40,19 @@ fn shipped_gaits_compile_to_their_phase_tables() {
             .replace(&format!("{}/", env!("CARGO_MANIFEST_DIR")), "");
         insta::assert_snapshot!(table);
     });
+    // A snapshot rewritten (INSTA_UPDATE=always) passed insta's assertion:
+    // fail here instead, so that a bless is looked at.
+    let after = snapshots();
+    let changed: Vec<String> = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| a != b)
+        .map(|(a, _)| a.0.display().to_string())
+        .collect();
+    assert!(
+        changed.is_empty() && before.len() == after.len(),
+        "snapshots rewritten, check the change: {changed:?}"
+    );
 }
 
 #[test]
