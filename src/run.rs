@@ -15,6 +15,11 @@ use crate::robot::JointAngles;
 /// segment, and the settling time `gait stand` leaves out of its figures.
 pub const STARTUP_S: f64 = 1.0;
 
+/// Most rows [`RunReport::trace`] keeps in memory (1,000 s at 10 ms, some
+/// 40 MB); the rest are counted in [`RunReport::trace_dropped`]. A trace
+/// sink (`gait run --trace`) has no such limit: it streams.
+pub const MAX_KEPT_ROWS: usize = 100_000;
+
 /// The part of a run a control period belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Segment {
@@ -179,6 +184,8 @@ pub struct RunReport {
     /// Every period's row with [`RunOptions::trace`](crate::engine::RunOptions)
     /// (kept in memory: tests and short runs; the CLI streams to a sink).
     pub trace: Vec<TraceRow>,
+    /// Rows past [`MAX_KEPT_ROWS`], not kept in `trace`.
+    pub trace_dropped: u64,
     pub windows: Vec<WalkWindow>,
     pub profile: Option<Profile>,
     /// The first out-of-reach target of each walk: (leg 1–6, phase span, reason).

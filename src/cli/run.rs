@@ -213,6 +213,10 @@ fn fault_message(
 /// Table 2, or the JSON of `--json`.
 fn results(cmd: &RunCmd, report: &RunReport, fault: Option<String>, link: Option<&Link>) -> String {
     if !cmd.json {
+        // A program with no walk was warned of at check time: no empty table.
+        if report.walks.is_empty() {
+            return String::new();
+        }
         return report::table(&report.walks, false);
     }
     let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));

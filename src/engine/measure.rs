@@ -12,7 +12,7 @@ use crate::control::balance::BalanceError;
 use crate::lang::Span;
 use crate::metrics::{Accumulator, WalkMetrics};
 use crate::robot::{GRAVITY, LEGS};
-use crate::run::{Outcome, Segment, TraceRow};
+use crate::run::{Outcome, Segment, TraceRow, MAX_KEPT_ROWS};
 
 /// Per-walk state that lives from the walk's start to the end of its settle.
 #[derive(Debug, Clone, Copy)]
@@ -229,7 +229,11 @@ impl State {
         let Some(row) = self.last else { return };
         let started = self.report.profile.is_some().then(Instant::now);
         if self.opts.trace {
-            self.report.trace.push(row);
+            if self.report.trace.len() < MAX_KEPT_ROWS {
+                self.report.trace.push(row);
+            } else {
+                self.report.trace_dropped += 1;
+            }
         }
         if let Some(sink) = self.sink.as_mut() {
             sink.row(&row);

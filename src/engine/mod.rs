@@ -62,8 +62,9 @@ pub const IMU_GAIN: f64 = 0.3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct RunOptions {
-    /// Keep every period's trace row in [`RunReport::trace`] (in memory;
-    /// for long runs hand rows to a sink with [`Engine::set_trace_sink`]).
+    /// Keep every period's trace row in [`RunReport::trace`] (in memory, at
+    /// most [`MAX_KEPT_ROWS`](crate::run::MAX_KEPT_ROWS); for long runs hand
+    /// rows to a sink with [`Engine::set_trace_sink`]).
     pub trace: bool,
     /// Time the collision, step, power and control stages.
     pub profile: bool,
@@ -150,6 +151,7 @@ impl Engine {
                 outcome: Outcome::Completed,
                 sim_time: 0.0,
                 trace: Vec::new(),
+                trace_dropped: 0,
                 windows: plan.windows.clone(),
                 profile: opts.profile.then(Profile::default),
                 clamps: Vec::new(),

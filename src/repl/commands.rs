@@ -166,7 +166,17 @@ impl Session {
                 report::trace::write(&r.trace, &mut w)
             })
         };
-        wrote(out, name, rest, written, "ok: wrote")
+        let status = wrote(out, name, rest, written, "ok: wrote");
+        if r.trace_dropped > 0 {
+            let _ = writeln!(
+                out,
+                "note: the REPL keeps the first {} periods of a run ({} more not kept); \
+                 `gait run --trace` streams any length",
+                r.trace.len(),
+                r.trace_dropped
+            );
+        }
+        status
     }
 
     /// `:save FILE` (`:save! FILE` replaces FILE).
