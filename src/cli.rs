@@ -300,7 +300,7 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
         let analysis = match lang::analyze_file(file, opts) {
             Ok(a) => a,
             Err(e @ Error::Io { .. }) => {
-                eprintln!("error: {e}");
+                crate::errln!("error: {e}");
                 io_error = Some(e);
                 continue;
             }
@@ -341,11 +341,11 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
 /// Checks a gait file; prints its diagnostics; the program if it has no error.
 fn compile(file: &Path, opts: &lang::Options) -> Result<(lang::Analysis, lang::Program), Error> {
     let mut analysis = lang::analyze_file(file, opts)?;
-    eprint!("{}", analysis.render());
+    crate::err!("{}", analysis.render());
     match analysis.program.take() {
         Some(p) => Ok((analysis, p)),
         None => {
-            eprintln!("{}: {}", file.display(), plural(analysis.errors(), "error"));
+            crate::errln!("{}: {}", file.display(), plural(analysis.errors(), "error"));
             Err(Error::Script(analysis.errors()))
         }
     }
@@ -398,7 +398,10 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     if let Some(l) = &link {
         let l = std::rc::Rc::clone(l);
         engine.set_hook(Box::new(move |targets| {
-            l.borrow_mut().period(targets).map(Some)
+            l.borrow_mut()
+                .period(targets)
+                .map(Some)
+                .map_err(|e| e.to_string())
         }));
     }
     let report = engine.run();
@@ -420,14 +423,14 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
     let run_time = wall.elapsed();
     let output_start = Instant::now();
     for (leg, span, why) in &report.clamps {
-        eprintln!(
+        crate::errln!(
             "warning: leg {leg}'s target was out of reach in the phase at {} and was clamped: {why}",
             place(&analysis.sources, *span)
         );
     }
     for w in &report.walks {
         if let Some(warning) = w.chatter_warning() {
-            eprintln!("{warning}");
+            crate::errln!("{warning}");
         }
     }
     // In robot mode every way a run can stop early is a fault of the robot:
@@ -480,7 +483,7 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         let output = output_start.elapsed();
         let per = |d: std::time::Duration, n: u64| d.as_secs_f64() * 1e6 / n.max(1) as f64;
         let total = run_time.as_secs_f64();
-        eprintln!(
+        crate::errln!(
             "profile: {:.2} s simulated in {:.3} s wall, real-time factor {:.1}\n  \
              collide {:>8.3} s  ({:.2} us/step)\n  step    {:>8.3} s  ({:.2} us/step)\n  \
              control {:>8.3} s  ({:.2} us/period)\n  output  {:>8.3} s",
@@ -497,12 +500,12 @@ fn run_file(file: &Path, opts: &lang::Options, args: RunArgs) -> Result<(), Erro
         );
     }
     if let (true, Some(l)) = (args.profile, &link) {
-        eprintln!("{}", l.borrow().bus_cost());
+        crate::errln!("{}", l.borrow().bus_cost());
     }
     shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
     match fault {
         Some(f) => {
-            eprintln!("error: {f}");
+            crate::errln!("error: {f}");
             let code = if link.is_some() || matches!(report.outcome, engine::Outcome::Fault { .. })
             {
                 exit::USAGE_IO_HARDWARE
@@ -699,7 +702,7 @@ pub fn main() -> i32 {
         Ok(()) => exit::OK,
         Err(e @ (Error::Script(_) | Error::Reported(_))) => e.exit_code(),
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             e.exit_code()
         }
     }

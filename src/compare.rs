@@ -113,12 +113,29 @@ pub struct Baseline {
     pub walks: Vec<WalkMetrics>,
 }
 
+/// An input or output file's trouble as the command's error (exit 2).
+pub(crate) fn file_error(path: &Path, e: crate::files::FileError) -> Error {
+    let error = match e {
+        crate::files::FileError::Io(error) => error,
+        other => std::io::Error::other(other.to_string()),
+    };
+    Error::Io {
+        path: path.to_path_buf(),
+        error,
+    }
+}
+
+/// Reads a data file (a baseline, a sweep's JSON lines) within its limit.
+pub(crate) fn read_data(path: &Path) -> Result<String, Error> {
+    let bytes = crate::files::read_limited(path, crate::files::limit::DATA)
+        .map_err(|e| file_error(path, e))?;
+    String::from_utf8(bytes)
+        .map_err(|_| Error::Usage(format!("{}: not UTF-8 text", path.display())))
+}
+
 impl Baseline {
     pub fn load(path: &Path) -> Result<Baseline, Error> {
-        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
-            path: path.to_path_buf(),
-            error,
-        })?;
+        let text = read_data(path)?;
         serde_json::from_str(&text).map_err(|e| {
             Error::Usage(format!(
                 "{}: not a baseline written by `gait compare --write-baseline`: {e}",
@@ -216,27 +233,83 @@ fn metric(w: &WalkMetrics, name: &str) -> f64 {
     }
 }
 
-/// Every drift past `tolerance_pct`, as a line naming the walk and metric.
-/// Walks are matched by file and gait, in order; missing or extra walks and
-/// falls count as drift too.
-pub fn drifts(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut used = vec![false; walks.len()];
-    for old in &baseline.walks {
-        let found = walks
-            .iter()
-            .enumerate()
-            .find(|(i, w)| !used[*i] && w.file == old.file && w.gait == old.gait);
-        let Some((i, new)) = found else {
-            out.push(format!(
+/// A run's walks against a baseline.
+#[derive(Debug, Default, PartialEq)]
+pub struct Comparison {
+    /// Each metric that drifted past the tolerance, and each change of `fell`.
+    pub drifts: Vec<String>,
+    /// Walks of the baseline that no walk run matches.
+    pub missing: Vec<String>,
+    /// Walks run that are not in the baseline.
+    pub new: Vec<String>,
+}
+
+impl Comparison {
+    pub fn is_clean(&self) -> bool {
+        self.drifts.is_empty() && self.missing.is_empty() && self.new.is_empty()
+    }
+}
+
+/// The parts of a path that name folders and the file (no `.`, no root).
+fn parts(file: &str) -> Vec<&str> {
+    Path::new(file)
+        .components()
+        .filter_map(|c| match c {
+            std::path::Component::Normal(n) => n.to_str(),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Pairs the baseline's walks with the walks run. A walk matches one of
+/// the same gait from a file of the same name, however the path was typed
+/// (`crab.gait`, `./crab.gait`, `gaits/crab.gait`, an absolute path); of
+/// several such, the one whose path shares the most trailing folders, then
+/// the first in order (a file that walks one gait twice pairs in order).
+fn pair(baseline: &[WalkMetrics], walks: &[WalkMetrics]) -> Vec<Option<usize>> {
+    let mut candidates = Vec::new();
+    for (i, old) in baseline.iter().enumerate() {
+        let a = parts(&old.file);
+        for (j, new) in walks.iter().enumerate() {
+            let b = parts(&new.file);
+            if old.gait != new.gait || a.last() != b.last() {
+                continue;
+            }
+            let shared = a
+                .iter()
+                .rev()
+                .zip(b.iter().rev())
+                .take_while(|(x, y)| x == y);
+            candidates.push((std::cmp::Reverse(shared.count()), i, j));
+        }
+    }
+    candidates.sort();
+    let mut of_old = vec![None; baseline.len()];
+    let mut taken = vec![false; walks.len()];
+    for (_, i, j) in candidates {
+        if of_old[i].is_none() && !taken[j] {
+            of_old[i] = Some(j);
+            taken[j] = true;
+        }
+    }
+    of_old
+}
+
+/// Every drift past `tolerance_pct`, as a line naming the walk and metric;
+/// and the walks that are only in the baseline, or only in the run.
+pub fn compare(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) -> Comparison {
+    let mut out = Comparison::default();
+    let pairs = pair(&baseline.walks, walks);
+    for (old, found) in baseline.walks.iter().zip(&pairs) {
+        let Some(new) = found.map(|j| &walks[j]) else {
+            out.missing.push(format!(
                 "{} ({}): in the baseline but not run",
                 old.gait, old.file
             ));
             continue;
         };
-        used[i] = true;
         if new.fell != old.fell {
-            out.push(format!(
+            out.drifts.push(format!(
                 "{} ({}): fell {} -> {}",
                 old.gait, old.file, old.fell, new.fell
             ));
@@ -256,16 +329,16 @@ pub fn drifts(baseline: &Baseline, walks: &[WalkMetrics], tolerance_pct: f64) ->
                 } else {
                     "new".into()
                 };
-                out.push(format!(
+                out.drifts.push(format!(
                     "{} ({}): {name} {a:.3} -> {b:.3} ({pct}, tolerance {tolerance_pct}%)",
                     old.gait, old.file
                 ));
             }
         }
     }
-    for (i, w) in walks.iter().enumerate() {
-        if !used[i] {
-            out.push(format!(
+    for (j, w) in walks.iter().enumerate() {
+        if !pairs.contains(&Some(j)) {
+            out.new.push(format!(
                 "{} ({}): run but not in the baseline",
                 w.gait, w.file
             ));
@@ -319,14 +392,80 @@ mod tests {
         let base = |w: &WalkMetrics| Baseline {
             walks: vec![w.clone()],
         };
-        assert!(drifts(&base(&old), std::slice::from_ref(&new), 5.0).is_empty());
+        assert!(compare(&base(&old), std::slice::from_ref(&new), 5.0).is_clean());
         let counted = new.clone();
         new.contact_changes = 62;
-        assert!(drifts(&base(&counted), std::slice::from_ref(&new), 1.0).is_empty());
+        assert!(compare(&base(&counted), std::slice::from_ref(&new), 1.0).is_clean());
         new.contact_changes = 63;
         assert_eq!(
-            drifts(&base(&counted), std::slice::from_ref(&new), 1.0),
+            compare(&base(&counted), std::slice::from_ref(&new), 1.0).drifts,
             ["g (f): contact_changes 60.000 -> 63.000 (+5.0%, tolerance 1%)"]
+        );
+    }
+
+    fn at(file: &str, gait: &str) -> WalkMetrics {
+        let mut w = walk(gait, 1.0, false);
+        w.file = file.into();
+        w
+    }
+
+    /// Issue 10, bug 4: `crab.gait`, `./crab.gait` and an absolute path did
+    /// not match the baseline's `gaits/crab.gait`, and each was reported as
+    /// missing and new, as two drifts. Now they match, whatever the folder.
+    #[test]
+    fn a_walk_matches_however_its_path_was_typed() {
+        let base = Baseline {
+            walks: vec![at("gaits/crab.gait", "crab")],
+        };
+        for typed in [
+            "crab.gait",
+            "./crab.gait",
+            "/home/u/gaitscript/gaits/crab.gait",
+            "../gaits/crab.gait",
+        ] {
+            let c = compare(&base, &[at(typed, "crab")], 5.0);
+            assert!(c.is_clean(), "{typed}: {c:?}");
+        }
+    }
+
+    /// Two files of one name: each walk pairs with the one whose path shares
+    /// more folders; a file walking a gait twice pairs in order.
+    #[test]
+    fn the_closest_path_wins_and_repeats_pair_in_order() {
+        let (mut a, mut b) = (at("a/tripod.gait", "tripod"), at("b/tripod.gait", "tripod"));
+        (a.mean_error_mm, b.mean_error_mm) = (1.0, 9.0);
+        let base = Baseline {
+            walks: vec![a.clone(), b.clone()],
+        };
+        let (mut b2, mut a2) = (
+            at("/x/b/tripod.gait", "tripod"),
+            at("/x/a/tripod.gait", "tripod"),
+        );
+        (a2.mean_error_mm, b2.mean_error_mm) = (1.0, 9.0);
+        assert!(compare(&base, &[b2, a2], 5.0).is_clean());
+        let (mut first, mut second) = (at("g.gait", "w"), at("g.gait", "w"));
+        (first.mean_error_mm, second.mean_error_mm) = (1.0, 5.0);
+        let base = Baseline {
+            walks: vec![first.clone(), second.clone()],
+        };
+        assert!(compare(&base, &[first, second], 5.0).is_clean());
+    }
+
+    /// A walk only in the baseline, or only in the run, is named as such,
+    /// not counted as a drift.
+    #[test]
+    fn missing_and_new_walks_are_not_drifts() {
+        let base = Baseline {
+            walks: vec![at("gaits/crab.gait", "crab")],
+        };
+        let c = compare(&base, &[at("gaits/wave.gait", "wave")], 5.0);
+        assert_eq!(
+            c,
+            Comparison {
+                drifts: vec![],
+                missing: vec!["crab (gaits/crab.gait): in the baseline but not run".into()],
+                new: vec!["wave (gaits/wave.gait): run but not in the baseline".into()],
+            }
         );
     }
 }

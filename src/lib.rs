@@ -19,5 +19,6 @@ pub mod robot;
 pub mod run;
 pub mod stand;
 pub mod sweep;
+pub mod term;
 
 pub use error::Error;

@@ -1,11 +1,17 @@
 //! `gait sweep` and `gait compare`: many runs, one table.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::{plural, print, write_file};
+use super::{plural, print};
 use crate::error::exit;
-use crate::{compare, lang, report, Error};
+use crate::files::{write_atomic, Overwrite};
+use crate::{compare, errln, lang, report, Error};
+
+/// Writes an output file through a temporary file and a rename, so a failed
+/// write leaves any older file whole.
+pub(super) fn write_output(path: &Path, overwrite: Overwrite, bytes: &[u8]) -> Result<(), Error> {
+    write_atomic(path, overwrite, |w| w.write_all(bytes)).map_err(|e| compare::file_error(path, e))
+}
 
 /// `gait sweep`: check every variant of this shard, run them, print a table
 /// (or JSON lines).
@@ -51,16 +57,16 @@ pub(super) fn sweep(
         if analysis.program.is_none() {
             bad += 1;
             if bad <= 3 {
-                eprintln!(
+                errln!(
                     "error: variant {k} ({}) does not check:",
                     crate::sweep::label(&all[k])
                 );
-                eprint!("{}", analysis.render());
+                crate::err!("{}", analysis.render());
             }
         }
     }
     if bad > 0 {
-        eprintln!(
+        errln!(
             "{}: nothing ran: {bad} of {} variants failed the check",
             file.display(),
             mine.len()
@@ -129,7 +135,7 @@ pub(super) fn sweep(
         ("fell", which(&|w| w.fell)),
     ] {
         if !variants.is_empty() {
-            eprintln!(
+            errln!(
                 "warning: {} of {} variants {what}: {}",
                 variants.len(),
                 lines.len(),
@@ -139,7 +145,7 @@ pub(super) fn sweep(
     }
     let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
     for l in &failed {
-        eprintln!(
+        errln!(
             "error: variant {} ({}) did not run: {}",
             l.index,
             l.label,
@@ -191,10 +197,7 @@ pub(super) fn compare(
         .partition(|f| f.extension().is_some_and(|e| e == "jsonl"));
     let mut lines = Vec::new();
     for path in &sweeps {
-        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
-            path: path.clone(),
-            error,
-        })?;
+        let text = compare::read_data(path)?;
         lines.extend(crate::sweep::read_lines(path, &text).map_err(Error::Usage)?);
     }
     lines.sort_by_key(|l| l.index);
@@ -210,12 +213,12 @@ pub(super) fn compare(
             Ok((w, fault)) => {
                 walks.extend(w.iter().cloned());
                 if let Some(f) = fault {
-                    eprintln!("error: {}: {f}", r.file.display());
+                    errln!("error: {}: {f}", r.file.display());
                     failed += 1;
                 }
             }
             Err(e) => {
-                eprintln!("{e}");
+                errln!("{e}");
                 failed += 1;
             }
         }
@@ -233,21 +236,11 @@ pub(super) fn compare(
         let b = compare::Baseline {
             walks: walks.clone(),
         };
-        write_file(path, |f| f.write_all(b.to_json().as_bytes()))?;
+        // Naming the file asks for it: an older baseline is replaced, atomically.
+        write_output(path, Overwrite::Yes, b.to_json().as_bytes())?;
     }
-    if let Some(b) = &baseline {
-        let drifts = compare::drifts(b, &walks, args.tolerance);
-        for d in &drifts {
-            eprintln!("drift: {d}");
-        }
-        if !drifts.is_empty() {
-            eprintln!(
-                "error: {} drifted from the baseline {}",
-                plural(drifts.len(), "metric"),
-                args.baseline
-                    .as_ref()
-                    .map_or(String::new(), |p| p.display().to_string())
-            );
+    if let (Some(b), Some(path)) = (&baseline, &args.baseline) {
+        if !report_comparison(&compare::compare(b, &walks, args.tolerance), path) {
             return Err(Error::Reported(exit::SCRIPT));
         }
     }
@@ -255,4 +248,33 @@ pub(super) fn compare(
         return Err(Error::Reported(exit::SCRIPT));
     }
     Ok(())
+}
+
+/// Prints a comparison with the baseline at `path`: each drift, each walk
+/// missing from the run or from the baseline, and a count of each kind.
+/// Whether it was clean.
+fn report_comparison(c: &compare::Comparison, path: &Path) -> bool {
+    for d in &c.drifts {
+        errln!("drift: {d}");
+    }
+    for m in &c.missing {
+        errln!("missing: {m}");
+    }
+    for n in &c.new {
+        errln!("new: {n}");
+    }
+    let path = path.display();
+    if !c.drifts.is_empty() {
+        let n = plural(c.drifts.len(), "metric");
+        errln!("error: {n} drifted from the baseline {path}");
+    }
+    if !c.missing.is_empty() {
+        let n = plural(c.missing.len(), "walk");
+        errln!("error: {n} of the baseline {path} did not run");
+    }
+    if !c.new.is_empty() {
+        let n = plural(c.new.len(), "walk");
+        errln!("error: {n} not in the baseline {path}");
+    }
+    c.is_clean()
 }

@@ -2,11 +2,12 @@
 //! sitting down after it, `gait stand --robot`, `gait servos` and
 //! `gait emulate`.
 
-use std::io::Write;
 use std::path::Path;
 
-use super::{load_robot, print, write_file, RunArgs};
-use crate::hw::robot::ServoBus;
+use super::batch::write_output;
+use super::{load_robot, print, RunArgs};
+use crate::files::Overwrite;
+use crate::hw::robot::{RobotLink, ServoBus};
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::{engine, Error};
@@ -14,9 +15,9 @@ use crate::{engine, Error};
 /// How robot mode drives the servo bus (`run`, `stand`, `servos`).
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate.
-    #[arg(long, default_value_t = 1_000_000)]
-    baud: u32,
+    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
+    #[arg(long)]
+    baud: Option<u32>,
     /// Robot mode: how long a servo may take to answer before the read is tried
     /// again (3 tries, then a fault), in milliseconds (1 to 10000).
     #[arg(
@@ -29,12 +30,28 @@ pub(super) struct BusArgs {
 }
 
 impl BusArgs {
-    fn settings(self) -> crate::hw::robot::BusSettings {
+    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
+    fn settings(self, robot: &Robot) -> crate::hw::robot::BusSettings {
         crate::hw::robot::BusSettings {
-            baud: self.baud,
+            baud: self.baud.unwrap_or(robot.servo.baud),
             timeout: std::time::Duration::from_millis(self.bus_timeout),
         }
     }
+}
+
+fn hardware(e: crate::hw::fault::BusFault) -> Error {
+    Error::Hardware(e.to_string())
+}
+
+/// Opens the bus on `port` for `robot`, paced to `period` s.
+fn open(
+    port: &str,
+    bus: BusArgs,
+    robot: &Robot,
+    on_fault: crate::hw::robot::OnFault,
+    period: f64,
+) -> Result<RobotLink, Error> {
+    RobotLink::open(port, bus.settings(robot), robot, on_fault, period).map_err(hardware)
 }
 
 /// Robot mode: opens the bus, checks the servos and stands the robot up
@@ -47,9 +64,7 @@ pub(super) fn robot_up(
 ) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
-    let mut link =
-        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
-            .map_err(Error::Hardware)?;
+    let mut link = open(port, args.bus, robot, args.on_fault, period)?;
     start_up(&mut link)?;
     if let Err(e) = link.move_to(&engine.targets(), 2.0) {
         link.on_fault();
@@ -63,10 +78,10 @@ pub(super) fn robot_up(
 
 /// Start-up's checks and settings. It fails before any torque is on, or
 /// while turning it on: `on_fault` then turns it off again if so asked.
-fn start_up(link: &mut crate::hw::robot::RobotLink) -> Result<(), Error> {
+fn start_up(link: &mut RobotLink) -> Result<(), Error> {
     link.start().map_err(|e| {
         link.on_fault();
-        Error::Hardware(e)
+        hardware(e)
     })
 }
 
@@ -101,30 +116,43 @@ struct Tilt {
 }
 
 pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
+    let period = lang::Settings::default().control_period;
+    crate::hw::robot::catch_interrupts();
+    let link = open(port, args.bus, robot, args.on_fault, period)?;
+    let imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
+    print(&stand_on(robot, link, imu, port, &args)?)
+}
+
+/// The stand on an open link: what `gait stand --robot` prints.
+fn stand_on(
+    robot: &Robot,
+    mut link: RobotLink,
+    mut imu: Option<Box<dyn crate::hw::imu::Imu>>,
+    port: &str,
+    args: &StandArgs,
+) -> Result<String, Error> {
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
-    crate::hw::robot::catch_interrupts();
-    let mut link =
-        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
-            .map_err(Error::Hardware)?;
-    let mut imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
     let mut tilt = imu.as_ref().map(|_| Tilt::default());
     start_up(&mut link)?;
-    let stood = link.move_to(&stance, 2.0).and_then(|()| {
-        for _ in 0..(args.seconds / period).round() as u64 {
-            link.period(&stance)?;
-            if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                let [r, p] = imu.read(&model, period)?;
-                if !(r.is_finite() && p.is_finite()) {
-                    return Err(format!("the IMU reads roll {r}, pitch {p}"));
+    let stood = link
+        .move_to(&stance, 2.0)
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            for _ in 0..(args.seconds / period).round() as u64 {
+                link.period(&stance).map_err(|e| e.to_string())?;
+                if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
+                    let [r, p] = imu.read(&model, period)?;
+                    if !(r.is_finite() && p.is_finite()) {
+                        return Err(format!("the IMU reads roll {r}, pitch {p}"));
+                    }
+                    (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
+                    t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
                 }
-                (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
-                t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
             }
-        }
-        Ok(())
-    });
+            Ok(())
+        });
     if let Err(e) = stood {
         link.on_fault();
         return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
@@ -145,7 +173,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
             "link": link.stats(),
             "imu": tilt,
         });
-        return print(&(v.to_string() + "\n"));
+        return Ok(v.to_string() + "\n");
     }
     let imu_line = tilt.map_or(String::new(), |t| {
         format!(
@@ -153,7 +181,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
             t.roll_deg, t.pitch_deg, t.max_deg
         )
     });
-    print(&format!(
+    Ok(format!(
         "{} stood {seconds:.1} s on {port} and sat down; {}\n{imu_line}",
         robot.name,
         link.bus_cost()
@@ -169,14 +197,15 @@ pub(super) fn servos(
 ) -> Result<(), Error> {
     let robot = load_robot(robot_file)?;
     let period = lang::Settings::default().control_period;
-    let mut link = crate::hw::robot::RobotLink::open(
-        port,
-        bus.settings(),
-        &robot,
-        crate::hw::robot::OnFault::Hold,
-        period,
-    )
-    .map_err(Error::Hardware)?;
+    let link = open(port, bus, &robot, crate::hw::robot::OnFault::Hold, period)?;
+    let (text, result) = survey_on(link, port, json);
+    print(&text)?;
+    result
+}
+
+/// The survey on an open link: the table (or JSON) to print, and whether
+/// every servo answered as mapped.
+fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(), Error>) {
     let found = link.survey();
     let text = if json {
         serde_json::to_string(&found).expect("survey serialises") + "\n"
@@ -215,20 +244,20 @@ pub(super) fn servos(
         t += &format!(
             "{ok} of {} servos answer as mapped on {port} at {} baud\n",
             found.len(),
-            bus.baud
+            link.baud
         );
         t
     };
-    print(&text)?;
     let bad: Vec<&String> = found.iter().filter_map(|s| s.error.as_ref()).collect();
-    match bad.first() {
+    let result = match bad.first() {
         None => Ok(()),
         Some(first) => Err(Error::Hardware(format!(
             "{} of {} servos are not as mapped; first: {first}",
             bad.len(),
             found.len()
         ))),
-    }
+    };
+    (text, result)
 }
 
 pub(super) fn emulate(
@@ -248,15 +277,20 @@ pub(super) fn emulate(
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
         .with_top_speed(robot.servo.no_load_speed_rpm);
-    eprintln!(
+    crate::errln!(
         "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
         robot.servo.map.len(),
         link.display()
     );
-    crate::hw::emulator::serve(link, &mut emu, &stop).map_err(Error::Hardware)?;
+    let clock = crate::hw::clock::SystemClock::new();
+    crate::hw::pty::serve(link, &mut emu, &stop, &clock).map_err(|e| match e {
+        crate::hw::pty::ServeError::LinkTaken { .. } => Error::Usage(e.to_string()),
+        crate::hw::pty::ServeError::Failed(m) => Error::Hardware(m),
+    })?;
     if let Some(path) = stats {
         let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
-        write_file(path, |f| f.write_all(json.as_bytes()))?;
+        // Naming the file asks for it: an older one is replaced, atomically.
+        write_output(path, Overwrite::Yes, json.as_bytes())?;
     }
     Ok(())
 }

@@ -5,16 +5,11 @@
 //! first-order motion at the moving speed — and injects faults on request.
 
 use std::collections::BTreeMap;
-use std::io::{Read, Write};
-use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use serde::Serialize;
-use serialport::{SerialPort, TTYPort};
 
-use super::protocol::{self, error_bit, instr, Parsed};
+use super::protocol::{self, error_bit, instr, reg, Parsed};
 use crate::robot::description::AX_SPEED_UNIT_RPM;
 
 /// What can be made to go wrong, and from when.
@@ -137,7 +132,7 @@ pub struct Stats {
     pub compliance: BTreeMap<u8, (u8, u8, u16)>,
 }
 
-const TABLE: usize = 50;
+const TABLE: usize = reg::TABLE_LEN as usize;
 
 struct Servo {
     table: [u8; TABLE],
@@ -146,32 +141,48 @@ struct Servo {
     registered: Option<(u8, Vec<u8>)>,
 }
 
-fn u16_at(t: &[u8], a: usize) -> u16 {
+fn u16_at(t: &[u8], a: u8) -> u16 {
+    let a = usize::from(a);
     u16::from_le_bytes([t[a], t[a + 1]])
+}
+
+fn set_u16(t: &mut [u8], a: u8, v: u16) {
+    let a = usize::from(a);
+    t[a..a + 2].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Whether a write of `len` bytes at `addr` covers the register `r` (of
+/// `width` bytes) whole.
+fn covers(addr: usize, len: usize, r: u8, width: usize) -> bool {
+    let r = usize::from(r);
+    addr <= r && addr + len >= r + width
 }
 
 impl Servo {
     fn new(id: u8) -> Servo {
         let mut t = [0u8; TABLE];
-        t[0] = 12; // model number 12: AX-12
-        t[2] = 24; // firmware
-        t[3] = id;
-        t[4] = 1; // 1 Mbps
-        t[5] = 250; // return delay 500 µs
-        t[6..8].copy_from_slice(&0u16.to_le_bytes());
-        t[8..10].copy_from_slice(&1023u16.to_le_bytes());
-        t[11] = 70; // temperature limit
-        t[12] = 60; // 6.0 V
-        t[13] = 140; // 14.0 V
-        t[14..16].copy_from_slice(&1023u16.to_le_bytes());
-        t[16] = 2; // answer everything
-        t[34..36].copy_from_slice(&1023u16.to_le_bytes());
-        t[30..32].copy_from_slice(&512u16.to_le_bytes());
-        t[36..38].copy_from_slice(&512u16.to_le_bytes());
-        t[26..30].copy_from_slice(&[1, 1, 32, 32]); // compliance margins and slopes
-        t[48..50].copy_from_slice(&32u16.to_le_bytes()); // punch
-        t[42] = 120; // 12.0 V
-        t[43] = 35; // 35 °C
+        let byte = |t: &mut [u8; TABLE], r: u8, v: u8| t[usize::from(r)] = v;
+        set_u16(&mut t, reg::MODEL_NUMBER, 12); // AX-12
+        byte(&mut t, reg::FIRMWARE, 24);
+        byte(&mut t, reg::ID, id);
+        byte(&mut t, reg::BAUD_RATE, 1); // 1 Mbps
+        byte(&mut t, reg::RETURN_DELAY, 250); // 500 µs
+        set_u16(&mut t, reg::CW_ANGLE_LIMIT, 0);
+        set_u16(&mut t, reg::CCW_ANGLE_LIMIT, 1023);
+        byte(&mut t, reg::TEMPERATURE_LIMIT, 70);
+        byte(&mut t, reg::MIN_VOLTAGE, 60); // 6.0 V
+        byte(&mut t, reg::MAX_VOLTAGE, 140); // 14.0 V
+        set_u16(&mut t, reg::MAX_TORQUE, 1023);
+        byte(&mut t, reg::STATUS_RETURN_LEVEL, 2); // answer everything
+        set_u16(&mut t, reg::TORQUE_LIMIT, 1023);
+        set_u16(&mut t, reg::GOAL_POSITION, 512);
+        set_u16(&mut t, reg::PRESENT_POSITION, 512);
+        // Compliance margins and slopes, CW and CCW; the punch.
+        let c = usize::from(reg::CW_COMPLIANCE_MARGIN);
+        t[c..c + 4].copy_from_slice(&[1, 1, 32, 32]);
+        set_u16(&mut t, reg::PUNCH, 32);
+        byte(&mut t, reg::PRESENT_VOLTAGE, 120); // 12.0 V
+        byte(&mut t, reg::PRESENT_TEMPERATURE, 35); // °C
         Servo {
             table: t,
             pos: 512.0,
@@ -183,11 +194,11 @@ impl Servo {
     /// faster than `top_rpm` (the servo's no-load speed).
     fn advance(&mut self, dt: f64, top_rpm: f64) {
         let t = &mut self.table;
-        if t[24] == 0 {
+        if t[usize::from(reg::TORQUE_ENABLE)] == 0 {
             return; // torque off: limp
         }
-        let goal = f64::from(u16_at(t, 30));
-        let speed = u16_at(t, 32) & 0x3FF;
+        let goal = f64::from(u16_at(t, reg::GOAL_POSITION));
+        let speed = u16_at(t, reg::MOVING_SPEED) & 0x3FF;
         // 1 unit = 0.111 rpm; 0 = as fast as it goes.
         let rpm = if speed == 0 {
             top_rpm
@@ -197,9 +208,8 @@ impl Servo {
         let ticks_per_s = rpm * 6.0 * 1024.0 / 300.0;
         let step = ticks_per_s * dt;
         self.pos += (goal - self.pos).clamp(-step, step);
-        let p = self.pos.round() as u16;
-        t[36..38].copy_from_slice(&p.to_le_bytes());
-        t[46] = u8::from((goal - self.pos).abs() > 0.5);
+        set_u16(t, reg::PRESENT_POSITION, self.pos.round() as u16);
+        t[usize::from(reg::MOVING)] = u8::from((goal - self.pos).abs() > 0.5);
     }
 
     /// Writes `data` at `addr`; returns the error bits (range, angle limit).
@@ -208,10 +218,14 @@ impl Servo {
             return error_bit::RANGE;
         }
         let mut err = 0;
-        if (addr..addr + data.len()).contains(&30) && addr + data.len() >= 32 {
-            let goal = u16::from_le_bytes([data[30 - addr], data[31 - addr]]);
-            let (cw, ccw) = (u16_at(&self.table, 6), u16_at(&self.table, 8));
-            let g = stats.goals.entry(self.table[3]).or_insert(Goals {
+        let id = self.table[usize::from(reg::ID)];
+        if covers(addr, data.len(), reg::GOAL_POSITION, 2) {
+            let goal = u16_at(data, reg::GOAL_POSITION - addr as u8);
+            let (cw, ccw) = (
+                u16_at(&self.table, reg::CW_ANGLE_LIMIT),
+                u16_at(&self.table, reg::CCW_ANGLE_LIMIT),
+            );
+            let g = stats.goals.entry(id).or_insert(Goals {
                 count: 0,
                 min: u16::MAX,
                 max: 0,
@@ -224,28 +238,40 @@ impl Servo {
             }
         }
         self.table[addr..addr + data.len()].copy_from_slice(data);
-        if addr <= 32 && addr + data.len() >= 34 {
-            stats
-                .moving_speeds
-                .insert(self.table[3], u16_at(&self.table, 32));
+        if covers(addr, data.len(), reg::MOVING_SPEED, 2) {
+            let speed = u16_at(&self.table, reg::MOVING_SPEED);
+            stats.moving_speeds.insert(id, speed);
         }
-        if addr <= 9 && addr + data.len() > 6 {
+        // Any byte of the two angle limits.
+        let limits = usize::from(reg::CW_ANGLE_LIMIT)..usize::from(reg::CCW_ANGLE_LIMIT) + 2;
+        if addr < limits.end && addr + data.len() > limits.start {
             stats.limits.insert(
-                self.table[3],
-                (u16_at(&self.table, 6), u16_at(&self.table, 8)),
+                id,
+                (
+                    u16_at(&self.table, reg::CW_ANGLE_LIMIT),
+                    u16_at(&self.table, reg::CCW_ANGLE_LIMIT),
+                ),
             );
         }
         err
     }
 }
 
-/// The emulator's state: 18 servos, the faults, the statistics.
+/// The emulator's state: 18 servos, the faults, the statistics. Its times
+/// are those its caller gives [`Emulator::handle`] (a clock's), so it runs
+/// as well on a pseudo-terminal in real time as in process on a manual clock.
 pub struct Emulator {
     servos: BTreeMap<u8, Servo>,
     faults: Vec<Fault>,
     pub stats: Stats,
-    started: Option<Instant>,
-    last_motion: Instant,
+    /// When the first packet came, and when the servos last moved.
+    started: Option<Duration>,
+    last_motion: Option<Duration>,
+    /// The time of the packets being handled.
+    now: Duration,
+    /// How long the replies of the packets being handled take: the return
+    /// delays, and any `delay` fault.
+    wait: Duration,
     /// The servos' no-load speed, rpm.
     top_rpm: f64,
 }
@@ -261,7 +287,9 @@ impl Emulator {
             faults,
             stats: Stats::default(),
             started: None,
-            last_motion: Instant::now(),
+            last_motion: None,
+            now: Duration::ZERO,
+            wait: Duration::ZERO,
             top_rpm: DEFAULT_TOP_RPM,
         }
     }
@@ -277,19 +305,30 @@ impl Emulator {
         self.stats.torque_on = self
             .servos
             .iter()
-            .filter(|(_, s)| s.table[24] != 0)
+            .filter(|(_, s)| s.table[usize::from(reg::TORQUE_ENABLE)] != 0)
             .map(|(&id, _)| id)
             .collect();
         self.stats.compliance = self
             .servos
             .iter()
-            .map(|(&id, s)| (id, (s.table[26], s.table[28], u16_at(&s.table, 48))))
+            .map(|(&id, s)| {
+                let t = &s.table;
+                let margin = t[usize::from(reg::CW_COMPLIANCE_MARGIN)];
+                let slope = t[usize::from(reg::CW_COMPLIANCE_SLOPE)];
+                (id, (margin, slope, u16_at(t, reg::PUNCH)))
+            })
             .collect();
         &self.stats
     }
 
+    /// Seconds since the first packet (0 before it).
+    fn elapsed(&self, now: Duration) -> f64 {
+        self.started
+            .map_or(0.0, |s| now.saturating_sub(s).as_secs_f64())
+    }
+
     fn active(&self, kind: FaultKind, id: u8) -> bool {
-        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        let t = self.elapsed(self.now);
         self.faults
             .iter()
             .any(|f| f.kind == kind && f.id.is_none_or(|i| i == id) && t >= f.after_s)
@@ -297,7 +336,7 @@ impl Emulator {
 
     /// How late an active `delay` makes `id`'s answer, in milliseconds.
     fn delay(&self, id: u8) -> Option<u64> {
-        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        let t = self.elapsed(self.now);
         self.faults
             .iter()
             .filter(|f| f.kind == FaultKind::Delay && f.id.is_none_or(|i| i == id))
@@ -306,9 +345,9 @@ impl Emulator {
             .max()
     }
 
-    /// Whether the link should now close (`disappear`).
-    pub fn gone(&self) -> bool {
-        let t = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+    /// Whether the link should close at `now` (`disappear`).
+    pub fn gone(&self, now: Duration) -> bool {
+        let t = self.elapsed(now);
         self.started.is_some()
             && self
                 .faults
@@ -316,11 +355,17 @@ impl Emulator {
                 .any(|f| f.kind == FaultKind::Disappear && t >= f.after_s)
     }
 
-    /// Handles every whole packet in `buf` (consumed), appending replies to `out`.
-    pub fn handle(&mut self, buf: &mut Vec<u8>, out: &mut Vec<u8>) {
-        let now = Instant::now();
-        let dt = (now - self.last_motion).as_secs_f64();
-        self.last_motion = now;
+    /// Handles every whole packet in `buf` (consumed) at `now`, appending
+    /// replies to `out`; returns how long after `now` the replies go out
+    /// (each servo's return delay, and any `delay` fault), during which the
+    /// emulator, like a servo, does nothing else.
+    pub fn handle(&mut self, now: Duration, buf: &mut Vec<u8>, out: &mut Vec<u8>) -> Duration {
+        let dt = now
+            .saturating_sub(self.last_motion.unwrap_or(now))
+            .as_secs_f64();
+        self.last_motion = Some(now);
+        self.now = now;
+        self.wait = Duration::ZERO;
         let stuck: Vec<u8> = self
             .servos
             .keys()
@@ -334,7 +379,7 @@ impl Emulator {
         }
         loop {
             match protocol::parse(buf) {
-                Parsed::Incomplete => return,
+                Parsed::Incomplete => return self.wait,
                 Parsed::Garbage(n) => {
                     buf.drain(..n);
                 }
@@ -426,14 +471,15 @@ impl Emulator {
                 _ => (error_bit::INSTRUCTION, Vec::new()),
             };
             // Status return level: 0 answers PING only, 1 PING and READ, 2 all.
-            let level = s.table[16];
+            let level = s.table[usize::from(reg::STATUS_RETURN_LEVEL)];
             let answers =
                 p.code == instr::PING || level >= 2 || (level == 1 && p.code == instr::READ);
-            let delay = Duration::from_micros(2 * u64::from(s.table[5]));
+            let delay =
+                Duration::from_micros(2 * u64::from(s.table[usize::from(reg::RETURN_DELAY)]));
             if broadcast || !answers {
                 continue;
             }
-            std::thread::sleep(delay);
+            self.wait += delay;
             self.reply(id, err, &data, out);
         }
     }
@@ -461,48 +507,11 @@ impl Emulator {
             packet[last] ^= 0x5A;
         }
         if let Some(ms) = self.delay(id) {
-            std::thread::sleep(Duration::from_millis(ms));
+            self.wait += Duration::from_millis(ms);
         }
         self.stats.bytes_out += packet.len() as u64;
         out.extend_from_slice(&packet);
     }
-}
-
-/// Serves the emulator on a new pseudo-terminal whose slave end is linked
-/// at `link`, until `stop` is set or a `disappear` fault closes it.
-pub fn serve(link: &Path, emulator: &mut Emulator, stop: &Arc<AtomicBool>) -> Result<(), String> {
-    let (mut master, slave) =
-        TTYPort::pair().map_err(|e| format!("cannot make a pseudo-terminal: {e}"))?;
-    let name = slave.name().ok_or("the pseudo-terminal has no name")?;
-    let _ = std::fs::remove_file(link);
-    std::os::unix::fs::symlink(&name, link)
-        .map_err(|e| format!("cannot create the link {}: {e}", link.display()))?;
-    master
-        .set_timeout(Duration::from_millis(5))
-        .map_err(|e| e.to_string())?;
-    let mut buf = Vec::with_capacity(4096);
-    let mut out = Vec::with_capacity(4096);
-    let mut chunk = [0u8; 1024];
-    while !stop.load(Ordering::SeqCst) && !emulator.gone() {
-        match master.read(&mut chunk) {
-            Ok(n) => buf.extend_from_slice(&chunk[..n]),
-            Err(e)
-                if e.kind() == std::io::ErrorKind::TimedOut
-                    || e.kind() == std::io::ErrorKind::WouldBlock => {}
-            // No process has the slave open (between clients): keep serving.
-            Err(_) => std::thread::sleep(Duration::from_millis(5)),
-        }
-        emulator.handle(&mut buf, &mut out);
-        if !out.is_empty() {
-            let _ = master.write_all(&out);
-            let _ = master.flush();
-            out.clear();
-        }
-    }
-    let _ = std::fs::remove_file(link);
-    drop(slave);
-    drop(master);
-    Ok(())
 }
 
 #[cfg(test)]
@@ -510,9 +519,13 @@ mod tests {
     use super::*;
 
     fn run(e: &mut Emulator, bytes: Vec<u8>) -> Vec<u8> {
+        run_at(e, Duration::ZERO, bytes)
+    }
+
+    fn run_at(e: &mut Emulator, now: Duration, bytes: Vec<u8>) -> Vec<u8> {
         let mut buf = bytes;
         let mut out = Vec::new();
-        e.handle(&mut buf, &mut out);
+        e.handle(now, &mut buf, &mut out);
         out
     }
 
@@ -560,8 +573,7 @@ mod tests {
             "no status for a broadcast"
         );
         assert_eq!(e.stats.goals[&1].count, 1);
-        std::thread::sleep(Duration::from_millis(100));
-        run(&mut e, Vec::new());
+        run_at(&mut e, Duration::from_millis(100), Vec::new());
         // 113.6 rpm is 2327 ticks/s: 88 ticks away, there in 100 ms.
         assert_eq!(u16_at(&e.servos[&1].table, 36), 600);
     }
@@ -575,8 +587,7 @@ mod tests {
         let goal = 600u16.to_le_bytes();
         let items: [(u8, &[u8]); 2] = [(1, &goal), (2, &goal)];
         run(&mut e, protocol::sync_write(30, 2, &items));
-        std::thread::sleep(Duration::from_millis(100));
-        run(&mut e, Vec::new());
+        run_at(&mut e, Duration::from_millis(100), Vec::new());
         assert_eq!(u16_at(&e.servos[&1].table, 36), 600, "servo 1 moved");
         assert_eq!(u16_at(&e.servos[&2].table, 36), 512, "servo 2 did not");
     }

@@ -1,7 +1,14 @@
 //! The real robot: Dynamixel AX-12 servos on a Protocol 1.0 bus, the IMU,
-//! and an AX-12 bus emulator on a pseudo-terminal to test robot mode on.
+//! and an AX-12 bus emulator, served on a pseudo-terminal (`gait emulate`)
+//! or in process (tests).
+pub mod clock;
 pub mod emulator;
+pub mod fault;
 pub mod imu;
+pub mod local;
+pub mod pacer;
 pub mod protocol;
+pub mod pty;
 pub mod robot;
 pub mod servo_map;
+pub mod survey;

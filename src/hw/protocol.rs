@@ -31,6 +31,45 @@ pub mod instr {
     }
 }
 
+/// The AX-12's control table (e-manual, "Control Table"): the addresses the
+/// link writes and reads and the emulator serves, named once for both.
+pub mod reg {
+    /// EEPROM: model number (2 bytes; 12 is an AX-12, 18 an AX-18A).
+    pub const MODEL_NUMBER: u8 = 0;
+    pub const FIRMWARE: u8 = 2;
+    pub const ID: u8 = 3;
+    pub const BAUD_RATE: u8 = 4;
+    /// Return delay, in 2 µs units.
+    pub const RETURN_DELAY: u8 = 5;
+    /// CW then CCW angle limit, 2 bytes each.
+    pub const CW_ANGLE_LIMIT: u8 = 6;
+    pub const CCW_ANGLE_LIMIT: u8 = 8;
+    pub const TEMPERATURE_LIMIT: u8 = 11;
+    pub const MIN_VOLTAGE: u8 = 12;
+    pub const MAX_VOLTAGE: u8 = 13;
+    pub const MAX_TORQUE: u8 = 14;
+    /// 0 answers PING only, 1 PING and READ, 2 everything.
+    pub const STATUS_RETURN_LEVEL: u8 = 16;
+    /// RAM: torque on (1) or off (0).
+    pub const TORQUE_ENABLE: u8 = 24;
+    /// CW and CCW compliance margins, then CW and CCW slopes, a byte each.
+    pub const CW_COMPLIANCE_MARGIN: u8 = 26;
+    pub const CW_COMPLIANCE_SLOPE: u8 = 28;
+    pub const GOAL_POSITION: u8 = 30;
+    pub const MOVING_SPEED: u8 = 32;
+    pub const TORQUE_LIMIT: u8 = 34;
+    /// Present position, speed and load (2 bytes each), voltage (0.1 V) and
+    /// temperature (°C): the 8 bytes a control period reads.
+    pub const PRESENT_POSITION: u8 = 36;
+    pub const PRESENT_LOAD: u8 = 40;
+    pub const PRESENT_VOLTAGE: u8 = 42;
+    pub const PRESENT_TEMPERATURE: u8 = 43;
+    pub const MOVING: u8 = 46;
+    pub const PUNCH: u8 = 48;
+    /// The table's length: addresses 0 to 49.
+    pub const TABLE_LEN: u8 = 50;
+}
+
 /// Status error bits (AX-12 e-manual, "Status Packet").
 pub mod error_bit {
     pub const INPUT_VOLTAGE: u8 = 1 << 0;
@@ -149,11 +188,67 @@ pub fn parse(buf: &[u8]) -> Parsed {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rustypot::DynamixelProtocolHandler;
+    use serialport::SerialPort;
+    use std::io::{Read, Write};
+    use std::time::Duration;
 
     fn hex(s: &str) -> Vec<u8> {
         s.split_whitespace()
             .map(|b| u8::from_str_radix(b, 16).unwrap())
             .collect()
+    }
+
+    /// A pseudo-terminal pair: rustypot writes on one end, the test reads
+    /// the bytes it put on the wire from the other.
+    fn wire() -> (serialport::TTYPort, serialport::TTYPort) {
+        let (mut master, mut slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
+        master.set_timeout(Duration::from_secs(2)).unwrap();
+        slave.set_timeout(Duration::from_secs(2)).unwrap();
+        (master, slave)
+    }
+
+    /// The library the link delegates to, called as `RobotLink` calls it,
+    /// writes the bytes of the e-manual's Protocol 1.0 SYNC_WRITE example
+    /// (goal position and moving speed of ids 0 to 3).
+    #[test]
+    fn rustypot_sync_write_is_the_robotis_example() {
+        let (mut master, mut slave) = wire();
+        let data = vec![
+            vec![0x10, 0x00, 0x50, 0x01],
+            vec![0x20, 0x02, 0x60, 0x03],
+            vec![0x30, 0x00, 0x70, 0x01],
+            vec![0x20, 0x02, 0x80, 0x03],
+        ];
+        DynamixelProtocolHandler::v1()
+            .sync_write(&mut slave, &[0, 1, 2, 3], 0x1E, &data)
+            .unwrap();
+        let want = hex(
+            "FF FF FE 18 83 1E 04 00 10 00 50 01 01 20 02 60 03 02 30 00 70 01 03 20 02 80 03 12",
+        );
+        let mut got = vec![0; want.len()];
+        master.read_exact(&mut got).unwrap();
+        assert_eq!(got, want);
+    }
+
+    /// And its READ_DATA is the e-manual's (the temperature of id 1), and it
+    /// takes the example's status packet apart: one byte, 0x20 (32 °C).
+    #[test]
+    fn rustypot_read_is_the_robotis_example() {
+        let (mut master, mut slave) = wire();
+        let servo = std::thread::spawn(move || {
+            let mut got = [0; 8];
+            master.read_exact(&mut got).unwrap();
+            master.write_all(&hex("FF FF 01 03 00 20 DB")).unwrap();
+            // Handed back, not dropped: a closed master end fails the read.
+            (got, master)
+        });
+        let (data, status) = DynamixelProtocolHandler::v1()
+            .read_with_error(&mut slave, 1, reg::PRESENT_TEMPERATURE, 1)
+            .unwrap();
+        let (sent, _master) = servo.join().unwrap();
+        assert_eq!(sent.to_vec(), hex("FF FF 01 04 02 2B 01 CC"));
+        assert_eq!((data, status.is_ok()), (vec![0x20], true));
     }
 
     // The byte strings below are the examples of the ROBOTIS Protocol 1.0

@@ -8,14 +8,18 @@
 
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::Arc;
+use std::time::Duration;
 
 use rustypot::{CommunicationErrorKind, DynamixelProtocolHandler};
 use serde::Serialize;
 use serialport::SerialPort;
 
-use super::protocol::error_bit;
-use super::servo_map::ServoMap;
+use super::clock::{Clock, SystemClock};
+use super::fault::{BusFault, ServoName};
+use super::pacer::Pacer;
+use super::protocol::reg;
+use super::servo_map::{ServoJoint, ServoMap};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
@@ -62,69 +66,6 @@ pub struct LinkStats {
     pub worst_following_id: u8,
 }
 
-/// Paces a loop to a fixed period: called when a period's work is done, it
-/// returns how long to sleep until the period's end, and counts the periods
-/// whose work ran past it. A late period is followed at once by the next,
-/// which gets a whole period: the loop never hurries to catch up.
-#[derive(Debug, Clone)]
-pub struct Pacer {
-    period: Duration,
-    /// When the current period started (None before the first).
-    start: Option<Instant>,
-    pub overruns: u64,
-    pub worst_overrun: Duration,
-}
-
-impl Pacer {
-    pub fn new(period: Duration) -> Pacer {
-        Pacer {
-            period,
-            start: None,
-            overruns: 0,
-            worst_overrun: Duration::ZERO,
-        }
-    }
-
-    /// The end of a period's work at `now`: the sleep until the period ends
-    /// (the first period ends a whole period after the first call).
-    pub fn tick(&mut self, now: Instant) -> Duration {
-        let end = self.start.unwrap_or(now) + self.period;
-        if now > end {
-            self.overruns += 1;
-            self.worst_overrun = self.worst_overrun.max(now - end);
-            self.start = Some(now);
-            return Duration::ZERO;
-        }
-        self.start = Some(end);
-        end - now
-    }
-}
-
-/// One servo as `gait servos` finds it: what it answers to a read of its
-/// control table, against the robot file's map.
-#[derive(Debug, Clone, Serialize)]
-pub struct ServoSurvey {
-    pub id: u8,
-    pub leg: usize,
-    pub joint: &'static str,
-    /// Why it could not be read (no answer, an error bit); the rest is empty then.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub error: Option<String>,
-    pub model: Option<u16>,
-    pub firmware: Option<u8>,
-    pub position_ticks: Option<u16>,
-    /// The present position as the joint's kinematic angle.
-    pub angle_deg: Option<f64>,
-    pub voltage_v: Option<f64>,
-    pub temperature_c: Option<u8>,
-    pub torque_on: Option<bool>,
-    /// What is worth a look but does not stop a walk.
-    pub notes: Vec<String>,
-}
-
-/// The AX-12's supply range, V (below it the servo flags a voltage error).
-const SUPPLY_V: (f64, f64) = (9.0, 12.6);
-
 /// How long to wait for a status packet by default (`--bus-timeout`). An
 /// AX-12 answers within a millisecond (plus its return delay, 500 µs at the
 /// factory's setting, and a USB adapter's latency timer); the emulator,
@@ -139,10 +80,11 @@ pub struct BusSettings {
     pub timeout: Duration,
 }
 
-impl Default for BusSettings {
-    fn default() -> Self {
+impl BusSettings {
+    /// The robot file's baud rate (`servo.baud`) and the default timeout.
+    pub fn for_robot(robot: &Robot) -> BusSettings {
         BusSettings {
-            baud: 1_000_000,
+            baud: robot.servo.baud,
             timeout: Duration::from_millis(BUS_TIMEOUT_MS),
         }
     }
@@ -174,16 +116,16 @@ const STATUS_BYTES: u64 = 6;
 pub trait ServoBus {
     /// Start-up: find every servo, check its model, write its return delay,
     /// angle and torque limits, turn its torque on.
-    fn start(&mut self) -> Result<(), String>;
+    fn start(&mut self) -> Result<(), BusFault>;
     /// Moves from the present positions to `targets` over `seconds`, paced.
-    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String>;
+    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), BusFault>;
     /// Step 11: the period's targets to the servos, one servo's status read
     /// (in turn), then the wait for the period's end.
-    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String>;
+    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, BusFault>;
     /// After a fault: hold the last pose, or turn the torque off.
     fn on_fault(&mut self);
     /// Sits down into `sit` and turns the torque off.
-    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String>;
+    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), BusFault>;
     /// What the bus carried per control period, for `--profile`.
     fn bus_cost(&self) -> String;
     /// Traffic and readings so far, for `--json`.
@@ -193,15 +135,22 @@ pub trait ServoBus {
 pub struct RobotLink {
     port: Box<dyn SerialPort>,
     dph: DynamixelProtocolHandler,
-    map: ServoMap,
+    pub(super) map: ServoMap,
     pub on_fault: OnFault,
     pub baud: u32,
     period: Duration,
     next_read: usize,
     recent_checksum: Vec<u64>,
     pacer: Pacer,
+    clock: Arc<dyn Clock>,
+    /// Set by Ctrl-C: the next write fails ([`INTERRUPTED`] unless a test
+    /// gives its own).
+    interrupt: &'static AtomicBool,
     pub stats: LinkStats,
-    last_goals: [(u8, u16); 18],
+    /// The SYNC_WRITE's ids and per-servo data (goal, then the moving speed
+    /// if set), kept between periods: a period allocates none of them.
+    sync_ids: Vec<u8>,
+    sync_data: Vec<Vec<u8>>,
     /// The moving speed register's value, sent after every goal, if set.
     moving_speed: Option<u16>,
     /// Written to every servo at start-up, if the robot file sets it.
@@ -222,71 +171,123 @@ pub fn catch_interrupts() {
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
 }
 
-fn describe(map: &ServoMap, id: u8) -> String {
-    match map.joints.iter().find(|j| j.id == id) {
-        Some(j) => format!("servo {id} (leg {} {})", j.leg + 1, JOINT_NAMES[j.joint]),
-        None => format!("servo {id}"),
-    }
+fn word(bytes: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes([bytes[at], bytes[at + 1]])
 }
 
 impl RobotLink {
-    /// Opens the serial port at the bus's baud rate and timeout.
+    /// Opens the serial port at the bus's baud rate and timeout, paced by
+    /// the machine's clock.
     pub fn open(
         path: &str,
         bus: BusSettings,
         robot: &Robot,
         on_fault: OnFault,
         period: f64,
-    ) -> Result<RobotLink, String> {
+    ) -> Result<RobotLink, BusFault> {
         let port = serialport::new(path, bus.baud)
             .timeout(bus.timeout)
             .open()
-            .map_err(|e| format!("cannot open the servo bus {path}: {e}"))?;
-        Ok(RobotLink {
+            .map_err(|e| BusFault::Open {
+                path: path.to_string(),
+                error: e.to_string(),
+            })?;
+        Ok(RobotLink::on_port(
+            port,
+            bus,
+            robot,
+            on_fault,
+            period,
+            Arc::new(SystemClock::new()),
+        ))
+    }
+
+    /// A link over any port (a serial port, or [`super::local::LocalPort`]'s
+    /// in-process emulator), paced by `clock`.
+    pub fn on_port(
+        mut port: Box<dyn SerialPort>,
+        bus: BusSettings,
+        robot: &Robot,
+        on_fault: OnFault,
+        period: f64,
+        clock: Arc<dyn Clock>,
+    ) -> RobotLink {
+        // A port opened with its timeout already has it; a given one gets it.
+        let _ = port.set_timeout(bus.timeout);
+        let map = ServoMap::new(robot);
+        let moving_speed = robot.servo.moving_speed_units();
+        let per_servo = if moving_speed.is_some() { 4 } else { 2 };
+        RobotLink {
             port,
             dph: DynamixelProtocolHandler::v1(),
-            map: ServoMap::new(robot),
+            sync_ids: map.joints.iter().map(|j| j.id).collect(),
+            sync_data: vec![vec![0; per_servo]; map.joints.len()],
+            map,
             on_fault,
             baud: bus.baud,
             period: Duration::from_secs_f64(period),
             next_read: 0,
             recent_checksum: Vec::new(),
             pacer: Pacer::new(Duration::from_secs_f64(period)),
+            clock,
+            interrupt: &INTERRUPTED,
             stats: LinkStats::default(),
-            last_goals: [(0, 512); 18],
-            moving_speed: robot.servo.moving_speed_units(),
+            moving_speed,
             compliance: robot.servo.compliance,
             deg_per_tick: robot.servo.range_deg / f64::from(robot.servo.ticks),
             max_following_error_deg: robot.servo.max_following_error_deg,
-        })
+        }
     }
 
-    fn comm_error(&mut self, id: u8, e: &(dyn std::error::Error + 'static)) -> String {
-        let who = describe(&self.map, id);
+    /// Stops at the next write when `flag` is set, instead of at Ctrl-C.
+    pub fn interrupted_by(mut self, flag: &'static AtomicBool) -> RobotLink {
+        self.interrupt = flag;
+        self
+    }
+
+    /// The servo as messages name it.
+    pub(super) fn name(&self, id: u8) -> ServoName {
+        ServoName {
+            id,
+            joint: self
+                .map
+                .joints
+                .iter()
+                .find(|j| j.id == id)
+                .map(|j| (j.leg + 1, JOINT_NAMES[j.joint])),
+        }
+    }
+
+    fn comm_fault(&self, id: u8, e: &(dyn std::error::Error + 'static)) -> BusFault {
+        let servo = self.name(id);
         if let Some(c) = e.downcast_ref::<CommunicationErrorKind>() {
             return match c {
-                CommunicationErrorKind::TimeoutError => format!("{who} does not answer (timeout)"),
-                CommunicationErrorKind::ChecksumError => {
-                    format!("{who} answers with bad checksums")
-                }
-                other => format!("{who}: {other}"),
+                CommunicationErrorKind::TimeoutError => BusFault::Timeout(servo),
+                CommunicationErrorKind::ChecksumError => BusFault::Checksum(servo),
+                other => BusFault::Protocol {
+                    servo,
+                    detail: other.to_string(),
+                },
             };
         }
         if let Some(io) = e.downcast_ref::<io::Error>() {
             if io.kind() == io::ErrorKind::TimedOut {
-                return format!("{who} does not answer (timeout)");
+                return BusFault::Timeout(servo);
             }
-            return format!("the servo bus is gone ({io})");
+            return BusFault::Gone(io.to_string());
         }
         if let Some(se) = e.downcast_ref::<serialport::Error>() {
-            return format!("the servo bus is gone ({se})");
+            return BusFault::Gone(se.to_string());
         }
-        format!("{who}: {e}")
+        BusFault::Protocol {
+            servo,
+            detail: e.to_string(),
+        }
     }
 
     /// Reads `len` bytes at `addr` of `id`, retrying up to the budget.
-    fn read(&mut self, id: u8, addr: u8, len: u8) -> Result<Vec<u8>, String> {
-        let mut last = String::new();
+    pub(super) fn read(&mut self, id: u8, addr: u8, len: u8) -> Result<Vec<u8>, BusFault> {
+        let mut last = BusFault::Timeout(self.name(id));
         for attempt in 0..RETRY_BUDGET {
             if attempt > 0 {
                 self.stats.retries += 1;
@@ -297,21 +298,19 @@ impl RobotLink {
                 Ok((data, _)) if data.len() != usize::from(len) => {
                     // A malformed status: retried like a bad checksum.
                     self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
-                    last = format!(
-                        "{} answers {} bytes to a read of {len} (a malformed status)",
-                        describe(&self.map, id),
-                        data.len()
-                    );
+                    last = BusFault::Malformed {
+                        servo: self.name(id),
+                        got: data.len(),
+                        asked: len,
+                    };
                 }
                 Ok((data, status)) => {
                     self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
                     if !status.is_ok() {
-                        let bits = error_bit::names(status.byte());
-                        return Err(format!(
-                            "{} reports an error: {}",
-                            describe(&self.map, id),
-                            bits.join(", ")
-                        ));
+                        return Err(BusFault::ErrorBits {
+                            servo: self.name(id),
+                            bits: status.byte(),
+                        });
                     }
                     return Ok(data);
                 }
@@ -320,7 +319,7 @@ impl RobotLink {
                     if e.downcast_ref::<io::Error>()
                         .is_some_and(|io| io.kind() != io::ErrorKind::TimedOut)
                     {
-                        return Err(self.comm_error(id, e.as_ref()));
+                        return Err(self.comm_fault(id, e.as_ref()));
                     }
                     if matches!(
                         e.downcast_ref::<CommunicationErrorKind>(),
@@ -329,18 +328,21 @@ impl RobotLink {
                         self.stats.checksum_errors += 1;
                         self.recent_checksum.push(self.stats.periods);
                     }
-                    last = self.comm_error(id, e.as_ref());
+                    last = self.comm_fault(id, e.as_ref());
                 }
             }
         }
-        Err(format!("{last}, {RETRY_BUDGET} tries"))
+        Err(BusFault::Retried {
+            last: Box::new(last),
+            tries: RETRY_BUDGET,
+        })
     }
 
-    fn write(&mut self, id: u8, addr: u8, data: &[u8]) -> Result<(), String> {
+    fn write(&mut self, id: u8, addr: u8, data: &[u8]) -> Result<(), BusFault> {
         self.stats.bytes_out += 7 + data.len() as u64;
         self.dph
             .write(self.port.as_mut(), id, addr, data)
-            .map_err(|e| self.comm_error(id, e.as_ref()))?;
+            .map_err(|e| self.comm_fault(id, e.as_ref()))?;
         self.stats.bytes_in += STATUS_BYTES;
         Ok(())
     }
@@ -349,22 +351,22 @@ impl RobotLink {
     /// one servo's status read (round robin) and checked (error bits,
     /// following error, the checksum error rate), then the wait for the
     /// period's end. The walk, the stand-up and the sit-down all go through it.
-    fn step(&mut self, goals: &[(u8, u16); 18]) -> Result<ServoReading, String> {
+    fn step(&mut self, goals: &[(u8, u16); 18]) -> Result<ServoReading, BusFault> {
         self.send(goals)?;
         let joint = self.map.joints[self.next_read];
         let id = joint.id;
         self.next_read = (self.next_read + 1) % self.map.joints.len();
-        let status = self.read(id, 36, 8)?;
-        let (pos, load) = (
-            u16::from_le_bytes([status[0], status[1]]),
-            u16::from_le_bytes([status[4], status[5]]),
+        // Position, speed, load (2 bytes each), voltage, temperature.
+        let status = self.read(id, reg::PRESENT_POSITION, 8)?;
+        let at = |r: u8| usize::from(r - reg::PRESENT_POSITION);
+        let (pos, load) = (word(&status, 0), word(&status, at(reg::PRESENT_LOAD)));
+        let (volts, temp) = (
+            status[at(reg::PRESENT_VOLTAGE)],
+            status[at(reg::PRESENT_TEMPERATURE)],
         );
         match self.stats.last_status.iter_mut().find(|s| s.0 == id) {
-            Some(s) => *s = (id, pos, load, status[6], status[7]),
-            None => self
-                .stats
-                .last_status
-                .push((id, pos, load, status[6], status[7])),
+            Some(s) => *s = (id, pos, load, volts, temp),
+            None => self.stats.last_status.push((id, pos, load, volts, temp)),
         }
         // The servo had the last period to reach this goal (or the one
         // before it, one period's step away at most, under 1°).
@@ -375,20 +377,20 @@ impl RobotLink {
             self.stats.worst_following_id = id;
         }
         if following > self.max_following_error_deg {
-            return Err(format!(
-                "{} is {following:.1}° from its goal (limit {}°, servo.max_following_error_deg): blocked, or too weak for its load",
-                describe(&self.map, id),
-                self.max_following_error_deg
-            ));
+            return Err(BusFault::Following {
+                servo: self.name(id),
+                deg: following,
+                limit_deg: self.max_following_error_deg,
+            });
         }
         let window = self.stats.periods.saturating_sub(100);
         self.recent_checksum.retain(|&p| p >= window);
         if self.recent_checksum.len() as u32 > CHECKSUM_LIMIT {
-            return Err(format!(
-                "{} checksum errors in the last 100 periods (limit {CHECKSUM_LIMIT}), last from {}",
-                self.recent_checksum.len(),
-                describe(&self.map, id)
-            ));
+            return Err(BusFault::ChecksumRate {
+                count: self.recent_checksum.len(),
+                limit: CHECKSUM_LIMIT,
+                last: self.name(id),
+            });
         }
         self.pace();
         // Present load: 10 bits of magnitude (of 1023, the stall torque),
@@ -399,44 +401,40 @@ impl RobotLink {
             id,
             angle: self.map.to_angle(&joint, pos),
             load: magnitude * servo_sign * self.map.sign(&joint),
-            voltage: f64::from(status[6]) / 10.0,
-            temperature: f64::from(status[7]),
+            voltage: f64::from(volts) / 10.0,
+            temperature: f64::from(temp),
         })
     }
 
-    fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), String> {
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            return Err("interrupted (Ctrl-C or SIGTERM)".into());
+    /// The goals (address 30), each followed by the moving speed (32) if
+    /// set, in one SYNC_WRITE, through the buffers kept for it.
+    fn send(&mut self, goals: &[(u8, u16); 18]) -> Result<(), BusFault> {
+        if self.interrupt.load(Ordering::SeqCst) {
+            return Err(BusFault::Interrupted { before: None });
         }
-        let ids: Vec<u8> = goals.iter().map(|g| g.0).collect();
-        // Goal position (address 30), then the moving speed (32) if set.
-        let data: Vec<Vec<u8>> = goals
-            .iter()
-            .map(|g| {
-                let mut d = g.1.to_le_bytes().to_vec();
-                if let Some(speed) = self.moving_speed {
-                    d.extend_from_slice(&speed.to_le_bytes());
-                }
-                d
-            })
-            .collect();
+        for ((id, data), g) in self.sync_ids.iter_mut().zip(&mut self.sync_data).zip(goals) {
+            *id = g.0;
+            data[..2].copy_from_slice(&g.1.to_le_bytes());
+            if let Some(speed) = self.moving_speed {
+                data[2..4].copy_from_slice(&speed.to_le_bytes());
+            }
+        }
         self.dph
-            .sync_write(self.port.as_mut(), &ids, 30, &data)
-            .map_err(|e| {
-                format!(
-                    "cannot write to the servo bus: {}",
-                    self.comm_error(0, e.as_ref())
-                )
-            })?;
+            .sync_write(
+                self.port.as_mut(),
+                &self.sync_ids,
+                reg::GOAL_POSITION,
+                &self.sync_data,
+            )
+            .map_err(|e| BusFault::Write(Box::new(self.comm_fault(0, e.as_ref()))))?;
         self.stats.sync_writes += 1;
         self.stats.bytes_out += self.sync_write_bytes();
-        self.last_goals = *goals;
         Ok(())
     }
 
     /// Sleeps until the next control period is due.
     fn pace(&mut self) {
-        std::thread::sleep(self.pacer.tick(Instant::now()));
+        self.clock.sleep(self.pacer.tick(self.clock.now()));
         self.stats.periods += 1;
         self.stats.overruns = self.pacer.overruns;
         self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;
@@ -444,13 +442,13 @@ impl RobotLink {
 
     /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
     /// broadcast WRITE would leave the client waiting for a status).
-    fn torque_off(&mut self) -> Result<(), String> {
+    fn torque_off(&mut self) -> Result<(), BusFault> {
         let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
         let data = vec![vec![0u8]; ids.len()];
         self.stats.bytes_out += 8 + 2 * ids.len() as u64;
         self.dph
-            .sync_write(self.port.as_mut(), &ids, 24, &data)
-            .map_err(|e| format!("cannot turn the torque off: {e}"))
+            .sync_write(self.port.as_mut(), &ids, reg::TORQUE_ENABLE, &data)
+            .map_err(|e| BusFault::TorqueOff(e.to_string()))
     }
 
     fn sync_write_bytes(&self) -> u64 {
@@ -460,73 +458,50 @@ impl RobotLink {
             SYNC_WRITE_BYTES
         }
     }
-}
 
-impl RobotLink {
-    /// Reads every mapped servo's control table (addresses 0–49, one READ
-    /// each) without changing anything: `gait servos`.
-    pub fn survey(&mut self) -> Vec<ServoSurvey> {
-        let joints = self.map.joints.clone();
-        joints
-            .iter()
-            .map(|j| {
-                let mut s = ServoSurvey {
-                    id: j.id,
-                    leg: j.leg + 1,
-                    joint: JOINT_NAMES[j.joint],
-                    error: None,
-                    model: None,
-                    firmware: None,
-                    position_ticks: None,
-                    angle_deg: None,
-                    voltage_v: None,
-                    temperature_c: None,
-                    torque_on: None,
-                    notes: Vec::new(),
-                };
-                let t = match self.read(j.id, 0, 50) {
-                    Ok(t) => t,
-                    Err(e) => {
-                        s.error = Some(e);
-                        return s;
-                    }
-                };
-                let word = |a: usize| u16::from_le_bytes([t[a], t[a + 1]]);
-                let model = word(0);
-                if model != 12 && model != 18 {
-                    s.error = Some(format!(
-                        "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
-                        describe(&self.map, j.id)
-                    ));
-                }
-                let position = word(36);
-                let volts = f64::from(t[42]) / 10.0;
-                let (lo, hi) = self.map.limit_ticks(j);
-                if !(lo..=hi).contains(&position) {
-                    s.notes.push(format!(
-                        "at {position} ticks, outside its joint's limits ({lo}..{hi}): the stand-up moves it in slowly"
-                    ));
-                }
-                if !(SUPPLY_V.0..=SUPPLY_V.1).contains(&volts) {
-                    s.notes.push(format!(
-                        "supply {volts:.1} V, outside the AX-12's {:.1}..{:.1} V",
-                        SUPPLY_V.0, SUPPLY_V.1
-                    ));
-                }
-                if t[43] >= t[11] {
-                    s.notes.push(format!("{} °C, at its {} °C limit", t[43], t[11]));
-                }
-                s.model = Some(model);
-                s.firmware = Some(t[2]);
-                s.position_ticks = Some(position);
-                // `+ 0.0` turns a mirrored joint's −0.0 into 0.0.
-                s.angle_deg = Some(self.map.to_angle(j, position).to_degrees() + 0.0);
-                s.voltage_v = Some(volts);
-                s.temperature_c = Some(t[43]);
-                s.torque_on = Some(t[24] != 0);
-                s
-            })
-            .collect()
+    /// Start-up's checks of one servo: its model, and its position inside
+    /// (or within [`OUTSIDE_LIMITS_DEG`] of) its joint's limits.
+    fn check_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
+        let model = word(&self.read(j.id, reg::MODEL_NUMBER, 2)?, 0);
+        if model != 12 && model != 18 {
+            return Err(BusFault::WrongModel {
+                servo: self.name(j.id),
+                model,
+            });
+        }
+        let (lo, hi) = self.map.limit_ticks(j);
+        let present = word(&self.read(j.id, reg::PRESENT_POSITION, 2)?, 0);
+        let outside = f64::from(lo.saturating_sub(present).max(present.saturating_sub(hi)));
+        if outside * self.deg_per_tick > OUTSIDE_LIMITS_DEG {
+            let deg = |ticks: u16| self.map.to_angle(j, ticks).to_degrees();
+            return Err(BusFault::OutsideLimits {
+                servo: self.name(j.id),
+                at_deg: deg(present),
+                outside_deg: outside * self.deg_per_tick,
+                limits_deg: (deg(lo).min(deg(hi)), deg(lo).max(deg(hi))),
+            });
+        }
+        Ok(())
+    }
+
+    /// Start-up's settings of one servo: return delay, angle limits, torque
+    /// limit, and the compliance if the robot file sets it.
+    fn configure_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
+        self.write(j.id, reg::RETURN_DELAY, &[5])?; // 10 µs
+        let (lo, hi) = self.map.limit_ticks(j);
+        let mut limits = [0u8; 4];
+        limits[..2].copy_from_slice(&lo.to_le_bytes());
+        limits[2..].copy_from_slice(&hi.to_le_bytes());
+        self.write(j.id, reg::CW_ANGLE_LIMIT, &limits)?;
+        // The full stall torque.
+        self.write(j.id, reg::TORQUE_LIMIT, &1023u16.to_le_bytes())?;
+        if let Some(c) = self.compliance {
+            // CW and CCW margins, CW and CCW slopes; then the punch.
+            let (m, sl) = (c.margin_ticks, c.slope_ticks);
+            self.write(j.id, reg::CW_COMPLIANCE_MARGIN, &[m, m, sl, sl])?;
+            self.write(j.id, reg::PUNCH, &c.punch.to_le_bytes())?;
+        }
+        Ok(())
     }
 }
 
@@ -534,69 +509,35 @@ impl ServoBus for RobotLink {
     /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
     /// 18), writes its return delay, angle and torque limits (and the
     /// compliance, if the robot file sets it), and turns its torque on.
-    fn start(&mut self) -> Result<(), String> {
+    fn start(&mut self) -> Result<(), BusFault> {
         let joints = self.map.joints.clone();
         for j in &joints {
             // Ctrl-C before the torque goes on: stop here, nothing moves.
-            if INTERRUPTED.load(Ordering::SeqCst) {
-                return Err(format!(
-                    "interrupted (Ctrl-C or SIGTERM) during start-up, before {}; no torque was turned on",
-                    describe(&self.map, j.id)
-                ));
+            if self.interrupt.load(Ordering::SeqCst) {
+                return Err(BusFault::Interrupted {
+                    before: Some(self.name(j.id)),
+                });
             }
-            let model = self.read(j.id, 0, 2)?;
-            let model = u16::from_le_bytes([model[0], model[1]]);
-            if model != 12 && model != 18 {
-                return Err(format!(
-                    "{} is model {model}, not an AX-12 (12) or AX-18A (18)",
-                    describe(&self.map, j.id)
-                ));
-            }
-            let (lo, hi) = self.map.limit_ticks(j);
-            let p = self.read(j.id, 36, 2)?;
-            let present = u16::from_le_bytes([p[0], p[1]]);
-            let outside = f64::from(lo.saturating_sub(present).max(present.saturating_sub(hi)));
-            if outside * self.deg_per_tick > OUTSIDE_LIMITS_DEG {
-                let deg = |ticks: u16| self.map.to_angle(j, ticks).to_degrees();
-                let (a, b) = (deg(lo).min(deg(hi)), deg(lo).max(deg(hi)));
-                return Err(format!(
-                    "{} is at {:.1}°, {:.1}° outside its joint's limits ({a:.1} to {b:.1}°): \
-                     move the leg inside them by hand (no torque was turned on)",
-                    describe(&self.map, j.id),
-                    deg(present),
-                    outside * self.deg_per_tick
-                ));
-            }
-            self.write(j.id, 5, &[5])?; // return delay 10 µs
-            let mut limits = [0u8; 4];
-            limits[..2].copy_from_slice(&lo.to_le_bytes());
-            limits[2..].copy_from_slice(&hi.to_le_bytes());
-            self.write(j.id, 6, &limits)?;
-            self.write(j.id, 34, &1023u16.to_le_bytes())?; // torque limit: the full stall torque
-            if let Some(c) = self.compliance {
-                // CW and CCW margins, CW and CCW slopes; then the punch.
-                let (m, sl) = (c.margin_ticks, c.slope_ticks);
-                self.write(j.id, 26, &[m, m, sl, sl])?;
-                self.write(j.id, 48, &c.punch.to_le_bytes())?;
-            }
+            self.check_servo(j)?;
+            self.configure_servo(j)?;
         }
         for j in &joints {
-            self.write(j.id, 24, &[1])?;
+            self.write(j.id, reg::TORQUE_ENABLE, &[1])?;
         }
         Ok(())
     }
 
     /// Moves from the servos' present positions to `targets` over `seconds`,
     /// one SYNC_WRITE per control period (the stand-up).
-    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), String> {
+    fn move_to(&mut self, targets: &[[f64; 3]; 6], seconds: f64) -> Result<(), BusFault> {
         let goals = self.map.goals(targets);
         let mut start = [0.0f64; 18];
         for (k, (id, _)) in goals.iter().enumerate() {
-            let p = self.read(*id, 36, 2)?;
+            let p = self.read(*id, reg::PRESENT_POSITION, 2)?;
             // From inside the limits: a servo a little outside them (start-up
             // allows OUTSIDE_LIMITS_DEG) goes to the nearest one first.
             let (lo, hi) = self.map.limit_ticks(&self.map.joints[k]);
-            start[k] = f64::from(u16::from_le_bytes([p[0], p[1]]).clamp(lo, hi));
+            start[k] = f64::from(word(&p, 0).clamp(lo, hi));
         }
         let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
         for step in 1..=n {
@@ -612,7 +553,7 @@ impl ServoBus for RobotLink {
 
     /// Step 11 of a control period: one SYNC_WRITE of the targets, one
     /// servo's status read (round robin), then wait for the period's end.
-    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, String> {
+    fn period(&mut self, targets: &[[f64; 3]; 6]) -> Result<ServoReading, BusFault> {
         // A NaN would become the middle of the joint's range (see
         // `ServoMap::to_ticks`): a jump. Nothing is sent instead.
         if let Some(j) = self
@@ -621,11 +562,10 @@ impl ServoBus for RobotLink {
             .iter()
             .find(|j| !targets[j.leg][j.joint].is_finite())
         {
-            return Err(format!(
-                "the engine's target for {} is {}; nothing was sent",
-                describe(&self.map, j.id),
-                targets[j.leg][j.joint]
-            ));
+            return Err(BusFault::BadTarget {
+                servo: self.name(j.id),
+                value: targets[j.leg][j.joint],
+            });
         }
         let goals = self.map.goals(targets);
         self.step(&goals)
@@ -640,7 +580,7 @@ impl ServoBus for RobotLink {
 
     /// Sits down (the trunk lowered onto its belly over 1.5 s) and turns
     /// the torque off.
-    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), String> {
+    fn shut_down(&mut self, sit: &[[f64; 3]; 6]) -> Result<(), BusFault> {
         self.move_to(sit, 1.5)?;
         self.torque_off()
     }
@@ -678,134 +618,51 @@ impl ServoBus for RobotLink {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::{Read, Write};
-
-    fn hex(s: &str) -> Vec<u8> {
-        s.split_whitespace()
-            .map(|b| u8::from_str_radix(b, 16).unwrap())
-            .collect()
-    }
-
-    /// A pseudo-terminal pair: rustypot writes on one end, the test reads
-    /// the bytes it put on the wire from the other.
-    fn wire() -> (serialport::TTYPort, serialport::TTYPort) {
-        let (mut master, mut slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
-        master.set_timeout(Duration::from_secs(2)).unwrap();
-        slave.set_timeout(Duration::from_secs(2)).unwrap();
-        (master, slave)
-    }
-
-    /// The library the link delegates to, called as `RobotLink` calls it,
-    /// writes the bytes of the e-manual's Protocol 1.0 SYNC_WRITE example
-    /// (goal position and moving speed of ids 0 to 3).
-    #[test]
-    fn rustypot_sync_write_is_the_robotis_example() {
-        let (mut master, mut slave) = wire();
-        let data = vec![
-            vec![0x10, 0x00, 0x50, 0x01],
-            vec![0x20, 0x02, 0x60, 0x03],
-            vec![0x30, 0x00, 0x70, 0x01],
-            vec![0x20, 0x02, 0x80, 0x03],
-        ];
-        DynamixelProtocolHandler::v1()
-            .sync_write(&mut slave, &[0, 1, 2, 3], 0x1E, &data)
-            .unwrap();
-        let want = hex(
-            "FF FF FE 18 83 1E 04 00 10 00 50 01 01 20 02 60 03 02 30 00 70 01 03 20 02 80 03 12",
-        );
-        let mut got = vec![0; want.len()];
-        master.read_exact(&mut got).unwrap();
-        assert_eq!(got, want);
-    }
-
-    /// And its READ_DATA is the e-manual's (the temperature of id 1), and it
-    /// takes the example's status packet apart: one byte, 0x20 (32 °C).
-    #[test]
-    fn rustypot_read_is_the_robotis_example() {
-        let (mut master, mut slave) = wire();
-        let servo = std::thread::spawn(move || {
-            let mut got = [0; 8];
-            master.read_exact(&mut got).unwrap();
-            master.write_all(&hex("FF FF 01 03 00 20 DB")).unwrap();
-            // Handed back, not dropped: a closed master end fails the read.
-            (got, master)
-        });
-        let (data, status) = DynamixelProtocolHandler::v1()
-            .read_with_error(&mut slave, 1, 0x2B, 1)
-            .unwrap();
-        let (sent, _master) = servo.join().unwrap();
-        assert_eq!(sent.to_vec(), hex("FF FF 01 04 02 2B 01 CC"));
-        assert_eq!((data, status.is_ok()), (vec![0x20], true));
-    }
 
     /// A NaN target is a fault before anything goes out: the emulated bus
     /// sees the start-up and the stand-up, and no SYNC_WRITE after them.
     #[test]
     fn a_nan_target_sends_nothing() {
-        use crate::hw::emulator::{serve, Emulator};
-        use std::sync::Arc;
         let robot = Robot::default_hexapod();
-        let link = std::env::temp_dir().join(format!("gaitscript-nan-{}", std::process::id()));
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = Arc::clone(&stop);
-        let ids: Vec<u8> = robot.servo.map.iter().map(|m| m.id).collect();
-        let path = link.clone();
-        let bus = std::thread::spawn(move || {
-            let mut emu = Emulator::new(ids, Vec::new());
-            serve(&path, &mut emu, &flag).unwrap();
-            emu.final_stats().packets.get("SYNC_WRITE").copied()
-        });
-        while !link.exists() {
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        let settings = BusSettings {
-            timeout: Duration::from_millis(250),
-            ..BusSettings::default()
-        };
-        let mut l = RobotLink::open(
-            link.to_str().unwrap(),
-            settings,
-            &robot,
-            OnFault::Hold,
-            0.01,
-        )
-        .unwrap();
+        let bus = super::super::local::LocalBus::new(&robot, Vec::new());
+        let mut l = bus.link(&robot, Duration::from_millis(30));
         l.start().unwrap();
         let mut targets = [[0.0, 0.5, -1.5]; 6];
         l.move_to(&targets, 0.05).unwrap();
         targets[3][1] = f64::NAN;
         let e = l.period(&targets).unwrap_err();
         assert_eq!(
-            e,
+            e.to_string(),
             "the engine's target for servo 11 (leg 4 femur) is NaN; nothing was sent"
         );
-        stop.store(true, Ordering::SeqCst);
         // The stand-up's 5 periods, and not one more.
-        assert_eq!(bus.join().unwrap(), Some(5));
+        assert_eq!(bus.stats().packets.get("SYNC_WRITE").copied(), Some(5));
     }
 
+    /// Each period writes its goals into the buffers kept from the first:
+    /// the same allocations, period after period.
     #[test]
-    fn the_pacer_sleeps_to_each_periods_end_and_counts_late_ones() {
-        let ms = Duration::from_millis;
-        let t0 = Instant::now();
-        let mut p = Pacer::new(ms(10));
-        assert_eq!(p.tick(t0), ms(10), "the first period ends at t0 + 10");
-        // 3 ms of work: sleep the other 7, to t0 + 20.
-        assert_eq!(p.tick(t0 + ms(13)), ms(7));
-        // 14 ms of work ends 4 ms past t0 + 30: counted, no sleep, and the
-        // next period runs from now, t0 + 34, to t0 + 44.
-        assert_eq!(p.tick(t0 + ms(34)), Duration::ZERO);
-        assert_eq!((p.overruns, p.worst_overrun), (1, ms(4)));
-        assert_eq!(p.tick(t0 + ms(39)), ms(5));
-        assert_eq!(p.tick(t0 + ms(56)), Duration::ZERO, "2 ms late");
-        assert_eq!((p.overruns, p.worst_overrun), (2, ms(4)));
-        // Work always under the period: never late.
-        let mut q = Pacer::new(ms(10));
-        let mut now = t0 + q.tick(t0);
-        for _ in 0..100 {
-            now += ms(6);
-            now += q.tick(now);
-        }
-        assert_eq!(q.overruns, 0);
+    fn send_keeps_its_buffers_between_periods() {
+        let robot = Robot::default_hexapod();
+        let bus = super::super::local::LocalBus::new(&robot, Vec::new());
+        let mut l = bus.link(&robot, Duration::from_millis(30));
+        let at = |l: &RobotLink| -> Vec<*const u8> {
+            std::iter::once(l.sync_ids.as_ptr())
+                .chain(l.sync_data.iter().map(|d| d.as_ptr()))
+                .collect()
+        };
+        let before = at(&l);
+        assert_eq!(before.len(), 19, "the ids and 18 servos' data");
+        let mut goals = l.map.goals(&[[0.0, 0.5, -1.5]; 6]);
+        l.send(&goals).unwrap();
+        goals[4].1 += 3;
+        l.send(&goals).unwrap();
+        assert_eq!(at(&l), before);
+        assert_eq!(
+            word(&l.sync_data[4], 0),
+            goals[4].1,
+            "the new goal went out"
+        );
+        assert_eq!(l.stats.sync_writes, 2);
     }
 }
