@@ -294,3 +294,134 @@ pub(super) fn emulate(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    //! `gait stand --robot` and `gait servos` on the in-process bus.
+
+    use super::*;
+    use crate::hw::emulator::Fault;
+    use crate::hw::local::LocalBus;
+    use crate::hw::robot::{OnFault, BUS_TIMEOUT_MS};
+    use std::time::Duration;
+
+    const TIMEOUT: Duration = Duration::from_millis(BUS_TIMEOUT_MS);
+    const HEXAPOD: &str = include_str!("../../robots/hexapod.toml");
+
+    /// The shipped hexapod with `from` in its file replaced by `to`.
+    fn hexapod_with(from: &str, to: &str) -> Robot {
+        assert!(HEXAPOD.contains(from), "{from}");
+        let text = HEXAPOD.replace(from, to);
+        Robot::from_toml_str(&text, Path::new("test.toml")).unwrap()
+    }
+
+    fn stand_args(seconds: f64, on_fault: OnFault, json: bool) -> StandArgs {
+        StandArgs {
+            bus: BusArgs {
+                baud: None,
+                bus_timeout: BUS_TIMEOUT_MS,
+            },
+            seconds,
+            on_fault,
+            imu: crate::hw::imu::ImuSpec::None,
+            json,
+        }
+    }
+
+    /// Issue 10, bug 13: `--baud` had a literal default and the robot file's
+    /// `servo.baud` was never read. Now the file's is the default.
+    #[test]
+    fn the_baud_rate_comes_from_the_robot_file_unless_given() {
+        let robot = hexapod_with("baud = 1000000", "baud = 57600");
+        let bus = |baud| BusArgs {
+            baud,
+            bus_timeout: 30,
+        };
+        assert_eq!(bus(None).settings(&robot).baud, 57_600);
+        assert_eq!(bus(Some(115_200)).settings(&robot).baud, 115_200);
+        let emulated = LocalBus::new(&robot, Vec::new());
+        let (text, result) = survey_on(emulated.link(&robot, TIMEOUT), "bus", false);
+        assert!(result.is_ok());
+        assert!(
+            text.ends_with("18 of 18 servos answer as mapped on bus at 57600 baud\n"),
+            "{text}"
+        );
+    }
+
+    /// 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then the one
+    /// that turns the torque off; the simulated IMU on the level model reads
+    /// gravity alone, about 0° (0.1° is far below a mounting error).
+    #[test]
+    fn stand_stands_up_holds_and_sits_down() {
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, Vec::new());
+        let imu = crate::hw::imu::open(&crate::hw::imu::ImuSpec::Sim).unwrap();
+        let args = stand_args(1.0, OnFault::Hold, true);
+        let text = stand_on(&robot, bus.link(&robot, TIMEOUT), imu, "bus", &args).unwrap();
+        let json: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+        assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
+        let tilt = json["imu"]["max_deg"].as_f64().unwrap();
+        assert!(tilt.abs() < 0.1, "{tilt}°");
+        let stats = bus.stats();
+        assert_eq!(stats.packets["SYNC_WRITE"], 451);
+        assert!(stats.torque_on.is_empty());
+    }
+
+    /// A tibia 15° outside its joint's limits at start-up (the emulated
+    /// servos sit at their centre, −90° for a tibia): nothing moves, no
+    /// torque goes on, and the message says which servo and what to do.
+    #[test]
+    fn start_up_refuses_a_servo_far_outside_its_limits() {
+        let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -105.0]");
+        let bus = LocalBus::new(&robot, Vec::new());
+        let args = stand_args(1.0, OnFault::Hold, false);
+        let e = stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "robot: servo 3 (leg 1 tibia) is at -90.0°, 14.9° outside its joint's limits \
+             (-160.0 to -104.9°): move the leg inside them by hand (no torque was turned on)"
+        );
+        let stats = bus.stats();
+        assert!(stats.torque_on.is_empty());
+        assert!(!stats.packets.contains_key("SYNC_WRITE"));
+    }
+
+    /// 5° outside (within the 10° allowed): the stand-up starts from the
+    /// nearest limit, so no goal ever leaves the limits, and the tibias'
+    /// goals reach their new limit (−95°).
+    #[test]
+    fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
+        let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -95.0]");
+        let bus = LocalBus::new(&robot, Vec::new());
+        let args = stand_args(1.0, OnFault::Hold, false);
+        stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap();
+        let stats = bus.stats();
+        for (id, g) in &stats.goals {
+            let (lo, hi) = stats.limits[id];
+            assert!(
+                lo <= g.min && g.max <= hi,
+                "servo {id}: {g:?} outside {lo}..{hi}"
+            );
+        }
+        assert_eq!(stats.goals[&3].max, stats.limits[&3].1);
+    }
+
+    /// A fault while the robot stands, with `--on-fault torque-off`: named,
+    /// and every servo limp.
+    #[test]
+    fn a_fault_while_standing_turns_the_torque_off() {
+        let robot = Robot::default_hexapod();
+        let faults = vec![Fault::parse("overload:id=3:after=4").unwrap()];
+        let bus = LocalBus::new(&robot, faults);
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.on_fault = OnFault::TorqueOff;
+        let args = stand_args(3.0, OnFault::TorqueOff, false);
+        let e = stand_on(&robot, link, None, "bus", &args).unwrap_err();
+        assert_eq!(e.exit_code(), crate::error::exit::USAGE_IO_HARDWARE);
+        assert_eq!(
+            e.to_string(),
+            "robot: servo 3 (leg 1 tibia) reports an error: overload; the torque is off"
+        );
+        assert!(bus.stats().torque_on.is_empty());
+    }
+}

@@ -1,8 +1,11 @@
-//! Robot mode end to end against the AX-12 bus emulator (`gait emulate`) on
-//! a pseudo-terminal: the tripod walks its 5 cycles with one SYNC_WRITE per
-//! control period, every goal inside the limits and the same metrics as the
-//! simulation alone; and each injected fault stops the walk with exit 2, a
-//! message naming the fault and the servo, and the trace kept up to it.
+//! Robot mode against the AX-12 bus emulator. Most of it runs in process
+//! (`hw::local`): the link talks to the emulator directly on a manual clock,
+//! so start-up, the stand-up, pacing, timeouts and every injected fault run
+//! without a pseudo-terminal and without real time. A few tests stay end to
+//! end, `gait emulate` on a pseudo-terminal and `gait run --robot` against
+//! it in real time: the tripod's 5 cycles with one SYNC_WRITE per control
+//! period and the simulation's metrics, the bus disappearing (the trace kept
+//! up to the fault), Ctrl-C, a fall of the model, and `gait servos`.
 
 use crate::common::*;
 
@@ -34,11 +37,12 @@ struct Emulator {
     stats: PathBuf,
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitscript-robot-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A temporary folder, removed even when the test fails.
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("gaitscript-robot-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn emulate(dir: &Path, faults: &[&str]) -> Emulator {
@@ -109,8 +113,9 @@ fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
 #[test]
 fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
     let _turn = turn();
-    let dir = scratch("walk");
-    let emu = emulate(&dir, &[]);
+    let tmp = scratch("walk");
+    let dir = tmp.path();
+    let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
     let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
     let stats = emu.stop();
@@ -157,7 +162,6 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
             "{m}: robot {a}, simulation {b}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Every period of the trace has the reading of one servo, in turn (ids 1,
@@ -223,8 +227,9 @@ fn servo_readings_are_in_the_trace(trace: &Path) {
 /// (its last row within 2 control periods of the fault's time).
 fn fault_case(name: &str, fault: &str, expected: &str) {
     let _turn = turn();
-    let dir = scratch(name);
-    let emu = emulate(&dir, &[fault]);
+    let tmp = scratch(name);
+    let dir = tmp.path();
+    let emu = emulate(dir, &[fault]);
     let trace = dir.join("trace.csv");
     let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
     let stats = emu.stop();
@@ -246,7 +251,6 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap_or(Value::Null);
     assert_eq!(json["fell"], false);
     trace_ends_at_the_fault(name, &json, &trace);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The JSON's `fault` is a robot fault at some time t, and the trace's last
@@ -266,77 +270,6 @@ fn trace_ends_at_the_fault(name: &str, json: &Value, trace: &Path) {
 }
 
 #[test]
-fn a_dropped_reply() {
-    fault_case(
-        "drop",
-        "drop:id=5:after=4",
-        "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
-    );
-}
-
-#[test]
-fn a_short_reply() {
-    fault_case(
-        "short",
-        "short:id=11:after=4",
-        "servo 11 (leg 4 femur) answers 7 bytes to a read of 8 (a malformed status), 3 tries",
-    );
-}
-
-#[test]
-fn a_corrupt_checksum() {
-    fault_case(
-        "corrupt",
-        "corrupt:id=8:after=4",
-        "servo 8 (leg 3 femur) answers with bad checksums, 3 tries",
-    );
-}
-
-#[test]
-fn a_reply_past_the_timeout() {
-    fault_case(
-        "delay",
-        "delay:id=13:after=4:ms=1000",
-        "servo 13 (leg 5 coxa) does not answer (timeout), 3 tries",
-    );
-}
-
-#[test]
-fn an_overload_bit() {
-    fault_case(
-        "overload",
-        "overload:id=7:after=4",
-        "servo 7 (leg 3 coxa) reports an error: overload",
-    );
-}
-
-#[test]
-fn an_overheat_bit() {
-    fault_case(
-        "overheat",
-        "overheat:id=2:after=4",
-        "servo 2 (leg 1 femur) reports an error: overheating",
-    );
-}
-
-#[test]
-fn a_voltage_bit() {
-    fault_case(
-        "voltage",
-        "voltage:id=18:after=4",
-        "servo 18 (leg 6 tibia) reports an error: input voltage",
-    );
-}
-
-/// A joint that stops moving (blocked) with no error bit: its goal moves on
-/// (leg 2's tibia spans 53° over a tripod cycle) and the next reading of it
-/// past 20° from its goal stops the walk.
-#[test]
-fn a_servo_that_stops_following() {
-    fault_case("stuck", "stuck:id=6:after=4", "servo 6 (leg 2 tibia) is ");
-}
-
-#[test]
 fn the_bus_disappears() {
     fault_case("disappear", "disappear:after=4", "the servo bus is gone");
 }
@@ -349,7 +282,8 @@ fn the_bus_disappears() {
 #[test]
 fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off() {
     let _turn = turn();
-    let dir = scratch("ctrl-c");
+    let tmp = scratch("ctrl-c");
+    let dir = tmp.path();
     let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
     let slow = hexapod.replace(
         "kp = 20.0",
@@ -360,7 +294,7 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
     let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
     let gait_file = dir.join("slow-tripod.gait");
     std::fs::write(&gait_file, format!("robot \"slow.toml\"\n{tripod}")).unwrap();
-    let emu = emulate(&dir, &[]);
+    let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
     let mut run = Command::new(env!("CARGO_BIN_EXE_gait"));
     run.args(["run", gait_file.to_str().unwrap(), "--robot"])
@@ -393,36 +327,6 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
             .all(|c| c == &serde_json::json!([2, 64, 50])),
         "{compliance:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// Ctrl-C during start-up, which takes seconds here (every status 150 ms
-/// late: 72 of them before the first torque goes on): start-up stops before
-/// the next servo, no torque was turned on, exit 2. The signal goes at 3 s,
-/// long after the client has set its handler even on a loaded machine.
-#[test]
-fn ctrl_c_during_start_up_turns_no_torque_on() {
-    let _turn = turn();
-    let dir = scratch("ctrl-c-start");
-    let emu = emulate(&dir, &["delay:ms=150"]);
-    let mut run = Command::new(env!("CARGO_BIN_EXE_gait"));
-    run.args(["run", "gaits/tripod.gait", "--robot"])
-        .arg(&emu.link)
-        .args(["--bus-timeout", "1000"]);
-    let out = interrupted_after(run, Duration::from_secs(3));
-    let stats = emu.stop();
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("interrupted (Ctrl-C or SIGTERM) during start-up, before servo ")
-            && err.contains("; no torque was turned on"),
-        "{err}"
-    );
-    assert_eq!(stats["torque_on"], serde_json::json!([]));
-    let writes = stats["packets"]["WRITE_DATA"].as_u64().unwrap_or(0);
-    assert!(writes < 54, "start-up went on: {writes} writes");
-    assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The model falls (a simulated 200 N push) while the real robot walks: a
@@ -430,8 +334,9 @@ fn ctrl_c_during_start_up_turns_no_torque_on() {
 #[test]
 fn a_fall_of_the_model_is_a_robot_fault() {
     let _turn = turn();
-    let dir = scratch("fall");
-    let emu = emulate(&dir, &[]);
+    let tmp = scratch("fall");
+    let dir = tmp.path();
+    let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
     let mut args = vec!["--trace", trace.to_str().unwrap()];
     args.extend(FALLING_PUSH);
@@ -452,7 +357,6 @@ fn a_fall_of_the_model_is_a_robot_fault() {
         "trace ends at {last}"
     );
     assert_eq!(stats["torque_on"].as_array().map(Vec::len), Some(18));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `gait servos` reads every mapped servo and changes nothing: the 17 that
@@ -462,8 +366,9 @@ fn a_fall_of_the_model_is_a_robot_fault() {
 #[test]
 fn servos_lists_the_bus_and_names_the_servo_that_is_missing() {
     let _turn = turn();
-    let dir = scratch("servos");
-    let emu = emulate(&dir, &["drop:id=7"]);
+    let tmp = scratch("servos");
+    let dir = tmp.path();
+    let emu = emulate(dir, &["drop:id=7"]);
     let out = gait(&[
         "servos",
         "--robot",
@@ -505,7 +410,6 @@ fn servos_lists_the_bus_and_names_the_servo_that_is_missing() {
     // Only reads went out: nothing was written, no torque turned on.
     assert!(stats["packets"].get("WRITE_DATA").is_none(), "{stats}");
     assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -524,157 +428,240 @@ fn no_bus_at_all_is_an_error_with_exit_2() {
     );
 }
 
+/// Issue 10, bug 14: `gait emulate --link PATH` replaced a file at PATH with
+/// its link, and the file was gone when the emulator stopped. Now it exits 2
+/// at once, names the path, and the file is as it was.
 #[test]
-fn stand_on_the_robot_stands_up_holds_and_sits_down() {
-    let _turn = turn();
-    let dir = scratch("stand");
-    let emu = emulate(&dir, &[]);
-    let out = gait(&[
-        "stand",
-        "--robot",
-        emu.link.to_str().unwrap(),
-        "--seconds",
-        "1",
-        "--json",
-        "--imu",
-        "sim",
-        BUS_TIMEOUT[0],
-        BUS_TIMEOUT[1],
-    ]);
-    let stats = emu.stop();
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+fn emulate_refuses_a_link_path_that_is_a_file() {
+    let tmp = scratch("link-file");
+    let file = tmp.path().join("notes.txt");
+    std::fs::write(&file, "my notes").unwrap();
+    let out = gait(&["emulate", "--link", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert_eq!(
-        (json["robot"].as_str(), json["seconds"].as_f64()),
-        (Some("hexapod"), Some(1.0))
+        stderr(&out).lines().last().unwrap_or_default(),
+        format!(
+            "error: {}: already exists (a file) and is not a link that `gait emulate` made; \
+             not replaced: remove it or choose another --link",
+            file.display()
+        )
     );
-    // 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then torque off.
-    assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
-    // The simulated IMU on the level model: gravity alone, so about 0° (0.1°
-    // is far below a mounting error worth a look).
-    let tilt = json["imu"]["max_deg"].as_f64().unwrap();
-    assert!(tilt.abs() < 0.1, "{tilt}°");
-    assert_eq!(stats["packets"]["SYNC_WRITE"].as_u64(), Some(451));
-    assert_eq!(stats["torque_on"], serde_json::json!([]));
-    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "my notes");
 }
 
-/// A robot file whose tibia limits stop at `ceiling`° (the emulated servos
-/// sit at their centre, −90° for a tibia).
-fn tibia_limited(dir: &Path, ceiling: &str) -> PathBuf {
-    let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
-    let limited = hexapod.replace(
-        "tibia = [-160.0, 0.0]",
-        &format!("tibia = [-160.0, {ceiling}]"),
-    );
-    assert_ne!(limited, hexapod);
-    let path = dir.join(format!("tibia{ceiling}.toml"));
-    std::fs::write(&path, limited).unwrap();
-    path
-}
+mod in_process {
+    //! The link and the emulator in one process on one manual clock.
 
-fn stand_with(link: &Path, robot_file: &Path) -> std::process::Output {
-    gait(&[
-        "stand",
-        "--robot",
-        link.to_str().unwrap(),
-        "--robot-file",
-        robot_file.to_str().unwrap(),
-        "--seconds",
-        "1",
-        BUS_TIMEOUT[0],
-        BUS_TIMEOUT[1],
-    ])
-}
+    use std::sync::atomic::AtomicBool;
+    use std::time::Duration;
 
-/// The stand-up is watched like the walk: an overload bit 1 s in (start-up
-/// takes a fraction of that) stops it part way, before any walking.
-#[test]
-fn a_fault_during_the_stand_up() {
-    let _turn = turn();
-    let dir = scratch("stand-up");
-    let emu = emulate(&dir, &["overload:id=5:after=1"]);
-    let out = run_robot(&emu.link, &[]);
-    let stats = emu.stop();
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains(
-            "servo 5 (leg 2 femur) reports an error: overload while standing up; the servos hold their last pose"
-        ),
-        "{err}"
-    );
-    // Part of the stand-up's 200 periods went out, and nothing after them.
-    let syncs = stats["packets"]["SYNC_WRITE"].as_u64().unwrap_or(0);
-    assert!((1..200).contains(&syncs), "{syncs} SYNC_WRITEs");
-    assert!(stdout(&out).is_empty(), "no walk, no results");
-    let _ = std::fs::remove_dir_all(&dir);
-}
+    use gaitscript::hw::emulator::{Fault, Stats};
+    use gaitscript::hw::local::{LocalBus, PERIOD_S};
+    use gaitscript::hw::robot::{OnFault, ServoBus, BUS_TIMEOUT_MS};
+    use gaitscript::robot::Robot;
 
-/// A servo 15° outside its joint's limits at start-up: nothing moves, no
-/// torque goes on, and the message says which servo and what to do.
-#[test]
-fn start_up_refuses_a_servo_far_outside_its_limits() {
-    let _turn = turn();
-    let dir = scratch("far-outside");
-    let file = tibia_limited(&dir, "-105.0");
-    let emu = emulate(&dir, &[]);
-    let out = stand_with(&emu.link, &file);
-    let stats = emu.stop();
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert_eq!(
-        err,
-        "error: robot: servo 3 (leg 1 tibia) is at -90.0°, 14.9° outside its joint's limits \
-         (-160.0 to -104.9°): move the leg inside them by hand (no torque was turned on)\n"
-    );
-    assert_eq!(stats["torque_on"], serde_json::json!([]));
-    assert!(stats["packets"].get("SYNC_WRITE").is_none(), "{stats}");
-    let _ = std::fs::remove_dir_all(&dir);
-}
+    /// The real bus's timeout: in process nothing stalls, so the 250 ms the
+    /// pseudo-terminal tests need would only hide a slow path.
+    const TIMEOUT: Duration = Duration::from_millis(BUS_TIMEOUT_MS);
 
-/// 5° outside (within the 10° allowed): the stand-up starts from the
-/// nearest limit, so no goal ever leaves the limits.
-#[test]
-fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
-    let _turn = turn();
-    let dir = scratch("near-outside");
-    let file = tibia_limited(&dir, "-95.0");
-    let emu = emulate(&dir, &[]);
-    let out = stand_with(&emu.link, &file);
-    let stats = emu.stop();
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    every_goal_is_inside_its_limits(&stats);
-    // The tibias' goals reached their new limit (495 ticks, −95°).
-    assert_eq!(stats["goals"]["3"]["max"], stats["limits"]["3"][1]);
-    let _ = std::fs::remove_dir_all(&dir);
-}
+    /// Targets that keep every joint moving inside its limits: the coxas
+    /// ±0.2 rad, the tibias ±0.5 rad (±29°) around −1.5 rad over a 3 s
+    /// cycle, each leg a sixth of a cycle after the last. The fastest goal
+    /// moves 1.05 rad/s, under a third of the servos' 59 rpm (6.2 rad/s).
+    fn pose(t: f64) -> [[f64; 3]; 6] {
+        std::array::from_fn(|leg| {
+            let phase = std::f64::consts::TAU * (t / 3.0 + leg as f64 / 6.0);
+            [0.2 * phase.sin(), 0.5, -1.5 + 0.5 * phase.cos()]
+        })
+    }
 
-/// A fault while the robot stands, with `--on-fault torque-off`: named,
-/// exit 2, every servo limp.
-#[test]
-fn a_fault_while_standing_turns_the_torque_off() {
-    let _turn = turn();
-    let dir = scratch("stand-fault");
-    let emu = emulate(&dir, &["overload:id=3:after=4"]);
-    let out = gait(&[
-        "stand",
-        "--robot",
-        emu.link.to_str().unwrap(),
-        "--seconds",
-        "3",
-        "--on-fault",
-        "torque-off",
-        BUS_TIMEOUT[0],
-        BUS_TIMEOUT[1],
-    ]);
-    let stats = emu.stop();
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("servo 3 (leg 1 tibia) reports an error: overload; the torque is off"),
-        "{err}"
-    );
-    assert_eq!(stats["torque_on"], serde_json::json!([]));
-    let _ = std::fs::remove_dir_all(&dir);
+    /// Start-up, a 2 s stand-up into `pose(0)`, then periods of the moving
+    /// pose until a fault (or `limit_s` of walking, a failure); `on_fault`
+    /// then. The fault, the clock's time at it, and the emulator's stats.
+    fn walk_until_fault(fault: &str, on_fault: OnFault, limit_s: f64) -> (String, f64, Stats) {
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, vec![Fault::parse(fault).unwrap()]);
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.on_fault = on_fault;
+        let e = (|| -> Result<(), gaitscript::hw::fault::BusFault> {
+            link.start()?;
+            link.move_to(&pose(0.0), 2.0)?;
+            let mut t = 0.0;
+            while t < limit_s {
+                link.period(&pose(t))?;
+                t += PERIOD_S;
+            }
+            Ok(())
+        })();
+        let e = e.expect_err("no fault");
+        link.on_fault();
+        (e.to_string(), bus.now().as_secs_f64(), bus.stats())
+    }
+
+    /// `fault` from `after` s on: the message names it and its servo; the
+    /// walk stopped within one round of reads (18 periods) and one read's
+    /// tries after it; the servos hold (every torque still on).
+    fn fault_case(fault: &str, after: f64, expected: &str) {
+        let (e, t, stats) = walk_until_fault(fault, OnFault::Hold, 10.0);
+        assert_eq!(e, expected, "{fault}");
+        let latest = after + 18.0 * PERIOD_S + 3.0 * TIMEOUT.as_secs_f64() + 0.01;
+        assert!((after..=latest).contains(&t), "{fault}: stopped at {t} s");
+        assert_eq!(stats.torque_on.len(), 18, "{fault}: {:?}", stats.torque_on);
+    }
+
+    #[test]
+    fn a_dropped_reply() {
+        fault_case(
+            "drop:id=5:after=4",
+            4.0,
+            "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
+        );
+    }
+
+    #[test]
+    fn a_short_reply() {
+        fault_case(
+            "short:id=11:after=4",
+            4.0,
+            "servo 11 (leg 4 femur) answers 7 bytes to a read of 8 (a malformed status), 3 tries",
+        );
+    }
+
+    #[test]
+    fn a_corrupt_checksum() {
+        fault_case(
+            "corrupt:id=8:after=4",
+            4.0,
+            "servo 8 (leg 3 femur) answers with bad checksums, 3 tries",
+        );
+    }
+
+    /// A reply 1 s late: past every try's timeout, whose wait the clock
+    /// shows; the late replies are flushed, not read as the next answers.
+    #[test]
+    fn a_reply_past_the_timeout() {
+        fault_case(
+            "delay:id=13:after=4:ms=1000",
+            4.0,
+            "servo 13 (leg 5 coxa) does not answer (timeout), 3 tries",
+        );
+    }
+
+    #[test]
+    fn an_overload_bit() {
+        fault_case(
+            "overload:id=7:after=4",
+            4.0,
+            "servo 7 (leg 3 coxa) reports an error: overload",
+        );
+    }
+
+    #[test]
+    fn an_overheat_bit() {
+        fault_case(
+            "overheat:id=2:after=4",
+            4.0,
+            "servo 2 (leg 1 femur) reports an error: overheating",
+        );
+    }
+
+    #[test]
+    fn a_voltage_bit() {
+        fault_case(
+            "voltage:id=18:after=4",
+            4.0,
+            "servo 18 (leg 6 tibia) reports an error: input voltage",
+        );
+    }
+
+    /// A joint that stops moving (blocked) with no error bit: its goal moves
+    /// on (58° peak to peak) and a reading of it past 20° from its goal
+    /// stops the walk, within the cycle (3 s) after it stuck.
+    #[test]
+    fn a_servo_that_stops_following() {
+        let (e, t, stats) = walk_until_fault("stuck:id=6:after=4", OnFault::TorqueOff, 10.0);
+        assert!(e.starts_with("servo 6 (leg 2 tibia) is "), "{e}");
+        assert!(
+            e.ends_with("° from its goal (limit 20°, servo.max_following_error_deg): blocked, or too weak for its load"),
+            "{e}"
+        );
+        assert!((4.0..7.0).contains(&t), "stopped at {t} s");
+        assert!(
+            stats.torque_on.is_empty(),
+            "torque-off: {:?}",
+            stats.torque_on
+        );
+    }
+
+    /// The stand-up is watched like the walk: an overload bit 1 s in (start-up
+    /// takes a fraction of that) stops it part way, before any walking.
+    #[test]
+    fn a_fault_during_the_stand_up() {
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, vec![Fault::parse("overload:id=5:after=1").unwrap()]);
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.start().unwrap();
+        let e = link.move_to(&pose(0.0), 2.0).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "servo 5 (leg 2 femur) reports an error: overload"
+        );
+        // Part of the stand-up's 200 periods went out.
+        let syncs = bus.stats().packets["SYNC_WRITE"];
+        assert!((80..=120).contains(&syncs), "{syncs} SYNC_WRITEs");
+    }
+
+    /// Ctrl-C before start-up's turn of the first servo: it stops there, no
+    /// torque was turned on, nothing was written.
+    #[test]
+    fn an_interrupt_during_start_up_turns_no_torque_on() {
+        static STOP: AtomicBool = AtomicBool::new(true);
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, Vec::new());
+        let mut link = bus.link(&robot, TIMEOUT).interrupted_by(&STOP);
+        assert_eq!(
+            link.start().unwrap_err().to_string(),
+            "interrupted (Ctrl-C or SIGTERM) during start-up, before servo 1 (leg 1 coxa); \
+             no torque was turned on"
+        );
+        let stats = bus.stats();
+        assert!(stats.torque_on.is_empty());
+        assert!(stats.packets.is_empty(), "{:?}", stats.packets);
+    }
+
+    /// A whole session on the bus, as `gait run --robot` drives it: start-up,
+    /// stand-up, 600 walking periods, sit-down. One SYNC_WRITE per period and
+    /// one to turn the torque off, every goal inside the limits start-up
+    /// wrote, the servos within 5° of their goals (the fault is at 20°), and
+    /// the pacer sleeping on the manual clock: no period overran, and the
+    /// clock moved at least a period per period.
+    #[test]
+    fn one_sync_write_per_period_and_every_goal_inside_its_limits() {
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, Vec::new());
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.start().unwrap();
+        link.move_to(&pose(0.0), 2.0).unwrap();
+        for k in 0..600 {
+            link.period(&pose(f64::from(k) * PERIOD_S)).unwrap();
+        }
+        link.shut_down(&pose(0.0)).unwrap();
+        let (ours, stats) = (link.stats().clone(), bus.stats());
+        assert_eq!(ours.periods, 200 + 600 + 150);
+        assert_eq!(ours.sync_writes, ours.periods);
+        assert_eq!(stats.packets["SYNC_WRITE"], ours.periods + 1);
+        assert!(ours.worst_following_error_deg < 5.0, "{ours:?}");
+        assert_eq!(ours.overruns, 0);
+        assert!(bus.now().as_secs_f64() >= ours.periods as f64 * PERIOD_S);
+        assert_eq!(stats.goals.len(), 18);
+        for (id, g) in &stats.goals {
+            let (lo, hi) = stats.limits[id];
+            assert!(
+                lo <= g.min && g.max <= hi,
+                "servo {id}: {g:?} outside {lo}..{hi}"
+            );
+            assert_eq!(g.count, ours.periods, "servo {id}");
+        }
+        assert!(stats.torque_on.is_empty(), "the sit-down turns it off");
+    }
 }

@@ -42,8 +42,8 @@ fn each_variant_is_the_run_with_its_settings() {
 
 #[test]
 fn shards_split_a_sweep_and_compare_merges_them() {
-    let dir = std::env::temp_dir().join(format!("gaitscript-sweep-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let sweep = |shard: &str| {
         let out = gait(&[
             "sweep",
@@ -113,7 +113,6 @@ fn shards_split_a_sweep_and_compare_merges_them() {
         .collect();
     assert_eq!(means.len(), 4);
     assert!(means.windows(2).all(|w| w[0] >= w[1]), "{means:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -211,4 +210,40 @@ fn the_sweep_names_the_variants_that_clamped_or_chattered() {
         "{}",
         stderr(&run)
     );
+}
+
+/// Runs `gait ARGS` with stdout and stderr on pipes whose read ends are
+/// closed before it starts (a shell waits 0.3 s, then execs it: time enough
+/// for the test to close them), as `gait … 2>&1 | head` once head is done.
+fn with_closed_pipes(args: &[&str]) -> std::process::ExitStatus {
+    let mut child = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("sleep 0.3; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_gait"))
+        .args(args)
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    child.wait().unwrap()
+}
+
+/// Issue 10, bug 5: `gait sweep 2>&1 | head` panicked, exit 101, "failed
+/// printing to stderr: Broken pipe". A closed stdout or stderr is now no
+/// error: each command ends with its own exit code (a variant that does not
+/// check: 1; a file that does not exist: 2; a table nobody reads: 0).
+#[test]
+fn a_closed_stdout_and_stderr_never_panic() {
+    let cases: [(&[&str], i32); 3] = [
+        (&["sweep", "gaits/tripod.gait", "--vary", "kx=0.05,2"], 1),
+        (&["run", "gaits/no-such.gait"], 2),
+        (&["check", "gaits/tripod.gait", "gaits/crab.gait"], 0),
+    ];
+    for (args, code) in cases {
+        let status = with_closed_pipes(args);
+        assert_eq!(status.code(), Some(code), "{args:?}: {status}");
+    }
 }
