@@ -105,7 +105,9 @@ enum Command {
         gait compare gaits/*.gait --write-baseline base.json\n  \
         gait compare gaits/*.gait --baseline base.json --tolerance 2\n  \
         gait compare shard-0.jsonl shard-1.jsonl      (merge `gait sweep --json` shards)\n\n\
-        With --baseline, exits 1 and names every metric that drifted past the tolerance."
+        With --baseline, exits 1 and names every metric that drifted past the tolerance,\n\
+        every walk of the baseline that did not run (missing:) and every walk run that is\n\
+        not in it (new:). Walks match by gait and file name, however the path is typed."
     )]
     Compare {
         /// Gait programs to run (each in its own simulation, in parallel), and
@@ -118,7 +120,7 @@ enum Command {
         /// Compare every metric with this stored baseline.
         #[arg(long, value_name = "FILE")]
         baseline: Option<PathBuf>,
-        /// Store the walks as a baseline.
+        /// Store the walks as a baseline (replacing FILE, through a temporary file).
         #[arg(long, value_name = "FILE")]
         write_baseline: Option<PathBuf>,
         /// Allowed drift from the baseline, in percent of each metric.
@@ -200,7 +202,8 @@ enum Command {
         (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats."
     )]
     Emulate {
-        /// Where to put the link to the emulated bus (use it as --robot PORT).
+        /// Where to put the link to the emulated bus (use it as --robot PORT). Refused
+        /// if something other than an earlier emulator's link is there.
         #[arg(long, value_name = "PATH")]
         link: PathBuf,
         /// A fault to inject (repeatable).

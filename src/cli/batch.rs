@@ -45,34 +45,7 @@ pub(super) fn sweep(
         o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         o
     };
-    // Check each variant first: a typo in a value fails now, not after an
-    // hour of runs.
-    let mut bad = 0;
-    for &k in &mine {
-        let opts = lang::Options {
-            robot: robot.clone(),
-            overrides: overrides(k),
-        };
-        let analysis = lang::analyze_file(file, &opts)?;
-        if analysis.program.is_none() {
-            bad += 1;
-            if bad <= 3 {
-                errln!(
-                    "error: variant {k} ({}) does not check:",
-                    crate::sweep::label(&all[k])
-                );
-                crate::err!("{}", analysis.render());
-            }
-        }
-    }
-    if bad > 0 {
-        errln!(
-            "{}: nothing ran: {bad} of {} variants failed the check",
-            file.display(),
-            mine.len()
-        );
-        return Err(Error::Reported(exit::SCRIPT));
-    }
+    check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
     let exe = std::env::current_exe().map_err(|error| Error::Io {
         path: PathBuf::from("<gait binary>"),
         error,
@@ -115,7 +88,63 @@ pub(super) fn sweep(
         text = report::table(&walks, false);
     }
     print(&text)?;
-    // The children's warnings are not shown: say which variants had some.
+    warn_about(&lines);
+    let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
+    for l in &failed {
+        errln!(
+            "error: variant {} ({}) did not run: {}",
+            l.index,
+            l.label,
+            l.error.as_deref().unwrap_or_default()
+        );
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Reported(exit::SCRIPT))
+    }
+}
+
+/// Checks every variant of the shard before any runs: a typo in a value
+/// fails now, not after an hour of runs. The first three failures' diagnostics.
+fn check_variants(
+    file: &Path,
+    robot: Option<&PathBuf>,
+    mine: &[usize],
+    all: &[Vec<(String, String)>],
+    overrides: &dyn Fn(usize) -> Vec<String>,
+) -> Result<(), Error> {
+    let mut bad = 0;
+    for &k in mine {
+        let opts = lang::Options {
+            robot: robot.cloned(),
+            overrides: overrides(k),
+        };
+        let analysis = lang::analyze_file(file, &opts)?;
+        if analysis.program.is_none() {
+            bad += 1;
+            if bad <= 3 {
+                errln!(
+                    "error: variant {k} ({}) does not check:",
+                    crate::sweep::label(&all[k])
+                );
+                crate::err!("{}", analysis.render());
+            }
+        }
+    }
+    if bad > 0 {
+        errln!(
+            "{}: nothing ran: {bad} of {} variants failed the check",
+            file.display(),
+            mine.len()
+        );
+        return Err(Error::Reported(exit::SCRIPT));
+    }
+    Ok(())
+}
+
+/// The children's warnings are not shown: says which variants had some.
+fn warn_about(lines: &[crate::sweep::SweepLine]) {
     let which = |has: &dyn Fn(&crate::metrics::WalkMetrics) -> bool| -> Vec<String> {
         lines
             .iter()
@@ -142,20 +171,6 @@ pub(super) fn sweep(
                 variants.join(", ")
             );
         }
-    }
-    let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
-    for l in &failed {
-        errln!(
-            "error: variant {} ({}) did not run: {}",
-            l.index,
-            l.label,
-            l.error.as_deref().unwrap_or_default()
-        );
-    }
-    if failed.is_empty() {
-        Ok(())
-    } else {
-        Err(Error::Reported(exit::SCRIPT))
     }
 }
 
