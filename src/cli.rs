@@ -52,7 +52,7 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
         let analysis = match lang::analyze_file(file, opts, &Robot::load).map_err(Error::from) {
             Ok(a) => a,
             Err(e @ Error::Io { .. }) => {
-                eprintln!("error: {e}");
+                crate::errln!("error: {e}");
                 io_error = Some(e);
                 continue;
             }
@@ -93,26 +93,14 @@ fn check(files: &[PathBuf], phases: bool, opts: &lang::Options) -> Result<(), Er
 /// Checks a gait file; prints its diagnostics; the program if it has no error.
 fn compile(file: &Path, opts: &lang::Options) -> Result<(lang::Analysis, lang::Program), Error> {
     let mut analysis = lang::analyze_file(file, opts, &Robot::load)?;
-    eprint!("{}", analysis.render());
+    crate::err!("{}", analysis.render());
     match analysis.program.take() {
         Some(p) => Ok((analysis, p)),
         None => {
-            eprintln!("{}: {}", file.display(), plural(analysis.errors(), "error"));
+            crate::errln!("{}: {}", file.display(), plural(analysis.errors(), "error"));
             Err(Error::Script(analysis.errors()))
         }
     }
-}
-
-fn write_file(
-    path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), Error> {
-    let io = |error| Error::Io {
-        path: path.to_path_buf(),
-        error,
-    };
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    write(&mut f).map_err(io)
 }
 
 /// Where a span is, as `file:line`.
@@ -231,7 +219,7 @@ pub fn main() -> i32 {
         Ok(()) => exit::OK,
         Err(e @ (Error::Script(_) | Error::Reported(_))) => e.exit_code(),
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             e.exit_code()
         }
     }

@@ -2,12 +2,13 @@
 //! sitting down after it, `gait stand --robot`, `gait servos` and
 //! `gait emulate`.
 
-use std::io::Write;
 use std::path::Path;
 
 use super::args::RunCmd;
-use super::{load_robot, print, write_file};
-use crate::hw::robot::ServoBus;
+use super::batch::write_output;
+use super::{load_robot, print};
+use crate::files::Overwrite;
+use crate::hw::robot::{RobotLink, ServoBus};
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::{engine, Error};
@@ -15,9 +16,9 @@ use crate::{engine, Error};
 /// How robot mode drives the servo bus (`run`, `stand`, `servos`).
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate.
-    #[arg(long, default_value_t = 1_000_000)]
-    baud: u32,
+    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
+    #[arg(long)]
+    baud: Option<u32>,
     /// Robot mode: how long a servo may take to answer before the read is tried
     /// again (3 tries, then a fault), in milliseconds (1 to 10000).
     #[arg(
@@ -30,12 +31,28 @@ pub(super) struct BusArgs {
 }
 
 impl BusArgs {
-    fn settings(self) -> crate::hw::robot::BusSettings {
+    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
+    fn settings(self, robot: &Robot) -> crate::hw::robot::BusSettings {
         crate::hw::robot::BusSettings {
-            baud: self.baud,
+            baud: self.baud.unwrap_or(robot.servo.baud),
             timeout: std::time::Duration::from_millis(self.bus_timeout),
         }
     }
+}
+
+fn hardware(e: crate::hw::fault::BusFault) -> Error {
+    Error::Hardware(e.to_string())
+}
+
+/// Opens the bus on `port` for `robot`, paced to `period` s.
+fn open(
+    port: &str,
+    bus: BusArgs,
+    robot: &Robot,
+    on_fault: crate::hw::robot::OnFault,
+    period: f64,
+) -> Result<RobotLink, Error> {
+    RobotLink::open(port, bus.settings(robot), robot, on_fault, period).map_err(hardware)
 }
 
 /// Robot mode: opens the bus, checks the servos and stands the robot up
@@ -48,9 +65,7 @@ pub(super) fn robot_up(
 ) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
-    let mut link =
-        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
-            .map_err(Error::Hardware)?;
+    let mut link = open(port, args.bus, robot, args.on_fault, period)?;
     start_up(&mut link)?;
     if let Err(e) = link.move_to(&engine.targets(), 2.0) {
         link.on_fault();
@@ -64,15 +79,15 @@ pub(super) fn robot_up(
 
 /// Start-up's checks and settings. It fails before any torque is on, or
 /// while turning it on: `on_fault` then turns it off again if so asked.
-fn start_up(link: &mut crate::hw::robot::RobotLink) -> Result<(), Error> {
+fn start_up(link: &mut RobotLink) -> Result<(), Error> {
     link.start().map_err(|e| {
         link.on_fault();
-        Error::Hardware(e)
+        hardware(e)
     })
 }
 
 /// The joint angles with the trunk resting on the ground, feet where they stand.
-pub(super) fn sit_pose(robot: &Robot) -> [[f64; 3]; 6] {
+pub(super) fn sit_pose(robot: &Robot) -> crate::robot::JointAngles {
     let h = robot.trunk.size_m[2] / 2.0 + 0.005;
     std::array::from_fn(|i| {
         let g = robot.leg_geometry(i as u8 + 1);
@@ -102,30 +117,43 @@ struct Tilt {
 }
 
 pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
+    let period = lang::Settings::default().control_period;
+    crate::hw::robot::catch_interrupts();
+    let link = open(port, args.bus, robot, args.on_fault, period)?;
+    let imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
+    print(&stand_on(robot, link, imu, port, &args)?)
+}
+
+/// The stand on an open link: what `gait stand --robot` prints.
+fn stand_on(
+    robot: &Robot,
+    mut link: RobotLink,
+    mut imu: Option<Box<dyn crate::hw::imu::Imu>>,
+    port: &str,
+    args: &StandArgs,
+) -> Result<String, Error> {
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
-    crate::hw::robot::catch_interrupts();
-    let mut link =
-        crate::hw::robot::RobotLink::open(port, args.bus.settings(), robot, args.on_fault, period)
-            .map_err(Error::Hardware)?;
-    let mut imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
     let mut tilt = imu.as_ref().map(|_| Tilt::default());
     start_up(&mut link)?;
-    let stood = link.move_to(&stance, 2.0).and_then(|()| {
-        for _ in 0..(args.seconds / period).round() as u64 {
-            link.period(&stance)?;
-            if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
-                if !(r.is_finite() && p.is_finite()) {
-                    return Err(format!("the IMU reads roll {r}, pitch {p}"));
+    let stood = link
+        .move_to(&stance, 2.0)
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            for _ in 0..(args.seconds / period).round() as u64 {
+                link.period(&stance).map_err(|e| e.to_string())?;
+                if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
+                    let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
+                    if !(r.is_finite() && p.is_finite()) {
+                        return Err(format!("the IMU reads roll {r}, pitch {p}"));
+                    }
+                    (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
+                    t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
                 }
-                (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
-                t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
             }
-        }
-        Ok(())
-    });
+            Ok(())
+        });
     if let Err(e) = stood {
         link.on_fault();
         return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
@@ -146,7 +174,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
             "link": link.stats(),
             "imu": tilt,
         });
-        return print(&(v.to_string() + "\n"));
+        return Ok(v.to_string() + "\n");
     }
     let imu_line = tilt.map_or(String::new(), |t| {
         format!(
@@ -154,7 +182,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
             t.roll_deg, t.pitch_deg, t.max_deg
         )
     });
-    print(&format!(
+    Ok(format!(
         "{} stood {seconds:.1} s on {port} and sat down; {}\n{imu_line}",
         robot.name,
         link.bus_cost()
@@ -170,14 +198,15 @@ pub(super) fn servos(
 ) -> Result<(), Error> {
     let robot = load_robot(robot_file)?;
     let period = lang::Settings::default().control_period;
-    let mut link = crate::hw::robot::RobotLink::open(
-        port,
-        bus.settings(),
-        &robot,
-        crate::hw::robot::OnFault::Hold,
-        period,
-    )
-    .map_err(Error::Hardware)?;
+    let link = open(port, bus, &robot, crate::hw::robot::OnFault::Hold, period)?;
+    let (text, result) = survey_on(link, port, json);
+    print(&text)?;
+    result
+}
+
+/// The survey on an open link: the table (or JSON) to print, and whether
+/// every servo answered as mapped.
+fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(), Error>) {
     let found = link.survey();
     let text = if json {
         serde_json::to_string(&found).expect("survey serialises") + "\n"
@@ -216,20 +245,20 @@ pub(super) fn servos(
         t += &format!(
             "{ok} of {} servos answer as mapped on {port} at {} baud\n",
             found.len(),
-            bus.baud
+            link.baud
         );
         t
     };
-    print(&text)?;
     let bad: Vec<&String> = found.iter().filter_map(|s| s.error.as_ref()).collect();
-    match bad.first() {
+    let result = match bad.first() {
         None => Ok(()),
         Some(first) => Err(Error::Hardware(format!(
             "{} of {} servos are not as mapped; first: {first}",
             bad.len(),
             found.len()
         ))),
-    }
+    };
+    (text, result)
 }
 
 pub(super) fn emulate(
@@ -249,15 +278,151 @@ pub(super) fn emulate(
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
         .with_top_speed(robot.servo.no_load_speed_rpm);
-    eprintln!(
+    crate::errln!(
         "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
         robot.servo.map.len(),
         link.display()
     );
-    crate::hw::emulator::serve(link, &mut emu, &stop).map_err(Error::Hardware)?;
+    let clock = crate::hw::clock::SystemClock::new();
+    crate::hw::pty::serve(link, &mut emu, &stop, &clock).map_err(|e| match e {
+        crate::hw::pty::ServeError::LinkTaken { .. } => Error::Usage(e.to_string()),
+        crate::hw::pty::ServeError::Failed(m) => Error::Hardware(m),
+    })?;
     if let Some(path) = stats {
         let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
-        write_file(path, |f| f.write_all(json.as_bytes()))?;
+        // Naming the file asks for it: an older one is replaced, atomically.
+        write_output(path, Overwrite::Yes, json.as_bytes())?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    //! `gait stand --robot` and `gait servos` on the in-process bus.
+
+    use super::*;
+    use crate::hw::emulator::Fault;
+    use crate::hw::local::LocalBus;
+    use crate::hw::robot::{OnFault, BUS_TIMEOUT_MS};
+    use std::time::Duration;
+
+    const TIMEOUT: Duration = Duration::from_millis(BUS_TIMEOUT_MS);
+    const HEXAPOD: &str = include_str!("../../robots/hexapod.toml");
+
+    /// The shipped hexapod with `from` in its file replaced by `to`.
+    fn hexapod_with(from: &str, to: &str) -> Robot {
+        assert!(HEXAPOD.contains(from), "{from}");
+        let text = HEXAPOD.replace(from, to);
+        Robot::from_toml_str(&text, Path::new("test.toml")).unwrap()
+    }
+
+    fn stand_args(seconds: f64, on_fault: OnFault, json: bool) -> StandArgs {
+        StandArgs {
+            bus: BusArgs {
+                baud: None,
+                bus_timeout: BUS_TIMEOUT_MS,
+            },
+            seconds,
+            on_fault,
+            imu: crate::hw::imu::ImuSpec::None,
+            json,
+        }
+    }
+
+    /// Issue 10, bug 13: `--baud` had a literal default and the robot file's
+    /// `servo.baud` was never read. Now the file's is the default.
+    #[test]
+    fn the_baud_rate_comes_from_the_robot_file_unless_given() {
+        let robot = hexapod_with("baud = 1000000", "baud = 57600");
+        let bus = |baud| BusArgs {
+            baud,
+            bus_timeout: 30,
+        };
+        assert_eq!(bus(None).settings(&robot).baud, 57_600);
+        assert_eq!(bus(Some(115_200)).settings(&robot).baud, 115_200);
+        let emulated = LocalBus::new(&robot, Vec::new());
+        let (text, result) = survey_on(emulated.link(&robot, TIMEOUT), "bus", false);
+        assert!(result.is_ok());
+        assert!(
+            text.ends_with("18 of 18 servos answer as mapped on bus at 57600 baud\n"),
+            "{text}"
+        );
+    }
+
+    /// 2 s up, 1 s hold, 1.5 s down at 10 ms: 450 SYNC_WRITEs, then the one
+    /// that turns the torque off; the simulated IMU on the level model reads
+    /// gravity alone, about 0° (0.1° is far below a mounting error).
+    #[test]
+    fn stand_stands_up_holds_and_sits_down() {
+        let robot = Robot::default_hexapod();
+        let bus = LocalBus::new(&robot, Vec::new());
+        let imu = crate::hw::imu::open(&crate::hw::imu::ImuSpec::Sim).unwrap();
+        let args = stand_args(1.0, OnFault::Hold, true);
+        let text = stand_on(&robot, bus.link(&robot, TIMEOUT), imu, "bus", &args).unwrap();
+        let json: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+        assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
+        let tilt = json["imu"]["max_deg"].as_f64().unwrap();
+        assert!(tilt.abs() < 0.1, "{tilt}°");
+        let stats = bus.stats();
+        assert_eq!(stats.packets["SYNC_WRITE"], 451);
+        assert!(stats.torque_on.is_empty());
+    }
+
+    /// A tibia 15° outside its joint's limits at start-up (the emulated
+    /// servos sit at their centre, −90° for a tibia): nothing moves, no
+    /// torque goes on, and the message says which servo and what to do.
+    #[test]
+    fn start_up_refuses_a_servo_far_outside_its_limits() {
+        let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -105.0]");
+        let bus = LocalBus::new(&robot, Vec::new());
+        let args = stand_args(1.0, OnFault::Hold, false);
+        let e = stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "robot: servo 3 (leg 1 tibia) is at -90.0°, 14.9° outside its joint's limits \
+             (-160.0 to -104.9°): move the leg inside them by hand (no torque was turned on)"
+        );
+        let stats = bus.stats();
+        assert!(stats.torque_on.is_empty());
+        assert!(!stats.packets.contains_key("SYNC_WRITE"));
+    }
+
+    /// 5° outside (within the 10° allowed): the stand-up starts from the
+    /// nearest limit, so no goal ever leaves the limits, and the tibias'
+    /// goals reach their new limit (−95°).
+    #[test]
+    fn a_servo_a_little_outside_its_limits_starts_from_the_nearest() {
+        let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -95.0]");
+        let bus = LocalBus::new(&robot, Vec::new());
+        let args = stand_args(1.0, OnFault::Hold, false);
+        stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap();
+        let stats = bus.stats();
+        for (id, g) in &stats.goals {
+            let (lo, hi) = stats.limits[id];
+            assert!(
+                lo <= g.min && g.max <= hi,
+                "servo {id}: {g:?} outside {lo}..{hi}"
+            );
+        }
+        assert_eq!(stats.goals[&3].max, stats.limits[&3].1);
+    }
+
+    /// A fault while the robot stands, with `--on-fault torque-off`: named,
+    /// and every servo limp.
+    #[test]
+    fn a_fault_while_standing_turns_the_torque_off() {
+        let robot = Robot::default_hexapod();
+        let faults = vec![Fault::parse("overload:id=3:after=4").unwrap()];
+        let bus = LocalBus::new(&robot, faults);
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.on_fault = OnFault::TorqueOff;
+        let args = stand_args(3.0, OnFault::TorqueOff, false);
+        let e = stand_on(&robot, link, None, "bus", &args).unwrap_err();
+        assert_eq!(e.exit_code(), crate::error::exit::USAGE_IO_HARDWARE);
+        assert_eq!(
+            e.to_string(),
+            "robot: servo 3 (leg 1 tibia) reports an error: overload; the torque is off"
+        );
+        assert!(bus.stats().torque_on.is_empty());
+    }
 }

@@ -43,7 +43,10 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     if let Some(l) = &link {
         let l = Rc::clone(l);
         engine.set_hook(Box::new(move |targets| {
-            l.borrow_mut().period(targets).map(Some)
+            l.borrow_mut()
+                .period(targets)
+                .map(Some)
+                .map_err(|e| e.to_string())
         }));
     }
     let report = engine.run();
@@ -62,15 +65,15 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     print(&results(&cmd, &report, fault.clone(), link.as_ref()))?;
     if let Some(p) = &report.profile {
         let output = output_start.elapsed();
-        eprint!("{}", profile_text(p, report.sim_time, run_time, output));
+        crate::err!("{}", profile_text(p, report.sim_time, run_time, output));
         if let Some(l) = &link {
-            eprintln!("{}", l.borrow().bus_cost());
+            crate::errln!("{}", l.borrow().bus_cost());
         }
     }
     shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
     match fault {
         Some(f) => {
-            eprintln!("error: {f}");
+            crate::errln!("error: {f}");
             let code = if link.is_some() || matches!(report.outcome, Outcome::Fault { .. }) {
                 exit::USAGE_IO_HARDWARE
             } else {
@@ -91,7 +94,7 @@ fn shut_down(
         link.on_fault();
         return Ok(());
     }
-    let done = link.shut_down(&sit_pose(robot));
+    let done = link.shut_down(&sit_pose(robot)).map_err(|e| e.to_string());
     if done.is_err() {
         link.on_fault();
     }
@@ -167,14 +170,14 @@ fn file_error(path: &std::path::Path, e: crate::files::FileError) -> Error {
 /// The out-of-reach targets and chattering feet of the walks.
 fn warn(report: &RunReport, sources: &lang::Sources) {
     for (leg, span, why) in &report.clamps {
-        eprintln!(
+        crate::errln!(
             "warning: leg {leg}'s target was out of reach in the phase at {} and was clamped: {why}",
             place(sources, *span)
         );
     }
     for w in &report.walks {
         if let Some(warning) = w.chatter_warning() {
-            eprintln!("{warning}");
+            crate::errln!("{warning}");
         }
     }
 }

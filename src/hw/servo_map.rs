@@ -86,7 +86,7 @@ impl ServoMap {
     }
 
     /// Goal ticks of all 18 joints for the engine's targets.
-    pub fn goals(&self, targets: &[[f64; 3]; 6]) -> [(u8, u16); 18] {
+    pub fn goals(&self, targets: &crate::robot::JointAngles) -> [(u8, u16); 18] {
         let mut out = [(0, 0); 18];
         for (slot, j) in out.iter_mut().zip(&self.joints) {
             *slot = (j.id, self.to_ticks(j, targets[j.leg][j.joint]));
