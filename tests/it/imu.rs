@@ -174,10 +174,11 @@ fn an_mpu_without_the_feature_is_a_clear_error_with_exit_2() {
 
 /// Samples of the simulated IMU on the tripod's walk (t, gyro, accelerometer
 /// and the model's true roll and pitch), recorded once into
-/// tests/data/imu-tripod.csv; `GAIT_BLESS=1` records them again.
+/// tests/data/imu-tripod.csv; `GAIT_BLESS=1` (never under `CI=true`)
+/// records them again, and the test then fails so that the change is seen.
 fn recorded_tripod_samples() -> Vec<[f64; 9]> {
     let path = root().join("tests/data/imu-tripod.csv");
-    if std::env::var_os("GAIT_BLESS").is_some() {
+    if bless_allowed() {
         let mut e = engine("gaits/tripod.gait", false);
         let mut sensor = SimImu::new();
         let dt = e.control_period();
@@ -190,8 +191,16 @@ fn recorded_tripod_samples() -> Vec<[f64; 9]> {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.6e}")).collect();
             csv += &(cells.join(",") + "\n");
         }
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, csv).unwrap();
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
+        if old != csv {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, &csv).unwrap();
+            panic!(
+                "{} recorded again, check the change:\n{}",
+                path.display(),
+                line_diff(&old, &csv)
+            );
+        }
     }
     let text = std::fs::read_to_string(&path).unwrap();
     text.lines()
