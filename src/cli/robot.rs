@@ -278,13 +278,15 @@ pub(super) fn emulate(
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
         .with_top_speed(robot.servo.no_load_speed_rpm);
-    crate::errln!(
-        "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
-        robot.servo.map.len(),
-        link.display()
-    );
     let clock = crate::hw::clock::SystemClock::new();
-    crate::hw::pty::serve(link, &mut emu, &stop, &clock).map_err(|e| match e {
+    let ready = || {
+        crate::errln!(
+            "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
+            robot.servo.map.len(),
+            link.display()
+        )
+    };
+    crate::hw::pty::serve(link, &mut emu, &stop, &clock, ready).map_err(|e| match e {
         crate::hw::pty::ServeError::LinkTaken { .. } => Error::Usage(e.to_string()),
         crate::hw::pty::ServeError::Failed(m) => Error::Hardware(m),
     })?;

@@ -101,11 +101,13 @@ impl Drop for PtyLink {
 
 /// Serves the emulator on a new pseudo-terminal whose slave end is linked
 /// at `link`, until `stop` is set or a `disappear` fault closes it.
+/// `ready` is called once the link is in place, before the first byte.
 pub fn serve(
     link: &Path,
     emulator: &mut Emulator,
     stop: &AtomicBool,
     clock: &dyn Clock,
+    ready: impl FnOnce(),
 ) -> Result<(), ServeError> {
     let (mut master, slave) = TTYPort::pair()
         .map_err(|e| ServeError::Failed(format!("cannot make a pseudo-terminal: {e}")))?;
@@ -113,6 +115,7 @@ pub fn serve(
         .name()
         .ok_or_else(|| ServeError::Failed("the pseudo-terminal has no name".into()))?;
     let made = PtyLink::create(link, Path::new(&name))?;
+    ready();
     master
         .set_timeout(Duration::from_millis(5))
         .map_err(|e| ServeError::Failed(e.to_string()))?;
