@@ -113,22 +113,10 @@ pub struct Baseline {
     pub walks: Vec<WalkMetrics>,
 }
 
-/// An input or output file's trouble as the command's error (exit 2).
-pub(crate) fn file_error(path: &Path, e: crate::files::FileError) -> Error {
-    let error = match e {
-        crate::files::FileError::Io(error) => error,
-        other => std::io::Error::other(other.to_string()),
-    };
-    Error::Io {
-        path: path.to_path_buf(),
-        error,
-    }
-}
-
 /// Reads a data file (a baseline, a sweep's JSON lines) within its limit.
 pub(crate) fn read_data(path: &Path) -> Result<String, Error> {
     let bytes = crate::files::read_limited(path, crate::files::limit::DATA)
-        .map_err(|e| file_error(path, e))?;
+        .map_err(|e| Error::file(path, e))?;
     String::from_utf8(bytes)
         .map_err(|_| Error::Usage(format!("{}: not UTF-8 text", path.display())))
 }

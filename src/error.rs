@@ -34,6 +34,18 @@ pub enum Error {
 }
 
 impl Error {
+    /// An input that could not be read, or an output not written.
+    pub fn file(path: &std::path::Path, e: crate::files::FileError) -> Error {
+        let error = match e {
+            crate::files::FileError::Io(error) => error,
+            other => std::io::Error::other(other.to_string()),
+        };
+        Error::Io {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,

@@ -146,14 +146,16 @@ pub(super) struct RunCmd {
     /// Print the result as JSON.
     #[arg(long)]
     pub(super) json: bool,
-    /// Write one CSV row per control period.
+    /// Write one CSV row per control period, as the run goes (an existing file
+    /// is replaced at the end, through a temporary file).
     #[arg(long, value_name = "OUT.csv")]
     pub(super) trace: Option<PathBuf>,
     /// Write an SVG plot of the error over each walk and over one cycle, each
     /// above a footfall diagram (when each foot was on the ground).
     #[arg(long, value_name = "OUT.svg")]
     pub(super) plot: Option<PathBuf>,
-    /// Print the time spent in collision, step, control and output.
+    /// Print the time spent in collision, step, power sampling, control, trace and
+    /// output, the real-time factor and the peak memory.
     #[arg(long)]
     pub(super) profile: bool,
 }

@@ -10,7 +10,7 @@ use crate::{compare, errln, lang, report, Error};
 /// Writes an output file through a temporary file and a rename, so a failed
 /// write leaves any older file whole.
 pub(super) fn write_output(path: &Path, overwrite: Overwrite, bytes: &[u8]) -> Result<(), Error> {
-    write_atomic(path, overwrite, |w| w.write_all(bytes)).map_err(|e| compare::file_error(path, e))
+    write_atomic(path, overwrite, |w| w.write_all(bytes)).map_err(|e| Error::file(path, e))
 }
 
 /// `gait sweep`: check every variant of this shard, run them, print a table

@@ -114,7 +114,7 @@ impl Outputs {
         let trace = match &cmd.trace {
             Some(path) => {
                 let file =
-                    AtomicFile::create(path, Overwrite::Yes).map_err(|e| file_error(path, e))?;
+                    AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))?;
                 let csv = Rc::new(RefCell::new(Csv::new(file)));
                 sinks.push(Box::new(Rc::clone(&csv)));
                 Some((path.clone(), csv))
@@ -143,7 +143,7 @@ impl Outputs {
                 path: path.clone(),
                 error: e,
             })?;
-            file.commit().map_err(|e| file_error(&path, e))?;
+            file.commit().map_err(|e| Error::file(&path, e))?;
         }
         if let Some((path, points)) = self.plot {
             let svg = report::plot::svg_of(&points.borrow()).map_err(|e| Error::Io {
@@ -151,19 +151,9 @@ impl Outputs {
                 error: std::io::Error::other(e),
             })?;
             crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(svg.as_bytes()))
-                .map_err(|e| file_error(&path, e))?;
+                .map_err(|e| Error::file(&path, e))?;
         }
         Ok(())
-    }
-}
-
-fn file_error(path: &std::path::Path, e: crate::files::FileError) -> Error {
-    Error::Io {
-        path: path.to_path_buf(),
-        error: match e {
-            crate::files::FileError::Io(e) => e,
-            other => std::io::Error::other(other.to_string()),
-        },
     }
 }
 
