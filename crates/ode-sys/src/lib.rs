@@ -36,6 +36,7 @@ opaque!(
     dxJointGroup => dJointGroupID,
     dxThreadingImplementation => dThreadingImplementationID,
     dThreadingFunctionsInfo => dThreadingFunctionsInfoPtr,
+    dxHeightfieldData => dHeightfieldDataID,
 );
 
 #[repr(C)]
@@ -226,6 +227,8 @@ extern "C" {
     pub fn dJointCreateContact(w: dWorldID, group: dJointGroupID, c: *const dContact) -> dJointID;
     pub fn dJointDestroy(j: dJointID);
     pub fn dJointAttach(j: dJointID, body1: dBodyID, body2: dBodyID);
+    pub fn dJointCreateFixed(w: dWorldID, group: dJointGroupID) -> dJointID;
+    pub fn dJointSetFixed(j: dJointID);
     pub fn dJointSetFeedback(j: dJointID, fb: *mut dJointFeedback);
     pub fn dJointSetHingeAnchor(j: dJointID, x: dReal, y: dReal, z: dReal);
     pub fn dJointSetHingeAxis(j: dJointID, x: dReal, y: dReal, z: dReal);
@@ -267,6 +270,31 @@ extern "C" {
     pub fn dCreateBox(space: dSpaceID, lx: dReal, ly: dReal, lz: dReal) -> dGeomID;
     pub fn dCreateSphere(space: dSpaceID, radius: dReal) -> dGeomID;
     pub fn dCreateCapsule(space: dSpaceID, radius: dReal, length: dReal) -> dGeomID;
+    pub fn dGeomSetPosition(g: dGeomID, x: dReal, y: dReal, z: dReal);
+    pub fn dGeomSetRotation(g: dGeomID, r: *const dReal);
+
+    // heightfield.h
+    pub fn dGeomHeightfieldDataCreate() -> dHeightfieldDataID;
+    pub fn dGeomHeightfieldDataDestroy(d: dHeightfieldDataID);
+    pub fn dGeomHeightfieldDataBuildDouble(
+        d: dHeightfieldDataID,
+        height_data: *const f64,
+        copy_height_data: c_int,
+        width: dReal,
+        depth: dReal,
+        width_samples: c_int,
+        depth_samples: c_int,
+        scale: dReal,
+        offset: dReal,
+        thickness: dReal,
+        wrap: c_int,
+    );
+    pub fn dGeomHeightfieldDataSetBounds(d: dHeightfieldDataID, min: dReal, max: dReal);
+    pub fn dCreateHeightfield(
+        space: dSpaceID,
+        data: dHeightfieldDataID,
+        placeable: c_int,
+    ) -> dGeomID;
 }
 
 #[cfg(test)]

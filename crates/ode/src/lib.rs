@@ -56,6 +56,8 @@ pub enum OdeError {
     ThreadData,
     /// `dWorldStep`/`dWorldQuickStep` reported failure (out of memory).
     StepFailed,
+    /// An argument ODE cannot take (named).
+    Invalid(&'static str),
 }
 
 impl fmt::Display for OdeError {
@@ -68,6 +70,7 @@ impl fmt::Display for OdeError {
             ),
             OdeError::ThreadData => write!(f, "ODE could not allocate its per-thread data"),
             OdeError::StepFailed => write!(f, "ODE failed to step the world (out of memory)"),
+            OdeError::Invalid(what) => write!(f, "ODE cannot take these {what}"),
         }
     }
 }
@@ -377,6 +380,21 @@ impl Drop for Space {
     }
 }
 
+/// Height samples ODE copied for a heightfield geom.
+struct HeightfieldData {
+    id: sys::dHeightfieldDataID,
+}
+
+impl Drop for HeightfieldData {
+    fn drop(&mut self) {
+        // SAFETY: `id` came from dGeomHeightfieldDataCreate and is destroyed
+        // once, here, after the space has destroyed the geom that used it
+        // (Sim field order).
+        unsafe { sys::dGeomHeightfieldDataDestroy(self.id) };
+        destroyed();
+    }
+}
+
 struct World {
     id: sys::dWorldID,
     /// A self-threaded stepping implementation of this world's own: ODE's
@@ -432,6 +450,8 @@ impl Drop for World {
 pub struct Sim {
     contacts: ContactGroup,
     space: Space,
+    /// Dropped after the space, whose heightfield geoms use them.
+    heightfields: Vec<HeightfieldData>,
     world: World,
     _thread: ThreadGuard,
     solver: Solver,
@@ -439,6 +459,20 @@ pub struct Sim {
     seed: std::os::raw::c_ulong,
     found: Vec<Contact>,
     scratch: [sys::dContactGeom; MAX_CONTACTS_PER_PAIR],
+}
+
+/// Puts a static placeable geom at `pos`, turned by `rot` (row-major).
+fn place(g: sys::dGeomID, pos: [f64; 3], rot: [[f64; 3]; 3]) {
+    let mut m: sys::dMatrix3 = [0.0; 12];
+    for r in 0..3 {
+        m[4 * r..4 * r + 3].copy_from_slice(&rot[r]);
+    }
+    // SAFETY: `g` is a live placeable geom without a body; `m` is a dMatrix3
+    // (12 doubles), read during the call.
+    unsafe {
+        sys::dGeomSetPosition(g, pos[0], pos[1], pos[2]);
+        sys::dGeomSetRotation(g, m.as_ptr());
+    }
 }
 
 /// Copies three doubles out of an ODE vector.
@@ -499,6 +533,7 @@ impl Sim {
         Ok(Sim {
             contacts: ContactGroup { id: group },
             space,
+            heightfields: Vec::new(),
             world,
             _thread: thread,
             solver,
@@ -655,6 +690,27 @@ impl Sim {
         Joint(self.world.joints.len() as u32 - 1)
     }
 
+    /// Welds `b2` to `b1` where they are now (a fixed joint: a payload on
+    /// the trunk). It has no handle: none of the hinge calls apply to it.
+    pub fn fix(&mut self, b1: Body, b2: Body) {
+        let (id1, id2) = (self.body_id(b1), self.body_id(b2));
+        // SAFETY: live world and bodies; a null group makes a standalone
+        // joint, destroyed by World::drop; dJointSetFixed records the
+        // bodies' relative pose, after they are attached.
+        let j = unsafe {
+            let j = sys::dJointCreateFixed(self.world.id, std::ptr::null_mut());
+            sys::dJointAttach(j, id1, id2);
+            sys::dJointSetFixed(j);
+            j
+        };
+        created();
+        self.world.joints.push(j);
+        // Keeps `feedback` in step with `joints` (indexed alike).
+        self.world
+            .feedback
+            .push(Box::new(sys::dJointFeedback::default()));
+    }
+
     pub fn joint_count(&self) -> usize {
         self.world.joints.len()
     }
@@ -766,6 +822,86 @@ impl Sim {
         // SAFETY: live space.
         let g = unsafe { sys::dCreatePlane(self.space.id, normal[0], normal[1], normal[2], d) };
         self.push_geom(g, None)
+    }
+
+    /// A static box of side lengths `size`, centred at `pos`, turned by `rot`
+    /// (row-major, box axes to world).
+    pub fn add_static_box(&mut self, size: [f64; 3], pos: [f64; 3], rot: [[f64; 3]; 3]) -> Geom {
+        // SAFETY: live space.
+        let g = unsafe { sys::dCreateBox(self.space.id, size[0], size[1], size[2]) };
+        place(g, pos, rot);
+        self.push_geom(g, None)
+    }
+
+    /// A static heightfield: `heights[j * nx + i]` is the ground's height
+    /// (m, world z) at x = x0 + i·dx, y = y0 + j·dy, for `nx` × `ny`
+    /// samples (each at least 2), planes between. Below it the ground is
+    /// solid for `thickness` m.
+    pub fn add_heightfield(
+        &mut self,
+        origin: [f64; 2],
+        spacing: [f64; 2],
+        samples: [usize; 2],
+        heights: &[f64],
+        thickness: f64,
+    ) -> Result<Geom, OdeError> {
+        let [nx, ny] = samples;
+        let ok = nx >= 2
+            && ny >= 2
+            && heights.len() == nx * ny
+            && spacing.iter().all(|s| *s > 0.0 && s.is_finite())
+            && heights.iter().all(|h| h.is_finite())
+            && i32::try_from(nx.max(ny)).is_ok();
+        if !ok {
+            return Err(OdeError::Invalid("heightfield samples"));
+        }
+        // ODE's heightfield lies in its local x–z plane with height along
+        // local y, centred on its position: local x is world x and local z is
+        // world −y, so sample (i, k) along local (x, z) is world sample
+        // (i, ny − 1 − k).
+        let mut local = Vec::with_capacity(nx * ny);
+        for k in 0..ny {
+            local.extend_from_slice(&heights[(ny - 1 - k) * nx..(ny - k) * nx]);
+        }
+        let (w, d) = (spacing[0] * (nx - 1) as f64, spacing[1] * (ny - 1) as f64);
+        let (lo, hi) = heights
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+                (lo.min(h), hi.max(h))
+            });
+        // SAFETY: allocation has no precondition.
+        let data = unsafe { sys::dGeomHeightfieldDataCreate() };
+        created();
+        let data = HeightfieldData { id: data };
+        // SAFETY: live data; `local` holds nx·ny doubles, copied by ODE
+        // (copy flag 1) before the call returns; sizes checked above.
+        unsafe {
+            sys::dGeomHeightfieldDataBuildDouble(
+                data.id,
+                local.as_ptr(),
+                1,
+                w,
+                d,
+                nx as i32,
+                ny as i32,
+                1.0,
+                0.0,
+                thickness,
+                0,
+            );
+            sys::dGeomHeightfieldDataSetBounds(data.id, lo, hi);
+        }
+        // SAFETY: live space and data; placeable, so it can be turned.
+        let g = unsafe { sys::dCreateHeightfield(self.space.id, data.id, 1) };
+        self.heightfields.push(data);
+        let centre = [origin[0] + w / 2.0, origin[1] + d / 2.0, 0.0];
+        // Columns: local x → world x, local y → world z, local z → world −y.
+        place(
+            g,
+            centre,
+            [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+        );
+        Ok(self.push_geom(g, None))
     }
 
     /// A box attached to `body`, centred at `offset` in the body's frame.
