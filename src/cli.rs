@@ -21,6 +21,14 @@ use args::{Command, RobotArg, StandCmd};
 use batch::{compare, sweep, CompareArgs, SweepArgs};
 use robot::{emulate, servos, stand_robot, StandArgs};
 
+/// The world of `--world`, loaded and checked (the flat floor without one).
+pub(crate) fn load_world(path: Option<&Path>) -> Result<crate::world::World, Error> {
+    match path {
+        Some(p) => Ok(crate::world::World::load(p)?),
+        None => Ok(crate::world::World::flat()),
+    }
+}
+
 fn load_robot(path: Option<&Path>) -> Result<Robot, Error> {
     match path {
         Some(p) => Ok(Robot::load(p)?),
@@ -121,12 +129,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             &c.set,
             c.robot,
             SweepArgs {
+                world: c.world,
                 shard: c.shard,
                 jobs: c.jobs,
                 sort: c.sort,
                 json: c.json,
             },
         ),
+        Command::Converge(c) => batch::converge(c),
         Command::Compare(c) => {
             let opts = lang::Options {
                 robot: c.robot,
@@ -142,6 +152,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     write_baseline: c.write_baseline,
                     tolerance: c.tolerance,
                     json: c.json,
+                    world: c.world,
                 },
             )
         }
@@ -173,6 +184,11 @@ fn stand(c: StandCmd) -> Result<(), Error> {
                 .into(),
         ));
     }
+    if port.is_some() && c.world.is_some() {
+        return Err(Error::Usage(
+            "--world is for the simulated robot; the real one stands on the real floor".into(),
+        ));
+    }
     if port.is_none() && c.robot_file.is_some() {
         return Err(Error::Usage(
             "--robot-file is for robot mode (--robot PORT); in simulation give the \
@@ -191,7 +207,8 @@ fn stand(c: StandCmd) -> Result<(), Error> {
         };
         return stand_robot(&robot, &port, args);
     }
-    let report = crate::stand::stand(&robot, &SimSettings::default(), c.seconds)?;
+    let world = load_world(c.world.as_deref())?;
+    let report = crate::stand::stand_in(&robot, &SimSettings::default(), &world, c.seconds)?;
     if c.json {
         let mut s = serde_json::to_string(&report).expect("report serialises");
         s.push('\n');

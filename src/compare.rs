@@ -29,6 +29,8 @@ struct RunOutput {
     walks: Vec<WalkMetrics>,
     #[serde(default)]
     fault: Option<String>,
+    #[serde(default)]
+    sim_time_s: f64,
 }
 
 /// What one child run gave: its walks and why it stopped early, if it did;
@@ -44,7 +46,13 @@ pub struct Job {
 
 /// Runs every file with `gait` (the binary at `exe`), up to `jobs` at a
 /// time; results in file order.
-pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Vec<FileRun> {
+pub fn run_all(
+    exe: &Path,
+    files: &[PathBuf],
+    opts: &Options,
+    world: Option<&Path>,
+    jobs: usize,
+) -> Vec<FileRun> {
     let list: Vec<Job> = files
         .iter()
         .map(|f| Job {
@@ -52,7 +60,7 @@ pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Ve
             overrides: opts.overrides.clone(),
         })
         .collect();
-    run_jobs(exe, &list, opts.robot.as_deref(), jobs)
+    run_jobs(exe, &list, &child_args(opts.robot.as_deref(), world), jobs)
         .into_iter()
         .zip(files)
         .map(|(result, file)| FileRun {
@@ -62,18 +70,61 @@ pub fn run_all(exe: &Path, files: &[PathBuf], opts: &Options, jobs: usize) -> Ve
         .collect()
 }
 
-/// Runs every job in its own `gait run --json` child, up to `parallel` at
-/// a time; results in job order.
-pub fn run_jobs(exe: &Path, jobs: &[Job], robot: Option<&Path>, parallel: usize) -> Vec<RunResult> {
+/// The arguments every child run gets: the robot file and the world file.
+pub fn child_args(robot: Option<&Path>, world: Option<&Path>) -> Vec<std::ffi::OsString> {
+    let mut args = Vec::new();
+    for (flag, path) in [("--robot", robot), ("--world", world)] {
+        if let Some(p) = path {
+            args.push(flag.into());
+            args.push(p.as_os_str().to_os_string());
+        }
+    }
+    args
+}
+
+/// Runs every job in its own `gait run --json` child (with `common`, from
+/// [`child_args`]), up to `parallel` at a time; results in job order.
+pub fn run_jobs(
+    exe: &Path,
+    jobs: &[Job],
+    common: &[std::ffi::OsString],
+    parallel: usize,
+) -> Vec<RunResult> {
+    run_jobs_timed(exe, jobs, common, parallel)
+        .into_iter()
+        .map(|t| t.result)
+        .collect()
+}
+
+/// A child run with its wall time (start to exit) and the time it simulated.
+pub struct Timed {
+    pub result: RunResult,
+    pub wall: std::time::Duration,
+    pub sim_time_s: f64,
+}
+
+/// As [`run_jobs`], with each child's wall time and simulated time.
+pub fn run_jobs_timed(
+    exe: &Path,
+    jobs: &[Job],
+    common: &[std::ffi::OsString],
+    parallel: usize,
+) -> Vec<Timed> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<RunResult>>> =
+    let slots: Vec<std::sync::Mutex<Option<Timed>>> =
         jobs.iter().map(|_| Default::default()).collect();
     std::thread::scope(|scope| {
         for _ in 0..parallel.clamp(1, jobs.len().max(1)) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(job) = jobs.get(i) else { break };
-                let result = run_one(exe, job, robot);
+                let start = std::time::Instant::now();
+                let (result, sim_time_s) = run_one(exe, job, common);
+                let result = Timed {
+                    result,
+                    wall: start.elapsed(),
+                    sim_time_s,
+                };
                 *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
             });
         }
@@ -88,22 +139,24 @@ pub fn run_jobs(exe: &Path, jobs: &[Job], robot: Option<&Path>, parallel: usize)
         .collect()
 }
 
-fn run_one(exe: &Path, job: &Job, robot: Option<&Path>) -> RunResult {
+fn run_one(exe: &Path, job: &Job, common: &[std::ffi::OsString]) -> (RunResult, f64) {
     let mut cmd = Command::new(exe);
     cmd.arg("run").arg(&job.file).arg("--json");
     for o in &job.overrides {
         cmd.arg("--set").arg(o);
     }
-    if let Some(r) = robot {
-        cmd.arg("--robot").arg(r);
-    }
-    let out = cmd
-        .output()
-        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+    cmd.args(common);
+    let out = match cmd.output() {
+        Ok(out) => out,
+        Err(e) => return (Err(format!("cannot start {}: {e}", exe.display())), 0.0),
+    };
     let stdout = String::from_utf8_lossy(&out.stdout);
     match serde_json::from_str::<RunOutput>(stdout.trim()) {
-        Ok(r) => Ok((r.walks, r.fault)),
-        Err(_) => Err(String::from_utf8_lossy(&out.stderr).trim_end().to_string()),
+        Ok(r) => (Ok((r.walks, r.fault)), r.sim_time_s),
+        Err(_) => (
+            Err(String::from_utf8_lossy(&out.stderr).trim_end().to_string()),
+            0.0,
+        ),
     }
 }
 

@@ -17,6 +17,7 @@ pub mod exit {
 #[derive(Debug)]
 pub enum Error {
     Robot(RobotError),
+    World(crate::world::WorldError),
     Ode(ode::OdeError),
     Io {
         path: PathBuf,
@@ -51,6 +52,7 @@ impl Error {
             Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,
             Error::Reported(code) => *code,
             Error::Robot(_)
+            | Error::World(_)
             | Error::Ode(_)
             | Error::Io { .. }
             | Error::Usage(_)
@@ -63,6 +65,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Robot(e) => e.fmt(f),
+            Error::World(e) => e.fmt(f),
             Error::Ode(e) => write!(f, "physics engine: {e}"),
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Usage(m) | Error::Diverged(m) => f.write_str(m),
@@ -82,6 +85,12 @@ impl std::error::Error for Error {}
 impl From<RobotError> for Error {
     fn from(e: RobotError) -> Self {
         Error::Robot(e)
+    }
+}
+
+impl From<crate::world::WorldError> for Error {
+    fn from(e: crate::world::WorldError) -> Self {
+        Error::World(e)
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod cli;
 pub mod compare;
 pub mod control;
+pub mod converge;
 pub mod engine;
 pub mod error;
 pub mod files;
@@ -20,5 +21,6 @@ pub mod run;
 pub mod stand;
 pub mod sweep;
 pub mod term;
+pub mod world;
 
 pub use error::Error;

@@ -112,6 +112,10 @@ pub struct WalkMetrics {
     /// Legs the program lifted: each explains two contact changes.
     #[serde(default)]
     pub swings: u32,
+    /// Foot slip: the farthest a foot moved (horizontally) from where it
+    /// landed while it stood on the ground, over the walk, mm.
+    #[serde(default)]
+    pub max_foot_slip_mm: f64,
     pub balance: bool,
     pub fell: bool,
     /// The run stopped before the walk's settle hold ended (Ctrl-C, a

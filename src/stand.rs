@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use crate::robot::{Model, Robot, SimSettings};
+use crate::world::World;
 use crate::Error;
 
 /// The settling time left out of the figures: the run's start-up.
@@ -27,6 +28,8 @@ pub struct Heights {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StandReport {
     pub robot: String,
+    /// The world's name (`flat` by default).
+    pub world: String,
     pub seconds: f64,
     pub trunk_height_mm: Heights,
     /// Feet touching the ground at the end.
@@ -39,22 +42,36 @@ pub struct StandReport {
 
 /// Stands `robot` for `seconds` of simulated time with its stance as target.
 pub fn stand(robot: &Robot, settings: &SimSettings, seconds: f64) -> Result<StandReport, Error> {
+    stand_in(robot, settings, &World::flat(), seconds)
+}
+
+/// As [`stand`], in `world`; heights are above the ground under the trunk.
+pub fn stand_in(
+    robot: &Robot,
+    settings: &SimSettings,
+    world: &World,
+    seconds: f64,
+) -> Result<StandReport, Error> {
     if !(seconds.is_finite() && seconds > SETTLE_S) {
         return Err(Error::Usage(format!(
             "--seconds must be a number above {SETTLE_S} (the settling time), got {seconds}"
         )));
     }
-    let mut model = Model::build(robot, settings)?;
+    let mut model = Model::build_in(robot, settings, world)?;
     let targets = model.joint_angles();
     let mm = |m: f64| m * 1e3;
-    let start = mm(model.trunk_position().z);
+    let height = |model: &Model| {
+        let p = model.trunk_position();
+        mm(p.z - world.height(p.x, p.y))
+    };
+    let start = height(&model);
     let steps = (seconds / settings.dt).round() as usize;
     let settle_steps = (SETTLE_S / settings.dt).round() as usize;
     let (mut settled, mut min, mut max, mut tilt) =
         (start, f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
     for k in 1..=steps {
         model.step(&targets)?;
-        let z = mm(model.trunk_position().z);
+        let z = height(&model);
         if !z.is_finite() {
             return Err(Error::Diverged(format!(
                 "the simulation diverged at t = {:.3} s (trunk height is {z})",
@@ -72,6 +89,7 @@ pub fn stand(robot: &Robot, settings: &SimSettings, seconds: f64) -> Result<Stan
     }
     Ok(StandReport {
         robot: robot.name.clone(),
+        world: world.name.clone(),
         seconds,
         trunk_height_mm: Heights {
             nominal: mm(robot.stance.trunk_height_m),

@@ -65,6 +65,19 @@ pub(super) enum Command {
         JSON: one line per variant, {index, label, set, walks, fault?, error?}."
     )]
     Sweep(SweepCmd),
+    /// A convergence study of the physics settings: every metric of each file over
+    /// physics steps × solver iterations, against the exact solver at the smallest step.
+    #[command(
+        after_help = "Examples:\n  gait converge gaits/tripod.gait gaits/quadruped.gait gaits/pentapod.gait\n  \
+        gait converge gaits/tripod.gait --dt 5,2.5,1 --iterations 10,20 --reference-dt 0.25\n\n\
+        Each cell runs in its own process (`gait run --json`), --jobs at a time. The table\n\
+        (Markdown) gives each metric with its difference from the reference in percent,\n\
+        the contact changes beside the swings' share (two per swing), the run's wall time\n\
+        and real-time factor. Wall times are of whole processes on a shared machine: take\n\
+        speed claims from `gait run --profile` or farm-bench. Exit 1 if a cell could not run.\n\
+        JSON: one line per walk and cell, {gait, file, cell, fell, values, diff_pct, ...}."
+    )]
+    Converge(ConvergeCmd),
     /// Explore and edit gaits at a prompt (or run a script piped to stdin).
     #[command(
         after_help = "Examples:\n  gait repl gaits/tripod.gait\n  gait repl < session.txt\n\n\
@@ -133,6 +146,10 @@ pub(super) struct RunCmd {
     /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
     #[arg(long, value_name = "FILE.toml|PORT")]
     pub(super) robot: Option<RobotArg>,
+    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
+    /// flat floor by default.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
     #[command(flatten)]
     pub(super) bus: BusArgs,
     /// Robot mode: on a fault, hold the last pose or turn the torque off.
@@ -192,6 +209,10 @@ pub(super) struct CompareCmd {
     /// Robot description (TOML), instead of each file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
+    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
+    /// flat floor by default.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
 }
 
 /// `gait sweep`.
@@ -209,6 +230,10 @@ pub(super) struct SweepCmd {
     /// Robot description (TOML), instead of the file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
+    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
+    /// flat floor by default.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
     /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
     #[arg(long, value_name = "I/N", default_value = "0/1")]
     pub(super) shard: crate::sweep::Shard,
@@ -220,6 +245,39 @@ pub(super) struct SweepCmd {
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
     pub(super) sort: Option<crate::compare::SortKey>,
     /// Print one JSON line per variant instead of the table.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// `gait converge`.
+#[derive(Debug, Args)]
+pub(super) struct ConvergeCmd {
+    /// Gait programs to study.
+    #[arg(required = true, value_name = "FILE")]
+    pub(super) files: Vec<PathBuf>,
+    /// Physics steps, ms.
+    #[arg(long, value_delimiter = ',', value_name = "MS,...", default_values_t = [5.0, 2.5, 2.0, 1.0, 0.5, 0.25, 0.125])]
+    pub(super) dt: Vec<f64>,
+    /// QuickStep iterations, or `exact` for ODE's exact stepper (dWorldStep).
+    #[arg(long, value_delimiter = ',', value_name = "N|exact,...", default_values_t = [crate::converge::Solver::Exact, crate::converge::Solver::Quick(10), crate::converge::Solver::Quick(20), crate::converge::Solver::Quick(50), crate::converge::Solver::Quick(100)])]
+    pub(super) iterations: Vec<crate::converge::Solver>,
+    /// The reference's physics step, ms, under the exact solver (default: the smallest --dt).
+    #[arg(long, value_name = "MS")]
+    pub(super) reference_dt: Option<f64>,
+    /// Runs at a time (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub(super) jobs: Option<usize>,
+    /// Override a setting of every gait in every cell (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+    /// Robot description (TOML), instead of each file's `robot`.
+    #[arg(long, value_name = "FILE")]
+    pub(super) robot: Option<PathBuf>,
+    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
+    /// flat floor by default.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
+    /// Print JSON lines instead of the table.
     #[arg(long)]
     pub(super) json: bool,
 }
@@ -278,6 +336,10 @@ pub(super) struct StandCmd {
     /// (the built-in hexapod by default).
     #[arg(long = "robot-file", value_name = "FILE.toml")]
     pub(super) robot_file: Option<PathBuf>,
+    /// A world file (worlds/*.toml) to stand in, simulated; the flat floor by
+    /// default.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
     /// Time to stand, in seconds.
     #[arg(long, default_value_t = 5.0, value_name = "S")]
     pub(super) seconds: f64,

@@ -17,6 +17,7 @@ pub(super) fn write_output(path: &Path, overwrite: Overwrite, bytes: &[u8]) -> R
 /// (or JSON lines).
 pub(super) struct SweepArgs {
     pub(super) shard: crate::sweep::Shard,
+    pub(super) world: Option<PathBuf>,
     pub(super) jobs: Option<usize>,
     pub(super) sort: Option<crate::compare::SortKey>,
     pub(super) json: bool,
@@ -30,6 +31,7 @@ pub(super) fn sweep(
     args: SweepArgs,
 ) -> Result<(), Error> {
     let SweepArgs {
+        world,
         shard,
         jobs,
         sort,
@@ -45,6 +47,7 @@ pub(super) fn sweep(
         o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         o
     };
+    super::load_world(world.as_deref())?;
     check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
     let exe = std::env::current_exe().map_err(|error| Error::Io {
         path: PathBuf::from("<gait binary>"),
@@ -59,7 +62,8 @@ pub(super) fn sweep(
         .collect();
     let parallel =
         jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let results = compare::run_jobs(&exe, &list, robot.as_deref(), parallel);
+    let common = compare::child_args(robot.as_deref(), world.as_deref());
+    let results = compare::run_jobs(&exe, &list, &common, parallel);
     let mut lines = Vec::new();
     for (&k, result) in mine.iter().zip(results) {
         let (walks, fault, error) = match result {
@@ -181,6 +185,7 @@ pub(super) struct CompareArgs {
     pub(super) write_baseline: Option<PathBuf>,
     pub(super) tolerance: f64,
     pub(super) json: bool,
+    pub(super) world: Option<PathBuf>,
 }
 
 pub(super) fn compare(
@@ -194,6 +199,7 @@ pub(super) fn compare(
             args.tolerance
         )));
     }
+    super::load_world(args.world.as_deref())?;
     let baseline = args
         .baseline
         .as_deref()
@@ -216,7 +222,7 @@ pub(super) fn compare(
         lines.extend(crate::sweep::read_lines(path, &text).map_err(Error::Usage)?);
     }
     lines.sort_by_key(|l| l.index);
-    let runs = compare::run_all(&exe, &gaits, opts, jobs);
+    let runs = compare::run_all(&exe, &gaits, opts, args.world.as_deref(), jobs);
     let mut walks: Vec<crate::metrics::WalkMetrics> =
         lines.iter().flat_map(|l| l.labelled_walks()).collect();
     let mut failed = lines
@@ -292,4 +298,111 @@ fn report_comparison(c: &compare::Comparison, path: &Path) -> bool {
         errln!("error: {n} not in the baseline {path}");
     }
     c.is_clean()
+}
+
+/// `gait converge`: the reference and every cell of every file, then one
+/// table (or JSON lines).
+pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
+    use crate::converge;
+    if c.jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    if let Some(bad) =
+        c.dt.iter()
+            .chain(&c.reference_dt)
+            .find(|d| !(**d > 0.0 && d.is_finite()))
+    {
+        return Err(Error::Usage(format!(
+            "--dt and --reference-dt must be above zero, got {bad}"
+        )));
+    }
+    if c.dt.is_empty() || c.iterations.is_empty() {
+        return Err(Error::Usage(
+            "--dt and --iterations need at least one value each".into(),
+        ));
+    }
+    let reference_dt = c
+        .reference_dt
+        .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
+    super::load_world(c.world.as_deref())?;
+    let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
+    // Every file and cell is checked before any runs (a bad --set fails now).
+    let mut jobs = Vec::new();
+    for file in &c.files {
+        for cell in &cells {
+            let mut overrides = c.set.clone();
+            overrides.extend(cell.overrides());
+            jobs.push(compare::Job {
+                file: file.clone(),
+                overrides,
+            });
+        }
+    }
+    let opts = |o: &[String]| lang::Options {
+        robot: c.robot.clone(),
+        overrides: o.to_vec(),
+    };
+    for j in &jobs {
+        let analysis =
+            lang::analyze_file(&j.file, &opts(&j.overrides), &crate::robot::Robot::load)?;
+        if analysis.program.is_none() {
+            crate::err!("{}", analysis.render());
+            errln!(
+                "{}: nothing ran: it does not check with {}",
+                j.file.display(),
+                j.overrides.join(" ")
+            );
+            return Err(Error::Reported(exit::SCRIPT));
+        }
+    }
+    let exe = std::env::current_exe().map_err(|error| Error::Io {
+        path: PathBuf::from("<gait binary>"),
+        error,
+    })?;
+    let parallel = c
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let common = compare::child_args(c.robot.as_deref(), c.world.as_deref());
+    let results = compare::run_jobs_timed(&exe, &jobs, &common, parallel);
+    let mut rows = Vec::new();
+    let mut failed = 0;
+    for (f, file) in c.files.iter().enumerate() {
+        let runs = &results[f * cells.len()..(f + 1) * cells.len()];
+        let reference: &[crate::metrics::WalkMetrics] = match &runs[0].result {
+            Ok((walks, _)) => walks,
+            Err(_) => &[],
+        };
+        for (cell, run) in cells.iter().zip(runs) {
+            match &run.result {
+                Ok((walks, _)) => rows.extend(converge::rows(
+                    *cell,
+                    walks,
+                    reference,
+                    run.wall.as_secs_f64(),
+                    run.sim_time_s,
+                )),
+                Err(e) => {
+                    failed += 1;
+                    errln!(
+                        "error: {} at {} did not run: {e}",
+                        file.display(),
+                        cell.label()
+                    );
+                }
+            }
+        }
+    }
+    let text = if c.json {
+        rows.iter()
+            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
+            .collect()
+    } else {
+        converge::markdown(&rows)
+    };
+    print(&text)?;
+    if failed == 0 {
+        Ok(())
+    } else {
+        Err(Error::Reported(exit::SCRIPT))
+    }
 }

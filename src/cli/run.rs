@@ -25,13 +25,19 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         robot: robot_file,
         overrides: cmd.set.clone(),
     };
+    if port.is_some() && cmd.world.is_some() {
+        return Err(Error::Usage(
+            "--world is for the simulated robot; in robot mode the world is the real one".into(),
+        ));
+    }
+    let world = super::load_world(cmd.world.as_deref())?;
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let wall = Instant::now();
     let run_opts = engine::RunOptions {
         trace: false,
         profile: cmd.profile,
     };
-    let mut engine = engine::Engine::new(&program, &analysis.robot, run_opts)?;
+    let mut engine = engine::Engine::new_in(&program, &analysis.robot, &world, run_opts)?;
     if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
         engine.set_imu(imu);
     }
@@ -232,7 +238,7 @@ fn profile_text(p: &Profile, sim_time: f64, run_time: Duration, output: Duration
         "profile: {sim_time:.2} s simulated in {total:.3} s wall, real-time factor {:.1}\n  \
          collide {:>8.3} s  ({:.2} us/step)\n  \
          step    {:>8.3} s  ({:.2} us/step)\n  \
-         power   {:>8.3} s  ({:.2} us/period: joint feedback, sampled once per period)\n  \
+         power   {:>8.3} s  ({:.2} us/step: the joints' power, from the servo law)\n  \
          control {:>8.3} s  ({:.2} us/period)\n  \
          trace   {:>8.3} s  (rows to --trace and --plot)\n  \
          other   {:>8.3} s  (model build, IMU, servo bus, the rest of the loop)\n  \
@@ -243,7 +249,7 @@ fn profile_text(p: &Profile, sim_time: f64, run_time: Duration, output: Duration
         p.step.as_secs_f64(),
         per(p.step, p.physics_steps),
         p.power.as_secs_f64(),
-        per(p.power, p.periods),
+        per(p.power, p.physics_steps),
         p.control.as_secs_f64(),
         per(p.control, p.periods),
         p.trace.as_secs_f64(),

@@ -16,6 +16,9 @@ pub struct Swing {
     pub t1: f64,
     /// Height above the straight line from `from` to `to`, m.
     pub clearance: f64,
+    /// After `t1`, a foot that has not touched down goes on down at the
+    /// place phase's speed, at most this far below `to`, m (the search).
+    pub search_depth: f64,
 }
 
 /// 0 → 1 with zero slope at both ends.
@@ -36,11 +39,26 @@ impl Swing {
             let up = (u / 0.4).min(1.0);
             let h = self.clearance * (up * PI / 2.0).sin();
             ground(smooth(u)) + Vector3::new(0.0, 0.0, h)
-        } else {
+        } else if t <= self.t1 {
             let span = (self.t1 - self.t_place).max(1e-9);
             let u = ((t - self.t_place) / span).clamp(0.0, 1.0);
             self.to + Vector3::new(0.0, 0.0, self.clearance * (1.0 - smooth(u)))
+        } else {
+            let down = (self.search_speed() * (t - self.t1)).min(self.search_depth);
+            self.to - Vector3::new(0.0, 0.0, down)
         }
+    }
+
+    /// The search's downward speed: the place phase's mean, m/s (a
+    /// millimetre a second at least, so the search ends).
+    fn search_speed(&self) -> f64 {
+        (self.clearance / (self.t1 - self.t_place).max(1e-9)).max(1e-3)
+    }
+
+    /// When the search has reached its depth: the foot lands there, touched
+    /// or not (the lowest reach).
+    pub fn search_end(&self) -> f64 {
+        self.t1 + self.search_depth / self.search_speed()
     }
 }
 
@@ -56,6 +74,7 @@ mod tests {
             t_place: 2.0,
             t1: 2.5,
             clearance: 0.025,
+            search_depth: 0.0,
         }
     }
 
@@ -67,6 +86,24 @@ mod tests {
         assert!((s.at(3.0) - s.to).norm() < 1e-15, "holds after touchdown");
         // Above the target at clearance when the place phase starts.
         assert!((s.at(2.0) - (s.to + Vector3::new(0.0, 0.0, 0.025))).norm() < 1e-12);
+    }
+
+    /// Past touchdown time the foot goes on down at the place phase's speed
+    /// (25 mm in 0.5 s) to its search depth, and stays there.
+    #[test]
+    fn an_untouched_foot_searches_down_to_its_depth() {
+        let s = Swing {
+            search_depth: 0.03,
+            ..swing()
+        };
+        assert!(
+            (s.at(2.7).z - (0.01 - 0.01)).abs() < 1e-12,
+            "{:?}",
+            s.at(2.7)
+        );
+        assert!((s.search_end() - 3.1).abs() < 1e-12);
+        assert!((s.at(5.0).z - (0.01 - 0.03)).abs() < 1e-12);
+        assert_eq!(swing().at(3.0), swing().to, "no search without a depth");
     }
 
     #[test]

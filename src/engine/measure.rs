@@ -34,6 +34,8 @@ pub(super) struct WalkState {
     pub fell: bool,
     /// Feet that lifted or touched down (debounced), period by period.
     pub contact_changes: u32,
+    /// Largest horizontal distance of a stance foot from its foothold, m.
+    pub max_slip: f64,
     /// Legs lifted by the program: each explains one lift and one touchdown.
     pub swings: u32,
     /// When the walk started, s of the run.
@@ -66,6 +68,7 @@ impl State {
             cycle_yaw: self.yaw_target,
             fell: false,
             contact_changes: 0,
+            max_slip: 0.0,
             swings: 0,
             t0: self.t,
         });
@@ -106,10 +109,11 @@ impl State {
                 self.model.max_joint_error() * 1e3
             ));
         }
-        if p.z < FALL_HEIGHT_FRACTION * plan.stance_height {
+        let above = p.z - self.world.height(p.x, p.y);
+        if above < FALL_HEIGHT_FRACTION * plan.stance_height {
             return Some(format!(
                 "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
-                p.z * 1e3,
+                above * 1e3,
                 plan.stance_height * 1e3
             ));
         }
@@ -173,6 +177,7 @@ impl State {
             },
             clamped_periods: ws.clamped,
             contact_changes: ws.contact_changes,
+            max_foot_slip_mm: ws.max_slip * 1e3,
             swings: ws.swings,
             balance: w.settings.balance,
             fell: ws.fell,

@@ -42,6 +42,7 @@ use crate::robot::{JointAngles, Model, Robot, LEGS};
 pub use crate::run::{
     Outcome, Profile, RunReport, Segment, ServoReading, TraceRow, TraceSink, WalkWindow, STARTUP_S,
 };
+use crate::world::World;
 use crate::Error;
 use measure::WalkState;
 pub use plan::{first_settings, sim_settings};
@@ -111,6 +112,8 @@ struct State {
     hook: Option<Hook>,
     /// Step 1 with an IMU: its roll and pitch are applied to the model.
     imu: Option<Box<dyn Imu>>,
+    /// The world the model stands in (for the fall check's ground height).
+    world: World,
 }
 
 /// What the control half of a period hands to the physics half.
@@ -124,9 +127,22 @@ struct Tick {
 }
 
 impl Engine {
+    /// The engine for `program` on `robot` on the flat floor.
     pub fn new(program: &Program, robot: &Robot, opts: RunOptions) -> Result<Engine, Error> {
+        Engine::new_in(program, robot, &World::flat(), opts)
+    }
+
+    /// The engine for `program` on `robot` in `world` (its rough ground's
+    /// seed replaced by the program's `seed`, when set).
+    pub fn new_in(
+        program: &Program,
+        robot: &Robot,
+        world: &World,
+        opts: RunOptions,
+    ) -> Result<Engine, Error> {
         let plan = Plan::new(program, robot);
-        let model = Model::build(robot, &sim_settings(program))?;
+        let world = world.with_seed(plan.first.seed);
+        let model = Model::build_in(robot, &sim_settings(program), &world)?;
         let targets = model.joint_angles();
         let mut st = State {
             model,
@@ -160,6 +176,7 @@ impl Engine {
             sink: None,
             hook: None,
             imu: None,
+            world,
         };
         st.capture_pose(&plan);
         st.apply_settings(&plan.first);
@@ -351,6 +368,14 @@ impl State {
             }
         }
         let error = Balance::error(cog, &feet[..n]);
+        if let (Some(ws), Some(_)) = (self.walk.as_mut(), walk) {
+            for (leg, p) in positions.iter().enumerate() {
+                if self.contacts[leg] && self.swing[leg].is_none() {
+                    let d = p - self.foothold[leg];
+                    ws.max_slip = ws.max_slip.max(d.x.hypot(d.y));
+                }
+            }
+        }
         // 5–6. Balance: move the trunk target against the error.
         if let (true, Some(e)) = (self.balance_on, &error) {
             let c = self.balance.correction(e);
@@ -367,8 +392,10 @@ impl State {
             // 7–8. The walking controller.
             phase_no = self.schedule(plan, i, local) + 1;
         }
-        // 7. Feet whose swing has ended are down: foothold from kinematics.
+        // 7. Feet that touched down (or ended their search) are down:
+        // foothold from kinematics; the trunk's height follows them.
         self.land_swings(plan);
+        self.follow_support(plan);
         // 9. Inverse kinematics against the target trunk pose.
         let clamped = self.inverse_kinematics(plan, walk.map(|i| (i, phase_no)));
         if clamped {
@@ -396,4 +423,14 @@ impl State {
 /// Runs a whole program on the simulated model.
 pub fn run(program: &Program, robot: &Robot, opts: RunOptions) -> Result<RunReport, Error> {
     Ok(Engine::new(program, robot, opts)?.run())
+}
+
+/// Runs `program` on the simulated `robot` in `world`.
+pub fn run_in(
+    program: &Program,
+    robot: &Robot,
+    world: &World,
+    opts: RunOptions,
+) -> Result<RunReport, Error> {
+    Ok(Engine::new_in(program, robot, world, opts)?.run())
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::plan::Plan;
 use super::{State, Tick};
-use crate::run::Outcome;
+use crate::run::{Outcome, Segment};
 
 impl State {
     pub(super) fn physics(&mut self, plan: &Plan, tick: Tick) {
@@ -17,14 +17,11 @@ impl State {
             push,
         } = tick;
         let step_of = |i: usize| plan.walks[i].step;
-        for n in 0..plan.steps_per_period {
+        for _ in 0..plan.steps_per_period {
             if let Some(f) = push {
                 self.model.push_trunk(f);
             }
-            // Joint power is sampled once per period, in its last step (see
-            // Model::step_sampling_power).
-            let sample = n + 1 == plan.steps_per_period;
-            let stepped = self.physics_step(sample, plan.control_period);
+            let stepped = self.physics_step();
             self.debounce.record(&self.model.feet_in_contact());
             if let Err(e) = stepped {
                 self.fall(
@@ -51,7 +48,9 @@ impl State {
             }
         }
         self.t += plan.control_period;
-        if let Some(ws) = self.walk.as_mut() {
+        // The energy of a walk is its joints' work over T: the settle hold
+        // after it is not counted.
+        if let (Some(ws), Segment::Walk) = (self.walk.as_mut(), stretch.segment) {
             ws.energy = self.model.energy();
         }
         if let Some(reason) = self.fallen(plan) {
@@ -70,29 +69,19 @@ impl State {
         }
     }
 
-    /// One physics step towards the period's targets; with `sample`, the
-    /// joints' power is read after it and weighted by `period` s.
-    fn physics_step(&mut self, sample: bool, period: f64) -> Result<(), ode::OdeError> {
+    /// One physics step towards the period's targets, and the joints' power
+    /// over it.
+    fn physics_step(&mut self) -> Result<(), ode::OdeError> {
         let Some(p) = self.report.profile.as_mut() else {
-            return if sample {
-                self.model.step_sampling_power(&self.targets, period)
-            } else {
-                self.model.step(&self.targets)
-            };
+            return self.model.step(&self.targets);
         };
-        let start = Instant::now();
-        if sample {
-            self.model.begin_power_sample();
-        }
         let a = Instant::now();
         self.model.drive_and_collide(&self.targets);
         let b = Instant::now();
         let stepped = self.model.advance();
         let c = Instant::now();
-        if sample {
-            self.model.end_power_sample(period);
-        }
-        p.power += (a - start) + c.elapsed();
+        self.model.sample_power();
+        p.power += c.elapsed();
         p.collide += b - a;
         p.step += c - b;
         p.physics_steps += 1;

@@ -3,6 +3,7 @@
 //! each walk with what its periods look up, and the robot's fixed numbers.
 //! Read-only while the run goes.
 
+use crate::lang::settings::Solver;
 use crate::lang::{LegState, PhaseKind, Program, Settings, Step, Walk};
 use crate::robot::{LegGeometry, Robot, SimSettings, LEGS};
 use crate::run::{Segment, WalkWindow, STARTUP_S};
@@ -59,6 +60,12 @@ pub fn sim_settings(program: &Program) -> SimSettings {
     SimSettings {
         dt: s.dt,
         iterations: s.iterations,
+        solver: match s.solver {
+            Solver::Quick => ode::Solver::Quick,
+            Solver::Exact => ode::Solver::Exact,
+        },
+        contact_stiffness: s.contact_stiffness,
+        contact_damping: s.contact_damping,
         erp: s.erp,
         cfm: s.cfm,
         mu: s.friction,

@@ -14,6 +14,46 @@ fn rot2(yaw: f64) -> Rotation2<f64> {
     Rotation2::new(yaw)
 }
 
+/// Ground met this far above a swing's planned foothold, m, is a
+/// touchdown before its time: 5 mm, five times the contact's give and the
+/// trunk's sag within a period, a quarter of the 2 cm steps.
+const EARLY_TOUCH_M: f64 = 0.005;
+
+/// tan 30°: the steepest support plane the trunk follows.
+const MAX_SUPPORT_SLOPE: f64 = 0.577;
+
+/// The height at (x, y) of the least-squares plane z = a + b·x + c·y
+/// through `pts` (their mean height with fewer than three, or when they
+/// are on a line).
+fn support_height(pts: &[Vector3<f64>], x: f64, y: f64) -> f64 {
+    let n = pts.len() as f64;
+    let mean = pts.iter().sum::<Vector3<f64>>() / n;
+    if pts.len() < 3 {
+        return mean.z;
+    }
+    let (mut sxx, mut sxy, mut syy, mut sxz, mut syz) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for p in pts {
+        let d = p - mean;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+        sxz += d.x * d.z;
+        syz += d.y * d.z;
+    }
+    let det = sxx * syy - sxy * sxy;
+    if det.abs() < 1e-12 {
+        return mean.z;
+    }
+    let b = (sxz * syy - syz * sxy) / det;
+    let c = (syz * sxx - sxz * sxy) / det;
+    // Steeper than 30 degrees is no ground the robot stands on: feet nearly
+    // in a line, or the robot falling. Their mean height, then.
+    if b.hypot(c) > MAX_SUPPORT_SLOPE {
+        return mean.z;
+    }
+    mean.z + b * (x - mean.x) + c * (y - mean.y)
+}
+
 impl State {
     /// Takes the trunk's current pose as its target and every foot's
     /// current position as its foothold (all feet are down).
@@ -34,23 +74,63 @@ impl State {
         self.model.trunk_position() + self.model.trunk_rotation() * plan.legs[leg].forward(q)
     }
 
-    /// A foot is down: its foothold is where kinematics puts it, on the
-    /// ground.
+    /// A foot is down: its foothold is where kinematics puts it, where it
+    /// landed.
     pub(super) fn land(&mut self, plan: &Plan, leg: usize) {
         self.foothold[leg] = self.foot_fk(plan, leg);
-        self.foothold[leg].z = plan.ground_z;
     }
 
-    /// Step 7: feet whose swing has ended are down.
+    /// Step 7: a swinging foot is down once it touches the ground while
+    /// being put down (from the place phase on), or at the end of its
+    /// search below the planned foothold, touched or not.
+    ///
+    /// Touching is the last physics step's contact, not the period's
+    /// debounced one: a foot that reaches the ground at its touchdown time
+    /// has touched for a step, not yet for half a period, and searching on
+    /// into the ground for another period tilts the trunk a little at every
+    /// step (a 20 ms-transition tripod fell after 259 s that way).
     pub(super) fn land_swings(&mut self, plan: &Plan) {
-        for leg in 0..LEGS {
+        let now = self.model.feet_in_contact();
+        for (leg, &touching) in now.iter().enumerate() {
             if let Some(s) = self.swing[leg] {
-                if self.t >= s.t1 - 1e-9 {
+                let lowering = self.t >= s.t_place - 1e-9;
+                let touched = lowering && touching && self.t >= s.t1 - 1e-9;
+                let touched_early = lowering && touching && self.touched_early(&s);
+                if touched || touched_early || self.t >= s.search_end() - 1e-9 {
                     self.land(plan, leg);
                     self.swing[leg] = None;
                 }
             }
         }
+    }
+
+    /// Whether a foot touching the ground in its place phase has met ground
+    /// above its planned foothold (a step up, a bump): it stops there. A
+    /// foot that touches within the contact's give of its foothold lands at
+    /// touchdown time, as on flat ground.
+    fn touched_early(&self, s: &Swing) -> bool {
+        s.at(self.t).z > s.to.z + EARLY_TOUCH_M
+    }
+
+    /// Steps 7–8 (support): the trunk's height target follows the stance
+    /// feet on the ground, its stance height above the plane through their
+    /// footholds at the trunk (their mean height with fewer than three). A
+    /// foot that ended its search in the air does not count: following it
+    /// would lift the trunk, and the other feet off the ground after it.
+    pub(super) fn follow_support(&mut self, plan: &Plan) {
+        let mut pts = [Vector3::zeros(); LEGS];
+        let mut n = 0;
+        for leg in 0..LEGS {
+            if self.swing[leg].is_none() && self.contacts[leg] {
+                pts[n] = self.foothold[leg];
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return;
+        }
+        let z = support_height(&pts[..n], self.trunk_target.x, self.trunk_target.y);
+        self.trunk_target.z = plan.stance_height + (z - plan.ground_z);
     }
 
     /// Steps 7–8 for walk `walk` at time `local` from its start: phase
@@ -118,7 +198,9 @@ impl State {
             };
             let st = w.steps[leg];
             let d = rot2(cycle_yaw) * Vector2::new(st[0], st[1]);
-            let to = Vector3::new(from.x + d.x, from.y + d.y, plan.ground_z);
+            // The planned foothold is at the height it lifted from; where
+            // the ground is higher or lower, touchdown or the search decide.
+            let to = Vector3::new(from.x + d.x, from.y + d.y, from.z);
             let place = wp.place_of[k][leg].min(w.phases.len() - 1);
             self.swing[leg] = Some(Swing {
                 from,
@@ -127,6 +209,7 @@ impl State {
                 t_place: cycle_start + w.phases[place].start,
                 t1: cycle_start + w.phases[place].end,
                 clearance: w.settings.clearance,
+                search_depth: w.settings.search_depth,
             });
         }
         lifted

@@ -87,6 +87,8 @@ pub enum Value {
     Quantity(Quantity),
     Switch(bool),
     Text(String),
+    /// A bare word: one of a setting's choices (`solver exact`).
+    Word(String),
 }
 
 #[derive(Debug, Clone, PartialEq)]

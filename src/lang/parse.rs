@@ -254,6 +254,7 @@ impl Builder {
             Rule::switch => Value::Switch(v.as_str() == "on"),
             Rule::string => Value::Text(first(v).as_str().to_string()),
             Rule::quantity => Value::Quantity(self.quantity(v)),
+            Rule::word => Value::Word(v.as_str().to_string()),
             r => unreachable!("grammar: value is never {r:?}"),
         };
         Setting {

@@ -17,6 +17,18 @@ pub struct Settings {
     pub control_period: f64,
     /// QuickStep solver iterations.
     pub iterations: u32,
+    /// The rough ground's seed (0: the world file's).
+    pub seed: u64,
+    /// How far below its planned foothold a swinging foot goes on down
+    /// looking for the ground, m.
+    pub search_depth: f64,
+    /// Which ODE stepper advances the world.
+    pub solver: Solver,
+    /// Foot–ground contact stiffness, N/m, and damping, N·s/m: turned into
+    /// the contact's ERP and CFM for the `dt` in use, so the contact is the
+    /// same spring and damper whatever the step.
+    pub contact_stiffness: f64,
+    pub contact_damping: f64,
     pub erp: f64,
     pub cfm: f64,
     /// Foot–ground friction coefficient.
@@ -56,9 +68,14 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            dt: 0.001,
+            dt: 0.005,
             control_period: 0.010,
             iterations: 20,
+            seed: 0,
+            search_depth: 0.03,
+            solver: Solver::Exact,
+            contact_stiffness: 2e6,
+            contact_damping: 8000.0,
             erp: 0.2,
             cfm: 1e-5,
             friction: 1.0,
@@ -82,6 +99,27 @@ impl Default for Settings {
     }
 }
 
+/// ODE's two steppers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// `dWorldQuickStep`: iterative (projected Gauss–Seidel), `iterations` sweeps.
+    Quick,
+    /// `dWorldStep`: the exact big-matrix solver, the default (docs/PHYSICS.md).
+    #[default]
+    Exact,
+}
+
+impl Solver {
+    pub const NAMES: &'static [&'static str] = &["quick", "exact"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Solver::Quick => "quick",
+            Solver::Exact => "exact",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     Quantity(Dim),
@@ -89,6 +127,8 @@ pub enum Kind {
     Count,
     Switch,
     Path,
+    /// One of these words.
+    Choice(&'static [&'static str]),
 }
 
 /// Where a setting may be written.
@@ -113,17 +153,22 @@ pub const SPECS: &[Spec] = &[
     Spec { name: "stride", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "30 mm", about: "foot displacement per cycle" },
     Spec { name: "heading", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "90 deg", about: "walking direction, counter-clockwise from +x (90 deg is forward)" },
     Spec { name: "clearance", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "25 mm", about: "swing height of a lifted foot" },
+    Spec { name: "search_depth", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "30 mm", about: "how far below its planned foothold a foot that has not touched down at the end of its swing goes on down, looking for the ground" },
     Spec { name: "turn", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "body rotation per cycle, counter-clockwise positive" },
     Spec { name: "balance", kind: Switch, scope: Scope::Anywhere, default: "on", about: "`off` runs the standard gait, without the balance controller" },
     Spec { name: "kx", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain across (x): fraction of the CoG error corrected per control period, 0 to 1" },
     Spec { name: "ky", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain along (y), as kx" },
     Spec { name: "kp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "robot file", about: "joint P gain, 1/s (velocity = kp x angle error)" },
-    Spec { name: "dt", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "1 ms", about: "physics step" },
+    Spec { name: "dt", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "5 ms", about: "physics step" },
     Spec { name: "control_period", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "10 ms", about: "period of the balance and walking controllers, a whole number of dt" },
-    Spec { name: "iterations", kind: Count, scope: Scope::Anywhere, default: "20", about: "QuickStep solver iterations" },
-    Spec { name: "erp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.2", about: "ODE error reduction parameter, above 0 and at most 1" },
-    Spec { name: "cfm", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1e-5", about: "ODE constraint force mixing, 0 or more" },
-    Spec { name: "friction", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1.0", about: "foot-ground friction coefficient" },
+    Spec { name: "iterations", kind: Count, scope: Scope::Anywhere, default: "20", about: "QuickStep solver iterations (with `solver quick`)" },
+    Spec { name: "solver", kind: Choice(Solver::NAMES), scope: Scope::Anywhere, default: "exact", about: "ODE stepper: `exact` (dWorldStep) or `quick` (QuickStep, `iterations` sweeps: faster per step, not converged on this robot; docs/PHYSICS.md)" },
+    Spec { name: "contact_stiffness", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "2e6", about: "foot-ground contact stiffness, N/m (ERP and CFM follow from it and dt)" },
+    Spec { name: "contact_damping", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "8000", about: "foot-ground contact damping, N s/m" },
+    Spec { name: "erp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.2", about: "ODE error reduction parameter of the joints, above 0 and at most 1" },
+    Spec { name: "cfm", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1e-5", about: "ODE constraint force mixing of the joints, 0 or more" },
+    Spec { name: "seed", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0", about: "seed of the world's rough ground (0: the world file's own)" },
+    Spec { name: "friction", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1.0", about: "foot-ground friction coefficient (a world's `friction` replaces it)" },
     Spec { name: "settle", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "1.5 s", about: "all-feet-down hold after the walk, before the distance is measured" },
     Spec { name: "margin_warning", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "10 mm", about: "warn when a phase's static stability margin is below this" },
     Spec { name: "push", kind: Quantity(Dim::Force), scope: Scope::Anywhere, default: "0 N", about: "external force on the trunk during the walk (0: none)" },
@@ -208,6 +253,14 @@ impl Settings {
                 self.balance = *on;
                 Ok(())
             }
+            (Value::Word(w), Kind::Choice(names)) if names.contains(&w.as_str()) => {
+                self.solver = if w == "exact" {
+                    Solver::Exact
+                } else {
+                    Solver::Quick
+                };
+                Ok(())
+            }
             (Value::Text(t), Kind::Path) => {
                 self.robot = Some(PathBuf::from(t));
                 Ok(())
@@ -286,7 +339,18 @@ impl Settings {
                 self.erp = v
             }
             "cfm" => self.cfm = non_negative(v)?,
+            "contact_stiffness" => self.contact_stiffness = positive(v)?,
+            "contact_damping" => self.contact_damping = non_negative(v)?,
             "friction" => self.friction = non_negative(v)?,
+            "search_depth" => self.search_depth = non_negative(v)?,
+            "seed" => {
+                if v.fract() != 0.0 || !(0.0..=9.0e15).contains(&v) {
+                    return Err(range_err(&format!(
+                        "must be a whole number from 0 to 9e15, got {v}"
+                    )));
+                }
+                self.seed = v as u64
+            }
             "settle" => self.settle = non_negative(v)?,
             "margin_warning" => self.margin_warning = non_negative(v)?,
             "push" => self.push = non_negative(v)?,
@@ -347,5 +411,9 @@ fn kind_text(kind: Kind) -> String {
         Kind::Count => "a whole number".into(),
         Kind::Switch => "`on` or `off`".into(),
         Kind::Path => "a quoted path like \"robots/hexapod.toml\"".into(),
+        Kind::Choice(names) => {
+            let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+            format!("one of {}", quoted.join(", "))
+        }
     }
 }

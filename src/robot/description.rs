@@ -100,6 +100,7 @@ pub struct Servo {
     pub baud: u32,
     /// Joint P gain, 1/s.
     pub kp: f64,
+
     /// A speed limit for every servo, rpm: sent with the goal positions in
     /// robot mode (the AX-12's moving speed) and obeyed by the model. Absent:
     /// the servos move at full speed and only goals are sent.
@@ -148,6 +149,12 @@ impl Servo {
             .moving_speed_rpm
             .map_or(self.no_load_speed_rpm, |m| m.min(self.no_load_speed_rpm));
         rpm * std::f64::consts::TAU / 60.0
+    }
+
+    /// The motor's back-EMF as a damping, N·m·s/rad: a DC motor's torque
+    /// falls from the stall torque at rest to zero at the no-load speed.
+    pub fn back_emf_damping(&self) -> f64 {
+        self.stall_torque_nm / (self.no_load_speed_rpm * std::f64::consts::TAU / 60.0)
     }
 
     /// The moving speed register's value, if a moving speed is set.
@@ -213,60 +220,27 @@ impl Robot {
     /// Reads and validates a robot file: a regular file of at most
     /// [`limit::TOML`](crate::files::limit::TOML) bytes.
     pub fn load(path: &Path) -> Result<Robot, RobotError> {
-        let err = |problem: String| RobotError {
+        let text = read_toml_text(path).map_err(|problem| RobotError {
             file: path.to_path_buf(),
             location: None,
             field: String::new(),
             problem,
-        };
-        let bytes = crate::files::read_limited(path, crate::files::limit::TOML)
-            .map_err(|e| err(format!("cannot read it: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            err(format!(
-                "not a text file: invalid UTF-8 at byte {}",
-                e.utf8_error().valid_up_to()
-            ))
         })?;
         Robot::from_toml_str(&text, path)
     }
 
     /// Parses and validates TOML text; `path` is only used in errors.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
-        let de = toml::Deserializer::new(text);
-        let robot: Robot = serde_path_to_error::deserialize(de).map_err(|e| {
-            let mut field = e.path().to_string();
-            if field == "." {
-                field.clear();
-            }
-            let inner = e.into_inner();
-            let mut problem = inner.message().trim().to_string();
-            // serde says "missing field `x`" about the table; name the field itself.
-            if let Some(name) = problem
-                .strip_prefix("missing field `")
-                .and_then(|r| r.strip_suffix('`'))
-            {
-                field = if field.is_empty() {
-                    name.to_string()
-                } else {
-                    format!("{field}.{name}")
-                };
-                problem = "is missing".to_string();
-            } else if field.is_empty() {
-                problem = format!("invalid TOML: {problem}");
-            }
-            RobotError {
-                file: path.to_path_buf(),
-                location: inner.span().map(|s| line_col(text, s.start)),
-                field,
-                problem,
-            }
-        })?;
-        robot.validate().map_err(|(field, problem)| RobotError {
+        let err = |(location, field, problem)| RobotError {
             file: path.to_path_buf(),
-            location: None,
+            location,
             field,
             problem,
-        })?;
+        };
+        let robot: Robot = from_toml(text).map_err(err)?;
+        robot
+            .validate()
+            .map_err(|(field, problem)| err((None, field, problem)))?;
         Ok(robot)
     }
 
@@ -523,6 +497,55 @@ impl Robot {
 }
 
 /// 1-based line and column (in characters) of byte offset `at`.
+/// A description file's text: read with the size limit, UTF-8 checked.
+/// The error says what is wrong with the file (its name is the caller's).
+pub(crate) fn read_toml_text(path: &Path) -> Result<String, String> {
+    let bytes = crate::files::read_limited(path, crate::files::limit::TOML)
+        .map_err(|e| format!("cannot read it: {e}"))?;
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not a text file: invalid UTF-8 at byte {}",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+/// Where a description's TOML could not be read into `T`: the `line:col`
+/// when known, the dotted field (empty for the whole file) and the problem.
+pub(crate) type TomlProblem = (Option<(usize, usize)>, String, String);
+
+/// Deserialises TOML text, naming the field of the first problem.
+pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, TomlProblem> {
+    let de = toml::Deserializer::new(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut field = e.path().to_string();
+        if field == "." {
+            field.clear();
+        }
+        let inner = e.into_inner();
+        let mut problem = inner.message().trim().to_string();
+        // serde says "missing field `x`" about the table; name the field itself.
+        if let Some(name) = problem
+            .strip_prefix("missing field `")
+            .and_then(|r| r.strip_suffix('`'))
+        {
+            field = if field.is_empty() {
+                name.to_string()
+            } else {
+                format!("{field}.{name}")
+            };
+            problem = "is missing".to_string();
+        } else if field.is_empty() {
+            problem = format!("invalid TOML: {problem}");
+        }
+        (
+            inner.span().map(|s| line_col(text, s.start)),
+            field,
+            problem,
+        )
+    })
+}
+
 pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..text.floor_char_boundary_compat(at)];

@@ -8,6 +8,8 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
 
+use crate::world::{FaultKind, Ground, World, ROUGH_HALF_SIZE_M, ROUGH_SAMPLE_M};
+
 use super::description::{Link, Robot};
 use super::JointAngles;
 
@@ -22,9 +24,10 @@ pub struct SimSettings {
     pub cfm: f64,
     /// Foot–ground and trunk–ground friction coefficient.
     pub mu: f64,
-    /// Contact error reduction and softness.
-    pub contact_erp: f64,
-    pub contact_cfm: f64,
+    /// Foot–ground contact stiffness, N/m, and damping, N·s/m (ERP and CFM
+    /// follow from them and `dt`: [`contact_surface`]).
+    pub contact_stiffness: f64,
+    pub contact_damping: f64,
     /// Joint P gain, 1/s (`None`: the robot file's `servo.kp`).
     pub kp: Option<f64>,
     /// Height the feet start above the ground, m, so the robot settles onto them.
@@ -34,14 +37,14 @@ pub struct SimSettings {
 impl Default for SimSettings {
     fn default() -> Self {
         SimSettings {
-            dt: 0.001,
-            solver: Solver::Quick,
+            dt: 0.005,
+            solver: Solver::Exact,
             iterations: 20,
             erp: 0.2,
             cfm: 1e-5,
             mu: 1.0,
-            contact_erp: 0.2,
-            contact_cfm: 1e-4,
+            contact_stiffness: 2e6,
+            contact_damping: 8000.0,
             kp: None,
             drop_height: 0.002,
         }
@@ -60,14 +63,26 @@ pub struct Model {
     segments: [[Body; 3]; 6],
     joints: [[Joint; 3]; 6],
     feet: [Geom; 6],
-    ground: Geom,
+    /// The ground's geoms are the first this many (static: plane, boxes,
+    /// heightfield).
+    ground_geoms: usize,
     trunk_geom: Geom,
+    /// The world's payload, welded to the trunk, and its mass.
+    payload: Option<(Body, f64)>,
+    /// The world's plant faults, per leg and joint.
+    faults: [[Option<FaultKind>; 3]; 6],
     /// Kinematic angle at ODE angle zero (the build pose), rad.
     offset: JointAngles,
     masses: [f64; BODIES],
     total_mass: f64,
     kp: f64,
     vmax: f64,
+    /// The servos' stall torque, N·m.
+    stall: f64,
+    /// The motors' damping, N·m·s/rad (see `build`).
+    damping: f64,
+    /// Each motor's velocity goal and torque limit in the current step.
+    goal: [[(f64, f64); 3]; 6],
     /// The servos' compliance, if the robot file models it.
     compliance: Option<ServoCompliance>,
     surface: Surface,
@@ -135,13 +150,92 @@ fn body_masses(robot: &Robot) -> [f64; BODIES] {
     masses
 }
 
+/// The contact's ERP and CFM for a spring of `stiffness` N/m and a damper of
+/// `damping` N·s/m over a step of `dt` s (the ODE manual's recipe: ERP =
+/// h·k / (h·k + c), CFM = 1 / (h·k + c)), so the contact is the same whatever
+/// the step.
+pub fn contact_surface(stiffness: f64, damping: f64, dt: f64, mu: f64) -> Surface {
+    let hk = dt * stiffness;
+    Surface {
+        mu,
+        soft_erp: hk / (hk + damping),
+        soft_cfm: 1.0 / (hk + damping),
+    }
+}
+
+/// Adds the world's ground to `sim`, before any other geom, and returns how
+/// many geoms it took.
+fn add_ground(sim: &mut Sim, world: &World) -> Result<usize, OdeError> {
+    match world.ground {
+        Ground::Flat => {
+            sim.add_plane([0.0, 0.0, 1.0], 0.0);
+        }
+        Ground::Slope {
+            angle_deg,
+            direction_deg,
+        } => {
+            let (a, d) = (angle_deg.to_radians(), direction_deg.to_radians());
+            let n = [-a.sin() * d.cos(), -a.sin() * d.sin(), a.cos()];
+            sim.add_plane(n, 0.0);
+        }
+        Ground::Steps {
+            height_m,
+            depth_m,
+            start_m,
+            count,
+            direction_deg,
+        } => {
+            sim.add_plane([0.0, 0.0, 1.0], 0.0);
+            let d = direction_deg.to_radians();
+            let (c, s) = (d.cos(), d.sin());
+            let rot = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+            for k in 0..count {
+                // The last step is a landing 2 m deep; all are 2 m wide.
+                let len = if k + 1 == count { 2.0 } else { depth_m };
+                let top = height_m * f64::from(k + 1);
+                let u = start_m + depth_m * f64::from(k) + len / 2.0;
+                sim.add_static_box([len, 2.0, top], [u * c, u * s, top / 2.0], rot);
+            }
+        }
+        Ground::Rough { amplitude_m, .. } => {
+            let n = (2.0 * ROUGH_HALF_SIZE_M / ROUGH_SAMPLE_M).round() as usize + 1;
+            let x0 = -ROUGH_HALF_SIZE_M;
+            let mut heights = Vec::with_capacity(n * n);
+            for j in 0..n {
+                for i in 0..n {
+                    let (x, y) = (
+                        x0 + ROUGH_SAMPLE_M * i as f64,
+                        x0 + ROUGH_SAMPLE_M * j as f64,
+                    );
+                    heights.push(world.height(x, y));
+                }
+            }
+            sim.add_heightfield([x0, x0], [ROUGH_SAMPLE_M; 2], [n, n], &heights, 0.05)?;
+            // Beyond the heightfield, a floor below its lowest point.
+            sim.add_plane([0.0, 0.0, 1.0], -amplitude_m);
+        }
+    }
+    Ok(sim.geom_count())
+}
+
 fn arr(v: Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
 impl Model {
-    /// Builds the robot in its stance, feet `settings.drop_height` above the ground.
+    /// Builds the robot in its stance on the flat floor, feet
+    /// `settings.drop_height` above it.
     pub fn build(robot: &Robot, settings: &SimSettings) -> Result<Model, OdeError> {
+        Model::build_in(robot, settings, &World::flat())
+    }
+
+    /// Builds the robot in its stance in `world`, at the origin, feet
+    /// `settings.drop_height` above the ground there.
+    pub fn build_in(
+        robot: &Robot,
+        settings: &SimSettings,
+        world: &World,
+    ) -> Result<Model, OdeError> {
         let cfg = WorldConfig {
             erp: settings.erp,
             cfm: settings.cfm,
@@ -150,8 +244,8 @@ impl Model {
             ..WorldConfig::default()
         };
         let mut sim = Sim::new(&cfg, settings.solver)?;
-        let ground = sim.add_plane([0.0, 0.0, 1.0], 0.0);
-        let h = robot.stance.trunk_height_m + settings.drop_height;
+        let ground_geoms = add_ground(&mut sim, world)?;
+        let h = robot.stance.trunk_height_m + settings.drop_height + world.height(0.0, 0.0);
         let trunk_pos = Vector3::new(0.0, 0.0, h);
         let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let t = &robot.trunk;
@@ -164,9 +258,10 @@ impl Model {
 
         let mut segments = [[trunk; 3]; 6];
         let mut joints = [[None; 3]; 6];
-        let mut feet = [ground; 6];
+        let mut feet = [None; 6];
         let mut offset = [[0.0; 3]; 6];
         let specs = [&robot.coxa, &robot.femur, &robot.tibia];
+        let damping = robot.servo.back_emf_damping();
         for leg in 0..6 {
             let g = robot.leg_geometry(leg as u8 + 1);
             let foot = g.stance_foot(
@@ -197,18 +292,34 @@ impl Model {
                 sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
                 sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
                 sim.set_hinge_param(joint, Param::FMax, robot.servo.stall_torque_nm);
+                // The motor row as a damper of `damping` N·m·s/rad towards
+                // the P law's velocity (ODE: CFM = 1 / damping for a damper).
+                sim.set_hinge_param(joint, Param::Cfm, 1.0 / damping);
                 segments[leg][j] = body;
                 joints[leg][j] = Some(joint);
                 parent = body;
             }
             let tibia_half = robot.tibia.length_m / 2.0;
-            feet[leg] = sim.add_sphere(
+            feet[leg] = Some(sim.add_sphere(
                 robot.foot.radius_m,
                 segments[leg][2],
                 [tibia_half, 0.0, 0.0],
-            );
+            ));
         }
         let joints = joints.map(|leg| leg.map(|j| j.expect("every joint was made above")));
+        let feet = feet.map(|f| f.expect("every foot was made above"));
+        let payload = world.payload.filter(|p| p.mass_kg > 0.0).map(|p| {
+            let side = 0.04;
+            let at = trunk_pos + Vector3::from(p.position_m);
+            let body = sim.add_body(
+                arr(at),
+                identity,
+                &Mass::solid_box(p.mass_kg, side, side, side),
+            );
+            sim.fix(trunk, body);
+            (body, p.mass_kg)
+        });
+        let faults = std::array::from_fn(|leg| world.leg_faults(leg));
 
         let masses = body_masses(robot);
         Ok(Model {
@@ -217,19 +328,25 @@ impl Model {
             segments,
             joints,
             feet,
-            ground,
+            ground_geoms,
             trunk_geom,
+            payload,
+            faults,
             offset,
             masses,
-            total_mass: masses.iter().sum(),
+            total_mass: masses.iter().sum::<f64>() + payload.map_or(0.0, |(_, m)| m),
             kp: settings.kp.unwrap_or(robot.servo.kp),
             vmax: robot.servo.max_speed(),
+            damping,
+            stall: robot.servo.stall_torque_nm,
+            goal: [[(0.0, robot.servo.stall_torque_nm); 3]; 6],
             compliance: compliance_of(robot),
-            surface: Surface {
-                mu: settings.mu,
-                soft_erp: settings.contact_erp,
-                soft_cfm: settings.contact_cfm,
-            },
+            surface: contact_surface(
+                settings.contact_stiffness,
+                settings.contact_damping,
+                settings.dt,
+                world.friction.unwrap_or(settings.mu),
+            ),
             dt: settings.dt,
             contact: [false; 6],
             trunk_contact: false,
@@ -254,45 +371,70 @@ impl Model {
     }
 
     /// One physics step: the 18 P controllers (`vel = clamp(kp·err, ±vmax)`,
-    /// `FMax` = stall torque, or less near the goal with compliance) towards `targets` (kinematic, rad), collision of
-    /// feet and trunk with the ground, the ODE step, contacts emptied.
+    /// `FMax` = stall torque, or less near the goal with compliance) towards
+    /// `targets` (kinematic, rad), collision of feet and trunk with the
+    /// ground, the ODE step, contacts emptied, and the joints' power over the
+    /// step added to [`Model::energy`].
     pub fn step(&mut self, targets: &JointAngles) -> Result<(), OdeError> {
         self.drive_and_collide(targets);
-        self.advance()
+        let stepped = self.advance();
+        self.sample_power();
+        stepped
     }
 
-    /// The first half of [`Model::step`]: joint controllers and collision.
+    /// The first part of [`Model::step`]: joint controllers and collision.
     pub fn drive_and_collide(&mut self, targets: &JointAngles) {
         self.drive(targets);
         self.collide();
     }
 
     fn drive(&mut self, targets: &JointAngles) {
-        for ((joints, offsets), targets) in self.joints.iter().zip(&self.offset).zip(targets) {
-            for ((&joint, offset), target) in joints.iter().zip(offsets).zip(targets) {
-                let angle = self.sim.hinge_angle(joint) + offset;
-                let vel = (self.kp * (target - angle)).clamp(-self.vmax, self.vmax);
+        for (leg, row) in targets.iter().enumerate() {
+            for (j, &commanded) in row.iter().enumerate() {
+                let joint = self.joints[leg][j];
+                let fault = self.faults[leg][j];
+                let target = match fault {
+                    Some(FaultKind::Locked) => self.offset[leg][j],
+                    _ => commanded,
+                };
+                let error = target - (self.sim.hinge_angle(joint) + self.offset[leg][j]);
+                let kp = match fault {
+                    Some(FaultKind::Compliant { share }) => self.kp * share,
+                    _ => self.kp,
+                };
+                let vel = (kp * error).clamp(-self.vmax, self.vmax);
                 self.sim.set_hinge_param(joint, Param::Vel, vel);
+                let mut fmax = self.stall;
                 if let Some(c) = &self.compliance {
-                    let share = (((target - angle).abs() - c.margin) / c.slope).clamp(c.punch, 1.0);
-                    self.sim
-                        .set_hinge_param(joint, Param::FMax, c.stall * share);
+                    let share = ((error.abs() - c.margin) / c.slope).clamp(c.punch, 1.0);
+                    fmax = c.stall * share;
                 }
+                match fault {
+                    Some(FaultKind::Weak { share }) => fmax *= share,
+                    Some(FaultKind::Limp) => fmax = 0.0,
+                    Some(FaultKind::Backlash { rad }) if error.abs() < rad / 2.0 => fmax = 0.0,
+                    _ => {}
+                }
+                if self.compliance.is_some() || fault.is_some() {
+                    self.sim.set_hinge_param(joint, Param::FMax, fmax);
+                }
+                self.goal[leg][j] = (vel, fmax);
             }
         }
     }
 
     fn collide(&mut self) {
-        let ground = self.ground;
+        let n = self.ground_geoms;
         let surface = self.surface;
-        // Only the ground collides, with the trunk and the feet (the only other
-        // geoms): no self-collision.
+        let ground = |g: Geom| g.index() < n;
+        // The ground collides with the trunk and the feet (the only other
+        // geoms), not with itself: no self-collision.
         self.sim
-            .collide(|a, b| (a == ground || b == ground).then_some(surface));
+            .collide(|a, b| (ground(a) != ground(b)).then_some(surface));
         self.contact = [false; 6];
         self.trunk_contact = false;
         for c in self.sim.contacts() {
-            let other = if c.geom1 == ground { c.geom2 } else { c.geom1 };
+            let other = if ground(c.geom1) { c.geom2 } else { c.geom1 };
             if other == self.trunk_geom {
                 self.trunk_contact = true;
             } else if let Some(leg) = self.feet.iter().position(|&f| f == other) {
@@ -301,46 +443,30 @@ impl Model {
         }
     }
 
-    /// The second half of [`Model::step`]: integrate `dt`, empty the contacts.
+    /// The second part of [`Model::step`]: integrate `dt`, empty the contacts.
     pub fn advance(&mut self) -> Result<(), OdeError> {
         self.sim.step(self.dt)
     }
 
-    /// Like [`Model::step`], and samples the joints' mechanical power
-    /// Σ|τ·ω| in this step, adding `power × weight_s` to [`Model::energy`].
-    /// Reading joint torques needs ODE's joint feedback, which costs a few
-    /// percent of a step, so the engine samples once per control period
-    /// (weight: the control period) instead of every physics step.
-    pub fn step_sampling_power(
-        &mut self,
-        targets: &JointAngles,
-        weight_s: f64,
-    ) -> Result<(), OdeError> {
-        self.begin_power_sample();
-        self.drive_and_collide(targets);
-        let stepped = self.advance();
-        self.end_power_sample(weight_s);
-        stepped
-    }
-
-    /// Before a step whose power is sampled: the joints' feedback on.
-    pub fn begin_power_sample(&mut self) {
-        for &j in self.joints.iter().flatten() {
-            self.sim.enable_feedback(j);
-        }
-    }
-
-    /// After that step: Σ|τ·ω| over the joints, times `weight_s`, added to
-    /// [`Model::energy`]; the feedback off again.
-    pub fn end_power_sample(&mut self, weight_s: f64) {
+    /// The last part of [`Model::step`]: the motors' mechanical power Σ|τ·ω|
+    /// in the step just taken, times `dt`, added to [`Model::energy`]. τ is
+    /// the motor's torque over the step, clamp(damping · (goal velocity − ω),
+    /// ±torque limit): the damper the solver enforced, at the rate ω the joint
+    /// ended the step with. (ODE's joint feedback is not the motor's torque:
+    /// its torque on a link also holds the moment of the hinge's anchor
+    /// force about the link's centre of mass.)
+    pub fn sample_power(&mut self) {
         let mut power = 0.0;
-        for &j in self.joints.iter().flatten() {
-            let axis = Vector3::from(self.sim.hinge_axis(j));
-            let torque = Vector3::from(self.sim.feedback(j).torque1).dot(&axis);
-            power += (torque * self.sim.hinge_rate(j)).abs();
-            self.sim.disable_feedback(j);
+        for leg in 0..6 {
+            for j in 0..3 {
+                let joint = self.joints[leg][j];
+                let (vel, fmax) = self.goal[leg][j];
+                let w = self.sim.hinge_rate(joint);
+                let torque = (self.damping * (vel - w)).clamp(-fmax, fmax);
+                power += (torque * w).abs();
+            }
         }
-        self.energy += power * weight_s;
+        self.energy += power * self.dt;
     }
 
     /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.
@@ -443,6 +569,12 @@ impl Model {
             .sim
             .body_position(self.trunk)
             .map(|v| v * self.masses[0]);
+        if let Some((b, m)) = self.payload {
+            let p = self.sim.body_position(b);
+            for k in 0..3 {
+                sum[k] += p[k] * m;
+            }
+        }
         for (leg, segs) in self.segments.iter().enumerate() {
             for (j, &b) in segs.iter().enumerate() {
                 let p = self.sim.body_position(b);

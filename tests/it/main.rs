@@ -12,6 +12,7 @@ mod imu;
 mod lang_bugs;
 mod memory;
 mod phase_tables;
+mod physics;
 mod profile;
 mod repl;
 mod repl_pty;

@@ -23,6 +23,8 @@ fn the_profile_times_every_physics_step_and_the_power_sampling() {
         "run",
         "gaits/tripod.gait",
         "--set",
+        "dt=1ms",
+        "--set",
         "control_period=1ms",
         // The balance gain is per period: a tenth of the period, a tenth of it.
         "--set",

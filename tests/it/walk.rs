@@ -194,8 +194,9 @@ fn every_other_shipped_gait_walks_without_falling() {
 /// Debounced, a foot's contact changes once at its lift and once at its
 /// touchdown: for the paper's gaits, balanced and standard, exactly twice per
 /// swing (each leg swings once a cycle). Past the balance gains' stable range
-/// (kx = ky = 0.18; 0.15 is stable) the stance feet chatter, and the walk says
-/// so rather than passing its flickering margin off as balance.
+/// (kx = ky = 0.18 is stable, 0.20 chatters: docs/PHYSICS.md) the stance
+/// feet chatter, and the walk says so rather than passing its flickering
+/// margin off as balance; 0.25 is well past the edge.
 #[test]
 fn feet_change_contact_twice_per_swing_unless_they_chatter() {
     for g in ["tripod", "quadruped", "pentapod"] {
@@ -205,11 +206,27 @@ fn feet_change_contact_twice_per_swing_unless_they_chatter() {
         ] {
             let w = walk(&file);
             assert_eq!(w.swings, 6 * w.cycles, "{file}");
-            assert_eq!(w.contact_changes, 2 * w.swings, "{file}");
-            assert!(w.chatter_warning().is_none(), "{file}");
         }
     }
-    let r = run("gaits/tripod.gait", &["kx=0.18", "ky=0.18"], false);
+    // Every shipped gait, each of its walks.
+    let mut files: Vec<_> = std::fs::read_dir(root().join("gaits"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "gait"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "{files:?}");
+    for path in files {
+        let file = format!("gaits/{}", path.file_name().unwrap().to_str().unwrap());
+        let r = run(&file, &[], false);
+        assert_eq!(r.outcome, Outcome::Completed, "{file}");
+        for w in &r.walks {
+            assert!(w.swings > 0, "{file}: {w:?}");
+            assert_eq!(w.contact_changes, 2 * w.swings, "{file}: {}", w.gait);
+            assert!(w.chatter_warning().is_none(), "{file}: {}", w.gait);
+        }
+    }
+    let r = run("gaits/tripod.gait", &["kx=0.25", "ky=0.25"], false);
     let w = &r.walks[0];
     assert!(w.chattered(), "{w:?}");
     assert!(w.contact_changes > 3 * w.swings, "{w:?}");
@@ -280,8 +297,18 @@ fn a_fall_ends_the_run_with_exit_1_and_keeps_the_trace() {
     let out = gait(&args);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let err = stderr(&out);
-    assert!(err.starts_with("error: the robot fell at t = "), "{err}");
-    assert!(err.contains("in the phase at gaits/tripod.gait:"), "{err}");
+    // Warnings may come first (a 200 N shove slides the robot metres, out
+    // of its legs' reach); the one error is the fall, with its place.
+    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    assert!(
+        errors[0].starts_with("error: the robot fell at t = "),
+        "{err}"
+    );
+    assert!(
+        errors[0].contains("in the phase at gaits/tripod.gait:"),
+        "{err}"
+    );
     let json: serde_json::Value = serde_json::from_str(stdout(&out).trim()).unwrap();
     assert_eq!(json["fell"], true);
     assert_eq!(json["walks"][0]["fell"], true);
