@@ -95,7 +95,17 @@ pub struct Fault {
     pub kind: FaultKind,
 }
 
-/// A world: ground, friction, payload and plant faults.
+/// The plant's IMU as it departs from a perfect one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ImuError {
+    /// Constant offsets of roll and pitch, degrees.
+    pub bias_deg: [f64; 2],
+    /// Standard deviation of each reading's noise, degrees.
+    pub noise_deg: f64,
+    pub seed: u64,
+}
+
+/// A world: ground, friction, payload, plant faults and the plant's IMU.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     pub name: String,
@@ -104,6 +114,9 @@ pub struct World {
     pub friction: Option<f64>,
     pub payload: Option<Payload>,
     pub faults: Vec<Fault>,
+    /// Whether runs in this world put a plant beside the model (as `--plant`).
+    pub plant: bool,
+    pub imu: ImuError,
 }
 
 impl Default for World {
@@ -142,10 +155,24 @@ impl std::error::Error for WorldError {}
 #[serde(deny_unknown_fields)]
 struct WorldFile {
     name: Option<String>,
+    #[serde(default)]
+    plant: bool,
     ground: Option<GroundFile>,
     payload: Option<PayloadFile>,
     #[serde(default)]
     fault: Vec<FaultFile>,
+    imu: Option<ImuFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImuFile {
+    #[serde(default)]
+    bias_deg: [f64; 2],
+    #[serde(default)]
+    noise_deg: f64,
+    #[serde(default)]
+    seed: u64,
 }
 
 #[derive(Deserialize, Default)]
@@ -385,6 +412,8 @@ impl World {
             friction: None,
             payload: None,
             faults: Vec::new(),
+            plant: false,
+            imu: ImuError::default(),
         }
     }
 
@@ -444,6 +473,19 @@ impl World {
         for (k, f) in file.fault.iter().enumerate() {
             f.faults(k, &mut faults)?;
         }
+        let imu = match file.imu {
+            None => ImuError::default(),
+            Some(i) => {
+                for (k, b) in i.bias_deg.iter().enumerate() {
+                    within(&format!("imu.bias_deg[{k}]"), Some(*b), -20.0, 20.0, " deg")?;
+                }
+                ImuError {
+                    bias_deg: i.bias_deg,
+                    noise_deg: within("imu.noise_deg", Some(i.noise_deg), 0.0, 10.0, " deg")?,
+                    seed: i.seed,
+                }
+            }
+        };
         let name = file.name.unwrap_or_else(|| {
             path.file_stem()
                 .map_or("world".into(), |s| s.to_string_lossy().into_owned())
@@ -454,6 +496,8 @@ impl World {
             friction,
             payload,
             faults,
+            plant: file.plant,
+            imu,
         })
     }
 
@@ -521,7 +565,7 @@ impl World {
 }
 
 /// SplitMix64: a well-mixed 64-bit hash of `x` (Steele, Lea and Flood 2014).
-fn splitmix(mut x: u64) -> u64 {
+pub(crate) fn splitmix(mut x: u64) -> u64 {
     x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
     x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);

@@ -108,7 +108,7 @@ pub(super) enum Command {
     Servos(ServosCmd),
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
-        JSON fields: robot, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
+        JSON fields: robot, world, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
         (--robot PORT): robot, port, seconds, link (the bus's traffic and readings),\n\
         imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
@@ -150,6 +150,11 @@ pub(super) struct RunCmd {
     /// flat floor by default.
     #[arg(long, value_name = "FILE.toml")]
     pub(super) world: Option<PathBuf>,
+    /// Put the world in a plant beside the model (as a world with `plant =
+    /// true`): the controller's model stays on the flat floor and sees of the
+    /// plant its servos and, with --imu sim, its IMU.
+    #[arg(long)]
+    pub(super) plant: bool,
     #[command(flatten)]
     pub(super) bus: BusArgs,
     /// Robot mode: on a fault, hold the last pose or turn the torque off.

@@ -31,15 +31,40 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         ));
     }
     let world = super::load_world(cmd.world.as_deref())?;
+    if port.is_some() && cmd.plant {
+        return Err(Error::Usage(
+            "--plant is for the simulated robot; in robot mode the plant is the real one".into(),
+        ));
+    }
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let wall = Instant::now();
     let run_opts = engine::RunOptions {
         trace: false,
         profile: cmd.profile,
     };
-    let mut engine = engine::Engine::new_in(&program, &analysis.robot, &world, run_opts)?;
-    if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
-        engine.set_imu(imu);
+    let with_plant = cmd.plant || world.plant;
+    // With a plant, the controller's model is the paper's: on the flat floor.
+    let model_world = if with_plant {
+        crate::world::World::flat()
+    } else {
+        world.clone()
+    };
+    let mut engine = engine::Engine::new_in(&program, &analysis.robot, &model_world, run_opts)?;
+    let plant = if with_plant {
+        Some(attach_plant(
+            &mut engine,
+            &program,
+            &analysis.robot,
+            &world,
+            &cmd,
+        )?)
+    } else {
+        None
+    };
+    if plant.is_none() {
+        if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
+            engine.set_imu(imu);
+        }
     }
     let outputs = Outputs::attach(&mut engine, &cmd)?;
     let link = match &port {
@@ -68,7 +93,14 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     warn(&report, &analysis.sources);
     // The outputs first: a trace ends at a fault, and is kept.
     outputs.finish()?;
-    print(&results(&cmd, &report, fault.clone(), link.as_ref()))?;
+    let plant_walks = plant.as_ref().map(|p| p.borrow().walks());
+    print(&results(
+        &cmd,
+        &report,
+        fault.clone(),
+        link.as_ref(),
+        plant_walks.as_deref(),
+    ))?;
     if let Some(p) = &report.profile {
         let output = output_start.elapsed();
         crate::err!("{}", profile_text(p, report.sim_time, run_time, output));
@@ -80,7 +112,11 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     match fault {
         Some(f) => {
             crate::errln!("error: {f}");
-            let code = if link.is_some() || matches!(report.outcome, Outcome::Fault { .. }) {
+            // A simulated plant that fell is a walk that failed, as a fall.
+            let plant_fell = plant.as_ref().is_some_and(|p| p.borrow().fell().is_some());
+            let code = if plant_fell {
+                exit::SCRIPT
+            } else if link.is_some() || matches!(report.outcome, Outcome::Fault { .. }) {
                 exit::USAGE_IO_HARDWARE
             } else {
                 exit::SCRIPT
@@ -210,13 +246,23 @@ fn fault_message(
 }
 
 /// Table 2, or the JSON of `--json`.
-fn results(cmd: &RunCmd, report: &RunReport, fault: Option<String>, link: Option<&Link>) -> String {
+fn results(
+    cmd: &RunCmd,
+    report: &RunReport,
+    fault: Option<String>,
+    link: Option<&Link>,
+    plant: Option<&[crate::plant::PlantWalk]>,
+) -> String {
     if !cmd.json {
         // A program with no walk was warned of at check time: no empty table.
         if report.walks.is_empty() {
             return String::new();
         }
-        return report::table(&report.walks, false);
+        let mut s = report::table(&report.walks, false);
+        if let Some(p) = plant {
+            s.push_str(&plant_table(p));
+        }
+        return s;
     }
     let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));
     let j = RunJson {
@@ -225,8 +271,75 @@ fn results(cmd: &RunCmd, report: &RunReport, fault: Option<String>, link: Option
         fault,
         sim_time_s: report.sim_time,
         robot,
+        plant,
     };
     j.to_line() + "\n"
+}
+
+/// The plant's own measures, a row per walk, under the model's Table 2.
+fn plant_table(walks: &[crate::plant::PlantWalk]) -> String {
+    let mut s = String::from(
+        "plant                    mean mm   RMS mm   max mm  margin mm  distance  max tilt deg\n",
+    );
+    for w in walks {
+        let name = if w.fell {
+            format!("{} FELL", w.gait)
+        } else {
+            w.gait.clone()
+        };
+        s.push_str(&format!(
+            "{name:<22} {:>9.2} {:>8.2} {:>8.2} {:>10.1} {:>9.1} {:>13.2}\n",
+            w.mean_error_mm,
+            w.rms_error_mm,
+            w.max_error_mm,
+            w.min_stability_margin_mm,
+            w.distance_mm,
+            w.max_tilt_deg
+        ));
+    }
+    s
+}
+
+/// Puts `world` in a plant beside the engine's model: the targets go to it
+/// every period (step 11's hook), and with `--imu sim` its IMU is step 1's.
+fn attach_plant(
+    engine: &mut engine::Engine,
+    program: &lang::Program,
+    robot: &crate::robot::Robot,
+    world: &crate::world::World,
+    cmd: &RunCmd,
+) -> Result<crate::plant::SharedPlant, Error> {
+    use crate::hw::imu::ImuSpec;
+    let first = engine::first_settings(program);
+    let walks: Vec<_> = engine
+        .windows()
+        .iter()
+        .cloned()
+        .zip(program.walks())
+        .map(|(window, w)| (window, w.settings.heading, w.settings.settle))
+        .collect();
+    let plant = crate::plant::Plant::new(
+        robot,
+        &engine::sim_settings(program),
+        &world.with_seed(first.seed),
+        engine.control_period(),
+        &walks,
+    )?;
+    let plant = Rc::new(RefCell::new(plant));
+    let p = Rc::clone(&plant);
+    engine.set_hook(Box::new(move |targets| {
+        p.borrow_mut().period(targets).map(Some)
+    }));
+    match cmd.imu {
+        ImuSpec::None => {}
+        ImuSpec::Sim => engine.set_imu(Box::new(crate::plant::PlantImu::new(Rc::clone(&plant)))),
+        _ => {
+            return Err(Error::Usage(
+                "with --plant, --imu is `sim` (the plant's IMU) or `none`".into(),
+            ))
+        }
+    }
+    Ok(plant)
 }
 
 /// `--profile`: time per stage, the real-time factor, peak memory.

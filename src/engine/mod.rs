@@ -54,11 +54,12 @@ pub const FALL_HEIGHT_FRACTION: f64 = 0.5;
 pub const FALL_TILT_DEG: f64 = 45.0;
 
 /// The share of the difference between the IMU's roll/pitch and the
-/// model's that step 1 applies each period (an observer gain: a time
-/// constant of about three periods). Applying all of it turns the model
-/// rigidly by the IMU's noise every period, and the feet off the pivot jump
-/// into and out of the ground: with `--imu sim`, turn.gait's stability
-/// margin fell from 73 to −116 mm at 1.0, and stayed within 1.5 mm at 0.3.
+/// model trunk's (against the model's vertical) that step 1 applies to the
+/// model's vertical each period (an observer gain: a time constant of
+/// about three periods). Step 1 inclines the model's gravity, not its
+/// bodies: turning the whole model rigidly (as this engine first did)
+/// pushes the feet on one side through the floor, and on the 8° slope with
+/// a plant the model fell within 1.4 s (docs/WORLDS.md).
 pub const IMU_GAIN: f64 = 0.3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -112,6 +113,9 @@ struct State {
     hook: Option<Hook>,
     /// Step 1 with an IMU: its roll and pitch are applied to the model.
     imu: Option<Box<dyn Imu>>,
+    /// Step 1's estimate of the ground's inclination: the roll and pitch
+    /// (rad) of the model's vertical against its floor.
+    incline: [f64; 2],
     /// The world the model stands in (for the fall check's ground height).
     world: World,
 }
@@ -176,6 +180,7 @@ impl Engine {
             sink: None,
             hook: None,
             imu: None,
+            incline: [0.0; 2],
             world,
         };
         st.capture_pose(&plan);
@@ -320,10 +325,19 @@ impl State {
         if !(roll.is_finite() && pitch.is_finite()) {
             return Err(format!("the IMU reads roll {roll}, pitch {pitch}"));
         }
-        let [r, p, _] = self.model.trunk_attitude();
-        self.model
-            .tilt_to(r + IMU_GAIN * (roll - r), p + IMU_GAIN * (pitch - p));
+        let [r, p] = self.attitude_to_vertical();
+        self.incline[0] -= IMU_GAIN * (roll - r);
+        self.incline[1] -= IMU_GAIN * (pitch - p);
+        self.model.incline(self.incline[0], self.incline[1]);
         Ok(())
+    }
+
+    /// The model trunk's roll and pitch against its own vertical (against
+    /// its gravity, not its floor), rad: what an IMU on it would read.
+    fn attitude_to_vertical(&self) -> [f64; 2] {
+        let up = -self.model.gravity().normalize();
+        let r = self.model.trunk_rotation().transpose() * up;
+        [r.y.atan2(r.z), (-r.x).clamp(-1.0, 1.0).asin()]
     }
 
     /// Steps 2–9: from the model's state to the 18 joint targets.
@@ -355,18 +369,28 @@ impl State {
                 ws.contact_changes += changed.count() as u32;
             }
         }
-        // 3–4. CoG and its error against the support polygon.
+        // 3–4. CoG and its error against the support polygon; with the
+        // model's vertical inclined (step 1), the CoG projected onto the
+        // support along its gravity.
         let cog3 = self.model.cog();
-        let cog = Vector2::new(cog3.x, cog3.y);
         let mut feet = [Vector2::zeros(); LEGS];
         let mut n = 0;
+        let mut feet_z = 0.0;
         let positions = self.model.foot_positions();
         for (c, p) in self.contacts.iter().zip(&positions) {
             if *c {
                 feet[n] = Vector2::new(p.x, p.y);
+                feet_z += p.z;
                 n += 1;
             }
         }
+        let g = self.model.gravity();
+        let cog = if (g.x != 0.0 || g.y != 0.0) && n > 0 {
+            let drop = cog3.z - feet_z / n as f64;
+            Vector2::new(cog3.x, cog3.y) + Vector2::new(g.x, g.y) * (drop / -g.z)
+        } else {
+            Vector2::new(cog3.x, cog3.y)
+        };
         let error = Balance::error(cog, &feet[..n]);
         if let (Some(ws), Some(_)) = (self.walk.as_mut(), walk) {
             for (leg, p) in positions.iter().enumerate() {

@@ -27,6 +27,8 @@ pub struct ImuInput {
     pub velocity: Vector3<f64>,
     /// World frame, rad/s.
     pub angular_velocity: Vector3<f64>,
+    /// The gravity the trunk is in, world frame, m/s².
+    pub gravity: Vector3<f64>,
 }
 
 impl ImuInput {
@@ -35,6 +37,7 @@ impl ImuInput {
             rotation: model.trunk_rotation(),
             velocity: model.trunk_velocity(),
             angular_velocity: model.trunk_angular_velocity(),
+            gravity: model.gravity(),
         }
     }
 }
@@ -175,7 +178,7 @@ impl SimImu {
             .map_or(Vector3::zeros(), |v0| (v - v0) / dt);
         self.last_velocity = Some(v);
         let gyro = r.transpose() * trunk.angular_velocity;
-        let force = r.transpose() * (a + Vector3::new(0.0, 0.0, G));
+        let force = r.transpose() * (a - trunk.gravity);
         (gyro.into(), force.into())
     }
 }

@@ -51,6 +51,7 @@ impl Session {
             "show" => self.show(rest, out),
             "plot" | "trace" => self.write_output(name, rest, overwrite, out),
             "save" => self.save(rest, overwrite, out),
+            "world" => self.world(rest, out),
             other => {
                 let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
                 let hint = lang::diagnostic::did_you_mean(other, known.iter().copied())
@@ -91,6 +92,22 @@ impl Session {
                 Status::Failed
             }
         }
+    }
+
+    /// `:world [FILE|flat]`: which world runs walk in; a file is loaded and
+    /// checked now.
+    fn world(&mut self, rest: &str, out: &mut String) -> Status {
+        match rest {
+            "" => {}
+            "flat" => self.world = crate::world::World::flat(),
+            file => match crate::world::World::load(&self.dir.join(file)) {
+                Ok(w) => self.world = w,
+                Err(e) => return fail(out, e),
+            },
+        }
+        self.stepper = None;
+        let _ = writeln!(out, "ok: the world is {}", self.world.name);
+        Status::Ok
     }
 
     /// `:reload`

@@ -76,6 +76,11 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "FILE",
         "write the session as a gait file (`:save!` replaces FILE)",
     ),
+    (
+        ":world",
+        "[FILE.toml|flat]",
+        "walk in a world (docs/WORLDS.md), or the flat floor; alone: say which",
+    ),
     (":reset", "", "forget every definition, setting and run"),
     (":help", "[CMD]", "list the commands, or explain one"),
     (":quit", "", "leave (Ctrl-D does too)"),

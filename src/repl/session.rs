@@ -34,6 +34,8 @@ pub struct Session {
     pub(super) position: u64,
     /// Test hook: a run stops after this many periods, as at Ctrl-C.
     interrupt_after: Option<u64>,
+    /// The world runs walk in (`:world`), the flat floor by default.
+    pub(super) world: crate::world::World,
 }
 
 /// What executing one input did.
@@ -68,6 +70,7 @@ impl Session {
             names,
             position: 0,
             interrupt_after: None,
+            world: crate::world::World::flat(),
         };
         s.update_names();
         s
@@ -283,9 +286,10 @@ impl Session {
         let Some(program) = a.program else {
             return Status::Failed;
         };
-        let mut engine = match Engine::new(
+        let mut engine = match Engine::new_in(
             &program,
             &a.robot,
+            &self.world,
             RunOptions {
                 trace: true,
                 profile: false,

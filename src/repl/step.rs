@@ -15,6 +15,7 @@ use crate::run::Segment;
 pub struct Stepper {
     program: Program,
     robot: crate::robot::Robot,
+    world: crate::world::World,
     pub(super) engine: Engine,
     /// Periods at which a phase (or segment) began, in order.
     boundaries: Vec<u64>,
@@ -26,12 +27,17 @@ fn key_of(row: &TraceRow) -> (Segment, u16, u16) {
 }
 
 impl Stepper {
-    fn new(program: Program, robot: crate::robot::Robot) -> Result<Stepper, String> {
-        let engine =
-            Engine::new(&program, &robot, RunOptions::default()).map_err(|e| e.to_string())?;
+    fn new(
+        program: Program,
+        robot: crate::robot::Robot,
+        world: crate::world::World,
+    ) -> Result<Stepper, String> {
+        let engine = Engine::new_in(&program, &robot, &world, RunOptions::default())
+            .map_err(|e| e.to_string())?;
         Ok(Stepper {
             program,
             robot,
+            world,
             engine,
             boundaries: vec![0],
             key: (Segment::Startup, 0, 0),
@@ -74,7 +80,7 @@ impl Stepper {
         } else {
             start
         };
-        *self = Stepper::new(self.program.clone(), self.robot.clone())?;
+        *self = Stepper::new(self.program.clone(), self.robot.clone(), self.world.clone())?;
         self.advance_to(target + 1);
         Ok(())
     }
@@ -134,7 +140,7 @@ impl Session {
             return None;
         };
         let a = self.analyze(&self.last_walks.clone(), out)?;
-        match Stepper::new(program, a.robot) {
+        match Stepper::new(program, a.robot, self.world.clone()) {
             Ok(mut s) => {
                 s.advance_to(self.position);
                 Some(s)

@@ -337,3 +337,37 @@ fn the_readme_lists_every_command() {
     }
     assert!(section.contains("`:save! FILE`"));
 }
+
+/// `:world FILE` walks the next runs in that world (the same walk on an
+/// 8° slope is not the flat one), `:world flat` goes back to the floor,
+/// and a bad world file is an error that names the file and field, with
+/// the world unchanged.
+#[test]
+fn world_changes_where_the_walks_are_walked() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("slope.toml"),
+        "[ground]\nkind = \"slope\"\nangle_deg = 8.0\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("bad.toml"), "[ground]\nkind = \"ice\"\n").unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    let walk = |s: &mut Session| {
+        ok(s, "walk tri 1 cycle");
+        s.last_report.as_ref().unwrap().walks[0].clone()
+    };
+    let flat = walk(&mut s);
+    assert!(ok(&mut s, ":world slope.toml").contains("ok: the world is slope"));
+    let sloped = walk(&mut s);
+    assert_ne!(flat.mean_error_mm, sloped.mean_error_mm);
+    let (status, out) = exec(&mut s, ":world bad.toml");
+    assert_eq!(status, Status::Failed);
+    assert!(
+        out.contains("bad.toml") && out.contains("`ground.kind`"),
+        "{out}"
+    );
+    assert!(ok(&mut s, ":world").contains("the world is slope"));
+    ok(&mut s, ":world flat");
+    assert_eq!(walk(&mut s).mean_error_mm, flat.mean_error_mm);
+}

@@ -17,6 +17,9 @@ pub struct RunJson<'a> {
     /// Robot mode: the bus's traffic and the servos' readings.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robot: Option<serde_json::Value>,
+    /// With a plant: each walk as the plant lived it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant: Option<&'a [crate::plant::PlantWalk]>,
 }
 
 impl RunJson<'_> {
@@ -34,6 +37,7 @@ pub fn json(walks: &[WalkMetrics], fell: bool, fault: Option<String>, sim_time_s
         fault,
         sim_time_s,
         robot: None,
+        plant: None,
     }
     .to_line()
 }

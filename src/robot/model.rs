@@ -90,6 +90,8 @@ pub struct Model {
     contact: [bool; 6],
     trunk_contact: bool,
     energy: f64,
+    /// The world's gravity, m/s² (turned by step 1's inclination).
+    gravity: Vector3<f64>,
 }
 
 /// An AX-12's compliance in the model's units: the motor's torque limit is
@@ -351,6 +353,7 @@ impl Model {
             contact: [false; 6],
             trunk_contact: false,
             energy: 0.0,
+            gravity: Vector3::new(0.0, 0.0, -super::GRAVITY),
         })
     }
 
@@ -469,6 +472,29 @@ impl Model {
         self.energy += power * self.dt;
     }
 
+    /// Joint `j` of leg `leg`'s torque in the last step as a share of the
+    /// stall torque, signed like the joint (what an AX-12 reports as its
+    /// load).
+    pub fn joint_load(&self, leg: usize, j: usize) -> f64 {
+        let (vel, fmax) = self.goal[leg][j];
+        let w = self.sim.hinge_rate(self.joints[leg][j]);
+        (self.damping * (vel - w)).clamp(-fmax, fmax) / self.stall
+    }
+
+    /// Gravity in the model's world, m/s².
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// Step 1: the model's vertical turned by `roll` and `pitch` (rad), the
+    /// inclination of the ground it stands on: its gravity turns, its floor
+    /// and its bodies stay.
+    pub fn incline(&mut self, roll: f64, pitch: f64) {
+        let q = Rotation3::from_euler_angles(roll, pitch, 0.0);
+        self.gravity = q * Vector3::new(0.0, 0.0, -super::GRAVITY);
+        self.sim.set_gravity(arr(self.gravity));
+    }
+
     /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.
     pub fn energy(&self) -> f64 {
         self.energy
@@ -514,47 +540,6 @@ impl Model {
     /// Trunk linear velocity (centre of mass), world frame, m/s.
     pub fn trunk_velocity(&self) -> Vector3<f64> {
         Vector3::from(self.sim.body_linear_velocity(self.trunk))
-    }
-
-    /// Step 1 in robot mode: turns the whole model, rigidly, so that its
-    /// trunk has the measured `roll` and `pitch` (rad) and keeps its yaw.
-    /// The pivot is the mean of the feet on the ground (the trunk's centre
-    /// when none is), so the stance feet move as little as a rigid turn
-    /// allows; velocities turn with the bodies.
-    pub fn tilt_to(&mut self, roll: f64, pitch: f64) {
-        let yaw = self.trunk_attitude()[2];
-        let want = Rotation3::from_euler_angles(roll, pitch, yaw);
-        let turn = want.matrix() * self.trunk_rotation().transpose();
-        let feet = self.foot_positions();
-        let (mut sum, mut n) = (Vector3::zeros(), 0.0);
-        for (p, _) in feet.iter().zip(&self.contact).filter(|(_, &c)| c) {
-            sum += p;
-            n += 1.0;
-        }
-        let pivot = if n > 0.0 {
-            sum / n
-        } else {
-            self.trunk_position()
-        };
-        let segments = self.segments;
-        for b in std::iter::once(self.trunk).chain(segments.into_iter().flatten()) {
-            let p = Vector3::from(self.sim.body_position(b));
-            let r = self.sim.body_rotation(b);
-            let r = Matrix3::new(
-                r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
-            );
-            let v = Vector3::from(self.sim.body_linear_velocity(b));
-            let w = Vector3::from(self.sim.body_angular_velocity(b));
-            let r = turn * r;
-            let rows = [
-                [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
-                [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
-                [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
-            ];
-            self.sim
-                .set_body_pose(b, arr(pivot + turn * (p - pivot)), rows);
-            self.sim.set_body_velocity(b, arr(turn * v), arr(turn * w));
-        }
     }
 
     /// Angle between the trunk's up axis and the world's, rad.

@@ -1,4 +1,4 @@
-//! Step 1 with an IMU: its roll and pitch turn the model's trunk, a failed
+//! Step 1 with an IMU: its roll and pitch incline the model's vertical, a failed
 //! reading stops the run as a fault, and the simulated IMU walks the tripod
 //! like the model's own inclination does.
 
@@ -42,31 +42,33 @@ fn engine(file: &str, trace: bool) -> Engine {
     Engine::new(&program, &a.robot, opts).unwrap()
 }
 
+/// `incline` turns the model's gravity by a roll and a pitch, and nothing
+/// else: the bodies, the joints and the floor stay where they are.
 #[test]
-fn tilt_to_turns_the_whole_model_rigidly() {
+fn incline_turns_the_models_gravity_and_nothing_else() {
     let robot = Robot::default_hexapod();
     let mut m = Model::build(&robot, &SimSettings::default()).unwrap();
-    let joints = m.joint_angles();
-    let apart = m.max_joint_error();
-    let yaw = m.trunk_attitude()[2];
-    m.tilt_to(0.05, -0.03);
-    let [roll, pitch, yaw_after] = m.trunk_attitude();
-    // A rotation matrix round trip: exact but for rounding.
-    assert!((roll - 0.05).abs() < 1e-12 && (pitch + 0.03).abs() < 1e-12);
-    assert!((yaw_after - yaw).abs() < 1e-12);
-    // Rigid: no joint moved, none came apart.
-    for (a, b) in joints
-        .iter()
-        .flatten()
-        .zip(m.joint_angles().iter().flatten())
-    {
-        assert!((a - b).abs() < 1e-9, "{a} {b}");
-    }
-    assert!(m.max_joint_error() < apart + 1e-9);
+    let (joints, pose) = (m.joint_angles(), m.trunk_position());
+    m.incline(0.05, -0.03);
+    let g = m.gravity();
+    assert!((g.norm() - 9.81).abs() < 1e-12);
+    // up = Ry(pitch)·Rx(roll)·z = (sin p cos r, −sin r, cos p cos r).
+    let up = -g / g.norm();
+    assert!(((-up.y).asin() - 0.05).abs() < 1e-12, "{up:?}");
+    assert!((up.x.atan2(up.z) + 0.03).abs() < 1e-12, "{up:?}");
+    assert_eq!(m.joint_angles(), joints);
+    assert_eq!(m.trunk_position(), pose);
 }
 
+/// Each period, step 1 turns the model's vertical by the gain's share of
+/// the difference between the IMU's reading and the trunk's attitude
+/// against that vertical: from level, a reading of (3°, −2°) inclines the
+/// vertical by −0.3 × (3°, −2°) in one period, and after 60 periods the
+/// model trunk leans against its vertical by the reading within 0.1°
+/// (0.7^60 of the difference is left; the trunk's own sway on its floor
+/// is under 0.05°).
 #[test]
-fn each_period_turns_the_model_part_of_the_way_to_the_imu() {
+fn each_period_inclines_the_models_vertical_part_of_the_way_to_the_imu() {
     let mut e = engine("gaits/tripod.gait", false);
     let (roll, pitch) = (3f64.to_radians(), -2f64.to_radians());
     e.set_imu(Box::new(Fixed {
@@ -74,20 +76,35 @@ fn each_period_turns_the_model_part_of_the_way_to_the_imu() {
         fail_from: None,
         reads: 0,
     }));
-    let before = e.model().trunk_attitude();
+    let [r0, p0, _] = e.model().trunk_attitude();
     e.period();
-    let row = e.last().unwrap();
-    // The trace row is taken after step 1: the model's attitude plus the
-    // gain's share of the difference (the model is built level, so ~0.9°).
-    for (k, want) in [(3, roll), (4, pitch)] {
-        let expect = before[k - 3] + IMU_GAIN * (want - before[k - 3]);
-        assert!(
-            (row.trunk[k] - expect).abs() < 1e-9,
-            "axis {k}: {} vs {}",
-            row.trunk[k],
-            expect
-        );
+    let up = -e.model().gravity().normalize();
+    let (vr, vp) = ((-up.y).asin(), up.x.atan2(up.z));
+    assert!(
+        (vr - -IMU_GAIN * (roll - r0)).abs() < 1e-9,
+        "roll of the vertical {vr}"
+    );
+    assert!(
+        (vp - -IMU_GAIN * (pitch - p0)).abs() < 1e-9,
+        "pitch of the vertical {vp}"
+    );
+    for _ in 0..59 {
+        e.period();
     }
+    let g = e.model().gravity().normalize();
+    let rot = e.model().trunk_rotation();
+    let r = rot.transpose() * -g;
+    let (ar, ap) = (r.y.atan2(r.z), (-r.x).asin());
+    assert!(
+        (ar - roll).abs() < 0.1f64.to_radians(),
+        "{}",
+        ar.to_degrees()
+    );
+    assert!(
+        (ap - pitch).abs() < 0.1f64.to_radians(),
+        "{}",
+        ap.to_degrees()
+    );
 }
 
 #[test]

@@ -22,3 +22,4 @@ mod robustness;
 mod stand;
 mod sweep;
 mod walk;
+mod worlds;

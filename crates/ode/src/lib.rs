@@ -543,6 +543,12 @@ impl Sim {
         })
     }
 
+    /// The world's gravity, m/s², world frame.
+    pub fn set_gravity(&mut self, g: [f64; 3]) {
+        // SAFETY: live world; a plain setter.
+        unsafe { sys::dWorldSetGravity(self.world.id, g[0], g[1], g[2]) };
+    }
+
     // ---- bodies -----------------------------------------------------------
 
     /// Adds a body whose centre of mass is at `pos`, with orientation `rot`

@@ -1,0 +1,295 @@
+//! The plant: the robot as it is, a second ODE world with the world's
+//! terrain, payload and faults, beside the controller's own model on the
+//! flat floor (the paper's internal model). The controller sees of the
+//! plant only what a real robot gives: through the engine's step-11 hook it
+//! sends the joint targets and reads one servo a period (position and load),
+//! and through the [`Imu`] seam it reads the plant's roll and pitch, with
+//! the world's IMU bias and noise. It gets no foot contacts.
+//!
+//! The plant measures itself as the walk goes: its own CoG against its own
+//! support polygon (the truth that the model's Table 2 only estimates), its
+//! minimum margin, its distance, and whether it fell.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use nalgebra::Vector2;
+use serde::Serialize;
+
+use crate::control::{Balance, Debounce};
+use crate::engine::{FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
+use crate::hw::imu::{Imu, ImuInput, SimImu};
+use crate::robot::{JointAngles, Model, Robot, SimSettings, LEGS};
+use crate::run::{ServoReading, WalkWindow};
+use crate::world::World;
+
+/// One walk of the run as the plant lived it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlantWalk {
+    pub gait: String,
+    /// Mean, RMS and largest distance of the plant's CoG from its support
+    /// polygon's centroid over T, mm (Table 2's first columns, on the plant).
+    pub mean_error_mm: f64,
+    pub rms_error_mm: f64,
+    pub max_error_mm: f64,
+    /// The plant's smallest static stability margin over T, mm.
+    pub min_stability_margin_mm: f64,
+    /// The plant trunk's displacement along the walk's heading from the
+    /// walk's start to the end of its settle hold, mm (as the model's).
+    pub distance_mm: f64,
+    /// The plant's largest trunk tilt over T, degrees.
+    pub max_tilt_deg: f64,
+    pub fell: bool,
+}
+
+/// Where a walk is in the run, and its heading.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    start: f64,
+    end: f64,
+    /// The end of the settle hold after the walk.
+    settled: f64,
+    heading: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Sums {
+    n: u32,
+    sum: f64,
+    sum_sq: f64,
+    max: f64,
+    min_margin: f64,
+    max_tilt: f64,
+    start_xy: Option<Vector2<f64>>,
+    end_xy: Vector2<f64>,
+}
+
+/// The plant and what it has measured.
+pub struct Plant {
+    model: Model,
+    world: World,
+    steps: u32,
+    period: f64,
+    t: f64,
+    stance_height: f64,
+    debounce: Debounce,
+    windows: Vec<(String, Window)>,
+    sums: Vec<Sums>,
+    fell: Option<String>,
+    next_read: usize,
+    ids: Vec<u8>,
+}
+
+/// The plant, shared by its two seams (the hook and the IMU).
+pub type SharedPlant = Rc<RefCell<Plant>>;
+
+impl Plant {
+    /// The plant of `robot` in `world`, stepping `settings.dt` with
+    /// `period`-s control periods; `walks` are the run's walks (their
+    /// windows) with their headings (rad) and settle holds (s).
+    pub fn new(
+        robot: &Robot,
+        settings: &SimSettings,
+        world: &World,
+        period: f64,
+        walks: &[(WalkWindow, f64, f64)],
+    ) -> Result<Plant, crate::Error> {
+        let model = Model::build_in(robot, settings, world)?;
+        let windows: Vec<(String, Window)> = walks
+            .iter()
+            .map(|(w, heading, settle)| {
+                let end = w.start + w.cycle_time * f64::from(w.cycles);
+                (
+                    w.gait.clone(),
+                    Window {
+                        start: w.start,
+                        end,
+                        settled: end + settle,
+                        heading: *heading,
+                    },
+                )
+            })
+            .collect();
+        let sums = vec![
+            Sums {
+                min_margin: f64::INFINITY,
+                ..Sums::default()
+            };
+            windows.len()
+        ];
+        Ok(Plant {
+            model,
+            world: world.clone(),
+            steps: (period / settings.dt).round().max(1.0) as u32,
+            period,
+            t: 0.0,
+            stance_height: robot.stance.trunk_height_m,
+            debounce: Debounce::default(),
+            windows,
+            sums,
+            fell: None,
+            next_read: 0,
+            ids: (0..3 * LEGS)
+                .map(|k| {
+                    robot
+                        .servo
+                        .map
+                        .iter()
+                        .find(|s| usize::from(s.leg) == k / 3 + 1 && s.joint.index() == k % 3)
+                        .map_or(k as u8 + 1, |s| s.id)
+                })
+                .collect(),
+        })
+    }
+
+    /// One control period of the plant towards `targets`: its physics, its
+    /// measures, and one servo's reading (in turn). Fails once it has fallen.
+    pub fn period(&mut self, targets: &JointAngles) -> Result<ServoReading, String> {
+        if let Some(why) = &self.fell {
+            return Err(why.clone());
+        }
+        for _ in 0..self.steps {
+            self.model
+                .step(targets)
+                .map_err(|e| format!("the plant's physics failed: {e}"))?;
+            self.debounce.record(&self.model.feet_in_contact());
+        }
+        self.t += self.period;
+        self.measure();
+        if let Some(why) = &self.fell {
+            return Err(why.clone());
+        }
+        let k = self.next_read % (3 * LEGS);
+        self.next_read += 1;
+        let angles = self.model.joint_angles();
+        Ok(ServoReading {
+            id: self.ids[k],
+            angle: angles[k / 3][k % 3],
+            load: self.model.joint_load(k / 3, k % 3),
+            voltage: 12.0,
+            temperature: 40.0,
+        })
+    }
+
+    fn measure(&mut self) {
+        let contacts = self.debounce.take();
+        let cog3 = self.model.cog();
+        let cog = Vector2::new(cog3.x, cog3.y);
+        let positions = self.model.foot_positions();
+        let feet: Vec<Vector2<f64>> = positions
+            .iter()
+            .zip(contacts)
+            .filter(|(_, c)| *c)
+            .map(|(p, _)| Vector2::new(p.x, p.y))
+            .collect();
+        let p = self.model.trunk_position();
+        let tilt = self.model.tilt().to_degrees();
+        let above = p.z - self.world.height(p.x, p.y);
+        if above < FALL_HEIGHT_FRACTION * self.stance_height {
+            self.fell = Some(format!(
+                "the plant fell at t = {:.2} s: its trunk dropped to {:.1} mm above the ground",
+                self.t,
+                above * 1e3
+            ));
+        } else if tilt > FALL_TILT_DEG {
+            self.fell = Some(format!(
+                "the plant fell at t = {:.2} s: its trunk tilted {tilt:.0} deg",
+                self.t
+            ));
+        }
+        let t = self.t;
+        for ((_, w), s) in self.windows.iter().zip(&mut self.sums) {
+            if t <= w.start + 1e-9 || t > w.settled + 1e-9 {
+                continue;
+            }
+            let xy = Vector2::new(p.x, p.y);
+            s.start_xy.get_or_insert(xy);
+            s.end_xy = xy;
+            if t > w.end + 1e-9 {
+                continue;
+            }
+            s.max_tilt = s.max_tilt.max(tilt);
+            if let Some(e) = Balance::error(cog, &feet) {
+                s.n += 1;
+                s.sum += e.d_euc;
+                s.sum_sq += e.d_euc * e.d_euc;
+                s.max = s.max.max(e.d_euc);
+                s.min_margin = s.min_margin.min(e.margin);
+            }
+        }
+    }
+
+    /// The walks as the plant lived them, so far.
+    pub fn walks(&self) -> Vec<PlantWalk> {
+        self.windows
+            .iter()
+            .zip(&self.sums)
+            .filter(|(_, s)| s.start_xy.is_some())
+            .map(|((gait, w), s)| {
+                let n = f64::from(s.n.max(1));
+                let d = s.end_xy - s.start_xy.unwrap_or(s.end_xy);
+                PlantWalk {
+                    gait: gait.clone(),
+                    mean_error_mm: s.sum / n * 1e3,
+                    rms_error_mm: (s.sum_sq / n).sqrt() * 1e3,
+                    max_error_mm: s.max * 1e3,
+                    min_stability_margin_mm: if s.n > 0 { s.min_margin * 1e3 } else { 0.0 },
+                    distance_mm: (d.x * w.heading.cos() + d.y * w.heading.sin()) * 1e3,
+                    max_tilt_deg: s.max_tilt,
+                    fell: self.fell.is_some() && self.t <= w.end + 1e-9,
+                }
+            })
+            .collect()
+    }
+
+    /// Why the plant fell, if it did.
+    pub fn fell(&self) -> Option<&str> {
+        self.fell.as_deref()
+    }
+}
+
+/// The plant's IMU: a sensor fixed to its trunk (through the same filter as
+/// `--imu sim`), plus the world's bias and noise.
+pub struct PlantImu {
+    plant: SharedPlant,
+    sensor: SimImu,
+    bias: [f64; 2],
+    noise: f64,
+    state: u64,
+}
+
+impl PlantImu {
+    pub fn new(plant: SharedPlant) -> PlantImu {
+        let imu = plant.borrow().world.imu;
+        PlantImu {
+            plant,
+            sensor: SimImu::new(),
+            bias: imu.bias_deg.map(f64::to_radians),
+            noise: imu.noise_deg.to_radians(),
+            state: imu.seed,
+        }
+    }
+
+    /// A standard normal deviate (the sum of twelve uniforms, less six):
+    /// deterministic from the world's seed.
+    fn gaussian(&mut self) -> f64 {
+        let mut sum = 0.0;
+        for _ in 0..12 {
+            self.state = crate::world::splitmix(self.state);
+            sum += (self.state >> 11) as f64 / (1u64 << 53) as f64;
+        }
+        sum - 6.0
+    }
+}
+
+impl Imu for PlantImu {
+    fn read(&mut self, _model: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
+        let input = ImuInput::of(&self.plant.borrow().model);
+        let [roll, pitch] = self.sensor.read(&input, dt)?;
+        let (nr, np) = (self.gaussian(), self.gaussian());
+        Ok([
+            roll + self.bias[0] + self.noise * nr,
+            pitch + self.bias[1] + self.noise * np,
+        ])
+    }
+}

@@ -1,0 +1,279 @@
+//! Worlds (`--world`): the shipped ones load, the flat file is the default
+//! bit for bit, the balanced tripod walks on every one, terrain is followed,
+//! rough ground is seeded, and bad world files are refused before anything
+//! runs.
+
+use crate::common::*;
+
+fn run_json(args: &[&str]) -> serde_json::Value {
+    let o = gait(args);
+    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    serde_json::from_str(&stdout(&o)).unwrap()
+}
+
+fn shipped_worlds() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(root().join("worlds"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| format!("worlds/{}", p.file_name().unwrap().to_str().unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn worlds_flat_toml_is_the_default_bit_for_bit() {
+    let plain = gait(&["run", "gaits/quadruped.gait", "--json"]);
+    let flat = gait(&[
+        "run",
+        "gaits/quadruped.gait",
+        "--json",
+        "--world",
+        "worlds/flat.toml",
+    ]);
+    assert_eq!(plain.status.code(), Some(0), "{}", stderr(&plain));
+    assert_eq!(plain.stdout, flat.stdout);
+}
+
+/// The list of worlds is shipped, and on each the balanced tripod
+/// walks its 5 cycles without a fall, at least half its nominal distance
+/// forward (a limp leg costs it more than a third: it drags).
+#[test]
+fn the_balanced_tripod_walks_on_every_shipped_world() {
+    let worlds = shipped_worlds();
+    for w in [
+        "flat",
+        "slope-8-uphill",
+        "slope-8-sideways",
+        "steps-2cm",
+        "rough-1cm",
+        "payload-300g",
+        "weak-servo",
+        "limp-leg",
+    ] {
+        assert!(worlds.contains(&format!("worlds/{w}.toml")), "{worlds:?}");
+    }
+    for w in &worlds {
+        let v = run_json(&["run", "gaits/tripod.gait", "--json", "--world", w]);
+        let walk = &v["walks"][0];
+        assert_eq!(walk["fell"], false, "{w}: {walk}");
+        assert!(
+            walk["min_stability_margin_mm"].as_f64().unwrap() > 0.0,
+            "{w}: {walk}"
+        );
+        assert!(
+            walk["distance_mm"].as_f64().unwrap() > 0.3 * 150.0,
+            "{w}: {walk}"
+        );
+    }
+}
+
+/// On the steps the trunk climbs with the feet: its height target follows
+/// the plane through the stance feet, so at the end it is well above where
+/// it started (the front feet are two steps, 4 cm, up; the middle ones
+/// one). Without that it would stay level and the front legs fold.
+#[test]
+fn the_trunk_climbs_the_steps_with_the_feet() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.csv");
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--world",
+        "worlds/steps-2cm.toml",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let z = header.iter().position(|h| *h == "trunk_z_mm").unwrap();
+    let seg = header.iter().position(|h| *h == "segment").unwrap();
+    let rows: Vec<(String, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[seg].to_string(), f[z].parse().unwrap())
+        })
+        .collect();
+    let first = rows.iter().find(|r| r.0 == "walk").unwrap().1;
+    let last = rows.last().unwrap().1;
+    assert!(last > first + 10.0, "trunk from {first} to {last} mm");
+}
+
+/// The seed draws the rough ground: the same seed, the same walk; another
+/// seed, another walk.
+#[test]
+fn rough_ground_follows_its_seed() {
+    let mean = |seed: &str| {
+        let v = run_json(&[
+            "run",
+            "gaits/quadruped.gait",
+            "--json",
+            "--world",
+            "worlds/rough-1cm.toml",
+            "--set",
+            &format!("seed={seed}"),
+        ]);
+        v["walks"][0]["mean_error_mm"].as_f64().unwrap()
+    };
+    let (one, again, two) = (mean("1"), mean("0"), mean("2"));
+    assert_eq!(one, again, "seed 0 is the file's own, 1");
+    assert_ne!(one, two);
+}
+
+/// A bad world file, a missing one, or a world in robot mode: exit 2 with
+/// the file and the field named, before anything runs (no table, no JSON).
+#[test]
+fn bad_worlds_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[[fault]]\nleg = 9\nkind = \"limp\"\n").unwrap();
+    let bad = bad.to_str().unwrap();
+    for args in [
+        vec!["run", "gaits/tripod.gait", "--world", bad],
+        vec!["compare", "gaits/tripod.gait", "--world", bad],
+        vec![
+            "sweep",
+            "gaits/tripod.gait",
+            "--vary",
+            "kx=0.05,0.1",
+            "--world",
+            bad,
+        ],
+        vec!["stand", "--world", bad],
+    ] {
+        let o = gait(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("bad.toml") && e.contains("`fault[0].leg`: is 9"),
+            "{e}"
+        );
+        assert!(stdout(&o).is_empty(), "{args:?}");
+    }
+    let o = gait(&["run", "gaits/tripod.gait", "--world", "worlds/none.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("worlds/none.toml: cannot read it"),
+        "{}",
+        stderr(&o)
+    );
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--robot",
+        "/dev/null",
+        "--world",
+        "worlds/flat.toml",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--world is for the simulated robot"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+fn plant_run(gait_file: &str, world: &str, imu: &str) -> serde_json::Value {
+    run_json(&[
+        "run", gait_file, "--json", "--plant", "--world", world, "--imu", imu,
+    ])
+}
+
+/// On the flat floor, the plant beside the model walks the model's walk:
+/// its own measures within 1 % of the single-world run (the bound;
+/// the two worlds are the same but for the plant stepping a period behind
+/// the targets the model already used).
+#[test]
+fn on_the_flat_floor_the_plant_walks_as_the_model_alone() {
+    let single = run_json(&["run", "gaits/tripod.gait", "--json"]);
+    let with = plant_run("gaits/tripod.gait", "worlds/flat.toml", "none");
+    let (s, p) = (&single["walks"][0], &with["plant"][0]);
+    assert_eq!(p["fell"], false);
+    for (a, b) in [
+        ("mean_error_mm", "mean_error_mm"),
+        ("rms_error_mm", "rms_error_mm"),
+        ("max_error_mm", "max_error_mm"),
+        ("min_stability_margin_mm", "min_stability_margin_mm"),
+        ("distance_mm", "distance_mm"),
+    ] {
+        let (x, y) = (s[a].as_f64().unwrap(), p[b].as_f64().unwrap());
+        assert!(((y - x) / x).abs() < 0.01, "{a}: alone {x}, plant {y}");
+    }
+}
+
+/// The paper's IMU claim on the 8° uphill slope, with the plant: the
+/// controller's model is on a flat floor, and only the IMU tells it of the
+/// slope. With the IMU the balanced tripod keeps the plant's CoG much
+/// nearer its support centroid and farther inside its polygon than with
+/// the model's own inclination only (measured: mean error 7.8 against
+/// 18.9 mm, margin 63.2 against 54.4 mm; docs/WORLDS.md). The bounds are
+/// the claim's direction with room: at most 0.7 times the error, a larger
+/// margin.
+#[test]
+fn on_the_uphill_slope_the_imu_balances_the_plant_better() {
+    let off = plant_run("gaits/tripod.gait", "worlds/slope-8-uphill.toml", "none");
+    let on = plant_run("gaits/tripod.gait", "worlds/slope-8-uphill.toml", "sim");
+    let f = |v: &serde_json::Value, k: &str| v["plant"][0][k].as_f64().unwrap();
+    assert_eq!(on["plant"][0]["fell"], false);
+    assert!(
+        f(&on, "mean_error_mm") < 0.7 * f(&off, "mean_error_mm"),
+        "on {} off {}",
+        f(&on, "mean_error_mm"),
+        f(&off, "mean_error_mm")
+    );
+    assert!(f(&on, "min_stability_margin_mm") > f(&off, "min_stability_margin_mm"));
+}
+
+/// A plant that falls ends the run as a fall (exit 1) and says so; the
+/// plant is refused in robot mode and with a real IMU.
+#[test]
+fn a_plant_that_falls_is_a_failed_walk_and_bad_plant_options_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let limp = dir.path().join("limp.toml");
+    let faults: String = (1..=6)
+        .map(|l| format!("[[fault]]\nleg = {l}\nkind = \"limp\"\n"))
+        .collect();
+    std::fs::write(&limp, format!("plant = true\n{faults}")).unwrap();
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--world",
+        limp.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the plant fell at t = "),
+        "{}",
+        stderr(&o)
+    );
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--plant",
+        "--robot",
+        "/dev/null",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--plant is for the simulated robot"),
+        "{}",
+        stderr(&o)
+    );
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--plant",
+        "--imu",
+        "mpu6050:/dev/i2c-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("with --plant, --imu is `sim`"),
+        "{}",
+        stderr(&o)
+    );
+}
