@@ -671,6 +671,23 @@ mod tests {
     }
 
     #[test]
+    fn a_world_may_ask_for_a_plant_with_an_imu_of_its_own() {
+        let w = parse("plant = true\n[imu]\nbias_deg = [0.5, -1.0]\nnoise_deg = 0.2\nseed = 3\n")
+            .unwrap();
+        assert!(w.plant);
+        assert_eq!(
+            w.imu,
+            ImuError {
+                bias_deg: [0.5, -1.0],
+                noise_deg: 0.2,
+                seed: 3
+            }
+        );
+        assert!(!parse("").unwrap().plant);
+        assert!(problem_of("[imu]\nnoise_deg = 20.0\n").contains("field `imu.noise_deg`: is 20"));
+    }
+
+    #[test]
     fn bad_worlds_name_the_field_and_the_problem() {
         for (text, says) in [
             ("[ground]\nkind = \"ice\"\n", "field `ground.kind`: `ice` is not a kind of ground"),

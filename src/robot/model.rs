@@ -247,7 +247,20 @@ impl Model {
         };
         let mut sim = Sim::new(&cfg, settings.solver)?;
         let ground_geoms = add_ground(&mut sim, world)?;
-        let h = robot.stance.trunk_height_m + settings.drop_height + world.height(0.0, 0.0);
+        // Above the highest ground under a foot (on a slope, the uphill feet
+        // would otherwise be built inside it), so the robot drops onto its feet.
+        let under_feet = (1..=6u8)
+            .map(|n| {
+                let g = robot.leg_geometry(n);
+                let f = g.stance_foot(
+                    robot.stance.foot_reach_m,
+                    robot.stance.trunk_height_m,
+                    robot.foot.radius_m,
+                );
+                world.height(f.x, f.y)
+            })
+            .fold(world.height(0.0, 0.0), f64::max);
+        let h = robot.stance.trunk_height_m + settings.drop_height + under_feet;
         let trunk_pos = Vector3::new(0.0, 0.0, h);
         let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let t = &robot.trunk;

@@ -194,9 +194,9 @@ fn every_other_shipped_gait_walks_without_falling() {
 /// Debounced, a foot's contact changes once at its lift and once at its
 /// touchdown: for the paper's gaits, balanced and standard, exactly twice per
 /// swing (each leg swings once a cycle). Past the balance gains' stable range
-/// (kx = ky = 0.18 is stable, 0.20 chatters: docs/PHYSICS.md) the stance
-/// feet chatter, and the walk says so rather than passing its flickering
-/// margin off as balance; 0.25 is well past the edge.
+/// (the tripod is clean to kx = ky = 0.15, changes contact more often from
+/// 0.18, falls at 0.25: docs/PHYSICS.md) the stance feet chatter, and the
+/// walk says so rather than passing its flickering margin off as balance.
 #[test]
 fn feet_change_contact_twice_per_swing_unless_they_chatter() {
     for g in ["tripod", "quadruped", "pentapod"] {

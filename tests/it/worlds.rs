@@ -210,7 +210,7 @@ fn on_the_flat_floor_the_plant_walks_as_the_model_alone() {
 /// slope. With the IMU the balanced tripod keeps the plant's CoG much
 /// nearer its support centroid and farther inside its polygon than with
 /// the model's own inclination only (measured: mean error 7.8 against
-/// 18.9 mm, margin 63.2 against 54.4 mm; docs/WORLDS.md). The bounds are
+/// 18.9 mm, margin 63.4 against 54.3 mm; docs/WORLDS.md). The bounds are
 /// the claim's direction with room: at most 0.7 times the error, a larger
 /// margin.
 #[test]
