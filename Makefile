@@ -33,10 +33,10 @@ test: deps
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
 
-# The ODE wrapper's lifecycle tests under valgrind: no invalid access, no leak.
+# The ODE wrapper's lifecycle and terrain tests under valgrind: no invalid access, no leak.
 VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite --show-possibly-lost=no
 valgrind: deps
-	$(CARGO) --config "target.'cfg(all())'.runner='$(VALGRIND)'" test -p ode --test lifecycle -- --test-threads=1
+	$(CARGO) --config "target.'cfg(all())'.runner='$(VALGRIND)'" test -p ode --test lifecycle --test terrain -- --test-threads=1
 
 bench: deps
 	$(CARGO) bench --workspace

@@ -129,7 +129,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             &c.set,
             c.robot,
             SweepArgs {
-                world: c.world,
+                world: c.world.path,
                 shard: c.shard,
                 jobs: c.jobs,
                 sort: c.sort,
@@ -152,7 +152,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     write_baseline: c.write_baseline,
                     tolerance: c.tolerance,
                     json: c.json,
-                    world: c.world,
+                    world: c.world.path,
                 },
             )
         }

@@ -50,6 +50,29 @@ struct Window {
     /// The end of the settle hold after the walk.
     settled: f64,
     heading: f64,
+    push: Push,
+}
+
+/// A walk's push (its `push` settings), on the plant's trunk.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Push {
+    /// N; 0: none.
+    pub force: f64,
+    /// From the walk's start, s.
+    pub at: f64,
+    pub duration: f64,
+    /// Counter-clockwise from the trunk's heading, rad.
+    pub direction: f64,
+}
+
+/// One walk of the run, for the plant: where it is, its heading (rad), its
+/// settle hold (s) and its push.
+#[derive(Debug, Clone)]
+pub struct PlantWalkPlan {
+    pub window: WalkWindow,
+    pub heading: f64,
+    pub settle: f64,
+    pub push: Push,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -85,27 +108,28 @@ pub type SharedPlant = Rc<RefCell<Plant>>;
 
 impl Plant {
     /// The plant of `robot` in `world`, stepping `settings.dt` with
-    /// `period`-s control periods; `walks` are the run's walks (their
-    /// windows) with their headings (rad) and settle holds (s).
+    /// `period`-s control periods; `walks` are the run's walks.
     pub fn new(
         robot: &Robot,
         settings: &SimSettings,
         world: &World,
         period: f64,
-        walks: &[(WalkWindow, f64, f64)],
+        walks: &[PlantWalkPlan],
     ) -> Result<Plant, crate::Error> {
         let model = Model::build_in(robot, settings, world)?;
         let windows: Vec<(String, Window)> = walks
             .iter()
-            .map(|(w, heading, settle)| {
+            .map(|p| {
+                let w = &p.window;
                 let end = w.start + w.cycle_time * f64::from(w.cycles);
                 (
                     w.gait.clone(),
                     Window {
                         start: w.start,
                         end,
-                        settled: end + settle,
-                        heading: *heading,
+                        settled: end + p.settle,
+                        heading: p.heading,
+                        push: p.push,
                     },
                 )
             })
@@ -148,7 +172,11 @@ impl Plant {
         if let Some(why) = &self.fell {
             return Err(why.clone());
         }
+        let push = self.push_now();
         for _ in 0..self.steps {
+            if let Some(f) = push {
+                self.model.push_trunk(f);
+            }
             self.model
                 .step(targets)
                 .map_err(|e| format!("the plant's physics failed: {e}"))?;
@@ -168,6 +196,21 @@ impl Plant {
             load: self.model.joint_load(k / 3, k % 3),
             voltage: 12.0,
             temperature: 40.0,
+        })
+    }
+
+    /// The push on the trunk in the period starting now, if a walk's push
+    /// is on (as the engine times it: from the walk's start, in periods).
+    fn push_now(&self) -> Option<nalgebra::Vector3<f64>> {
+        let (_, w) = self
+            .windows
+            .iter()
+            .find(|(_, w)| self.t >= w.start - 1e-9 && self.t < w.end - 1e-9)?;
+        let (p, local) = (w.push, self.t - w.start);
+        let on = p.force > 0.0 && local >= p.at - 1e-9 && local < p.at + p.duration - 1e-9;
+        on.then(|| {
+            let dir = self.model.trunk_attitude()[2] + p.direction;
+            nalgebra::Vector3::new(dir.cos(), dir.sin(), 0.0) * p.force
         })
     }
 

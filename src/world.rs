@@ -137,15 +137,8 @@ pub struct WorldError {
 
 impl fmt::Display for WorldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "world file {}", self.file.display())?;
-        if let Some((line, col)) = self.location {
-            write!(f, ":{line}:{col}")?;
-        }
-        if self.field.is_empty() {
-            write!(f, ": {}", self.problem)
-        } else {
-            write!(f, ": field `{}`: {}", self.field, self.problem)
-        }
+        let at = (&*self.file, self.location, &*self.field, &*self.problem);
+        crate::robot::description::write_file_error(f, "world", at)
     }
 }
 

@@ -146,10 +146,8 @@ pub(super) struct RunCmd {
     /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
     #[arg(long, value_name = "FILE.toml|PORT")]
     pub(super) robot: Option<RobotArg>,
-    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
-    /// flat floor by default.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
     /// Put the world in a plant beside the model (as a world with `plant =
     /// true`): the controller's model stays on the flat floor and sees of the
     /// plant its servos and, with --imu sim, its IMU.
@@ -180,6 +178,15 @@ pub(super) struct RunCmd {
     /// output, the real-time factor and the peak memory.
     #[arg(long)]
     pub(super) profile: bool,
+}
+
+/// `--world`, for the commands that walk the simulated robot.
+#[derive(Debug, Args)]
+pub(super) struct WorldArg {
+    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
+    /// flat floor by default.
+    #[arg(long = "world", value_name = "FILE.toml")]
+    pub(super) path: Option<PathBuf>,
 }
 
 /// `gait compare`.
@@ -214,10 +221,8 @@ pub(super) struct CompareCmd {
     /// Robot description (TOML), instead of each file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
-    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
-    /// flat floor by default.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
 }
 
 /// `gait sweep`.
@@ -235,10 +240,8 @@ pub(super) struct SweepCmd {
     /// Robot description (TOML), instead of the file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
-    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
-    /// flat floor by default.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
     /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
     #[arg(long, value_name = "I/N", default_value = "0/1")]
     pub(super) shard: crate::sweep::Shard,
@@ -278,10 +281,8 @@ pub(super) struct ConvergeCmd {
     /// Robot description (TOML), instead of each file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
-    /// A world file (worlds/*.toml): the ground, a payload, plant faults; the
-    /// flat floor by default.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
     /// Print JSON lines instead of the table.
     #[arg(long)]
     pub(super) json: bool,

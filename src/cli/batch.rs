@@ -324,7 +324,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let reference_dt = c
         .reference_dt
         .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
-    super::load_world(c.world.as_deref())?;
+    super::load_world(c.world.path.as_deref())?;
     let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
     // Every file and cell is checked before any runs (a bad --set fails now).
     let mut jobs = Vec::new();
@@ -362,7 +362,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let parallel = c
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let common = compare::child_args(c.robot.as_deref(), c.world.as_deref());
+    let common = compare::child_args(c.robot.as_deref(), c.world.path.as_deref());
     let results = compare::run_jobs_timed(&exe, &jobs, &common, parallel);
     let mut rows = Vec::new();
     let mut failed = 0;

@@ -25,12 +25,12 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         robot: robot_file,
         overrides: cmd.set.clone(),
     };
-    if port.is_some() && cmd.world.is_some() {
+    if port.is_some() && cmd.world.path.is_some() {
         return Err(Error::Usage(
             "--world is for the simulated robot; in robot mode the world is the real one".into(),
         ));
     }
-    let world = super::load_world(cmd.world.as_deref())?;
+    let world = super::load_world(cmd.world.path.as_deref())?;
     if port.is_some() && cmd.plant {
         return Err(Error::Usage(
             "--plant is for the simulated robot; in robot mode the plant is the real one".into(),
@@ -316,7 +316,20 @@ fn attach_plant(
         .iter()
         .cloned()
         .zip(program.walks())
-        .map(|(window, w)| (window, w.settings.heading, w.settings.settle))
+        .map(|(window, w)| {
+            let s = &w.settings;
+            crate::plant::PlantWalkPlan {
+                window,
+                heading: s.heading,
+                settle: s.settle,
+                push: crate::plant::Push {
+                    force: s.push,
+                    at: s.push_at,
+                    duration: s.push_duration,
+                    direction: s.push_direction,
+                },
+            }
+        })
         .collect();
     let plant = crate::plant::Plant::new(
         robot,
@@ -326,6 +339,9 @@ fn attach_plant(
         &walks,
     )?;
     let plant = Rc::new(RefCell::new(plant));
+    // The walks' pushes push the plant; the model knows of them only what
+    // the IMU tells it.
+    engine.set_push_model(false);
     let p = Rc::clone(&plant);
     engine.set_hook(Box::new(move |targets| {
         p.borrow_mut().period(targets).map(Some)

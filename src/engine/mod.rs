@@ -116,6 +116,9 @@ struct State {
     /// Step 1's estimate of the ground's inclination: the roll and pitch
     /// (rad) of the model's vertical against its floor.
     incline: [f64; 2],
+    /// Whether the walks' pushes push the model (not with a plant: the
+    /// plant is pushed, and the model knows of it only what the IMU says).
+    push_model: bool,
     /// The world the model stands in (for the fall check's ground height).
     world: World,
 }
@@ -181,6 +184,7 @@ impl Engine {
             hook: None,
             imu: None,
             incline: [0.0; 2],
+            push_model: true,
             world,
         };
         st.capture_pose(&plan);
@@ -218,6 +222,12 @@ impl Engine {
     /// stops the run as a fault.
     pub fn set_imu(&mut self, imu: Box<dyn Imu>) {
         self.st.imu = Some(imu);
+    }
+
+    /// Whether the walks' pushes (`push` …) push the model: yes, unless a
+    /// plant takes them.
+    pub fn set_push_model(&mut self, on: bool) {
+        self.st.push_model = on;
     }
 
     /// Installs step 11 (robot mode).

@@ -18,7 +18,7 @@ impl State {
         } = tick;
         let step_of = |i: usize| plan.walks[i].step;
         for _ in 0..plan.steps_per_period {
-            if let Some(f) = push {
+            if let (Some(f), true) = (push, self.push_model) {
                 self.model.push_trunk(f);
             }
             let stepped = self.physics_step();

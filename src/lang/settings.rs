@@ -171,7 +171,7 @@ pub const SPECS: &[Spec] = &[
     Spec { name: "friction", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "1.0", about: "foot-ground friction coefficient (a world's `friction` replaces it)" },
     Spec { name: "settle", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "1.5 s", about: "all-feet-down hold after the walk, before the distance is measured" },
     Spec { name: "margin_warning", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "10 mm", about: "warn when a phase's static stability margin is below this" },
-    Spec { name: "push", kind: Quantity(Dim::Force), scope: Scope::Anywhere, default: "0 N", about: "external force on the trunk during the walk (0: none)" },
+    Spec { name: "push", kind: Quantity(Dim::Force), scope: Scope::Anywhere, default: "0 N", about: "external force on the trunk during the walk (0: none; with --plant, on the plant's)" },
     Spec { name: "push_at", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "0 s", about: "when the push starts, from the walk's start" },
     Spec { name: "push_duration", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "100 ms", about: "how long the push lasts" },
     Spec { name: "push_direction", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "direction of the push, counter-clockwise from +x" },

@@ -193,15 +193,26 @@ pub struct RobotError {
 
 impl fmt::Display for RobotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "robot file {}", self.file.display())?;
-        if let Some((line, col)) = self.location {
-            write!(f, ":{line}:{col}")?;
-        }
-        if self.field.is_empty() {
-            write!(f, ": {}", self.problem)
-        } else {
-            write!(f, ": field `{}`: {}", self.field, self.problem)
-        }
+        let at = (&*self.file, self.location, &*self.field, &*self.problem);
+        write_file_error(f, "robot", at)
+    }
+}
+
+/// `KIND file PATH[:LINE:COL]: [field `F`: ]PROBLEM`, for robot and world
+/// files alike.
+pub(crate) fn write_file_error(
+    f: &mut fmt::Formatter<'_>,
+    kind: &str,
+    (file, location, field, problem): (&Path, Option<(usize, usize)>, &str, &str),
+) -> fmt::Result {
+    write!(f, "{kind} file {}", file.display())?;
+    if let Some((line, col)) = location {
+        write!(f, ":{line}:{col}")?;
+    }
+    if field.is_empty() {
+        write!(f, ": {problem}")
+    } else {
+        write!(f, ": field `{field}`: {problem}")
     }
 }
 

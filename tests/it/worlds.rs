@@ -11,6 +11,14 @@ fn run_json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&stdout(&o)).unwrap()
 }
 
+/// Runs `args`, which must fail with `code` before anything runs, saying `says`.
+fn refused(args: &[&str], code: i32, says: &str) {
+    let o = gait(args);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
+    assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    assert!(stdout(&o).is_empty(), "{args:?}");
+}
+
 fn shipped_worlds() -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(root().join("worlds"))
         .unwrap()
@@ -145,35 +153,19 @@ fn bad_worlds_are_refused_before_anything_runs() {
         ],
         vec!["stand", "--world", bad],
     ] {
-        let o = gait(&args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        let e = stderr(&o);
-        assert!(
-            e.contains("bad.toml") && e.contains("`fault[0].leg`: is 9"),
-            "{e}"
-        );
-        assert!(stdout(&o).is_empty(), "{args:?}");
+        refused(&args, 2, "`fault[0].leg`: is 9");
+        refused(&args, 2, "bad.toml");
     }
-    let o = gait(&["run", "gaits/tripod.gait", "--world", "worlds/none.toml"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("worlds/none.toml: cannot read it"),
-        "{}",
-        stderr(&o)
+    refused(
+        &["run", "gaits/tripod.gait", "--world", "worlds/none.toml"],
+        2,
+        "worlds/none.toml: cannot read it",
     );
-    let o = gait(&[
-        "run",
-        "gaits/tripod.gait",
-        "--robot",
-        "/dev/null",
-        "--world",
-        "worlds/flat.toml",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("--world is for the simulated robot"),
-        "{}",
-        stderr(&o)
+    let robot_mode = ["run", "gaits/tripod.gait", "--robot", "/dev/null"];
+    refused(
+        &[&robot_mode[..], &["--world", "worlds/flat.toml"]].concat(),
+        2,
+        "--world is for the simulated robot",
     );
 }
 
@@ -250,30 +242,56 @@ fn a_plant_that_falls_is_a_failed_walk_and_bad_plant_options_are_refused() {
         "{}",
         stderr(&o)
     );
-    let o = gait(&[
-        "run",
-        "gaits/tripod.gait",
-        "--plant",
-        "--robot",
-        "/dev/null",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("--plant is for the simulated robot"),
-        "{}",
-        stderr(&o)
+    refused(
+        &[
+            "run",
+            "gaits/tripod.gait",
+            "--plant",
+            "--robot",
+            "/dev/null",
+        ],
+        2,
+        "--plant is for the simulated robot",
     );
-    let o = gait(&[
-        "run",
-        "gaits/tripod.gait",
-        "--plant",
-        "--imu",
-        "mpu6050:/dev/i2c-1",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
+    refused(
+        &[
+            "run",
+            "gaits/tripod.gait",
+            "--plant",
+            "--imu",
+            "mpu6050:/dev/i2c-1",
+        ],
+        2,
+        "with --plant, --imu is `sim`",
+    );
+}
+
+/// With a plant, a walk's push pushes the plant and not the model: without
+/// the IMU the model's own walk is the same bit for bit with the push or
+/// without it, while the plant leans further under it.
+#[test]
+fn with_a_plant_the_push_pushes_the_plant_not_the_model() {
+    let run = |push: &str| {
+        run_json(&[
+            "run",
+            "gaits/tripod.gait",
+            "--json",
+            "--plant",
+            "--set",
+            &format!("push={push}"),
+            "--set",
+            "push_at=5s",
+            "--set",
+            "push_duration=0.5s",
+        ])
+    };
+    let (calm, pushed) = (run("0N"), run("15N"));
+    assert_eq!(calm["walks"], pushed["walks"]);
+    let tilt = |v: &serde_json::Value| v["plant"][0]["max_tilt_deg"].as_f64().unwrap();
     assert!(
-        stderr(&o).contains("with --plant, --imu is `sim`"),
-        "{}",
-        stderr(&o)
+        tilt(&pushed) > tilt(&calm) + 0.05,
+        "{} vs {}",
+        tilt(&pushed),
+        tilt(&calm)
     );
 }
