@@ -114,6 +114,7 @@ pub const METRICS: &[Metric] = &[
     ("distance_mm", |w| w.distance_mm),
     ("min_stability_margin_mm", |w| w.min_stability_margin_mm),
     ("energy_j", |w| w.energy_j),
+    ("electrical_energy_j", |w| w.electrical_energy_j),
 ];
 
 /// One walk of one cell beside the same walk of the reference.
@@ -211,12 +212,12 @@ pub fn markdown(rows: &[Row]) -> String {
     }
     for (gait, file) in walks {
         out += &format!("\n`{gait}` ({file}); differences from the first row, the reference\n\n");
-        out += "| dt, iterations | mean mm | RMS mm | area mm·s | max mm | velocity mm/s | distance mm | margin mm | energy J | contact changes (swings×2) | wall s | RTF |\n";
-        out += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        out += "| dt, iterations | mean mm | RMS mm | area mm·s | max mm | velocity mm/s | distance mm | margin mm | energy J | electrical J | contact changes (swings×2) | wall s | RTF |\n";
+        out += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for r in rows.iter().filter(|r| r.gait == gait && r.file == file) {
             out += &format!("| {} ", r.cell.label());
             if r.fell {
-                out += "| fell | | | | | | | | ";
+                out += "| fell | | | | | | | | | ";
             } else {
                 for (v, d) in r.values.iter().zip(&r.diff_pct) {
                     out += &match d {

@@ -102,6 +102,13 @@ pub struct WalkMetrics {
     /// Σ∫|τ·ω| dt over the 18 joints during T, J.
     pub energy_j: f64,
     /// energy / (m g distance); 0 when the distance is not positive.
+    /// Positive mechanical work of the joints over T, J.
+    #[serde(default)]
+    pub positive_work_j: f64,
+    /// What the supply gave the servos over T, J: Σ∫max(I²R + τ·ω, 0) dt.
+    #[serde(default)]
+    pub electrical_energy_j: f64,
+    /// Electrical energy over m·g·distance.
     pub cost_of_transport: f64,
     /// Control periods in which some leg's target was out of reach (clamped).
     pub clamped_periods: u32,

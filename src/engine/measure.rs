@@ -11,7 +11,7 @@ use super::{State, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
 use crate::control::balance::BalanceError;
 use crate::lang::Span;
 use crate::metrics::{Accumulator, WalkMetrics};
-use crate::robot::{GRAVITY, LEGS};
+use crate::robot::{Work, GRAVITY, LEGS};
 use crate::run::{Outcome, Segment, TraceRow, MAX_KEPT_ROWS};
 
 /// Per-walk state that lives from the walk's start to the end of its settle.
@@ -23,8 +23,8 @@ pub(super) struct WalkState {
     pub start_pos: Vector3<f64>,
     pub heading_world: Vector2<f64>,
     pub yaw_turned: f64,
-    pub energy0: f64,
-    pub energy: f64,
+    pub work0: Work,
+    pub work: Work,
     pub clamped: u32,
     pub clamp_reported: bool,
     pub cycle: u32,
@@ -59,8 +59,8 @@ impl State {
             start_pos: self.model.trunk_position(),
             heading_world: Vector2::new(h.cos(), h.sin()),
             yaw_turned: 0.0,
-            energy0: self.model.energy(),
-            energy: self.model.energy(),
+            work0: self.model.work(),
+            work: self.model.work(),
             clamped: 0,
             clamp_reported: false,
             cycle: u32::MAX,
@@ -85,7 +85,7 @@ impl State {
                     }
                 }
                 if let Some(ws) = self.walk.as_mut() {
-                    ws.energy = self.model.energy();
+                    ws.work = self.model.work();
                 }
             }
             Segment::Settle => {
@@ -153,7 +153,7 @@ impl State {
         } else {
             f64::from(w.cycles)
         };
-        let energy = ws.energy - ws.energy0;
+        let work = ws.work - ws.work0;
         let weight = self.model.total_mass() * GRAVITY;
         self.report.walks.push(WalkMetrics {
             gait: w.gait.clone(),
@@ -169,9 +169,11 @@ impl State {
             max_error_mm: ws.acc.max_mm(),
             min_stability_margin_mm: ws.acc.min_margin_mm(),
             turn_deg: ws.yaw_turned.to_degrees(),
-            energy_j: energy,
+            energy_j: work.absolute,
+            positive_work_j: work.positive,
+            electrical_energy_j: work.electrical,
             cost_of_transport: if distance > 0.0 {
-                energy / (weight * distance)
+                work.electrical / (weight * distance)
             } else {
                 0.0
             },

@@ -51,7 +51,7 @@ impl State {
         // The energy of a walk is its joints' work over T: the settle hold
         // after it is not counted.
         if let (Some(ws), Segment::Walk) = (self.walk.as_mut(), stretch.segment) {
-            ws.energy = self.model.energy();
+            ws.work = self.model.work();
         }
         if let Some(reason) = self.fallen(plan) {
             let span = walk.and_then(|i| {

@@ -115,7 +115,23 @@ pub struct Servo {
     /// (a blocked joint, or a servo too weak for its load).
     #[serde(default = "default_following_error_deg")]
     pub max_following_error_deg: f64,
+    /// The current at stall, A, and the supply voltage, V: with the stall
+    /// torque they give the motor's torque constant and winding resistance
+    /// (the electrical energy estimate: docs/PHYSICS.md). Absent: an
+    /// AX-12's 1.5 A at 12 V.
+    #[serde(default = "default_stall_current")]
+    pub stall_current_a: f64,
+    #[serde(default = "default_supply_voltage")]
+    pub supply_voltage_v: f64,
     pub map: Vec<ServoMapEntry>,
+}
+
+fn default_stall_current() -> f64 {
+    1.5
+}
+
+fn default_supply_voltage() -> f64 {
+    12.0
 }
 
 /// Twice the span over which an AX-12 at its factory compliance (slope 32
@@ -155,6 +171,16 @@ impl Servo {
     /// falls from the stall torque at rest to zero at the no-load speed.
     pub fn back_emf_damping(&self) -> f64 {
         self.stall_torque_nm / (self.no_load_speed_rpm * std::f64::consts::TAU / 60.0)
+    }
+
+    /// The motor's torque constant at the output shaft, N·m/A (the gearing
+    /// included: stall torque over stall current), and its winding
+    /// resistance, Ω (supply voltage over stall current).
+    pub fn electrical(&self) -> (f64, f64) {
+        (
+            self.stall_torque_nm / self.stall_current_a,
+            self.supply_voltage_v / self.stall_current_a,
+        )
     }
 
     /// The moving speed register's value, if a moving speed is set.
@@ -601,6 +627,21 @@ mod tests {
         for s in &r.servo.map {
             assert_eq!(s.id, 3 * (s.leg - 1) + s.joint.index() as u8 + 1);
         }
+    }
+
+    /// The AX-12's 1.5 N·m and 1.5 A at 12 V: a torque constant of 1 N·m/A
+    /// at the output and an 8 Ω winding, so that at stall I²R is the 18 W
+    /// the supply gives (V·I).
+    #[test]
+    fn the_servos_electrical_constants_come_from_stall_torque_current_and_voltage() {
+        let s = Robot::default_hexapod().servo;
+        let (kt, r) = s.electrical();
+        assert!(
+            (kt - 1.0).abs() < 1e-12 && (r - 8.0).abs() < 1e-12,
+            "{kt} {r}"
+        );
+        let stall = s.stall_torque_nm / kt;
+        assert!((stall * stall * r - s.supply_voltage_v * s.stall_current_a).abs() < 1e-12);
     }
 
     #[test]

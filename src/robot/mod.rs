@@ -5,7 +5,7 @@ pub mod model;
 
 pub use description::{JointKind, Robot, RobotError};
 pub use kinematics::{LegGeometry, Reach, Unreachable};
-pub use model::{Model, SimSettings};
+pub use model::{Model, SimSettings, Work};
 
 /// The legs of a hexapod, numbered 1–6 clockwise from the front right.
 pub const LEGS: usize = 6;

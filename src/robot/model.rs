@@ -90,6 +90,9 @@ pub struct Model {
     contact: [bool; 6],
     trunk_contact: bool,
     energy: f64,
+    work: Work,
+    /// The servos' torque constant (N·m/A) and winding resistance (Ω).
+    electrical: (f64, f64),
     /// The world's gravity, m/s² (turned by step 1's inclination).
     gravity: Vector3<f64>,
 }
@@ -218,6 +221,26 @@ fn add_ground(sim: &mut Sim, world: &World) -> Result<usize, OdeError> {
         }
     }
     Ok(sim.geom_count())
+}
+
+/// The servos' work so far, J: mechanical Σ∫|τ·ω| (absolute) and
+/// Σ∫max(τ·ω, 0) (positive), and electrical Σ∫max(I²R + τ·ω, 0).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Work {
+    pub absolute: f64,
+    pub positive: f64,
+    pub electrical: f64,
+}
+
+impl std::ops::Sub for Work {
+    type Output = Work;
+    fn sub(self, o: Work) -> Work {
+        Work {
+            absolute: self.absolute - o.absolute,
+            positive: self.positive - o.positive,
+            electrical: self.electrical - o.electrical,
+        }
+    }
 }
 
 fn arr(v: Vector3<f64>) -> [f64; 3] {
@@ -366,6 +389,8 @@ impl Model {
             contact: [false; 6],
             trunk_contact: false,
             energy: 0.0,
+            work: Work::default(),
+            electrical: robot.servo.electrical(),
             gravity: Vector3::new(0.0, 0.0, -super::GRAVITY),
         })
     }
@@ -471,18 +496,35 @@ impl Model {
     /// ended the step with. (ODE's joint feedback is not the motor's torque:
     /// its torque on a link also holds the moment of the hinge's anchor
     /// force about the link's centre of mass.)
+    ///
+    /// Beside it, in [`Model::work`]: the positive work Σ max(τ·ω, 0), and
+    /// the electrical energy Σ max(I²R + τ·ω, 0) with I = |τ| / kt, what
+    /// the supply gives the motors (no regeneration).
     pub fn sample_power(&mut self) {
-        let mut power = 0.0;
+        let (kt, r) = self.electrical;
+        let (mut power, mut positive, mut electrical) = (0.0, 0.0, 0.0);
         for leg in 0..6 {
             for j in 0..3 {
                 let joint = self.joints[leg][j];
                 let (vel, fmax) = self.goal[leg][j];
                 let w = self.sim.hinge_rate(joint);
                 let torque = (self.damping * (vel - w)).clamp(-fmax, fmax);
-                power += (torque * w).abs();
+                let p = torque * w;
+                power += p.abs();
+                positive += p.max(0.0);
+                let current = torque / kt;
+                electrical += (current * current * r + p).max(0.0);
             }
         }
         self.energy += power * self.dt;
+        self.work.absolute = self.energy;
+        self.work.positive += positive * self.dt;
+        self.work.electrical += electrical * self.dt;
+    }
+
+    /// The joints' work so far, three ways.
+    pub fn work(&self) -> Work {
+        self.work
     }
 
     /// Joint `j` of leg `leg`'s torque in the last step as a share of the

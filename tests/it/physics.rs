@@ -78,12 +78,12 @@ fn the_default_step_is_converged_against_half_of_it() {
         let d = rows[1]["diff_pct"][i].as_f64().unwrap().abs();
         let bound = match *name {
             "velocity_mm_s" | "distance_mm" => 1.0,
-            "energy_j" => 3.0,
+            "energy_j" | "electrical_energy_j" => 3.0,
             _ => 2.0,
         };
         assert!(d <= bound, "{name} differs by {d:.2} % (bound {bound} %)");
     }
-    assert!(names.contains(&"mean_error_mm") && names.contains(&"energy_j"));
+    assert!(names.contains(&"mean_error_mm") && names.contains(&"electrical_energy_j"));
 }
 
 /// A bad grid is refused before anything runs: a bad option with exit 2, a
