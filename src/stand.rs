@@ -97,7 +97,7 @@ pub fn stand_in(
             settled,
             min,
             max,
-            end: mm(model.trunk_position().z),
+            end: height(&model),
         },
         feet_in_contact: model.feet_in_contact().iter().filter(|&&c| c).count(),
         max_tilt_deg: tilt,

@@ -171,6 +171,7 @@ struct ImuFile {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct GroundFile {
+    #[serde(default = "flat_kind")]
     kind: String,
     friction: Option<f64>,
     angle_deg: Option<f64>,
@@ -200,6 +201,10 @@ struct FaultFile {
     torque_share: Option<f64>,
     kp_share: Option<f64>,
     backlash_deg: Option<f64>,
+}
+
+fn flat_kind() -> String {
+    "flat".into()
 }
 
 type Problem = (String, String);
@@ -287,7 +292,16 @@ impl GroundFile {
                         1.0,
                         " m",
                     )?,
-                    seed: self.seed.unwrap_or(1),
+                    seed: match self.seed {
+                        None => 1,
+                        Some(0) => {
+                            return Err(problem(
+                                "ground.seed",
+                                "is 0; seeds start at 1 (`--set seed=0` keeps the file's)",
+                            ))
+                        }
+                        Some(n) => n,
+                    },
                 },
                 &["amplitude_m", "wavelength_m", "seed"],
             ),

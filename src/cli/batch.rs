@@ -47,7 +47,7 @@ pub(super) fn sweep(
         o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         o
     };
-    super::load_world(world.as_deref())?;
+    super::load_batch_world(world.as_deref(), "sweep")?;
     check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
     let exe = std::env::current_exe().map_err(|error| Error::Io {
         path: PathBuf::from("<gait binary>"),
@@ -199,7 +199,7 @@ pub(super) fn compare(
             args.tolerance
         )));
     }
-    super::load_world(args.world.as_deref())?;
+    super::load_batch_world(args.world.as_deref(), "compare")?;
     let baseline = args
         .baseline
         .as_deref()
@@ -324,7 +324,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let reference_dt = c
         .reference_dt
         .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
-    super::load_world(c.world.path.as_deref())?;
+    super::load_batch_world(c.world.path.as_deref(), "converge")?;
     let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
     // Every file and cell is checked before any runs (a bad --set fails now).
     let mut jobs = Vec::new();
@@ -374,6 +374,15 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
         };
         for (cell, run) in cells.iter().zip(runs) {
             match &run.result {
+                Ok((walks, fault)) if walks.is_empty() => {
+                    failed += 1;
+                    errln!(
+                        "error: {} at {} walked nothing: {}",
+                        file.display(),
+                        cell.label(),
+                        fault.as_deref().unwrap_or("no walk in the program")
+                    );
+                }
                 Ok((walks, _)) => rows.extend(converge::rows(
                     *cell,
                     walks,

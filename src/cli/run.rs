@@ -37,6 +37,13 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         ));
     }
     let (analysis, program) = compile(&cmd.file, &opts)?;
+    let seed = engine::first_settings(&program).seed;
+    if seed != 0 && !matches!(world.ground, crate::world::Ground::Rough { .. }) {
+        crate::errln!(
+            "warning: `seed {seed}` does nothing: the world `{}` has no rough ground",
+            world.name
+        );
+    }
     let wall = Instant::now();
     let run_opts = engine::RunOptions {
         trace: false,

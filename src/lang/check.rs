@@ -215,13 +215,22 @@ impl<'a> Checker<'a> {
             // Errors in overrides are reported once, by the caller that parsed them.
             let _ = s.apply(o, true);
         }
-        // Report a dt / control_period mismatch where one of them is written.
-        let written = items
+        // Report a dt / control_period mismatch where one of them is written:
+        // in an override (once), or in these items.
+        let is_timing = |i: &&ast::Setting| matches!(i.name.node.as_str(), "dt" | "control_period");
+        let written = overrides
             .iter()
-            .find(|i| matches!(i.name.node.as_str(), "dt" | "control_period"));
+            .find(is_timing)
+            .or_else(|| items.iter().copied().find(is_timing));
         if let Some(item) = written {
             if let Err(d) = s.check_consistency(item.span) {
-                self.error(d);
+                if !self
+                    .diags
+                    .iter()
+                    .any(|e| e.span == d.span && e.message == d.message)
+                {
+                    self.error(d);
+                }
             }
         }
         s

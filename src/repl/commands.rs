@@ -99,9 +99,24 @@ impl Session {
     fn world(&mut self, rest: &str, out: &mut String) -> Status {
         match rest {
             "" => {}
-            "flat" => self.world = crate::world::World::flat(),
+            "flat" => {
+                self.world = crate::world::World::flat();
+                self.world_file = None;
+            }
             file => match crate::world::World::load(&self.dir.join(file)) {
-                Ok(w) => self.world = w,
+                Ok(w) if w.plant => {
+                    return fail(
+                        out,
+                        format!(
+                            "`{file}` asks for a plant (`plant = true`): the REPL walks one \
+                             world; run it with `gait run --world {file}`"
+                        ),
+                    )
+                }
+                Ok(w) => {
+                    self.world = w;
+                    self.world_file = Some(file.to_string());
+                }
                 Err(e) => return fail(out, e),
             },
         }
@@ -223,7 +238,15 @@ impl Session {
         let written = write_atomic(&self.dir.join(rest), overwrite, |w| {
             w.write_all(text.as_bytes())
         });
-        wrote(out, "save", rest, written, "ok: saved")
+        let status = wrote(out, "save", rest, written, "ok: saved");
+        if let (Status::Ok, Some(world)) = (&status, &self.world_file) {
+            let _ = writeln!(
+                out,
+                "note: a gait file holds no world: `gait run {rest} --world {world}` walks \
+                 it as this session did"
+            );
+        }
+        status
     }
 }
 

@@ -36,6 +36,8 @@ pub struct Session {
     interrupt_after: Option<u64>,
     /// The world runs walk in (`:world`), the flat floor by default.
     pub(super) world: crate::world::World,
+    /// The file `:world` loaded it from (`None`: the flat floor).
+    pub(super) world_file: Option<String>,
 }
 
 /// What executing one input did.
@@ -71,6 +73,7 @@ impl Session {
             position: 0,
             interrupt_after: None,
             world: crate::world::World::flat(),
+            world_file: None,
         };
         s.update_names();
         s

@@ -368,6 +368,11 @@ fn world_changes_where_the_walks_are_walked() {
         "{out}"
     );
     assert!(ok(&mut s, ":world").contains("the world is slope"));
+    assert!(ok(&mut s, ":save s.gait").contains("--world slope.toml"));
+    std::fs::write(dir.path().join("p.toml"), "plant = true\n").unwrap();
+    let (status, out) = exec(&mut s, ":world p.toml");
+    assert_eq!(status, Status::Failed);
+    assert!(out.contains("asks for a plant"), "{out}");
     ok(&mut s, ":world flat");
     assert_eq!(walk(&mut s).mean_error_mm, flat.mean_error_mm);
 }

@@ -138,3 +138,26 @@ fn the_solver_setting_takes_exact_or_quick() {
     assert_eq!(quick["walks"][0]["fell"], false);
     assert_ne!(mean(&exact), mean(&quick));
 }
+
+/// A `--set dt` that does not divide the control period is refused as one
+/// written in the file is (it let 3 ms through, and the energy came out
+/// 10 % low), once, at the `--set`.
+#[test]
+fn a_set_dt_that_does_not_divide_the_control_period_is_an_error() {
+    for args in [
+        vec!["run", "gaits/tripod.gait", "--set", "dt=3ms"],
+        vec!["check", "gaits/tripod.gait", "--set", "dt=1000ms"],
+        vec!["converge", "gaits/tripod.gait", "--dt", "3"],
+    ] {
+        let o = gait(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(
+            e.matches("must be a whole number of `dt` steps").count(),
+            1,
+            "{e}"
+        );
+        assert!(e.contains("--set"), "{e}");
+        assert!(stdout(&o).is_empty(), "{args:?}");
+    }
+}

@@ -295,3 +295,32 @@ fn with_a_plant_the_push_pushes_the_plant_not_the_model() {
         tilt(&calm)
     );
 }
+
+/// A world that asks for a plant is refused by the batch commands, which
+/// report only the model's walks: walked as one world, or on the model's
+/// flat floor, its numbers would be passed off as the world's.
+#[test]
+fn batch_commands_refuse_a_world_that_asks_for_a_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = dir.path().join("p.toml");
+    std::fs::write(
+        &w,
+        "plant = true\n[ground]\nkind = \"slope\"\nangle_deg = 8.0\n",
+    )
+    .unwrap();
+    let w = w.to_str().unwrap();
+    for cmd in [
+        vec!["compare", "gaits/tripod.gait", "--world", w],
+        vec![
+            "sweep",
+            "gaits/tripod.gait",
+            "--vary",
+            "kx=0.05",
+            "--world",
+            w,
+        ],
+        vec!["converge", "gaits/tripod.gait", "--dt", "5", "--world", w],
+    ] {
+        refused(&cmd, 2, "asks for a plant");
+    }
+}
