@@ -15,7 +15,7 @@ use super::robot::BusArgs;
     version,
     about = "A gait scripting interpreter for six-legged robots, balanced by an ODE model",
     after_help = "Exit codes: 0 success; 1 the gait program has errors or the walk failed; \
-                  2 usage, I/O, robot file or hardware error."
+                  2 usage, I/O, robot or world file, or hardware error."
 )]
 pub struct Cli {
     #[command(subcommand)]
