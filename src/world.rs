@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::robot::description::{from_toml, read_toml_text, TomlProblem};
+use crate::robot::description::{from_toml, locate, read_toml_text, TomlProblem};
 use crate::robot::LEGS;
 
 /// The ground's shape. Heights are world z, m; the robot starts at the
@@ -444,7 +444,8 @@ impl World {
             problem,
         };
         let file: WorldFile = from_toml(text).map_err(err)?;
-        World::validate(file, path).map_err(|(field, problem)| err((None, field, problem)))
+        World::validate(file, path)
+            .map_err(|(field, problem)| err((locate(text, &field), field, problem)))
     }
 
     fn validate(file: WorldFile, path: &Path) -> Result<World, Problem> {
@@ -702,7 +703,9 @@ mod tests {
             ("[ground]\nkind = \"slope\"\nangle_deg = 45.0\n", "is 45; it must be from -30 to 30 deg"),
             ("[ground]\nkind = \"flat\"\nangle_deg = 5.0\n", "field `ground.angle_deg`: is not a field of `flat` ground"),
             ("[ground]\nkind = \"steps\"\nheight_m = 0.02\ndepth_m = 0.1\nstart_m = 0.0\ncount = 0\n", "field `ground.count`: is 0"),
-            ("[[fault]]\nleg = 7\nkind = \"limp\"\n", "field `fault[0].leg`: is 7; legs are numbered 1 to 6"),
+            ("[[fault]]\nleg = 7\nkind = \"limp\"\n", "w.toml:2:1: field `fault[0].leg`: is 7; legs are numbered 1 to 6"),
+            ("[[fault]]\nleg = 1\nkind = \"limp\"\n[[fault]]\n  leg = 8\nkind = \"limp\"\n", "w.toml:5:3: field `fault[1].leg`: is 8"),
+            ("name = \"x\"\n\n[ground]\nkind = \"slope\"\nangle_deg = 45.0\n", "w.toml:5:1: field `ground.angle_deg`: is 45"),
             ("[[fault]]\nleg = 1\nkind = \"weak\"\n", "field `fault[0].torque_share`: is missing"),
             ("[[fault]]\nleg = 1\nkind = \"limp\"\ntorque_share = 0.5\n", "is not a field of a `limp` fault"),
             ("[[fault]]\nleg = 1\njoint = \"knee\"\nkind = \"limp\"\n", "`knee` is not a joint"),

@@ -277,7 +277,7 @@ impl Robot {
         let robot: Robot = from_toml(text).map_err(err)?;
         robot
             .validate()
-            .map_err(|(field, problem)| err((None, field, problem)))?;
+            .map_err(|(field, problem)| err((locate(text, &field), field, problem)))?;
         Ok(robot)
     }
 
@@ -581,6 +581,67 @@ pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T,
             problem,
         )
     })
+}
+
+/// Where the dotted `field` (`fault[1].leg`, `ground.angle_deg`,
+/// `legs[3]`) is written in TOML `text`, `line:col` of its key or of the
+/// header that opens it, when it is a key of a `[table]` or `[[array]]`
+/// (or of the top level); `None` for what this cannot find (inline tables
+/// and arrays, fields left out).
+pub(crate) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
+    let mut segs: Vec<(&str, Option<usize>)> = Vec::new();
+    for part in field.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse().ok()),
+            None => (part, None),
+        };
+        segs.push((name, index));
+    }
+    let ((last, last_index), parents) = segs.split_last()?;
+    let parent: Vec<&str> = parents.iter().map(|(n, _)| *n).collect();
+    let parent = parent.join(".");
+    let parent_index = parents.last().and_then(|(_, i)| *i);
+    // A field that is itself an array of tables' entry: find its header.
+    let (want_header, want_index, key) = match last_index {
+        Some(i) if parents.is_empty() || !text.contains(&format!("{last} =")) => {
+            let mut h = parent.clone();
+            if !h.is_empty() {
+                h.push('.');
+            }
+            h.push_str(last);
+            (h, Some(*i), None)
+        }
+        _ => (parent, parent_index, Some(*last)),
+    };
+    let mut inside = want_header.is_empty();
+    let mut seen: std::collections::HashMap<String, usize> = Default::default();
+    for (n, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        let col = line.len() - t.len() + 1;
+        if let Some(rest) = t.strip_prefix("[[") {
+            let name = rest.split("]]").next().unwrap_or("").trim().to_string();
+            let k = seen.entry(name.clone()).or_insert(0);
+            let here = *k;
+            *k += 1;
+            inside = name == want_header && want_index.is_none_or(|i| i == here);
+            if inside && key.is_none() {
+                return Some((n + 1, col));
+            }
+        } else if let Some(rest) = t.strip_prefix('[') {
+            let name = rest.split(']').next().unwrap_or("").trim();
+            inside = name == want_header && want_index.is_none();
+            if inside && key.is_none() {
+                return Some((n + 1, col));
+            }
+        } else if inside {
+            if let (Some(key), Some((k, _))) = (key, t.split_once('=')) {
+                if k.trim() == key {
+                    return Some((n + 1, col));
+                }
+            }
+        }
+    }
+    None
 }
 
 pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {

@@ -54,7 +54,7 @@ fn wrong_type() {
 fn negative_mass() {
     assert_eq!(
         refused("negative-mass.toml"),
-        "error: robot file tests/robots/negative-mass.toml: field `trunk.mass_kg`: \
+        "error: robot file tests/robots/negative-mass.toml:15:1: field `trunk.mass_kg`: \
          must be positive, got -1 kg\n"
     );
 }
@@ -72,7 +72,7 @@ fn duplicate_servo_id() {
 fn leg_that_cannot_reach_the_ground() {
     assert_eq!(
         refused("cannot-reach-ground.toml"),
-        "error: robot file tests/robots/cannot-reach-ground.toml: field `legs[0]`: leg 1 \
+        "error: robot file tests/robots/cannot-reach-ground.toml:48:1: field `legs[0]`: leg 1 \
          (front-right) cannot reach the ground in the stance (stance.trunk_height_m 0.5 m, \
          stance.foot_reach_m 0.12 m): the foot is 495.0 mm from the femur joint, the leg \
          reaches 200.0 mm\n"
@@ -102,7 +102,7 @@ fn missing_file() {
 fn moving_speed_beyond_the_register() {
     assert_eq!(
         refused("moving-speed-too-fast.toml"),
-        "error: robot file tests/robots/moving-speed-too-fast.toml: field `servo.moving_speed_rpm`: \
+        "error: robot file tests/robots/moving-speed-too-fast.toml:94:1: field `servo.moving_speed_rpm`: \
          must be from 0.111 to 113.6 rpm (the AX-12's moving speed register), got 200\n"
     );
 }
@@ -111,7 +111,7 @@ fn moving_speed_beyond_the_register() {
 fn no_following_error_allowed_at_all() {
     assert_eq!(
         refused("following-error-zero.toml"),
-        "error: robot file tests/robots/following-error-zero.toml: field `servo.max_following_error_deg`: \
+        "error: robot file tests/robots/following-error-zero.toml:94:1: field `servo.max_following_error_deg`: \
          must be above 0 and at most servo.range_deg (300 deg), got 0\n"
     );
 }
