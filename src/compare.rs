@@ -21,6 +21,8 @@ pub struct FileRun {
     /// The walks, and why the run stopped early if it did; or why it could
     /// not run at all (the child's stderr).
     pub result: RunResult,
+    /// Simulated time of the run, s.
+    pub sim_time_s: f64,
 }
 
 /// What `gait run --json` prints.
@@ -60,12 +62,13 @@ pub fn run_all(
             overrides: opts.overrides.clone(),
         })
         .collect();
-    run_jobs(exe, &list, &child_args(opts.robot.as_deref(), world), jobs)
+    run_jobs_timed(exe, &list, &child_args(opts.robot.as_deref(), world), jobs)
         .into_iter()
         .zip(files)
-        .map(|(result, file)| FileRun {
+        .map(|(t, file)| FileRun {
             file: file.clone(),
-            result,
+            result: t.result,
+            sim_time_s: t.sim_time_s,
         })
         .collect()
 }

@@ -248,7 +248,9 @@ pub(super) fn compare(
         key.sort(&mut walks);
     }
     let text = if args.json {
-        report::json(&walks, false, None, 0.0) + "\n"
+        let fell = walks.iter().any(|w| w.fell);
+        let sim_time: f64 = runs.iter().map(|r| r.sim_time_s).sum();
+        report::json(&walks, fell, None, sim_time) + "\n"
     } else {
         report::table(&walks, args.paper)
     };

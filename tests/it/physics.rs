@@ -161,3 +161,23 @@ fn a_set_dt_that_does_not_divide_the_control_period_is_an_error() {
         assert!(stdout(&o).is_empty(), "{args:?}");
     }
 }
+
+/// `gait compare --json` says what its runs simulated (their times summed)
+/// and whether a walk fell; it printed 0 s and `false` whatever ran.
+#[test]
+fn compare_json_sums_the_simulated_time() {
+    let v = json(&[
+        "compare",
+        "gaits/tripod.gait",
+        "gaits/quadruped.gait",
+        "--json",
+    ]);
+    // The tripod's run is 17.5 s, the quadruped's 32.5 s (start-up, walk,
+    // settle hold); the sum to well within a period.
+    assert!(
+        (v["sim_time_s"].as_f64().unwrap() - 50.0).abs() < 0.01,
+        "{v}"
+    );
+    assert_eq!(v["fell"], false);
+    assert_eq!(v["walks"].as_array().unwrap().len(), 2);
+}
