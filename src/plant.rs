@@ -17,8 +17,9 @@ use nalgebra::Vector2;
 use serde::Serialize;
 
 use crate::control::{Balance, Debounce};
-use crate::engine::{FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
+use crate::engine::fall_of;
 use crate::hw::imu::{Imu, ImuInput, SimImu};
+use crate::metrics::Accumulator;
 use crate::robot::{JointAngles, Model, Robot, SimSettings, LEGS};
 use crate::run::{ServoReading, WalkWindow};
 use crate::world::World;
@@ -77,11 +78,8 @@ pub struct PlantWalkPlan {
 
 #[derive(Debug, Clone, Default)]
 struct Sums {
-    n: u32,
-    sum: f64,
-    sum_sq: f64,
-    max: f64,
-    min_margin: f64,
+    /// The plant's Table 2 sums over T.
+    acc: Accumulator,
     max_tilt: f64,
     start_xy: Option<Vector2<f64>>,
     end_xy: Vector2<f64>,
@@ -134,13 +132,7 @@ impl Plant {
                 )
             })
             .collect();
-        let sums = vec![
-            Sums {
-                min_margin: f64::INFINITY,
-                ..Sums::default()
-            };
-            windows.len()
-        ];
+        let sums = vec![Sums::default(); windows.len()];
         Ok(Plant {
             model,
             world: world.clone(),
@@ -227,20 +219,10 @@ impl Plant {
             .collect();
         let p = self.model.trunk_position();
         let tilt = self.model.tilt().to_degrees();
-        let above = p.z - self.world.height(p.x, p.y);
-        if above < FALL_HEIGHT_FRACTION * self.stance_height {
-            self.fell = Some(format!(
-                "the plant fell at t = {:.2} s: its trunk dropped to {:.1} mm above the ground",
-                self.t,
-                above * 1e3
-            ));
-        } else if tilt > FALL_TILT_DEG {
-            self.fell = Some(format!(
-                "the plant fell at t = {:.2} s: its trunk tilted {tilt:.0} deg",
-                self.t
-            ));
+        if let Some(why) = fall_of(&self.model, &self.world, self.stance_height) {
+            self.fell = Some(format!("the plant fell at t = {:.2} s: {why}", self.t));
         }
-        let t = self.t;
+        let (t, period) = (self.t, self.period);
         for ((_, w), s) in self.windows.iter().zip(&mut self.sums) {
             if t <= w.start + 1e-9 || t > w.settled + 1e-9 {
                 continue;
@@ -253,11 +235,7 @@ impl Plant {
             }
             s.max_tilt = s.max_tilt.max(tilt);
             if let Some(e) = Balance::error(cog, &feet) {
-                s.n += 1;
-                s.sum += e.d_euc;
-                s.sum_sq += e.d_euc * e.d_euc;
-                s.max = s.max.max(e.d_euc);
-                s.min_margin = s.min_margin.min(e.margin);
+                s.acc.sample(e.d_euc, e.margin, period);
             }
         }
     }
@@ -269,14 +247,13 @@ impl Plant {
             .zip(&self.sums)
             .filter(|(_, s)| s.start_xy.is_some())
             .map(|((gait, w), s)| {
-                let n = f64::from(s.n.max(1));
                 let d = s.end_xy - s.start_xy.unwrap_or(s.end_xy);
                 PlantWalk {
                     gait: gait.clone(),
-                    mean_error_mm: s.sum / n * 1e3,
-                    rms_error_mm: (s.sum_sq / n).sqrt() * 1e3,
-                    max_error_mm: s.max * 1e3,
-                    min_stability_margin_mm: if s.n > 0 { s.min_margin * 1e3 } else { 0.0 },
+                    mean_error_mm: s.acc.mean_mm(),
+                    rms_error_mm: s.acc.rms_mm(),
+                    max_error_mm: s.acc.max_mm(),
+                    min_stability_margin_mm: s.acc.min_margin_mm(),
                     distance_mm: (d.x * w.heading.cos() + d.y * w.heading.sin()) * 1e3,
                     max_tilt_deg: s.max_tilt,
                     fell: self.fell.is_some() && self.t <= w.end + 1e-9,

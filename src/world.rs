@@ -521,11 +521,6 @@ impl World {
         w
     }
 
-    /// Whether the ground is the plane z = 0.
-    pub fn is_flat(&self) -> bool {
-        self.ground == Ground::Flat
-    }
-
     /// The ground's height at (x, y), m.
     pub fn height(&self, x: f64, y: f64) -> f64 {
         match self.ground {
@@ -613,7 +608,7 @@ mod tests {
     fn an_empty_file_is_the_flat_world_named_after_the_file() {
         let w = parse("").unwrap();
         assert_eq!(w.name, "w");
-        assert!(w.is_flat() && w.payload.is_none() && w.faults.is_empty());
+        assert!(w.ground == Ground::Flat && w.payload.is_none() && w.faults.is_empty());
     }
 
     #[test]

@@ -11,8 +11,9 @@ use super::{State, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
 use crate::control::balance::BalanceError;
 use crate::lang::Span;
 use crate::metrics::{Accumulator, WalkMetrics};
-use crate::robot::{Work, GRAVITY, LEGS};
+use crate::robot::{Model, Work, GRAVITY, LEGS};
 use crate::run::{Outcome, Segment, TraceRow, MAX_KEPT_ROWS};
+use crate::world::World;
 
 /// Per-walk state that lives from the walk's start to the end of its settle.
 #[derive(Debug, Clone, Copy)]
@@ -40,6 +41,35 @@ pub(super) struct WalkState {
     pub swings: u32,
     /// When the walk started, s of the run.
     pub t0: f64,
+}
+
+/// Why `model`, standing in `world` with a stance `stance_height` m high,
+/// counts as fallen or diverged, if it does: the engine's model and the
+/// plant are judged alike.
+pub(crate) fn fall_of(model: &Model, world: &World, stance_height: f64) -> Option<String> {
+    let p = model.trunk_position();
+    if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+        return Some("the simulation diverged (the trunk position is not finite)".into());
+    }
+    if model.max_joint_error() > 0.01 {
+        return Some(format!(
+            "the simulation diverged (a joint came {:.1} mm apart)",
+            model.max_joint_error() * 1e3
+        ));
+    }
+    let above = p.z - world.height(p.x, p.y);
+    if above < FALL_HEIGHT_FRACTION * stance_height {
+        return Some(format!(
+            "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
+            above * 1e3,
+            stance_height * 1e3
+        ));
+    }
+    let tilt = model.tilt().to_degrees();
+    if tilt > FALL_TILT_DEG {
+        return Some(format!("the trunk tilted {tilt:.0} deg"));
+    }
+    None
 }
 
 impl State {
@@ -99,29 +129,7 @@ impl State {
 
     /// Why the robot counts as fallen or the model as diverged, if it does.
     pub(super) fn fallen(&self, plan: &Plan) -> Option<String> {
-        let p = self.model.trunk_position();
-        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-            return Some("the simulation diverged (the trunk position is not finite)".into());
-        }
-        if self.model.max_joint_error() > 0.01 {
-            return Some(format!(
-                "the simulation diverged (a joint came {:.1} mm apart)",
-                self.model.max_joint_error() * 1e3
-            ));
-        }
-        let above = p.z - self.world.height(p.x, p.y);
-        if above < FALL_HEIGHT_FRACTION * plan.stance_height {
-            return Some(format!(
-                "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
-                above * 1e3,
-                plan.stance_height * 1e3
-            ));
-        }
-        let tilt = self.model.tilt().to_degrees();
-        if tilt > FALL_TILT_DEG {
-            return Some(format!("the trunk tilted {tilt:.0} deg"));
-        }
-        None
+        fall_of(&self.model, &self.world, plan.stance_height)
     }
 
     /// `step`: the program step being walked; `span`: its phase.

@@ -26,6 +26,7 @@
 //! arrays, and trace rows go to a sink as they are made.
 
 mod measure;
+pub(crate) use measure::fall_of;
 mod physics;
 mod plan;
 mod walking;
@@ -457,14 +458,4 @@ impl State {
 /// Runs a whole program on the simulated model.
 pub fn run(program: &Program, robot: &Robot, opts: RunOptions) -> Result<RunReport, Error> {
     Ok(Engine::new(program, robot, opts)?.run())
-}
-
-/// Runs `program` on the simulated `robot` in `world`.
-pub fn run_in(
-    program: &Program,
-    robot: &Robot,
-    world: &World,
-    opts: RunOptions,
-) -> Result<RunReport, Error> {
-    Ok(Engine::new_in(program, robot, world, opts)?.run())
 }

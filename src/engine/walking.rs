@@ -94,9 +94,9 @@ impl State {
         for (leg, &touching) in now.iter().enumerate() {
             if let Some(s) = self.swing[leg] {
                 let lowering = self.t >= s.t_place - 1e-9;
-                let touched = lowering && touching && self.t >= s.t1 - 1e-9;
-                let touched_early = lowering && touching && self.touched_early(&s);
-                if touched || touched_early || self.t >= s.search_end() - 1e-9 {
+                let touched =
+                    lowering && touching && (self.t >= s.t1 - 1e-9 || self.touched_early(&s));
+                if touched || self.t >= s.search_end() - 1e-9 {
                     self.land(plan, leg);
                     self.swing[leg] = None;
                 }

@@ -89,7 +89,6 @@ pub struct Model {
     dt: f64,
     contact: [bool; 6],
     trunk_contact: bool,
-    energy: f64,
     work: Work,
     /// The servos' torque constant (N·m/A) and winding resistance (Ω).
     electrical: (f64, f64),
@@ -388,7 +387,6 @@ impl Model {
             dt: settings.dt,
             contact: [false; 6],
             trunk_contact: false,
-            energy: 0.0,
             work: Work::default(),
             electrical: robot.servo.electrical(),
             gravity: Vector3::new(0.0, 0.0, -super::GRAVITY),
@@ -516,8 +514,7 @@ impl Model {
                 electrical += (current * current * r + p).max(0.0);
             }
         }
-        self.energy += power * self.dt;
-        self.work.absolute = self.energy;
+        self.work.absolute += power * self.dt;
         self.work.positive += positive * self.dt;
         self.work.electrical += electrical * self.dt;
     }
@@ -552,7 +549,7 @@ impl Model {
 
     /// Mechanical work of all joints so far, Σ∫|τ·ω| dt, J.
     pub fn energy(&self) -> f64 {
-        self.energy
+        self.work.absolute
     }
 
     /// Trunk roll, pitch and yaw (Z-Y-X), rad.
