@@ -171,12 +171,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 },
             )
         }
-        Command::Emulate(c) => emulate(
-            &c.link,
-            &c.faults,
-            c.stats.as_deref(),
-            c.robot_file.as_deref(),
-        ),
+        Command::Emulate(c) => emulate(&c),
         Command::Run(c) => run::run_file(c),
         Command::Check(c) => {
             let opts = lang::Options {

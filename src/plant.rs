@@ -12,13 +12,16 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::sync::mpsc;
 
 use nalgebra::Vector2;
 use serde::Serialize;
 
 use crate::control::{Balance, Debounce};
 use crate::engine::fall_of;
+use crate::hw::emulator::{Physics, PhysicsState};
 use crate::hw::imu::{Imu, ImuInput, SimImu};
+use crate::hw::servo_map::ServoMap;
 use crate::metrics::Accumulator;
 use crate::robot::{JointAngles, Model, Robot, SimSettings, LEGS};
 use crate::run::{ServoReading, WalkWindow};
@@ -272,17 +275,35 @@ impl Plant {
 /// `--imu sim`), plus the world's bias and noise.
 pub struct PlantImu {
     plant: SharedPlant,
+    sensor: NoisyImu,
+}
+
+impl PlantImu {
+    pub fn new(plant: SharedPlant) -> PlantImu {
+        let sensor = NoisyImu::new(&plant.borrow().world);
+        PlantImu { plant, sensor }
+    }
+}
+
+impl Imu for PlantImu {
+    fn read(&mut self, _model: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
+        let input = ImuInput::of(&self.plant.borrow().model);
+        self.sensor.read(&input, dt)
+    }
+}
+
+/// `--imu sim`'s sensor with a world's IMU bias and noise.
+struct NoisyImu {
     sensor: SimImu,
     bias: [f64; 2],
     noise: f64,
     state: u64,
 }
 
-impl PlantImu {
-    pub fn new(plant: SharedPlant) -> PlantImu {
-        let imu = plant.borrow().world.imu;
-        PlantImu {
-            plant,
+impl NoisyImu {
+    fn new(world: &World) -> NoisyImu {
+        let imu = world.imu;
+        NoisyImu {
             sensor: SimImu::new(),
             bias: imu.bias_deg.map(f64::to_radians),
             noise: imu.noise_deg.to_radians(),
@@ -300,16 +321,358 @@ impl PlantImu {
         }
         sum - 6.0
     }
-}
 
-impl Imu for PlantImu {
-    fn read(&mut self, _model: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
-        let input = ImuInput::of(&self.plant.borrow().model);
-        let [roll, pitch] = self.sensor.read(&input, dt)?;
+    fn read(&mut self, input: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
+        let [roll, pitch] = self.sensor.read(input, dt)?;
         let (nr, np) = (self.gaussian(), self.gaussian());
         Ok([
             roll + self.bias[0] + self.noise * nr,
             pitch + self.bias[1] + self.noise * np,
         ])
+    }
+}
+
+/// How often the plant's IMU behind the wire samples, s (100 Hz, the
+/// control rate the filter is tuned for).
+const WIRE_IMU_PERIOD: f64 = 0.01;
+
+/// The plant behind the wire (`gait emulate --world`): the robot in its
+/// world on a thread of its own (an ODE world belongs to the thread that
+/// made it, and the emulator may be moved to another), moved by the
+/// emulated servos' goals, read back as their positions and loads and the
+/// virtual IMU's roll and pitch.
+pub struct WirePlant {
+    requests: mpsc::Sender<Request>,
+    replies: mpsc::Receiver<Reply>,
+}
+
+enum Request {
+    Advance(f64, Vec<(u8, u16, bool)>),
+    Report,
+}
+
+enum Reply {
+    State(PhysicsState),
+    Report(serde_json::Value),
+}
+
+impl WirePlant {
+    /// The plant of `robot` in `world` at the default physics settings,
+    /// standing in its stance; fails if its model cannot be built.
+    pub fn spawn(robot: &Robot, world: &World) -> Result<WirePlant, crate::Error> {
+        let (robot, world) = (robot.clone(), world.clone());
+        let (requests, inbox) = mpsc::channel::<Request>();
+        let (outbox, replies) = mpsc::channel::<Reply>();
+        let (built_tx, built) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut body = match WireBody::new(&robot, &world) {
+                Ok(b) => {
+                    let _ = built_tx.send(Ok(()));
+                    b
+                }
+                Err(e) => {
+                    let _ = built_tx.send(Err(e));
+                    return;
+                }
+            };
+            // Until the emulator drops its end.
+            for r in inbox {
+                let reply = match r {
+                    Request::Advance(dt, goals) => Reply::State(body.advance(dt, &goals)),
+                    Request::Report => Reply::Report(body.report()),
+                };
+                if outbox.send(reply).is_err() {
+                    return;
+                }
+            }
+        });
+        match built.recv() {
+            Ok(Ok(())) => Ok(WirePlant { requests, replies }),
+            Ok(Err(e)) => Err(crate::Error::Ode(e)),
+            Err(_) => Err(crate::Error::Hardware(
+                "the plant's thread stopped while building it".into(),
+            )),
+        }
+    }
+
+    fn ask(&mut self, r: Request) -> Option<Reply> {
+        self.requests.send(r).ok()?;
+        self.replies.recv().ok()
+    }
+}
+
+impl Physics for WirePlant {
+    fn advance(&mut self, dt: f64, goals: &[(u8, u16, bool)]) -> PhysicsState {
+        match self.ask(Request::Advance(dt, goals.to_vec())) {
+            Some(Reply::State(s)) => s,
+            // The thread is gone (it never panics by design): nothing moves.
+            _ => PhysicsState::default(),
+        }
+    }
+
+    fn report(&mut self) -> serde_json::Value {
+        match self.ask(Request::Report) {
+            Some(Reply::Report(v)) => v,
+            _ => serde_json::Value::Null,
+        }
+    }
+}
+
+/// The plant's thread's state.
+struct WireBody {
+    model: Model,
+    robot: Robot,
+    map: ServoMap,
+    world: World,
+    stance_height: f64,
+    targets: JointAngles,
+    /// Time given but not yet stepped (less than a physics step), s.
+    carry: f64,
+    since_imu: f64,
+    imu: NoisyImu,
+    attitude: [f64; 2],
+    t: f64,
+    max_tilt: f64,
+    fell: Option<String>,
+    failed: Option<String>,
+}
+
+impl WireBody {
+    fn new(robot: &Robot, world: &World) -> Result<WireBody, ode::OdeError> {
+        let model = Model::build_in(robot, &SimSettings::default(), world)?;
+        Ok(WireBody {
+            targets: model.joint_angles(),
+            model,
+            robot: robot.clone(),
+            map: ServoMap::new(robot),
+            world: world.clone(),
+            stance_height: robot.stance.trunk_height_m,
+            carry: 0.0,
+            since_imu: 0.0,
+            imu: NoisyImu::new(world),
+            attitude: [0.0; 2],
+            t: 0.0,
+            max_tilt: 0.0,
+            fell: None,
+            failed: None,
+        })
+    }
+
+    fn advance(&mut self, dt: f64, goals: &[(u8, u16, bool)]) -> PhysicsState {
+        for &(id, ticks, on) in goals {
+            if let Some(j) = self.map.joints.iter().find(|j| j.id == id) {
+                self.targets[j.leg][j.joint] = self.map.to_angle(j, ticks);
+                self.model.set_torque(j.leg, j.joint, on);
+            }
+        }
+        self.carry += dt;
+        let h = self.model.dt();
+        while self.carry >= h - 1e-12 && self.failed.is_none() {
+            self.carry -= h;
+            if let Err(e) = self.model.step(&self.targets) {
+                self.failed = Some(format!(
+                    "the plant's physics failed at t = {:.2} s: {e}",
+                    self.t
+                ));
+            }
+            self.t += h;
+            self.since_imu += h;
+            if self.since_imu >= WIRE_IMU_PERIOD - 1e-12 {
+                self.since_imu -= WIRE_IMU_PERIOD;
+                let input = ImuInput::of(&self.model);
+                if let Ok(a) = self.imu.read(&input, WIRE_IMU_PERIOD) {
+                    self.attitude = a;
+                }
+                self.max_tilt = self.max_tilt.max(self.model.tilt().to_degrees());
+                // Judged against the height the goals hold the trunk at: a
+                // robot sitting down on purpose has not fallen.
+                if self.fell.is_none() {
+                    let height = self.commanded_height().min(self.stance_height);
+                    self.fell = fall_of(&self.model, &self.world, height)
+                        .map(|why| format!("the plant fell at t = {:.2} s: {why}", self.t));
+                }
+            }
+        }
+        self.state()
+    }
+
+    /// How high the goals' pose holds the trunk above its lowest foot, m.
+    fn commanded_height(&self) -> f64 {
+        (0..LEGS)
+            .map(|leg| {
+                let foot = self
+                    .robot
+                    .leg_geometry(leg as u8 + 1)
+                    .forward(self.targets[leg]);
+                -foot.z + self.robot.foot.radius_m
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn state(&self) -> PhysicsState {
+        let angles = self.model.joint_angles();
+        let servos = self
+            .map
+            .joints
+            .iter()
+            .map(|j| {
+                let pos = self.map.raw_ticks(j, angles[j.leg][j.joint]);
+                // Signed like the servo: bit 10 when it turns clockwise.
+                let load = self.model.joint_load(j.leg, j.joint) * self.map.sign(j);
+                let magnitude = (load.abs() * 1023.0).round().min(1023.0) as u16;
+                (j.id, pos, magnitude | if load < 0.0 { 0x400 } else { 0 })
+            })
+            .collect();
+        let w = self.model.trunk_rotation().transpose() * self.model.trunk_angular_velocity();
+        PhysicsState {
+            servos,
+            attitude: self.attitude,
+            rates: [w.x, w.y, w.z],
+        }
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let p = self.model.trunk_position();
+        serde_json::json!({
+            "world": self.world.name,
+            "simulated_s": self.t,
+            "fell": self.fell,
+            "failed": self.failed,
+            "max_tilt_deg": self.max_tilt,
+            "trunk_end_m": [p.x, p.y, p.z],
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::{self, Engine, RunOptions};
+    use crate::hw::local::LocalBus;
+    use crate::hw::robot::{BusImu, ServoBus, BUS_TIMEOUT_MS};
+    use crate::run::RunReport;
+    use std::path::Path;
+    use std::time::Duration;
+
+    fn tripod() -> (crate::lang::Program, Robot) {
+        let a = crate::lang::analyze_file(
+            Path::new("gaits/tripod.gait"),
+            &crate::lang::Options::default(),
+            &Robot::load,
+        )
+        .unwrap();
+        (a.program.expect("the tripod checks"), a.robot)
+    }
+
+    fn slope() -> World {
+        World::load(Path::new("worlds/slope-8-uphill.toml")).unwrap()
+    }
+
+    /// The tripod with the plant in process, its IMU the plant's (as
+    /// `gait run --world slope --plant --imu sim`).
+    fn in_process(program: &crate::lang::Program, robot: &Robot) -> RunReport {
+        let mut engine = Engine::new(program, robot, RunOptions::default()).unwrap();
+        let plant = Plant::new(
+            robot,
+            &engine::sim_settings(program),
+            &slope(),
+            engine.control_period(),
+            &[],
+        )
+        .unwrap();
+        let plant = Rc::new(RefCell::new(plant));
+        engine.set_push_model(false);
+        let p = Rc::clone(&plant);
+        engine.set_hook(Box::new(move |t| p.borrow_mut().period(t).map(Some)));
+        engine.set_imu(Box::new(PlantImu::new(plant)));
+        engine.run()
+    }
+
+    /// Issue 12, item 4: the same plant behind the emulated bus, reached only
+    /// through Protocol 1.0 (the servos' positions and loads, the bus IMU's
+    /// roll and pitch), on the in-process bus's manual clock. Robot mode's
+    /// walk on the 8° slope gives the in-process plant run's Table 2 within
+    /// 5 % (the issue's bar): the bus adds a stand-up from the plant's pose,
+    /// the IMU's 0.01° steps and a period's lag, and nothing else.
+    #[test]
+    fn robot_mode_on_the_emulated_plant_walks_as_the_plant_in_process() {
+        let (program, robot) = tripod();
+        let reference = in_process(&program, &robot);
+
+        let plant = WirePlant::spawn(&robot, &slope()).unwrap();
+        let bus = LocalBus::with_physics(&robot, Box::new(plant), 200);
+        let link = Rc::new(RefCell::new(
+            bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS)),
+        ));
+        link.borrow_mut().start().unwrap();
+        let mut engine = Engine::new(&program, &robot, RunOptions::default()).unwrap();
+        engine.set_imu(Box::new(BusImu::open(Rc::clone(&link), 200).unwrap()));
+        link.borrow_mut().move_to(&engine.targets(), 2.0).unwrap();
+        let l = Rc::clone(&link);
+        engine.set_hook(Box::new(move |t| {
+            l.borrow_mut()
+                .period(t)
+                .map(Some)
+                .map_err(|e| e.to_string())
+        }));
+        let wired = engine.run();
+        assert!(
+            matches!(wired.outcome, crate::run::Outcome::Completed),
+            "{:?}",
+            wired.outcome
+        );
+        let (a, b) = (&wired.walks[0], &reference.walks[0]);
+        for (name, x, y) in [
+            ("mean", a.mean_error_mm, b.mean_error_mm),
+            ("rms", a.rms_error_mm, b.rms_error_mm),
+            ("max", a.max_error_mm, b.max_error_mm),
+            (
+                "margin",
+                a.min_stability_margin_mm,
+                b.min_stability_margin_mm,
+            ),
+            ("velocity", a.velocity_mm_s, b.velocity_mm_s),
+        ] {
+            assert!(
+                (x - y).abs() <= 0.05 * y.abs(),
+                "{name}: bus {x}, in process {y}"
+            );
+        }
+        // The IMU was read every period, and the plant stood on the slope.
+        let stats = bus.stats();
+        assert!(stats.packets["READ_DATA"] > 2 * 1750, "{:?}", stats.packets);
+    }
+
+    /// The bus IMU reads the slope the plant stands on: it rises towards +y,
+    /// the walking direction, so 8° of roll (about x), within 0.5° (the
+    /// trunk's own lean on its legs, and the 0.01° register steps, are far
+    /// below that), and no pitch.
+    #[test]
+    fn the_bus_imu_reads_the_slope() {
+        let robot = Robot::default_hexapod();
+        let plant = WirePlant::spawn(&robot, &slope()).unwrap();
+        let bus = LocalBus::with_physics(&robot, Box::new(plant), 200);
+        let link = Rc::new(RefCell::new(
+            bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS)),
+        ));
+        let mut imu = BusImu::open(Rc::clone(&link), 200).unwrap();
+        let input = ImuInput::of(&Model::build(&robot, &SimSettings::default()).unwrap());
+        let stance = Model::build(&robot, &SimSettings::default())
+            .unwrap()
+            .joint_angles();
+        let mut last = [0.0; 2];
+        for _ in 0..1000 {
+            link.borrow_mut().period(&stance).unwrap();
+            last = imu.read(&input, 0.01).unwrap();
+        }
+        assert!(bus.now() >= Duration::from_secs(10));
+        let [roll, pitch] = last.map(f64::to_degrees);
+        assert!((roll - 8.0).abs() < 0.5, "roll {roll}°");
+        assert!(pitch.abs() < 0.5, "pitch {pitch}°");
+        // A servo id is not the IMU.
+        let e = BusImu::open(Rc::clone(&link), 3).err().unwrap();
+        assert!(e.contains("the device at id 3 is model 12"), "{e}");
+        let e = BusImu::open(link, 201).err().unwrap();
+        assert!(e.contains("no IMU answers at id 201"), "{e}");
     }
 }

@@ -95,7 +95,13 @@ pub(super) enum Command {
         corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
         delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
         overload, overheat, voltage (error bits), disappear (close the link), stuck\n\
-        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats."
+        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats.\n\n\
+        With --world, the servos are a simulated robot's standing in that world (its\n\
+        ground, payload and faults; 5 ms physics steps in real time): their positions\n\
+        and loads are the plant's, and an IMU device on the bus (id 200, --imu-id)\n\
+        answers with its trunk's roll and pitch, read with --imu bus:\n  \
+        gait emulate --link /tmp/hexapod --world worlds/slope-8-uphill.toml &\n  \
+        gait run gaits/tripod.gait --robot /tmp/hexapod --imu bus"
     )]
     Emulate(EmulateCmd),
     /// List the servos on the real robot's bus, against the robot file's servo map.
@@ -159,8 +165,10 @@ pub(super) struct RunCmd {
     #[arg(long, value_enum, default_value = "hold")]
     pub(super) on_fault: crate::hw::robot::OnFault,
     /// Where the trunk's measured roll and pitch come from (step 1): none (the
-    /// model's own), sim (an IMU simulated on the model), or an MPU on Linux I2C,
-    /// mpu6050:/dev/i2c-N[@0xAA] or mpu9150:... (a build with --features mpu).
+    /// model's own), sim (an IMU simulated on the model), bus[:ID] (robot mode:
+    /// an IMU device on the servo bus, id 200 by default, as `gait emulate
+    /// --world` serves), or an MPU on Linux I2C, mpu6050:/dev/i2c-N[@0xAA] or
+    /// mpu9150:... (a build with --features mpu).
     #[arg(long, value_name = "SOURCE", default_value = "none")]
     pub(super) imu: crate::hw::imu::ImuSpec,
     /// Print the result as JSON.
@@ -310,9 +318,18 @@ pub(super) struct EmulateCmd {
     /// per id the goals (count, min, max), angle limits, moving speed and torque state.
     #[arg(long, value_name = "FILE.json")]
     pub(super) stats: Option<PathBuf>,
-    /// Robot description whose servos to emulate (their ids and no-load speed).
+    /// Robot description whose servos to emulate (their ids and no-load
+    /// speed; with --world, the whole robot).
     #[arg(long = "robot-file", value_name = "FILE.toml")]
     pub(super) robot_file: Option<PathBuf>,
+    /// A world file (worlds/*.toml): the servos move a simulated robot
+    /// standing in it, and an IMU device answers on the bus.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
+    /// With --world: the bus id of the IMU device (0 to 253, not a servo's).
+    #[arg(long = "imu-id", value_name = "ID", default_value_t = crate::hw::protocol::imu_reg::DEFAULT_ID,
+          value_parser = clap::value_parser!(u8).range(0..=253))]
+    pub(super) imu_id: u8,
 }
 
 /// `gait servos`.

@@ -2,13 +2,15 @@
 //! sitting down after it, `gait stand --robot`, `gait servos` and
 //! `gait emulate`.
 
+use std::cell::RefCell;
 use std::path::Path;
+use std::rc::Rc;
 
 use super::args::RunCmd;
 use super::batch::write_output;
 use super::{load_robot, print};
 use crate::files::Overwrite;
-use crate::hw::robot::{RobotLink, ServoBus};
+use crate::hw::robot::{BusImu, RobotLink, ServoBus};
 use crate::lang;
 use crate::robot::{Robot, SimSettings};
 use crate::{engine, Error};
@@ -55,26 +57,38 @@ fn open(
     RobotLink::open(port, bus.settings(robot), robot, on_fault, period).map_err(hardware)
 }
 
-/// Robot mode: opens the bus, checks the servos and stands the robot up
-/// slowly into the engine's stance.
+/// Robot mode: opens the bus, checks the servos (and `--imu bus`'s IMU)
+/// and stands the robot up slowly into the engine's stance.
 pub(super) fn robot_up(
     port: &str,
     robot: &Robot,
     engine: &engine::Engine,
     args: &RunCmd,
-) -> Result<std::rc::Rc<std::cell::RefCell<dyn ServoBus>>, Error> {
+) -> Result<(Rc<RefCell<RobotLink>>, Option<BusImu>), Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
     let mut link = open(port, args.bus, robot, args.on_fault, period)?;
     start_up(&mut link)?;
-    if let Err(e) = link.move_to(&engine.targets(), 2.0) {
-        link.on_fault();
+    let link = Rc::new(RefCell::new(link));
+    let imu = match args.imu {
+        crate::hw::imu::ImuSpec::Bus { id } => {
+            let imu = BusImu::open(Rc::clone(&link), id).map_err(|e| {
+                link.borrow_mut().on_fault();
+                Error::Hardware(format!("{e}; {}", args.on_fault.outcome()))
+            })?;
+            Some(imu)
+        }
+        _ => None,
+    };
+    let stood = link.borrow_mut().move_to(&engine.targets(), 2.0);
+    if let Err(e) = stood {
+        link.borrow_mut().on_fault();
         return Err(Error::Hardware(format!(
             "{e} while standing up; {}",
             args.on_fault.outcome()
         )));
     }
-    Ok(std::rc::Rc::new(std::cell::RefCell::new(link)))
+    Ok((link, imu))
 }
 
 /// Start-up's checks and settings. It fails before any torque is on, or
@@ -120,40 +134,56 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
     let period = lang::Settings::default().control_period;
     crate::hw::robot::catch_interrupts();
     let link = open(port, args.bus, robot, args.on_fault, period)?;
-    let imu = crate::hw::imu::open(&args.imu).map_err(Error::Hardware)?;
+    let imu = match args.imu {
+        crate::hw::imu::ImuSpec::Bus { .. } => None, // opened on the link
+        ref spec => crate::hw::imu::open(spec).map_err(Error::Hardware)?,
+    };
     print(&stand_on(robot, link, imu, port, &args)?)
 }
 
 /// The stand on an open link: what `gait stand --robot` prints.
 fn stand_on(
     robot: &Robot,
-    mut link: RobotLink,
-    mut imu: Option<Box<dyn crate::hw::imu::Imu>>,
+    link: RobotLink,
+    imu: Option<Box<dyn crate::hw::imu::Imu>>,
     port: &str,
     args: &StandArgs,
 ) -> Result<String, Error> {
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
+    let link = Rc::new(RefCell::new(link));
+    start_up(&mut link.borrow_mut())?;
+    let mut imu = match (imu, &args.imu) {
+        (None, crate::hw::imu::ImuSpec::Bus { id }) => {
+            let bus_imu = BusImu::open(Rc::clone(&link), *id).map_err(|e| {
+                link.borrow_mut().on_fault();
+                Error::Hardware(format!("{e}; {}", args.on_fault.outcome()))
+            })?;
+            Some(Box::new(bus_imu) as Box<dyn crate::hw::imu::Imu>)
+        }
+        (imu, _) => imu,
+    };
     let mut tilt = imu.as_ref().map(|_| Tilt::default());
-    start_up(&mut link)?;
-    let stood = link
-        .move_to(&stance, 2.0)
-        .map_err(|e| e.to_string())
-        .and_then(|()| {
-            for _ in 0..(args.seconds / period).round() as u64 {
-                link.period(&stance).map_err(|e| e.to_string())?;
-                if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                    let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
-                    if !(r.is_finite() && p.is_finite()) {
-                        return Err(format!("the IMU reads roll {r}, pitch {p}"));
-                    }
-                    (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
-                    t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
+    // One borrow of the link at a time: the bus IMU reads through it too.
+    let up = link.borrow_mut().move_to(&stance, 2.0);
+    let stood = up.map_err(|e| e.to_string()).and_then(|()| {
+        for _ in 0..(args.seconds / period).round() as u64 {
+            link.borrow_mut()
+                .period(&stance)
+                .map_err(|e| e.to_string())?;
+            if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
+                let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
+                if !(r.is_finite() && p.is_finite()) {
+                    return Err(format!("the IMU reads roll {r}, pitch {p}"));
                 }
+                (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
+                t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
             }
-            Ok(())
-        });
+        }
+        Ok(())
+    });
+    let mut link = link.borrow_mut();
     if let Err(e) = stood {
         link.on_fault();
         return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
@@ -261,27 +291,47 @@ fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(),
     (text, result)
 }
 
-pub(super) fn emulate(
-    link: &Path,
-    faults: &[String],
-    stats: Option<&Path>,
-    robot_file: Option<&Path>,
-) -> Result<(), Error> {
-    let robot = load_robot(robot_file)?;
-    let faults = faults
+pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
+    let robot = load_robot(c.robot_file.as_deref())?;
+    let faults = c
+        .faults
         .iter()
         .map(|f| crate::hw::emulator::Fault::parse(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(Error::Usage)?;
+    let plant = match &c.world {
+        Some(path) => {
+            let world = crate::world::World::load(path)?;
+            if robot.servo.map.iter().any(|m| m.id == c.imu_id) {
+                return Err(Error::Usage(format!(
+                    "--imu-id {}: a servo of {} has that id; give the IMU another",
+                    c.imu_id, robot.name
+                )));
+            }
+            Some((crate::plant::WirePlant::spawn(&robot, &world)?, world.name))
+        }
+        None => None,
+    };
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = std::sync::Arc::clone(&stop);
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
         .with_top_speed(robot.servo.no_load_speed_rpm);
+    let what = match plant {
+        Some((p, world)) => {
+            emu = emu.with_physics(Box::new(p), c.imu_id);
+            format!(
+                ", moving a simulated {} in `{world}`, with its IMU at id {}",
+                robot.name, c.imu_id
+            )
+        }
+        None => String::new(),
+    };
     let clock = crate::hw::clock::SystemClock::new();
+    let link = &c.link;
     let ready = || {
         crate::errln!(
-            "emulating {} AX-12 servos at {} (Ctrl-C to stop)",
+            "emulating {} AX-12 servos at {}{what} (Ctrl-C to stop)",
             robot.servo.map.len(),
             link.display()
         )
@@ -290,7 +340,7 @@ pub(super) fn emulate(
         crate::hw::pty::ServeError::LinkTaken { .. } => Error::Usage(e.to_string()),
         crate::hw::pty::ServeError::Failed(m) => Error::Hardware(m),
     })?;
-    if let Some(path) = stats {
+    if let Some(path) = &c.stats {
         let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
         // Naming the file asks for it: an older one is replaced, atomically.
         write_output(path, Overwrite::Yes, json.as_bytes())?;

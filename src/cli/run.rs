@@ -68,14 +68,29 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     } else {
         None
     };
-    if plant.is_none() {
+    let on_bus = match cmd.imu {
+        crate::hw::imu::ImuSpec::Bus { id } => Some(id),
+        _ => None,
+    };
+    if on_bus.is_some() && port.is_none() {
+        return Err(Error::Usage(
+            "--imu bus is a device on the servo bus: it needs robot mode (--robot PORT)".into(),
+        ));
+    }
+    if plant.is_none() && on_bus.is_none() {
         if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
             engine.set_imu(imu);
         }
     }
     let outputs = Outputs::attach(&mut engine, &cmd)?;
-    let link = match &port {
-        Some(port) => Some(robot_up(port, &analysis.robot, &engine, &cmd)?),
+    let link: Option<Link> = match &port {
+        Some(port) => {
+            let (link, imu) = robot_up(port, &analysis.robot, &engine, &cmd)?;
+            if let Some(imu) = imu {
+                engine.set_imu(Box::new(imu));
+            }
+            Some(link)
+        }
         None => None,
     };
     if let Some(l) = &link {

@@ -3,13 +3,18 @@
 //! WRITE_DATA, REG_WRITE/ACTION, SYNC_WRITE, RESET, checksums, status error
 //! bits, status return level, return delay, angle and torque limits, and a
 //! first-order motion at the moving speed — and injects faults on request.
+//!
+//! With a [`Physics`] (`gait emulate --world`), the servos move as a
+//! simulated robot's joints do instead: their positions and loads are the
+//! plant's, and a virtual IMU device on the bus ([`protocol::imu_reg`])
+//! answers with the plant's trunk roll and pitch.
 
 use std::collections::BTreeMap;
 use std::time::Duration;
 
 use serde::Serialize;
 
-use super::protocol::{self, error_bit, instr, reg, Parsed};
+use super::protocol::{self, error_bit, imu_reg, instr, reg, Parsed};
 use crate::robot::description::AX_SPEED_UNIT_RPM;
 
 /// What can be made to go wrong, and from when.
@@ -114,6 +119,28 @@ pub struct Goals {
     pub max: u16,
 }
 
+/// A simulated robot that moves the emulated servos instead of their
+/// kinematic motion: the plant behind the wire. `Send`, as the emulator is
+/// (the plant's own physics may live on a thread of its own).
+pub trait Physics: Send {
+    /// Moves on `dt` s with each servo's goal (id, goal position in ticks,
+    /// torque on) and returns what the bus reads afterwards.
+    fn advance(&mut self, dt: f64, goals: &[(u8, u16, bool)]) -> PhysicsState;
+    /// Statistics of its own for `--stats` (`"plant"`).
+    fn report(&mut self) -> serde_json::Value;
+}
+
+/// What the bus reads of a [`Physics`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PhysicsState {
+    /// Per servo: id, present position (ticks), present load (the AX-12's
+    /// register: 10 bits of magnitude, bit 10 set when turning clockwise).
+    pub servos: Vec<(u8, u16, u16)>,
+    /// The IMU's roll and pitch, rad, and the trunk's rates, rad/s.
+    pub attitude: [f64; 2],
+    pub rates: [f64; 3],
+}
+
 /// What `--stats` writes on exit.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Stats {
@@ -130,6 +157,9 @@ pub struct Stats {
     pub torque_on: Vec<u8>,
     /// Each servo's compliance when it stopped: CW margin, CW slope, punch.
     pub compliance: BTreeMap<u8, (u8, u8, u16)>,
+    /// With a plant: what it reports of itself (whether it fell, and why).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant: Option<serde_json::Value>,
 }
 
 const TABLE: usize = reg::TABLE_LEN as usize;
@@ -274,6 +304,10 @@ pub struct Emulator {
     wait: Duration,
     /// The servos' no-load speed, rpm.
     top_rpm: f64,
+    /// The plant that moves the servos, if any, and the virtual IMU's id
+    /// and control table.
+    physics: Option<Box<dyn Physics>>,
+    imu: Option<(u8, [u8; imu_reg::TABLE_LEN as usize])>,
 }
 
 /// The no-load speed the emulated servos reach unless told otherwise: the
@@ -291,6 +325,57 @@ impl Emulator {
             now: Duration::ZERO,
             wait: Duration::ZERO,
             top_rpm: DEFAULT_TOP_RPM,
+            physics: None,
+            imu: None,
+        }
+    }
+
+    /// Servos moved by `physics`, and its IMU on the bus at `imu_id`. The
+    /// servos start as the plant stands: torque on, each holding its present
+    /// position (a real AX-12 starts limp; this robot was stood up before).
+    pub fn with_physics(mut self, mut physics: Box<dyn Physics>, imu_id: u8) -> Emulator {
+        let state = physics.advance(0.0, &[]);
+        for &(id, pos, load) in &state.servos {
+            if let Some(s) = self.servos.get_mut(&id) {
+                s.pos = f64::from(pos);
+                s.table[usize::from(reg::TORQUE_ENABLE)] = 1;
+                set_u16(&mut s.table, reg::GOAL_POSITION, pos);
+                set_u16(&mut s.table, reg::PRESENT_POSITION, pos);
+                set_u16(&mut s.table, reg::PRESENT_LOAD, load);
+            }
+        }
+        let mut t = [0u8; imu_reg::TABLE_LEN as usize];
+        set_u16(&mut t, imu_reg::MODEL_NUMBER, imu_reg::MODEL);
+        t[usize::from(imu_reg::FIRMWARE)] = 1;
+        t[usize::from(imu_reg::ID)] = imu_id;
+        self.imu = Some((imu_id, t));
+        self.physics = Some(physics);
+        self.apply(&state);
+        self
+    }
+
+    /// The plant's state into the servos' and the IMU's registers.
+    fn apply(&mut self, state: &PhysicsState) {
+        for &(id, pos, load) in &state.servos {
+            if let Some(s) = self.servos.get_mut(&id) {
+                let goal = f64::from(u16_at(&s.table, reg::GOAL_POSITION));
+                s.pos = f64::from(pos);
+                set_u16(&mut s.table, reg::PRESENT_POSITION, pos);
+                set_u16(&mut s.table, reg::PRESENT_LOAD, load);
+                s.table[usize::from(reg::MOVING)] = u8::from((goal - s.pos).abs() > 0.5);
+            }
+        }
+        if let Some((_, t)) = &mut self.imu {
+            // 0.01° and 0.1 °/s units, saturating at the i16's range.
+            let put = |t: &mut [u8], at: u8, v: f64| {
+                let v = v.round().clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16;
+                set_u16(t, at, v as u16);
+            };
+            put(t, imu_reg::ROLL, state.attitude[0].to_degrees() * 100.0);
+            put(t, imu_reg::PITCH, state.attitude[1].to_degrees() * 100.0);
+            for (k, r) in state.rates.iter().enumerate() {
+                put(t, imu_reg::RATES + 2 * k as u8, r.to_degrees() * 10.0);
+            }
         }
     }
 
@@ -318,6 +403,9 @@ impl Emulator {
                 (id, (margin, slope, u16_at(t, reg::PUNCH)))
             })
             .collect();
+        if let Some(p) = &mut self.physics {
+            self.stats.plant = Some(p.report());
+        }
         &self.stats
     }
 
@@ -372,9 +460,30 @@ impl Emulator {
             .copied()
             .filter(|&id| self.active(FaultKind::Stuck, id))
             .collect();
-        for (id, s) in self.servos.iter_mut() {
-            if !stuck.contains(id) {
-                s.advance(dt, self.top_rpm);
+        if let Some(physics) = &mut self.physics {
+            if dt > 0.0 {
+                // A stuck servo's goal is where it is: it holds there.
+                let goals: Vec<(u8, u16, bool)> = self
+                    .servos
+                    .iter()
+                    .map(|(id, s)| {
+                        let t = &s.table;
+                        let goal = if stuck.contains(id) {
+                            u16_at(t, reg::PRESENT_POSITION)
+                        } else {
+                            u16_at(t, reg::GOAL_POSITION)
+                        };
+                        (*id, goal, t[usize::from(reg::TORQUE_ENABLE)] != 0)
+                    })
+                    .collect();
+                let state = physics.advance(dt, &goals);
+                self.apply(&state);
+            }
+        } else {
+            for (id, s) in self.servos.iter_mut() {
+                if !stuck.contains(id) {
+                    s.advance(dt, self.top_rpm);
+                }
             }
         }
         loop {
@@ -430,6 +539,24 @@ impl Emulator {
                 }
             }
             return;
+        }
+        if let Some((imu_id, table)) = &self.imu {
+            if p.id == *imu_id {
+                let (id, table) = (*imu_id, *table);
+                let (err, data) = match (p.code, p.params.as_slice()) {
+                    (instr::PING, _) => (0, Vec::new()),
+                    (instr::READ, [addr, len])
+                        if usize::from(*addr) + usize::from(*len) <= table.len() =>
+                    {
+                        let a = usize::from(*addr);
+                        (0, table[a..a + usize::from(*len)].to_vec())
+                    }
+                    (instr::READ, _) => (error_bit::RANGE, Vec::new()),
+                    _ => (error_bit::INSTRUCTION, Vec::new()),
+                };
+                self.reply(id, err, &data, out);
+                return;
+            }
         }
         let ids: Vec<u8> = if broadcast {
             self.servos.keys().copied().collect()
@@ -624,6 +751,76 @@ mod tests {
         assert_eq!(
             run(&mut e, protocol::packet(2, instr::PING, &[])),
             protocol::packet(2, error_bit::OVERHEATING, &[])
+        );
+    }
+
+    /// A plant that holds every servo at 600 ticks, loaded 100 clockwise,
+    /// and leans 8.5° in roll; it remembers the goals it was given.
+    struct Leaning(std::sync::Arc<std::sync::Mutex<Vec<(u8, u16, bool)>>>);
+
+    impl Physics for Leaning {
+        fn advance(&mut self, _dt: f64, goals: &[(u8, u16, bool)]) -> PhysicsState {
+            if !goals.is_empty() {
+                *self.0.lock().unwrap() = goals.to_vec();
+            }
+            PhysicsState {
+                servos: vec![(1, 600, 0x400 | 100), (2, 600, 100)],
+                attitude: [8.5f64.to_radians(), -0.25f64.to_radians()],
+                rates: [0.0, 0.0, 0.1],
+            }
+        }
+        fn report(&mut self) -> serde_json::Value {
+            serde_json::json!({"fell": null})
+        }
+    }
+
+    #[test]
+    fn with_physics_the_plant_moves_the_servos_and_the_imu_answers() {
+        let goals = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let mut e = Emulator::new(1..=2, vec![Fault::parse("stuck:id=2").unwrap()])
+            .with_physics(Box::new(Leaning(goals.clone())), 200);
+        // The servos start holding the plant's pose, torque on.
+        assert_eq!(
+            run(&mut e, protocol::packet(1, instr::READ, &[24, 1])),
+            protocol::packet(1, 0, &[1])
+        );
+        assert_eq!(
+            run(&mut e, protocol::packet(1, instr::READ, &[36, 2])),
+            protocol::packet(1, 0, &600u16.to_le_bytes())
+        );
+        assert_eq!(
+            run(&mut e, protocol::packet(1, instr::READ, &[40, 2])),
+            protocol::packet(1, 0, &(0x400u16 | 100).to_le_bytes())
+        );
+        // Goals go to the plant; a stuck servo's goal is where it is.
+        let goal = 700u16.to_le_bytes();
+        let items: [(u8, &[u8]); 2] = [(1, &goal), (2, &goal)];
+        run(&mut e, protocol::sync_write(30, 2, &items));
+        run_at(&mut e, Duration::from_millis(10), Vec::new());
+        assert_eq!(*goals.lock().unwrap(), vec![(1, 700, true), (2, 600, true)]);
+        // The IMU: its model number, roll 8.50° and pitch -0.25° in 0.01°.
+        let model = imu_reg::MODEL.to_le_bytes();
+        assert_eq!(
+            run(&mut e, protocol::packet(200, instr::READ, &[0, 2])),
+            protocol::packet(200, 0, &model)
+        );
+        let mut attitude = 850i16.to_le_bytes().to_vec();
+        attitude.extend_from_slice(&(-25i16).to_le_bytes());
+        assert_eq!(
+            run(&mut e, protocol::packet(200, instr::READ, &[36, 4])),
+            protocol::packet(200, 0, &attitude)
+        );
+        assert_eq!(
+            run(&mut e, protocol::packet(200, instr::WRITE, &[36, 0])),
+            protocol::packet(200, error_bit::INSTRUCTION, &[])
+        );
+        assert_eq!(
+            run(&mut e, protocol::packet(200, instr::READ, &[44, 4])),
+            protocol::packet(200, error_bit::RANGE, &[])
+        );
+        assert_eq!(
+            e.final_stats().plant,
+            Some(serde_json::json!({"fell": null}))
         );
     }
 }

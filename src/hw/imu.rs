@@ -9,6 +9,10 @@
 //!   MPU-9150 on Linux I2C (address 0x68 by default), built with
 //!   `--features mpu`. Its axes must be those of the trunk: x forward, y
 //!   left, z up.
+//! - `bus[:ID]`: robot mode only: an IMU device on the servo bus at id ID
+//!   (200 by default), read with the servos over Protocol 1.0 (its control
+//!   table is [`crate::hw::protocol::imu_reg`]): what `gait emulate
+//!   --world` serves, and what an OpenCR-style board can.
 //!
 //! The complementary filter turns gyro and accelerometer samples into roll
 //! and pitch: the gyro for fast changes, gravity for the long-term level.
@@ -72,17 +76,35 @@ pub enum ImuSpec {
         bus: String,
         address: u16,
     },
+    /// A device on the servo bus at this id (robot mode).
+    Bus {
+        id: u8,
+    },
 }
 
 impl std::str::FromStr for ImuSpec {
     type Err = String;
 
     fn from_str(s: &str) -> Result<ImuSpec, String> {
-        let usage = "expected `none`, `sim`, or `mpu6050:/dev/i2c-N[@0xAA]` (or `mpu9150:...`)";
+        let usage =
+            "expected `none`, `sim`, `bus[:ID]`, or `mpu6050:/dev/i2c-N[@0xAA]` (or `mpu9150:...`)";
         match s {
             "none" => return Ok(ImuSpec::None),
             "sim" => return Ok(ImuSpec::Sim),
+            "bus" => {
+                return Ok(ImuSpec::Bus {
+                    id: crate::hw::protocol::imu_reg::DEFAULT_ID,
+                })
+            }
             _ => {}
+        }
+        if let Some(id) = s.strip_prefix("bus:") {
+            return id
+                .parse::<u8>()
+                .ok()
+                .filter(|&id| id <= 253)
+                .map(|id| ImuSpec::Bus { id })
+                .ok_or_else(|| format!("IMU `{s}`: a bus id is 0 to 253"));
         }
         let (kind, rest) = s
             .split_once(':')
@@ -126,6 +148,9 @@ pub fn open(spec: &ImuSpec) -> Result<Option<Box<dyn Imu>>, String> {
             bus,
             address,
         } => open_mpu(*model, bus, *address),
+        ImuSpec::Bus { .. } => {
+            Err("--imu bus is a device on the servo bus: robot mode (--robot PORT) opens it".into())
+        }
     }
 }
 
@@ -456,6 +481,10 @@ mod tests {
     fn specs_parse_and_bad_ones_say_what_is_expected() {
         assert_eq!("none".parse(), Ok(ImuSpec::None));
         assert_eq!("sim".parse(), Ok(ImuSpec::Sim));
+        assert_eq!("bus".parse(), Ok(ImuSpec::Bus { id: 200 }));
+        assert_eq!("bus:7".parse(), Ok(ImuSpec::Bus { id: 7 }));
+        let e = "bus:254".parse::<ImuSpec>().unwrap_err();
+        assert!(e.contains("a bus id is 0 to 253"), "{e}");
         assert_eq!(
             "mpu9150:/dev/i2c-1@0x69".parse(),
             Ok(ImuSpec::Mpu {

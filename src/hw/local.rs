@@ -39,6 +39,20 @@ impl LocalBus {
         }
     }
 
+    /// The robot file's servos moved by `physics`, its IMU at `imu_id`.
+    pub fn with_physics(
+        robot: &Robot,
+        physics: Box<dyn super::emulator::Physics>,
+        imu_id: u8,
+    ) -> LocalBus {
+        let emulator = Emulator::new(robot.servo.map.iter().map(|m| m.id), Vec::new())
+            .with_physics(physics, imu_id);
+        LocalBus {
+            emulator: Arc::new(Mutex::new(emulator)),
+            clock: Arc::new(ManualClock::new()),
+        }
+    }
+
     pub fn clock(&self) -> Arc<ManualClock> {
         Arc::clone(&self.clock)
     }

@@ -70,6 +70,28 @@ pub mod reg {
     pub const TABLE_LEN: u8 = 50;
 }
 
+/// The control table of gaitscript's virtual IMU, a device on the servo bus
+/// with its own id (as ROBOTIS's OpenCR and CM boards put theirs), which
+/// `gait emulate --world` serves and `--imu bus[:ID]` reads. It answers
+/// PING and READ like a servo; everything else gets the instruction error.
+pub mod imu_reg {
+    /// Model number (2 bytes): [`MODEL`].
+    pub const MODEL_NUMBER: u8 = 0;
+    pub const FIRMWARE: u8 = 2;
+    pub const ID: u8 = 3;
+    /// Roll then pitch of the trunk (2 bytes each, signed, 0.01° units):
+    /// the sensor's filtered estimate, the 4 bytes a control period reads.
+    pub const ROLL: u8 = 36;
+    pub const PITCH: u8 = 38;
+    /// Roll, pitch and yaw rates (2 bytes each, signed, 0.1 °/s units).
+    pub const RATES: u8 = 40;
+    pub const TABLE_LEN: u8 = 46;
+    /// The model number it answers with (no ROBOTIS model has it).
+    pub const MODEL: u16 = 0x4A55;
+    /// The id it answers at unless told otherwise (OpenCR's).
+    pub const DEFAULT_ID: u8 = 200;
+}
+
 /// Status error bits (AX-12 e-manual, "Status Packet").
 pub mod error_bit {
     pub const INPUT_VOLTAGE: u8 = 1 << 0;

@@ -6,7 +6,9 @@
 //! robin); any fault stops new motion, holds or turns the torque off, and
 //! says what happened on which servo.
 
+use std::cell::RefCell;
 use std::io;
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -18,7 +20,7 @@ use serialport::SerialPort;
 use super::clock::{Clock, SystemClock};
 use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
-use super::protocol::reg;
+use super::protocol::{imu_reg, reg};
 use super::servo_map::{ServoJoint, ServoMap};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
@@ -620,6 +622,46 @@ impl ServoBus for RobotLink {
 
     fn stats(&self) -> &LinkStats {
         &self.stats
+    }
+}
+
+/// `--imu bus[:ID]`: an IMU device on the servo bus (see
+/// [`imu_reg`]), whose roll and pitch are read every control period in
+/// step 1, 4 bytes, with the servo read's retries and faults.
+pub struct BusImu {
+    link: Rc<RefCell<RobotLink>>,
+    id: u8,
+}
+
+impl BusImu {
+    /// The IMU at `id` on `link`'s bus, once it has answered with its
+    /// model number.
+    pub fn open(link: Rc<RefCell<RobotLink>>, id: u8) -> Result<BusImu, String> {
+        let model = link
+            .borrow_mut()
+            .read(id, imu_reg::MODEL_NUMBER, 2)
+            .map_err(|e| format!("no IMU answers at id {id} on the bus ({e})"))?;
+        let model = word(&model, 0);
+        if model != imu_reg::MODEL {
+            return Err(format!(
+                "the device at id {id} is model {model}, not a bus IMU (model {}): \
+                 give --imu bus:ID the IMU's own id",
+                imu_reg::MODEL
+            ));
+        }
+        Ok(BusImu { link, id })
+    }
+}
+
+impl super::imu::Imu for BusImu {
+    fn read(&mut self, _trunk: &super::imu::ImuInput, _dt: f64) -> Result<[f64; 2], String> {
+        let d = self
+            .link
+            .borrow_mut()
+            .read(self.id, imu_reg::ROLL, 4)
+            .map_err(|e| format!("the bus IMU at id {}: {e}", self.id))?;
+        let deg = |at: usize| f64::from(word(&d, at) as i16) / 100.0;
+        Ok([deg(0).to_radians(), deg(2).to_radians()])
     }
 }
 

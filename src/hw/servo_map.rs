@@ -65,7 +65,13 @@ impl ServoMap {
         } else {
             angle.clamp(j.min, j.max)
         };
-        let t = self.center + (j.sign * a + j.offset_rad) * self.ticks_per_rad;
+        self.raw_ticks(j, a)
+    }
+
+    /// The servo position of a kinematic angle, clamped to the servo's
+    /// range only (what a servo pushed past its joint's limits reads).
+    pub fn raw_ticks(&self, j: &ServoJoint, angle: f64) -> u16 {
+        let t = self.center + (j.sign * angle + j.offset_rad) * self.ticks_per_rad;
         t.round().clamp(0.0, f64::from(self.ticks - 1)) as u16
     }
 

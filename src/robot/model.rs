@@ -94,6 +94,10 @@ pub struct Model {
     electrical: (f64, f64),
     /// The world's gravity, m/s² (turned by step 1's inclination).
     gravity: Vector3<f64>,
+    /// Joints whose servo's torque is off (limp), and whether any ever was
+    /// (from then on every step sets every motor's torque limit).
+    torque_off: [[bool; 3]; 6],
+    torque_switched: bool,
 }
 
 /// An AX-12's compliance in the model's units: the motor's torque limit is
@@ -390,7 +394,18 @@ impl Model {
             work: Work::default(),
             electrical: robot.servo.electrical(),
             gravity: Vector3::new(0.0, 0.0, -super::GRAVITY),
+            torque_off: [[false; 3]; 6],
+            torque_switched: false,
         })
+    }
+
+    /// Turns joint `j` of leg `leg`'s servo torque on or off (off: limp,
+    /// as an AX-12 with TORQUE_ENABLE 0).
+    pub fn set_torque(&mut self, leg: usize, j: usize, on: bool) {
+        if self.torque_off[leg][j] == on {
+            self.torque_off[leg][j] = !on;
+            self.torque_switched = true;
+        }
     }
 
     /// Physics step, s.
@@ -454,7 +469,10 @@ impl Model {
                     Some(FaultKind::Backlash { rad }) if error.abs() < rad / 2.0 => fmax = 0.0,
                     _ => {}
                 }
-                if self.compliance.is_some() || fault.is_some() {
+                if self.torque_off[leg][j] {
+                    fmax = 0.0;
+                }
+                if self.compliance.is_some() || fault.is_some() || self.torque_switched {
                     self.sim.set_hinge_param(joint, Param::FMax, fmax);
                 }
                 self.goal[leg][j] = (vel, fmax);
