@@ -13,6 +13,7 @@ use crate::Error;
 
 mod args;
 mod batch;
+mod optimize;
 mod robot;
 mod run;
 
@@ -156,6 +157,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let opts = lang::Options {
                 robot: c.robot,
                 overrides: c.set,
+                source: None,
             };
             compare(
                 &c.files,
@@ -173,10 +175,12 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Emulate(c) => emulate(&c),
         Command::Run(c) => run::run_file(c),
+        Command::Optimize(c) => optimize::optimize(c),
         Command::Check(c) => {
             let opts = lang::Options {
                 robot: c.robot,
                 overrides: c.set,
+                source: None,
             };
             check(&c.files, c.phases, &opts)
         }

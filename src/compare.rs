@@ -143,7 +143,26 @@ pub fn run_jobs_timed(
 }
 
 fn run_one(exe: &Path, job: &Job, common: &[std::ffi::OsString]) -> (RunResult, f64) {
+    run_child(exe, job, common, false)
+}
+
+/// One `gait run --json` child in a process group of its own: a Ctrl-C at
+/// the terminal reaches only the parent, which lets the child finish
+/// (`gait optimize`).
+pub fn run_detached(exe: &Path, job: &Job, common: &[std::ffi::OsString]) -> RunResult {
+    run_child(exe, job, common, true).0
+}
+
+fn run_child(
+    exe: &Path,
+    job: &Job,
+    common: &[std::ffi::OsString],
+    detached: bool,
+) -> (RunResult, f64) {
     let mut cmd = Command::new(exe);
+    if detached {
+        std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+    }
     cmd.arg("run").arg(&job.file).arg("--json");
     for o in &job.overrides {
         cmd.arg("--set").arg(o);
@@ -260,21 +279,8 @@ impl SortKey {
 }
 
 fn metric(w: &WalkMetrics, name: &str) -> f64 {
-    match name {
-        "cost_of_transport" => w.cost_of_transport,
-        "mean_error_mm" => w.mean_error_mm,
-        "rms_error_mm" => w.rms_error_mm,
-        "area_mm_s" => w.area_mm_s,
-        "max_error_mm" => w.max_error_mm,
-        "velocity_mm_s" => w.velocity_mm_s,
-        "distance_mm" => w.distance_mm,
-        "min_stability_margin_mm" => w.min_stability_margin_mm,
-        "turn_deg" => w.turn_deg,
-        "energy_j" => w.energy_j,
-        "duration_s" => w.duration_s,
-        "contact_changes" => f64::from(w.contact_changes),
-        other => unreachable!("not a compared metric: {other}"),
-    }
+    w.number(name)
+        .unwrap_or_else(|| unreachable!("not a metric: {name}"))
 }
 
 /// A run's walks against a baseline.

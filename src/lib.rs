@@ -14,6 +14,7 @@ pub mod geometry;
 pub mod hw;
 pub mod lang;
 pub mod metrics;
+pub mod optimize;
 pub mod plant;
 pub mod repl;
 pub mod report;

@@ -136,6 +136,54 @@ pub struct WalkMetrics {
     pub cycles_walked: f64,
 }
 
+/// The numeric metrics of a walk by their JSON names: what `--minimize` and
+/// `--subject-to` take.
+pub const NUMERIC: &[&str] = &[
+    "cost_of_transport",
+    "electrical_energy_j",
+    "energy_j",
+    "positive_work_j",
+    "mean_error_mm",
+    "rms_error_mm",
+    "area_mm_s",
+    "max_error_mm",
+    "min_stability_margin_mm",
+    "velocity_mm_s",
+    "nominal_velocity_mm_s",
+    "distance_mm",
+    "turn_deg",
+    "duration_s",
+    "max_foot_slip_mm",
+    "contact_changes",
+    "clamped_periods",
+];
+
+impl WalkMetrics {
+    /// A numeric metric by its JSON name ([`NUMERIC`]).
+    pub fn number(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "cost_of_transport" => self.cost_of_transport,
+            "electrical_energy_j" => self.electrical_energy_j,
+            "energy_j" => self.energy_j,
+            "positive_work_j" => self.positive_work_j,
+            "mean_error_mm" => self.mean_error_mm,
+            "rms_error_mm" => self.rms_error_mm,
+            "area_mm_s" => self.area_mm_s,
+            "max_error_mm" => self.max_error_mm,
+            "min_stability_margin_mm" => self.min_stability_margin_mm,
+            "velocity_mm_s" => self.velocity_mm_s,
+            "nominal_velocity_mm_s" => self.nominal_velocity_mm_s,
+            "distance_mm" => self.distance_mm,
+            "turn_deg" => self.turn_deg,
+            "duration_s" => self.duration_s,
+            "max_foot_slip_mm" => self.max_foot_slip_mm,
+            "contact_changes" => f64::from(self.contact_changes),
+            "clamped_periods" => f64::from(self.clamped_periods),
+            _ => return None,
+        })
+    }
+}
+
 /// How many times more often a walk's debounced contacts may change than its
 /// swings explain (a lift and a touchdown each) before the feet count as
 /// chattering. Every shipped gait changes exactly twice per swing (1.00); the

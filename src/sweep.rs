@@ -52,7 +52,7 @@ impl std::str::FromStr for Axis {
 }
 
 /// Splits `20mm` or `0.05` into its number and unit.
-fn number_and_unit(s: &str) -> Result<(f64, &str), String> {
+pub(crate) fn number_and_unit(s: &str) -> Result<(f64, &str), String> {
     let s = s.trim();
     let end = s
         .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))

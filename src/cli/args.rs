@@ -15,7 +15,8 @@ use super::robot::BusArgs;
     version,
     about = "A gait scripting interpreter for six-legged robots, balanced by an ODE model",
     after_help = "Exit codes: 0 success; 1 the gait program has errors or the walk failed; \
-                  2 usage, I/O, robot or world file, or hardware error."
+                  2 usage, I/O, robot or world file, or hardware error; 130 gait optimize \
+                  stopped by Ctrl-C."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -65,6 +66,27 @@ pub(super) enum Command {
         JSON: one line per variant, {index, label, set, walks, fault?, error?}."
     )]
     Sweep(SweepCmd),
+    /// Tune a gait's numbers (CMA-ES) to minimise a metric under constraints, in parallel.
+    #[command(
+        after_help = "Example:\n  gait optimize gaits/tripod.gait --param stride=20mm..60mm --param transition=0.25s..1s \\\n    \
+        --param clearance=10mm..40mm --param kx=0..0.15 --param ky=0..0.15 \\\n    \
+        --minimize cost_of_transport --subject-to \"velocity_mm_s >= 10\" \\\n    \
+        --subject-to \"min_stability_margin_mm >= 20\" --budget 300 --log tripod.jsonl \\\n    \
+        --write tripod-best.gait --plot convergence.svg\n\n\
+        Parameters: any number setting (NAME=LO..HI, with the setting's unit) and the\n\
+        duration of a gait's phase ([GAIT.]phaseN=LO..HI, N from 1). Every variant is the\n\
+        file with the values written in, run in a child `gait run` (a world each, with\n\
+        --world); a walk that falls, a run that fails and a broken constraint make a\n\
+        variant infeasible: it ranks after every feasible one, the less infeasible first.\n\
+        Deterministic for a seed: the same variants, the same best, at any --jobs.\n\
+        --log writes one JSON line per evaluation; --resume LOG reruns the same search,\n\
+        taking the evaluations the log holds instead of running them, and goes on\n\
+        appending to it. Ctrl-C stops after the running evaluations, keeps the log,\n\
+        prints the best so far (and writes --write, --plot) and exits with 130.\n\
+        Exit codes: 0 done; 1 the file has errors, or no variant met the constraints;\n\
+        2 usage or I/O error; 130 interrupted."
+    )]
+    Optimize(OptimizeCmd),
     /// A convergence study of the physics settings: every metric of each file over
     /// physics steps × solver iterations, against the exact solver at the smallest step.
     #[command(
@@ -154,6 +176,11 @@ pub(super) struct RunCmd {
     pub(super) robot: Option<RobotArg>,
     #[command(flatten)]
     pub(super) world: WorldArg,
+    /// Read the program's text from this file instead, as if it were FILE's
+    /// (its `use` and `robot` paths from FILE's folder): gait optimize's
+    /// variants of FILE.
+    #[arg(long, value_name = "VARIANT.gait", hide = true)]
+    pub(super) source: Option<PathBuf>,
     /// Put the world in a plant beside the model (as a world with `plant =
     /// true`): the controller's model stays on the flat floor and sees of the
     /// plant its servos and, with --imu sim, its IMU.
@@ -261,6 +288,58 @@ pub(super) struct SweepCmd {
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
     pub(super) sort: Option<crate::compare::SortKey>,
     /// Print one JSON line per variant instead of the table.
+    #[arg(long)]
+    pub(super) json: bool,
+}
+
+/// `gait optimize`.
+#[derive(Debug, Args)]
+pub(super) struct OptimizeCmd {
+    /// The gait program to tune.
+    #[arg(value_name = "FILE")]
+    pub(super) file: PathBuf,
+    /// A parameter and its bounds: NAME=LO..HI (repeatable).
+    #[arg(long = "param", value_name = "NAME=LO..HI", required = true)]
+    pub(super) params: Vec<crate::optimize::Param>,
+    /// The metric to minimise (as in --json, e.g. cost_of_transport).
+    #[arg(long, value_name = "METRIC")]
+    pub(super) minimize: String,
+    /// A constraint every world's walks must keep: "METRIC >= X" or
+    /// "METRIC <= X" (repeatable).
+    #[arg(long = "subject-to", value_name = "\"METRIC >= X\"")]
+    pub(super) subject_to: Vec<crate::optimize::Constraint>,
+    /// Evaluations at most (whole CMA-ES generations).
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub(super) budget: usize,
+    /// The search's seed.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub(super) seed: u64,
+    /// Runs at a time (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub(super) jobs: Option<usize>,
+    /// A world to walk every variant in (repeatable; the flat floor by default).
+    #[arg(long = "world", value_name = "FILE.toml")]
+    pub(super) worlds: Vec<PathBuf>,
+    /// With several worlds: the objective is their mean or their worst.
+    #[arg(long, value_enum, default_value = "mean")]
+    pub(super) aggregate: crate::optimize::Aggregate,
+    /// Robot description (TOML), instead of the file's `robot`.
+    #[arg(long, value_name = "FILE")]
+    pub(super) robot: Option<PathBuf>,
+    /// Write every evaluation to this JSON-lines log (refused if it exists:
+    /// --resume it).
+    #[arg(long, value_name = "LOG.jsonl")]
+    pub(super) log: Option<PathBuf>,
+    /// Go on with the search a log holds, appending to it.
+    #[arg(long, value_name = "LOG.jsonl", conflicts_with = "log")]
+    pub(super) resume: Option<PathBuf>,
+    /// Write the best variant's file here (replaced if it exists; never FILE).
+    #[arg(long, value_name = "BEST.gait")]
+    pub(super) write: Option<PathBuf>,
+    /// Draw the objective per evaluation and the best so far, as SVG.
+    #[arg(long, value_name = "OUT.svg")]
+    pub(super) plot: Option<PathBuf>,
+    /// Print the result as one JSON object.
     #[arg(long)]
     pub(super) json: bool,
 }

@@ -123,6 +123,7 @@ fn check_variants(
         let opts = lang::Options {
             robot: robot.cloned(),
             overrides: overrides(k),
+            source: None,
         };
         let analysis = lang::analyze_file(file, &opts, &crate::robot::Robot::load)?;
         if analysis.program.is_none() {
@@ -343,6 +344,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let opts = |o: &[String]| lang::Options {
         robot: c.robot.clone(),
         overrides: o.to_vec(),
+        source: None,
     };
     for j in &jobs {
         let analysis =

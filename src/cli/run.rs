@@ -24,6 +24,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let opts = lang::Options {
         robot: robot_file,
         overrides: cmd.set.clone(),
+        source: cmd.source.clone(),
     };
     if port.is_some() && cmd.world.path.is_some() {
         return Err(Error::Usage(

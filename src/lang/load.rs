@@ -30,6 +30,13 @@ pub struct Loaded {
 /// UTF-8), which is an error for the caller.
 pub fn load(path: &Path, sources: &mut Sources) -> Result<(Loaded, Vec<Diagnostic>), FileError> {
     let text = read_text(path)?;
+    Ok(load_as(path, text, sources))
+}
+
+/// Loads `text` as if it were the file at `path`: its name, and its `use`
+/// paths relative to `path`'s folder (`gait optimize`'s variants of a file,
+/// written elsewhere).
+pub fn load_as(path: &Path, text: String, sources: &mut Sources) -> (Loaded, Vec<Diagnostic>) {
     let mut loader = Loader {
         loaded: Loaded::default(),
         keys: Vec::new(),
@@ -39,7 +46,12 @@ pub fn load(path: &Path, sources: &mut Sources) -> Result<(Loaded, Vec<Diagnosti
     let key = canonical(path);
     let id = sources.add(path, text);
     loader.add(sources, id, key);
-    Ok((loader.loaded, loader.diags))
+    (loader.loaded, loader.diags)
+}
+
+/// A gait file's text, read as the main file is (within its limit, UTF-8).
+pub fn read_main(path: &Path) -> Result<String, FileError> {
+    read_text(path)
 }
 
 /// Loads text that is not a file (the REPL, tests) as the main module;

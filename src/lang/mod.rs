@@ -66,6 +66,10 @@ pub struct Options {
     pub robot: Option<PathBuf>,
     /// `NAME=VALUE` settings over every file and gait setting.
     pub overrides: Vec<String>,
+    /// Where the main file's text comes from instead of the file itself
+    /// (`gait optimize`'s variants): the file still names it, and its paths
+    /// are still relative to the file's folder.
+    pub source: Option<PathBuf>,
 }
 
 /// Parses `NAME=VALUE` overrides (each its own source, named `--set`).
@@ -110,8 +114,12 @@ pub fn analyze_file(
 ) -> Result<Analysis, LangError> {
     let mut sources = Sources::new();
     let (overrides, mut diags) = parse_overrides(&opts.overrides, &mut sources);
-    let (loaded, load_diags) = load::load(path, &mut sources).map_err(|error| LangError::Read {
-        path: path.to_path_buf(),
+    let (loaded, load_diags) = match &opts.source {
+        None => load::load(path, &mut sources),
+        Some(src) => load::read_main(src).map(|text| load::load_as(path, text, &mut sources)),
+    }
+    .map_err(|error| LangError::Read {
+        path: opts.source.clone().unwrap_or_else(|| path.to_path_buf()),
         error,
     })?;
     diags.extend(load_diags);

@@ -362,6 +362,37 @@ impl Settings {
         Ok(())
     }
 
+    /// A number setting's value in SI units, by name (`None` for a setting
+    /// that is not a number, or `kp` left to the robot file).
+    pub fn number(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "transition" => self.transition,
+            "stride" => self.stride,
+            "heading" => self.heading,
+            "clearance" => self.clearance,
+            "turn" => self.turn,
+            "kx" => self.kx,
+            "ky" => self.ky,
+            "kp" => self.kp?,
+            "dt" => self.dt,
+            "control_period" => self.control_period,
+            "erp" => self.erp,
+            "cfm" => self.cfm,
+            "contact_stiffness" => self.contact_stiffness,
+            "contact_damping" => self.contact_damping,
+            "friction" => self.friction,
+            "search_depth" => self.search_depth,
+            "seed" => self.seed as f64,
+            "settle" => self.settle,
+            "margin_warning" => self.margin_warning,
+            "push" => self.push,
+            "push_at" => self.push_at,
+            "push_duration" => self.push_duration,
+            "push_direction" => self.push_direction,
+            _ => return None,
+        })
+    }
+
     /// Checks between settings, once all are applied: the control period is
     /// a whole number of physics steps.
     pub fn check_consistency(&self, span: Span) -> Result<(), Diagnostic> {

@@ -159,6 +159,7 @@ impl Session {
                 .iter()
                 .map(|(k, v)| format!("{k}={v}"))
                 .collect(),
+            source: None,
         }
     }
 

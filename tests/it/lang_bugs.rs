@@ -206,6 +206,7 @@ fn the_walking_files_settings_apply_to_a_used_gait() {
     let opts = Options {
         robot: None,
         overrides: vec!["kx=0.02".into()],
+        ..Default::default()
     };
     let a = analyze_text("t.gait", text, &root(), &opts, &Robot::load).unwrap();
     assert_eq!(a.program.unwrap().walks().next().unwrap().settings.kx, 0.02);

@@ -11,6 +11,7 @@ mod docs;
 mod imu;
 mod lang_bugs;
 mod memory;
+mod optimize;
 mod phase_tables;
 mod physics;
 mod profile;

@@ -28,6 +28,7 @@ fn run(file: &str, overrides: &[&str], trace: bool) -> RunReport {
     let opts = Options {
         robot: None,
         overrides: overrides.iter().map(|s| s.to_string()).collect(),
+        ..Default::default()
     };
     let a = analyze_file(&root().join(file), &opts, &Robot::load).unwrap();
     let program = a
@@ -341,6 +342,7 @@ fn an_interrupted_walk_reports_what_was_walked() {
     let opts = Options {
         robot: None,
         overrides: vec![],
+        ..Default::default()
     };
     let a = analyze_file(&root().join("gaits/tripod.gait"), &opts, &Robot::load).unwrap();
     let program = a.program.clone().unwrap();

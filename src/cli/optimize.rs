@@ -1,0 +1,761 @@
+//! `gait optimize`: CMA-ES over a gait's numbers, every variant a child
+//! `gait run` of the file with the values written in (crate::optimize has
+//! the parameters, the scores and the log).
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use cmaes::DVector;
+
+use super::args::OptimizeCmd;
+use super::batch::write_output;
+use super::print;
+use crate::files::Overwrite;
+use crate::lang;
+use crate::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
+use crate::{compare, errln, Error};
+
+/// Exit code of a search stopped by Ctrl-C (128 + SIGINT).
+pub const INTERRUPTED: i32 = 130;
+
+/// Set by Ctrl-C or SIGTERM: no new evaluation starts.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The folder of a search's variant files, removed with everything in it.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new() -> Result<Scratch, Error> {
+        let dir = std::env::temp_dir().join(format!("gaitscript-optimize-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| Error::file(&dir, e.into()))?;
+        Ok(Scratch(dir))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// What every evaluation needs: the file, its text and syntax tree, the
+/// child's common arguments, and where its variants go.
+struct Search<'a> {
+    c: &'a OptimizeCmd,
+    exe: PathBuf,
+    text: String,
+    ast: lang::ast::File,
+    robot_args: Vec<std::ffi::OsString>,
+    scratch: Scratch,
+    next_file: AtomicUsize,
+}
+
+impl Search<'_> {
+    /// The file's text with `values` (one per parameter) written in.
+    fn variant(&self, values: &[String]) -> Result<String, Error> {
+        opt::variant_text(&self.text, &self.ast, &self.c.params, values)
+            .map_err(|e| Error::Usage(format!("{}: {e}", self.c.file.display())))
+    }
+
+    /// Writes `text` as a variant file of its own.
+    fn variant_file(&self, text: &str) -> Result<PathBuf, Error> {
+        let n = self.next_file.fetch_add(1, Ordering::SeqCst);
+        let path = self.scratch.0.join(format!("variant-{n}.gait"));
+        std::fs::write(&path, text).map_err(|e| Error::file(&path, e.into()))?;
+        Ok(path)
+    }
+
+    /// Runs the file (`source`: a variant's text instead) in every world.
+    fn run(&self, source: Option<&Path>) -> Vec<WorldRun> {
+        let worlds: Vec<Option<&PathBuf>> = if self.c.worlds.is_empty() {
+            vec![None]
+        } else {
+            self.c.worlds.iter().map(Some).collect()
+        };
+        worlds
+            .into_iter()
+            .map(|w| {
+                let mut common = self.robot_args.clone();
+                if let Some(w) = w {
+                    common.push("--world".into());
+                    common.push(w.clone().into_os_string());
+                }
+                if let Some(s) = source {
+                    common.push("--source".into());
+                    common.push(s.as_os_str().to_os_string());
+                }
+                let job = compare::Job {
+                    file: self.c.file.clone(),
+                    overrides: Vec::new(),
+                };
+                let result = compare::run_detached(&self.exe, &job, &common);
+                WorldRun::of(w.map(|p| p.display().to_string()), &result)
+            })
+            .collect()
+    }
+
+    /// One variant: its values as written, run in every world, scored.
+    fn evaluate(&self, values: &[String], generation: usize) -> Evaluation {
+        let runs = match self.variant(values).and_then(|t| self.variant_file(&t)) {
+            Ok(path) => {
+                let runs = self.run(Some(&path));
+                let _ = std::fs::remove_file(&path);
+                runs
+            }
+            Err(e) => vec![WorldRun {
+                world: None,
+                metrics: BTreeMap::new(),
+                fell: false,
+                error: Some(e.to_string()),
+            }],
+        };
+        let score = opt::score(
+            &runs,
+            &self.c.minimize,
+            &self.c.subject_to,
+            self.c.aggregate,
+        );
+        Evaluation {
+            generation,
+            values: self
+                .c
+                .params
+                .iter()
+                .zip(values)
+                .map(|(p, v)| (p.name.clone(), v.clone()))
+                .collect(),
+            runs,
+            score,
+        }
+    }
+}
+
+pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
+    let minimize = opt::metric_name(&c.minimize).map_err(Error::Usage)?;
+    if c.budget == 0 {
+        return Err(Error::Usage("--budget must be 1 or more".into()));
+    }
+    if c.jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    for (i, p) in c.params.iter().enumerate() {
+        if c.params[..i].iter().any(|q| q.target == p.target) {
+            return Err(Error::Usage(format!("--param {}: given twice", p.name)));
+        }
+    }
+    if let Some(w) = &c.write {
+        if same_file(w, &c.file) {
+            return Err(Error::Usage(format!(
+                "--write {}: that is the file being optimised; write the best elsewhere",
+                w.display()
+            )));
+        }
+    }
+    for w in &c.worlds {
+        super::load_batch_world(Some(w), "optimize")?;
+    }
+    // The original must check, and its values are where the search starts.
+    let opts = lang::Options {
+        robot: c.robot.clone(),
+        ..Default::default()
+    };
+    let mut analysis = lang::analyze_file(&c.file, &opts, &crate::robot::Robot::load)?;
+    crate::err!("{}", analysis.render());
+    let Some(program) = analysis.program.take() else {
+        errln!("{}: nothing ran: it has errors", c.file.display());
+        return Err(Error::Reported(crate::error::exit::SCRIPT));
+    };
+    let text = lang::load::read_main(&c.file).map_err(|e| Error::file(&c.file, e))?;
+    let ast = lang::parse::parse(lang::FileId(0), &text)
+        .map_err(|_| Error::Usage(format!("{}: does not parse", c.file.display())))?;
+    let search = Search {
+        c: &c,
+        exe: std::env::current_exe().map_err(|error| Error::Io {
+            path: PathBuf::from("<gait binary>"),
+            error,
+        })?,
+        text,
+        ast,
+        robot_args: compare::child_args(c.robot.as_deref(), None),
+        scratch: Scratch::new()?,
+        next_file: AtomicUsize::new(0),
+    };
+    // Every parameter names a place in the file (a phase it has, a gait
+    // it defines), or the error says which does not.
+    let low: Vec<String> = c.params.iter().map(|p| p.text(p.lo)).collect();
+    search.variant(&low)?;
+    let start: Vec<f64> = c
+        .params
+        .iter()
+        .map(|p| current_value(&program, &search.ast, p).map(|v| p.position(v / p.factor)))
+        .collect::<Result<_, _>>()?;
+    check_bounds(&search, &opts)?;
+    let (header, mut known) = open_log(&c, minimize)?;
+    let mut log = LogFile::open(&c, &header)?;
+
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let original = search.run(None);
+    let original_score = opt::score(&original, minimize, &c.subject_to, c.aggregate);
+
+    let jobs = c
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start {jobs} worker threads: {e}")))?;
+    let bar = progress(c.budget);
+    let generation = AtomicUsize::new(1);
+    let this_generation: Mutex<Vec<Evaluation>> = Mutex::new(Vec::new());
+    let best_text = Mutex::new(f64::INFINITY);
+    let known_lock = Mutex::new(std::mem::take(&mut known));
+    let log_lock = Mutex::new(&mut log);
+    let objective = |x: &DVector<f64>| -> f64 {
+        let values: Vec<String> = c
+            .params
+            .iter()
+            .zip(x.iter())
+            .map(|(p, &u)| p.text(p.value(u)))
+            .collect();
+        let named: BTreeMap<String, String> = c
+            .params
+            .iter()
+            .zip(&values)
+            .map(|(p, v)| (p.name.clone(), v.clone()))
+            .collect();
+        let key = opt::key(&c.params, &named);
+        let g = generation.load(Ordering::SeqCst);
+        let found = lock(&known_lock).get(&key).cloned();
+        let eval = match found {
+            Some(mut e) => {
+                e.generation = g;
+                e
+            }
+            // After Ctrl-C nothing new starts; this generation is dropped.
+            None if STOP.load(Ordering::SeqCst) => return f64::MAX,
+            None => {
+                let e = search.evaluate(&values, g);
+                lock(&known_lock).insert(key, e.clone());
+                lock(&log_lock).write(&e);
+                e
+            }
+        };
+        if eval.score.feasible {
+            let mut b = lock(&best_text);
+            if eval.score.ranked < *b {
+                *b = eval.score.ranked;
+                bar.set_message(format!("best {minimize} {:.4}", *b));
+            }
+        }
+        bar.inc(1);
+        let ranked = eval.score.ranked;
+        lock(&this_generation).push(eval);
+        // Outside the bounds: the clamped variant's rank, made worse with
+        // the distance out, so the search comes back inside.
+        let out: f64 = x.iter().map(|&u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
+        ranked + (ranked.abs() + 1.0) * out
+    };
+    let mut cma = cmaes::CMAESOptions::new(start.clone(), 0.3)
+        .seed(c.seed)
+        .build(&objective)
+        .map_err(|e| Error::Usage(format!("the optimiser refused its options: {e:?}")))?;
+    let lambda = cma.parameters().lambda();
+    let mut history: Vec<Evaluation> = Vec::new();
+    let stopped = loop {
+        if STOP.load(Ordering::SeqCst) {
+            break "interrupted (Ctrl-C)".to_string();
+        }
+        if history.len() + lambda > c.budget {
+            break "budget".to_string();
+        }
+        let end = pool.install(|| cma.next_parallel());
+        let mut done = std::mem::take(&mut *lock(&this_generation));
+        if STOP.load(Ordering::SeqCst) {
+            // The evaluations that ran are in the log; the rest never began.
+            done.sort_by_key(|e| opt::key(&c.params, &e.values));
+            history.extend(done);
+            break "interrupted (Ctrl-C)".to_string();
+        }
+        // In a deterministic order, whatever order the jobs finished in.
+        done.sort_by_key(|e| opt::key(&c.params, &e.values));
+        history.extend(done);
+        generation.fetch_add(1, Ordering::SeqCst);
+        if let Some(t) = end {
+            break format!("converged ({:?})", t.reasons);
+        }
+    };
+    bar.finish_and_clear();
+    drop(cma);
+    let interrupted = stopped.starts_with("interrupted");
+    let best = history
+        .iter()
+        .filter(|e| e.score.feasible)
+        .min_by(|a, b| {
+            a.score
+                .ranked
+                .total_cmp(&b.score.ranked)
+                .then_with(|| opt::key(&c.params, &a.values).cmp(&opt::key(&c.params, &b.values)))
+        })
+        .cloned();
+    let outcome = Outcome {
+        minimize,
+        generations: history.last().map_or(0, |e| e.generation),
+        evaluations: history.len(),
+        lambda,
+        stopped,
+        original: Evaluation {
+            generation: 0,
+            values: c
+                .params
+                .iter()
+                .zip(&start)
+                .map(|(p, &u)| (p.name.clone(), p.text(p.value(u))))
+                .collect(),
+            runs: original,
+            score: original_score,
+        },
+        best,
+    };
+    if let Some(path) = &c.plot {
+        let svg = convergence_svg(&history, minimize).map_err(Error::Usage)?;
+        write_output(path, Overwrite::Yes, svg.as_bytes())?;
+    }
+    if let (Some(path), Some(best)) = (&c.write, &outcome.best) {
+        let values: Vec<String> = c
+            .params
+            .iter()
+            .map(|p| best.values[&p.name].clone())
+            .collect();
+        let text = search.variant(&values)?;
+        write_output(path, Overwrite::Yes, text.as_bytes())?;
+    }
+    print(&if c.json {
+        serde_json::to_string(&outcome.json(&c)).expect("the outcome serialises") + "\n"
+    } else {
+        outcome.table(&c)
+    })?;
+    if interrupted {
+        errln!(
+            "interrupted after {} evaluations: the best so far is above; the log is kept",
+            outcome.evaluations
+        );
+        return Err(Error::Reported(INTERRUPTED));
+    }
+    if outcome.best.is_none() {
+        errln!(
+            "error: no variant in {} evaluations walked every world without a fall and kept {}",
+            outcome.evaluations,
+            if c.subject_to.is_empty() {
+                "running".to_string()
+            } else {
+                c.subject_to
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            }
+        );
+        return Err(Error::Reported(crate::error::exit::SCRIPT));
+    }
+    Ok(())
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// A parameter's value in the original program, SI.
+fn current_value(program: &lang::Program, file: &lang::ast::File, p: &Param) -> Result<f64, Error> {
+    let walks: Vec<&lang::Walk> = program.walks().collect();
+    match &p.target {
+        Target::Setting(name) => Ok(walks
+            .first()
+            .map(|w| &w.settings)
+            .unwrap_or(&program.settings)
+            .number(name)
+            // kp left to the robot file: start in the middle.
+            .unwrap_or((p.lo + p.hi) / 2.0 * p.factor)),
+        Target::Phase { .. } => {
+            let span = phase_span(file, p)?;
+            let d: f64 = walks
+                .iter()
+                .flat_map(|w| &w.phases)
+                .filter(|ph| ph.span.start == span.start && ph.span.end == span.end)
+                .map(lang::Phase::duration)
+                .fold(0.0, f64::max);
+            Ok(d)
+        }
+    }
+}
+
+/// Where the file writes the phase a parameter names.
+fn phase_span(file: &lang::ast::File, p: &Param) -> Result<lang::Span, Error> {
+    let Target::Phase { gait, index } = &p.target else {
+        unreachable!("a phase parameter")
+    };
+    file.items
+        .iter()
+        .filter_map(|i| match i {
+            lang::ast::Item::Gait(g) if gait.as_ref().is_none_or(|n| *n == g.name.node) => Some(g),
+            _ => None,
+        })
+        .flat_map(|g| {
+            g.items
+                .iter()
+                .filter_map(|i| match i {
+                    lang::ast::GaitItem::Phase(ph) => Some(ph.span),
+                    _ => None,
+                })
+                .nth(index - 1)
+        })
+        .next()
+        .ok_or_else(|| Error::Usage(format!("--param {}: the file has no such phase", p.name)))
+}
+
+/// Before anything runs: the variants at the low and at the high bounds
+/// check, and each parameter's value is the one their walks get (a setting
+/// that a gait of another file sets itself would not be).
+fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> {
+    let c = search.c;
+    for (which, u) in [("low", 0.0), ("high", 1.0)] {
+        let values: Vec<String> = c.params.iter().map(|p| p.text(p.value(u))).collect();
+        let text = search.variant(&values)?;
+        let path = search.variant_file(&text)?;
+        let o = lang::Options {
+            source: Some(path),
+            ..opts.clone()
+        };
+        let mut a = lang::analyze_file(&c.file, &o, &crate::robot::Robot::load)?;
+        let Some(program) = a.program.take() else {
+            crate::err!("{}", a.render());
+            errln!(
+                "error: nothing ran: the file does not check with every parameter at its {which} bound ({})",
+                values.join(", ")
+            );
+            return Err(Error::Reported(crate::error::exit::SCRIPT));
+        };
+        let ast = lang::parse::parse(lang::FileId(0), &text)
+            .map_err(|_| Error::Usage("a variant does not parse".into()))?;
+        for p in &c.params {
+            let want = p.value(u) * p.factor;
+            let got = current_value(&program, &ast, p)?;
+            if (got - want).abs() > 1e-9 * want.abs().max(1e-9) {
+                return Err(Error::Usage(format!(
+                    "--param {}: set to {} in the file, the walks get {got} (SI): a gait of a file it \
+                     uses sets it itself; optimise that file",
+                    p.name,
+                    p.text(p.value(u))
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The log to write to, if any: a new one, or the one resumed (its
+/// evaluations known, so they are not run again).
+struct LogFile(Option<std::io::BufWriter<std::fs::File>>);
+
+impl LogFile {
+    fn open(c: &OptimizeCmd, header: &Header) -> Result<LogFile, Error> {
+        if let Some(path) = &c.resume {
+            let f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(path)
+                .map_err(|e| Error::file(path, e.into()))?;
+            return Ok(LogFile(Some(std::io::BufWriter::new(f))));
+        }
+        let Some(path) = &c.log else {
+            return Ok(LogFile(None));
+        };
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .map_err(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    Error::Usage(format!(
+                        "--log {}: exists; --resume it to go on, or name another",
+                        path.display()
+                    ))
+                } else {
+                    Error::file(path, e.into())
+                }
+            })?;
+        let mut log = LogFile(Some(std::io::BufWriter::new(f)));
+        log.line(&LogLine::Optimize(header.clone()));
+        Ok(log)
+    }
+
+    fn write(&mut self, e: &Evaluation) {
+        self.line(&LogLine::Eval(e.clone()));
+    }
+
+    /// One line, flushed: a kill loses at most the line being written.
+    fn line(&mut self, l: &LogLine) {
+        if let Some(w) = &mut self.0 {
+            let text = serde_json::to_string(l).expect("log lines serialise");
+            if writeln!(w, "{text}").and_then(|()| w.flush()).is_err() {
+                errln!("warning: the log could not be written; the search goes on");
+                self.0 = None;
+            }
+        }
+    }
+}
+
+/// This search's header, and what a resumed log already holds.
+fn open_log(
+    c: &OptimizeCmd,
+    minimize: &str,
+) -> Result<(Header, HashMap<String, Evaluation>), Error> {
+    let header = Header {
+        file: c.file.display().to_string(),
+        params: c
+            .params
+            .iter()
+            .map(|p| format!("{}={}..{}{}", p.name, p.lo, p.hi, p.unit))
+            .collect(),
+        minimize: minimize.to_string(),
+        subject_to: c.subject_to.iter().map(ToString::to_string).collect(),
+        worlds: c.worlds.iter().map(|w| w.display().to_string()).collect(),
+        aggregate: c.aggregate,
+        seed: c.seed,
+        robot: c.robot.as_ref().map(|r| r.display().to_string()),
+    };
+    let Some(path) = &c.resume else {
+        return Ok((header, HashMap::new()));
+    };
+    let text = compare::read_data(path)?;
+    let (theirs, evals) = opt::read_log(&text)
+        .map_err(|e| Error::Usage(format!("--resume {}: {e}", path.display())))?;
+    if theirs != header {
+        return Err(Error::Usage(format!(
+            "--resume {}: the log is of another search (its file, parameters, objective, \
+             constraints, worlds, seed or robot differ): {}",
+            path.display(),
+            serde_json::to_string(&theirs).unwrap_or_default()
+        )));
+    }
+    let known = evals
+        .into_iter()
+        .map(|e| (opt::key(&c.params, &e.values), e))
+        .collect();
+    Ok((header, known))
+}
+
+fn progress(budget: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(budget as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} evaluations  {msg}  [{elapsed_precise}, {eta} left]",
+        )
+        .expect("the template parses"),
+    );
+    bar
+}
+
+/// What the search found.
+struct Outcome {
+    minimize: &'static str,
+    generations: usize,
+    evaluations: usize,
+    lambda: usize,
+    stopped: String,
+    original: Evaluation,
+    best: Option<Evaluation>,
+}
+
+impl Outcome {
+    fn json(&self, c: &OptimizeCmd) -> serde_json::Value {
+        serde_json::json!({
+            "file": c.file.display().to_string(),
+            "minimize": self.minimize,
+            "subject_to": c.subject_to.iter().map(ToString::to_string).collect::<Vec<_>>(),
+            "evaluations": self.evaluations,
+            "generations": self.generations,
+            "population": self.lambda,
+            "stopped": self.stopped,
+            "original": self.original,
+            "best": self.best,
+            "written": c.write.as_ref().filter(|_| self.best.is_some()).map(|p| p.display().to_string()),
+        })
+    }
+
+    fn table(&self, c: &OptimizeCmd) -> String {
+        let mut s = format!(
+            "gait optimize {}: minimise {} over {} evaluations ({} generations of {}), stopped: {}\n\n",
+            c.file.display(),
+            self.minimize,
+            self.evaluations,
+            self.generations,
+            self.lambda,
+            self.stopped
+        );
+        let mut header = format!("{:<10}", "");
+        for p in &c.params {
+            header += &format!(" {:>14}", p.name);
+        }
+        let mut metrics: Vec<&str> = vec![self.minimize];
+        for k in &c.subject_to {
+            if !metrics.contains(&k.metric.as_str()) {
+                metrics.push(&k.metric);
+            }
+        }
+        header += &format!(" {:>8}", "world");
+        for m in &metrics {
+            header += &format!(" {:>24}", m);
+        }
+        s += &header;
+        s += "  fell\n";
+        for (name, e) in [
+            ("original", Some(&self.original)),
+            ("best", self.best.as_ref()),
+        ] {
+            let Some(e) = e else {
+                s += "best       (no variant met the constraints)\n";
+                continue;
+            };
+            for (i, r) in e.runs.iter().enumerate() {
+                let mut line = format!("{:<10}", if i == 0 { name } else { "" });
+                for p in &c.params {
+                    let v = if i == 0 {
+                        e.values.get(&p.name).map_or("", String::as_str)
+                    } else {
+                        ""
+                    };
+                    line += &format!(" {v:>14}");
+                }
+                let world = r.world.as_deref().map_or("flat".to_string(), short_world);
+                line += &format!(" {world:>8}");
+                for m in &metrics {
+                    let v = r.metrics.get(*m).copied().unwrap_or(f64::NAN);
+                    line += &format!(" {v:>24.4}");
+                }
+                line += if r.fell { "  FELL" } else { "  no" };
+                if let Some(err) = &r.error {
+                    line += &format!("  ({err})");
+                }
+                s += &line;
+                s += "\n";
+            }
+        }
+        let broken: Vec<String> = c
+            .subject_to
+            .iter()
+            .filter(|k| {
+                self.original.runs.iter().any(|r| {
+                    k.violation(r.metrics.get(&k.metric).copied().unwrap_or(f64::NAN)) > 0.0
+                })
+            })
+            .map(ToString::to_string)
+            .collect();
+        if !broken.is_empty() {
+            s += &format!("\nthe original breaks {}\n", broken.join(" and "));
+        }
+        if let Some(b) = &self.best {
+            let (o, n) = (self.original.score.objective, b.score.objective);
+            s += &format!(
+                "\n{}: {o:.4} -> {n:.4} ({:+.1} %){}\n",
+                self.minimize,
+                (n - o) / o.abs() * 100.0,
+                if c.worlds.len() > 1 {
+                    format!(", the {:?} over the worlds", c.aggregate).to_lowercase()
+                } else {
+                    String::new()
+                }
+            );
+            if let Some(w) = &c.write {
+                s += &format!("written to {}\n", w.display());
+            }
+        }
+        s
+    }
+}
+
+fn short_world(path: &str) -> String {
+    Path::new(path)
+        .file_stem()
+        .map_or(path.to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+/// The objective of every feasible evaluation (dots) and the best so far
+/// (a line), against the evaluation's number.
+fn convergence_svg(history: &[Evaluation], minimize: &str) -> Result<String, String> {
+    use plotters::prelude::*;
+    let points: Vec<(f64, f64)> = history
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.score.feasible)
+        .map(|(i, e)| ((i + 1) as f64, e.score.objective))
+        .collect();
+    let mut best = Vec::new();
+    let mut so_far = f64::INFINITY;
+    for &(x, y) in &points {
+        if y < so_far {
+            if let Some(&(_, prev)) = best.last() {
+                best.push((x, prev));
+            }
+            so_far = y;
+        }
+        best.push((x, so_far));
+    }
+    if let Some(&(_, y)) = best.last() {
+        best.push((history.len().max(1) as f64, y));
+    }
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let (lo, hi) = if lo.is_finite() {
+        (lo, hi.max(lo + 1e-9))
+    } else {
+        (0.0, 1.0)
+    };
+    let pad = (hi - lo) * 0.05;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (900, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let infeasible = history.len() - points.len();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{minimize} per evaluation ({infeasible} infeasible not drawn), and the best so far"),
+                ("sans-serif", 16),
+            )
+            .margin(12)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..history.len().max(1) as f64 + 1.0, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("evaluation")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_desc(minimize)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, 2, RGBColor(120, 120, 200).filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(best, RGBColor(200, 40, 40).stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(text)
+}
