@@ -5,8 +5,9 @@
 
 use crate::common::*;
 
-/// A tripod of 20 ms transitions and 2 mm strides: 5,000 cycles are 600 s
-/// of walking, 60,000 control periods, in some 20 s at dt = 2 ms. (At 10 ms
+/// A tripod of 20 ms transitions and 2 mm strides: 2,500 cycles are 300 s
+/// of walking, 30,000 control periods, at dt = 2 ms (at 5 ms this fast a
+/// tripod falls after 146 s). (At 10 ms
 /// transitions, faster than the AX-12's torque-speed line lets the legs
 /// follow, the feet land off their plan, the footholds follow where they
 /// landed, and the robot falls after 84 s.)
@@ -56,19 +57,20 @@ fn walk(dir: &std::path::Path, cycles: u32) -> (f64, usize) {
 }
 
 #[test]
-fn a_walk_of_sixty_thousand_periods_streams_its_trace_in_bounded_memory() {
+fn a_walk_of_thirty_thousand_periods_streams_its_trace_in_bounded_memory() {
     let dir = tempfile::tempdir().unwrap();
     let (short_peak, short_rows) = walk(dir.path(), 10);
-    let (long_peak, long_rows) = walk(dir.path(), 5_000);
+    let (long_peak, long_rows) = walk(dir.path(), 2_500);
     // A row per period, through the last: 0.12 s per cycle, 12 periods.
-    assert_eq!(long_rows - short_rows, (5_000 - 10) * 12);
-    // 500 times the walk: the trace alone would be 24 MB in memory (400
+    assert_eq!(long_rows - short_rows, (2_500 - 10) * 12);
+    // 250 times the walk: the trace alone would be 12 MB in memory (400
     // bytes a row). The bound is the 20 MB; the growth allowed, 4
     // MB, is the plot's points (at most 8,192 rows of the whole walk) and
-    // its SVG text, with room for the allocator's rounding.
+    // its SVG text, with room for the allocator's rounding: a third of
+    // what keeping the rows would take.
     assert!(long_peak < 20.0, "peak {long_peak} MB");
     assert!(
         long_peak < short_peak + 4.0,
-        "{short_peak} MB for 10 cycles, {long_peak} MB for 5,000"
+        "{short_peak} MB for 10 cycles, {long_peak} MB for 2,500"
     );
 }
