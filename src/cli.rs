@@ -176,6 +176,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Emulate(c) => emulate(&c),
         Command::Run(c) => run::run_file(c),
         Command::Optimize(c) => optimize::optimize(c),
+        Command::Import(args::ImportCmd::Openshc(c)) => import_openshc(&c),
         Command::Check(c) => {
             let opts = lang::Options {
                 robot: c.robot,
@@ -254,4 +255,56 @@ pub fn main() -> i32 {
             e.exit_code()
         }
     }
+}
+
+/// `gait import openshc`: the gait file on stdout, its notes on stderr.
+fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
+    let bad = |what: &str, v: f64| {
+        Error::Usage(format!("--{what} must be above zero and finite, got {v}"))
+    };
+    if !(c.step_frequency > 0.0 && c.step_frequency.is_finite()) {
+        return Err(bad("step-frequency", c.step_frequency));
+    }
+    if !(c.stride >= 0.0 && c.stride.is_finite()) {
+        return Err(bad("stride", c.stride));
+    }
+    if !(c.clearance >= 0.0 && c.clearance.is_finite()) {
+        return Err(bad("clearance", c.clearance));
+    }
+    if c.cycles == 0 {
+        return Err(Error::Usage("--cycles must be 1 or more".into()));
+    }
+    let file_error = |problem: String| {
+        Error::Usage(format!("OpenSHC gait file {}: {problem}", c.file.display()))
+    };
+    let bytes = crate::files::read_limited(&c.file, crate::files::limit::TOML)
+        .map_err(|e| Error::file(&c.file, e))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        file_error(format!(
+            "not a text file: invalid UTF-8 at byte {}",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    let mut gaits = crate::import::parse(&text).map_err(file_error)?;
+    if let Some(name) = &c.gait {
+        let known: Vec<String> = gaits.iter().map(|g| g.key.clone()).collect();
+        gaits.retain(|g| g.key == *name || crate::import::name_of(&g.key) == *name);
+        if gaits.is_empty() {
+            return Err(file_error(format!(
+                "no gait `{name}`: it has {}",
+                known.join(", ")
+            )));
+        }
+    }
+    let opts = crate::import::ImportOptions {
+        step_frequency: c.step_frequency,
+        stride: c.stride * 1e-3,
+        clearance: c.clearance * 1e-3,
+        cycles: c.cycles,
+    };
+    let (out, warnings) = crate::import::gait_file(&c.file.display().to_string(), &gaits, &opts);
+    for w in warnings {
+        crate::errln!("note: {w}");
+    }
+    print(&out)
 }

@@ -12,6 +12,7 @@ pub mod error;
 pub mod files;
 pub mod geometry;
 pub mod hw;
+pub mod import;
 pub mod lang;
 pub mod metrics;
 pub mod optimize;

@@ -87,6 +87,9 @@ pub(super) enum Command {
         2 usage or I/O error; 130 interrupted."
     )]
     Optimize(OptimizeCmd),
+    /// Import other people's gaits: `gait import openshc GAIT.yaml` prints a .gait file.
+    #[command(subcommand)]
+    Import(ImportCmd),
     /// A convergence study of the physics settings: every metric of each file over
     /// physics steps × solver iterations, against the exact solver at the smallest step.
     #[command(
@@ -290,6 +293,46 @@ pub(super) struct SweepCmd {
     /// Print one JSON line per variant instead of the table.
     #[arg(long)]
     pub(super) json: bool,
+}
+
+/// `gait import`.
+#[derive(Debug, Subcommand)]
+pub(super) enum ImportCmd {
+    /// OpenSHC's gait.yaml (syropod_highlevel_controller): its gaits as a .gait file on stdout.
+    #[command(
+        after_help = "Example:\n  gait import openshc gait.yaml --gait tripod_gait > openshc-tripod.gait\n  \
+        gait run openshc-tripod.gait\n\n\
+        OpenSHC's legs AR, BR, CR, CL, BL, AL are legs 1-6. A step is stance_phase +\n\
+        swing_phase units; leg i's swing starts stance_phase / 2 + offset_multiplier[i] x\n\
+        phase_offset units into it and lasts 1 / step_frequency s. A gait with a swing\n\
+        under way at every moment (OpenSHC's ripple) has the swings over its cycle's end\n\
+        cut there (a note in the file and on stderr). Exit 2 for a file that is not an\n\
+        OpenSHC gait file (the field named)."
+    )]
+    Openshc(OpenshcCmd),
+}
+
+/// `gait import openshc`.
+#[derive(Debug, Args)]
+pub(super) struct OpenshcCmd {
+    /// OpenSHC's gait file (config/gait.yaml).
+    #[arg(value_name = "GAIT.yaml")]
+    pub(super) file: PathBuf,
+    /// Only this gait (its key, e.g. tripod_gait, or without `_gait`); all by default.
+    #[arg(long, value_name = "NAME")]
+    pub(super) gait: Option<String>,
+    /// OpenSHC's step_frequency, Hz: a swing lasts 1 / f s (OpenSHC's default 1).
+    #[arg(long, default_value_t = crate::import::DEFAULT_STEP_FREQUENCY, value_name = "HZ")]
+    pub(super) step_frequency: f64,
+    /// The stride written into each gait, mm.
+    #[arg(long, default_value_t = 30.0, value_name = "MM")]
+    pub(super) stride: f64,
+    /// The swing height written as each gait's clearance, mm (OpenSHC's default 20).
+    #[arg(long, default_value_t = 20.0, value_name = "MM")]
+    pub(super) clearance: f64,
+    /// Cycles each gait's `walk` takes.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub(super) cycles: u32,
 }
 
 /// `gait optimize`.

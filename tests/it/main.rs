@@ -8,6 +8,7 @@ mod common;
 mod baselines;
 mod diagnostics;
 mod docs;
+mod import;
 mod imu;
 mod lang_bugs;
 mod memory;

@@ -1,0 +1,127 @@
+//! `gait import openshc` on OpenSHC's own gait file (../shared/real, read
+//! in place: the project keeps no copy): each of its four gaits imports,
+//! checks clean and walks 5 cycles at the nominal velocity worked out here
+//! by hand from OpenSHC's ratios.
+
+use crate::common::*;
+
+use std::path::PathBuf;
+
+use serde_json::Value;
+
+/// OpenSHC's config/gait.yaml, beside the project (../shared/real).
+fn openshc_gaits() -> PathBuf {
+    let candidates = [
+        std::env::var_os("GAIT_REAL_DIR").map(PathBuf::from),
+        Some(root().join("../shared/real")),
+        Some(PathBuf::from("/work/shared/real")),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .map(|d| d.join("openshc/gait.yaml"))
+        .find(|p| p.exists())
+        .expect("OpenSHC's gait.yaml: set GAIT_REAL_DIR to the folder of ../shared/real")
+}
+
+/// A swing lasts 1 / step_frequency = 1 s, a unit of the step 1 / swing_phase
+/// of that; the stride is 30 mm a cycle:
+/// - wave 10:2 → 12 units of 0.5 s, a 6 s cycle: 5 mm/s;
+/// - tripod 2:2 → 4 units of 0.5 s, 2 s: 15 mm/s;
+/// - ripple 4:2 → 6 units of 0.5 s, 3 s: 10 mm/s;
+/// - amble 2:1 → 3 units of 1 s, 3 s: 10 mm/s.
+///
+/// The walked velocity is within 5 % of it (the balanced walk's trunk
+/// covers the strides less a few mm of sway at the start and the end; the
+/// ripple, whose one cut swing lands early, is the slowest, 2.5 % short).
+#[test]
+fn openshcs_four_gaits_import_check_and_walk_at_their_nominal_velocity() {
+    let yaml = openshc_gaits();
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, nominal) in [
+        ("wave", 5.0),
+        ("tripod", 15.0),
+        ("ripple", 10.0),
+        ("amble", 10.0),
+    ] {
+        let o = gait(&["import", "openshc", yaml.to_str().unwrap(), "--gait", name]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        let file = tmp.path().join(format!("{name}.gait"));
+        std::fs::write(&file, &o.stdout).unwrap();
+        // The ripple, alone, has a swing under way at every moment.
+        assert_eq!(
+            stderr(&o).contains("is cut to"),
+            name == "ripple",
+            "{name}: {}",
+            stderr(&o)
+        );
+        let check = gait(&["check", file.to_str().unwrap()]);
+        assert_eq!(check.status.code(), Some(0), "{name}: {}", stderr(&check));
+        assert!(
+            !stderr(&check).contains("warning"),
+            "{name}: {}",
+            stderr(&check)
+        );
+        let run = gait(&["run", file.to_str().unwrap(), "--json"]);
+        assert_eq!(run.status.code(), Some(0), "{name}: {}", stderr(&run));
+        let v: Value = serde_json::from_str(stdout(&run).trim()).unwrap();
+        let w = &v["walks"][0];
+        assert_eq!(
+            (w["gait"].as_str(), w["cycles"].as_u64()),
+            (Some(name), Some(5))
+        );
+        assert_eq!(w["fell"], false, "{name}");
+        let n = w["nominal_velocity_mm_s"].as_f64().unwrap();
+        assert!(
+            (n - nominal).abs() < 1e-9,
+            "{name}: nominal {n}, by hand {nominal}"
+        );
+        let vel = w["velocity_mm_s"].as_f64().unwrap();
+        assert!(
+            (vel - nominal).abs() <= 0.05 * nominal,
+            "{name}: {vel} mm/s"
+        );
+    }
+}
+
+/// Files that are not OpenSHC gait files: exit 2, the file and field named.
+#[test]
+fn bad_openshc_files_name_the_file_and_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = [
+        ("garbage.yaml", "a: [1, 2\n", "not YAML"),
+        ("empty.yaml", "x: 1\n", "field `syropod.gait_parameters`: missing"),
+        (
+            "noswing.yaml",
+            "syropod:\n  gait_parameters:\n    g:\n      stance_phase: 2\n      phase_offset: 1\n      offset_multiplier: {AR: 0, BR: 1, CR: 0, CL: 1, BL: 0, AL: 1}\n",
+            "field `syropod.gait_parameters.g.swing_phase`: missing",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let o = gait(&["import", "openshc", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}");
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("OpenSHC gait file {}", path.display())),
+            "{err}"
+        );
+        assert!(err.contains(want), "{name}: {err}");
+        assert!(stdout(&o).is_empty());
+    }
+    let o = gait(&[
+        "import",
+        "openshc",
+        openshc_gaits().to_str().unwrap(),
+        "--gait",
+        "gallop",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o)
+            .contains("no gait `gallop`: it has wave_gait, tripod_gait, ripple_gait, amble_gait"),
+        "{}",
+        stderr(&o)
+    );
+}
