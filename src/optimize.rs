@@ -215,15 +215,16 @@ pub fn variant_text(
                     found = true;
                 }
                 if !found {
-                    // At file level, at the start of the first statement's line.
+                    // At file level, before the first statement, on its
+                    // line (`;` ends a statement): every line keeps its
+                    // number, so diagnostics point where the file has it.
                     let at = file
                         .items
                         .iter()
                         .map(item_start)
                         .min()
                         .unwrap_or(text.len());
-                    let line = text[..at].rfind('\n').map_or(0, |i| i + 1);
-                    edits.push((line, line, format!("{name} {v}   # gait optimize\n")));
+                    edits.push((at, at, format!("{name} {v}; ")));
                 }
             }
             Target::Phase { gait, index } => {
@@ -267,7 +268,17 @@ pub fn variant_text(
                 })?;
                 match &ph.duration {
                     Some(q) => edits.push((q.span.start, q.span.end, v.clone())),
-                    None => edits.push((ph.span.end, ph.span.end, format!(" for {v}"))),
+                    None => {
+                        // After the legs (a phase's span runs on over its
+                        // line's comment), or after `recovery`.
+                        let end = match &ph.kind {
+                            ast::PhaseKind::Legs(legs) => {
+                                legs.last().map_or(ph.span.end, |l| l.span.end)
+                            }
+                            ast::PhaseKind::Recovery => ph.span.start + "recovery".len(),
+                        };
+                        edits.push((end, end, format!(" for {v}")));
+                    }
                 }
             }
         }
@@ -626,7 +637,7 @@ mod tests {
 
     #[test]
     fn variants_put_each_value_where_the_file_writes_it() {
-        let text = "# head\ngait g {\n    stride 30 mm   # per cycle\n    phase 1-5-3 for 1 s\n    phase 1n-5n-3n\n}\nwalk g 5 cycles\n";
+        let text = "# head\ngait g {\n    stride 30 mm   # per cycle\n    phase 1-5-3 for 1 s\n    phase 1n-5n-3n   # down\n}\nwalk g 5 cycles\n";
         let file = ast_of(text);
         let params = [
             param("stride=20mm..60mm"),
@@ -640,7 +651,7 @@ mod tests {
         let out = variant_text(text, &file, &params, &values).unwrap();
         assert_eq!(
             out,
-            "# head\nkx 0.03125   # gait optimize\ngait g {\n    stride 41.237 mm   # per cycle\n    phase 1-5-3 for 0.750 s\n    phase 1n-5n-3n for 0.300 s\n}\nwalk g 5 cycles\n"
+            "# head\nkx 0.03125; gait g {\n    stride 41.237 mm   # per cycle\n    phase 1-5-3 for 0.750 s\n    phase 1n-5n-3n for 0.300 s   # down\n}\nwalk g 5 cycles\n"
         );
         let e = variant_text(text, &file, &[param("phase3=0.2s..2s")], &values[..1]).unwrap_err();
         assert!(e.contains("gait `g` has 2 phases"), "{e}");

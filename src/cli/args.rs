@@ -448,10 +448,11 @@ pub(super) struct EmulateCmd {
     /// standing in it, and an IMU device answers on the bus.
     #[arg(long, value_name = "FILE.toml")]
     pub(super) world: Option<PathBuf>,
-    /// With --world: the bus id of the IMU device (0 to 253, not a servo's).
-    #[arg(long = "imu-id", value_name = "ID", default_value_t = crate::hw::protocol::imu_reg::DEFAULT_ID,
+    /// With --world: the bus id of the IMU device (0 to 253, not a servo's;
+    /// 200 by default).
+    #[arg(long = "imu-id", value_name = "ID", requires = "world",
           value_parser = clap::value_parser!(u8).range(0..=253))]
-    pub(super) imu_id: u8,
+    pub(super) imu_id: Option<u8>,
 }
 
 /// `gait servos`.

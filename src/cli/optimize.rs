@@ -154,6 +154,31 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             )));
         }
     }
+    // CMA-ES's default population, 4 + ⌊3 ln n⌋: the budget is whole generations.
+    let lambda = 4 + (3.0 * (c.params.len() as f64).ln()).floor() as usize;
+    if c.budget < lambda {
+        return Err(Error::Usage(format!(
+            "--budget {}: a generation of {} parameters is {lambda} evaluations; give at least {lambda}",
+            c.budget,
+            c.params.len()
+        )));
+    }
+    for (flag, path) in [
+        ("--write", &c.write),
+        ("--plot", &c.plot),
+        ("--log", &c.log),
+    ] {
+        if let Some(p) = path {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
+            if dir.is_some_and(|d| !d.is_dir()) {
+                return Err(Error::Usage(format!(
+                    "{flag} {}: the folder {} does not exist",
+                    p.display(),
+                    dir.map_or(String::new(), |d| d.display().to_string())
+                )));
+            }
+        }
+    }
     for w in &c.worlds {
         super::load_batch_world(Some(w), "optimize")?;
     }
@@ -187,11 +212,28 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     // it defines), or the error says which does not.
     let low: Vec<String> = c.params.iter().map(|p| p.text(p.lo)).collect();
     search.variant(&low)?;
+    let current: Vec<f64> = c
+        .params
+        .iter()
+        .map(|p| current_value(&program, &search.ast, p).map(|v| v / p.factor))
+        .collect::<Result<_, _>>()?;
+    for (p, &v) in c.params.iter().zip(&current) {
+        if v < p.lo - 1e-12 || v > p.hi + 1e-12 {
+            errln!(
+                "warning: --param {}: the file has {}, outside {}..{}: the search starts at the nearest bound",
+                p.name,
+                p.text(v),
+                p.text(p.lo),
+                p.text(p.hi)
+            );
+        }
+    }
     let start: Vec<f64> = c
         .params
         .iter()
-        .map(|p| current_value(&program, &search.ast, p).map(|v| p.position(v / p.factor)))
-        .collect::<Result<_, _>>()?;
+        .zip(&current)
+        .map(|(p, &v)| p.position(v))
+        .collect();
     check_bounds(&search, &opts)?;
     let (header, mut known) = open_log(&c, minimize)?;
     let mut log = LogFile::open(&c, &header)?;
@@ -262,7 +304,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
         .seed(c.seed)
         .build(&objective)
         .map_err(|e| Error::Usage(format!("the optimiser refused its options: {e:?}")))?;
-    let lambda = cma.parameters().lambda();
+    debug_assert_eq!(lambda, cma.parameters().lambda());
     let mut history: Vec<Evaluation> = Vec::new();
     let stopped = loop {
         if STOP.load(Ordering::SeqCst) {
@@ -311,8 +353,8 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             values: c
                 .params
                 .iter()
-                .zip(&start)
-                .map(|(p, &u)| (p.name.clone(), p.text(p.value(u))))
+                .zip(&current)
+                .map(|(p, &v)| (p.name.clone(), p.text(v)))
                 .collect(),
             runs: original,
             score: original_score,
@@ -331,6 +373,15 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             .collect();
         let text = search.variant(&values)?;
         write_output(path, Overwrite::Yes, text.as_bytes())?;
+        let written = lang::analyze_file(path, &opts, &crate::robot::Robot::load);
+        if !written.is_ok_and(|a| a.program.is_some()) {
+            errln!(
+                "warning: {} does not check where it is: its `use` and `robot` paths are relative \
+                 to its folder; write it beside {}",
+                path.display(),
+                c.file.display()
+            );
+        }
     }
     print(&if c.json {
         serde_json::to_string(&outcome.json(&c)).expect("the outcome serialises") + "\n"
@@ -451,10 +502,12 @@ fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> 
             let got = current_value(&program, &ast, p)?;
             if (got - want).abs() > 1e-9 * want.abs().max(1e-9) {
                 return Err(Error::Usage(format!(
-                    "--param {}: set to {} in the file, the walks get {got} (SI): a gait of a file it \
-                     uses sets it itself; optimise that file",
+                    "--param {}: written as {} into {}, but its walks get {} ({got} in SI units): \
+                     a gait that a `use`d file defines sets it itself; optimise that file",
                     p.name,
-                    p.text(p.value(u))
+                    p.text(p.value(u)),
+                    c.file.display(),
+                    p.text(got / p.factor)
                 )));
             }
         }
@@ -470,9 +523,18 @@ impl LogFile {
     fn open(c: &OptimizeCmd, header: &Header) -> Result<LogFile, Error> {
         if let Some(path) = &c.resume {
             let f = std::fs::OpenOptions::new()
+                .read(true)
                 .append(true)
                 .open(path)
                 .map_err(|e| Error::file(path, e.into()))?;
+            // A line cut short by a kill is dropped, so the next one starts
+            // on a line of its own.
+            let text = std::fs::read(path).map_err(|e| Error::file(path, e.into()))?;
+            let whole = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            if whole < text.len() {
+                f.set_len(whole as u64)
+                    .map_err(|e| Error::file(path, e.into()))?;
+            }
             return Ok(LogFile(Some(std::io::BufWriter::new(f))));
         }
         let Some(path) = &c.log else {
@@ -593,14 +655,22 @@ impl Outcome {
 
     fn table(&self, c: &OptimizeCmd) -> String {
         let mut s = format!(
-            "gait optimize {}: minimise {} over {} evaluations ({} generations of {}), stopped: {}\n\n",
+            "gait optimize {}: minimise {} over {} ({} of {}), stopped: {}\n\n",
             c.file.display(),
             self.minimize,
-            self.evaluations,
-            self.generations,
+            super::plural(self.evaluations, "evaluation"),
+            super::plural(self.generations, "generation"),
             self.lambda,
             self.stopped
         );
+        let ww = self
+            .original
+            .runs
+            .iter()
+            .map(|r| r.world.as_deref().map_or(4, |w| short_world(w).len()))
+            .max()
+            .unwrap_or(5)
+            .max(5);
         let mut header = format!("{:<10}", "");
         for p in &c.params {
             header += &format!(" {:>14}", p.name);
@@ -611,7 +681,7 @@ impl Outcome {
                 metrics.push(&k.metric);
             }
         }
-        header += &format!(" {:>8}", "world");
+        header += &format!(" {:>ww$}", "world");
         for m in &metrics {
             header += &format!(" {:>24}", m);
         }
@@ -636,7 +706,7 @@ impl Outcome {
                     line += &format!(" {v:>14}");
                 }
                 let world = r.world.as_deref().map_or("flat".to_string(), short_world);
-                line += &format!(" {world:>8}");
+                line += &format!(" {world:>ww$}");
                 for m in &metrics {
                     let v = r.metrics.get(*m).copied().unwrap_or(f64::NAN);
                     line += &format!(" {v:>24.4}");

@@ -67,19 +67,19 @@ pub(super) fn robot_up(
 ) -> Result<(Rc<RefCell<RobotLink>>, Option<BusImu>), Error> {
     let period = engine.control_period();
     crate::hw::robot::catch_interrupts();
-    let mut link = open(port, args.bus, robot, args.on_fault, period)?;
-    start_up(&mut link)?;
-    let link = Rc::new(RefCell::new(link));
+    let link = Rc::new(RefCell::new(open(
+        port,
+        args.bus,
+        robot,
+        args.on_fault,
+        period,
+    )?));
+    // The bus IMU answers before any torque goes on.
     let imu = match args.imu {
-        crate::hw::imu::ImuSpec::Bus { id } => {
-            let imu = BusImu::open(Rc::clone(&link), id).map_err(|e| {
-                link.borrow_mut().on_fault();
-                Error::Hardware(format!("{e}; {}", args.on_fault.outcome()))
-            })?;
-            Some(imu)
-        }
+        crate::hw::imu::ImuSpec::Bus { id } => Some(bus_imu(&link, id)?),
         _ => None,
     };
+    start_up(&mut link.borrow_mut())?;
     let stood = link.borrow_mut().move_to(&engine.targets(), 2.0);
     if let Err(e) = stood {
         link.borrow_mut().on_fault();
@@ -89,6 +89,13 @@ pub(super) fn robot_up(
         )));
     }
     Ok((link, imu))
+}
+
+/// `--imu bus:ID`'s IMU on the link, checked before start-up (nothing is
+/// powered if it does not answer as one).
+fn bus_imu(link: &Rc<RefCell<RobotLink>>, id: u8) -> Result<BusImu, Error> {
+    BusImu::open(Rc::clone(link), id)
+        .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))
 }
 
 /// Start-up's checks and settings. It fails before any torque is on, or
@@ -153,17 +160,13 @@ fn stand_on(
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
     let link = Rc::new(RefCell::new(link));
-    start_up(&mut link.borrow_mut())?;
     let mut imu = match (imu, &args.imu) {
         (None, crate::hw::imu::ImuSpec::Bus { id }) => {
-            let bus_imu = BusImu::open(Rc::clone(&link), *id).map_err(|e| {
-                link.borrow_mut().on_fault();
-                Error::Hardware(format!("{e}; {}", args.on_fault.outcome()))
-            })?;
-            Some(Box::new(bus_imu) as Box<dyn crate::hw::imu::Imu>)
+            Some(Box::new(bus_imu(&link, *id)?) as Box<dyn crate::hw::imu::Imu>)
         }
         (imu, _) => imu,
     };
+    start_up(&mut link.borrow_mut())?;
     let mut tilt = imu.as_ref().map(|_| Tilt::default());
     // One borrow of the link at a time: the bus IMU reads through it too.
     let up = link.borrow_mut().move_to(&stance, 2.0);
@@ -299,13 +302,14 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         .map(|f| crate::hw::emulator::Fault::parse(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(Error::Usage)?;
+    let imu_id = c.imu_id.unwrap_or(crate::hw::protocol::imu_reg::DEFAULT_ID);
     let plant = match &c.world {
         Some(path) => {
             let world = crate::world::World::load(path)?;
-            if robot.servo.map.iter().any(|m| m.id == c.imu_id) {
+            if robot.servo.map.iter().any(|m| m.id == imu_id) {
                 return Err(Error::Usage(format!(
-                    "--imu-id {}: a servo of {} has that id; give the IMU another",
-                    c.imu_id, robot.name
+                    "--imu-id {imu_id}: a servo of {} has that id; give the IMU another",
+                    robot.name
                 )));
             }
             Some((crate::plant::WirePlant::spawn(&robot, &world)?, world.name))
@@ -319,10 +323,10 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         .with_top_speed(robot.servo.no_load_speed_rpm);
     let what = match plant {
         Some((p, world)) => {
-            emu = emu.with_physics(Box::new(p), c.imu_id);
+            emu = emu.with_physics(Box::new(p), imu_id);
             format!(
-                ", moving a simulated {} in `{world}`, with its IMU at id {}",
-                robot.name, c.imu_id
+                ", moving a simulated {} in `{world}`, with its IMU at id {imu_id}",
+                robot.name
             )
         }
         None => String::new(),

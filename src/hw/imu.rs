@@ -7,8 +7,8 @@
 //!   same complementary filter as a real one.
 //! - `mpu6050:/dev/i2c-N[@0xAA]` or `mpu9150:...`: an InvenSense MPU-6050 or
 //!   MPU-9150 on Linux I2C (address 0x68 by default), built with
-//!   `--features mpu`. Its axes must be those of the trunk: x forward, y
-//!   left, z up.
+//!   `--features mpu`. Its axes must be those of the trunk: x right, y
+//!   forward, z up (roll is about x, across the robot; pitch about y).
 //! - `bus[:ID]`: robot mode only: an IMU device on the servo bus at id ID
 //!   (200 by default), read with the servos over Protocol 1.0 (its control
 //!   table is [`crate::hw::protocol::imu_reg`]): what `gait emulate

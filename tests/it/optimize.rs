@@ -93,7 +93,7 @@ fn the_search_is_deterministic_resumable_and_its_file_reproduces_its_metrics() {
     let stride = best["values"]["stride"].as_str().unwrap();
     assert!(text.contains(&format!("stride     {stride}")), "{text}");
     let kx = best["values"]["kx"].as_str().unwrap();
-    assert!(text.contains(&format!("kx {kx}")), "{text}");
+    assert!(text.contains(&format!("kx {kx}; gait tripod {{")), "{text}");
     let run = gait(&["run", best_file.to_str().unwrap(), "--json"]);
     let run = json(&run);
     let w = &run["walks"][0];
@@ -144,6 +144,59 @@ fn the_search_is_deterministic_resumable_and_its_file_reproduces_its_metrics() {
         "{}",
         stderr(&other)
     );
+}
+
+/// A phase with no `for` (and a comment after it) takes its duration from
+/// the parameter: the written file has it where the legs end. A resumed
+/// log whose last line a kill cut short goes on from the line before it.
+#[test]
+fn a_phase_without_for_is_a_parameter_and_a_cut_log_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let file = one_cycle(dir);
+    let (log, best_file) = (dir.join("log.jsonl"), dir.join("best.gait"));
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "optimize",
+            file.to_str().unwrap(),
+            "--param",
+            "phase2=0.25s..1s",
+            "--minimize",
+            "cost_of_transport",
+            "--budget",
+            "8",
+            "--jobs",
+            "2",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        gait(&a)
+    };
+    let first = json(&args(&[
+        "--log",
+        log.to_str().unwrap(),
+        "--write",
+        best_file.to_str().unwrap(),
+    ]));
+    let phase2 = first["best"]["values"]["phase2"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let text = std::fs::read_to_string(&best_file).unwrap();
+    assert!(
+        text.contains(&format!(
+            "phase 1n-5n-3n for {phase2}            # put them down"
+        )),
+        "{text}"
+    );
+    // Cut the last line short, as a kill would.
+    let whole = std::fs::read_to_string(&log).unwrap();
+    std::fs::write(&log, &whole[..whole.len() - 40]).unwrap();
+    let resumed = json(&args(&["--resume", log.to_str().unwrap()]));
+    assert_eq!(resumed["best"], first["best"]);
+    for l in std::fs::read_to_string(&log).unwrap().lines() {
+        serde_json::from_str::<Value>(l).expect("every log line is whole after the resume");
+    }
 }
 
 /// Each bad input is refused before anything runs, exit 2, saying what
@@ -200,6 +253,19 @@ fn bad_input_is_refused_before_anything_runs() {
         (
             vec!["--param", "stride=20mm..50mm", "--write", f],
             "that is the file being optimised",
+        ),
+        (
+            vec![
+                "--param",
+                "stride=20mm..50mm",
+                "--write",
+                "/nonexistent/best.gait",
+            ],
+            "--write /nonexistent/best.gait: the folder /nonexistent does not exist",
+        ),
+        (
+            vec!["--param", "stride=20mm..50mm", "--budget", "3"],
+            "--budget 3: a generation of 1 parameters is 4 evaluations",
         ),
     ];
     for (extra, want) in cases {
