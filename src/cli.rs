@@ -177,6 +177,14 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Run(c) => run::run_file(c),
         Command::Optimize(c) => optimize::optimize(c),
         Command::Import(args::ImportCmd::Openshc(c)) => import_openshc(&c),
+        Command::Robot(args::RobotFileCmd::Show { file, overlay }) => {
+            robot_show(&file, overlay.as_deref())
+        }
+        Command::Robot(args::RobotFileCmd::Import {
+            file,
+            overlay,
+            output,
+        }) => robot_import(&file, overlay.as_deref(), output.as_deref()),
         Command::Check(c) => {
             let opts = lang::Options {
                 robot: c.robot,
@@ -307,4 +315,107 @@ fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
         crate::errln!("note: {w}");
     }
     print(&out)
+}
+
+fn is_urdf(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+}
+
+/// A robot file, or a URDF imported (its overlay: the one given, else
+/// NAME.overlay.toml beside it), and the notes of the import.
+fn robot_of(file: &Path, overlay: Option<&Path>) -> Result<(Robot, String, Vec<String>), Error> {
+    if !is_urdf(file) {
+        if overlay.is_some() {
+            return Err(Error::Usage("--overlay is for a URDF".into()));
+        }
+        return Ok((Robot::load(file)?, String::new(), Vec::new()));
+    }
+    let beside = file.with_extension("overlay.toml");
+    let overlay = overlay
+        .map(Path::to_path_buf)
+        .or_else(|| beside.exists().then_some(beside));
+    Ok(Robot::load_urdf(file, overlay.as_deref())?)
+}
+
+/// `gait robot show`: the robot as a table.
+fn robot_show(file: &Path, overlay: Option<&Path>) -> Result<(), Error> {
+    let (r, _, notes) = robot_of(file, overlay)?;
+    let mut s = format!(
+        "{} ({}): {:.3} kg in all, trunk {:.3} kg, {:.0} x {:.0} x {:.0} mm (across, along, thick)\n",
+        r.name,
+        file.display(),
+        r.total_mass(),
+        r.trunk.mass_kg,
+        r.trunk.size_m[0] * 1e3,
+        r.trunk.size_m[1] * 1e3,
+        r.trunk.size_m[2] * 1e3
+    );
+    for (name, l, j) in [
+        ("coxa", &r.coxa, 0),
+        ("femur", &r.femur, 1),
+        ("tibia", &r.tibia, 2),
+    ] {
+        let (lo, hi) = r.limits_rad(j);
+        s += &format!(
+            "  {name:<6} {:>6.1} mm  {:>6.3} kg  limits {:>7.1} to {:>6.1} deg\n",
+            l.length_m * 1e3,
+            l.mass_kg,
+            lo.to_degrees(),
+            hi.to_degrees()
+        );
+    }
+    s += &format!(
+        "  foot radius {:.1} mm; stance: trunk {:.1} mm high, feet {:.1} mm out from the mounts\n",
+        r.foot.radius_m * 1e3,
+        r.stance.trunk_height_m * 1e3,
+        r.stance.foot_reach_m * 1e3
+    );
+    s += &format!(
+        "  servo {}: stall {} N·m, {} rpm, kp {} 1/s\n\n leg  name          mount x mm  mount y mm  yaw deg  servos (id sign offset)\n",
+        r.servo.model, r.servo.stall_torque_nm, r.servo.no_load_speed_rpm, r.servo.kp
+    );
+    for leg in &r.legs {
+        let ids: Vec<String> = r
+            .servo
+            .map
+            .iter()
+            .filter(|m| m.leg == leg.number)
+            .map(|m| format!("{} {:+} {}", m.id, m.sign, m.offset_deg))
+            .collect();
+        s += &format!(
+            " {:>3}  {:<12} {:>11.1} {:>11.1} {:>8.1}  {}\n",
+            leg.number,
+            leg.name,
+            leg.mount_m[0] * 1e3,
+            leg.mount_m[1] * 1e3,
+            leg.yaw_deg,
+            ids.join(", ")
+        );
+    }
+    for n in notes {
+        s += &format!("note: {n}\n");
+    }
+    print(&s)
+}
+
+/// `gait robot import`: the TOML of a URDF (with an overlay), checked.
+fn robot_import(file: &Path, overlay: Option<&Path>, output: Option<&Path>) -> Result<(), Error> {
+    if !is_urdf(file) {
+        return Err(Error::Usage(format!(
+            "{}: gait robot import takes a .urdf",
+            file.display()
+        )));
+    }
+    let (_, text, notes) = robot_of(file, overlay)?;
+    for n in &notes {
+        crate::errln!("note: {n}");
+    }
+    match output {
+        Some(p) => crate::files::write_atomic(p, crate::files::Overwrite::Yes, |w| {
+            w.write_all(text.as_bytes())
+        })
+        .map_err(|e| Error::file(p, e)),
+        None => print(&text),
+    }
 }

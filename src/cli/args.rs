@@ -87,6 +87,9 @@ pub(super) enum Command {
         2 usage or I/O error; 130 interrupted."
     )]
     Optimize(OptimizeCmd),
+    /// Robot descriptions: `gait robot show FILE` prints one, `gait robot import FILE.urdf` writes its TOML.
+    #[command(subcommand)]
+    Robot(RobotFileCmd),
     /// Import other people's gaits: `gait import openshc GAIT.yaml` prints a .gait file.
     #[command(subcommand)]
     Import(ImportCmd),
@@ -293,6 +296,44 @@ pub(super) struct SweepCmd {
     /// Print one JSON line per variant instead of the table.
     #[arg(long)]
     pub(super) json: bool,
+}
+
+/// `gait robot`.
+#[derive(Debug, Subcommand)]
+pub(super) enum RobotFileCmd {
+    /// Print a robot (FILE.toml, or a FILE.urdf imported) as gaitscript sees it.
+    #[command(
+        after_help = "Example:\n  gait robot show robots/hexapod.toml\n  gait robot show ../shared/real/pexod/pexod.urdf\n\n\
+        A URDF's NAME.overlay.toml beside it is merged in, as with --robot FILE.urdf.\n\
+        Exit 2 for a robot file or URDF that cannot be used (the element named)."
+    )]
+    Show {
+        #[arg(value_name = "FILE.toml|FILE.urdf")]
+        file: PathBuf,
+        /// A TOML overlay over a URDF's import (instead of NAME.overlay.toml).
+        #[arg(long, value_name = "O.toml")]
+        overlay: Option<PathBuf>,
+    },
+    /// Write a URDF's robot description as TOML (stdout, or -o FILE).
+    #[command(
+        after_help = "Example:\n  gait robot import pexod.urdf -o robots/my-pexod.toml\n\n\
+        Six chains of three revolute joints from the base link become legs 1-6\n\
+        (clockwise from the front right, ROS's x forward / y left turned to our x\n\
+        right / y forward); lengths from the joint origins, the foot from the tibia's\n\
+        collision sphere, masses from <inertial>, limits, effort and velocity from\n\
+        <limit>. What had to be guessed (the stance, servo ids, the servo's\n\
+        electrics) is printed as notes on stderr; --overlay O.toml sets it."
+    )]
+    Import {
+        #[arg(value_name = "FILE.urdf")]
+        file: PathBuf,
+        /// A TOML overlay merged over the import, table by table.
+        #[arg(long, value_name = "O.toml")]
+        overlay: Option<PathBuf>,
+        /// Write the TOML here (replaced if it exists) instead of stdout.
+        #[arg(short = 'o', long = "output", value_name = "OUT.toml")]
+        output: Option<PathBuf>,
+    },
 }
 
 /// `gait import`.
@@ -504,8 +545,8 @@ pub(super) struct StandCmd {
     pub(super) json: bool,
 }
 
-/// `--robot X`: a robot description when X names a `.toml` file, else the
-/// serial port of the real robot's servo bus (robot mode).
+/// `--robot X`: a robot description when X names a `.toml` or `.urdf` file,
+/// else the serial port of the real robot's servo bus (robot mode).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(super) enum RobotArg {
     File(PathBuf),
@@ -516,7 +557,7 @@ impl FromStr for RobotArg {
     type Err = std::convert::Infallible;
 
     fn from_str(s: &str) -> Result<RobotArg, Self::Err> {
-        Ok(if s.ends_with(".toml") {
+        Ok(if s.ends_with(".toml") || s.ends_with(".urdf") {
             RobotArg::File(PathBuf::from(s))
         } else {
             RobotArg::Port(s.to_string())

@@ -432,7 +432,17 @@ impl RobotLink {
                 reg::GOAL_POSITION,
                 &self.sync_data,
             )
-            .map_err(|e| BusFault::Write(Box::new(self.comm_fault(0, e.as_ref()))))?;
+            .map_err(|e| {
+                // A broadcast has no servo to time out: a write that times
+                // out is a port that takes no more data (a pseudo-terminal
+                // whose other end is closing, an adapter unplugged).
+                BusFault::Write(Box::new(match self.comm_fault(0, e.as_ref()) {
+                    BusFault::Timeout(_) => {
+                        BusFault::Gone("it takes no data: the write timed out".into())
+                    }
+                    other => other,
+                }))
+            })?;
         self.stats.sync_writes += 1;
         self.stats.bytes_out += self.sync_write_bytes();
         Ok(())

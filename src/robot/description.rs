@@ -255,8 +255,22 @@ impl Robot {
     }
 
     /// Reads and validates a robot file: a regular file of at most
-    /// [`limit::TOML`](crate::files::limit::TOML) bytes.
+    /// [`limit::TOML`](crate::files::limit::TOML) bytes; a `.urdf` is
+    /// imported ([`Robot::load_urdf`], with `NAME.overlay.toml` beside it if
+    /// there is one), and what had to be guessed is printed as notes.
     pub fn load(path: &Path) -> Result<Robot, RobotError> {
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+        {
+            let overlay = path.with_extension("overlay.toml");
+            let overlay = overlay.exists().then_some(overlay);
+            let (robot, _, notes) = Robot::load_urdf(path, overlay.as_deref())?;
+            for n in notes {
+                crate::errln!("note: {}: {n}", path.display());
+            }
+            return Ok(robot);
+        }
         let text = read_toml_text(path).map_err(|problem| RobotError {
             file: path.to_path_buf(),
             location: None,
@@ -264,6 +278,87 @@ impl Robot {
             problem,
         })?;
         Robot::from_toml_str(&text, path)
+    }
+
+    /// A URDF as a robot: the robot file it makes (with `overlay`'s tables
+    /// merged in), the robot, and the notes on what was guessed. A URDF that
+    /// is not a hexapod is an error naming the element.
+    pub fn load_urdf(
+        path: &Path,
+        overlay: Option<&Path>,
+    ) -> Result<(Robot, String, Vec<String>), RobotError> {
+        let err = |file: &Path, problem: String| RobotError {
+            file: file.to_path_buf(),
+            location: None,
+            field: String::new(),
+            problem,
+        };
+        let bytes = crate::files::read_limited(path, crate::files::limit::URDF)
+            .map_err(|e| err(path, format!("cannot read it: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            err(
+                path,
+                format!(
+                    "not a text file: invalid UTF-8 at byte {}",
+                    e.utf8_error().valid_up_to()
+                ),
+            )
+        })?;
+        // The overlay's [urdf] table is for the import: where the foot is.
+        let mut ov: Option<toml::Value> = None;
+        let mut foot = None;
+        if let Some(o) = overlay {
+            let otext = read_toml_text(o).map_err(|p| err(o, p))?;
+            let mut v: toml::Value = otext
+                .parse()
+                .map_err(|e| err(o, format!("invalid TOML: {e}")))?;
+            if let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) {
+                let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
+                let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
+                match (at, r) {
+                    (Some(at), Some(r)) if r > 0.0 => foot = Some((at, r)),
+                    _ => {
+                        return Err(RobotError {
+                            file: o.to_path_buf(),
+                            location: None,
+                            field: "urdf".into(),
+                            problem: "needs foot_m = [x, y, z] (m, in the tibia link's frame) and foot_radius_m > 0".into(),
+                        })
+                    }
+                }
+            }
+            ov = Some(v);
+        }
+        let (toml_text, mut notes) = super::urdf::to_toml(&text, foot).map_err(|p| err(path, p))?;
+        // A guess the overlay replaces is no longer one.
+        let sets = |t: &str| ov.as_ref().is_some_and(|v| v.get(t).is_some());
+        notes.retain(|n| {
+            !(n.starts_with("the stance is guessed") && sets("stance")
+                || n.starts_with("servo ids are guessed") && sets("servo"))
+        });
+        let mut value: toml::Value = toml_text.parse().map_err(|e| {
+            err(
+                path,
+                format!("the import made TOML that does not parse: {e}"),
+            )
+        })?;
+        let mut toml_text = toml_text;
+        if let (Some(o), Some(ov)) = (overlay, ov) {
+            super::urdf::merge(&mut value, &ov);
+            toml_text = format!(
+                "# Imported from {} with the overlay {} by `gait robot import`.\n{}",
+                path.display(),
+                o.display(),
+                toml::to_string(&value).map_err(|e| err(o, e.to_string()))?
+            );
+        }
+        // Its errors are the import's: no line of the URDF to point at.
+        let robot = Robot::from_toml_str(&toml_text, path).map_err(|mut e| {
+            e.location = None;
+            e.problem += " (in the robot file the URDF makes: `gait robot import` prints it)";
+            e
+        })?;
+        Ok((robot, toml_text, notes))
     }
 
     /// Parses and validates TOML text; `path` is only used in errors.

@@ -2,6 +2,7 @@
 pub mod description;
 pub mod kinematics;
 pub mod model;
+pub mod urdf;
 
 pub use description::{JointKind, Robot, RobotError};
 pub use kinematics::{LegGeometry, Reach, Unreachable};

@@ -23,5 +23,6 @@ mod robot_mode;
 mod robustness;
 mod stand;
 mod sweep;
+mod urdf;
 mod walk;
 mod worlds;

@@ -1,0 +1,664 @@
+//! A robot from a URDF (through urdf-rs): six chains of three revolute
+//! joints from the base link become the robot description's legs, in our
+//! order and frames, written as the TOML a robot file has (so the same
+//! validation applies), with a TOML overlay on top for what the URDF lacks.
+//!
+//! Frames: ROS has x forward, y left; ours x right, y forward (both z up):
+//! ours = (−y, x, z). Legs are numbered clockwise seen from above from the
+//! front right. From the joints' origins at zero angles:
+//! - a mount is the coxa joint, its yaw the direction to the femur joint;
+//! - the coxa is the horizontal distance coxa → femur joint, the femur the
+//!   distance femur → tibia joint, the tibia the distance tibia joint →
+//!   foot, a bent tibia's angle going into the tibia servo's offset;
+//! - the foot is the tibia's (or a child's) collision sphere;
+//! - masses come from `inertial`; links that are not on a leg are counted
+//!   into the trunk;
+//! - joint limits become kinematic limits, effort and velocity the servo's
+//!   stall torque and no-load speed.
+//!
+//! What had to be guessed (the stance, the servo ids, the servo's electrics)
+//! is returned as notes. This model has one set of segment lengths for all
+//! legs: legs whose lengths differ by more than 0.5 mm are refused.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// Below this a link's mass is a placeholder (a URDF made for kinematics).
+pub const PLACEHOLDER_KG: f64 = 1e-3;
+
+/// One leg as the URDF has it, in our frame, at zero joint angles.
+#[derive(Debug, Clone)]
+struct Chain {
+    /// The three joints' names, coxa first.
+    joints: [String; 3],
+    /// Joint positions (coxa, femur, tibia) and the foot centre, our frame.
+    at: [Vector3<f64>; 4],
+    /// Joint axes, our frame.
+    axis: [Vector3<f64>; 3],
+    limits: [(f64, f64); 3],
+    effort: f64,
+    velocity: f64,
+    /// Masses of the coxa, femur and tibia links (with their fixed children).
+    mass: [f64; 3],
+    foot_radius: f64,
+    /// The links of the leg, for the trunk's count.
+    links: Vec<String>,
+}
+
+/// Where the foot is when the URDF has no foot sphere: a point in the tibia
+/// link's frame (ROS axes, m) and the foot's radius (the overlay's `[urdf]`
+/// table: `foot_m = [x, y, z]`, `foot_radius_m`).
+pub type FootOverride = ([f64; 3], f64);
+
+/// The robot TOML of a URDF's text, and the notes on what was guessed.
+pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
+    let urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
+    let children: HashMap<&str, Vec<&urdf_rs::Joint>> =
+        urdf.joints.iter().fold(HashMap::new(), |mut m, j| {
+            m.entry(j.parent.link.as_str()).or_default().push(j);
+            m
+        });
+    let links: HashMap<&str, &urdf_rs::Link> =
+        urdf.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    // The base: the one link that is no joint's child.
+    let mut parent_of: HashMap<&str, &str> = HashMap::new();
+    for j in &urdf.joints {
+        if !links.contains_key(j.child.link.as_str()) {
+            return Err(format!(
+                "joint `{}`: its child link `{}` is not in the file",
+                j.name, j.child.link
+            ));
+        }
+        if let Some(p) = parent_of.insert(j.child.link.as_str(), j.parent.link.as_str()) {
+            return Err(format!(
+                "link `{}` has two parents, `{p}` and `{}`: a loop of links",
+                j.child.link, j.parent.link
+            ));
+        }
+    }
+    let roots: Vec<&str> = urdf
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !parent_of.contains_key(l))
+        .collect();
+    let base = match roots.as_slice() {
+        [one] => *one,
+        [] => {
+            return Err("no base link: every link is some joint's child (a loop of links)".into())
+        }
+        many => {
+            return Err(format!(
+                "{} links have no parent: {}; a URDF has one base link",
+                many.len(),
+                many.join(", ")
+            ))
+        }
+    };
+    // A loop not through the base: a link that cannot be reached from it.
+    let mut reached = vec![base];
+    let mut k = 0;
+    while k < reached.len() {
+        for j in children.get(reached[k]).into_iter().flatten() {
+            reached.push(j.child.link.as_str());
+        }
+        k += 1;
+    }
+    if let Some(l) = urdf
+        .links
+        .iter()
+        .find(|l| !reached.contains(&l.name.as_str()))
+    {
+        return Err(format!(
+            "link `{}` is on a loop of links, not under the base `{base}`",
+            l.name
+        ));
+    }
+
+    let mut chains = Vec::new();
+    let mut notes = Vec::new();
+    // Each revolute joint under the base (through fixed joints) starts a leg.
+    let mut starts: Vec<(&urdf_rs::Joint, Iso)> = Vec::new();
+    let mut stack: Vec<(&str, Iso)> = vec![(base, Iso::identity())];
+    while let Some((link, at)) = stack.pop() {
+        for j in children.get(link).into_iter().flatten() {
+            let t = at.then(&Iso::of(&j.origin));
+            match j.joint_type {
+                urdf_rs::JointType::Fixed => stack.push((j.child.link.as_str(), t)),
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    starts.push((j, at))
+                }
+                _ => {}
+            }
+        }
+    }
+    starts.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    for (first, at) in starts {
+        match chain(first, at, &children, &links, foot)? {
+            Found::Leg(c) => chains.push(*c),
+            Found::NotALeg(joints) => notes.push(format!(
+                "joint `{}`: a chain of {joints} revolute joint{} without a foot, not a leg (a head?): \
+                 its links are counted into the trunk",
+                first.name,
+                if joints == 1 { "" } else { "s" }
+            )),
+        }
+    }
+    if chains.len() != 6 {
+        let names: Vec<&str> = chains.iter().map(|c| c.joints[0].as_str()).collect();
+        return Err(format!(
+            "{} legs (chains of revolute joints from the base: {}); a hexapod has 6",
+            chains.len(),
+            names.join(", ")
+        ));
+    }
+    // Our order: clockwise seen from above from straight ahead.
+    chains.sort_by(|a, b| {
+        let angle = |c: &Chain| c.at[0].x.atan2(c.at[0].y).rem_euclid(std::f64::consts::TAU);
+        angle(a).total_cmp(&angle(b))
+    });
+    let mut placeholders: Vec<&str> = urdf
+        .links
+        .iter()
+        .filter(|l| l.inertial.mass.value < PLACEHOLDER_KG)
+        .map(|l| l.name.as_str())
+        .collect();
+    placeholders.sort();
+    if !placeholders.is_empty() {
+        notes.push(format!(
+            "{} of {} links have placeholder masses (under {} kg): {}; give the trunk's and the \
+             segments' masses in the overlay",
+            placeholders.len(),
+            urdf.links.len(),
+            PLACEHOLDER_KG,
+            placeholders.join(", ")
+        ));
+    }
+    for l in &urdf.links {
+        inertia_check(&l.name, l, &mut notes);
+    }
+
+    let lengths: Vec<[f64; 3]> = chains.iter().map(segment_lengths).collect();
+    for (i, l) in lengths.iter().enumerate().skip(1) {
+        for s in 0..3 {
+            if (l[s] - lengths[0][s]).abs() > 5e-4 {
+                return Err(format!(
+                    "leg from joint `{}`: its {} is {:.1} mm, the first leg's {:.1} mm; this robot \
+                     description has one set of segment lengths for every leg",
+                    chains[i].joints[0],
+                    ["coxa", "femur", "tibia"][s],
+                    l[s] * 1e3,
+                    lengths[0][s] * 1e3
+                ));
+            }
+        }
+    }
+    for c in &chains {
+        if (c.at[0].z).abs() > 5e-4 {
+            return Err(format!(
+                "joint `{}`: the leg mount is {:.1} mm above the base link's origin; mounts are at \
+                 the trunk's mid-height in this robot description",
+                c.joints[0],
+                c.at[0].z * 1e3
+            ));
+        }
+        if c.axis[0].z.abs() < 0.999 {
+            return Err(format!(
+                "joint `{}`: the coxa's axis is {:.0}° from vertical; the legs' kinematics need it vertical",
+                c.joints[0],
+                c.axis[0].z.abs().acos().to_degrees()
+            ));
+        }
+    }
+    let [coxa, femur, tibia] = lengths[0];
+    let leg_links: Vec<&String> = chains.iter().flat_map(|c| &c.links).collect();
+    let trunk_mass: f64 = urdf
+        .links
+        .iter()
+        .filter(|l| !leg_links.contains(&&l.name))
+        .map(|l| l.inertial.mass.value)
+        .sum();
+    let others: Vec<&str> = urdf
+        .links
+        .iter()
+        .filter(|l| l.name != base && !leg_links.contains(&&l.name))
+        .map(|l| l.name.as_str())
+        .collect();
+    if !others.is_empty() {
+        notes.push(format!(
+            "{} links are not on a leg, counted into the trunk: {}",
+            others.len(),
+            others.join(", ")
+        ));
+    }
+    let trunk = trunk_size(links[base]).unwrap_or_else(|| {
+        notes.push("the base link has no collision box: the trunk's box spans the mounts".into());
+        let (mut x, mut y) = (0.0f64, 0.0f64);
+        for c in &chains {
+            x = x.max(c.at[0].x.abs());
+            y = y.max(c.at[0].y.abs());
+        }
+        [2.0 * x, 2.0 * y, 0.04]
+    });
+
+    // Signs: our coxa turns counter-clockwise about +z, femur and tibia lift.
+    let first = &chains[0];
+    let signs: Vec<[f64; 3]> = chains.iter().map(joint_signs).collect();
+    let zeros: Vec<[f64; 3]> = chains.iter().map(zero_angles).collect();
+    let kin_limits = |j: usize| {
+        let (s, z, (lo, hi)) = (signs[0][j], zeros[0][j], first.limits[j]);
+        let (a, b) = (s * lo + z, s * hi + z);
+        [a.min(b).to_degrees(), a.max(b).to_degrees()]
+    };
+    for (i, c) in chains.iter().enumerate() {
+        for j in 0..3 {
+            let (s, z, (lo, hi)) = (signs[i][j], zeros[i][j], c.limits[j]);
+            let (a, b) = (s * lo + z, s * hi + z);
+            let k = kin_limits(j);
+            if (a.min(b).to_degrees() - k[0]).abs() > 0.5
+                || (a.max(b).to_degrees() - k[1]).abs() > 0.5
+            {
+                notes.push(format!(
+                    "joint `{}`: its limits differ from the first leg's; the first leg's are used",
+                    c.joints[j]
+                ));
+            }
+        }
+    }
+    let foot = first.foot_radius;
+    // The stance guessed: the femur level, the tibia hanging straight down.
+    let reach = coxa + femur;
+    let height = tibia + foot;
+    notes.push(format!(
+        "the stance is guessed: the femur level and the tibia straight down (trunk {:.1} mm high, feet {:.1} mm out); set [stance] in the overlay",
+        height * 1e3,
+        reach * 1e3
+    ));
+    notes.push("servo ids are guessed in chain order (leg 1's coxa, femur, tibia are 1, 2, 3, ...), the servo's electrics and gains are the AX-12A's; set [servo] in the overlay".into());
+
+    let mut s = format!(
+        "# Imported from a URDF by `gait robot import`; every number is the URDF's unless a note\n\
+         # says it was guessed.\nname = \"{}\"\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
+        urdf.name,
+        num(trunk[0]),
+        num(trunk[1]),
+        num(trunk[2]),
+        num(trunk_mass)
+    );
+    for (k, (name, len)) in [("coxa", coxa), ("femur", femur), ("tibia", tibia)]
+        .iter()
+        .enumerate()
+    {
+        let _ = write!(
+            s,
+            "[{name}]\nwidth_m = 0.03\nlength_m = {}\nmass_kg = {}\n\n",
+            num(*len),
+            num(first.mass[k].max(PLACEHOLDER_KG))
+        );
+    }
+    let _ = write!(s, "[foot]\nradius_m = {}\n\n", num(foot));
+    let _ = write!(
+        s,
+        "[limits_deg]\ncoxa = [{}, {}]\nfemur = [{}, {}]\ntibia = [{}, {}]\n\n",
+        num(kin_limits(0)[0]),
+        num(kin_limits(0)[1]),
+        num(kin_limits(1)[0]),
+        num(kin_limits(1)[1]),
+        num(kin_limits(2)[0]),
+        num(kin_limits(2)[1])
+    );
+    let _ = write!(
+        s,
+        "[stance]\ntrunk_height_m = {}\nfoot_reach_m = {}\n\n",
+        num(height),
+        num(reach)
+    );
+    let names = [
+        "front-right",
+        "middle-right",
+        "rear-right",
+        "rear-left",
+        "middle-left",
+        "front-left",
+    ];
+    for (i, c) in chains.iter().enumerate() {
+        let d = c.at[1] - c.at[0];
+        let _ = write!(
+            s,
+            "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}]\nyaw_deg = {}\n\n",
+            c.joints[0],
+            i + 1,
+            names[i],
+            num(c.at[0].x),
+            num(c.at[0].y),
+            num(d.y.atan2(d.x).to_degrees())
+        );
+    }
+    let _ = write!(
+        s,
+        "[servo]\nmodel = \"AX-12A\"\nstall_torque_nm = {}\nno_load_speed_rpm = {}\nrange_deg = 300.0\nticks = 1024\n\
+         center_tick = 512\nbaud = 1000000\nkp = 20.0\nmax_following_error_deg = 20.0\nstall_current_a = 1.5\n\
+         supply_voltage_v = 12.0\nmap = [\n",
+        num(if first.effort > 0.0 { first.effort } else { 1.5 }),
+        num(if first.velocity > 0.0 { first.velocity * 60.0 / std::f64::consts::TAU } else { 59.0 })
+    );
+    for (i, c) in chains.iter().enumerate() {
+        for j in 0..3 {
+            // servo angle = sign · kinematic angle + offset, the servo's 0 at
+            // the URDF's 0: kinematic = sign · urdf + zero.
+            let (sg, z) = (signs[i][j], zeros[i][j]);
+            let _ = writeln!(
+                s,
+                "  {{ id = {}, leg = {}, joint = \"{}\", sign = {}, offset_deg = {} }},   # {}",
+                3 * i + j + 1,
+                i + 1,
+                ["coxa", "femur", "tibia"][j],
+                sg as i32,
+                num(-sg * z.to_degrees()),
+                c.joints[j]
+            );
+        }
+    }
+    s += "]\n";
+    Ok((s, notes))
+}
+
+/// A rigid transform: rotation then translation.
+#[derive(Debug, Clone, Copy)]
+struct Iso {
+    r: Matrix3<f64>,
+    t: Vector3<f64>,
+}
+
+impl Iso {
+    fn identity() -> Iso {
+        Iso {
+            r: Matrix3::identity(),
+            t: Vector3::zeros(),
+        }
+    }
+
+    fn of(p: &urdf_rs::Pose) -> Iso {
+        let [x, y, z] = p.xyz.0;
+        let [roll, pitch, yaw] = p.rpy.0;
+        Iso {
+            r: *Rotation3::from_euler_angles(roll, pitch, yaw).matrix(),
+            t: Vector3::new(x, y, z),
+        }
+    }
+
+    fn then(&self, o: &Iso) -> Iso {
+        Iso {
+            r: self.r * o.r,
+            t: self.t + self.r * o.t,
+        }
+    }
+
+    fn point(&self, p: Vector3<f64>) -> Vector3<f64> {
+        self.t + self.r * p
+    }
+}
+
+/// ROS (x forward, y left) to ours (x right, y forward).
+fn ours(v: Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(-v.y, v.x, v.z)
+}
+
+/// What a chain of revolute joints from the base is.
+enum Found {
+    Leg(Box<Chain>),
+    /// Fewer than three joints and no foot: a head, a sensor mount.
+    NotALeg(usize),
+}
+
+fn chain(
+    first: &urdf_rs::Joint,
+    at: Iso,
+    children: &HashMap<&str, Vec<&urdf_rs::Joint>>,
+    links: &HashMap<&str, &urdf_rs::Link>,
+    foot_override: Option<FootOverride>,
+) -> Result<Found, String> {
+    let mut joints = Vec::new();
+    let mut frames = Vec::new();
+    let mut j = first;
+    let mut t = at;
+    loop {
+        if !(j.limit.upper > j.limit.lower
+            && j.limit.lower.is_finite()
+            && j.limit.upper.is_finite())
+        {
+            return Err(format!(
+                "joint `{}` has no limits (a <limit> with lower < upper)",
+                j.name
+            ));
+        }
+        t = t.then(&Iso::of(&j.origin));
+        joints.push(j);
+        frames.push(t);
+        let next: Vec<&&urdf_rs::Joint> = children
+            .get(j.child.link.as_str())
+            .into_iter()
+            .flatten()
+            .filter(|c| {
+                matches!(
+                    c.joint_type,
+                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+                )
+            })
+            .collect();
+        match next.as_slice() {
+            [] => break,
+            [one] => j = one,
+            _ => {
+                return Err(format!(
+                    "link `{}` branches into {} revolute joints: a leg is one chain",
+                    j.child.link,
+                    next.len()
+                ))
+            }
+        }
+        if joints.len() > 3 {
+            break;
+        }
+    }
+    let has_sphere = |name: &str| {
+        links.get(name).is_some_and(|l| {
+            l.collision
+                .iter()
+                .any(|c| matches!(c.geometry, urdf_rs::Geometry::Sphere { .. }))
+        })
+    };
+    let last = joints.last().map_or("", |j| j.child.link.as_str());
+    if joints.len() < 3 && !has_sphere(last) {
+        return Ok(Found::NotALeg(joints.len()));
+    }
+    if joints.len() != 3 {
+        return Err(format!(
+            "the leg from joint `{}` has {} revolute joints ({}); a leg here has 3 (coxa, femur, tibia)",
+            first.name,
+            joints.len(),
+            joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    // The tibia link and its fixed children: the foot is the lowest sphere.
+    let mut foot: Option<(Vector3<f64>, f64)> = None;
+    let mut leg_links: Vec<String> = Vec::new();
+    let mut mass = [0.0; 3];
+    for (k, jt) in joints.iter().enumerate() {
+        let mut stack = vec![(jt.child.link.as_str(), frames[k])];
+        while let Some((name, f)) = stack.pop() {
+            let Some(l) = links.get(name) else { continue };
+            leg_links.push(name.to_string());
+            mass[k] += l.inertial.mass.value;
+            if k == 2 {
+                for c in &l.collision {
+                    if let urdf_rs::Geometry::Sphere { radius } = c.geometry {
+                        let p = f.point(Vector3::from(c.origin.xyz.0));
+                        if foot.is_none_or(|(q, _)| p.z < q.z) {
+                            foot = Some((p, radius));
+                        }
+                    }
+                }
+            }
+            for c in children.get(name).into_iter().flatten() {
+                if c.joint_type == urdf_rs::JointType::Fixed {
+                    stack.push((c.child.link.as_str(), f.then(&Iso::of(&c.origin))));
+                }
+            }
+        }
+    }
+    if let Some((p, r)) = foot_override {
+        foot = Some((frames[2].point(Vector3::from(p)), r));
+    }
+    let (foot_at, foot_radius) = foot.ok_or_else(|| {
+        format!(
+            "the leg from joint `{}` has no foot: no collision sphere on its tibia `{}`; give it in the overlay: [urdf] foot_m = [x, y, z] (in the tibia's frame) and foot_radius_m",
+            first.name, joints[2].child.link
+        )
+    })?;
+    let axis = |k: usize| ours(frames[k].r * Vector3::from(joints[k].axis.xyz.0).normalize());
+    Ok(Found::Leg(Box::new(Chain {
+        joints: [
+            joints[0].name.clone(),
+            joints[1].name.clone(),
+            joints[2].name.clone(),
+        ],
+        at: [
+            ours(frames[0].t),
+            ours(frames[1].t),
+            ours(frames[2].t),
+            ours(foot_at),
+        ],
+        axis: [axis(0), axis(1), axis(2)],
+        limits: [
+            (joints[0].limit.lower, joints[0].limit.upper),
+            (joints[1].limit.lower, joints[1].limit.upper),
+            (joints[2].limit.lower, joints[2].limit.upper),
+        ],
+        effort: joints[0].limit.effort,
+        velocity: joints[0].limit.velocity,
+        mass,
+        foot_radius,
+        links: leg_links,
+    })))
+}
+
+/// Coxa (horizontal, coxa to femur joint), femur and tibia (to the foot).
+fn segment_lengths(c: &Chain) -> [f64; 3] {
+    let h = c.at[1] - c.at[0];
+    [
+        (h.x * h.x + h.y * h.y).sqrt(),
+        (c.at[2] - c.at[1]).norm(),
+        (c.at[3] - c.at[2]).norm(),
+    ]
+}
+
+/// Each joint's sign: +1 when a positive URDF angle turns it our positive
+/// way (coxa counter-clockwise about +z; femur and tibia lifting).
+fn joint_signs(c: &Chain) -> [f64; 3] {
+    let out = {
+        let d = c.at[1] - c.at[0];
+        Vector3::new(d.x, d.y, 0.0).normalize()
+    };
+    let lift = |axis: Vector3<f64>, arm: Vector3<f64>| {
+        // A positive turn moves the arm's end along axis × arm: up is lifting.
+        if axis.cross(&arm).z >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        }
+    };
+    [
+        c.axis[0].z.signum(),
+        lift(c.axis[1], out),
+        lift(c.axis[2], out),
+    ]
+}
+
+/// The kinematic angles at the URDF's zero: the femur's elevation, and the
+/// tibia's angle from the femur's line (a bent tibia's bend).
+fn zero_angles(c: &Chain) -> [f64; 3] {
+    let out = {
+        let d = c.at[1] - c.at[0];
+        Vector3::new(d.x, d.y, 0.0).normalize()
+    };
+    let elevation = |v: Vector3<f64>| v.z.atan2(v.dot(&out));
+    let femur = elevation(c.at[2] - c.at[1]);
+    let tibia = elevation(c.at[3] - c.at[2]) - femur;
+    [0.0, femur, tibia]
+}
+
+/// The base link's collision boxes' extent, our axes.
+fn trunk_size(l: &urdf_rs::Link) -> Option<[f64; 3]> {
+    let mut ext: Option<[f64; 3]> = None;
+    for c in &l.collision {
+        if let urdf_rs::Geometry::Box { size } = &c.geometry {
+            let [x, y, z] = size.0;
+            let e = ext.get_or_insert([0.0; 3]);
+            // ROS x along becomes our y; y across our x.
+            e[0] = e[0].max(y);
+            e[1] = e[1].max(x);
+            e[2] = e[2].max(z);
+        }
+    }
+    ext
+}
+
+/// An inertia that no body of the link's mass and size could have.
+fn inertia_check(name: &str, l: &urdf_rs::Link, notes: &mut Vec<String>) {
+    let i = &l.inertial.inertia;
+    let (a, b, c) = (i.ixx, i.iyy, i.izz);
+    if l.inertial.mass.value < PLACEHOLDER_KG || (a == 0.0 && b == 0.0 && c == 0.0) {
+        return;
+    }
+    let triangle =
+        a + b >= c * (1.0 - 1e-6) && b + c >= a * (1.0 - 1e-6) && a + c >= b * (1.0 - 1e-6);
+    let size = l
+        .collision
+        .iter()
+        .filter_map(|c| match &c.geometry {
+            urdf_rs::Geometry::Box { size } => Some(size.0.iter().copied().fold(0.0, f64::max)),
+            urdf_rs::Geometry::Sphere { radius } => Some(2.0 * radius),
+            urdf_rs::Geometry::Cylinder { radius, length } => Some(length.max(2.0 * radius)),
+            _ => None,
+        })
+        .fold(0.0, f64::max);
+    // No moment past m·d² for a body within a span d (a thin shell at d/2 has m·d²/4).
+    let too_big = size > 0.0 && a.max(b).max(c) > l.inertial.mass.value * size * size;
+    if !triangle || a < 0.0 || b < 0.0 || c < 0.0 || too_big {
+        notes.push(format!(
+            "link `{name}`: its inertia ({a:.3e}, {b:.3e}, {c:.3e}) cannot belong to {} kg within {:.3} m",
+            l.inertial.mass.value, size
+        ));
+    }
+}
+
+fn num(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6 + 0.0;
+    let s = format!("{r}");
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+/// `base` with `overlay`'s tables merged in, key by key (an array, as the
+/// servo map or the legs, is replaced whole).
+pub fn merge(base: &mut toml::Value, overlay: &toml::Value) {
+    match (base, overlay) {
+        (toml::Value::Table(b), toml::Value::Table(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(existing) if existing.is_table() && v.is_table() => merge(existing, v),
+                    _ => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o.clone(),
+    }
+}

@@ -1,0 +1,234 @@
+//! Robots from URDFs: the resibots Pexod and the PhantomX of
+//! ../shared/real (read in place), and URDFs made wrong on purpose.
+
+use crate::common::*;
+
+use std::path::PathBuf;
+
+use serde_json::Value;
+
+/// ../shared/real, beside the project.
+fn real(file: &str) -> PathBuf {
+    [
+        std::env::var_os("GAIT_REAL_DIR").map(PathBuf::from),
+        Some(root().join("../shared/real")),
+        Some(PathBuf::from("/work/shared/real")),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|d| d.join(file))
+    .find(|p| p.exists())
+    .unwrap_or_else(|| panic!("{file}: set GAIT_REAL_DIR to the folder of ../shared/real"))
+}
+
+/// `gait robot show pexod.urdf` gives the file's numbers: 1.031 kg of
+/// trunk and 6 × (0.02 + 0.184 + 0.04) kg of legs, 2.495 kg; the coxa
+/// 0.06 m and femur 0.0835 m (the joint origins), the tibia to its foot
+/// sphere's centre, (0.038, −0.10) m: 107.0 mm; the mounts (0.12, ±0.0595)
+/// and (0, ±0.0995) in ROS's x forward, y left, so (∓59.5, 120) mm and
+/// (∓99.5, 0) in ours, numbered clockwise from the front right.
+#[test]
+fn the_pexod_shows_its_urdfs_numbers() {
+    let o = gait(&["robot", "show", real("pexod/pexod.urdf").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let t = stdout(&o);
+    for want in [
+        "2.495 kg in all, trunk 1.031 kg",
+        "coxa     60.0 mm   0.020 kg",
+        "femur    83.5 mm   0.184 kg",
+        "tibia   107.0 mm   0.040 kg",
+        "foot radius 20.0 mm",
+        "   1  front-right         59.5       120.0",
+        "   2  middle-right        99.5         0.0",
+        "   3  rear-right          59.5      -120.0",
+        "   4  rear-left          -59.5      -120.0",
+        "   5  middle-left        -99.5         0.0",
+        "   6  front-left         -59.5       120.0",
+        "note: the stance is guessed",
+    ] {
+        assert!(t.contains(want), "`{want}` not in:\n{t}");
+    }
+}
+
+/// Every shipped gait walks on the Pexod, from its URDF, without a fall.
+#[test]
+fn every_shipped_gait_walks_on_the_pexod() {
+    let urdf = real("pexod/pexod.urdf");
+    let mut gaits: Vec<String> = std::fs::read_dir(root().join("gaits"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "gait"))
+        .map(|p| rel(&p))
+        .collect();
+    gaits.sort();
+    let mut args = vec!["compare", "--json", "--robot", urdf.to_str().unwrap()];
+    args.extend(gaits.iter().map(String::as_str));
+    let o = gait(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let walks = v["walks"].as_array().unwrap();
+    assert!(walks.len() >= gaits.len(), "{} walks", walks.len());
+    for w in walks {
+        assert_eq!(w["fell"], false, "{} fell on the Pexod", w["gait"]);
+        assert!(
+            w["distance_mm"].as_f64().unwrap().abs() > 5.0
+                || w["turn_deg"].as_f64().unwrap().abs() > 45.0,
+            "{w}"
+        );
+    }
+}
+
+/// The PhantomX URDF has placeholder masses and no foot: alone it is
+/// refused, naming the leg and what to give; with robots/phantomx.overlay.toml
+/// it stands and walks, and its placeholder masses are still flagged.
+#[test]
+fn the_phantomx_needs_its_overlay_and_then_walks() {
+    let urdf = real("phantomx/phantomX.urdf");
+    let u = urdf.to_str().unwrap();
+    let o = gait(&["robot", "show", u]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("has no foot: no collision sphere on its tibia"),
+        "{}",
+        stderr(&o)
+    );
+    let shown = gait(&[
+        "robot",
+        "show",
+        u,
+        "--overlay",
+        "robots/phantomx.overlay.toml",
+    ]);
+    assert_eq!(shown.status.code(), Some(0), "{}", stderr(&shown));
+    let t = stdout(&shown);
+    assert!(t.contains("32 of 32 links have placeholder masses"), "{t}");
+    assert!(
+        t.contains("head_pan_joint`: a chain of 2 revolute joints without a foot, not a leg"),
+        "{t}"
+    );
+    assert!(
+        t.contains("coxa     52.0 mm") && t.contains("tibia   133.0 mm"),
+        "{t}"
+    );
+    // The shipped robot file is that import.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("px.toml");
+    let i = gait(&[
+        "robot",
+        "import",
+        u,
+        "--overlay",
+        "robots/phantomx.overlay.toml",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(i.status.code(), Some(0), "{}", stderr(&i));
+    let shipped = std::fs::read_to_string(root().join("robots/phantomx.toml")).unwrap();
+    let made = std::fs::read_to_string(&out).unwrap();
+    let body = |s: &str| {
+        s.lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(
+        body(&shipped),
+        body(&made),
+        "robots/phantomx.toml is not the import"
+    );
+    let stand = gait(&[
+        "stand",
+        "--robot",
+        "robots/phantomx.toml",
+        "--seconds",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(stand.status.code(), Some(0), "{}", stderr(&stand));
+    let run = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--robot",
+        "robots/phantomx.toml",
+        "--json",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let v: Value = serde_json::from_str(stdout(&run).trim()).unwrap();
+    assert_eq!(v["walks"][0]["fell"], false);
+}
+
+/// A hexapod URDF of `legs` legs of `joints` revolute joints each, each
+/// ending in a foot sphere; `limits` false leaves the first joint's out.
+fn hexapod_urdf(legs: usize, joints: usize, limits: bool) -> String {
+    let mut s = String::from("<robot name=\"t\">\n<link name=\"base\"><inertial><mass value=\"1\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.001\"/></inertial></link>\n");
+    for l in 0..legs {
+        let a = std::f64::consts::TAU * l as f64 / legs as f64;
+        let mut parent = "base".to_string();
+        for j in 0..joints {
+            let child = format!("l{l}_{j}");
+            let (xyz, rpy, axis) = if j == 0 {
+                (
+                    format!("{} {} 0", 0.1 * a.cos(), 0.1 * a.sin()),
+                    format!("0 0 {a}"),
+                    "0 0 1",
+                )
+            } else {
+                ("0.05 0 0".to_string(), "0 0 0".to_string(), "0 1 0")
+            };
+            let limit = if limits || j > 0 {
+                "<limit lower=\"-2\" upper=\"2\" effort=\"1.5\" velocity=\"6\"/>"
+            } else {
+                ""
+            };
+            s += &format!("<joint name=\"j{l}_{j}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/><origin xyz=\"{xyz}\" rpy=\"{rpy}\"/><axis xyz=\"{axis}\"/>{limit}</joint>\n");
+            let foot = if j + 1 == joints {
+                "<collision><origin xyz=\"0.08 0 0\"/><geometry><sphere radius=\"0.01\"/></geometry></collision>"
+            } else {
+                ""
+            };
+            s += &format!("<link name=\"{child}\"><inertial><mass value=\"0.05\"/><inertia ixx=\"1e-5\" ixy=\"0\" ixz=\"0\" iyy=\"1e-5\" iyz=\"0\" izz=\"1e-5\"/></inertial>{foot}</link>\n");
+            parent = child;
+        }
+    }
+    s + "</robot>\n"
+}
+
+/// Bad URDFs: exit 2, the file and the element named.
+#[test]
+fn bad_urdfs_name_the_element() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let looped = good.replace(
+        "</robot>",
+        "<joint name=\"back\" type=\"fixed\"><parent link=\"l0_2\"/><child link=\"l1_0\"/></joint>\n</robot>",
+    );
+    let cases = [
+        ("not-xml.urdf", "this is not XML <<".to_string(), "not a URDF"),
+        ("five.urdf", hexapod_urdf(5, 3, true), "5 legs (chains of revolute joints from the base"),
+        ("four-joints.urdf", hexapod_urdf(6, 4, true), "has 4 revolute joints (j0_0, j0_1, j0_2, j0_3)"),
+        ("no-limits.urdf", hexapod_urdf(6, 3, false), "joint `j0_0` has no limits"),
+        ("loop.urdf", looped, "link `l1_0` has two parents"),
+        (
+            "no-base.urdf",
+            "<robot name=\"t\"><link name=\"a\"/><link name=\"b\"/><joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint><joint name=\"ba\" type=\"fixed\"><parent link=\"b\"/><child link=\"a\"/></joint></robot>".to_string(),
+            "no base link",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let o = gait(&["robot", "show", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("robot file {}", path.display())),
+            "{name}: {err}"
+        );
+        assert!(err.contains(want), "{name}: `{want}` not in {err}");
+    }
+    // The good one imports.
+    let path = tmp.path().join("good.urdf");
+    std::fs::write(&path, good).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
