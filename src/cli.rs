@@ -177,8 +177,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Run(c) => run::run_file(c),
         Command::Optimize(c) => optimize::optimize(c),
         Command::Import(args::ImportCmd::Openshc(c)) => import_openshc(&c),
-        Command::Robot(args::RobotFileCmd::Show { file, overlay }) => {
-            robot_show(&file, overlay.as_deref())
+        Command::Robot(args::RobotFileCmd::Show { file, overlay, svg }) => {
+            robot_show(&file, overlay.as_deref(), svg.as_deref())
         }
         Command::Robot(args::RobotFileCmd::Import {
             file,
@@ -339,8 +339,15 @@ fn robot_of(file: &Path, overlay: Option<&Path>) -> Result<(Robot, String, Vec<S
 }
 
 /// `gait robot show`: the robot as a table.
-fn robot_show(file: &Path, overlay: Option<&Path>) -> Result<(), Error> {
+fn robot_show(file: &Path, overlay: Option<&Path>, svg: Option<&Path>) -> Result<(), Error> {
     let (r, _, notes) = robot_of(file, overlay)?;
+    if let Some(out) = svg {
+        let drawing = crate::report::robot_svg::svg(&r).map_err(Error::Usage)?;
+        crate::files::write_atomic(out, crate::files::Overwrite::Yes, |w| {
+            w.write_all(drawing.as_bytes())
+        })
+        .map_err(|e| Error::file(out, e))?;
+    }
     let mut s = format!(
         "{} ({}): {:.3} kg in all, trunk {:.3} kg, {:.0} x {:.0} x {:.0} mm (across, along, thick)\n",
         r.name,

@@ -176,9 +176,10 @@ pub(super) struct RunCmd {
     /// Override a setting of every gait, e.g. --set kx=0.1 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub(super) set: Vec<String>,
-    /// A robot description (a FILE.toml, instead of the file's `robot`), or the
-    /// serial PORT of the real robot's servo bus (robot mode, e.g. /dev/ttyUSB0).
-    #[arg(long, value_name = "FILE.toml|PORT")]
+    /// A robot description (a FILE.toml, or a FILE.urdf imported: docs/ROBOTS.md),
+    /// instead of the file's `robot`, or the serial PORT of the real robot's servo
+    /// bus (robot mode, e.g. /dev/ttyUSB0).
+    #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
     #[command(flatten)]
     pub(super) world: WorldArg,
@@ -313,6 +314,9 @@ pub(super) enum RobotFileCmd {
         /// A TOML overlay over a URDF's import (instead of NAME.overlay.toml).
         #[arg(long, value_name = "O.toml")]
         overlay: Option<PathBuf>,
+        /// Also draw the robot in its stance, from above and from the side (SVG).
+        #[arg(long, value_name = "OUT.svg")]
+        svg: Option<PathBuf>,
     },
     /// Write a URDF's robot description as TOML (stdout, or -o FILE).
     #[command(
@@ -517,7 +521,7 @@ pub(super) struct ServosCmd {
 pub(super) struct StandCmd {
     /// A robot description (FILE.toml; the built-in hexapod by default), or the
     /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
-    #[arg(long, value_name = "FILE.toml|PORT")]
+    #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
     /// Robot mode: the robot description whose servo map and stance to use
     /// (the built-in hexapod by default).

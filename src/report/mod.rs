@@ -5,3 +5,4 @@ pub mod table;
 pub mod trace;
 
 pub use table::{json, table, RunJson};
+pub mod robot_svg;

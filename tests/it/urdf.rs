@@ -29,8 +29,24 @@ fn real(file: &str) -> PathBuf {
 /// (∓99.5, 0) in ours, numbered clockwise from the front right.
 #[test]
 fn the_pexod_shows_its_urdfs_numbers() {
-    let o = gait(&["robot", "show", real("pexod/pexod.urdf").to_str().unwrap()]);
+    let tmp = tempfile::tempdir().unwrap();
+    let svg = tmp.path().join("pexod.svg");
+    let o = gait(&[
+        "robot",
+        "show",
+        real("pexod/pexod.urdf").to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // The drawing: six feet from above and six from the side.
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        drawing.starts_with("<svg"),
+        "{}",
+        &drawing[..60.min(drawing.len())]
+    );
+    assert_eq!(drawing.matches("<circle").count(), 12, "the feet");
     let t = stdout(&o);
     for want in [
         "2.495 kg in all, trunk 1.031 kg",

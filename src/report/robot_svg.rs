@@ -1,0 +1,121 @@
+//! `gait robot show --svg`: the robot in its stance, from above and from the
+//! side, as SVG: the trunk, each leg's coxa, femur and tibia from forward
+//! kinematics of the stance's joint angles, the feet, the ground.
+
+use plotters::prelude::*;
+
+use crate::robot::Robot;
+
+/// The drawing, or why plotters could not make it.
+pub fn svg(robot: &Robot) -> Result<String, String> {
+    let legs: Vec<[nalgebra::Vector3<f64>; 4]> = (1..=6u8)
+        .map(|n| {
+            let g = robot.leg_geometry(n);
+            let foot = g.stance_foot(
+                robot.stance.foot_reach_m,
+                robot.stance.trunk_height_m,
+                robot.foot.radius_m,
+            );
+            let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
+            let [hip, knee, tip] = g.joints(q);
+            [g.mount, hip, knee, tip]
+        })
+        .collect();
+    let mm = |v: f64| v * 1e3;
+    let span = legs
+        .iter()
+        .flatten()
+        .map(|p| p.x.abs().max(p.y.abs()))
+        .fold(robot.trunk.size_m[1] / 2.0, f64::max)
+        * 1.15;
+    let (hx, hy) = (robot.trunk.size_m[0] / 2.0, robot.trunk.size_m[1] / 2.0);
+    let ground = -robot.stance.trunk_height_m;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (1000, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (top, side) = root.split_horizontally(520);
+        let leg_colour = RGBColor(40, 90, 200);
+        let draw_err = |e: DrawingAreaErrorKind<_>| e.to_string();
+        // From above: x right, y forward.
+        let mut c = ChartBuilder::on(&top)
+            .caption(
+                format!("{}: from above (mm)", robot.name),
+                ("sans-serif", 16),
+            )
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(-mm(span)..mm(span), -mm(span)..mm(span))
+            .map_err(draw_err)?;
+        c.configure_mesh()
+            .x_desc("x (right)")
+            .y_desc("y (forward)")
+            .draw()
+            .map_err(draw_err)?;
+        c.draw_series(std::iter::once(Rectangle::new(
+            [(-mm(hx), -mm(hy)), (mm(hx), mm(hy))],
+            RGBColor(220, 200, 120).filled(),
+        )))
+        .map_err(draw_err)?;
+        for (i, l) in legs.iter().enumerate() {
+            c.draw_series(LineSeries::new(
+                l.iter().map(|p| (mm(p.x), mm(p.y))),
+                leg_colour.stroke_width(3),
+            ))
+            .map_err(draw_err)?;
+            c.draw_series(std::iter::once(Circle::new(
+                (mm(l[3].x), mm(l[3].y)),
+                4,
+                BLACK.filled(),
+            )))
+            .map_err(draw_err)?;
+            c.draw_series(std::iter::once(Text::new(
+                format!("{}", i + 1),
+                (mm(l[3].x * 1.1), mm(l[3].y * 1.1)),
+                ("sans-serif", 14),
+            )))
+            .map_err(draw_err)?;
+        }
+        // From the side: y forward, z up; the ground under the feet.
+        let zmax = robot.trunk.size_m[2] + 0.02;
+        let mut s = ChartBuilder::on(&side)
+            .caption("from the right (mm)", ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(-mm(span)..mm(span), mm(ground - 0.02)..mm(zmax.max(0.05)))
+            .map_err(draw_err)?;
+        s.configure_mesh()
+            .x_desc("y (forward)")
+            .y_desc("z (up)")
+            .draw()
+            .map_err(draw_err)?;
+        s.draw_series(LineSeries::new(
+            [(-mm(span), mm(ground)), (mm(span), mm(ground))],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(draw_err)?;
+        let hz = robot.trunk.size_m[2] / 2.0;
+        s.draw_series(std::iter::once(Rectangle::new(
+            [(-mm(hy), -mm(hz)), (mm(hy), mm(hz))],
+            RGBColor(220, 200, 120).filled(),
+        )))
+        .map_err(draw_err)?;
+        for l in &legs {
+            s.draw_series(LineSeries::new(
+                l.iter().map(|p| (mm(p.y), mm(p.z))),
+                leg_colour.stroke_width(2),
+            ))
+            .map_err(draw_err)?;
+            s.draw_series(std::iter::once(Circle::new(
+                (mm(l[3].y), mm(l[3].z)),
+                4,
+                BLACK.filled(),
+            )))
+            .map_err(draw_err)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(text)
+}
