@@ -25,8 +25,7 @@ run: build
 
 test: deps
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --workspace --all-targets -- -D warnings
-	$(CARGO) clippy --lib --features mpu -- -D warnings   # the MPU's I2C driver, off by default
+	$(CARGO) clippy --workspace --all-targets --all-features -- -D warnings   # with the MPU's I2C driver, off by default
 	$(CARGO) test --workspace
 	$(CARGO) run --quiet --example walk -- gaits/tripod.gait
 	$(CARGO) run --quiet --example custom_gait

@@ -15,9 +15,10 @@ fn one_cycle(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
     assert!(text.contains("walk tripod 5 cycles"));
     let path = dir.join("tripod1.gait");
+    // One cycle, and a short settle hold: a run simulates 4 s.
     std::fs::write(
         &path,
-        text.replace("walk tripod 5 cycles", "walk tripod 1 cycle"),
+        text.replace("walk tripod 5 cycles", "settle 0.3 s\nwalk tripod 1 cycle"),
     )
     .unwrap();
     path
