@@ -75,3 +75,19 @@ pub fn line_diff(expected: &str, got: &str) -> String {
     }
     out.join("\n")
 }
+
+/// A file of ../shared/real (other projects' robots and gaits, read in
+/// place: the project keeps no copy), beside the project, or where
+/// GAIT_REAL_DIR says.
+pub fn real(file: &str) -> PathBuf {
+    [
+        std::env::var_os("GAIT_REAL_DIR").map(PathBuf::from),
+        Some(root().join("../shared/real")),
+        Some(PathBuf::from("/work/shared/real")),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|d| d.join(file))
+    .find(|p| p.exists())
+    .unwrap_or_else(|| panic!("{file}: set GAIT_REAL_DIR to the folder of ../shared/real"))
+}

@@ -5,23 +5,11 @@
 
 use crate::common::*;
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 
-/// OpenSHC's config/gait.yaml, beside the project (../shared/real).
-fn openshc_gaits() -> PathBuf {
-    let candidates = [
-        std::env::var_os("GAIT_REAL_DIR").map(PathBuf::from),
-        Some(root().join("../shared/real")),
-        Some(PathBuf::from("/work/shared/real")),
-    ];
-    candidates
-        .into_iter()
-        .flatten()
-        .map(|d| d.join("openshc/gait.yaml"))
-        .find(|p| p.exists())
-        .expect("OpenSHC's gait.yaml: set GAIT_REAL_DIR to the folder of ../shared/real")
+/// OpenSHC's config/gait.yaml.
+fn openshc_gaits() -> std::path::PathBuf {
+    real("openshc/gait.yaml")
 }
 
 /// A swing lasts 1 / step_frequency = 1 s, a unit of the step 1 / swing_phase

@@ -3,23 +3,7 @@
 
 use crate::common::*;
 
-use std::path::PathBuf;
-
 use serde_json::Value;
-
-/// ../shared/real, beside the project.
-fn real(file: &str) -> PathBuf {
-    [
-        std::env::var_os("GAIT_REAL_DIR").map(PathBuf::from),
-        Some(root().join("../shared/real")),
-        Some(PathBuf::from("/work/shared/real")),
-    ]
-    .into_iter()
-    .flatten()
-    .map(|d| d.join(file))
-    .find(|p| p.exists())
-    .unwrap_or_else(|| panic!("{file}: set GAIT_REAL_DIR to the folder of ../shared/real"))
-}
 
 /// `gait robot show pexod.urdf` gives the file's numbers: 1.031 kg of
 /// trunk and 6 × (0.02 + 0.184 + 0.04) kg of legs, 2.495 kg; the coxa
