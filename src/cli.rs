@@ -270,8 +270,13 @@ fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
     let bad = |what: &str, v: f64| {
         Error::Usage(format!("--{what} must be above zero and finite, got {v}"))
     };
-    if !(c.step_frequency > 0.0 && c.step_frequency.is_finite()) {
-        return Err(bad("step-frequency", c.step_frequency));
+    // Up to 100 Hz: a phase is then still 2.5 ms or more, far above what
+    // the file's 6 decimals can write.
+    if !(c.step_frequency > 0.0 && c.step_frequency <= 100.0) {
+        return Err(Error::Usage(format!(
+            "--step-frequency must be above 0 and at most 100 Hz, got {}",
+            c.step_frequency
+        )));
     }
     if !(c.stride >= 0.0 && c.stride.is_finite()) {
         return Err(bad("stride", c.stride));
@@ -335,7 +340,11 @@ fn robot_of(file: &Path, overlay: Option<&Path>) -> Result<(Robot, String, Vec<S
     let overlay = overlay
         .map(Path::to_path_buf)
         .or_else(|| beside.exists().then_some(beside));
-    Ok(Robot::load_urdf(file, overlay.as_deref())?)
+    let (robot, text, mut notes) = Robot::load_urdf(file, overlay.as_deref())?;
+    if let Some(o) = &overlay {
+        notes.insert(0, format!("the overlay {} is merged in", o.display()));
+    }
+    Ok((robot, text, notes))
 }
 
 /// `gait robot show`: the robot as a table.

@@ -1,8 +1,9 @@
 //! `gait import openshc`: OpenSHC's gaits (its `gait.yaml`) as a `.gait`
 //! file. OpenSHC gives a gait as ratios: a step of `stance_phase +
-//! swing_phase` units, each leg's swing starting `stance_phase / 2 +
-//! offset_multiplier × phase_offset` units into it (OpenSHC's readme, with
-//! its worked example of the wave gait), and a `step_frequency` f such that
+//! swing_phase` units, each leg's swing starting `stance_phase / 2 −
+//! offset_multiplier × phase_offset` units into it: a leg's offset moves
+//! its step earlier (OpenSHC's readme, whose worked example of the wave
+//! gait swings AR, CL, BL, AL, CR, BR; the ripple's comment agrees), and a `step_frequency` f such that
 //! one swing lasts 1/f s. Its legs AR, BR, CR, CL, BL, AL (A front, C rear,
 //! R right) are our legs 1 to 6.
 //!
@@ -73,6 +74,12 @@ pub fn parse(text: &str) -> Result<Vec<ShcGait>, String> {
                 at("swing_phase")
             ));
         }
+        if stance == 0 {
+            return Err(format!(
+                "field `{}`: 0: a leg must stand",
+                at("stance_phase")
+            ));
+        }
         let m = &g["offset_multiplier"];
         if !matches!(m, Yaml::Hash(_)) {
             return Err(format!(
@@ -80,10 +87,6 @@ pub fn parse(text: &str) -> Result<Vec<ShcGait>, String> {
                 at("offset_multiplier"),
                 LEGS.join(", ")
             ));
-        }
-        let mut multiplier = [0; 6];
-        for (slot, leg) in multiplier.iter_mut().zip(LEGS) {
-            *slot = whole(&m[leg], &format!("offset_multiplier.{leg}"))?;
         }
         if let Yaml::Hash(h) = m {
             if let Some(extra) = h
@@ -97,6 +100,10 @@ pub fn parse(text: &str) -> Result<Vec<ShcGait>, String> {
                     LEGS.join(", ")
                 ));
             }
+        }
+        let mut multiplier = [0; 6];
+        for (slot, leg) in multiplier.iter_mut().zip(LEGS) {
+            *slot = whole(&m[leg], &format!("offset_multiplier.{leg}"))?;
         }
         out.push(ShcGait {
             key,
@@ -150,7 +157,8 @@ pub fn cycle(g: &ShcGait) -> Cycle {
         .iter()
         .map(|&m| {
             let (n64, m64, o64) = (u64::from(n), u64::from(m), u64::from(g.offset));
-            ((u64::from(g.stance) + 2 * (m64 % n64) * (o64 % n64)) % n64) as u32
+            let back = (2 * (m64 % n64) * (o64 % n64)) % n64;
+            ((u64::from(g.stance) + n64 - back) % n64) as u32
         })
         .collect();
     // Swings under way at boundary r (started before it, not ended).
@@ -234,8 +242,8 @@ pub fn gait_file(source: &str, gaits: &[ShcGait], o: &ImportOptions) -> (String,
     let mut s = format!(
         "# Imported by `gait import openshc` from {source}.\n\
          # OpenSHC's legs AR, BR, CR, CL, BL, AL are legs 1-6; a step of stance_phase +\n\
-         # swing_phase units, leg i's swing starting stance_phase / 2 + offset_multiplier[i]\n\
-         # x phase_offset units into it; step_frequency {} Hz: a swing lasts {} s.\n",
+         # swing_phase units, leg i's swing starting stance_phase / 2 - offset_multiplier[i]\n\
+         # x phase_offset units into it (mod the step); step_frequency {} Hz: a swing lasts {} s.\n",
         o.step_frequency,
         trim(1.0 / o.step_frequency)
     );
@@ -349,6 +357,16 @@ mod tests {
         );
     }
 
+    /// OpenSHC's readme: the wave gait's offsets "give a swing order of AR,
+    /// CL, BL, AL, CR, BR", legs 1, 4, 5, 6, 3, 2.
+    #[test]
+    fn the_wave_swings_in_the_readmes_order() {
+        let wave = "syropod:\n  gait_parameters:\n    wave_gait:\n      stance_phase: 10\n      swing_phase: 2\n      phase_offset: 2\n      offset_multiplier: {AR: 2, BR: 3, CR: 4, CL: 1, BL: 0, AL: 5}\n";
+        let c = cycle(&parse(wave).unwrap()[0]);
+        let order: Vec<u8> = c.phases.iter().flat_map(|p| p.lift.clone()).collect();
+        assert_eq!(order, vec![1, 4, 5, 6, 3, 2]);
+    }
+
     #[test]
     fn bad_files_name_the_field() {
         let e = |t: &str| parse(t).unwrap_err();
@@ -364,10 +382,12 @@ mod tests {
         );
         let leg = TRIPOD.replace("AL: 1", "DL: 1");
         assert!(
-            e(&leg).contains("offset_multiplier.AL`: missing"),
+            e(&leg).contains("`DL` is not a leg of a hexapod"),
             "{}",
             e(&leg)
         );
+        let stand = TRIPOD.replace("stance_phase: 2", "stance_phase: 0");
+        assert!(e(&stand).contains("a leg must stand"));
         let zero = TRIPOD.replace("swing_phase: 2", "swing_phase: 0");
         assert!(e(&zero).contains("a leg must swing"));
     }

@@ -348,7 +348,7 @@ pub(super) enum ImportCmd {
         after_help = "Example:\n  gait import openshc gait.yaml --gait tripod_gait > openshc-tripod.gait\n  \
         gait run openshc-tripod.gait\n\n\
         OpenSHC's legs AR, BR, CR, CL, BL, AL are legs 1-6. A step is stance_phase +\n\
-        swing_phase units; leg i's swing starts stance_phase / 2 + offset_multiplier[i] x\n\
+        swing_phase units; leg i's swing starts stance_phase / 2 - offset_multiplier[i] x\n\
         phase_offset units into it and lasts 1 / step_frequency s. A gait with a swing\n\
         under way at every moment (OpenSHC's ripple) has the swings over its cycle's end\n\
         cut there (a note in the file and on stderr). Exit 2 for a file that is not an\n\
@@ -367,13 +367,23 @@ pub(super) struct OpenshcCmd {
     #[arg(long, value_name = "NAME")]
     pub(super) gait: Option<String>,
     /// OpenSHC's step_frequency, Hz: a swing lasts 1 / f s (OpenSHC's default 1).
-    #[arg(long, default_value_t = crate::import::DEFAULT_STEP_FREQUENCY, value_name = "HZ")]
+    #[arg(long, default_value_t = crate::import::DEFAULT_STEP_FREQUENCY, value_name = "HZ", allow_negative_numbers = true)]
     pub(super) step_frequency: f64,
     /// The stride written into each gait, mm.
-    #[arg(long, default_value_t = 30.0, value_name = "MM")]
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "MM",
+        allow_negative_numbers = true
+    )]
     pub(super) stride: f64,
     /// The swing height written as each gait's clearance, mm (OpenSHC's default 20).
-    #[arg(long, default_value_t = 20.0, value_name = "MM")]
+    #[arg(
+        long,
+        default_value_t = 20.0,
+        value_name = "MM",
+        allow_negative_numbers = true
+    )]
     pub(super) clearance: f64,
     /// Cycles each gait's `walk` takes.
     #[arg(long, default_value_t = 5, value_name = "N")]

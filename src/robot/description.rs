@@ -265,7 +265,10 @@ impl Robot {
         {
             let overlay = path.with_extension("overlay.toml");
             let overlay = overlay.exists().then_some(overlay);
-            let (robot, _, notes) = Robot::load_urdf(path, overlay.as_deref())?;
+            let (robot, _, mut notes) = Robot::load_urdf(path, overlay.as_deref())?;
+            if let Some(o) = &overlay {
+                notes.insert(0, format!("the overlay {} is merged in", o.display()));
+            }
             for n in notes {
                 crate::errln!("note: {}: {n}", path.display());
             }

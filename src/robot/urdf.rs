@@ -60,11 +60,24 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             m.entry(j.parent.link.as_str()).or_default().push(j);
             m
         });
-    let links: HashMap<&str, &urdf_rs::Link> =
-        urdf.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    if urdf.links.is_empty() {
+        return Err("not a URDF: no <robot> with <link>s".into());
+    }
+    let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
+    for l in &urdf.links {
+        if links.insert(l.name.as_str(), l).is_some() {
+            return Err(format!("two links are named `{}`", l.name));
+        }
+    }
     // The base: the one link that is no joint's child.
     let mut parent_of: HashMap<&str, &str> = HashMap::new();
     for j in &urdf.joints {
+        if !links.contains_key(j.parent.link.as_str()) {
+            return Err(format!(
+                "joint `{}`: its parent link `{}` is not in the file",
+                j.name, j.parent.link
+            ));
+        }
         if !links.contains_key(j.child.link.as_str()) {
             return Err(format!(
                 "joint `{}`: its child link `{}` is not in the file",
@@ -195,6 +208,20 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             }
         }
     }
+    for c in &chains[1..] {
+        for s in 0..3 {
+            if (c.mass[s] - chains[0].mass[s]).abs() > 1e-3 {
+                return Err(format!(
+                    "leg from joint `{}`: its {} weighs {} kg, the first leg's {} kg; this robot \
+                     description has one set of segment masses for every leg",
+                    c.joints[0],
+                    ["coxa", "femur", "tibia"][s],
+                    c.mass[s],
+                    chains[0].mass[s]
+                ));
+            }
+        }
+    }
     for c in &chains {
         if (c.at[0].z).abs() > 5e-4 {
             return Err(format!(
@@ -260,9 +287,14 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             if (a.min(b).to_degrees() - k[0]).abs() > 0.5
                 || (a.max(b).to_degrees() - k[1]).abs() > 0.5
             {
-                notes.push(format!(
-                    "joint `{}`: its limits differ from the first leg's; the first leg's are used",
-                    c.joints[j]
+                return Err(format!(
+                    "joint `{}`: its limits, as the kinematic {:.1} to {:.1} deg, differ from the first \
+                     leg's ({:.1} to {:.1}); this robot description has one set of limits for every leg",
+                    c.joints[j],
+                    a.min(b).to_degrees(),
+                    a.max(b).to_degrees(),
+                    k[0],
+                    k[1]
                 ));
             }
         }
@@ -276,6 +308,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         height * 1e3,
         reach * 1e3
     ));
+    notes.push("each segment's width (for its inertia) is set to 30 mm, not taken from the URDF's collision boxes".into());
     notes.push("servo ids are guessed in chain order (leg 1's coxa, femur, tibia are 1, 2, 3, ...), the servo's electrics and gains are the AX-12A's; set [servo] in the overlay".into());
 
     let mut s = format!(

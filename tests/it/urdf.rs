@@ -209,6 +209,12 @@ fn bad_urdfs_name_the_element() {
         ("no-limits.urdf", hexapod_urdf(6, 3, false), "joint `j0_0` has no limits"),
         ("loop.urdf", looped, "link `l1_0` has two parents"),
         (
+            "no-parent.urdf",
+            good.replacen("<parent link=\"l0_0\"/>", "<parent link=\"nope\"/>", 1),
+            "joint `j0_1`: its parent link `nope` is not in the file",
+        ),
+        ("other-xml.urdf", "<foo/>".to_string(), "not a URDF"),
+        (
             "no-base.urdf",
             "<robot name=\"t\"><link name=\"a\"/><link name=\"b\"/><joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint><joint name=\"ba\" type=\"fixed\"><parent link=\"b\"/><child link=\"a\"/></joint></robot>".to_string(),
             "no base link",
