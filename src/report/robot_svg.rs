@@ -30,6 +30,11 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
         * 1.15;
     let (hx, hy) = (robot.trunk.size_m[0] / 2.0, robot.trunk.size_m[1] / 2.0);
     let ground = -robot.stance.trunk_height_m;
+    // The feet at their size: a panel's plot area is about 455 px wide
+    // (520 less the label area and margins) for 2 · span.
+    let foot_px = ((455.0 / (2.0 * mm(span))) * mm(robot.foot.radius_m))
+        .round()
+        .max(2.0) as i32;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (1000, 520)).into_drawing_area();
@@ -66,25 +71,28 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
             .map_err(draw_err)?;
             c.draw_series(std::iter::once(Circle::new(
                 (mm(l[3].x), mm(l[3].y)),
-                4,
+                foot_px,
                 BLACK.filled(),
             )))
             .map_err(draw_err)?;
             c.draw_series(std::iter::once(Text::new(
                 format!("{}", i + 1),
-                (mm(l[3].x * 1.1), mm(l[3].y * 1.1)),
+                (mm(l[3].x * 1.2), mm(l[3].y * 1.2)),
                 ("sans-serif", 14),
             )))
             .map_err(draw_err)?;
         }
         // From the side: y forward, z up; the ground under the feet.
-        let zmax = robot.trunk.size_m[2] + 0.02;
+        // The same mm per pixel as across (the plot area is about 440 px
+        // high for 455 wide), so that the feet are round and touch the ground.
+        let zmin = ground - 0.02;
+        let zmax = zmin + 2.0 * span * 440.0 / 455.0;
         let mut s = ChartBuilder::on(&side)
             .caption("from the right (mm)", ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(45)
-            .build_cartesian_2d(-mm(span)..mm(span), mm(ground - 0.02)..mm(zmax.max(0.05)))
+            .build_cartesian_2d(-mm(span)..mm(span), mm(zmin)..mm(zmax))
             .map_err(draw_err)?;
         s.configure_mesh()
             .x_desc("y (forward)")
@@ -110,7 +118,7 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
             .map_err(draw_err)?;
             s.draw_series(std::iter::once(Circle::new(
                 (mm(l[3].y), mm(l[3].z)),
-                4,
+                foot_px,
                 BLACK.filled(),
             )))
             .map_err(draw_err)?;
