@@ -10,12 +10,7 @@ use crate::robot::Robot;
 /// The nominal stance foothold of every leg, trunk frame (x, y), m.
 pub fn stance_feet(robot: &Robot) -> [Vector2<f64>; 6] {
     std::array::from_fn(|i| {
-        let g = robot.leg_geometry(i as u8 + 1);
-        let f = g.stance_foot(
-            robot.stance.foot_reach_m,
-            robot.stance.trunk_height_m,
-            robot.foot.radius_m,
-        );
+        let f = robot.stance_foot(i as u8 + 1);
         Vector2::new(f.x, f.y)
     })
 }

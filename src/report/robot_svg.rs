@@ -11,12 +11,9 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
     let legs: Vec<[nalgebra::Vector3<f64>; 4]> = (1..=6u8)
         .map(|n| {
             let g = robot.leg_geometry(n);
-            let foot = g.stance_foot(
-                robot.stance.foot_reach_m,
-                robot.stance.trunk_height_m,
-                robot.foot.radius_m,
-            );
-            let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
+            let q = g
+                .inverse(robot.stance_foot(n))
+                .unwrap_or_else(|u| u.clamped);
             let [hip, knee, tip] = g.joints(q);
             [g.mount, hip, knee, tip]
         })

@@ -407,6 +407,15 @@ impl Robot {
         }
     }
 
+    /// Leg `n`'s (1–6) foot centre in the nominal stance, trunk frame, m.
+    pub fn stance_foot(&self, n: u8) -> nalgebra::Vector3<f64> {
+        self.leg_geometry(n).stance_foot(
+            self.stance.foot_reach_m,
+            self.stance.trunk_height_m,
+            self.foot.radius_m,
+        )
+    }
+
     /// Total mass, kg.
     pub fn total_mass(&self) -> f64 {
         self.trunk.mass_kg + 6.0 * (self.coxa.mass_kg + self.femur.mass_kg + self.tibia.mass_kg)
@@ -544,12 +553,7 @@ impl Robot {
     fn validate_reach(&self) -> Result<(), (String, String)> {
         for n in 1..=6u8 {
             let g = self.leg_geometry(n);
-            let foot = g.stance_foot(
-                self.stance.foot_reach_m,
-                self.stance.trunk_height_m,
-                self.foot.radius_m,
-            );
-            if let Err(why) = g.inverse(foot).map_err(|u| u.reason) {
+            if let Err(why) = g.inverse(self.stance_foot(n)).map_err(|u| u.reason) {
                 return Err((
                     format!("legs[{}]", n - 1),
                     format!(

@@ -277,12 +277,7 @@ impl Model {
         // would otherwise be built inside it), so the robot drops onto its feet.
         let under_feet = (1..=6u8)
             .map(|n| {
-                let g = robot.leg_geometry(n);
-                let f = g.stance_foot(
-                    robot.stance.foot_reach_m,
-                    robot.stance.trunk_height_m,
-                    robot.foot.radius_m,
-                );
+                let f = robot.stance_foot(n);
                 world.height(f.x, f.y)
             })
             .fold(world.height(0.0, 0.0), f64::max);
@@ -305,11 +300,7 @@ impl Model {
         let damping = robot.servo.back_emf_damping();
         for leg in 0..6 {
             let g = robot.leg_geometry(leg as u8 + 1);
-            let foot = g.stance_foot(
-                robot.stance.foot_reach_m,
-                robot.stance.trunk_height_m,
-                robot.foot.radius_m,
-            );
+            let foot = robot.stance_foot(leg as u8 + 1);
             // Validated at load: the stance is reachable.
             let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
             offset[leg] = q;
