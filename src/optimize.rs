@@ -671,43 +671,16 @@ mod tests {
     #[test]
     fn scores_rank_every_feasible_variant_before_any_infeasible_one() {
         let c: Vec<Constraint> = vec!["velocity_mm_s >= 10".parse().unwrap()];
-        let ok = score(
-            &[run(
-                &[("cost_of_transport", 15.0), ("velocity_mm_s", 10.5)],
-                false,
-            )],
-            "cost_of_transport",
-            &c,
-            Aggregate::Mean,
-        );
+        // One world's walk of this cost of transport and velocity.
+        let one = |cot: f64, vel: f64, fell: bool| {
+            let r = run(&[("cost_of_transport", cot), ("velocity_mm_s", vel)], fell);
+            score(&[r], "cost_of_transport", &c, Aggregate::Mean)
+        };
+        let ok = one(15.0, 10.5, false);
         assert!(ok.feasible && ok.ranked == 15.0);
-        let slow = score(
-            &[run(
-                &[("cost_of_transport", 5.0), ("velocity_mm_s", 9.0)],
-                false,
-            )],
-            "cost_of_transport",
-            &c,
-            Aggregate::Mean,
-        );
-        let slower = score(
-            &[run(
-                &[("cost_of_transport", 5.0), ("velocity_mm_s", 5.0)],
-                false,
-            )],
-            "cost_of_transport",
-            &c,
-            Aggregate::Mean,
-        );
-        let fell = score(
-            &[run(
-                &[("cost_of_transport", 1.0), ("velocity_mm_s", 20.0)],
-                true,
-            )],
-            "cost_of_transport",
-            &c,
-            Aggregate::Mean,
-        );
+        let slow = one(5.0, 9.0, false);
+        let slower = one(5.0, 5.0, false);
+        let fell = one(1.0, 20.0, true);
         assert!(
             !slow.feasible
                 && ok.ranked < slow.ranked

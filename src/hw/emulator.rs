@@ -335,13 +335,11 @@ impl Emulator {
     /// position (a real AX-12 starts limp; this robot was stood up before).
     pub fn with_physics(mut self, mut physics: Box<dyn Physics>, imu_id: u8) -> Emulator {
         let state = physics.advance(0.0, &[]);
-        for &(id, pos, load) in &state.servos {
+        // Torque on, each goal where the servo is; `apply` sets the rest.
+        for &(id, pos, _) in &state.servos {
             if let Some(s) = self.servos.get_mut(&id) {
-                s.pos = f64::from(pos);
                 s.table[usize::from(reg::TORQUE_ENABLE)] = 1;
                 set_u16(&mut s.table, reg::GOAL_POSITION, pos);
-                set_u16(&mut s.table, reg::PRESENT_POSITION, pos);
-                set_u16(&mut s.table, reg::PRESENT_LOAD, load);
             }
         }
         let mut t = [0u8; imu_reg::TABLE_LEN as usize];
