@@ -372,13 +372,13 @@ fn robot_show(file: &Path, overlay: Option<&Path>, svg: Option<&Path>) -> Result
         ("femur", &r.femur, 1),
         ("tibia", &r.tibia, 2),
     ] {
-        let (lo, hi) = r.limits_rad(j);
+        let [lo, hi] = r.limits_deg.get(j);
         s += &format!(
             "  {name:<6} {:>6.1} mm  {:>6.3} kg  limits {:>7.1} to {:>6.1} deg\n",
             l.length_m * 1e3,
             l.mass_kg,
-            lo.to_degrees(),
-            hi.to_degrees()
+            lo,
+            hi
         );
     }
     s += &format!(
@@ -408,6 +408,31 @@ fn robot_show(file: &Path, overlay: Option<&Path>, svg: Option<&Path>) -> Result
             leg.yaw_deg,
             ids.join(", ")
         );
+    }
+    if r.per_leg() {
+        s += "\n Each leg's own, where it differs from the above:\n leg  coxa mm  femur mm  tibia mm  mass kg  limits deg (coxa; femur; tibia)        mount z mm  roll  pitch\n";
+        for leg in &r.legs {
+            let n = leg.number;
+            let lim: Vec<String> = (0..3)
+                .map(|j| {
+                    let [lo, hi] = r.limits_deg(n, j);
+                    format!("{lo:.0} to {hi:.0}")
+                })
+                .collect();
+            let mass: f64 = (0..3).map(|j| r.link(n, j).mass_kg).sum();
+            s += &format!(
+                " {:>3}  {:>7.1}  {:>8.1}  {:>8.1}  {:>7.3}  {:<38} {:>10.1}  {:>4.1}  {:>5.1}\n",
+                n,
+                r.link(n, 0).length_m * 1e3,
+                r.link(n, 1).length_m * 1e3,
+                r.link(n, 2).length_m * 1e3,
+                mass,
+                lim.join("; "),
+                leg.mount().z * 1e3,
+                leg.roll_deg,
+                leg.pitch_deg
+            );
+        }
     }
     for n in notes {
         s += &format!("note: {n}\n");

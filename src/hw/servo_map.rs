@@ -35,7 +35,7 @@ impl ServoMap {
             .iter()
             .map(|m| {
                 let j = m.joint.index();
-                let (min, max) = robot.limits_rad(j);
+                let (min, max) = robot.limits_rad(m.leg, j);
                 ServoJoint {
                     id: m.id,
                     leg: usize::from(m.leg) - 1,

@@ -41,6 +41,17 @@ pub struct Limits {
     pub tibia: [f64; 2],
 }
 
+impl Limits {
+    /// Joint `j`'s (0 coxa, 1 femur, 2 tibia) limits.
+    pub fn get(&self, j: usize) -> [f64; 2] {
+        match j {
+            0 => self.coxa,
+            1 => self.femur,
+            _ => self.tibia,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Stance {
@@ -56,10 +67,48 @@ pub struct LegMount {
     /// 1–6, clockwise from front right.
     pub number: u8,
     pub name: String,
-    /// Mount point on the trunk (x, y), m, at the trunk's mid-height.
-    pub mount_m: [f64; 2],
+    /// Coxa hinge on the trunk, `[x, y]` at the trunk's mid-height or
+    /// `[x, y, z]` with z above it, m.
+    pub mount_m: Vec<f64>,
     /// Direction of the leg at rest, counter-clockwise from +x, degrees.
     pub yaw_deg: f64,
+    /// The mount's tilt, degrees: a roll about the leg's rest direction
+    /// and a pitch about the axis to its left (positive tips the rest
+    /// direction down). Zero: the coxa axis is vertical.
+    #[serde(default)]
+    pub roll_deg: f64,
+    #[serde(default)]
+    pub pitch_deg: f64,
+    /// This leg's links and limits where they differ from the robot's
+    /// `[coxa]`, `[femur]`, `[tibia]` and `[limits_deg]`.
+    #[serde(default)]
+    pub coxa: Option<Link>,
+    #[serde(default)]
+    pub femur: Option<Link>,
+    #[serde(default)]
+    pub tibia: Option<Link>,
+    #[serde(default)]
+    pub limits_deg: Option<LegLimits>,
+}
+
+/// One leg's joint limits where they differ from the robot's, degrees.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegLimits {
+    #[serde(default)]
+    pub coxa: Option<[f64; 2]>,
+    #[serde(default)]
+    pub femur: Option<[f64; 2]>,
+    #[serde(default)]
+    pub tibia: Option<[f64; 2]>,
+}
+
+impl LegMount {
+    /// The mount point, trunk frame, m (validated: 2 or 3 coordinates).
+    pub fn mount(&self) -> nalgebra::Vector3<f64> {
+        let z = self.mount_m.get(2).copied().unwrap_or(0.0);
+        nalgebra::Vector3::new(self.mount_m[0], self.mount_m[1], z)
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -384,26 +433,58 @@ impl Robot {
         &self.legs[usize::from(n) - 1]
     }
 
-    /// Limits of joint `j` (0 coxa, 1 femur, 2 tibia), radians.
-    pub fn limits_rad(&self, j: usize) -> (f64, f64) {
-        let l = match j {
-            0 => self.limits_deg.coxa,
-            1 => self.limits_deg.femur,
-            _ => self.limits_deg.tibia,
+    /// Leg `n`'s (1–6) link `j` (0 coxa, 1 femur, 2 tibia): its own, or
+    /// the robot's.
+    pub fn link(&self, n: u8, j: usize) -> &Link {
+        let leg = self.leg(n);
+        let (own, all) = match j {
+            0 => (&leg.coxa, &self.coxa),
+            1 => (&leg.femur, &self.femur),
+            _ => (&leg.tibia, &self.tibia),
         };
+        own.as_ref().unwrap_or(all)
+    }
+
+    /// Leg `n`'s (1–6) limits of joint `j` (0 coxa, 1 femur, 2 tibia), degrees.
+    pub fn limits_deg(&self, n: u8, j: usize) -> [f64; 2] {
+        let own = self.leg(n).limits_deg.as_ref().and_then(|l| match j {
+            0 => l.coxa,
+            1 => l.femur,
+            _ => l.tibia,
+        });
+        own.unwrap_or(self.limits_deg.get(j))
+    }
+
+    /// Leg `n`'s (1–6) limits of joint `j`, radians.
+    pub fn limits_rad(&self, n: u8, j: usize) -> (f64, f64) {
+        let l = self.limits_deg(n, j);
         (l[0].to_radians(), l[1].to_radians())
+    }
+
+    /// Whether any leg has links, limits or a mount tilt of its own.
+    pub fn per_leg(&self) -> bool {
+        self.legs.iter().any(|l| {
+            l.coxa.is_some()
+                || l.femur.is_some()
+                || l.tibia.is_some()
+                || l.limits_deg.is_some()
+                || l.roll_deg != 0.0
+                || l.pitch_deg != 0.0
+                || l.mount_m.get(2).is_some_and(|z| *z != 0.0)
+        })
     }
 
     /// The geometry of leg `n` (1–6), for kinematics.
     pub fn leg_geometry(&self, n: u8) -> LegGeometry {
         let leg = self.leg(n);
         LegGeometry {
-            mount: nalgebra::Vector3::new(leg.mount_m[0], leg.mount_m[1], 0.0),
+            mount: leg.mount(),
             yaw: leg.yaw_deg.to_radians(),
-            coxa: self.coxa.length_m,
-            femur: self.femur.length_m,
-            tibia: self.tibia.length_m,
-            limits: [self.limits_rad(0), self.limits_rad(1), self.limits_rad(2)],
+            tilt: LegGeometry::tilt_of(leg.roll_deg.to_radians(), leg.pitch_deg.to_radians()),
+            coxa: self.link(n, 0).length_m,
+            femur: self.link(n, 1).length_m,
+            tibia: self.link(n, 2).length_m,
+            limits: [0, 1, 2].map(|j| self.limits_rad(n, j)),
         }
     }
 
@@ -418,7 +499,11 @@ impl Robot {
 
     /// Total mass, kg.
     pub fn total_mass(&self) -> f64 {
-        self.trunk.mass_kg + 6.0 * (self.coxa.mass_kg + self.femur.mass_kg + self.tibia.mass_kg)
+        let legs: f64 = (1..=6u8)
+            .flat_map(|n| (0..3).map(move |j| (n, j)))
+            .map(|(n, j)| self.link(n, j).mass_kg)
+            .sum();
+        self.trunk.mass_kg + legs
     }
 
     /// Checks what serde cannot: signs, ranges, uniqueness, reach, in
@@ -446,6 +531,20 @@ impl Robot {
             positive(&format!("{name}.length_m"), seg.length_m, "m")?;
             positive(&format!("{name}.width_m"), seg.width_m, "m")?;
             positive(&format!("{name}.mass_kg"), seg.mass_kg, "kg")?;
+        }
+        for (i, leg) in self.legs.iter().enumerate() {
+            for (name, seg) in [
+                ("coxa", &leg.coxa),
+                ("femur", &leg.femur),
+                ("tibia", &leg.tibia),
+            ] {
+                if let Some(seg) = seg {
+                    let f = |k: &str| format!("legs[{i}].{name}.{k}");
+                    positive(&f("length_m"), seg.length_m, "m")?;
+                    positive(&f("width_m"), seg.width_m, "m")?;
+                    positive(&f("mass_kg"), seg.mass_kg, "kg")?;
+                }
+            }
         }
         positive("foot.radius_m", self.foot.radius_m, "m")?;
         positive("stance.trunk_height_m", self.stance.trunk_height_m, "m")?;
@@ -514,19 +613,19 @@ impl Robot {
 
     /// Joint limits and the list of legs.
     fn validate_legs(&self) -> Result<(), (String, String)> {
-        for (j, name) in JOINT_NAMES.iter().enumerate() {
-            let (lo, hi) = self.limits_rad(j);
-            let ordered = lo < hi && lo >= -std::f64::consts::PI && hi <= std::f64::consts::PI;
-            if !ordered {
-                return Err((
-                    format!("limits_deg.{name}"),
-                    format!(
-                        "must be [min, max] with -180 <= min < max <= 180, got [{}, {}]",
-                        lo.to_degrees(),
-                        hi.to_degrees()
-                    ),
-                ));
+        let ordered = |field: String, [lo, hi]: [f64; 2]| {
+            if lo < hi && lo >= -180.0 && hi <= 180.0 {
+                Ok(())
+            } else {
+                Err((
+                    field,
+                    format!("must be [min, max] with -180 <= min < max <= 180, got [{lo}, {hi}]"),
+                ))
             }
+        };
+        let all = &self.limits_deg;
+        for (name, l) in JOINT_NAMES.iter().zip([all.coxa, all.femur, all.tibia]) {
+            ordered(format!("limits_deg.{name}"), l)?;
         }
 
         if self.legs.len() != 6 {
@@ -544,6 +643,28 @@ impl Robot {
                         leg.number
                     ),
                 ));
+            }
+            let m = &leg.mount_m;
+            if !(2..=3).contains(&m.len()) || !m.iter().all(|v| v.is_finite()) {
+                return Err((
+                    format!("legs[{i}].mount_m"),
+                    format!("must be [x, y] or [x, y, z] in m, got {m:?}"),
+                ));
+            }
+            for (k, a) in [("roll_deg", leg.roll_deg), ("pitch_deg", leg.pitch_deg)] {
+                if !(a.is_finite() && a.abs() < 90.0) {
+                    return Err((
+                        format!("legs[{i}].{k}"),
+                        format!("must be between -90 and 90 degrees, got {a}"),
+                    ));
+                }
+            }
+            if let Some(l) = &leg.limits_deg {
+                for (name, own) in JOINT_NAMES.iter().zip([l.coxa, l.femur, l.tibia]) {
+                    if let Some(own) = own {
+                        ordered(format!("legs[{i}].limits_deg.{name}"), own)?;
+                    }
+                }
             }
         }
         Ok(())
@@ -607,8 +728,8 @@ impl Robot {
             if s.sign != 1 && s.sign != -1 {
                 return Err((at("sign"), format!("must be 1 or -1, got {}", s.sign)));
             }
-            let (lo, hi) = self.limits_rad(s.joint.index());
-            for kin in [lo.to_degrees(), hi.to_degrees()] {
+            let [lo, hi] = self.limits_deg(s.leg, s.joint.index());
+            for kin in [lo, hi] {
                 let servo = f64::from(s.sign) * kin + s.offset_deg;
                 if !servo.is_finite() || servo.abs() > half_range + 1e-9 {
                     return Err((

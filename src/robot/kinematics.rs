@@ -1,13 +1,14 @@
 //! Closed-form kinematics of one 3-joint leg (coxa, femur, tibia) in the
 //! trunk frame: origin at the trunk centre, x right, y forward, z up.
 //!
-//! Angles (radians): the coxa turns about +z, counter-clockwise from the leg's
-//! rest direction `yaw`; the femur's angle is its elevation above the
-//! horizontal; the tibia's is measured from the femur's line, positive up.
+//! Angles (radians): the coxa turns about the mount's up axis (+z unless the
+//! mount is tilted), counter-clockwise from the leg's rest direction `yaw`;
+//! the femur's angle is its elevation above the mount's plane; the tibia's is
+//! measured from the femur's line, positive up.
 //! Of the two inverse solutions the knee-up one (tibia angle ≤ 0) is used,
 //! which keeps the leg's shape for every leg, left or right.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -20,6 +21,9 @@ pub struct LegGeometry {
     pub mount: Vector3<f64>,
     /// Rest direction of the leg, counter-clockwise from +x, rad.
     pub yaw: f64,
+    /// The mount's tilt in the leg's rest frame (x out along `yaw`, y to
+    /// its left, z up), applied before the yaw; `None` for a level mount.
+    pub tilt: Option<Matrix3<f64>>,
     pub coxa: f64,
     pub femur: f64,
     pub tibia: f64,
@@ -96,10 +100,52 @@ fn wrap(a: f64) -> f64 {
 }
 
 impl LegGeometry {
-    /// Unit vector of the leg's horizontal direction at coxa angle `q1`.
-    fn direction(&self, q1: f64) -> Vector3<f64> {
-        let a = self.yaw + q1;
-        Vector3::new(a.cos(), a.sin(), 0.0)
+    /// The tilt matrix of a mount rolled about the leg's rest direction and
+    /// pitched about the axis to its left (right-handed, radians: a positive
+    /// pitch tips the rest direction down); `None` when both are zero.
+    pub fn tilt_of(roll: f64, pitch: f64) -> Option<Matrix3<f64>> {
+        (roll != 0.0 || pitch != 0.0)
+            .then(|| *Rotation3::from_euler_angles(roll, pitch, 0.0).matrix())
+    }
+
+    /// A vector of the leg's rest frame in the trunk frame.
+    fn leg_to_trunk(&self, v: Vector3<f64>) -> Vector3<f64> {
+        let t = self.tilt.map_or(v, |t| t * v);
+        let (s, c) = self.yaw.sin_cos();
+        Vector3::new(c * t.x - s * t.y, s * t.x + c * t.y, t.z)
+    }
+
+    /// A trunk-frame vector in the leg's rest frame.
+    fn trunk_to_leg(&self, v: Vector3<f64>) -> Vector3<f64> {
+        let (s, c) = self.yaw.sin_cos();
+        let r = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
+        self.tilt.map_or(r, |t| t.transpose() * r)
+    }
+
+    /// Unit vector of the leg's direction at coxa angle `q1`, in the
+    /// mount's plane (horizontal for a level mount).
+    pub fn direction(&self, q1: f64) -> Vector3<f64> {
+        match self.tilt {
+            None => {
+                let a = self.yaw + q1;
+                Vector3::new(a.cos(), a.sin(), 0.0)
+            }
+            Some(_) => self.leg_to_trunk(Vector3::new(q1.cos(), q1.sin(), 0.0)),
+        }
+    }
+
+    /// The coxa's axis, trunk frame: +z for a level mount.
+    pub fn up(&self) -> Vector3<f64> {
+        match self.tilt {
+            None => Vector3::z(),
+            Some(_) => self.leg_to_trunk(Vector3::z()),
+        }
+    }
+
+    /// The femur's and tibia's hinge axis at coxa angle `q1`: positive
+    /// rotation about it lifts them.
+    pub fn lift_axis(&self, q1: f64) -> Vector3<f64> {
+        self.direction(q1).cross(&self.up())
     }
 
     /// Foot centre (tibia tip) in the trunk frame.
@@ -108,24 +154,32 @@ impl LegGeometry {
         let knee = q[1] + q[2];
         let reach = self.coxa + self.femur * q[1].cos() + self.tibia * knee.cos();
         let height = self.femur * q[1].sin() + self.tibia * knee.sin();
-        self.mount + u * reach + Vector3::new(0.0, 0.0, height)
+        self.mount + u * reach + self.up() * height
     }
 
     /// The three joint positions (coxa–femur hinge, femur–tibia hinge, foot)
     /// in the trunk frame, for building a model or drawing the leg.
     pub fn joints(&self, q: [f64; 3]) -> [Vector3<f64>; 3] {
         let u = self.direction(q[0]);
-        let z = Vector3::z();
+        let z = self.up();
         let hip = self.mount + u * self.coxa;
         let knee = hip + (u * q[1].cos() + z * q[1].sin()) * self.femur;
         let foot = knee + (u * (q[1] + q[2]).cos() + z * (q[1] + q[2]).sin()) * self.tibia;
         [hip, knee, foot]
     }
 
-    /// The foot of the nominal stance: `reach` out along the rest direction,
-    /// the foot sphere (radius `r`) on the ground `height` below the trunk centre.
+    /// The foot of the nominal stance: `reach` out from the mount along the
+    /// rest direction seen from above, the foot sphere (radius `r`) on the
+    /// ground `height` below the trunk centre.
     pub fn stance_foot(&self, reach: f64, height: f64, r: f64) -> Vector3<f64> {
-        self.mount + self.direction(0.0) * reach - Vector3::new(0.0, 0.0, height - r)
+        let (s, c) = self.yaw.sin_cos();
+        let out = match self.tilt {
+            None => self.direction(0.0),
+            Some(_) => Vector3::new(c, s, 0.0),
+        };
+        let mut foot = self.mount + out * reach;
+        foot.z = r - height;
+        foot
     }
 
     /// Joint angles that put the foot centre at `p` (trunk frame), knee up.
@@ -140,9 +194,13 @@ impl LegGeometry {
             });
         }
         let d = p - self.mount;
+        let (d, yaw) = match self.tilt {
+            None => (d, self.yaw),
+            Some(_) => (self.trunk_to_leg(d), 0.0),
+        };
         let rho = d.x.hypot(d.y);
         let q1 = if rho > 1e-12 {
-            wrap(d.y.atan2(d.x) - self.yaw)
+            wrap(d.y.atan2(d.x) - yaw)
         } else {
             0.0
         };
@@ -194,6 +252,7 @@ mod tests {
         LegGeometry {
             mount: Vector3::new(0.06, 0.08, 0.0),
             yaw: 45f64.to_radians(),
+            tilt: None,
             coxa: 0.05,
             femur: 0.08,
             tibia: 0.12,
@@ -248,6 +307,24 @@ mod tests {
             let q = g.inverse(p).unwrap();
             prop_assert!((q[0] - q1).abs() < 1e-9 && (q[1] - q2).abs() < 1e-9 && (q[2] - q3).abs() < 1e-9,
                 "{:?} vs {:?}", q, [q1, q2, q3]);
+        }
+
+        /// The same on a mount with a height and a tilt, the coxa axis up to
+        /// 0.5 rad off vertical: the tilt goes in and out exactly.
+        #[test]
+        fn ik_inverts_fk_on_a_tilted_mount(q1 in -1.2f64..1.2, q2 in -1.5f64..1.6, q3 in -2.6f64..-0.05,
+                                           roll in -0.5f64..0.5, pitch in -0.5f64..0.5) {
+            let mut g = leg();
+            g.mount.z = 0.01;
+            g.tilt = LegGeometry::tilt_of(roll, pitch);
+            let p = g.forward([q1, q2, q3]);
+            prop_assume!((p - g.mount).dot(&g.direction(q1)) > 1e-3);
+            let q = g.inverse(p).unwrap();
+            prop_assert!((q[0] - q1).abs() < 1e-9 && (q[1] - q2).abs() < 1e-9 && (q[2] - q3).abs() < 1e-9,
+                "{:?} vs {:?}", q, [q1, q2, q3]);
+            // The joints end at the foot, and the hinge axis is square to the coxa's.
+            prop_assert!((g.joints([q1, q2, q3])[2] - p).norm() < 1e-12);
+            prop_assert!(g.lift_axis(q1).dot(&g.up()).abs() < 1e-12);
         }
     }
 }

@@ -147,12 +147,11 @@ fn compliance_of(robot: &Robot) -> Option<ServoCompliance> {
 
 /// Each body's mass, kg: the trunk, then per leg its coxa, femur, tibia.
 fn body_masses(robot: &Robot) -> [f64; BODIES] {
-    let specs = [&robot.coxa, &robot.femur, &robot.tibia];
     let mut masses = [0.0; BODIES];
     masses[0] = robot.trunk.mass_kg;
     for leg in 0..6 {
         for j in 0..3 {
-            masses[1 + 3 * leg + j] = specs[j].mass_kg;
+            masses[1 + 3 * leg + j] = robot.link(leg as u8 + 1, j).mass_kg;
         }
     }
     masses
@@ -296,7 +295,6 @@ impl Model {
         let mut joints = [[None; 3]; 6];
         let mut feet = [None; 6];
         let mut offset = [[0.0; 3]; 6];
-        let specs = [&robot.coxa, &robot.femur, &robot.tibia];
         let damping = robot.servo.back_emf_damping();
         for leg in 0..6 {
             let g = robot.leg_geometry(leg as u8 + 1);
@@ -307,20 +305,19 @@ impl Model {
             let [hip, knee, tip] = g.joints(q);
             let mount = trunk_pos + g.mount;
             let (hip, knee, tip) = (trunk_pos + hip, trunk_pos + knee, trunk_pos + tip);
-            let a = g.yaw + q[0];
             // Positive rotation about this axis lifts the femur and tibia.
-            let lift_axis = Vector3::new(a.sin(), -a.cos(), 0.0);
+            let lift_axis = g.lift_axis(q[0]);
             let ends = [(mount, hip), (hip, knee), (knee, tip)];
             let mut parent = trunk;
             for (j, (from, to)) in ends.into_iter().enumerate() {
                 let body = sim.add_body(
                     arr((from + to) / 2.0),
                     frame(to - from, lift_axis),
-                    &link_mass(specs[j]),
+                    &link_mass(robot.link(leg as u8 + 1, j)),
                 );
-                let axis = if j == 0 { Vector3::z() } else { lift_axis };
+                let axis = if j == 0 { g.up() } else { lift_axis };
                 let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
-                let (lo, hi) = robot.limits_rad(j);
+                let (lo, hi) = g.limits[j];
                 sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
                 sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
                 sim.set_hinge_param(joint, Param::FMax, robot.servo.stall_torque_nm);
@@ -331,7 +328,7 @@ impl Model {
                 joints[leg][j] = Some(joint);
                 parent = body;
             }
-            let tibia_half = robot.tibia.length_m / 2.0;
+            let tibia_half = g.tibia / 2.0;
             feet[leg] = Some(sim.add_sphere(
                 robot.foot.radius_m,
                 segments[leg][2],

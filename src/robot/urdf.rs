@@ -17,8 +17,9 @@
 //!   stall torque and no-load speed.
 //!
 //! What had to be guessed (the stance, the servo ids, the servo's electrics)
-//! is returned as notes. This model has one set of segment lengths for all
-//! legs: legs whose lengths differ by more than 0.5 mm are refused.
+//! is returned as notes. The first leg's lengths, masses and limits are the
+//! robot's; a leg whose own differ gets them in its `[[legs]]` entry, and a
+//! mount above or below the base link's origin gets its height.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -51,6 +52,11 @@ struct Chain {
 /// link's frame (ROS axes, m) and the foot's radius (the overlay's `[urdf]`
 /// table: `foot_m = [x, y, z]`, `foot_radius_m`).
 pub type FootOverride = ([f64; 3], f64);
+
+/// A chain's link `j`'s mass, kg, at least the placeholder's.
+fn link_mass(c: &Chain, j: usize) -> f64 {
+    c.mass[j].max(PLACEHOLDER_KG)
+}
 
 /// The robot TOML of a URDF's text, and the notes on what was guessed.
 pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
@@ -194,46 +200,11 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
     }
 
     let lengths: Vec<[f64; 3]> = chains.iter().map(segment_lengths).collect();
-    for (i, l) in lengths.iter().enumerate().skip(1) {
-        for s in 0..3 {
-            if (l[s] - lengths[0][s]).abs() > 5e-4 {
-                return Err(format!(
-                    "leg from joint `{}`: its {} is {:.1} mm, the first leg's {:.1} mm; this robot \
-                     description has one set of segment lengths for every leg",
-                    chains[i].joints[0],
-                    ["coxa", "femur", "tibia"][s],
-                    l[s] * 1e3,
-                    lengths[0][s] * 1e3
-                ));
-            }
-        }
-    }
-    for c in &chains[1..] {
-        for s in 0..3 {
-            if (c.mass[s] - chains[0].mass[s]).abs() > 1e-3 {
-                return Err(format!(
-                    "leg from joint `{}`: its {} weighs {} kg, the first leg's {} kg; this robot \
-                     description has one set of segment masses for every leg",
-                    c.joints[0],
-                    ["coxa", "femur", "tibia"][s],
-                    c.mass[s],
-                    chains[0].mass[s]
-                ));
-            }
-        }
-    }
     for c in &chains {
-        if (c.at[0].z).abs() > 5e-4 {
-            return Err(format!(
-                "joint `{}`: the leg mount is {:.1} mm above the base link's origin; mounts are at \
-                 the trunk's mid-height in this robot description",
-                c.joints[0],
-                c.at[0].z * 1e3
-            ));
-        }
         if c.axis[0].z.abs() < 0.999 {
             return Err(format!(
-                "joint `{}`: the coxa's axis is {:.0}° from vertical; the legs' kinematics need it vertical",
+                "joint `{}`: the coxa's axis is {:.0}° from vertical; the import takes vertical coxa axes \
+                 only (a robot file can tilt a mount: docs/ROBOTS.md, roll_deg and pitch_deg)",
                 c.joints[0],
                 c.axis[0].z.abs().acos().to_degrees()
             ));
@@ -274,31 +245,11 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
     let first = &chains[0];
     let signs: Vec<[f64; 3]> = chains.iter().map(joint_signs).collect();
     let zeros: Vec<[f64; 3]> = chains.iter().map(zero_angles).collect();
-    let kin_limits = |j: usize| {
-        let (s, z, (lo, hi)) = (signs[0][j], zeros[0][j], first.limits[j]);
+    let kin_limits = |i: usize, j: usize| {
+        let (s, z, (lo, hi)) = (signs[i][j], zeros[i][j], chains[i].limits[j]);
         let (a, b) = (s * lo + z, s * hi + z);
         [a.min(b).to_degrees(), a.max(b).to_degrees()]
     };
-    for (i, c) in chains.iter().enumerate() {
-        for j in 0..3 {
-            let (s, z, (lo, hi)) = (signs[i][j], zeros[i][j], c.limits[j]);
-            let (a, b) = (s * lo + z, s * hi + z);
-            let k = kin_limits(j);
-            if (a.min(b).to_degrees() - k[0]).abs() > 0.5
-                || (a.max(b).to_degrees() - k[1]).abs() > 0.5
-            {
-                return Err(format!(
-                    "joint `{}`: its limits, as the kinematic {:.1} to {:.1} deg, differ from the first \
-                     leg's ({:.1} to {:.1}); this robot description has one set of limits for every leg",
-                    c.joints[j],
-                    a.min(b).to_degrees(),
-                    a.max(b).to_degrees(),
-                    k[0],
-                    k[1]
-                ));
-            }
-        }
-    }
     let foot = first.foot_radius;
     // The stance guessed: the femur level, the tibia hanging straight down.
     let reach = coxa + femur;
@@ -328,19 +279,19 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             s,
             "[{name}]\nwidth_m = 0.03\nlength_m = {}\nmass_kg = {}\n\n",
             num(*len),
-            num(first.mass[k].max(PLACEHOLDER_KG))
+            num(link_mass(first, k))
         );
     }
     let _ = write!(s, "[foot]\nradius_m = {}\n\n", num(foot));
     let _ = write!(
         s,
         "[limits_deg]\ncoxa = [{}, {}]\nfemur = [{}, {}]\ntibia = [{}, {}]\n\n",
-        num(kin_limits(0)[0]),
-        num(kin_limits(0)[1]),
-        num(kin_limits(1)[0]),
-        num(kin_limits(1)[1]),
-        num(kin_limits(2)[0]),
-        num(kin_limits(2)[1])
+        num(kin_limits(0, 0)[0]),
+        num(kin_limits(0, 0)[1]),
+        num(kin_limits(0, 1)[0]),
+        num(kin_limits(0, 1)[1]),
+        num(kin_limits(0, 2)[0]),
+        num(kin_limits(0, 2)[1])
     );
     let _ = write!(
         s,
@@ -356,11 +307,17 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         "middle-left",
         "front-left",
     ];
+    let mut own = 0;
     for (i, c) in chains.iter().enumerate() {
         let d = c.at[1] - c.at[0];
+        let z = if c.at[0].z.abs() > 5e-5 {
+            format!(", {}", num(c.at[0].z))
+        } else {
+            String::new()
+        };
         let _ = write!(
             s,
-            "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}]\nyaw_deg = {}\n\n",
+            "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}{z}]\nyaw_deg = {}\n",
             c.joints[0],
             i + 1,
             names[i],
@@ -368,6 +325,36 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             num(c.at[0].y),
             num(d.y.atan2(d.x).to_degrees())
         );
+        // A leg's own links and limits where they differ from the first's
+        // (by more than 0.05 mm, 1 g or 0.5 deg).
+        let mut limits = Vec::new();
+        for (j, name) in ["coxa", "femur", "tibia"].iter().enumerate() {
+            let differs = (lengths[i][j] - lengths[0][j]).abs() > 5e-5
+                || (link_mass(c, j) - link_mass(first, j)).abs() > 1e-3;
+            if differs {
+                own += 1;
+                let _ = writeln!(
+                    s,
+                    "{name} = {{ width_m = 0.03, length_m = {}, mass_kg = {} }}",
+                    num(lengths[i][j]),
+                    num(link_mass(c, j))
+                );
+            }
+            let (k, k0) = (kin_limits(i, j), kin_limits(0, j));
+            if (k[0] - k0[0]).abs() > 0.5 || (k[1] - k0[1]).abs() > 0.5 {
+                own += 1;
+                limits.push(format!("{name} = [{}, {}]", num(k[0]), num(k[1])));
+            }
+        }
+        if !limits.is_empty() {
+            let _ = writeln!(s, "limits_deg = {{ {} }}", limits.join(", "));
+        }
+        s.push('\n');
+    }
+    if own > 0 {
+        notes.push(format!(
+            "the legs differ: {own} of their links or limits are their own, written in their [[legs]] entries"
+        ));
     }
     let _ = write!(
         s,

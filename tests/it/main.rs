@@ -13,6 +13,7 @@ mod imu;
 mod lang_bugs;
 mod memory;
 mod optimize;
+mod per_leg;
 mod phase_tables;
 mod physics;
 mod profile;

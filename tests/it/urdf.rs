@@ -238,3 +238,43 @@ fn bad_urdfs_name_the_element() {
     let o = gait(&["robot", "show", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// Legs that differ (one longer tibia, one mount 10 mm up) import with the
+/// leg's own values in its `[[legs]]` entry, and the robot stands on them.
+#[test]
+fn a_leg_of_its_own_imports_with_its_own_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The last leg's (chain j5, not the first in our order) foot 10 mm
+    // further out and its coxa joint 10 mm up.
+    let odd: Vec<String> = hexapod_urdf(6, 3, true)
+        .lines()
+        .map(|l| {
+            if l.starts_with("<link name=\"l5_2\">") {
+                l.replace("xyz=\"0.08 0 0\"", "xyz=\"0.09 0 0\"")
+            } else if l.starts_with("<joint name=\"j5_0\"") {
+                l.replace(" 0\" rpy=", " 0.01\" rpy=")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let odd = odd.join("\n");
+    assert!(odd.contains("0.09 0 0") && odd.contains(" 0.01\" rpy="));
+    let path = tmp.path().join("odd.urdf");
+    std::fs::write(&path, odd).unwrap();
+    let o = gait(&["robot", "import", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let toml = stdout(&o);
+    assert!(
+        toml.contains("tibia = { width_m = 0.03, length_m = 0.09,"),
+        "{toml}"
+    );
+    assert!(toml.contains(", 0.01]\n"), "the mount's height: {toml}");
+    assert!(
+        stderr(&o).contains("the legs differ: 1 of their links"),
+        "{}",
+        stderr(&o)
+    );
+    let o = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
