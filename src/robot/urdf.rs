@@ -11,7 +11,8 @@
 //!   distance femur → tibia joint, the tibia the distance tibia joint →
 //!   foot, a bent tibia's angle going into the tibia servo's offset;
 //! - the foot is the tibia's (or a child's) collision sphere;
-//! - masses come from `inertial`; links that are not on a leg are counted
+//! - masses come from `inertial`, or, for a link without one, from its
+//!   collision geometry's volume at 1,000 kg/m³; links that are not on a leg are counted
 //!   into the trunk;
 //! - joint limits become kinematic limits, effort and velocity the servo's
 //!   stall torque and no-load speed.
@@ -53,6 +54,53 @@ struct Chain {
 /// table: `foot_m = [x, y, z]`, `foot_radius_m`).
 pub type FootOverride = ([f64; 3], f64);
 
+/// The density a link without `<inertial>` is given, kg/m³: an AX-12 is
+/// 54.6 g in 32 × 50 × 40 mm (850 kg/m³), ABS 1,050.
+pub const GUESSED_DENSITY: f64 = 1000.0;
+
+/// Links without a mass (no `<inertial>`: urdf-rs reads 0 kg) get their
+/// collision geometry's volume at [`GUESSED_DENSITY`]; the notes say which.
+fn masses_from_collisions(links: &mut [urdf_rs::Link]) -> Vec<String> {
+    let mut guessed = Vec::new();
+    for l in links.iter_mut().filter(|l| l.inertial.mass.value == 0.0) {
+        let volume: f64 = l
+            .collision
+            .iter()
+            .map(|c| match &c.geometry {
+                urdf_rs::Geometry::Box { size } => size.0.iter().product(),
+                urdf_rs::Geometry::Sphere { radius } => {
+                    4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+                }
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    std::f64::consts::PI * radius * radius * length
+                }
+                _ => 0.0,
+            })
+            .sum();
+        if volume > 0.0 {
+            l.inertial.mass.value = volume * GUESSED_DENSITY;
+            guessed.push(format!("{} ({} kg)", l.name, num(l.inertial.mass.value)));
+        }
+    }
+    if guessed.is_empty() {
+        return Vec::new();
+    }
+    let n = guessed.len();
+    vec![format!(
+        "{n} {} no <inertial>; {} collision geometry's volume at {} kg/m³ \
+         (set {} in the overlay): {}",
+        if n == 1 { "link has" } else { "links have" },
+        if n == 1 {
+            "its mass is its"
+        } else {
+            "their masses are their"
+        },
+        GUESSED_DENSITY,
+        if n == 1 { "it" } else { "them" },
+        guessed.join(", ")
+    )]
+}
+
 /// A chain's link `j`'s mass, kg, at least the placeholder's.
 fn link_mass(c: &Chain, j: usize) -> f64 {
     c.mass[j].max(PLACEHOLDER_KG)
@@ -60,7 +108,8 @@ fn link_mass(c: &Chain, j: usize) -> f64 {
 
 /// The robot TOML of a URDF's text, and the notes on what was guessed.
 pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
-    let urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
+    let mut urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
+    let mut notes = masses_from_collisions(&mut urdf.links);
     let children: HashMap<&str, Vec<&urdf_rs::Joint>> =
         urdf.joints.iter().fold(HashMap::new(), |mut m, j| {
             m.entry(j.parent.link.as_str()).or_default().push(j);
@@ -137,7 +186,6 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
     }
 
     let mut chains = Vec::new();
-    let mut notes = Vec::new();
     // Each revolute joint under the base (through fixed joints) starts a leg.
     let mut starts: Vec<(&urdf_rs::Joint, Iso)> = Vec::new();
     let mut stack: Vec<(&str, Iso)> = vec![(base, Iso::identity())];

@@ -278,3 +278,32 @@ fn a_leg_of_its_own_imports_with_its_own_values() {
     let o = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "2"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// A link without `<inertial>` weighs its collision geometry's volume at
+/// 1,000 kg/m³, with a note naming it: a 100 × 200 × 40 mm base box is
+/// 0.8 kg, and with the 18 segments' 0.05 kg the robot is 1.7 kg.
+#[test]
+fn a_link_without_inertial_weighs_its_collision_volume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let base = "<link name=\"base\"><inertial><mass value=\"1\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" izz=\"0.001\"/></inertial></link>";
+    assert!(good.contains(base));
+    let text = good.replace(
+        base,
+        "<link name=\"base\"><collision><geometry><box size=\"0.1 0.2 0.04\"/></geometry></collision></link>",
+    );
+    let path = tmp.path().join("boxes.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("1.700 kg in all, trunk 0.800 kg"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(
+        stdout(&o).contains("1 link has no <inertial>; its mass is its collision geometry's volume at 1000 kg/m³ (set it in the overlay): base (0.8 kg)"),
+        "{}",
+        stdout(&o)
+    );
+}
