@@ -4,16 +4,22 @@
 CARGO ?= cargo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYSTEM_PACKAGES := libode-dev pkg-config
+BROWSER_PACKAGES := chromium
 
 .PHONY: all deps build run test valgrind bench fmt clippy clean
 
 all: build
 
-# Installs libode-dev and pkg-config with apt-get when pkg-config cannot find ODE.
+# Installs libode-dev and pkg-config with apt-get when pkg-config cannot find
+# ODE, and chromium (the viewer's browser test) when it is not on the PATH.
 deps:
 	@if ! command -v pkg-config >/dev/null 2>&1 || ! pkg-config --exists ode; then \
 		echo "make: installing $(SYSTEM_PACKAGES) (ODE not found by pkg-config)"; \
 		$(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq $(SYSTEM_PACKAGES); \
+	fi
+	@if ! command -v chromium >/dev/null 2>&1; then \
+		echo "make: installing $(BROWSER_PACKAGES) (for the viewer's test in a browser)"; \
+		$(SUDO) apt-get update -qq && $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BROWSER_PACKAGES) >/dev/null; \
 	fi
 
 build: deps

@@ -16,6 +16,7 @@ mod batch;
 mod optimize;
 mod robot;
 mod run;
+mod view;
 
 pub use args::Cli;
 use args::{Command, RobotArg, StandCmd};
@@ -195,6 +196,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Servos(c) => servos(&c.robot, c.robot_file.as_deref(), c.bus, c.json),
         Command::Stand(c) => stand(c),
+        Command::View(c) => view::view(c),
     }
 }
 

@@ -77,6 +77,8 @@ pub struct TraceRow {
     pub contacts: [bool; 6],
     /// Robot mode: the servo read this period (one per period, in turn).
     pub servo: Option<ServoReading>,
+    /// The model's foot centres, world frame, m.
+    pub feet: [[f64; 3]; 6],
 }
 
 /// One servo's status, read in robot mode (round robin).

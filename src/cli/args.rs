@@ -132,6 +132,17 @@ pub(super) enum Command {
         gait run gaits/tripod.gait --robot /tmp/hexapod --imu bus"
     )]
     Emulate(EmulateCmd),
+    /// Watch a trace (`gait run --trace`) in a browser: writes one self-contained HTML page.
+    #[command(
+        after_help = "Examples:\n  gait run gaits/tripod.gait --trace tripod.csv\n  gait view tripod.csv\n  \
+        gait view tripod.csv -o walk.html --robot robots/phantomx.toml --world worlds/steps-2cm.toml\n\n\
+        Writes TRACE.html beside the trace, or -o OUT.html; without -o an existing page is\n\
+        not replaced. The robot must be the one the trace was recorded with (its legs are\n\
+        drawn from the trace's joint angles): a trace whose feet are not where this robot's\n\
+        legs put them is refused. The world only draws the ground. Exit code 2 for a file\n\
+        that is not a trace, a truncated one, another robot's, or an I/O error."
+    )]
+    View(ViewCmd),
     /// List the servos on the real robot's bus, against the robot file's servo map.
     #[command(after_help = "Example:\n  gait servos --robot /dev/ttyUSB0\n\n\
         Reads each mapped servo's control table (changing nothing): model, firmware,\n\
@@ -216,10 +227,30 @@ pub(super) struct RunCmd {
     /// above a footfall diagram (when each foot was on the ground).
     #[arg(long, value_name = "OUT.svg")]
     pub(super) plot: Option<PathBuf>,
+    /// Write the walk as one self-contained HTML page to watch in a browser:
+    /// top and side views, a timeline, the error and the footfalls (docs/VIEW.md).
+    #[arg(long, value_name = "OUT.html")]
+    pub(super) view: Option<PathBuf>,
     /// Print the time spent in collision, step, power sampling, control, trace and
     /// output, the real-time factor and the peak memory.
     #[arg(long)]
     pub(super) profile: bool,
+}
+
+/// `gait view`.
+#[derive(Debug, Args)]
+pub(super) struct ViewCmd {
+    /// The trace (`gait run --trace`, `:trace` in the REPL).
+    #[arg(value_name = "TRACE.csv")]
+    pub(super) trace: PathBuf,
+    /// The page to write (replaced if it exists); TRACE.html by default, never replaced.
+    #[arg(short, long, value_name = "OUT.html")]
+    pub(super) output: Option<PathBuf>,
+    /// The robot the trace was recorded with (a FILE.toml or FILE.urdf); the default hexapod.
+    #[arg(long, value_name = "FILE.toml|FILE.urdf")]
+    pub(super) robot: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
 }
 
 /// `--world`, for the commands that walk the simulated robot.

@@ -13,7 +13,7 @@ use crate::error::exit;
 use crate::files::{AtomicFile, Overwrite};
 use crate::hw::robot::ServoBus;
 use crate::lang;
-use crate::report::{self, plot::Points, trace::Csv, RunJson};
+use crate::report::{self, plot::Points, trace::Csv, view::Frames, RunJson};
 use crate::run::{Outcome, Profile, RunReport};
 use crate::{engine, Error};
 
@@ -83,7 +83,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             engine.set_imu(imu);
         }
     }
-    let outputs = Outputs::attach(&mut engine, &cmd)?;
+    let outputs = Outputs::attach(&mut engine, &cmd, &program)?;
     let link: Option<Link> = match &port {
         Some(port) => {
             let (link, imu) = robot_up(port, &analysis.robot, &engine, &cmd)?;
@@ -103,6 +103,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
                 .map_err(|e| e.to_string())
         }));
     }
+    let period = engine.control_period();
     let report = engine.run();
     // Sit down and turn the torque off after a walk; after a fault, hold
     // or turn it off. Reported after the results, which are never lost.
@@ -115,7 +116,13 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let fault = fault_message(&report, &analysis.sources, link.is_some(), safe_pose);
     warn(&report, &analysis.sources);
     // The outputs first: a trace ends at a fault, and is kept.
-    outputs.finish()?;
+    outputs.finish(&ViewContext {
+        title: cmd.file.display().to_string(),
+        robot: &analysis.robot,
+        world: &model_world,
+        program: &program,
+        period,
+    })?;
     let plant_walks = plant.as_ref().map(|p| p.borrow().walks());
     print(&results(
         &cmd,
@@ -171,16 +178,22 @@ fn shut_down(
 struct Outputs {
     trace: Option<(std::path::PathBuf, Rc<RefCell<Csv<AtomicFile>>>)>,
     plot: Option<(std::path::PathBuf, Rc<RefCell<Points>>)>,
+    view: Option<(std::path::PathBuf, Rc<RefCell<Frames>>)>,
 }
 
 impl Outputs {
-    fn attach(engine: &mut engine::Engine, cmd: &RunCmd) -> Result<Outputs, Error> {
+    fn attach(
+        engine: &mut engine::Engine,
+        cmd: &RunCmd,
+        program: &lang::Program,
+    ) -> Result<Outputs, Error> {
         let mut sinks: Vec<Box<dyn crate::run::TraceSink>> = Vec::new();
         let trace = match &cmd.trace {
             Some(path) => {
                 let file =
                     AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))?;
-                let csv = Rc::new(RefCell::new(Csv::new(file)));
+                let places = report::trace::places(program);
+                let csv = Rc::new(RefCell::new(Csv::with_places(file, places)));
                 sinks.push(Box::new(Rc::clone(&csv)));
                 Some((path.clone(), csv))
             }
@@ -191,14 +204,20 @@ impl Outputs {
             sinks.push(Box::new(Rc::clone(&points)));
             (path.clone(), points)
         });
+        let view = cmd.view.as_ref().map(|path| {
+            let frames = Rc::new(RefCell::new(Frames::new()));
+            sinks.push(Box::new(Rc::clone(&frames)));
+            (path.clone(), frames)
+        });
         if !sinks.is_empty() {
             engine.set_trace_sink(Box::new(sinks));
         }
-        Ok(Outputs { trace, plot })
+        Ok(Outputs { trace, plot, view })
     }
 
-    /// Writes what was collected: the trace renamed into place, the plot.
-    fn finish(self) -> Result<(), Error> {
+    /// Writes what was collected: the trace renamed into place, the plot,
+    /// the view.
+    fn finish(self, view: &ViewContext) -> Result<(), Error> {
         if let Some((path, csv)) = self.trace {
             let csv = Rc::try_unwrap(csv)
                 .map_err(|_| ())
@@ -218,8 +237,40 @@ impl Outputs {
             crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(svg.as_bytes()))
                 .map_err(|e| Error::file(&path, e))?;
         }
+        if let Some((path, frames)) = self.view {
+            let frames = frames.borrow();
+            if frames.dropped > 0 {
+                crate::errln!(
+                    "warning: the view holds the first {} periods of the run ({} more not kept)",
+                    frames.len(),
+                    frames.dropped
+                );
+            }
+            let places = report::trace::places(view.program);
+            let page = report::view::html(
+                &frames,
+                &report::view::Context {
+                    title: &view.title,
+                    robot: view.robot,
+                    world: view.world,
+                    places: &places,
+                    period: view.period,
+                },
+            );
+            crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(page.as_bytes()))
+                .map_err(|e| Error::file(&path, e))?;
+        }
         Ok(())
     }
+}
+
+/// What the view says besides the frames.
+struct ViewContext<'a> {
+    title: String,
+    robot: &'a crate::robot::Robot,
+    world: &'a crate::world::World,
+    program: &'a lang::Program,
+    period: f64,
 }
 
 /// The out-of-reach targets and chattering feet of the walks.

@@ -235,6 +235,7 @@ impl State {
             angles: self.model.joint_angles(),
             contacts: self.contacts,
             servo: None,
+            feet: self.model.foot_positions().map(|f| [f.x, f.y, f.z]),
         });
     }
 

@@ -25,12 +25,12 @@ impl Session {
         let rest = rest.trim();
         // `:save! FILE`, as in vim: replace FILE if it exists.
         let (name, overwrite) = match name.strip_suffix('!') {
-            Some(n) if matches!(n, "save" | "plot" | "trace") => (n, Overwrite::Yes),
+            Some(n) if matches!(n, "save" | "plot" | "trace" | "view") => (n, Overwrite::Yes),
             Some(n) => {
                 return fail(
                     out,
                     format!(
-                    "`:{n}!`: only `:save!`, `:plot!` and `:trace!` take a `!` (replace the file)"
+                    "`:{n}!`: only `:save!`, `:plot!`, `:trace!` and `:view!` take a `!` (replace the file)"
                 ),
                 )
             }
@@ -49,7 +49,7 @@ impl Session {
             "run" => self.run_command(rest, out),
             "step" | "phase" | "back" => self.step(name, rest, out),
             "show" => self.show(rest, out),
-            "plot" | "trace" => self.write_output(name, rest, overwrite, out),
+            "plot" | "trace" | "view" => self.write_output(name, rest, overwrite, out),
             "save" => self.save(rest, overwrite, out),
             "world" => self.world(rest, out),
             other => {
@@ -173,7 +173,8 @@ impl Session {
         }
     }
 
-    /// `:plot FILE.svg`, `:trace FILE.csv` (`:plot!`, `:trace!` replace).
+    /// `:plot FILE.svg`, `:trace FILE.csv`, `:view FILE.html` (`:plot!`,
+    /// `:trace!`, `:view!` replace).
     fn write_output(
         &mut self,
         name: &str,
@@ -188,15 +189,39 @@ impl Session {
             return fail(out, format!("`:{name}` needs a file name"));
         }
         let path = self.dir.join(rest);
-        let written = if name == "plot" {
-            match report::plot::svg(&r.trace, &r.windows) {
+        let places = self
+            .last_program
+            .as_ref()
+            .map(report::trace::places)
+            .unwrap_or_default();
+        let written = match name {
+            "plot" => match report::plot::svg(&r.trace, &r.windows) {
                 Ok(svg) => write_atomic(&path, overwrite, |w| w.write_all(svg.as_bytes())),
                 Err(e) => return fail(out, format!("cannot plot the last run: {e}")),
+            },
+            "view" => {
+                let Some((robot, world)) = &self.last_robot else {
+                    return fail(out, "nothing to view yet: run a walk first");
+                };
+                let period = match r.trace.as_slice() {
+                    [a, b, ..] => b.t - a.t,
+                    _ => 0.0,
+                };
+                let page = report::view::html(
+                    &report::view::Frames::of(&r.trace),
+                    &report::view::Context {
+                        title: "the REPL's last run",
+                        robot,
+                        world,
+                        places: &places,
+                        period,
+                    },
+                );
+                write_atomic(&path, overwrite, |w| w.write_all(page.as_bytes()))
             }
-        } else {
-            write_atomic(&path, overwrite, |mut w| {
-                report::trace::write(&r.trace, &mut w)
-            })
+            _ => write_atomic(&path, overwrite, |mut w| {
+                report::trace::write(&r.trace, &places, &mut w)
+            }),
         };
         let status = wrote(out, name, rest, written, "ok: wrote");
         if r.trace_dropped > 0 {

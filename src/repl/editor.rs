@@ -62,7 +62,10 @@ impl Completer for ReplHelper {
         let first = before.split_whitespace().next().unwrap_or("");
         let pool: Vec<String> = if start == 0 && word.starts_with(':') {
             COMMANDS.iter().map(|c| c.0.to_string()).collect()
-        } else if matches!(first, ":load" | ":save" | ":plot" | ":trace" | ":world") {
+        } else if matches!(
+            first,
+            ":load" | ":save" | ":plot" | ":trace" | ":view" | ":world"
+        ) {
             return self.files.complete(line, pos, ctx);
         } else if first == ":show" {
             SHOW.iter().map(|s| s.to_string()).collect()

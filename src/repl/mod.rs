@@ -72,6 +72,11 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "write the last run's trace (`:trace!` replaces the file)",
     ),
     (
+        ":view",
+        "FILE.html",
+        "write the last run as a page to watch in a browser (`:view!` replaces the file)",
+    ),
+    (
         ":save",
         "FILE",
         "write the session as a gait file (`:save!` replaces FILE)",

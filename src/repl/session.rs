@@ -26,6 +26,8 @@ pub struct Session {
     pub(super) last_walks: Vec<String>,
     pub(super) last_program: Option<Program>,
     pub(super) last_report: Option<RunReport>,
+    /// The robot and the world the last run walked (for `:view`).
+    pub(super) last_robot: Option<(crate::robot::Robot, crate::world::World)>,
     pub(super) stepper: Option<Stepper>,
     pub(super) interrupt: Arc<AtomicBool>,
     /// Names for completion, shared with the line editor.
@@ -67,6 +69,7 @@ impl Session {
             last_walks: Vec::new(),
             last_program: None,
             last_report: None,
+            last_robot: None,
             stepper: None,
             interrupt,
             names,
@@ -336,6 +339,7 @@ impl Session {
         self.last_walks = statements;
         self.last_program = Some(program);
         self.last_report = Some(report);
+        self.last_robot = Some((a.robot, self.world.clone()));
         self.stepper = None;
         status
     }

@@ -111,7 +111,7 @@ fn save_refuses_an_existing_file_unless_asked_with_a_bang() {
     let (status, out) = exec(&mut s, ":run! tri");
     assert_eq!(status, Status::Failed);
     assert!(
-        out.contains("only `:save!`, `:plot!` and `:trace!` take a `!`"),
+        out.contains("only `:save!`, `:plot!`, `:trace!` and `:view!` take a `!`"),
         "{out}"
     );
 }
@@ -123,7 +123,11 @@ fn plot_and_trace_refuse_an_existing_file_unless_asked_with_a_bang() {
     let mut s = session(dir.path());
     ok(&mut s, TRI);
     ok(&mut s, "walk tri 1 cycle");
-    for (cmd, file, starts) in [("plot", "p.svg", "<svg"), ("trace", "t.csv", "t")] {
+    for (cmd, file, starts) in [
+        ("plot", "p.svg", "<svg"),
+        ("trace", "t.csv", "t"),
+        ("view", "v.html", "<!DOCTYPE html>"),
+    ] {
         let path = dir.path().join(file);
         std::fs::write(&path, "keep me").unwrap();
         let (status, out) = exec(&mut s, &format!(":{cmd} {file}"));
@@ -141,6 +145,20 @@ fn plot_and_trace_refuse_an_existing_file_unless_asked_with_a_bang() {
             &written[..40.min(written.len())]
         );
     }
+    // The trace and the view hold every period of the run, and the trace
+    // names each phase's line in the session.
+    let trace = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
+    let rows = trace.lines().count() - 1;
+    assert_eq!(rows, s.last_report.as_ref().unwrap().trace.len());
+    let walking = trace.lines().find(|l| l.contains(",walk,1,1,")).unwrap();
+    let at = walking.rsplit(',').next().unwrap();
+    assert!(
+        at.rsplit_once(':')
+            .is_some_and(|(_, line)| line.parse::<u32>().is_ok()),
+        "{at}"
+    );
+    let view = std::fs::read_to_string(dir.path().join("v.html")).unwrap();
+    assert!(view.contains("\"robot\":\"hexapod\""), "the view's robot");
 }
 
 // Issue 10, bug 3: Ctrl-C during `walk g 300 cycles` printed `x300`, T =

@@ -6,3 +6,4 @@ pub mod trace;
 
 pub use table::{json, table, RunJson};
 pub mod robot_svg;
+pub mod view;

@@ -370,6 +370,7 @@ mod tests {
             angles: [[0.0; 3]; 6],
             contacts: down,
             servo: None,
+            feet: [[0.0; 3]; 6],
         }
     }
 

@@ -3,7 +3,36 @@
 
 use std::io::{self, Write};
 
-use crate::run::{TraceRow, TraceSink};
+use crate::run::{Segment, ServoReading, TraceRow, TraceSink};
+
+/// Each walk's phases' `file:line` (walk `w`'s phase `p` at `[w - 1][p - 1]`),
+/// for the trace's `phase_at` column and the view.
+pub type Places = Vec<Vec<String>>;
+
+/// The places of a program's walks' phases.
+pub fn places(program: &crate::lang::Program) -> Places {
+    program
+        .walks()
+        .map(|w| {
+            w.phases
+                .iter()
+                .map(|p| format!("{}:{}", w.file.display(), p.line))
+                .collect()
+        })
+        .collect()
+}
+
+/// Row `r`'s phase's place, or "" outside a walk.
+pub fn place_of<'a>(places: &'a Places, r: &TraceRow) -> &'a str {
+    let (w, p) = (usize::from(r.walk), usize::from(r.phase));
+    if w == 0 || p == 0 {
+        return "";
+    }
+    places
+        .get(w - 1)
+        .and_then(|ps| ps.get(p - 1))
+        .map_or("", String::as_str)
+}
 
 /// A trace sink that writes CSV rows to `out` as they come. A write error
 /// is kept (the first one) and the rows after it are dropped: the run goes
@@ -11,13 +40,19 @@ use crate::run::{TraceRow, TraceSink};
 pub struct Csv<W: Write> {
     out: W,
     error: Option<io::Error>,
+    places: Places,
 }
 
 impl<W: Write> Csv<W> {
-    /// Writes the header.
-    pub fn new(mut out: W) -> Csv<W> {
+    /// Writes the header; `phase_at` stays empty.
+    pub fn new(out: W) -> Csv<W> {
+        Csv::with_places(out, Places::new())
+    }
+
+    /// Writes the header; `phase_at` from `places`.
+    pub fn with_places(mut out: W, places: Places) -> Csv<W> {
         let error = out.write_all(header().as_bytes()).err();
-        Csv { out, error }
+        Csv { out, error, places }
     }
 
     /// The writer back, flushed, or the first error.
@@ -32,17 +67,18 @@ impl<W: Write> Csv<W> {
 impl<W: Write> TraceSink for Csv<W> {
     fn row(&mut self, row: &TraceRow) {
         if self.error.is_none() {
-            self.error = write_row(row, &mut self.out).err();
+            self.error = write_row(row, place_of(&self.places, row), &mut self.out).err();
         }
     }
 }
 
+/// The columns before the joints'.
+const LEAD: &str = "t_s,segment,walk,phase,cog_x_mm,cog_y_mm,centroid_x_mm,centroid_y_mm,dx_mm,dy_mm,d_euc_mm,margin_mm,\
+     trunk_x_mm,trunk_y_mm,trunk_z_mm,roll_deg,pitch_deg,yaw_deg";
+
 /// The CSV header.
 pub fn header() -> String {
-    let mut h = String::from(
-        "t_s,segment,walk,phase,cog_x_mm,cog_y_mm,centroid_x_mm,centroid_y_mm,dx_mm,dy_mm,d_euc_mm,margin_mm,\
-         trunk_x_mm,trunk_y_mm,trunk_z_mm,roll_deg,pitch_deg,yaw_deg",
-    );
+    let mut h = String::from(LEAD);
     for kind in ["target", "angle"] {
         for leg in 1..=6 {
             for joint in ["coxa", "femur", "tibia"] {
@@ -50,20 +86,26 @@ pub fn header() -> String {
             }
         }
     }
-    h += ",contacts,servo_id,servo_angle_deg,servo_load_pct,servo_voltage_v,servo_temp_c\n";
+    h += ",contacts,servo_id,servo_angle_deg,servo_load_pct,servo_voltage_v,servo_temp_c";
+    for leg in 1..=6 {
+        for axis in ["x", "y", "z"] {
+            h += &format!(",foot_{leg}_{axis}_mm");
+        }
+    }
+    h += ",phase_at\n";
     h
 }
 
 /// A whole trace at once (the REPL's `:trace`).
-pub fn write(rows: &[TraceRow], out: &mut impl Write) -> io::Result<()> {
+pub fn write(rows: &[TraceRow], places: &Places, out: &mut impl Write) -> io::Result<()> {
     out.write_all(header().as_bytes())?;
     for r in rows {
-        write_row(r, out)?;
+        write_row(r, place_of(places, r), out)?;
     }
     out.flush()
 }
 
-fn write_row(r: &TraceRow, out: &mut impl Write) -> io::Result<()> {
+fn write_row(r: &TraceRow, at: &str, out: &mut impl Write) -> io::Result<()> {
     let mm = |v: f64| v * 1e3;
     write!(
         out,
@@ -94,7 +136,7 @@ fn write_row(r: &TraceRow, out: &mut impl Write) -> io::Result<()> {
     out.write_all(b",")?;
     out.write_all(&contacts)?;
     match &r.servo {
-        Some(s) => writeln!(
+        Some(s) => write!(
             out,
             ",{},{:.2},{:.1},{:.1},{:.0}",
             s.id,
@@ -103,7 +145,190 @@ fn write_row(r: &TraceRow, out: &mut impl Write) -> io::Result<()> {
             s.voltage,
             s.temperature
         )?,
-        None => writeln!(out, ",,,,,")?,
+        None => write!(out, ",,,,,")?,
     }
-    Ok(())
+    for c in r.feet.iter().flatten() {
+        write!(out, ",{:.3}", mm(*c))?;
+    }
+    // A place is a path and a line; a path with a comma or quote is quoted.
+    if at.contains([',', '"', '\n']) {
+        writeln!(out, ",\"{}\"", at.replace('"', "\"\""))
+    } else {
+        writeln!(out, ",{at}")
+    }
+}
+
+/// Why a file is not a trace that can be read back: its line (1 for the
+/// header) and the problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceError {
+    pub line: usize,
+    pub problem: String,
+}
+
+/// A trace read back: its rows and their phases' places.
+#[derive(Debug, Default)]
+pub struct Trace {
+    pub rows: Vec<TraceRow>,
+    pub places: Places,
+}
+
+/// Reads a trace that `--trace` (or `:trace`) wrote. A file with another
+/// header, a row cut short or a field that is not a number is refused,
+/// naming the line.
+pub fn read(text: &str) -> Result<Trace, TraceError> {
+    let err = |line: usize, problem: String| TraceError { line, problem };
+    let mut lines = text.split_inclusive('\n');
+    let head = lines.next().unwrap_or("");
+    let want = header();
+    if head.trim_end() != want.trim_end() {
+        let problem = if !head.ends_with('\n') && want.starts_with(head) {
+            "the trace is cut short in its header".to_string()
+        } else if head.starts_with("t_s,segment,walk,phase,") {
+            "a trace of another version of gaitscript: its columns differ from this one's \
+             (run the walk again with --trace)"
+                .to_string()
+        } else {
+            format!(
+                "not a gaitscript trace: its first line should be the header `{}...`",
+                &want[..40]
+            )
+        };
+        return Err(err(1, problem));
+    }
+    let columns = want.trim_end().split(',').count();
+    let mut trace = Trace::default();
+    for (i, line) in lines.enumerate() {
+        let n = i + 2;
+        if !line.ends_with('\n') {
+            return Err(err(
+                n,
+                "the last row is cut short (no line end): the trace is truncated".into(),
+            ));
+        }
+        let line = line.trim_end_matches(['\n', '\r']);
+        if line.is_empty() {
+            continue;
+        }
+        let (fields, at) = split_row(line);
+        if fields.len() + 1 != columns {
+            return Err(err(
+                n,
+                format!("{} fields, a trace row has {columns}", fields.len() + 1),
+            ));
+        }
+        let row = parse_row(&fields).map_err(|(col, problem)| {
+            let name = want.trim_end().split(',').nth(col).unwrap_or("?");
+            err(n, format!("column `{name}`: {problem}"))
+        })?;
+        if let Some(last) = trace.rows.last() {
+            if row.t < last.t {
+                return Err(err(
+                    n,
+                    format!("time goes back, from {} to {} s", last.t, row.t),
+                ));
+            }
+        }
+        let (w, p) = (usize::from(row.walk), usize::from(row.phase));
+        if w > 0 && p > 0 && !at.is_empty() {
+            if trace.places.len() < w {
+                trace.places.resize(w, Vec::new());
+            }
+            let ps = &mut trace.places[w - 1];
+            if ps.len() < p {
+                ps.resize(p, String::new());
+            }
+            if ps[p - 1].is_empty() {
+                ps[p - 1] = at;
+            }
+        }
+        trace.rows.push(row);
+    }
+    Ok(trace)
+}
+
+/// A row's fields before `phase_at`, and `phase_at` (unquoted).
+fn split_row(line: &str) -> (Vec<&str>, String) {
+    // Only the last column may be quoted.
+    let (head, at) = match line.find(",\"") {
+        Some(q) if line.ends_with('"') => (
+            &line[..q],
+            line[q + 2..line.len() - 1].replace("\"\"", "\""),
+        ),
+        _ => match line.rfind(',') {
+            Some(c) => (&line[..c], line[c + 1..].to_string()),
+            None => (line, String::new()),
+        },
+    };
+    (head.split(',').collect(), at)
+}
+
+fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
+    let num = |i: usize| -> Result<f64, (usize, String)> {
+        f[i].parse::<f64>()
+            .map_err(|_| (i, format!("`{}` is not a number", f[i])))
+    };
+    let small = |i: usize| -> Result<u16, (usize, String)> {
+        f[i].parse::<u16>()
+            .map_err(|_| (i, format!("`{}` is not a whole number", f[i])))
+    };
+    let segment = match f[1] {
+        "startup" => Segment::Startup,
+        "walk" => Segment::Walk,
+        "settle" => Segment::Settle,
+        "stand" => Segment::Stand,
+        other => {
+            return Err((
+                1,
+                format!("`{other}` is not startup, walk, settle or stand"),
+            ))
+        }
+    };
+    let m = |i: usize| num(i).map(|v| v * 1e-3);
+    let r = |i: usize| num(i).map(f64::to_radians);
+    let mut targets = [[0.0; 3]; 6];
+    let mut angles = [[0.0; 3]; 6];
+    for k in 0..18 {
+        targets[k / 3][k % 3] = r(18 + k)?;
+        angles[k / 3][k % 3] = r(36 + k)?;
+    }
+    let c = f[54].as_bytes();
+    if c.len() != 6 || !c.iter().all(|b| *b == b'0' || *b == b'1') {
+        return Err((54, format!("`{}` is not six 0/1 digits", f[54])));
+    }
+    let servo = if f[55].is_empty() {
+        None
+    } else {
+        let id = f[55]
+            .parse::<u8>()
+            .map_err(|_| (55, format!("`{}` is not a servo id", f[55])))?;
+        Some(ServoReading {
+            id,
+            angle: r(56)?,
+            load: num(57)? / 100.0,
+            voltage: num(58)?,
+            temperature: num(59)?,
+        })
+    };
+    let mut feet = [[0.0; 3]; 6];
+    for k in 0..18 {
+        feet[k / 3][k % 3] = m(60 + k)?;
+    }
+    Ok(TraceRow {
+        t: num(0)?,
+        segment,
+        walk: small(2)?,
+        phase: small(3)?,
+        cog: [m(4)?, m(5)?],
+        centroid: [m(6)?, m(7)?],
+        d: [m(8)?, m(9)?],
+        d_euc: m(10)?,
+        margin: m(11)?,
+        trunk: [m(12)?, m(13)?, m(14)?, r(15)?, r(16)?, r(17)?],
+        targets,
+        angles,
+        contacts: std::array::from_fn(|i| c[i] == b'1'),
+        servo,
+        feet,
+    })
 }

@@ -122,6 +122,13 @@ impl LegGeometry {
         self.tilt.map_or(r, |t| t.transpose() * r)
     }
 
+    /// The leg's rest frame in the trunk frame, row-major: its columns are
+    /// the rest direction, the axis to its left and the coxa's axis.
+    pub fn rest_frame(&self) -> [f64; 9] {
+        let [x, y, z] = [Vector3::x(), Vector3::y(), Vector3::z()].map(|v| self.leg_to_trunk(v));
+        [x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z]
+    }
+
     /// Unit vector of the leg's direction at coxa angle `q1`, in the
     /// mount's plane (horizontal for a level mount).
     pub fn direction(&self, q1: f64) -> Vector3<f64> {

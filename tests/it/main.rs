@@ -25,5 +25,6 @@ mod robustness;
 mod stand;
 mod sweep;
 mod urdf;
+mod view;
 mod walk;
 mod worlds;

@@ -1,0 +1,92 @@
+//! `gait view TRACE.csv`: a trace as the page `gait run --view` writes.
+
+use super::args::ViewCmd;
+use crate::files::Overwrite;
+use crate::report::{trace, view};
+use crate::robot::Robot;
+use crate::Error;
+
+/// A trace whose feet are further than this from where the robot's legs put
+/// them is another robot's, mm. The trace rounds angles to 0.001°, which
+/// moves a foot 250 mm out by 4 µm; another robot's legs are off by
+/// centimetres (a trace of the hexapod read as the PhantomX's: 42 mm; as
+/// the Pexod's: 51 mm).
+pub const OTHER_ROBOT_MM: f64 = 2.0;
+
+pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
+    let robot = match &c.robot {
+        Some(p) => Robot::load(p)?,
+        None => Robot::default_hexapod(),
+    };
+    let world = super::load_world(c.world.path.as_deref())?;
+    let (out, overwrite) = match &c.output {
+        Some(o) => (o.clone(), Overwrite::Yes),
+        None => (c.trace.with_extension("html"), Overwrite::No),
+    };
+    if out == c.trace {
+        return Err(Error::Usage(format!(
+            "{} is the trace itself; name the page with -o OUT.html",
+            out.display()
+        )));
+    }
+    let bytes = crate::files::read_limited(&c.trace, crate::files::limit::DATA)
+        .map_err(|e| Error::file(&c.trace, e))?;
+    let bad = |line: usize, problem: &str| {
+        Error::Usage(format!("trace {}:{line}: {problem}", c.trace.display()))
+    };
+    let text = String::from_utf8(bytes).map_err(|e| {
+        bad(
+            1,
+            &format!(
+                "not a trace: not text (invalid UTF-8 at byte {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })?;
+    let t = trace::read(&text).map_err(|e| bad(e.line, &e.problem))?;
+    if t.rows.is_empty() {
+        return Err(bad(2, "the trace has a header and no rows"));
+    }
+    if let Some((off, leg, at)) = view::foot_mismatch(&t.rows, &robot) {
+        if off.is_nan() || off > OTHER_ROBOT_MM {
+            return Err(Error::Usage(format!(
+                "trace {}: a trace of another robot: at t = {at:.2} s leg {leg}'s foot is {off:.1} mm \
+                 from where {}'s legs put it at the trace's joint angles; pass the robot it was \
+                 recorded with (--robot FILE)",
+                c.trace.display(),
+                robot.name
+            )));
+        }
+    }
+    let period = match t.rows.as_slice() {
+        [a, b, ..] => b.t - a.t,
+        _ => 0.0,
+    };
+    let title = c.trace.display().to_string();
+    let page = view::html(
+        &view::Frames::of(&t.rows),
+        &view::Context {
+            title: &title,
+            robot: &robot,
+            world: &world,
+            places: &t.places,
+            period,
+        },
+    );
+    crate::files::write_atomic(&out, overwrite, |w| w.write_all(page.as_bytes())).map_err(|e| {
+        match e {
+            crate::files::FileError::Exists => Error::Usage(format!(
+                "{} already exists; -o {} replaces it",
+                out.display(),
+                out.display()
+            )),
+            e => Error::file(&out, e),
+        }
+    })?;
+    super::print(&format!(
+        "wrote {} ({} periods, {:.1} MB)\n",
+        out.display(),
+        t.rows.len(),
+        page.len() as f64 / 1e6
+    ))
+}

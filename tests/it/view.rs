@@ -1,0 +1,266 @@
+//! The walk viewer in a real browser: Debian's chromium, headless (`make
+//! deps` installs it). The page is loaded from the file, seeked through its
+//! URL (`#t=SECONDS`), and read back through the data attributes it sets on
+//! `<body>` (`--dump-dom`) and through screenshots.
+
+use crate::common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn browser() -> PathBuf {
+    for name in ["chromium", "chromium-headless-shell", "chromium-browser"] {
+        for dir in std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()) {
+            let p = dir.join(name);
+            if p.is_file() {
+                return p;
+            }
+        }
+    }
+    panic!("the viewer's test needs Debian's chromium: `make deps` installs it (apt-get install chromium)");
+}
+
+/// Chromium headless on `page` with `extra` flags: its stdout.
+fn headless(page: &Path, hash: &str, extra: &[&str]) -> String {
+    let profile = tempfile::tempdir().unwrap();
+    let o = Command::new(browser())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(extra)
+        .arg(format!("file://{}#{hash}", page.display()))
+        .output()
+        .expect("chromium runs");
+    assert!(o.status.success(), "chromium: {}", stderr(&o));
+    stdout(&o)
+}
+
+/// The page's `<body>` data attribute `name` after seeking to `hash`.
+fn body_attrs(page: &Path, hash: &str) -> std::collections::HashMap<String, String> {
+    let dom = headless(page, hash, &["--dump-dom"]);
+    let body = &dom[dom.find("<body").expect("a body")..];
+    let body = &body[..body.find('>').unwrap()];
+    let mut attrs = std::collections::HashMap::new();
+    for part in body.split(" data-").skip(1) {
+        let (k, v) = part.split_once("=\"").unwrap();
+        attrs.insert(
+            k.to_string(),
+            v[..v.find('"').unwrap()].replace("&quot;", "\""),
+        );
+    }
+    attrs
+}
+
+/// A trace's rows as name → value maps.
+fn rows(csv: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+/// Pixels of a PNG that are strongly coloured (the legs, feet, polygon,
+/// error curve: the page's frame and text are grey), and the PNG's size.
+fn coloured_pixels(png: &Path) -> (usize, (u32, u32)) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let step = info.color_type.samples();
+    let n = buf[..info.buffer_size()]
+        .chunks(step)
+        .filter(|p| {
+            let (max, min) = (p[..3].iter().max().unwrap(), p[..3].iter().min().unwrap());
+            max - min > 60
+        })
+        .count();
+    (n, (info.width, info.height))
+}
+
+#[test]
+fn the_view_of_a_five_cycle_tripod_is_its_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (csv, page) = (tmp.path().join("t.csv"), tmp.path().join("t.html"));
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--trace",
+        csv.to_str().unwrap(),
+        "--view",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // The issue's bound for a 5-cycle tripod.
+    let size = std::fs::metadata(&page).unwrap().len();
+    assert!(size <= 2_000_000, "{size} bytes");
+    let rows = rows(&csv);
+    let b = body_attrs(&page, "t=0");
+    assert_eq!(b["frames"], rows.len().to_string());
+    // Seeking: the frame shown is the last row at or before the time, and
+    // its CoG and feet are the trace's. The page holds float32s of the
+    // trace's f64 values, which the CSV rounds to 0.001 mm: 0.002 mm covers
+    // both. The feet are drawn from forward kinematics of the joint angles;
+    // 0.05 mm covers float32 angles and ODE's micrometre joint play.
+    for k in [137, 811, 1499] {
+        let want = &rows[k];
+        let t: f64 = want["t_s"].parse().unwrap();
+        let b = body_attrs(&page, &format!("t={}", t + 0.004));
+        assert_eq!(b["frame"], k.to_string(), "at t = {t}");
+        for (drawn, col) in [("cog-x-mm", "cog_x_mm"), ("cog-y-mm", "cog_y_mm")] {
+            let d: f64 = b[drawn].parse().unwrap();
+            let w: f64 = want[col].parse().unwrap();
+            assert!(
+                (d - w).abs() < 0.002,
+                "t = {t}: {drawn} {d} against the trace's {w}"
+            );
+        }
+        let feet: Vec<Vec<f64>> = serde_json::from_str(&b["feet"]).unwrap();
+        for (l, f) in feet.iter().enumerate() {
+            for (a, v) in ["x", "y", "z"].iter().zip(f) {
+                let w: f64 = want[&format!("foot_{}_{a}_mm", l + 1)].parse().unwrap();
+                assert!(
+                    (v - w).abs() < 0.05,
+                    "t = {t}: leg {} {a} {v} against {w}",
+                    l + 1
+                );
+            }
+        }
+        assert_eq!(b["segment"], "walk");
+        assert!(b["place"].contains("gaits/tripod.gait:"), "{}", b["place"]);
+    }
+    // Screenshots at three times are drawn, and differ as the robot walks.
+    // A page whose script failed has only the legend's few swatches of
+    // colour (about 600 pixels); a drawn one has tens of thousands.
+    let mut counts = Vec::new();
+    for t in ["3", "8.5", "14"] {
+        let shot = tmp.path().join(format!("shot-{t}.png"));
+        headless(
+            &page,
+            &format!("t={t}"),
+            &[
+                &format!("--screenshot={}", shot.display()),
+                "--window-size=1280,1300",
+            ],
+        );
+        let (n, size) = coloured_pixels(&shot);
+        assert_eq!(size, (1280, 1300));
+        assert!(n > 10_000, "t = {t}: {n} coloured pixels");
+        counts.push(n);
+    }
+    assert!(
+        counts[0] != counts[1] && counts[1] != counts[2],
+        "{counts:?}"
+    );
+}
+
+/// `gait view` makes the same page from the trace, and refuses what is not
+/// a trace of this robot, exit 2, naming the file and line.
+#[test]
+fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("t.csv");
+    // One cycle of the tripod: the same gait, a shorter walk.
+    let gait_file = tmp.path().join("one.gait");
+    let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    std::fs::write(
+        &gait_file,
+        text.replace("walk tripod 5 cycles", "walk tripod 1 cycle"),
+    )
+    .unwrap();
+    let o = gait(&[
+        "run",
+        gait_file.to_str().unwrap(),
+        "--trace",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let c = csv.to_str().unwrap();
+    let o = gait(&["view", c]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let page = tmp.path().join("t.html");
+    assert!(page.exists());
+    let rows = rows(&csv).len();
+    assert_eq!(body_attrs(&page, "t=1")["frames"], rows.to_string());
+    // The page is not replaced unasked; -o replaces.
+    let o = gait(&["view", c]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("already exists; -o"), "{}", stderr(&o));
+    assert_eq!(
+        gait(&["view", c, "-o", page.to_str().unwrap()])
+            .status
+            .code(),
+        Some(0)
+    );
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let cut = &text[..text.len() - 40];
+    let not_a_trace = "name,value\nstride,30\n".to_string();
+    let other = "t_s,segment,walk,phase,cog_x_mm\n0,startup,0,0,1\n".to_string();
+    let cases = [
+        ("not-a-trace.csv", not_a_trace, ":1: not a gaitscript trace"),
+        (
+            "old.csv",
+            other,
+            ":1: a trace of another version of gaitscript",
+        ),
+        (
+            "cut.csv",
+            cut.to_string(),
+            &format!(":{}: the last row is cut short", text.lines().count()),
+        ),
+        (
+            "binary.csv",
+            "\u{0}\u{1}garbage".into(),
+            ":1: not a gaitscript trace",
+        ),
+        (
+            "head.csv",
+            text[..300].to_string(),
+            ":1: the trace is cut short in its header",
+        ),
+    ];
+    for (name, body, want) in cases {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        let o = gait(&["view", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("trace {}", p.display())) && err.contains(want),
+            "{name}: `{want}` not in {err}"
+        );
+        assert!(
+            !tmp.path().join(name).with_extension("html").exists(),
+            "{name}: a page was written"
+        );
+    }
+    // A trace of the default hexapod is not the PhantomX's.
+    let o = gait(&[
+        "view",
+        c,
+        "-o",
+        "/dev/null",
+        "--robot",
+        "robots/phantomx.toml",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("a trace of another robot: at t = "),
+        "{}",
+        stderr(&o)
+    );
+}
