@@ -332,3 +332,86 @@ fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
         feet,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, walk: u16, phase: u16) -> TraceRow {
+        TraceRow {
+            t,
+            segment: if walk > 0 {
+                Segment::Walk
+            } else {
+                Segment::Startup
+            },
+            walk,
+            phase,
+            cog: [0.0123, f64::NAN],
+            centroid: [0.0; 2],
+            d: [0.0; 2],
+            d_euc: 0.004,
+            margin: 0.05,
+            trunk: [0.001, 0.2, 0.09, 0.01, -0.02, 1.5],
+            targets: [[0.1, 0.2, -1.0]; 6],
+            angles: [[0.1, 0.25, -1.1]; 6],
+            contacts: [true, false, true, true, false, true],
+            servo: (walk > 0).then_some(ServoReading {
+                id: 7,
+                angle: 0.5,
+                load: -0.25,
+                voltage: 11.9,
+                temperature: 41.0,
+            }),
+            feet: [[0.135, 0.2218, 0.0095]; 6],
+        }
+    }
+
+    /// What `write` writes, `read` reads back: every column to its
+    /// printed precision (0.001 mm, 0.001 deg: 8.7e-6 rad at most off, and
+    /// 0.0001 deg for the attitude), NaN as NaN, and a place with a comma
+    /// in its path.
+    #[test]
+    fn a_trace_reads_back_what_was_written() {
+        let rows = [row(0.0, 0, 0), row(0.01, 1, 2)];
+        let places = vec![vec![
+            "a.gait:3".to_string(),
+            "dir, with comma/b.gait:9".to_string(),
+        ]];
+        let mut out = Vec::new();
+        write(&rows, &places, &mut out).unwrap();
+        let t = read(std::str::from_utf8(&out).unwrap()).unwrap();
+        assert_eq!(t.rows.len(), 2);
+        assert_eq!(
+            t.places,
+            vec![vec![String::new(), "dir, with comma/b.gait:9".to_string()]]
+        );
+        for (a, b) in rows.iter().zip(&t.rows) {
+            assert_eq!(
+                (a.segment, a.walk, a.phase, a.contacts),
+                (b.segment, b.walk, b.phase, b.contacts)
+            );
+            assert!((a.cog[0] - b.cog[0]).abs() < 1e-9 && b.cog[1].is_nan());
+            assert!((a.feet[3][1] - b.feet[3][1]).abs() < 1e-9);
+            assert!((a.angles[5][2] - b.angles[5][2]).abs() < 1e-5);
+            assert!((a.trunk[5] - b.trunk[5]).abs() < 1e-6);
+            assert_eq!(a.servo.map(|s| s.id), b.servo.map(|s| s.id));
+        }
+    }
+
+    #[test]
+    fn a_row_with_a_field_missing_or_not_a_number_is_named() {
+        let mut out = Vec::new();
+        write(&[row(0.0, 0, 0)], &Places::new(), &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let short = text.replacen(",startup,0,", ",0,", 1);
+        assert!(read(&short)
+            .unwrap_err()
+            .problem
+            .contains("fields, a trace row has"));
+        let bad = text.replacen(",startup,", ",strolling,", 1);
+        let e = read(&bad).unwrap_err();
+        assert_eq!(e.line, 2);
+        assert!(e.problem.contains("column `segment`"), "{}", e.problem);
+    }
+}
