@@ -139,8 +139,9 @@ pub(super) enum Command {
         Writes TRACE.html beside the trace, or -o OUT.html; without -o an existing page is\n\
         not replaced. The robot must be the one the trace was recorded with (its legs are\n\
         drawn from the trace's joint angles): a trace whose feet are not where this robot's\n\
-        legs put them is refused. The world only draws the ground. Exit code 2 for a file\n\
-        that is not a trace, a truncated one, another robot's, or an I/O error."
+        legs put them is refused, and so is one whose feet do not stand on the world's\n\
+        ground. Exit code 2 for a file that is not a trace, a truncated one, another\n\
+        robot's or world's, or an I/O error."
     )]
     View(ViewCmd),
     /// List the servos on the real robot's bus, against the robot file's servo map.
@@ -249,8 +250,10 @@ pub(super) struct ViewCmd {
     /// The robot the trace was recorded with (a FILE.toml or FILE.urdf); the default hexapod.
     #[arg(long, value_name = "FILE.toml|FILE.urdf")]
     pub(super) robot: Option<PathBuf>,
-    #[command(flatten)]
-    pub(super) world: WorldArg,
+    /// The world the trace was recorded in (worlds/*.toml), for its ground; the
+    /// flat floor by default. Its payload and faults are not drawn.
+    #[arg(long, value_name = "FILE.toml")]
+    pub(super) world: Option<PathBuf>,
 }
 
 /// `--world`, for the commands that walk the simulated robot.

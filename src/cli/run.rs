@@ -3,6 +3,8 @@
 //! warnings, the fault if any, Table 2 (or JSON), the profile.
 
 use std::cell::RefCell;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
@@ -116,12 +118,21 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let fault = fault_message(&report, &analysis.sources, link.is_some(), safe_pose);
     warn(&report, &analysis.sources);
     // The outputs first: a trace ends at a fault, and is kept.
+    let note = match (&port, with_plant) {
+        (Some(p), _) => format!("robot mode on {}: the model beside the robot", p),
+        (None, true) => format!(
+            "the controller's model, on the flat floor; the plant walked the world {}",
+            world.name
+        ),
+        (None, false) => String::new(),
+    };
     outputs.finish(&ViewContext {
         title: cmd.file.display().to_string(),
         robot: &analysis.robot,
         world: &model_world,
         program: &program,
         period,
+        note,
     })?;
     let plant_walks = plant.as_ref().map(|p| p.borrow().walks());
     print(&results(
@@ -173,12 +184,14 @@ fn shut_down(
     done
 }
 
-/// `--trace` and `--plot`: sinks the engine hands every row to as the run
-/// goes, so memory does not grow with the walk.
+/// `--trace`, `--plot` and `--view`: sinks the engine hands every row to as
+/// the run goes, so memory does not grow with the walk (the view's frames
+/// are bounded). Each output file is opened (a temporary beside it) before
+/// the run, so a path that cannot be written stops nothing mid-walk.
 struct Outputs {
-    trace: Option<(std::path::PathBuf, Rc<RefCell<Csv<AtomicFile>>>)>,
-    plot: Option<(std::path::PathBuf, Rc<RefCell<Points>>)>,
-    view: Option<(std::path::PathBuf, Rc<RefCell<Frames>>)>,
+    trace: Option<(PathBuf, Rc<RefCell<Csv<AtomicFile>>>)>,
+    plot: Option<(PathBuf, AtomicFile, Rc<RefCell<Points>>)>,
+    view: Option<(PathBuf, AtomicFile, Rc<RefCell<Frames>>)>,
 }
 
 impl Outputs {
@@ -187,28 +200,52 @@ impl Outputs {
         cmd: &RunCmd,
         program: &lang::Program,
     ) -> Result<Outputs, Error> {
+        let named = [
+            ("--trace", &cmd.trace),
+            ("--plot", &cmd.plot),
+            ("--view", &cmd.view),
+        ];
+        for (i, (a, pa)) in named.iter().enumerate() {
+            for (b, pb) in &named[i + 1..] {
+                if let (Some(pa), Some(pb)) = (pa, pb) {
+                    if std::path::absolute(pa).ok() == std::path::absolute(pb).ok() {
+                        return Err(Error::Usage(format!(
+                            "{a} and {b} both name {}: one would overwrite the other",
+                            pa.display()
+                        )));
+                    }
+                }
+            }
+        }
+        let open = |path: &PathBuf| {
+            AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))
+        };
         let mut sinks: Vec<Box<dyn crate::run::TraceSink>> = Vec::new();
         let trace = match &cmd.trace {
             Some(path) => {
-                let file =
-                    AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))?;
                 let places = report::trace::places(program);
-                let csv = Rc::new(RefCell::new(Csv::with_places(file, places)));
+                let csv = Rc::new(RefCell::new(Csv::with_places(open(path)?, places)));
                 sinks.push(Box::new(Rc::clone(&csv)));
                 Some((path.clone(), csv))
             }
             None => None,
         };
-        let plot = cmd.plot.as_ref().map(|path| {
-            let points = Rc::new(RefCell::new(Points::new(engine.windows())));
-            sinks.push(Box::new(Rc::clone(&points)));
-            (path.clone(), points)
-        });
-        let view = cmd.view.as_ref().map(|path| {
-            let frames = Rc::new(RefCell::new(Frames::new()));
-            sinks.push(Box::new(Rc::clone(&frames)));
-            (path.clone(), frames)
-        });
+        let plot = match &cmd.plot {
+            Some(path) => {
+                let points = Rc::new(RefCell::new(Points::new(engine.windows())));
+                sinks.push(Box::new(Rc::clone(&points)));
+                Some((path.clone(), open(path)?, points))
+            }
+            None => None,
+        };
+        let view = match &cmd.view {
+            Some(path) => {
+                let frames = Rc::new(RefCell::new(Frames::new()));
+                sinks.push(Box::new(Rc::clone(&frames)));
+                Some((path.clone(), open(path)?, frames))
+            }
+            None => None,
+        };
         if !sinks.is_empty() {
             engine.set_trace_sink(Box::new(sinks));
         }
@@ -229,15 +266,14 @@ impl Outputs {
             })?;
             file.commit().map_err(|e| Error::file(&path, e))?;
         }
-        if let Some((path, points)) = self.plot {
+        if let Some((path, file, points)) = self.plot {
             let svg = report::plot::svg_of(&points.borrow()).map_err(|e| Error::Io {
                 path: path.clone(),
                 error: std::io::Error::other(e),
             })?;
-            crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(svg.as_bytes()))
-                .map_err(|e| Error::file(&path, e))?;
+            write_into(&path, file, svg.as_bytes())?;
         }
-        if let Some((path, frames)) = self.view {
+        if let Some((path, file, frames)) = self.view {
             let frames = frames.borrow();
             if frames.dropped > 0 {
                 crate::errln!(
@@ -255,13 +291,22 @@ impl Outputs {
                     world: view.world,
                     places: &places,
                     period: view.period,
+                    note: &view.note,
                 },
             );
-            crate::files::write_atomic(&path, Overwrite::Yes, |f| f.write_all(page.as_bytes()))
-                .map_err(|e| Error::file(&path, e))?;
+            write_into(&path, file, page.as_bytes())?;
         }
         Ok(())
     }
+}
+
+/// `bytes` into an output opened before the run, renamed into place.
+fn write_into(path: &Path, mut file: AtomicFile, bytes: &[u8]) -> Result<(), Error> {
+    file.write_all(bytes).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        error: e,
+    })?;
+    file.commit().map_err(|e| Error::file(path, e))
 }
 
 /// What the view says besides the frames.
@@ -271,6 +316,8 @@ struct ViewContext<'a> {
     world: &'a crate::world::World,
     program: &'a lang::Program,
     period: f64,
+    /// Where the walk was: robot mode's port, a plant's world.
+    note: String,
 }
 
 /// The out-of-reach targets and chattering feet of the walks.

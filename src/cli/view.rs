@@ -13,27 +13,44 @@ use crate::Error;
 /// the Pexod's: 51 mm).
 pub const OTHER_ROBOT_MM: f64 = 2.0;
 
+/// A trace whose feet on the ground stand further than this above or
+/// below the world's ground (at the 90th percentile) was walked elsewhere,
+/// mm: a
+/// foot sphere's centre is its radius above the ground (0.1 mm more on an
+/// 8° slope); the shipped worlds' steps are 20 mm, and an 8° slope puts the
+/// middle feet 27 mm above or below the flat floor.
+pub const OTHER_WORLD_MM: f64 = 5.0;
+
 pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
+    let bytes = crate::files::read_limited(&c.trace, crate::files::limit::DATA)
+        .map_err(|e| Error::file(&c.trace, e))?;
     let robot = match &c.robot {
         Some(p) => Robot::load(p)?,
         None => Robot::default_hexapod(),
     };
-    let world = super::load_world(c.world.path.as_deref())?;
+    let world = super::load_world(c.world.as_deref())?;
     let (out, overwrite) = match &c.output {
         Some(o) => (o.clone(), Overwrite::Yes),
         None => (c.trace.with_extension("html"), Overwrite::No),
     };
-    if out == c.trace {
-        return Err(Error::Usage(format!(
-            "{} is the trace itself; name the page with -o OUT.html",
-            out.display()
-        )));
+    if std::path::absolute(&out).ok() == std::path::absolute(&c.trace).ok() {
+        return Err(Error::Usage(match &c.output {
+            Some(_) => format!(
+                "-o {} is the trace itself; name another page",
+                out.display()
+            ),
+            None => format!(
+                "the page would be the trace itself ({}); name it with -o OUT.html",
+                out.display()
+            ),
+        }));
     }
-    let bytes = crate::files::read_limited(&c.trace, crate::files::limit::DATA)
-        .map_err(|e| Error::file(&c.trace, e))?;
     let bad = |line: usize, problem: &str| {
         Error::Usage(format!("trace {}:{line}: {problem}", c.trace.display()))
     };
+    if bytes.is_empty() {
+        return Err(bad(1, "the file is empty: not a trace"));
+    }
     let text = String::from_utf8(bytes).map_err(|e| {
         bad(
             1,
@@ -47,14 +64,24 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
     if t.rows.is_empty() {
         return Err(bad(2, "the trace has a header and no rows"));
     }
+    let elsewhere = |what: String| Error::Usage(format!("trace {}: {what}", c.trace.display()));
     if let Some((off, leg, at)) = view::foot_mismatch(&t.rows, &robot) {
         if off.is_nan() || off > OTHER_ROBOT_MM {
-            return Err(Error::Usage(format!(
-                "trace {}: a trace of another robot: at t = {at:.2} s leg {leg}'s foot is {off:.1} mm \
+            return Err(elsewhere(format!(
+                "a trace of another robot: at t = {at:.2} s leg {leg}'s foot is {off:.1} mm \
                  from where {}'s legs put it at the trace's joint angles; pass the robot it was \
                  recorded with (--robot FILE)",
-                c.trace.display(),
                 robot.name
+            )));
+        }
+    }
+    if let Some(off) = view::ground_mismatch(&t.rows, &world, robot.foot.radius_m) {
+        if off.is_nan() || off > OTHER_WORLD_MM {
+            return Err(elsewhere(format!(
+                "a trace of another world: a tenth of its feet on the ground stand {off:.1} mm or \
+                 more off the ground of the world {}; pass the world it was walked in (--world FILE; \
+                 a run with a plant walks its model on the flat floor)",
+                world.name
             )));
         }
     }
@@ -62,7 +89,14 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         [a, b, ..] => b.t - a.t,
         _ => 0.0,
     };
-    let title = c.trace.display().to_string();
+    let title = match t.places.iter().flatten().find(|p| !p.is_empty()) {
+        Some(p) => format!(
+            "{} ({})",
+            c.trace.display(),
+            p.rsplit_once(':').map_or(p.as_str(), |(f, _)| f)
+        ),
+        None => c.trace.display().to_string(),
+    };
     let page = view::html(
         &view::Frames::of(&t.rows),
         &view::Context {
@@ -71,6 +105,7 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
             world: &world,
             places: &t.places,
             period,
+            note: "",
         },
     );
     crate::files::write_atomic(&out, overwrite, |w| w.write_all(page.as_bytes())).map_err(|e| {

@@ -215,6 +215,7 @@ impl Session {
                         world,
                         places: &places,
                         period,
+                        note: "",
                     },
                 );
                 write_atomic(&path, overwrite, |w| w.write_all(page.as_bytes()))

@@ -131,6 +131,8 @@ pub struct Context<'a> {
     pub places: &'a Places,
     /// The control period, s.
     pub period: f64,
+    /// Where the walk was, if not simply in `world` (robot mode, a plant).
+    pub note: &'a str,
 }
 
 /// The page.
@@ -171,6 +173,7 @@ pub fn html(frames: &Frames, cx: &Context) -> String {
         "title": cx.title,
         "robot": r.name,
         "world": cx.world.name,
+        "note": cx.note,
         "period": cx.period,
         "k": FIELDS,
         "off": off,
@@ -182,7 +185,7 @@ pub fn html(frames: &Frames, cx: &Context) -> String {
         "robotMode": frames.robot_mode,
         "span": span,
         "sideDrop": r.stance.trunk_height_m * 1e3 * 0.4,
-        "ground": ground(frames, cx.world, span),
+        "grid": grid(frames, cx.world, span),
     });
     // `</` cannot end the JSON's script element early.
     let meta = meta.to_string().replace("</", "<\\/");
@@ -196,32 +199,45 @@ pub fn html(frames: &Frames, cx: &Context) -> String {
         .replace("__SCRIPT__", SCRIPT)
 }
 
-/// The ground's height along the walk's path, mm: at the path's middle x,
-/// every 5 mm from behind its start to past its end.
-fn ground(frames: &Frames, world: &World, span: f64) -> serde_json::Value {
-    let n = frames.len();
-    let (mut lo, mut hi, mut xs) = (f64::INFINITY, f64::NEG_INFINITY, Vec::new());
-    for i in 0..n {
-        let [x, y, _] = frames.trunk(i).map(f64::from);
-        lo = lo.min(y);
-        hi = hi.max(y);
-        xs.push(x);
+/// The ground's heights over the walk, for the views: a grid of 10 mm
+/// cells (coarser when the walk is long: at most [`MAX_CELLS`]) over the
+/// trunk's path and the view's half span around it, in 0.1 mm; `null` for
+/// the flat floor.
+fn grid(frames: &Frames, world: &World, span: f64) -> serde_json::Value {
+    if matches!(world.ground, crate::world::Ground::Flat) || frames.is_empty() {
+        return serde_json::Value::Null;
     }
-    if n == 0 {
-        (lo, hi) = (0.0, 0.0);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for i in 0..frames.len() {
+        let p = frames.trunk(i);
+        for k in 0..2 {
+            lo[k] = lo[k].min(f64::from(p[k]));
+            hi[k] = hi[k].max(f64::from(p[k]));
+        }
     }
-    xs.sort_by(f64::total_cmp);
-    let x = xs.get(n / 2).copied().unwrap_or(0.0);
-    let (y0, dy) = (lo - span, 5.0);
-    let count = ((hi - lo + 2.0 * span) / dy).ceil() as usize + 1;
-    let z: Vec<f64> = (0..count)
-        .map(|k| {
-            let y = y0 + dy * k as f64;
-            (world.height(x * 1e-3, y * 1e-3) * 1e4).round() / 10.0
-        })
-        .collect();
-    json!({"y0": y0, "dy": dy, "z": z})
+    let reach = span / 2.0 + 50.0;
+    let (x0, y0) = (lo[0] - reach, lo[1] - reach);
+    let (w, h) = (hi[0] - lo[0] + 2.0 * reach, hi[1] - lo[1] + 2.0 * reach);
+    let mut cell = 10.0;
+    while (w / cell).ceil() * (h / cell).ceil() > MAX_CELLS {
+        cell *= 2.0;
+    }
+    let (nx, ny) = (
+        (w / cell).ceil() as usize + 1,
+        (h / cell).ceil() as usize + 1,
+    );
+    let mut z = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = (x0 + cell * i as f64, y0 + cell * j as f64);
+            z.push((world.height(x * 1e-3, y * 1e-3) * 1e4).round() as i64);
+        }
+    }
+    json!({"x0": x0, "y0": y0, "cell": cell, "nx": nx, "ny": ny, "z": z})
 }
+
+/// The ground grid's most cells (about 1 MB of JSON).
+const MAX_CELLS: f64 = 200_000.0;
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -267,6 +283,29 @@ pub fn foot_mismatch(rows: &[TraceRow], robot: &Robot) -> Option<(f64, usize, f6
         }
     }
     Some((worst.0, worst.1, r.t))
+}
+
+/// How far the feet on the ground stand off `world`'s ground, mm: the 90th
+/// percentile over the walks' rows of a foot's centre less its radius `r`
+/// less the ground's height under it, in size; `None` without a foot down
+/// in a walk. (The median would miss the steps a walk reaches late.)
+pub fn ground_mismatch(rows: &[TraceRow], world: &World, r: f64) -> Option<f64> {
+    let mut off: Vec<f64> = rows
+        .iter()
+        .filter(|row| row.segment == Segment::Walk)
+        .flat_map(|row| {
+            row.feet
+                .iter()
+                .zip(row.contacts)
+                .filter(|(_, down)| *down)
+                .map(|(f, _)| ((f[2] - r - world.height(f[0], f[1])) * 1e3).abs())
+        })
+        .collect();
+    if off.is_empty() {
+        return None;
+    }
+    off.sort_by(f64::total_cmp);
+    Some(off[off.len() * 9 / 10])
 }
 
 #[cfg(test)]

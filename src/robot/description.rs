@@ -812,6 +812,52 @@ pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T,
 /// (or of the top level); `None` for what this cannot find (inline tables
 /// and arrays, fields left out).
 pub(crate) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
+    // A key inside an inline table (`tibia = { length_m = ... }`): the
+    // line of the table's own key.
+    let mut f = field;
+    loop {
+        if let Some(at) = locate_exactly(text, f) {
+            return Some(inline_entry(text, f, at).unwrap_or(at));
+        }
+        f = &f[..f.rfind('.')?];
+    }
+}
+
+/// Entry `i` of an inline array of tables (`map = [` with an entry a line,
+/// `{ ... }`) when `field` is `...name[i]` and `at` is the array's line.
+fn inline_entry(text: &str, field: &str, (line, _): (usize, usize)) -> Option<(usize, usize)> {
+    let i: usize = field
+        .rsplit('.')
+        .next()?
+        .split_once('[')?
+        .1
+        .trim_end_matches(']')
+        .parse()
+        .ok()?;
+    let mut lines = text.lines().enumerate().skip(line - 1);
+    let (_, first) = lines.next()?;
+    let after = &first[first.find("= [")? + 3..];
+    let mut seen = 0;
+    for (n, l) in std::iter::once((line - 1, after)).chain(lines) {
+        if let Some(c) = l.find('{') {
+            if seen == i {
+                let col = if n + 1 == line {
+                    first.len() - after.len() + c
+                } else {
+                    c
+                };
+                return Some((n + 1, col + 1));
+            }
+            seen += 1;
+        }
+        if l.contains(']') && !l.contains('[') && l.trim_start().starts_with(']') {
+            return None;
+        }
+    }
+    None
+}
+
+fn locate_exactly(text: &str, field: &str) -> Option<(usize, usize)> {
     let mut segs: Vec<(&str, Option<usize>)> = Vec::new();
     for part in field.split('.') {
         let (name, index) = match part.split_once('[') {

@@ -139,12 +139,20 @@ fn bad_per_leg_values_name_the_field() {
         let text = odd_leg_toml();
         assert!(text.contains(from), "{from}");
         let path = tmp.path().join("bad.toml");
-        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let bad = text.replace(from, to);
+        std::fs::write(&path, &bad).unwrap();
         let o = gait(&["robot", "show", path.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(2), "{to}: {}", stderr(&o));
         assert!(
             stderr(&o).contains(want),
             "{to}: `{want}` not in {}",
+            stderr(&o)
+        );
+        // The line of the value (a key in an inline table: the table's line).
+        let line = bad.lines().position(|l| l.contains(to)).unwrap() + 1;
+        assert!(
+            stderr(&o).contains(&format!("bad.toml:{line}:")),
+            "{to}: line {line} not in {}",
             stderr(&o)
         );
     }

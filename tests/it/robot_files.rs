@@ -63,7 +63,7 @@ fn negative_mass() {
 fn duplicate_servo_id() {
     assert_eq!(
         refused("duplicate-servo-id.toml"),
-        "error: robot file tests/robots/duplicate-servo-id.toml: field `servo.map[4].id`: \
+        "error: robot file tests/robots/duplicate-servo-id.toml:103:3: field `servo.map[4].id`: \
          duplicate servo id 4: already used by servo.map[3]\n"
     );
 }
@@ -83,7 +83,7 @@ fn leg_that_cannot_reach_the_ground() {
 fn servo_offset_that_puts_a_limit_outside_the_servo_range() {
     assert_eq!(
         refused("servo-offset-out-of-range.toml"),
-        "error: robot file tests/robots/servo-offset-out-of-range.toml: field \
+        "error: robot file tests/robots/servo-offset-out-of-range.toml:110:3: field \
          `servo.map[11].offset_deg`: the joint limit -150 deg maps to servo angle 240 deg, \
          outside the servo's ±150 deg\n"
     );
@@ -120,7 +120,7 @@ fn no_following_error_allowed_at_all() {
 fn compliance_slope_the_servo_cannot_take() {
     assert_eq!(
         refused("compliance-slope.toml"),
-        "error: robot file tests/robots/compliance-slope.toml: field `servo.compliance.slope_ticks`: \
+        "error: robot file tests/robots/compliance-slope.toml:94:1: field `servo.compliance.slope_ticks`: \
          must be 2, 4, 8, 16, 32, 64 or 128 (an AX-12 keeps only those), got 30\n"
     );
 }

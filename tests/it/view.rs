@@ -110,16 +110,16 @@ fn the_view_of_a_five_cycle_tripod_is_its_trace() {
     let rows = rows(&csv);
     let b = body_attrs(&page, "t=0");
     assert_eq!(b["frames"], rows.len().to_string());
-    // Seeking: the frame shown is the last row at or before the time, and
-    // its CoG and feet are the trace's. The page holds float32s of the
+    // Seeking to a row's time shows that row (also halfway to the next),
+    // and its CoG and feet are the trace's. The page holds float32s of the
     // trace's f64 values, which the CSV rounds to 0.001 mm: 0.002 mm covers
     // both. The feet are drawn from forward kinematics of the joint angles;
     // 0.05 mm covers float32 angles and ODE's micrometre joint play.
-    for k in [137, 811, 1499] {
+    for (k, later) in [(137, 0.0), (811, 0.004), (1499, 0.0)] {
         let want = &rows[k];
         let t: f64 = want["t_s"].parse().unwrap();
-        let b = body_attrs(&page, &format!("t={}", t + 0.004));
-        assert_eq!(b["frame"], k.to_string(), "at t = {t}");
+        let b = body_attrs(&page, &format!("t={}", t + later));
+        assert_eq!(b["frame"], k.to_string(), "at t = {t} + {later}");
         for (drawn, col) in [("cog-x-mm", "cog_x_mm"), ("cog-y-mm", "cog_y_mm")] {
             let d: f64 = b[drawn].parse().unwrap();
             let w: f64 = want[col].parse().unwrap();
@@ -142,6 +142,12 @@ fn the_view_of_a_five_cycle_tripod_is_its_trace() {
         assert_eq!(b["segment"], "walk");
         assert!(b["place"].contains("gaits/tripod.gait:"), "{}", b["place"]);
     }
+    // A time a float32 cannot hold (0.1 s): its own frame, not the one before.
+    let b = body_attrs(&page, "t=0.1");
+    assert_eq!(
+        (b["frame"].as_str(), b["segment"].as_str()),
+        ("10", "start-up")
+    );
     // Screenshots at three times are drawn, and differ as the robot walks.
     // A page whose script failed has only the legend's few swatches of
     // colour (about 600 pixels); a drawn one has tens of thousands.
@@ -248,6 +254,47 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
             "{name}: a page was written"
         );
     }
+    // A trace on the steps is not of the flat floor, nor the flat floor's
+    // of a slope.
+    let steps = tmp.path().join("steps.csv");
+    // (The 5-cycle walk: one cycle does not reach the first step.)
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--world",
+        "worlds/steps-2cm.toml",
+        "--trace",
+        steps.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = steps.to_str().unwrap();
+    assert_eq!(
+        gait(&[
+            "view",
+            s,
+            "-o",
+            "/dev/null",
+            "--world",
+            "worlds/steps-2cm.toml"
+        ])
+        .status
+        .code(),
+        Some(0)
+    );
+    for (trace, world) in [(s, "worlds/flat.toml"), (c, "worlds/slope-8-uphill.toml")] {
+        let o = gait(&["view", trace, "-o", "/dev/null", "--world", world]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{trace} in {world}: {}",
+            stderr(&o)
+        );
+        assert!(
+            stderr(&o).contains("a trace of another world"),
+            "{}",
+            stderr(&o)
+        );
+    }
     // A trace of the default hexapod is not the PhantomX's.
     let o = gait(&[
         "view",
@@ -263,4 +310,21 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
         "{}",
         stderr(&o)
     );
+}
+
+/// An output that cannot be written stops the run before the walk, and two
+/// outputs of one path are refused: neither loses the other.
+#[test]
+fn run_checks_its_outputs_before_it_walks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let same = tmp.path().join("same");
+    let s = same.to_str().unwrap();
+    let o = gait(&["run", "gaits/tripod.gait", "--trace", s, "--view", s]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--trace and --view both name"), "{}", stderr(&o));
+    assert!(!same.exists());
+    let o = gait(&["run", "gaits/tripod.gait", "--view", "/nonexistent/v.html", "--json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "it walked: {}", stdout(&o));
+    assert!(stderr(&o).contains("/nonexistent/v.html"), "{}", stderr(&o));
 }

@@ -69,14 +69,48 @@ const T0 = f(0, O.t), T1 = N > 0 ? f(N - 1, O.t) : T0;
 const holds = [];
 for (let l = 0; l < 6; l++) for (let i = 0; i < N; i++)
   if (down(i, l) && (i === 0 || !down(i - 1, l))) holds.push([i, l, foot(i, l)]);
-const frameAt = (t) => { // the last frame at or before t
+// The last frame at or before t. Frame times are float32s (0.1 s is stored
+// as 0.100000001): a quarter period of slack keeps 0.1 s at the 0.1 s frame.
+const frameAt = (t) => {
   let lo = 0, hi = N - 1;
-  if (!(t >= T0)) return 0;
-  while (lo < hi) { const m = (lo + hi + 1) >> 1; if (f(m, O.t) <= t) lo = m; else hi = m - 1; }
+  const u = t + M.period / 4;
+  if (!(u >= T0)) return 0;
+  while (lo < hi) { const m = (lo + hi + 1) >> 1; if (f(m, O.t) <= u) lo = m; else hi = m - 1; }
   return lo;
 };
 
-// --- Drawing.
+// --- The ground: the world's heights on a grid over the walk (none for a
+// flat floor), in mm.
+const G = M.grid;
+function height(x, y) {
+  if (!G) return 0;
+  const u = Math.min(Math.max((x - G.x0) / G.cell, 0), G.nx - 1.001), v = Math.min(Math.max((y - G.y0) / G.cell, 0), G.ny - 1.001);
+  const i = Math.floor(u), j = Math.floor(v), a = u - i, b = v - j, z = (ii, jj) => G.z[jj * G.nx + ii] / 10;
+  return (z(i, j) * (1 - a) + z(i + 1, j) * a) * (1 - b) + (z(i, j + 1) * (1 - a) + z(i + 1, j + 1) * a) * b;
+}
+const groundImage = (() => {
+  if (!G) return null;
+  let lo = Infinity, hi = -Infinity;
+  for (const v of G.z) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  const img = document.createElement("canvas"); img.width = G.nx; img.height = G.ny;
+  const c = img.getContext("2d"), d = c.createImageData(G.nx, G.ny);
+  for (let k = 0; k < G.z.length; k++) {
+    const a = hi > lo ? (G.z[k] - lo) / (hi - lo) : 0;
+    d.data.set([246 - 70 * a, 243 - 75 * a, 234 - 90 * a, 255], 4 * k);
+  }
+  c.putImageData(d, 0, 0);
+  return img;
+})();
+
+// --- Drawing. Each canvas has a logical size (cv.w × cv.h, CSS pixels)
+// and a backing store at the device's pixel ratio, so it is sharp.
+const DPR = window.devicePixelRatio || 1;
+function fit(cv, w, h) {
+  cv.w = w; cv.h = h; cv.style.width = w + "px"; cv.style.height = h + "px";
+  cv.width = Math.round(w * DPR); cv.height = Math.round(h * DPR);
+  cv.getContext("2d").setTransform(DPR, 0, 0, DPR, 0, 0);
+}
+const num = (v, d) => (v === v ? (Math.abs(v) < 0.5 * 10 ** -d ? 0 : v).toFixed(d) : "–");
 const drawn = { frame: -1 };
 function line(c, pts, colour, width) {
   c.strokeStyle = colour; c.lineWidth = width; c.beginPath();
@@ -88,10 +122,16 @@ function dot(c, p, r, fill, stroke) {
   if (stroke) { c.strokeStyle = stroke; c.lineWidth = 1.5; c.stroke(); }
 }
 function drawTop(i) {
-  const cv = $("top"), c = cv.getContext("2d"), W = cv.width, H = cv.height, s = W / M.span;
+  const cv = $("top"), c = cv.getContext("2d"), W = cv.w, H = cv.h, s = W / M.span;
   const cx = f(i, O.trunk), cy = f(i, O.trunk + 1);
   const P = (p) => [W / 2 + (p[0] - cx) * s, H / 2 - (p[1] - cy) * s];
   c.fillStyle = "#fff"; c.fillRect(0, 0, W, H);
+  if (groundImage) { // the ground's height, darker higher; world y up
+    c.save(); c.imageSmoothingEnabled = false;
+    c.setTransform(DPR * s, 0, 0, -DPR * s, DPR * (W / 2 - cx * s), DPR * (H / 2 + cy * s));
+    c.drawImage(groundImage, G.x0 - G.cell / 2, G.y0 - G.cell / 2, G.nx * G.cell, G.ny * G.cell);
+    c.restore();
+  }
   c.strokeStyle = "#eee"; c.lineWidth = 1; c.beginPath();
   for (let g = Math.floor((cx - M.span) / 50) * 50; g < cx + M.span; g += 50) { const x = P([g, 0])[0]; c.moveTo(x, 0); c.lineTo(x, H); }
   for (let g = Math.floor((cy - M.span) / 50) * 50; g < cy + M.span; g += 50) { const y = P([0, g])[1]; c.moveTo(0, y); c.lineTo(W, y); }
@@ -131,16 +171,30 @@ function drawTop(i) {
   drawn.cog = cog; drawn.centroid = cen; drawn.cogPx = P(cog); drawn.legs = legs; drawn.support = poly;
 }
 function drawSide(i) {
-  const cv = $("side"), c = cv.getContext("2d"), W = cv.width, H = cv.height, s = W / M.span;
-  const cy = f(i, O.trunk + 1), cz = f(i, O.trunk + 2) - M.sideDrop;
-  const P = (p) => [W / 2 + (p[1] - cy) * s, H * 0.62 - (p[2] - cz) * s];
+  const cv = $("side"), c = cv.getContext("2d"), W = cv.w, H = cv.h, s = W / M.span;
+  const T = [f(i, O.trunk), f(i, O.trunk + 1), f(i, O.trunk + 2)], yaw = f(i, O.att + 2) * Math.PI / 180;
+  const fwd = [-Math.sin(yaw), Math.cos(yaw)], right = [Math.cos(yaw), Math.sin(yaw)];
+  const cz = T[2] - M.sideDrop;
+  // Seen from the robot's right: its forward to the right, up up.
+  const P = (p) => [W / 2 + ((p[0] - T[0]) * fwd[0] + (p[1] - T[1]) * fwd[1]) * s, H * 0.62 - (p[2] - cz) * s];
   c.fillStyle = "#fff"; c.fillRect(0, 0, W, H);
-  const g = M.ground, pts = [];
-  for (let k = 0; k < g.z.length; k++) pts.push(P([0, g.y0 + k * g.dy, g.z[k]]));
-  c.fillStyle = "#e4ddd0"; c.beginPath(); c.moveTo(pts[0][0], H);
-  for (const p of pts) c.lineTo(p[0], p[1]);
-  c.lineTo(pts[pts.length - 1][0], H); c.closePath(); c.fill();
-  line(c, pts, "#976", 1.5);
+  // The ground under each side's feet: the near (right) side filled, the far a line.
+  const side = (legs) => {
+    let d = 0;
+    for (const l of legs) { const p = foot(i, l); d += ((p[0] - T[0]) * right[0] + (p[1] - T[1]) * right[1]) / legs.length; }
+    const pts = [];
+    for (let u = -W / 2 / s - 10; u <= W / 2 / s + 10; u += 5) {
+      const x = T[0] + right[0] * d + fwd[0] * u, y = T[1] + right[1] * d + fwd[1] * u;
+      pts.push([W / 2 + u * s, P([0, 0, height(x, y)])[1]]);
+    }
+    return pts;
+  };
+  const near = side([0, 1, 2]), far = side([3, 4, 5]);
+  c.fillStyle = "#e4ddd0"; c.beginPath(); c.moveTo(near[0][0], H);
+  for (const p of near) c.lineTo(p[0], p[1]);
+  c.lineTo(near[near.length - 1][0], H); c.closePath(); c.fill();
+  c.setLineDash([4, 3]); line(c, far, "#b9a88c", 1); c.setLineDash([]);
+  line(c, near, "#976", 1.5);
   const box = hull(trunkCorners(i).map((p) => P(p)));
   c.fillStyle = "rgba(200,180,110,.55)"; c.strokeStyle = "#875"; c.lineWidth = 1.5; c.beginPath();
   box.forEach((q, k) => (k ? c.lineTo(q[0], q[1]) : c.moveTo(q[0], q[1]))); c.closePath(); c.fill(); c.stroke();
@@ -150,40 +204,56 @@ function drawSide(i) {
     line(c, pts.slice(0, 4).map(P), far ? "#9ab5e6" : "#36c", far ? 2 : 3);
     dot(c, P(pts[4]), Math.max(2.5, M.foot * s), down(i, l) ? LEG[l] : "#fff", LEG[l]);
   }
-  const cog = f(i, O.cog + 1);
-  if (cog === cog) { const x = P([0, cog, 0])[0]; line(c, [[x, 0], [x, H]], "rgba(220,30,30,.5)", 1); }
+  const cog = [f(i, O.cog), f(i, O.cog + 1)];
+  if (cog[0] === cog[0]) { const x = P([cog[0], cog[1], 0])[0]; line(c, [[x, 0], [x, H]], "rgba(220,30,30,.5)", 1); }
   c.fillStyle = "#555"; c.font = "11px sans-serif";
-  c.fillText(`roll ${f(i, O.att).toFixed(1)}°  pitch ${f(i, O.att + 1).toFixed(1)}°  trunk ${f(i, O.trunk + 2).toFixed(1)} mm up`, 8, 14);
+  c.fillText(`roll ${num(f(i, O.att), 1)}°  pitch ${num(f(i, O.att + 1), 1)}°  yaw ${num(f(i, O.att + 2), 1)}°  trunk ${num(T[2], 1)} mm up`, 8, 14);
 }
 
-// Static plots over the whole run, drawn once; the cursor on top each frame.
-const plotX = (cv, t) => 40 + (cv.width - 50) * (T1 > T0 ? (t - T0) / (T1 - T0) : 0);
-const plotT = (cv, x) => T0 + (x - 40) / (cv.width - 50) * (T1 - T0);
+// Static plots over the whole run, drawn once (and on a resize); the cursor
+// on top each frame.
+const plotX = (cv, t) => 40 + (cv.w - 50) * (T1 > T0 ? (t - T0) / (T1 - T0) : 0);
+const plotT = (cv, x) => T0 + (x - 40) / (cv.w - 50) * (T1 - T0);
 function background(cv, paint) {
   const off = document.createElement("canvas"); off.width = cv.width; off.height = cv.height;
-  const c = off.getContext("2d"); c.fillStyle = "#fff"; c.fillRect(0, 0, off.width, off.height);
+  off.w = cv.w; off.h = cv.h;
+  const c = off.getContext("2d"); c.setTransform(DPR, 0, 0, DPR, 0, 0);
+  c.fillStyle = "#fff"; c.fillRect(0, 0, off.w, off.h);
   for (let i = 1; i < N; i++) if (f(i, O.seg) === 1) { // walks shaded
     const a = plotX(cv, f(i - 1, O.t)), b = plotX(cv, f(i, O.t));
-    c.fillStyle = "#f1f4fa"; c.fillRect(a, 0, b - a + 0.5, off.height);
+    c.fillStyle = "#f1f4fa"; c.fillRect(a, 0, b - a + 0.5, off.h - 14);
   }
-  paint(c, off.width, off.height);
-  c.fillStyle = "#555"; c.font = "11px sans-serif";
-  c.fillText(`${T0.toFixed(1)} s`, 40, off.height - 2); c.fillText(`${T1.toFixed(1)} s`, off.width - 40, off.height - 2);
+  paint(c, off.w, off.h, cv);
+  // Time ticks at 1, 2 or 5 times a power of ten, about ten of them.
+  const raw = (T1 - T0) / 10, mag = 10 ** Math.floor(Math.log10(raw || 1));
+  const step = [1, 2, 5, 10].map((k) => k * mag).find((v) => v >= raw) || 1;
+  c.fillStyle = "#555"; c.strokeStyle = "#999"; c.font = "11px sans-serif"; c.textAlign = "center";
+  for (let t = Math.ceil(T0 / step) * step; t <= T1 + 1e-9; t += step) {
+    const x = plotX(cv, t); c.beginPath(); c.moveTo(x, off.h - 14); c.lineTo(x, off.h - 11); c.stroke();
+    c.fillText(`${+t.toFixed(6)} s`, Math.min(Math.max(x, 20), off.w - 20), off.h - 1);
+  }
+  c.textAlign = "start";
   return off;
 }
-function seriesPaint(series, label) {
-  return (c, W, H) => {
+// Series over time; the scale from the walks' periods when `walksOnly`
+// (a start-up's spike would flatten the walk), values past it at the edge.
+function seriesPaint(series, label, walksOnly) {
+  return (c, W, H, cv) => {
     let lo = Infinity, hi = -Infinity;
-    for (const s of series) for (let i = 0; i < N; i++) { const v = s.v(i); if (v === v) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
+    const anyWalk = walksOnly && [...Array(N).keys()].some((i) => f(i, O.seg) === 1);
+    for (const s of series) for (let i = 0; i < N; i++) {
+      if (anyWalk && f(i, O.seg) !== 1) continue;
+      const v = s.v(i); if (v === v) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    }
     if (!(hi > lo)) { lo = (lo === Infinity ? 0 : lo) - 1; hi = lo + 2; }
-    const Y = (v) => H - 14 - (H - 24) * (v - lo) / (hi - lo);
+    const Y = (v) => H - 16 - (H - 26) * (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo);
     c.strokeStyle = "#ccc"; c.beginPath(); c.moveTo(40, Y(lo)); c.lineTo(W - 10, Y(lo)); c.stroke();
     c.fillStyle = "#555"; c.font = "11px sans-serif"; c.fillText(hi.toFixed(1), 2, Y(hi) + 8); c.fillText(lo.toFixed(1), 2, Y(lo));
     for (const s of series) {
       c.strokeStyle = s.colour; c.fillStyle = s.colour; c.lineWidth = 1.2; c.beginPath(); let on = false;
       for (let i = 0; i < N; i++) {
         const v = s.v(i); if (!(v === v)) { on = false; continue; }
-        const x = plotX(c.canvas, f(i, O.t)), y = Y(v);
+        const x = plotX(cv, f(i, O.t)), y = Y(v);
         if (s.dots) { c.fillRect(x - 1, y - 1, 2.5, 2.5); continue; }
         on ? c.lineTo(x, y) : c.moveTo(x, y); on = true;
       }
@@ -195,8 +265,7 @@ function seriesPaint(series, label) {
   };
 }
 const bg = {};
-bg.deuc = background($("deuc"), seriesPaint([{ name: "d_euc (mm)", colour: "#d22", v: (i) => f(i, O.deuc) }]));
-bg.lanes = background($("lanes"), (c, W, H) => {
+function paintLanes(c, W, H, cv) {
   const h = (H - 16) / 6;
   for (let l = 0; l < 6; l++) {
     c.fillStyle = "#555"; c.font = "11px sans-serif"; c.fillText(`leg ${l + 1}`, 2, h * l + h * 0.7);
@@ -206,12 +275,12 @@ bg.lanes = background($("lanes"), (c, W, H) => {
       const d = i < N && down(i, l);
       if (d && start < 0) start = i;
       if (!d && start >= 0) {
-        const a = plotX(c.canvas, f(start, O.t)), b = plotX(c.canvas, f(i - 1, O.t));
+        const a = plotX(cv, f(start, O.t)), b = plotX(cv, f(i - 1, O.t));
         c.fillRect(a, h * l + 2, Math.max(1, b - a), h - 4); start = -1;
       }
     }
   }
-});
+}
 const JOINTS = ["coxa", "femur", "tibia"];
 function jointBackground() {
   const s = M.servos[$("servo").selectedIndex] || M.servos[0], o = 3 * (s.leg - 1) + s.joint;
@@ -219,16 +288,28 @@ function jointBackground() {
                   { name: "model (deg)", colour: "#999", v: (i) => f(i, O.ang + o) }];
   if (M.robotMode) series.push({ name: "measured on the bus (deg)", colour: "#d22", dots: true,
                                  v: (i) => (f(i, O.sid) === s.id ? f(i, O.sang) : NaN) });
-  $("jcap").textContent = `servo ${s.id}: leg ${s.leg} ${JOINTS[s.joint]}, ` +
-    (M.robotMode ? "commanded and measured (one servo is read per period, in turn)" : "commanded and the model's angle (a simulated run: no servo readings)");
+  $("jcap").textContent = `servo ${s.id}: leg ${s.leg} ${JOINTS[s.joint]}: ` +
+    (M.robotMode ? "commanded, the model's and measured (one servo is read per period, in turn)"
+                 : "commanded and the model's (a simulated run: no servo readings)");
   bg.joint = background($("joint"), seriesPaint(series));
 }
 for (const s of M.servos) { const o = document.createElement("option"); o.textContent = `${s.id}: leg ${s.leg} ${JOINTS[s.joint]}`; $("servo").appendChild(o); }
-$("servo").onchange = () => { jointBackground(); draw(cur, true); };
-jointBackground();
+$("servo").onchange = (e) => { e.target.blur(); jointBackground(); draw(cur, true); };
+// Sizes: the two views fixed, the plots as wide as the page.
+function layout() {
+  fit($("top"), 520, 520); fit($("side"), 520, 250);
+  const w = Math.max(700, document.documentElement.clientWidth - 44);
+  fit($("deuc"), w, 130); fit($("lanes"), w, 100); fit($("joint"), w, 130);
+  bg.deuc = background($("deuc"), seriesPaint([{ name: "d_euc (mm)", colour: "#d22", v: (i) => f(i, O.deuc) }], "", true));
+  bg.lanes = background($("lanes"), paintLanes);
+  jointBackground();
+}
+layout();
+window.addEventListener("resize", () => { layout(); draw(cur, true); });
 function cursor(id, i) {
-  const cv = $(id), c = cv.getContext("2d"); c.drawImage(bg[id], 0, 0);
-  const x = plotX(cv, f(i, O.t)); c.strokeStyle = "#000"; c.lineWidth = 1; c.beginPath(); c.moveTo(x, 0); c.lineTo(x, cv.height - 12); c.stroke();
+  const cv = $(id), c = cv.getContext("2d");
+  c.setTransform(1, 0, 0, 1, 0, 0); c.drawImage(bg[id], 0, 0); c.setTransform(DPR, 0, 0, DPR, 0, 0);
+  const x = plotX(cv, f(i, O.t)); c.strokeStyle = "#000"; c.lineWidth = 1; c.beginPath(); c.moveTo(x, 0); c.lineTo(x, cv.h - 12); c.stroke();
 }
 
 // --- The timeline.
@@ -248,7 +329,6 @@ function draw(i, force) {
   $("scrub").value = i;
   const t = f(i, O.t), seg = SEGMENTS[f(i, O.seg)] || "?";
   $("clock").textContent = `t = ${t.toFixed(2)} s  (${i + 1} / ${N})`;
-  const num = (v, d) => (v === v ? v.toFixed(d) : "–");
   const legs = [0, 1, 2, 3, 4, 5].map((l) => (down(i, l) ? String(l + 1) : "·")).join(" ");
   $("info").textContent =
     `t ${t.toFixed(3)} s   ${seg}\n${place(i) || "(outside a walk)"}\n` +
@@ -275,19 +355,20 @@ function tick(now) {
   } else last = null;
   requestAnimationFrame(tick);
 }
+$("speed").onchange = (e) => e.target.blur();
 $("play").onclick = toggle; $("back").onclick = () => step(-1); $("fwd").onclick = () => step(1);
 $("scrub").max = Math.max(0, N - 1);
 $("scrub").oninput = (e) => { playing = false; $("play").textContent = "▶"; draw(+e.target.value); simT = f(cur, O.t); };
-for (const id of ["deuc", "lanes", "joint"]) $(id).onclick = (e) => { const r = e.target.getBoundingClientRect(); seek(plotT(e.target, (e.clientX - r.left) * e.target.width / r.width)); };
+for (const id of ["deuc", "lanes", "joint"]) $(id).onclick = (e) => { const r = e.target.getBoundingClientRect(); seek(plotT(e.target, (e.clientX - r.left) * e.target.w / r.width)); };
 document.addEventListener("keydown", (e) => {
-  if (e.target.tagName === "SELECT" || e.target.tagName === "INPUT" && e.key === " ") return;
+  if (e.target.tagName === "SELECT") return;
   if (e.key === " ") { toggle(); e.preventDefault(); }
   else if (e.key === "ArrowRight") { step(e.shiftKey ? 10 : 1); e.preventDefault(); }
   else if (e.key === "ArrowLeft") { step(e.shiftKey ? -10 : -1); e.preventDefault(); }
   else if (e.key === "Home") step(-N); else if (e.key === "End") step(N);
 });
 $("title").textContent = M.title;
-$("sub").textContent = `robot ${M.robot} · world ${M.world} · ${N} control periods of ${(M.period * 1000).toFixed(0)} ms · ${T0.toFixed(2)} to ${T1.toFixed(2)} s`;
+$("sub").textContent = `robot ${M.robot} · ${M.note || "world " + M.world} · ${N} control periods of ${(M.period * 1000).toFixed(0)} ms · ${T0.toFixed(2)} to ${T1.toFixed(2)} s`;
 
 // A small API for scripts and tests: seek, step, what was drawn.
 window.gaitView = { frames: N, seek, step, frameAt, drawn, time: (i) => f(i, O.t),
