@@ -412,7 +412,7 @@ fn robot_show(file: &Path, overlay: Option<&Path>, svg: Option<&Path>) -> Result
         );
     }
     if r.per_leg() {
-        s += "\n Each leg's own, where it differs from the above:\n leg  coxa mm  femur mm  tibia mm  mass kg  limits deg (coxa; femur; tibia)        mount z mm  roll  pitch\n";
+        s += "\n Each leg (some have links, limits or a mount of their own):\n leg  coxa mm  femur mm  tibia mm  mass kg  limits deg (coxa; femur; tibia)        mount z mm  roll  pitch\n";
         for leg in &r.legs {
             let n = leg.number;
             let lim: Vec<String> = (0..3)

@@ -18,8 +18,8 @@
 //!   stall torque and no-load speed.
 //!
 //! What had to be guessed (the stance, the servo ids, the servo's electrics)
-//! is returned as notes. The first leg's lengths, masses and limits are the
-//! robot's; a leg whose own differ gets them in its `[[legs]]` entry, and a
+//! is returned as notes. The lengths, masses and limits most legs share are
+//! the robot's; a leg whose own differ gets them in its `[[legs]]` entry, and a
 //! mount above or below the base link's origin gets its height.
 
 use std::collections::HashMap;
@@ -87,8 +87,9 @@ fn masses_from_collisions(links: &mut [urdf_rs::Link]) -> Vec<String> {
     }
     let n = guessed.len();
     vec![format!(
-        "{n} {} no <inertial>; {} collision geometry's volume at {} kg/m³ \
-         (set {} in the overlay): {}",
+        "{n} {} no mass (no <inertial>, or a mass of 0); {} collision geometry's volume at {} kg/m³, \
+         an upper bound (collision shapes bound the link, and overlaps count twice); set {} in the \
+         overlay (a leg's own link in its [[legs]] entry, by number): {}",
         if n == 1 { "link has" } else { "links have" },
         if n == 1 {
             "its mass is its"
@@ -249,6 +250,13 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
 
     let lengths: Vec<[f64; 3]> = chains.iter().map(segment_lengths).collect();
     for c in &chains {
+        let off = c.axis[0].z.abs().min(1.0).acos().to_degrees();
+        if off > 0.1 && off < 2.56 {
+            notes.push(format!(
+                "joint `{}`: the coxa's axis is {off:.1}° from vertical, taken as vertical",
+                c.joints[0]
+            ));
+        }
         if c.axis[0].z.abs() < 0.999 {
             return Err(format!(
                 "joint `{}`: the coxa's axis is {:.0}° from vertical; the import takes vertical coxa axes \
@@ -258,7 +266,24 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             ));
         }
     }
-    let [coxa, femur, tibia] = lengths[0];
+    // The robot's links and limits are those most legs share; a leg that
+    // differs gets its own in its [[legs]] entry (0.05 mm, 1 g, 0.5°).
+    let same_link = |a: usize, b: usize, j: usize| {
+        (lengths[a][j] - lengths[b][j]).abs() <= 5e-5
+            && (link_mass(&chains[a], j) - link_mass(&chains[b], j)).abs() <= 1e-3
+    };
+    let most = |same: &dyn Fn(usize, usize) -> bool| {
+        (0..chains.len())
+            .max_by_key(|&a| {
+                (
+                    (0..chains.len()).filter(|&b| same(a, b)).count(),
+                    std::cmp::Reverse(a),
+                )
+            })
+            .unwrap_or(0)
+    };
+    let base_link: [usize; 3] = std::array::from_fn(|j| most(&|a, b| same_link(a, b, j)));
+    let [coxa, femur, tibia] = [0, 1, 2].map(|j| lengths[base_link[j]][j]);
     let leg_links: Vec<&String> = chains.iter().flat_map(|c| &c.links).collect();
     let trunk_mass: f64 = urdf
         .links
@@ -298,6 +323,11 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         let (a, b) = (s * lo + z, s * hi + z);
         [a.min(b).to_degrees(), a.max(b).to_degrees()]
     };
+    let same_limit = |a: usize, b: usize, j: usize| {
+        let (ka, kb) = (kin_limits(a, j), kin_limits(b, j));
+        (ka[0] - kb[0]).abs() <= 0.5 && (ka[1] - kb[1]).abs() <= 0.5
+    };
+    let base_limit: [usize; 3] = std::array::from_fn(|j| most(&|a, b| same_limit(a, b, j)));
     let foot = first.foot_radius;
     // The stance guessed: the femur level, the tibia hanging straight down.
     let reach = coxa + femur;
@@ -327,19 +357,19 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             s,
             "[{name}]\nwidth_m = 0.03\nlength_m = {}\nmass_kg = {}\n\n",
             num(*len),
-            num(link_mass(first, k))
+            num(link_mass(&chains[base_link[k]], k))
         );
     }
     let _ = write!(s, "[foot]\nradius_m = {}\n\n", num(foot));
     let _ = write!(
         s,
         "[limits_deg]\ncoxa = [{}, {}]\nfemur = [{}, {}]\ntibia = [{}, {}]\n\n",
-        num(kin_limits(0, 0)[0]),
-        num(kin_limits(0, 0)[1]),
-        num(kin_limits(0, 1)[0]),
-        num(kin_limits(0, 1)[1]),
-        num(kin_limits(0, 2)[0]),
-        num(kin_limits(0, 2)[1])
+        num(kin_limits(base_limit[0], 0)[0]),
+        num(kin_limits(base_limit[0], 0)[1]),
+        num(kin_limits(base_limit[1], 1)[0]),
+        num(kin_limits(base_limit[1], 1)[1]),
+        num(kin_limits(base_limit[2], 2)[0]),
+        num(kin_limits(base_limit[2], 2)[1])
     );
     let _ = write!(
         s,
@@ -377,8 +407,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         // (by more than 0.05 mm, 1 g or 0.5 deg).
         let mut limits = Vec::new();
         for (j, name) in ["coxa", "femur", "tibia"].iter().enumerate() {
-            let differs = (lengths[i][j] - lengths[0][j]).abs() > 5e-5
-                || (link_mass(c, j) - link_mass(first, j)).abs() > 1e-3;
+            let differs = !same_link(i, base_link[j], j);
             if differs {
                 own += 1;
                 let _ = writeln!(
@@ -388,8 +417,8 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
                     num(link_mass(c, j))
                 );
             }
-            let (k, k0) = (kin_limits(i, j), kin_limits(0, j));
-            if (k[0] - k0[0]).abs() > 0.5 || (k[1] - k0[1]).abs() > 0.5 {
+            let k = kin_limits(i, j);
+            if !same_limit(i, base_limit[j], j) {
                 own += 1;
                 limits.push(format!("{name} = [{}, {}]", num(k[0]), num(k[1])));
             }
@@ -713,14 +742,25 @@ fn num(v: f64) -> String {
     }
 }
 
-/// `base` with `overlay`'s tables merged in, key by key (an array, as the
-/// servo map or the legs, is replaced whole).
+/// `base` with `overlay`'s tables merged in, key by key. An array is
+/// replaced whole (the servo map), but `[[legs]]` entries that each have a
+/// `number` merge into the leg of that number.
 pub fn merge(base: &mut toml::Value, overlay: &toml::Value) {
     match (base, overlay) {
         (toml::Value::Table(b), toml::Value::Table(o)) => {
             for (k, v) in o {
                 match b.get_mut(k) {
                     Some(existing) if existing.is_table() && v.is_table() => merge(existing, v),
+                    // [[legs]] entries with a `number` merge into that leg's.
+                    Some(toml::Value::Array(legs)) if k == "legs" && numbered(v) => {
+                        for entry in v.as_array().into_iter().flatten() {
+                            let n = entry.get("number");
+                            match legs.iter_mut().find(|l| l.get("number") == n) {
+                                Some(leg) => merge(leg, entry),
+                                None => legs.push(entry.clone()),
+                            }
+                        }
+                    }
                     _ => {
                         b.insert(k.clone(), v.clone());
                     }
@@ -729,4 +769,12 @@ pub fn merge(base: &mut toml::Value, overlay: &toml::Value) {
         }
         (b, o) => *b = o.clone(),
     }
+}
+
+/// An array of tables that each have a `number`.
+fn numbered(v: &toml::Value) -> bool {
+    v.as_array().is_some_and(|a| {
+        a.iter()
+            .all(|e| e.get("number").is_some_and(toml::Value::is_integer))
+    })
 }

@@ -98,7 +98,7 @@ fn the_tripod_walks_on_a_robot_with_a_leg_of_its_own() {
     let o = gait(&["robot", "show", p]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("Each leg's own"), "{out}");
+    assert!(out.contains("Each leg (some have"), "{out}");
     let row = out
         .lines()
         .find(|l| l.trim_start().starts_with("1 ") && l.contains("130.0"))

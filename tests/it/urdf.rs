@@ -302,8 +302,60 @@ fn a_link_without_inertial_weighs_its_collision_volume() {
         stdout(&o)
     );
     assert!(
-        stdout(&o).contains("1 link has no <inertial>; its mass is its collision geometry's volume at 1000 kg/m³ (set it in the overlay): base (0.8 kg)"),
+        stdout(&o).contains("1 link has no mass (no <inertial>, or a mass of 0); its mass is its collision geometry's volume at 1000 kg/m³"),
         "{}",
         stdout(&o)
     );
+    assert!(
+        stdout(&o).contains("(a leg's own link in its [[legs]] entry, by number): base (0.8 kg)"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+/// The robot's links are those most legs share: the first leg in our order
+/// (chain j0, straight ahead) with a longer tibia is the one leg with its
+/// own. An overlay's `[[legs]]` entry merges into the leg of its number.
+#[test]
+fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let odd: Vec<String> = hexapod_urdf(6, 3, true)
+        .lines()
+        .map(|l| {
+            if l.starts_with("<link name=\"l0_2\">") {
+                l.replace("xyz=\"0.08 0 0\"", "xyz=\"0.09 0 0\"")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let path = tmp.path().join("odd.urdf");
+    std::fs::write(&path, odd.join("\n")).unwrap();
+    let o = gait(&["robot", "import", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let toml = stdout(&o);
+    assert!(
+        toml.contains("[tibia]\nwidth_m = 0.03\nlength_m = 0.08\n"),
+        "{toml}"
+    );
+    assert_eq!(toml.matches("tibia = {").count(), 1, "{toml}");
+    assert!(
+        stderr(&o).contains("the legs differ: 1 of their links"),
+        "{}",
+        stderr(&o)
+    );
+    let leg = toml
+        .split("[[legs]]")
+        .position(|e| e.contains("tibia = {"))
+        .unwrap();
+    let overlay = tmp.path().join("odd.overlay.toml");
+    std::fs::write(
+        &overlay,
+        format!("[[legs]]\nnumber = {leg}\ntibia = {{ mass_kg = 0.2 }}\n"),
+    )
+    .unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // 1 kg of base, 17 segments of 0.05 kg and the one tibia of 0.2 kg.
+    assert!(stdout(&o).contains("2.050 kg in all"), "{}", stdout(&o));
 }

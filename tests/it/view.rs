@@ -321,9 +321,19 @@ fn run_checks_its_outputs_before_it_walks() {
     let s = same.to_str().unwrap();
     let o = gait(&["run", "gaits/tripod.gait", "--trace", s, "--view", s]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("--trace and --view both name"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--trace and --view both name"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!same.exists());
-    let o = gait(&["run", "gaits/tripod.gait", "--view", "/nonexistent/v.html", "--json"]);
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--view",
+        "/nonexistent/v.html",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(o.stdout.is_empty(), "it walked: {}", stdout(&o));
     assert!(stderr(&o).contains("/nonexistent/v.html"), "{}", stderr(&o));
