@@ -5,35 +5,28 @@
 
 use crate::common::*;
 
-/// A tripod of 20 ms transitions and 2 mm strides: 2,500 cycles are 300 s
-/// of walking, 30,000 control periods, at dt = 2 ms (at 5 ms this fast a
-/// tripod falls after 146 s). (At 10 ms
-/// transitions, faster than the AX-12's torque-speed line lets the legs
-/// follow, the feet land off their plan, the footholds follow where they
-/// landed, and the robot falls after 84 s.)
-const FAST: &str = "gait fast {
-    transition 20 ms
-    stride     2 mm
-    clearance  5 mm
-    phase 1-5-3    for 2 transitions
-    phase 1n-5n-3n
-    phase 6-2-4    for 2 transitions
-    phase 6n-2n-4n
+/// The shipped tripod (3 s cycles, 300 control periods each) at the
+/// default physics: 100 cycles are 300 s of walking, 30,000 periods. (A
+/// faster tripod of 20 ms transitions needed 2 ms steps not to fall, and
+/// took the test 2.5 times as long.)
+fn tripod(cycles: u32) -> String {
+    let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    assert!(text.contains("walk tripod 5 cycles"));
+    text.replace(
+        "walk tripod 5 cycles",
+        &format!("walk tripod {cycles} cycles"),
+    )
 }
-walk fast CYCLES cycles
-";
 
 /// Runs `CYCLES` cycles with --trace, --plot and --profile; returns the
 /// peak memory --profile printed (MB) and the trace's data rows.
 fn walk(dir: &std::path::Path, cycles: u32) -> (f64, usize) {
-    let file = dir.join(format!("fast{cycles}.gait"));
-    std::fs::write(&file, FAST.replace("CYCLES", &cycles.to_string())).unwrap();
+    let file = dir.join(format!("tripod{cycles}.gait"));
+    std::fs::write(&file, tripod(cycles)).unwrap();
     let (trace, plot) = (dir.join("t.csv"), dir.join("p.svg"));
     let out = gait(&[
         "run",
         file.to_str().unwrap(),
-        "--set",
-        "dt=2ms",
         "--set",
         "settle=0s",
         "--trace",
@@ -60,17 +53,17 @@ fn walk(dir: &std::path::Path, cycles: u32) -> (f64, usize) {
 fn a_walk_of_thirty_thousand_periods_streams_its_trace_in_bounded_memory() {
     let dir = tempfile::tempdir().unwrap();
     let (short_peak, short_rows) = walk(dir.path(), 10);
-    let (long_peak, long_rows) = walk(dir.path(), 2_500);
-    // A row per period, through the last: 0.12 s per cycle, 12 periods.
-    assert_eq!(long_rows - short_rows, (2_500 - 10) * 12);
-    // 250 times the walk: the trace alone would be 12 MB in memory (400
+    let (long_peak, long_rows) = walk(dir.path(), 100);
+    // A row per period, through the last: 3 s per cycle, 300 periods.
+    assert_eq!(long_rows - short_rows, (100 - 10) * 300);
+    // 27,000 rows more: the trace alone would be 10.8 MB in memory (400
     // bytes a row). The bound is the issue's 20 MB; the growth allowed, 4
     // MB, is the plot's points (at most 8,192 rows of the whole walk) and
-    // its SVG text, with room for the allocator's rounding: a third of
-    // what keeping the rows would take.
+    // its SVG text, with room for the allocator's rounding: well under half
+    // of what keeping the rows would take.
     assert!(long_peak < 20.0, "peak {long_peak} MB");
     assert!(
         long_peak < short_peak + 4.0,
-        "{short_peak} MB for 10 cycles, {long_peak} MB for 2,500"
+        "{short_peak} MB for 10 cycles, {long_peak} MB for 100"
     );
 }

@@ -108,8 +108,6 @@ fn the_view_of_a_five_cycle_tripod_is_its_trace() {
     let size = std::fs::metadata(&page).unwrap().len();
     assert!(size <= 2_000_000, "{size} bytes");
     let rows = rows(&csv);
-    let b = body_attrs(&page, "t=0");
-    assert_eq!(b["frames"], rows.len().to_string());
     // Seeking to a row's time shows that row (also halfway to the next),
     // and its CoG and feet are the trace's. The page holds float32s of the
     // trace's f64 values, which the CSV rounds to 0.001 mm: 0.002 mm covers
@@ -119,6 +117,7 @@ fn the_view_of_a_five_cycle_tripod_is_its_trace() {
         let want = &rows[k];
         let t: f64 = want["t_s"].parse().unwrap();
         let b = body_attrs(&page, &format!("t={}", t + later));
+        assert_eq!(b["frames"], rows.len().to_string());
         assert_eq!(b["frame"], k.to_string(), "at t = {t} + {later}");
         for (drawn, col) in [("cog-x-mm", "cog_x_mm"), ("cog-y-mm", "cog_y_mm")] {
             let d: f64 = b[drawn].parse().unwrap();
@@ -257,28 +256,27 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
     // A trace on the steps is not of the flat floor, nor the flat floor's
     // of a slope.
     let steps = tmp.path().join("steps.csv");
-    // (The 5-cycle walk: one cycle does not reach the first step.)
+    // The shipped steps start ahead of the front feet, out of one cycle's
+    // reach: these start under them.
+    let world = tmp.path().join("steps.toml");
+    let text = std::fs::read_to_string(root().join("worlds/steps-2cm.toml")).unwrap();
+    assert!(text.contains("start_m = 0.20"));
+    std::fs::write(&world, text.replace("start_m = 0.20", "start_m = 0.10")).unwrap();
+    let w = world.to_str().unwrap();
     let o = gait(&[
         "run",
-        "gaits/tripod.gait",
+        gait_file.to_str().unwrap(),
         "--world",
-        "worlds/steps-2cm.toml",
+        w,
         "--trace",
         steps.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = steps.to_str().unwrap();
     assert_eq!(
-        gait(&[
-            "view",
-            s,
-            "-o",
-            "/dev/null",
-            "--world",
-            "worlds/steps-2cm.toml"
-        ])
-        .status
-        .code(),
+        gait(&["view", s, "-o", "/dev/null", "--world", w])
+            .status
+            .code(),
         Some(0)
     );
     for (trace, world) in [(s, "worlds/flat.toml"), (c, "worlds/slope-8-uphill.toml")] {
