@@ -229,7 +229,8 @@ pub(super) struct RunCmd {
     #[arg(long, value_name = "OUT.svg")]
     pub(super) plot: Option<PathBuf>,
     /// Write the walk as one self-contained HTML page to watch in a browser:
-    /// top and side views, a timeline, the error and the footfalls (docs/VIEW.md).
+    /// top and side views, a timeline, the error, the footfalls and a servo's
+    /// angles (in robot mode, also as read on the bus) (docs/VIEW.md).
     #[arg(long, value_name = "OUT.html")]
     pub(super) view: Option<PathBuf>,
     /// Print the time spent in collision, step, power sampling, control, trace and

@@ -1,7 +1,7 @@
 //! `gait run --view`, `gait view TRACE.csv`, `:view`: the walk as one
 //! self-contained HTML page (docs/VIEW.md). The page's script and style are
 //! in `view/`; the data go inline: a JSON header (the robot's legs, the
-//! servo map, the phases' places, the ground along the path) and one row of
+//! servo map, the phases' places, the ground's heights) and one row of
 //! [`FIELDS`] float32s per control period, base64-encoded.
 
 use serde_json::json;
@@ -16,8 +16,8 @@ const SCRIPT: &str = include_str!("view/view.js");
 
 /// Float32s per frame, and where each quantity starts (the script reads the
 /// same offsets from the header).
-pub const FIELDS: usize = 73;
-const OFF: [(&str, usize); 16] = [
+pub const FIELDS: usize = 76;
+const OFF: [(&str, usize); 17] = [
     ("t", 0),
     ("seg", 1),
     ("walk", 2),
@@ -34,6 +34,7 @@ const OFF: [(&str, usize); 16] = [
     ("sid", 53),
     ("sang", 54),
     ("feet", 55),
+    ("sread", 73),
 ];
 
 /// At most this many periods go into a view (about 29 MB of frames, an
@@ -41,7 +42,7 @@ const OFF: [(&str, usize); 16] = [
 pub const MAX_FRAMES: usize = 500_000;
 
 /// The frames of a view, packed as the rows come (a trace sink), so a run
-/// keeps 292 bytes per period and no more than [`MAX_FRAMES`].
+/// keeps 304 bytes per period and no more than [`MAX_FRAMES`].
 #[derive(Debug, Default)]
 pub struct Frames {
     data: Vec<f32>,
@@ -98,6 +99,15 @@ impl Frames {
             None => d.extend([0.0, f32::NAN]),
         }
         d.extend(r.feet.iter().flatten().map(|v| mm(*v)));
+        // The servo read: its load (% of the stall torque), voltage, temperature.
+        match &r.servo {
+            Some(s) => d.extend([
+                (s.load * 100.0) as f32,
+                s.voltage as f32,
+                s.temperature as f32,
+            ]),
+            None => d.extend([f32::NAN; 3]),
+        }
     }
 
     /// The frames of rows already kept.
@@ -351,6 +361,7 @@ mod tests {
         assert_eq!(f.data.len(), FIELDS);
         assert_eq!(f.data[4], 1.0);
         assert_eq!(f.data[52], 21.0); // legs 1, 3, 5: bits 0, 2, 4
-        assert_eq!(f.data[FIELDS - 1], 500.0);
+        assert_eq!(f.data[72], 500.0); // the last foot's z, mm
+        assert!(f.data[FIELDS - 1].is_nan()); // no servo read
     }
 }

@@ -334,7 +334,9 @@ function draw(i, force) {
     `t ${t.toFixed(3)} s   ${seg}\n${place(i) || "(outside a walk)"}\n` +
     `CoG       x ${num(drawn.cog[0], 2)}  y ${num(drawn.cog[1], 2)} mm\n` +
     `centroid  x ${num(drawn.centroid[0], 2)}  y ${num(drawn.centroid[1], 2)} mm\n` +
-    `d_euc ${num(f(i, O.deuc), 2)} mm   margin ${num(f(i, O.margin), 1)} mm\nfeet down  ${legs}`;
+    `d_euc ${num(f(i, O.deuc), 2)} mm   margin ${num(f(i, O.margin), 1)} mm\nfeet down  ${legs}` +
+    (M.robotMode && f(i, O.sid) ? `\nread: servo ${f(i, O.sid)} at ${num(f(i, O.sang), 1)}°, load ${num(f(i, O.sread), 0)} %, ` +
+      `${num(f(i, O.sread + 1), 1)} V, ${num(f(i, O.sread + 2), 0)} °C` : "");
   const b = document.body.dataset;
   b.frame = i; b.t = t; b.cogXMm = drawn.cog[0]; b.cogYMm = drawn.cog[1];
   b.feet = JSON.stringify(drawn.legs.map((p) => p[3].map((v) => +v.toFixed(3))));
