@@ -193,6 +193,21 @@ fn hexapod_urdf(legs: usize, joints: usize, limits: bool) -> String {
     s + "</robot>\n"
 }
 
+/// `text` with `from` replaced by `to` on the lines that start with `start`,
+/// for each `(start, from, to)`.
+fn edit_lines(text: &str, edits: &[(&str, &str, &str)]) -> String {
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            edits
+                .iter()
+                .filter(|(start, _, _)| l.starts_with(start))
+                .fold(l.to_string(), |l, (_, from, to)| l.replace(from, to))
+        })
+        .collect();
+    lines.join("\n")
+}
+
 /// Bad URDFs: exit 2, the file and the element named.
 #[test]
 fn bad_urdfs_name_the_element() {
@@ -246,19 +261,17 @@ fn a_leg_of_its_own_imports_with_its_own_values() {
     let tmp = tempfile::tempdir().unwrap();
     // The last leg's (chain j5, not the first in our order) foot 10 mm
     // further out and its coxa joint 10 mm up.
-    let odd: Vec<String> = hexapod_urdf(6, 3, true)
-        .lines()
-        .map(|l| {
-            if l.starts_with("<link name=\"l5_2\">") {
-                l.replace("xyz=\"0.08 0 0\"", "xyz=\"0.09 0 0\"")
-            } else if l.starts_with("<joint name=\"j5_0\"") {
-                l.replace(" 0\" rpy=", " 0.01\" rpy=")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
-    let odd = odd.join("\n");
+    let odd = edit_lines(
+        &hexapod_urdf(6, 3, true),
+        &[
+            (
+                "<link name=\"l5_2\">",
+                "xyz=\"0.08 0 0\"",
+                "xyz=\"0.09 0 0\"",
+            ),
+            ("<joint name=\"j5_0\"", " 0\" rpy=", " 0.01\" rpy="),
+        ],
+    );
     assert!(odd.contains("0.09 0 0") && odd.contains(" 0.01\" rpy="));
     let path = tmp.path().join("odd.urdf");
     std::fs::write(&path, odd).unwrap();
@@ -319,18 +332,16 @@ fn a_link_without_inertial_weighs_its_collision_volume() {
 #[test]
 fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
     let tmp = tempfile::tempdir().unwrap();
-    let odd: Vec<String> = hexapod_urdf(6, 3, true)
-        .lines()
-        .map(|l| {
-            if l.starts_with("<link name=\"l0_2\">") {
-                l.replace("xyz=\"0.08 0 0\"", "xyz=\"0.09 0 0\"")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
+    let odd = edit_lines(
+        &hexapod_urdf(6, 3, true),
+        &[(
+            "<link name=\"l0_2\">",
+            "xyz=\"0.08 0 0\"",
+            "xyz=\"0.09 0 0\"",
+        )],
+    );
     let path = tmp.path().join("odd.urdf");
-    std::fs::write(&path, odd.join("\n")).unwrap();
+    std::fs::write(&path, odd).unwrap();
     let o = gait(&["robot", "import", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let toml = stdout(&o);
