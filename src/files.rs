@@ -106,9 +106,15 @@ pub fn write_atomic(
 /// a temporary file beside `path`, which [`AtomicFile::commit`] renames to
 /// `path`. Dropped without a commit, the temporary file is removed and
 /// `path` is left as it was.
+///
+/// A `path` that is a symbolic link is written through it: the file it
+/// points to is replaced, the link stays. A `path` that exists and is not a
+/// regular file (`/dev/null`, a FIFO, a terminal) is written directly: a
+/// rename would replace the device with a file (as root, `/dev/null`).
 pub struct AtomicFile {
     path: PathBuf,
-    tmp: PathBuf,
+    /// The temporary file; `None` when writing straight into a device.
+    tmp: Option<PathBuf>,
     overwrite: Overwrite,
     file: Option<std::io::BufWriter<std::fs::File>>,
 }
@@ -118,30 +124,48 @@ impl AtomicFile {
         if overwrite == Overwrite::No && std::fs::symlink_metadata(path).is_ok() {
             return Err(FileError::Exists);
         }
-        let tmp = temporary_beside(path);
+        let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+        let path = match std::fs::canonicalize(path) {
+            Ok(real) if is_link => real,
+            _ => path.to_path_buf(),
+        };
+        if std::fs::metadata(&path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            let file = std::fs::OpenOptions::new().write(true).open(&path)?;
+            return Ok(AtomicFile {
+                path,
+                tmp: None,
+                overwrite,
+                file: Some(std::io::BufWriter::new(file)),
+            });
+        }
+        let tmp = temporary_beside(&path);
         let file = std::fs::File::create(&tmp)?;
         Ok(AtomicFile {
-            path: path.to_path_buf(),
-            tmp,
+            path,
+            tmp: Some(tmp),
             overwrite,
             file: Some(std::io::BufWriter::new(file)),
         })
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes, syncs and renames the file into place (a device: flushes).
     pub fn commit(mut self) -> Result<(), FileError> {
         let file = self.file.take().expect("not yet committed");
+        let Some(tmp) = self.tmp.clone() else {
+            file.into_inner().map_err(|e| e.into_error())?;
+            return Ok(());
+        };
         let result = (|| {
             let file = file.into_inner().map_err(|e| e.into_error())?;
             file.sync_all()?;
             if self.overwrite == Overwrite::No && std::fs::symlink_metadata(&self.path).is_ok() {
                 return Err(FileError::Exists);
             }
-            std::fs::rename(&self.tmp, &self.path)?;
+            std::fs::rename(&tmp, &self.path)?;
             Ok(())
         })();
         if result.is_err() {
-            let _ = std::fs::remove_file(&self.tmp);
+            let _ = std::fs::remove_file(&tmp);
         }
         result
     }
@@ -159,8 +183,8 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if let (Some(_), Some(tmp)) = (self.file.take(), &self.tmp) {
+            let _ = std::fs::remove_file(tmp);
         }
     }
 }
@@ -175,6 +199,49 @@ fn temporary_beside(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A FIFO stays a FIFO, and what is written reaches its reader; a
+    /// symbolic link stays a link, and the file it points to is replaced.
+    /// (A FIFO in a temporary folder stands for /dev/null: a rename over
+    /// it, the old bug, would replace only the test's own FIFO.)
+    #[test]
+    fn a_device_is_written_into_and_a_link_through() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+        };
+        write_atomic(&fifo, Overwrite::Yes, |w| w.write_all(b"through the pipe")).unwrap();
+        assert_eq!(reader.join().unwrap(), "through the pipe");
+        assert!(std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo());
+        let mut left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["fifo"], "no temporary left behind");
+
+        let target = dir.path().join("target.txt");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, Overwrite::Yes, |w| w.write_all(b"new")).unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+    }
 
     #[test]
     fn a_device_and_a_folder_are_not_files() {

@@ -194,6 +194,10 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let c = csv.to_str().unwrap();
+    // Pages not looked at go here (never to /dev/null: a rename over it, as
+    // root, made it a file; the output now writes into devices).
+    let scratch = tmp.path().join("scratch.html");
+    let out = scratch.to_str().unwrap();
     let o = gait(&["view", c]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let page = tmp.path().join("t.html");
@@ -274,13 +278,11 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = steps.to_str().unwrap();
     assert_eq!(
-        gait(&["view", s, "-o", "/dev/null", "--world", w])
-            .status
-            .code(),
+        gait(&["view", s, "-o", out, "--world", w]).status.code(),
         Some(0)
     );
     for (trace, world) in [(s, "worlds/flat.toml"), (c, "worlds/slope-8-uphill.toml")] {
-        let o = gait(&["view", trace, "-o", "/dev/null", "--world", world]);
+        let o = gait(&["view", trace, "-o", out, "--world", world]);
         assert_eq!(
             o.status.code(),
             Some(2),
@@ -294,14 +296,7 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
         );
     }
     // A trace of the default hexapod is not the PhantomX's.
-    let o = gait(&[
-        "view",
-        c,
-        "-o",
-        "/dev/null",
-        "--robot",
-        "robots/phantomx.toml",
-    ]);
+    let o = gait(&["view", c, "-o", out, "--robot", "robots/phantomx.toml"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("a trace of another robot: at t = "),
