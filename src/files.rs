@@ -129,7 +129,13 @@ impl AtomicFile {
             Ok(real) if is_link => real,
             _ => path.to_path_buf(),
         };
-        if std::fs::metadata(&path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        if std::fs::metadata(&path).is_ok_and(|m| m.is_dir()) {
+            return Err(FileError::Io(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a folder, not a file",
+            )));
+        }
+        if std::fs::metadata(&path).is_ok_and(|m| !m.is_file()) {
             let file = std::fs::OpenOptions::new().write(true).open(&path)?;
             return Ok(AtomicFile {
                 path,
@@ -189,6 +195,27 @@ impl Drop for AtomicFile {
     }
 }
 
+/// Whether two paths name one file, however they are written (`./a`,
+/// `sub/../a`, a symbolic link to it); a path that does not exist yet is
+/// compared by its folder and name.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    fn real(p: &Path) -> Option<PathBuf> {
+        if let Ok(r) = std::fs::canonicalize(p) {
+            return Some(r);
+        }
+        let name = p.file_name()?;
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        Some(std::fs::canonicalize(dir).ok()?.join(name))
+    }
+    match (real(a), real(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => std::path::absolute(a).ok() == std::path::absolute(b).ok(),
+    }
+}
+
 fn temporary_beside(path: &Path) -> PathBuf {
     let name = path
         .file_name()
@@ -241,6 +268,26 @@ mod tests {
             .file_type()
             .is_symlink());
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+
+        // A folder is refused at once, before anything is written.
+        assert!(AtomicFile::create(dir.path(), Overwrite::Yes).is_err());
+    }
+
+    #[test]
+    fn one_file_however_it_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        let a = dir.path().join("a.csv");
+        std::fs::write(&a, "x").unwrap();
+        let link = dir.path().join("link.html");
+        std::os::unix::fs::symlink(&a, &link).unwrap();
+        assert!(same_file(&a, &dir.path().join("sub/../a.csv")));
+        assert!(same_file(&a, &link));
+        assert!(same_file(
+            &dir.path().join("new.html"),
+            &dir.path().join("sub/../new.html")
+        ));
+        assert!(!same_file(&a, &dir.path().join("b.csv")));
     }
 
     #[test]

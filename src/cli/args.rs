@@ -255,6 +255,9 @@ pub(super) struct ViewCmd {
     /// flat floor by default. Its payload and faults are not drawn.
     #[arg(long, value_name = "FILE.toml")]
     pub(super) world: Option<PathBuf>,
+    /// The rough ground's seed the walk had (`--set seed=N`), if not the world file's.
+    #[arg(long, value_name = "N")]
+    pub(super) seed: Option<u64>,
 }
 
 /// `--world`, for the commands that walk the simulated robot.

@@ -129,7 +129,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     outputs.finish(&ViewContext {
         title: cmd.file.display().to_string(),
         robot: &analysis.robot,
-        world: &model_world,
+        world: &model_world.with_seed(seed),
         program: &program,
         period,
         note,
@@ -208,7 +208,7 @@ impl Outputs {
         for (i, (a, pa)) in named.iter().enumerate() {
             for (b, pb) in &named[i + 1..] {
                 if let (Some(pa), Some(pb)) = (pa, pb) {
-                    if std::path::absolute(pa).ok() == std::path::absolute(pb).ok() {
+                    if crate::files::same_file(pa, pb) {
                         return Err(Error::Usage(format!(
                             "{a} and {b} both name {}: one would overwrite the other",
                             pa.display()

@@ -15,11 +15,11 @@ pub const OTHER_ROBOT_MM: f64 = 2.0;
 
 /// A trace whose feet on the ground stand further than this above or
 /// below the world's ground (at the 90th percentile) was walked elsewhere,
-/// mm: a
-/// foot sphere's centre is its radius above the ground (0.1 mm more on an
-/// 8° slope); the shipped worlds' steps are 20 mm, and an 8° slope puts the
-/// middle feet 27 mm above or below the flat floor.
-pub const OTHER_WORLD_MM: f64 = 5.0;
+/// mm. Measured with the tripod: a trace against its own world, 0.6 to 1.0
+/// mm (a debounced contact lags a lifting foot by a period); against
+/// another (1 cm rough ground of another seed, or the flat floor), 3.5 mm
+/// and up; the steps, the slopes, 23 to 40 mm.
+pub const OTHER_WORLD_MM: f64 = 2.0;
 
 pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
     let bytes = crate::files::read_limited(&c.trace, crate::files::limit::DATA)
@@ -29,11 +29,22 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         None => Robot::default_hexapod(),
     };
     let world = super::load_world(c.world.as_deref())?;
+    let world = match c.seed {
+        Some(0) => return Err(Error::Usage("--seed: seeds start at 1".into())),
+        Some(s) if matches!(world.ground, crate::world::Ground::Rough { .. }) => world.with_seed(s),
+        Some(_) => {
+            return Err(Error::Usage(format!(
+                "--seed is for rough ground; the world {} has none",
+                world.name
+            )))
+        }
+        None => world,
+    };
     let (out, overwrite) = match &c.output {
         Some(o) => (o.clone(), Overwrite::Yes),
         None => (c.trace.with_extension("html"), Overwrite::No),
     };
-    if std::path::absolute(&out).ok() == std::path::absolute(&c.trace).ok() {
+    if crate::files::same_file(&out, &c.trace) {
         return Err(Error::Usage(match &c.output {
             Some(_) => format!(
                 "-o {} is the trace itself; name another page",
@@ -79,8 +90,9 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         if off.is_nan() || off > OTHER_WORLD_MM {
             return Err(elsewhere(format!(
                 "a trace of another world: a tenth of its feet on the ground stand {off:.1} mm or \
-                 more off the ground of the world {}; pass the world it was walked in (--world FILE; \
-                 a run with a plant walks its model on the flat floor)",
+                 more off the ground of the world {}; pass the world it was walked in (--world FILE, \
+                 and --seed N for rough ground walked with `seed N`; a run with a plant walks its \
+                 model on the flat floor)",
                 world.name
             )));
         }

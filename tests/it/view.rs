@@ -214,6 +214,17 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
             .code(),
         Some(0)
     );
+    // The trace itself, however it is named, is never the page.
+    std::fs::create_dir(tmp.path().join("sub")).unwrap();
+    let link = tmp.path().join("link.html");
+    std::os::unix::fs::symlink(&csv, &link).unwrap();
+    let round = tmp.path().join("sub/../t.csv");
+    for o_path in [round.to_str().unwrap(), link.to_str().unwrap()] {
+        let o = gait(&["view", c, "-o", o_path]);
+        assert_eq!(o.status.code(), Some(2), "{o_path}: {}", stderr(&o));
+        assert!(stderr(&o).contains("is the trace itself"), "{}", stderr(&o));
+    }
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("t_s,"));
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let cut = &text[..text.len() - 40];
@@ -295,6 +306,30 @@ fn gait_view_reads_a_trace_and_refuses_what_is_not_one() {
             stderr(&o)
         );
     }
+    // Rough ground of another seed is another world; --seed gives the walk's.
+    let rough = tmp.path().join("rough.csv");
+    let o = gait(&[
+        "run",
+        gait_file.to_str().unwrap(),
+        "--world",
+        "worlds/rough-1cm.toml",
+        "--set",
+        "seed=2",
+        "--trace",
+        rough.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let r = rough.to_str().unwrap();
+    let world = ["--world", "worlds/rough-1cm.toml"];
+    let o = gait(&[&["view", r, "-o", out][..], &world, &["--seed", "2"]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = gait(&[&["view", r, "-o", out][..], &world].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--seed N for rough ground"),
+        "{}",
+        stderr(&o)
+    );
     // A trace of the default hexapod is not the PhantomX's.
     let o = gait(&["view", c, "-o", out, "--robot", "robots/phantomx.toml"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -320,6 +355,28 @@ fn run_checks_its_outputs_before_it_walks() {
         stderr(&o)
     );
     assert!(!same.exists());
+    // However the one file is named.
+    std::fs::create_dir(tmp.path().join("sub")).unwrap();
+    let other = tmp.path().join("sub/../same");
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--trace",
+        s,
+        "--plot",
+        other.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--trace and --plot both name"),
+        "{}",
+        stderr(&o)
+    );
+    // A folder is no page.
+    let dir = tmp.path().to_str().unwrap();
+    let o = gait(&["run", "gaits/tripod.gait", "--view", dir, "--json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "it walked: {}", stdout(&o));
     let o = gait(&[
         "run",
         "gaits/tripod.gait",

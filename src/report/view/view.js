@@ -104,7 +104,7 @@ const groundImage = (() => {
 
 // --- Drawing. Each canvas has a logical size (cv.w × cv.h, CSS pixels)
 // and a backing store at the device's pixel ratio, so it is sharp.
-const DPR = window.devicePixelRatio || 1;
+let DPR = window.devicePixelRatio || 1; // again at each layout: a zoom changes it
 function fit(cv, w, h) {
   cv.w = w; cv.h = h; cv.style.width = w + "px"; cv.style.height = h + "px";
   cv.width = Math.round(w * DPR); cv.height = Math.round(h * DPR);
@@ -247,6 +247,9 @@ function seriesPaint(series, label, walksOnly) {
     }
     if (!(hi > lo)) { lo = (lo === Infinity ? 0 : lo) - 1; hi = lo + 2; }
     const Y = (v) => H - 16 - (H - 26) * (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo);
+    let peak = -Infinity; // what the scale cuts off, outside the walks
+    for (const s of series) for (let i = 0; i < N; i++) { const v = s.v(i); if (v > hi) peak = Math.max(peak, v); }
+    if (peak > hi) label = `${label ? label + "; " : ""}outside the walks up to ${peak.toFixed(1)}, cut at the top`;
     c.strokeStyle = "#ccc"; c.beginPath(); c.moveTo(40, Y(lo)); c.lineTo(W - 10, Y(lo)); c.stroke();
     c.fillStyle = "#555"; c.font = "11px sans-serif"; c.fillText(hi.toFixed(1), 2, Y(hi) + 8); c.fillText(lo.toFixed(1), 2, Y(lo));
     for (const s of series) {
@@ -297,8 +300,9 @@ for (const s of M.servos) { const o = document.createElement("option"); o.textCo
 $("servo").onchange = (e) => { e.target.blur(); jointBackground(); draw(cur, true); };
 // Sizes: the two views fixed, the plots as wide as the page.
 function layout() {
+  DPR = window.devicePixelRatio || 1;
   fit($("top"), 520, 520); fit($("side"), 520, 250);
-  const w = Math.max(700, document.documentElement.clientWidth - 44);
+  const w = Math.max(480, document.documentElement.clientWidth - 44);
   fit($("deuc"), w, 130); fit($("lanes"), w, 100); fit($("joint"), w, 130);
   bg.deuc = background($("deuc"), seriesPaint([{ name: "d_euc (mm)", colour: "#d22", v: (i) => f(i, O.deuc) }], "", true));
   bg.lanes = background($("lanes"), paintLanes);
