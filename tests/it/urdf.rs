@@ -208,6 +208,18 @@ fn edit_lines(text: &str, edits: &[(&str, &str, &str)]) -> String {
     lines.join("\n")
 }
 
+/// `text` as `dir/odd.urdf`, imported: the path and the TOML; the import
+/// notes that one link of the legs is a leg's own.
+fn import_one_odd_leg(dir: &std::path::Path, text: &str) -> (std::path::PathBuf, String) {
+    let path = dir.join("odd.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "import", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("the legs differ: 1 of their links"), "{err}");
+    (path, stdout(&o))
+}
+
 /// Bad URDFs: exit 2, the file and the element named.
 #[test]
 fn bad_urdfs_name_the_element() {
@@ -273,21 +285,12 @@ fn a_leg_of_its_own_imports_with_its_own_values() {
         ],
     );
     assert!(odd.contains("0.09 0 0") && odd.contains(" 0.01\" rpy="));
-    let path = tmp.path().join("odd.urdf");
-    std::fs::write(&path, odd).unwrap();
-    let o = gait(&["robot", "import", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let toml = stdout(&o);
+    let (path, toml) = import_one_odd_leg(tmp.path(), &odd);
     assert!(
         toml.contains("tibia = { width_m = 0.03, length_m = 0.09,"),
         "{toml}"
     );
     assert!(toml.contains(", 0.01]\n"), "the mount's height: {toml}");
-    assert!(
-        stderr(&o).contains("the legs differ: 1 of their links"),
-        "{}",
-        stderr(&o)
-    );
     let o = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "2"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
@@ -340,21 +343,12 @@ fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
             "xyz=\"0.09 0 0\"",
         )],
     );
-    let path = tmp.path().join("odd.urdf");
-    std::fs::write(&path, odd).unwrap();
-    let o = gait(&["robot", "import", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let toml = stdout(&o);
+    let (path, toml) = import_one_odd_leg(tmp.path(), &odd);
     assert!(
         toml.contains("[tibia]\nwidth_m = 0.03\nlength_m = 0.08\n"),
         "{toml}"
     );
     assert_eq!(toml.matches("tibia = {").count(), 1, "{toml}");
-    assert!(
-        stderr(&o).contains("the legs differ: 1 of their links"),
-        "{}",
-        stderr(&o)
-    );
     let leg = toml
         .split("[[legs]]")
         .position(|e| e.contains("tibia = {"))
