@@ -160,7 +160,7 @@ struct WorldFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImuFile {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::robot::description::exactly")]
     bias_deg: [f64; 2],
     #[serde(default)]
     noise_deg: f64,
@@ -189,6 +189,7 @@ struct GroundFile {
 #[serde(deny_unknown_fields)]
 struct PayloadFile {
     mass_kg: f64,
+    #[serde(deserialize_with = "crate::robot::description::exactly")]
     position_m: [f64; 3],
 }
 

@@ -22,6 +22,7 @@ pub struct Link {
 #[serde(deny_unknown_fields)]
 pub struct Trunk {
     /// Box size: x (across), y (along), z (thickness), m.
+    #[serde(deserialize_with = "exactly")]
     pub size_m: [f64; 3],
     pub mass_kg: f64,
 }
@@ -36,9 +37,33 @@ pub struct Foot {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
+    #[serde(deserialize_with = "exactly")]
     pub coxa: [f64; 2],
+    #[serde(deserialize_with = "exactly")]
     pub femur: [f64; 2],
+    #[serde(deserialize_with = "exactly")]
     pub tibia: [f64; 2],
+}
+
+/// `[f64; N]` from an array of exactly N numbers: serde's own takes the
+/// first N and drops the rest (`[-80, 90, 3]` read as `[-80, 90]`).
+pub(crate) fn exactly<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let v = Vec::<f64>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| {
+        serde::de::Error::invalid_length(n, &format!("an array of {N} numbers").as_str())
+    })
+}
+
+/// [`exactly`] for a field that may be left out.
+fn exactly_some<'de, D, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    exactly(d).map(Some)
 }
 
 impl Limits {
@@ -95,11 +120,11 @@ pub struct LegMount {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LegLimits {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_some")]
     pub coxa: Option<[f64; 2]>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_some")]
     pub femur: Option<[f64; 2]>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_some")]
     pub tibia: Option<[f64; 2]>,
 }
 

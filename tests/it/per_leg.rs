@@ -134,6 +134,11 @@ fn bad_per_leg_values_name_the_field() {
             "femur = [80.0, -70.0]",
             "field `legs[0].limits_deg.femur`: must be [min, max]",
         ),
+        (
+            "femur = [-70.0, 80.0]",
+            "femur = [-70.0, 80.0, 3.0]",
+            "field `legs[0].limits_deg.femur`: invalid length 3, expected an array of 2 numbers",
+        ),
     ];
     for (from, to, want) in cases {
         let text = odd_leg_toml();
