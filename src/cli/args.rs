@@ -225,12 +225,14 @@ pub(super) struct RunCmd {
     #[arg(long, value_name = "OUT.csv")]
     pub(super) trace: Option<PathBuf>,
     /// Write an SVG plot of the error over each walk and over one cycle, each
-    /// above a footfall diagram (when each foot was on the ground).
+    /// above a footfall diagram (when each foot was on the ground; an existing
+    /// file is replaced).
     #[arg(long, value_name = "OUT.svg")]
     pub(super) plot: Option<PathBuf>,
     /// Write the walk as one self-contained HTML page to watch in a browser:
     /// top and side views, a timeline, the error, the footfalls and a servo's
-    /// angles (in robot mode, also as read on the bus) (docs/VIEW.md).
+    /// angles (in robot mode, also as read on the bus) (docs/VIEW.md; an
+    /// existing file is replaced).
     #[arg(long, value_name = "OUT.html")]
     pub(super) view: Option<PathBuf>,
     /// Print the time spent in collision, step, power sampling, control, trace and

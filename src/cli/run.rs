@@ -275,12 +275,8 @@ impl Outputs {
         }
         if let Some((path, file, frames)) = self.view {
             let frames = frames.borrow();
-            if frames.dropped > 0 {
-                crate::errln!(
-                    "warning: the view holds the first {} periods of the run ({} more not kept)",
-                    frames.len(),
-                    frames.dropped
-                );
+            if let Some(w) = frames.dropped_warning() {
+                crate::errln!("{w}");
             }
             let places = report::trace::places(view.program);
             let page = report::view::html(

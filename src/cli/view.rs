@@ -97,10 +97,7 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
             )));
         }
     }
-    let period = match t.rows.as_slice() {
-        [a, b, ..] => b.t - a.t,
-        _ => 0.0,
-    };
+    let period = view::period(&t.rows);
     let title = match t.places.iter().flatten().find(|p| !p.is_empty()) {
         Some(p) => format!(
             "{} ({})",
@@ -109,8 +106,12 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         ),
         None => c.trace.display().to_string(),
     };
+    let frames = view::Frames::of(&t.rows);
+    if let Some(w) = frames.dropped_warning() {
+        crate::errln!("{w}");
+    }
     let page = view::html(
-        &view::Frames::of(&t.rows),
+        &frames,
         &view::Context {
             title: &title,
             robot: &robot,
@@ -133,7 +134,7 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
     super::print(&format!(
         "wrote {} ({} periods, {:.1} MB)\n",
         out.display(),
-        t.rows.len(),
+        frames.len(),
         page.len() as f64 / 1e6
     ))
 }

@@ -203,10 +203,7 @@ impl Session {
                 let Some((robot, world)) = &self.last_robot else {
                     return fail(out, "nothing to view yet: run a walk first");
                 };
-                let period = match r.trace.as_slice() {
-                    [a, b, ..] => b.t - a.t,
-                    _ => 0.0,
-                };
+                let period = report::view::period(&r.trace);
                 let page = report::view::html(
                     &report::view::Frames::of(&r.trace),
                     &report::view::Context {

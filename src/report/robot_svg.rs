@@ -6,9 +6,48 @@ use plotters::prelude::*;
 
 use crate::robot::Robot;
 
+type V3 = nalgebra::Vector3<f64>;
+type Panel<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One panel's trunk (a rectangle between two corners, mm) and legs (mount,
+/// hip, knee, foot, projected by `at`), the feet `foot_px` across.
+fn draw_robot(
+    c: &mut Panel,
+    trunk: [(f64, f64); 2],
+    legs: &[[V3; 4]],
+    at: impl Fn(&V3) -> (f64, f64),
+    width: u32,
+    foot_px: i32,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+    c.draw_series(std::iter::once(Rectangle::new(
+        trunk,
+        RGBColor(220, 200, 120).filled(),
+    )))
+    .map_err(err)?;
+    for l in legs {
+        c.draw_series(LineSeries::new(
+            l.iter().map(&at),
+            RGBColor(40, 90, 200).stroke_width(width),
+        ))
+        .map_err(err)?;
+        c.draw_series(std::iter::once(Circle::new(
+            at(&l[3]),
+            foot_px,
+            BLACK.filled(),
+        )))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
 /// The drawing, or why plotters could not make it.
 pub fn svg(robot: &Robot) -> Result<String, String> {
-    let legs: Vec<[nalgebra::Vector3<f64>; 4]> = (1..=6u8)
+    let legs: Vec<[V3; 4]> = (1..=6u8)
         .map(|n| {
             let g = robot.leg_geometry(n);
             let q = g
@@ -37,7 +76,6 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
         let root = SVGBackend::with_string(&mut text, (1000, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (top, side) = root.split_horizontally(520);
-        let leg_colour = RGBColor(40, 90, 200);
         let draw_err = |e: DrawingAreaErrorKind<_>| e.to_string();
         // From above: x right, y forward.
         let mut c = ChartBuilder::on(&top)
@@ -55,23 +93,16 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
             .y_desc("y (forward)")
             .draw()
             .map_err(draw_err)?;
-        c.draw_series(std::iter::once(Rectangle::new(
+        let top_of = |p: &V3| (mm(p.x), mm(p.y));
+        draw_robot(
+            &mut c,
             [(-mm(hx), -mm(hy)), (mm(hx), mm(hy))],
-            RGBColor(220, 200, 120).filled(),
-        )))
-        .map_err(draw_err)?;
+            &legs,
+            top_of,
+            3,
+            foot_px,
+        )?;
         for (i, l) in legs.iter().enumerate() {
-            c.draw_series(LineSeries::new(
-                l.iter().map(|p| (mm(p.x), mm(p.y))),
-                leg_colour.stroke_width(3),
-            ))
-            .map_err(draw_err)?;
-            c.draw_series(std::iter::once(Circle::new(
-                (mm(l[3].x), mm(l[3].y)),
-                foot_px,
-                BLACK.filled(),
-            )))
-            .map_err(draw_err)?;
             c.draw_series(std::iter::once(Text::new(
                 format!("{}", i + 1),
                 (mm(l[3].x * 1.2), mm(l[3].y * 1.2)),
@@ -102,24 +133,15 @@ pub fn svg(robot: &Robot) -> Result<String, String> {
         ))
         .map_err(draw_err)?;
         let hz = robot.trunk.size_m[2] / 2.0;
-        s.draw_series(std::iter::once(Rectangle::new(
+        let side_of = |p: &V3| (mm(p.y), mm(p.z));
+        draw_robot(
+            &mut s,
             [(-mm(hy), -mm(hz)), (mm(hy), mm(hz))],
-            RGBColor(220, 200, 120).filled(),
-        )))
-        .map_err(draw_err)?;
-        for l in &legs {
-            s.draw_series(LineSeries::new(
-                l.iter().map(|p| (mm(p.y), mm(p.z))),
-                leg_colour.stroke_width(2),
-            ))
-            .map_err(draw_err)?;
-            s.draw_series(std::iter::once(Circle::new(
-                (mm(l[3].y), mm(l[3].z)),
-                foot_px,
-                BLACK.filled(),
-            )))
-            .map_err(draw_err)?;
-        }
+            &legs,
+            side_of,
+            2,
+            foot_px,
+        )?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(text)

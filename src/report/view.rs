@@ -17,6 +17,8 @@ const SCRIPT: &str = include_str!("view/view.js");
 /// Float32s per frame, and where each quantity starts (the script reads the
 /// same offsets from the header).
 pub const FIELDS: usize = 76;
+/// Where the trunk's position starts in a frame.
+const TRUNK: usize = 10;
 const OFF: [(&str, usize); 17] = [
     ("t", 0),
     ("seg", 1),
@@ -26,7 +28,7 @@ const OFF: [(&str, usize); 17] = [
     ("cen", 6),
     ("deuc", 8),
     ("margin", 9),
-    ("trunk", 10),
+    ("trunk", TRUNK),
     ("att", 13),
     ("ang", 16),
     ("tgt", 34),
@@ -37,9 +39,10 @@ const OFF: [(&str, usize); 17] = [
     ("sread", 73),
 ];
 
-/// At most this many periods go into a view (about 29 MB of frames, an
-/// hour and a half of walking at 10 ms): the page would not load beyond.
-pub const MAX_FRAMES: usize = 500_000;
+/// At most this many periods go into a view: 33 minutes of walking at
+/// 10 ms, 61 MB of frames in memory and an 81 MB page (a 500-cycle tripod's
+/// 53.6 MB page took 2.2 s to load; much larger would not load well).
+pub const MAX_FRAMES: usize = 200_000;
 
 /// The frames of a view, packed as the rows come (a trace sink), so a run
 /// keeps 304 bytes per period and no more than [`MAX_FRAMES`].
@@ -62,6 +65,17 @@ impl Frames {
 
     pub fn is_empty(&self) -> bool {
         self.data.is_empty()
+    }
+
+    /// What was not kept, past [`MAX_FRAMES`], as a warning.
+    pub fn dropped_warning(&self) -> Option<String> {
+        (self.dropped > 0).then(|| {
+            format!(
+                "warning: the view holds the first {} periods of the run ({} more not kept)",
+                self.len(),
+                self.dropped
+            )
+        })
     }
 
     fn push(&mut self, r: &TraceRow) {
@@ -121,7 +135,7 @@ impl Frames {
 
     /// Trunk position of frame `i`, mm.
     fn trunk(&self, i: usize) -> [f32; 3] {
-        let o = i * FIELDS + 10;
+        let o = i * FIELDS + TRUNK;
         [self.data[o], self.data[o + 1], self.data[o + 2]]
     }
 }
@@ -203,10 +217,35 @@ pub fn html(frames: &Frames, cx: &Context) -> String {
     for v in &frames.data {
         bytes.extend_from_slice(&v.to_le_bytes());
     }
-    PAGE.replace("__TITLE__", &escape(cx.title))
-        .replace("__META__", &meta)
-        .replace("__FRAMES__", &base64(&bytes))
-        .replace("__SCRIPT__", SCRIPT)
+    // Each placeholder once, in the template's order, so a title or a file
+    // name that holds one is not filled in again.
+    let parts = [
+        ("__TITLE__", escape(cx.title)),
+        ("__META__", meta),
+        ("__FRAMES__", base64(&bytes)),
+        ("__SCRIPT__", SCRIPT.to_string()),
+    ];
+    let mut page =
+        String::with_capacity(PAGE.len() + parts.iter().map(|(_, v)| v.len()).sum::<usize>());
+    let mut rest = PAGE;
+    for (key, value) in &parts {
+        let (before, after) = rest
+            .split_once(key)
+            .expect("view.html holds each placeholder once, in this order (tested)");
+        page.push_str(before);
+        page.push_str(value);
+        rest = after;
+    }
+    page.push_str(rest);
+    page
+}
+
+/// The control period of a trace's rows, s (0 with fewer than two).
+pub fn period(rows: &[TraceRow]) -> f64 {
+    match rows {
+        [a, b, ..] => b.t - a.t,
+        _ => 0.0,
+    }
 }
 
 /// The ground's heights over the walk, for the views: a grid of 10 mm
@@ -357,11 +396,26 @@ mod tests {
             servo: None,
             feet: [[0.5; 3]; 6],
         };
-        let f = Frames::of(&[r]);
+        let f = Frames::of(std::slice::from_ref(&r));
         assert_eq!(f.data.len(), FIELDS);
         assert_eq!(f.data[4], 1.0);
         assert_eq!(f.data[52], 21.0); // legs 1, 3, 5: bits 0, 2, 4
         assert_eq!(f.data[72], 500.0); // the last foot's z, mm
         assert!(f.data[FIELDS - 1].is_nan()); // no servo read
+                                              // A title that holds a placeholder stays as it is.
+        let robot = Robot::default_hexapod();
+        let page = html(
+            &f,
+            &Context {
+                title: "__FRAMES__",
+                robot: &robot,
+                world: &World::flat(),
+                places: &Places::new(),
+                period: 0.01,
+                note: "",
+            },
+        );
+        assert!(page.contains("<title>gaitscript view: __FRAMES__</title>"));
+        assert_eq!(page.matches("__SCRIPT__").count(), 0);
     }
 }

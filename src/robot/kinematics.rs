@@ -22,7 +22,9 @@ pub struct LegGeometry {
     /// Rest direction of the leg, counter-clockwise from +x, rad.
     pub yaw: f64,
     /// The mount's tilt in the leg's rest frame (x out along `yaw`, y to
-    /// its left, z up), applied before the yaw; `None` for a level mount.
+    /// its left, z up), applied before the yaw; `None` for a level mount,
+    /// which keeps the level formulas (the same floating-point operations
+    /// as before tilts existed, so level robots walk bit for bit as before).
     pub tilt: Option<Matrix3<f64>>,
     pub coxa: f64,
     pub femur: f64,
