@@ -233,14 +233,23 @@ fn stand(c: StandCmd) -> Result<(), Error> {
         return stand_robot(&robot, &port, args);
     }
     let world = load_world(c.world.as_deref())?;
+    crate::interrupt::catch();
     let report = crate::stand::stand_in(&robot, &SimSettings::default(), &world, c.seconds)?;
     if c.json {
         let mut s = serde_json::to_string(&report).expect("report serialises");
         s.push('\n');
-        print(&s)
+        print(&s)?;
     } else {
-        print(&report.to_text())
+        print(&report.to_text())?;
     }
+    if report.interrupted {
+        crate::errln!(
+            "interrupted (Ctrl-C or SIGTERM) after {:.2} s of the stand",
+            report.seconds
+        );
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
+    }
+    Ok(())
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.

@@ -13,6 +13,7 @@ pub mod files;
 pub mod geometry;
 pub mod hw;
 pub mod import;
+pub mod interrupt;
 pub mod lang;
 pub mod metrics;
 pub mod optimize;

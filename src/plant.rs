@@ -583,7 +583,12 @@ mod tests {
         let plant = Rc::new(RefCell::new(plant));
         engine.set_push_model(false);
         let p = Rc::clone(&plant);
-        engine.set_hook(Box::new(move |t| p.borrow_mut().period(t).map(Some)));
+        engine.set_hook(Box::new(move |t| {
+            p.borrow_mut()
+                .period(t)
+                .map(Some)
+                .map_err(crate::run::Fault::Plant)
+        }));
         engine.set_imu(Box::new(PlantImu::new(plant)));
         engine.run()
     }
@@ -613,7 +618,7 @@ mod tests {
             l.borrow_mut()
                 .period(t)
                 .map(Some)
-                .map_err(|e| e.to_string())
+                .map_err(crate::run::Fault::from)
         }));
         let wired = engine.run();
         assert!(

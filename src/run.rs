@@ -159,14 +159,43 @@ impl<T: TraceSink> TraceSink for Rc<RefCell<T>> {
     }
 }
 
+/// Why a run stopped early other than by the model's fall: carried from
+/// where it happened (the bus, the IMU, the plant, a signal) to the one
+/// place that maps it to an exit code ([`Outcome::exit_code`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fault {
+    /// Robot mode: the servo bus or a servo failed (step 11). Exit 2.
+    Bus(String),
+    /// The IMU's reading failed or was not a number (step 1). Exit 2.
+    Imu(String),
+    /// The plant beside the model fell, or its physics failed: a walk that
+    /// failed, as a fall. Exit 1.
+    Plant(String),
+    /// Ctrl-C or SIGTERM (or, for a child run, its parent gone). Exit 130.
+    Interrupted(String),
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::Bus(m) | Fault::Imu(m) | Fault::Plant(m) | Fault::Interrupted(m) => {
+                f.write_str(m)
+            }
+        }
+    }
+}
+
+/// The exit code of an interrupted run (128 + SIGINT, as a shell gives).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     Completed,
-    /// Robot mode: the servo bus failed (step 11); exit code 2.
+    /// The run stopped at `t` for a cause other than the model's fall.
     Fault {
         t: f64,
-        reason: String,
+        fault: Fault,
     },
     Fell {
         t: f64,
@@ -174,6 +203,53 @@ pub enum Outcome {
         walk: Option<usize>,
         span: Option<Span>,
     },
+}
+
+impl Outcome {
+    /// The process's exit code for this outcome: 0 completed, 1 a fall (the
+    /// model's or the plant's), 2 a bus or IMU fault, 130 interrupted. In
+    /// robot mode (`robot_mode`) a fall of the model is the robot's fault:
+    /// 2, as every fault there but an interruption.
+    pub fn exit_code(&self, robot_mode: bool) -> i32 {
+        use crate::error::exit;
+        match self {
+            Outcome::Completed => exit::OK,
+            Outcome::Fault {
+                fault: Fault::Interrupted(_),
+                ..
+            } => EXIT_INTERRUPTED,
+            _ if robot_mode => exit::USAGE_IO_HARDWARE,
+            Outcome::Fell { .. }
+            | Outcome::Fault {
+                fault: Fault::Plant(_),
+                ..
+            } => exit::SCRIPT,
+            Outcome::Fault { .. } => exit::USAGE_IO_HARDWARE,
+        }
+    }
+
+    /// Whether the run was stopped by a signal.
+    pub fn interrupted(&self) -> bool {
+        matches!(
+            self,
+            Outcome::Fault {
+                fault: Fault::Interrupted(_),
+                ..
+            }
+        )
+    }
+
+    /// Whether something fell: the model, or the plant beside it.
+    pub fn fell(&self) -> bool {
+        matches!(
+            self,
+            Outcome::Fell { .. }
+                | Outcome::Fault {
+                    fault: Fault::Plant(_),
+                    ..
+                }
+        )
+    }
 }
 
 /// What a run produced.

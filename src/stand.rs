@@ -38,6 +38,9 @@ pub struct StandReport {
     pub max_tilt_deg: f64,
     /// Largest hinge anchor separation at the end, mm (solver joint error).
     pub max_joint_error_mm: f64,
+    /// Ctrl-C or SIGTERM stopped the stand: `seconds` is the time stood.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
 }
 
 /// Stands `robot` for `seconds` of simulated time with its stance as target.
@@ -69,7 +72,12 @@ pub fn stand_in(
     let settle_steps = (SETTLE_S / settings.dt).round() as usize;
     let (mut settled, mut min, mut max, mut tilt) =
         (start, f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    let mut stood = steps;
     for k in 1..=steps {
+        if crate::interrupt::requested() {
+            stood = k - 1;
+            break;
+        }
         model.step(&targets)?;
         let z = height(&model);
         if !z.is_finite() {
@@ -87,21 +95,31 @@ pub fn stand_in(
             tilt = tilt.max(model.tilt().to_degrees());
         }
     }
+    let end = height(&model);
+    if stood < settle_steps {
+        // Stopped while settling: the figures are the stand's last height.
+        (settled, min, max) = (end, end, end);
+    }
     Ok(StandReport {
         robot: robot.name.clone(),
         world: world.name.clone(),
-        seconds,
+        seconds: if stood == steps {
+            seconds
+        } else {
+            stood as f64 * settings.dt
+        },
         trunk_height_mm: Heights {
             nominal: mm(robot.stance.trunk_height_m),
             start,
             settled,
             min,
             max,
-            end: height(&model),
+            end,
         },
         feet_in_contact: model.feet_in_contact().iter().filter(|&&c| c).count(),
         max_tilt_deg: tilt,
         max_joint_error_mm: mm(model.max_joint_error()),
+        interrupted: stood < steps,
     })
 }
 
@@ -110,9 +128,16 @@ impl StandReport {
     pub fn to_text(&self) -> String {
         let h = &self.trunk_height_mm;
         format!(
-            "{} stood {:.1} s\n  trunk height  nominal {:.1} mm, start {:.1}, settled {:.1}, \
+            "{} stood {:.1} s{}\n  trunk height  nominal {:.1} mm, start {:.1}, settled {:.1}, \
              range {:.1}..{:.1}, end {:.1} mm\n  feet down     {} of 6\n  max tilt      {:.3} deg\n",
-            self.robot, self.seconds, h.nominal, h.start, h.settled, h.min, h.max, h.end,
+            self.robot,
+            self.seconds,
+            if self.interrupted {
+                " (interrupted)"
+            } else {
+                ""
+            },
+            h.nominal, h.start, h.settled, h.min, h.max, h.end,
             self.feet_in_contact, self.max_tilt_deg
         )
     }

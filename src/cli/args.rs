@@ -15,8 +15,8 @@ use super::robot::BusArgs;
     version,
     about = "A gait scripting interpreter for six-legged robots, balanced by an ODE model",
     after_help = "Exit codes: 0 success; 1 the gait program has errors or the walk failed; \
-                  2 usage, I/O, robot or world file, or hardware error; 130 gait optimize \
-                  stopped by Ctrl-C."
+                  2 usage, I/O, robot or world file, or hardware error; 130 stopped by \
+                  Ctrl-C or SIGTERM (what was done is kept)."
 )]
 pub struct Cli {
     #[command(subcommand)]

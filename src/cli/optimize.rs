@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use cmaes::DVector;
@@ -18,11 +18,8 @@ use crate::lang;
 use crate::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
 use crate::{compare, errln, Error};
 
-/// Exit code of a search stopped by Ctrl-C (128 + SIGINT).
-pub const INTERRUPTED: i32 = 130;
-
 /// Set by Ctrl-C or SIGTERM: no new evaluation starts.
-static STOP: AtomicBool = AtomicBool::new(false);
+use crate::interrupt::STOP;
 
 /// The folder of a search's variant files, removed with everything in it.
 struct Scratch(PathBuf);
@@ -238,7 +235,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     let (header, mut known) = open_log(&c, minimize)?;
     let mut log = LogFile::open(&c, &header)?;
 
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    crate::interrupt::catch();
     let original = search.run(None);
     let original_score = opt::score(&original, minimize, &c.subject_to, c.aggregate);
 
@@ -393,7 +390,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             "interrupted after {} evaluations: the best so far is above; the log is kept",
             outcome.evaluations
         );
-        return Err(Error::Reported(INTERRUPTED));
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
     if outcome.best.is_none() {
         errln!(

@@ -66,7 +66,7 @@ pub(super) fn robot_up(
     args: &RunCmd,
 ) -> Result<(Rc<RefCell<RobotLink>>, Option<BusImu>), Error> {
     let period = engine.control_period();
-    crate::hw::robot::catch_interrupts();
+    crate::interrupt::catch();
     let link = Rc::new(RefCell::new(open(
         port,
         args.bus,
@@ -139,7 +139,7 @@ struct Tilt {
 
 pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
     let period = lang::Settings::default().control_period;
-    crate::hw::robot::catch_interrupts();
+    crate::interrupt::catch();
     let link = open(port, args.bus, robot, args.on_fault, period)?;
     let imu = match args.imu {
         crate::hw::imu::ImuSpec::Bus { .. } => None, // opened on the link
@@ -170,15 +170,19 @@ fn stand_on(
     let mut tilt = imu.as_ref().map(|_| Tilt::default());
     // One borrow of the link at a time: the bus IMU reads through it too.
     let up = link.borrow_mut().move_to(&stance, 2.0);
-    let stood = up.map_err(|e| e.to_string()).and_then(|()| {
+    let mut held = 0u64;
+    let stood = up.map_err(crate::run::Fault::from).and_then(|()| {
         for _ in 0..(args.seconds / period).round() as u64 {
-            link.borrow_mut()
-                .period(&stance)
-                .map_err(|e| e.to_string())?;
+            link.borrow_mut().period(&stance)?;
+            held += 1;
             if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                let [r, p] = imu.read(&crate::hw::imu::ImuInput::of(&model), period)?;
+                let [r, p] = imu
+                    .read(&crate::hw::imu::ImuInput::of(&model), period)
+                    .map_err(crate::run::Fault::Imu)?;
                 if !(r.is_finite() && p.is_finite()) {
-                    return Err(format!("the IMU reads roll {r}, pitch {p}"));
+                    return Err(crate::run::Fault::Imu(format!(
+                        "the IMU reads roll {r}, pitch {p}"
+                    )));
                 }
                 (t.roll_deg, t.pitch_deg) = (r.to_degrees(), p.to_degrees());
                 t.max_deg = t.max_deg.max(t.roll_deg.abs()).max(t.pitch_deg.abs());
@@ -187,9 +191,25 @@ fn stand_on(
         Ok(())
     });
     let mut link = link.borrow_mut();
-    if let Err(e) = stood {
-        link.on_fault();
-        return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
+    let seconds = held as f64 * period;
+    match stood {
+        Err(e @ crate::run::Fault::Interrupted(_)) => {
+            // Ctrl-C: no sitting down, the servos hold (or go limp); what
+            // was held is printed all the same.
+            link.on_fault();
+            let text = stand_report(robot, port, args, seconds, &link, tilt, true);
+            print(&text)?;
+            crate::errln!(
+                "{e} after {seconds:.2} s of the hold; {}",
+                args.on_fault.outcome()
+            );
+            return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
+        }
+        Err(e) => {
+            link.on_fault();
+            return Err(Error::Hardware(format!("{e}; {}", args.on_fault.outcome())));
+        }
+        Ok(()) => {}
     }
     if let Err(e) = link.shut_down(&sit_pose(robot)) {
         link.on_fault();
@@ -198,16 +218,32 @@ fn stand_on(
             args.on_fault.outcome()
         )));
     }
-    let seconds = args.seconds;
+    Ok(stand_report(robot, port, args, seconds, &link, tilt, false))
+}
+
+/// What `gait stand --robot` prints: the hold's time, the bus's cost and the
+/// IMU's last reading, as text or JSON.
+fn stand_report(
+    robot: &Robot,
+    port: &str,
+    args: &StandArgs,
+    seconds: f64,
+    link: &RobotLink,
+    tilt: Option<Tilt>,
+    interrupted: bool,
+) -> String {
     if args.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "robot": robot.name,
             "port": port,
             "seconds": seconds,
             "link": link.stats(),
             "imu": tilt,
         });
-        return Ok(v.to_string() + "\n");
+        if interrupted {
+            v["interrupted"] = true.into();
+        }
+        return v.to_string() + "\n";
     }
     let imu_line = tilt.map_or(String::new(), |t| {
         format!(
@@ -215,11 +251,16 @@ fn stand_on(
             t.roll_deg, t.pitch_deg, t.max_deg
         )
     });
-    Ok(format!(
-        "{} stood {seconds:.1} s on {port} and sat down; {}\n{imu_line}",
+    let how = if interrupted {
+        "was interrupted"
+    } else {
+        "sat down"
+    };
+    format!(
+        "{} stood {seconds:.1} s on {port} and {how}; {}\n{imu_line}",
         robot.name,
         link.bus_cost()
-    ))
+    )
 }
 
 /// `gait servos`: what each mapped servo answers, as a table or JSON.

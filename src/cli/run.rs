@@ -11,12 +11,11 @@ use std::time::{Duration, Instant};
 use super::args::{RobotArg, RunCmd};
 use super::robot::{robot_up, sit_pose};
 use super::{compile, place, print};
-use crate::error::exit;
 use crate::files::{AtomicFile, Overwrite};
 use crate::hw::robot::ServoBus;
 use crate::lang;
 use crate::report::{self, plot::Points, trace::Csv, view::Frames, RunJson};
-use crate::run::{Outcome, Profile, RunReport};
+use crate::run::{Fault, Outcome, Profile, RunReport};
 use crate::{engine, Error};
 
 type Link = Rc<RefCell<dyn ServoBus>>;
@@ -102,10 +101,12 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             l.borrow_mut()
                 .period(targets)
                 .map(Some)
-                .map_err(|e| e.to_string())
+                .map_err(crate::run::Fault::from)
         }));
     }
     let period = engine.control_period();
+    crate::interrupt::catch();
+    engine.stop_on(&crate::interrupt::STOP);
     let report = engine.run();
     // Sit down and turn the torque off after a walk; after a fault, hold
     // or turn it off. Reported after the results, which are never lost.
@@ -151,18 +152,13 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     }
     shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
     match fault {
+        Some(f) if report.outcome.interrupted() => {
+            crate::errln!("{f}");
+            Err(Error::Reported(report.outcome.exit_code(link.is_some())))
+        }
         Some(f) => {
             crate::errln!("error: {f}");
-            // A simulated plant that fell is a walk that failed, as a fall.
-            let plant_fell = plant.as_ref().is_some_and(|p| p.borrow().fell().is_some());
-            let code = if plant_fell {
-                exit::SCRIPT
-            } else if link.is_some() || matches!(report.outcome, Outcome::Fault { .. }) {
-                exit::USAGE_IO_HARDWARE
-            } else {
-                exit::SCRIPT
-            };
-            Err(Error::Reported(code))
+            Err(Error::Reported(report.outcome.exit_code(link.is_some())))
         }
         None => Ok(()),
     }
@@ -332,20 +328,36 @@ fn warn(report: &RunReport, sources: &lang::Sources) {
 }
 
 /// Why the run stopped early, if it did. In robot mode every way a run can
-/// stop early is a fault of the robot: the servos were told to hold (or
-/// went limp).
+/// stop early leaves the servos holding (or limp): the message says which.
 fn fault_message(
     report: &RunReport,
     sources: &lang::Sources,
     robot_mode: bool,
     safe_pose: &str,
 ) -> Option<String> {
+    let after = if robot_mode {
+        format!("; {safe_pose}")
+    } else {
+        String::new()
+    };
     match &report.outcome {
         Outcome::Completed => None,
-        Outcome::Fault { t, reason } => Some(if robot_mode {
-            format!("robot fault at t = {t:.2} s: {reason}; {safe_pose}")
+        Outcome::Fault {
+            t,
+            fault: Fault::Interrupted(why),
+        } => Some(format!(
+            "{why} at t = {t:.2} s: the walk under way is reported as interrupted, \
+             and every output is kept{after}"
+        )),
+        // The plant's message carries the time it fell.
+        Outcome::Fault {
+            fault: Fault::Plant(why),
+            ..
+        } => Some(why.clone()),
+        Outcome::Fault { t, fault } => Some(if robot_mode {
+            format!("robot fault at t = {t:.2} s: {fault}{after}")
         } else {
-            format!("fault at t = {t:.2} s: {reason}")
+            format!("fault at t = {t:.2} s: {fault}")
         }),
         Outcome::Fell {
             t, reason, span, ..
@@ -354,7 +366,7 @@ fn fault_message(
                 .map(|s| format!(" in the phase at {}", place(sources, s)))
                 .unwrap_or_default();
             Some(if robot_mode {
-                format!("robot fault at t = {t:.2} s: the model fell{at}: {reason}; {safe_pose}")
+                format!("robot fault at t = {t:.2} s: the model fell{at}: {reason}{after}")
             } else {
                 format!("the robot fell at t = {t:.2} s{at}: {reason}")
             })
@@ -384,7 +396,8 @@ fn results(
     let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));
     let j = RunJson {
         walks: &report.walks,
-        fell: matches!(report.outcome, Outcome::Fell { .. }),
+        fell: report.outcome.fell() || plant.is_some_and(|p| p.iter().any(|w| w.fell)),
+        interrupted: report.outcome.interrupted(),
         fault,
         sim_time_s: report.sim_time,
         robot,
@@ -461,7 +474,10 @@ fn attach_plant(
     engine.set_push_model(false);
     let p = Rc::clone(&plant);
     engine.set_hook(Box::new(move |targets| {
-        p.borrow_mut().period(targets).map(Some)
+        p.borrow_mut()
+            .period(targets)
+            .map(Some)
+            .map_err(crate::run::Fault::Plant)
     }));
     match cmd.imu {
         ImuSpec::None => {}

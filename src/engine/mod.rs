@@ -31,6 +31,7 @@ mod physics;
 mod plan;
 mod walking;
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::{Vector2, Vector3};
@@ -41,7 +42,8 @@ use crate::lang::{Program, Settings};
 use crate::metrics::WalkMetrics;
 use crate::robot::{JointAngles, Model, Robot, LEGS};
 pub use crate::run::{
-    Outcome, Profile, RunReport, Segment, ServoReading, TraceRow, TraceSink, WalkWindow, STARTUP_S,
+    Fault, Outcome, Profile, RunReport, Segment, ServoReading, TraceRow, TraceSink, WalkWindow,
+    STARTUP_S,
 };
 use crate::world::World;
 use crate::Error;
@@ -76,7 +78,7 @@ pub struct RunOptions {
 /// Called once per control period with the joint targets (robot mode: send
 /// them to the servos, and return the servo read, if any, for the trace); an
 /// error stops the run as a fault.
-pub type Hook = Box<dyn FnMut(&JointAngles) -> Result<Option<ServoReading>, String>>;
+pub type Hook = Box<dyn FnMut(&JointAngles) -> Result<Option<ServoReading>, Fault>>;
 
 /// The engine: a plan, read-only, and the state of the run along it.
 pub struct Engine {
@@ -122,6 +124,8 @@ struct State {
     push_model: bool,
     /// The world the model stands in (for the fall check's ground height).
     world: World,
+    /// Set by a signal: the run stops at the start of the next period.
+    stop: Option<&'static AtomicBool>,
 }
 
 /// What the control half of a period hands to the physics half.
@@ -187,6 +191,7 @@ impl Engine {
             incline: [0.0; 2],
             push_model: true,
             world,
+            stop: None,
         };
         st.capture_pose(&plan);
         st.apply_settings(&plan.first);
@@ -229,6 +234,13 @@ impl Engine {
     /// plant takes them.
     pub fn set_push_model(&mut self, on: bool) {
         self.st.push_model = on;
+    }
+
+    /// Stops the run at the start of the first period after `flag` is set
+    /// (Ctrl-C: [`crate::interrupt::STOP`]), as an interrupted fault: the
+    /// walk under way is closed as interrupted and every row so far kept.
+    pub fn stop_on(&mut self, flag: &'static AtomicBool) {
+        self.st.stop = Some(flag);
     }
 
     /// Installs step 11 (robot mode).
@@ -294,8 +306,18 @@ impl Engine {
         if st.finished(plan) {
             return;
         }
+        if st.stop.is_some_and(|f| f.load(Ordering::SeqCst)) {
+            st.report.outcome = Outcome::Fault {
+                t: st.t,
+                fault: Fault::Interrupted("interrupted (Ctrl-C or SIGTERM)".into()),
+            };
+            return;
+        }
         if let Err(reason) = st.inclination(plan.control_period) {
-            st.report.outcome = Outcome::Fault { t: st.t, reason };
+            st.report.outcome = Outcome::Fault {
+                t: st.t,
+                fault: Fault::Imu(reason),
+            };
             return;
         }
         let tick = st.control(plan);

@@ -41,8 +41,8 @@ impl State {
                     }
                 }
                 Ok(None) => {}
-                Err(reason) => {
-                    self.report.outcome = Outcome::Fault { t: self.t, reason };
+                Err(fault) => {
+                    self.report.outcome = Outcome::Fault { t: self.t, fault };
                     return;
                 }
             }

@@ -158,6 +158,17 @@ impl fmt::Display for BusFault {
 
 impl std::error::Error for BusFault {}
 
+/// A bus fault as the engine carries it: Ctrl-C is an interruption, the
+/// rest the bus's.
+impl From<BusFault> for crate::run::Fault {
+    fn from(e: BusFault) -> crate::run::Fault {
+        match e {
+            BusFault::Interrupted { .. } => crate::run::Fault::Interrupted(e.to_string()),
+            _ => crate::run::Fault::Bus(e.to_string()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -149,8 +149,8 @@ pub struct RobotLink {
     recent_checksum: Vec<u64>,
     pacer: Pacer,
     clock: Arc<dyn Clock>,
-    /// Set by Ctrl-C: the next write fails ([`INTERRUPTED`] unless a test
-    /// gives its own).
+    /// Set by Ctrl-C: the next write fails ([`crate::interrupt::STOP`]
+    /// unless a test gives its own).
     interrupt: &'static AtomicBool,
     pub stats: LinkStats,
     /// The SYNC_WRITE's ids and per-servo data (goal, then the moving speed
@@ -164,17 +164,6 @@ pub struct RobotLink {
     /// Degrees per position tick, and the following error that is a fault.
     deg_per_tick: f64,
     max_following_error_deg: f64,
-}
-
-/// Set by Ctrl-C (or SIGTERM) in robot mode: the next bus write fails.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Robot mode: Ctrl-C or SIGTERM becomes a fault at the next control period
-/// (the walk stops, the servos hold or go limp, the trace is kept, exit 2)
-/// instead of killing the process mid-packet.
-pub fn catch_interrupts() {
-    // A second call (a REPL session, a test) keeps the first handler.
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
 }
 
 fn word(bytes: &[u8], at: usize) -> u16 {
@@ -236,7 +225,7 @@ impl RobotLink {
             recent_checksum: Vec::new(),
             pacer: Pacer::new(Duration::from_secs_f64(period)),
             clock,
-            interrupt: &INTERRUPTED,
+            interrupt: &crate::interrupt::STOP,
             stats: LinkStats::default(),
             moving_speed,
             compliance: robot.servo.compliance,

@@ -8,8 +8,13 @@ use crate::metrics::{WalkMetrics, PAPER_TABLE_2};
 #[derive(Debug, Serialize)]
 pub struct RunJson<'a> {
     pub walks: &'a [WalkMetrics],
-    /// The robot fell (a bus fault is not a fall: see `fault`).
+    /// The robot fell, or the plant beside it (a bus fault is not a fall:
+    /// see `fault`).
     pub fell: bool,
+    /// Ctrl-C or SIGTERM stopped the run (its walk under way is marked
+    /// `interrupted` too).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
     /// Why the run stopped early, if it did.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fault: Option<String>,
@@ -34,6 +39,7 @@ pub fn json(walks: &[WalkMetrics], fell: bool, fault: Option<String>, sim_time_s
     RunJson {
         walks,
         fell,
+        interrupted: false,
         fault,
         sim_time_s,
         robot: None,

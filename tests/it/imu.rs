@@ -4,7 +4,7 @@
 
 use crate::common::*;
 
-use gaitscript::engine::{Engine, Outcome, RunOptions, IMU_GAIN};
+use gaitscript::engine::{Engine, Fault, Outcome, RunOptions, IMU_GAIN};
 use gaitscript::hw::imu::{ComplementaryFilter, Imu, SimImu, FILTER_TIME_CONSTANT};
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::robot::{Model, Robot, SimSettings};
@@ -117,7 +117,10 @@ fn a_failed_imu_reading_stops_the_run_as_a_fault_and_keeps_the_trace() {
     }));
     let report = e.run();
     match &report.outcome {
-        Outcome::Fault { t, reason } => {
+        Outcome::Fault {
+            t,
+            fault: Fault::Imu(reason),
+        } => {
             // 20 periods of 10 ms ran; the 21st read failed before its control.
             assert!((t - 0.2).abs() < 1e-9, "t = {t}");
             assert!(
@@ -140,7 +143,10 @@ fn a_nan_from_the_imu_is_a_fault_not_a_turn_of_the_model() {
     }));
     let report = e.run();
     match &report.outcome {
-        Outcome::Fault { t, reason } => {
+        Outcome::Fault {
+            t,
+            fault: Fault::Imu(reason),
+        } => {
             assert_eq!(*t, 0.0);
             assert_eq!(reason, "the IMU reads roll NaN, pitch 0");
         }

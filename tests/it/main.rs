@@ -10,6 +10,7 @@ mod diagnostics;
 mod docs;
 mod import;
 mod imu;
+mod interrupt;
 mod lang_bugs;
 mod memory;
 mod optimize;

@@ -258,8 +258,8 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
 fn trace_ends_at_the_fault(name: &str, json: &Value, trace: &Path) {
     let fault = json["fault"].as_str().unwrap_or_default();
     let t_fault: f64 = fault
-        .strip_prefix("robot fault at t = ")
-        .and_then(|rest| rest.split(' ').next())
+        .split_once(" at t = ")
+        .and_then(|(_, rest)| rest.split(' ').next())
         .and_then(|t| t.parse().ok())
         .unwrap_or_else(|| panic!("{name}: fault `{fault}`"));
     let last = last_trace_time(trace);
@@ -278,7 +278,8 @@ fn the_bus_disappears() {
 /// in (the walk starts after start-up and the 2 s stand-up, under 3 s even on
 /// a loaded machine, and lasts 17.5 s), and `--on-fault torque-off`: every goal went out with its speed, the
 /// compliance reached every servo, the walk stopped within 2 periods of the
-/// signal as a fault, the trace was kept, and every servo's torque is off.
+/// signal, interrupted (exit 130), the trace was kept, and every servo's
+/// torque is off.
 #[test]
 fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off() {
     let _turn = turn();
@@ -305,9 +306,10 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
     let out = interrupted_after(run, Duration::from_secs(6));
     let stats = emu.stop();
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(
-        err.contains("interrupted (Ctrl-C or SIGTERM); the torque is off"),
+        err.contains("interrupted (Ctrl-C or SIGTERM) at t = ")
+            && err.contains("every output is kept; the torque is off"),
         "{err}"
     );
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
@@ -677,4 +679,34 @@ mod in_process {
         }
         assert!(stats.torque_on.is_empty(), "the sit-down turns it off");
     }
+}
+
+/// Issue 21, bug 21: `gait stand --robot PORT --json` stopped by Ctrl-C 4 s
+/// in (the 2 s stand-up, then the hold) still prints its JSON, marked
+/// interrupted, with the time held so far, exits 130, and leaves the torque
+/// off as `--on-fault torque-off` says.
+#[test]
+fn an_interrupted_stand_prints_its_json() {
+    let _turn = turn();
+    let tmp = scratch("stand-ctrl-c");
+    let emu = emulate(tmp.path(), &[]);
+    let mut stand = Command::new(env!("CARGO_BIN_EXE_gait"));
+    stand
+        .args(["stand", "--seconds", "600", "--json", "--robot"])
+        .arg(&emu.link)
+        .args(BUS_TIMEOUT)
+        .args(["--on-fault", "torque-off"]);
+    let out = interrupted_after(stand, Duration::from_secs(4));
+    let stats = emu.stop();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted (Ctrl-C or SIGTERM) after "),
+        "{err}"
+    );
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    assert_eq!(json["interrupted"], true, "{json}");
+    let held = json["seconds"].as_f64().unwrap();
+    assert!(held > 0.0 && held < 600.0, "{json}");
+    assert_eq!(stats["torque_on"], serde_json::json!([]));
 }
