@@ -31,21 +31,6 @@ pub(crate) fn load_world(path: Option<&Path>) -> Result<crate::world::World, Err
     }
 }
 
-/// The world of a batch command (compare, sweep, converge): those report
-/// the model's walks, so a world that asks for a plant is refused rather
-/// than walked as one world.
-pub(crate) fn load_batch_world(path: Option<&Path>, command: &str) -> Result<(), Error> {
-    let world = load_world(path)?;
-    if world.plant {
-        return Err(Error::Usage(format!(
-            "{}: this world asks for a plant (`plant = true`), and `gait {command}` reports \
-             only the model's walks: run it with `gait run --world`",
-            path.map_or_else(String::new, |p| p.display().to_string())
-        )));
-    }
-    Ok(())
-}
-
 fn load_robot(path: Option<&Path>) -> Result<Robot, Error> {
     match path {
         Some(p) => Ok(Robot::load(p)?),
@@ -151,6 +136,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 jobs: c.jobs,
                 sort: c.sort,
                 json: c.json,
+                imu_sim: c.imu.sim(),
             },
         ),
         Command::Converge(c) => batch::converge(c),
@@ -171,6 +157,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     tolerance: c.tolerance,
                     json: c.json,
                     world: c.world.path,
+                    imu_sim: c.imu.sim(),
                 },
             )
         }

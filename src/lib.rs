@@ -3,10 +3,9 @@
 //! architecture; the unsafe code lives in the `ode` and `ode-sys` crates.
 #![forbid(unsafe_code)]
 
+pub mod batch;
 pub mod cli;
-pub mod compare;
 pub mod control;
-pub mod converge;
 pub mod engine;
 pub mod error;
 pub mod files;
@@ -16,14 +15,12 @@ pub mod import;
 pub mod interrupt;
 pub mod lang;
 pub mod metrics;
-pub mod optimize;
 pub mod plant;
 pub mod repl;
 pub mod report;
 pub mod robot;
 pub mod run;
 pub mod stand;
-pub mod sweep;
 pub mod term;
 pub mod world;
 

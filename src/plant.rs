@@ -15,7 +15,6 @@ use std::rc::Rc;
 use std::sync::mpsc;
 
 use nalgebra::Vector2;
-use serde::Serialize;
 
 use crate::control::{Balance, Debounce};
 use crate::engine::fall_of;
@@ -24,27 +23,9 @@ use crate::hw::imu::{Imu, ImuInput, SimImu};
 use crate::hw::servo_map::ServoMap;
 use crate::metrics::Accumulator;
 use crate::robot::{JointAngles, Model, Robot, SimSettings, LEGS};
+pub use crate::run::PlantWalk;
 use crate::run::{ServoReading, WalkWindow};
 use crate::world::World;
-
-/// One walk of the run as the plant lived it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlantWalk {
-    pub gait: String,
-    /// Mean, RMS and largest distance of the plant's CoG from its support
-    /// polygon's centroid over T, mm (Table 2's first columns, on the plant).
-    pub mean_error_mm: f64,
-    pub rms_error_mm: f64,
-    pub max_error_mm: f64,
-    /// The plant's smallest static stability margin over T, mm.
-    pub min_stability_margin_mm: f64,
-    /// The plant trunk's displacement along the walk's heading from the
-    /// walk's start to the end of its settle hold, mm (as the model's).
-    pub distance_mm: f64,
-    /// The plant's largest trunk tilt over T, degrees.
-    pub max_tilt_deg: f64,
-    pub fell: bool,
-}
 
 /// Where a walk is in the run, and its heading.
 #[derive(Debug, Clone, Copy)]

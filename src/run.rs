@@ -95,6 +95,61 @@ pub struct ServoReading {
     pub temperature: f64,
 }
 
+/// One walk of the run as the plant lived it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlantWalk {
+    pub gait: String,
+    /// Mean, RMS and largest distance of the plant's CoG from its support
+    /// polygon's centroid over T, mm (Table 2's first columns, on the plant).
+    pub mean_error_mm: f64,
+    pub rms_error_mm: f64,
+    pub max_error_mm: f64,
+    /// The plant's smallest static stability margin over T, mm.
+    pub min_stability_margin_mm: f64,
+    /// The plant trunk's displacement along the walk's heading from the
+    /// walk's start to the end of its settle hold, mm (as the model's).
+    pub distance_mm: f64,
+    /// The plant's largest trunk tilt over T, degrees.
+    pub max_tilt_deg: f64,
+    pub fell: bool,
+}
+
+/// The plant's numeric measures by their JSON names; a batch's metrics name
+/// them `plant.NAME` (`plant.min_stability_margin_mm`).
+pub const PLANT_NUMERIC: &[&str] = &[
+    "mean_error_mm",
+    "rms_error_mm",
+    "max_error_mm",
+    "min_stability_margin_mm",
+    "distance_mm",
+    "max_tilt_deg",
+];
+
+/// [`PLANT_NUMERIC`] as a batch's metrics name them.
+pub const PLANT_METRICS: &[&str] = &[
+    "plant.mean_error_mm",
+    "plant.rms_error_mm",
+    "plant.max_error_mm",
+    "plant.min_stability_margin_mm",
+    "plant.distance_mm",
+    "plant.max_tilt_deg",
+];
+
+impl PlantWalk {
+    /// A numeric measure by its JSON name ([`PLANT_NUMERIC`]).
+    pub fn number(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "mean_error_mm" => self.mean_error_mm,
+            "rms_error_mm" => self.rms_error_mm,
+            "max_error_mm" => self.max_error_mm,
+            "min_stability_margin_mm" => self.min_stability_margin_mm,
+            "distance_mm" => self.distance_mm,
+            "max_tilt_deg" => self.max_tilt_deg,
+            _ => return None,
+        })
+    }
+}
+
 /// Where each walk sits in the run, for plots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkWindow {

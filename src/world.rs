@@ -510,6 +510,11 @@ impl World {
         })
     }
 
+    /// Whether the ground is rough (the `seed` setting changes it).
+    pub fn is_rough(&self) -> bool {
+        matches!(self.ground, Ground::Rough { .. })
+    }
+
     /// The same world with the rough ground's seed replaced (the `seed`
     /// setting; 0 keeps the file's).
     pub fn with_seed(&self, seed: u64) -> World {

@@ -200,6 +200,10 @@ pub(super) struct RunCmd {
     /// variants of FILE.
     #[arg(long, value_name = "VARIANT.gait", hide = true)]
     pub(super) source: Option<PathBuf>,
+    /// A batch command's child run (batch::child): stop, as at Ctrl-C, when
+    /// the standard input closes (the parent stopped it, or is gone).
+    #[arg(long, hide = true)]
+    pub(super) child: bool,
     /// Put the world in a plant beside the model (as a world with `plant =
     /// true`): the controller's model stays on the flat floor and sees of the
     /// plant its servos and, with --imu sim, its IMU.
@@ -271,6 +275,29 @@ pub(super) struct WorldArg {
     pub(super) path: Option<PathBuf>,
 }
 
+/// `--imu` for the commands whose children walk the simulated robot.
+#[derive(Debug, Args)]
+pub(super) struct SimImuArg {
+    /// Where each run's trunk roll and pitch come from (step 1): none (the
+    /// model's own) or sim (an IMU simulated on the model; with a plant
+    /// world, the plant's IMU, with the world's bias and noise).
+    #[arg(long = "imu", value_enum, default_value = "none")]
+    pub(super) imu: SimImu,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum SimImu {
+    None,
+    Sim,
+}
+
+impl SimImuArg {
+    /// Whether the children run with `--imu sim`.
+    pub(super) fn sim(&self) -> bool {
+        self.imu == SimImu::Sim
+    }
+}
+
 /// `gait compare`.
 #[derive(Debug, Args)]
 pub(super) struct CompareCmd {
@@ -296,7 +323,7 @@ pub(super) struct CompareCmd {
     /// Order the walks by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last).
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
-    pub(super) sort: Option<crate::compare::SortKey>,
+    pub(super) sort: Option<crate::batch::compare::SortKey>,
     /// Override a setting of every gait (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub(super) set: Vec<String>,
@@ -305,6 +332,8 @@ pub(super) struct CompareCmd {
     pub(super) robot: Option<PathBuf>,
     #[command(flatten)]
     pub(super) world: WorldArg,
+    #[command(flatten)]
+    pub(super) imu: SimImuArg,
 }
 
 /// `gait sweep`.
@@ -315,7 +344,7 @@ pub(super) struct SweepCmd {
     pub(super) file: PathBuf,
     /// A setting and its values: NAME=V1,V2,... or NAME=FROM..TO/COUNT (repeatable).
     #[arg(long = "vary", value_name = "NAME=VALUES", required = true)]
-    pub(super) vary: Vec<crate::sweep::Axis>,
+    pub(super) vary: Vec<crate::batch::sweep::Axis>,
     /// Override a setting in every variant (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub(super) set: Vec<String>,
@@ -324,16 +353,18 @@ pub(super) struct SweepCmd {
     pub(super) robot: Option<PathBuf>,
     #[command(flatten)]
     pub(super) world: WorldArg,
+    #[command(flatten)]
+    pub(super) imu: SimImuArg,
     /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
     #[arg(long, value_name = "I/N", default_value = "0/1")]
-    pub(super) shard: crate::sweep::Shard,
+    pub(super) shard: crate::batch::sweep::Shard,
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
     /// Order the table by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last). JSON lines stay in variant order.
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
-    pub(super) sort: Option<crate::compare::SortKey>,
+    pub(super) sort: Option<crate::batch::compare::SortKey>,
     /// Print one JSON line per variant instead of the table.
     #[arg(long)]
     pub(super) json: bool,
@@ -438,14 +469,14 @@ pub(super) struct OptimizeCmd {
     pub(super) file: PathBuf,
     /// A parameter and its bounds: NAME=LO..HI (repeatable).
     #[arg(long = "param", value_name = "NAME=LO..HI", required = true)]
-    pub(super) params: Vec<crate::optimize::Param>,
+    pub(super) params: Vec<crate::batch::optimize::Param>,
     /// The metric to minimise (as in --json, e.g. cost_of_transport).
     #[arg(long, value_name = "METRIC")]
     pub(super) minimize: String,
     /// A constraint every world's walks must keep: "METRIC >= X" or
     /// "METRIC <= X" (repeatable).
     #[arg(long = "subject-to", value_name = "\"METRIC >= X\"")]
-    pub(super) subject_to: Vec<crate::optimize::Constraint>,
+    pub(super) subject_to: Vec<crate::batch::optimize::Constraint>,
     /// Evaluations at most (whole CMA-ES generations).
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub(super) budget: usize,
@@ -458,9 +489,11 @@ pub(super) struct OptimizeCmd {
     /// A world to walk every variant in (repeatable; the flat floor by default).
     #[arg(long = "world", value_name = "FILE.toml")]
     pub(super) worlds: Vec<PathBuf>,
+    #[command(flatten)]
+    pub(super) imu: SimImuArg,
     /// With several worlds: the objective is their mean or their worst.
     #[arg(long, value_enum, default_value = "mean")]
-    pub(super) aggregate: crate::optimize::Aggregate,
+    pub(super) aggregate: crate::batch::optimize::Aggregate,
     /// Robot description (TOML), instead of the file's `robot`.
     #[arg(long, value_name = "FILE")]
     pub(super) robot: Option<PathBuf>,
@@ -492,8 +525,8 @@ pub(super) struct ConvergeCmd {
     #[arg(long, value_delimiter = ',', value_name = "MS,...", default_values_t = [5.0, 2.5, 2.0, 1.0, 0.5, 0.25, 0.125])]
     pub(super) dt: Vec<f64>,
     /// QuickStep iterations, or `exact` for ODE's exact stepper (dWorldStep).
-    #[arg(long, value_delimiter = ',', value_name = "N|exact,...", default_values_t = [crate::converge::Solver::Exact, crate::converge::Solver::Quick(10), crate::converge::Solver::Quick(20), crate::converge::Solver::Quick(50), crate::converge::Solver::Quick(100)])]
-    pub(super) iterations: Vec<crate::converge::Solver>,
+    #[arg(long, value_delimiter = ',', value_name = "N|exact,...", default_values_t = [crate::batch::converge::Solver::Exact, crate::batch::converge::Solver::Quick(10), crate::batch::converge::Solver::Quick(20), crate::batch::converge::Solver::Quick(50), crate::batch::converge::Solver::Quick(100)])]
+    pub(super) iterations: Vec<crate::batch::converge::Solver>,
     /// The reference's physics step, ms, under the exact solver (default: the smallest --dt).
     #[arg(long, value_name = "MS")]
     pub(super) reference_dt: Option<f64>,
@@ -508,6 +541,8 @@ pub(super) struct ConvergeCmd {
     pub(super) robot: Option<PathBuf>,
     #[command(flatten)]
     pub(super) world: WorldArg,
+    #[command(flatten)]
+    pub(super) imu: SimImuArg,
     /// Print JSON lines instead of the table.
     #[arg(long)]
     pub(super) json: bool,

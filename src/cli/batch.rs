@@ -3,9 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use super::{plural, print};
+use crate::batch::child::{self, Stop};
+use crate::batch::compare;
 use crate::error::exit;
 use crate::files::{write_atomic, Overwrite};
-use crate::{compare, errln, lang, report, Error};
+use crate::{errln, lang, report, Error};
 
 /// Writes an output file through a temporary file and a rename, so a failed
 /// write leaves any older file whole.
@@ -16,82 +18,99 @@ pub(super) fn write_output(path: &Path, overwrite: Overwrite, bytes: &[u8]) -> R
 /// `gait sweep`: check every variant of this shard, run them, print a table
 /// (or JSON lines).
 pub(super) struct SweepArgs {
-    pub(super) shard: crate::sweep::Shard,
+    pub(super) shard: crate::batch::sweep::Shard,
     pub(super) world: Option<PathBuf>,
     pub(super) jobs: Option<usize>,
-    pub(super) sort: Option<crate::compare::SortKey>,
+    pub(super) sort: Option<crate::batch::compare::SortKey>,
     pub(super) json: bool,
+    /// The children run with `--imu sim`.
+    pub(super) imu_sim: bool,
 }
 
 pub(super) fn sweep(
     file: &Path,
-    axes: &[crate::sweep::Axis],
+    axes: &[crate::batch::sweep::Axis],
     set: &[String],
     robot: Option<PathBuf>,
     args: SweepArgs,
 ) -> Result<(), Error> {
+    use crate::batch::child::{self, Stop};
+    use crate::batch::sweep::{self as sw, SweepLine};
     let SweepArgs {
         world,
         shard,
         jobs,
         sort,
         json,
+        imu_sim,
     } = args;
     if jobs == Some(0) {
         return Err(Error::Usage("--jobs must be 1 or more".into()));
     }
-    let all = crate::sweep::variants(axes);
+    sw::refuse_repeated(axes).map_err(Error::Usage)?;
+    let all = sw::variants(axes);
     let mine: Vec<usize> = (0..all.len()).filter(|&k| shard.owns(k)).collect();
     let overrides = |k: usize| -> Vec<String> {
         let mut o = set.to_vec();
         o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         o
     };
-    super::load_batch_world(world.as_deref(), "sweep")?;
+    let w = super::load_world(world.as_deref())?;
+    if axes.iter().any(|a| a.name == "seed") && !w.is_rough() {
+        errln!(
+            "warning: --vary seed=… does nothing: the world `{}` has no rough ground",
+            w.name
+        );
+    }
     check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
-    let exe = std::env::current_exe().map_err(|error| Error::Io {
-        path: PathBuf::from("<gait binary>"),
-        error,
-    })?;
-    let list: Vec<compare::Job> = mine
+    let exe = child::this_binary()?;
+    let list: Vec<child::Job> = mine
         .iter()
-        .map(|&k| compare::Job {
-            file: file.to_path_buf(),
-            overrides: overrides(k),
-        })
+        .map(|&k| child::Job::new(file, overrides(k)))
         .collect();
     let parallel =
         jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let common = compare::child_args(robot.as_deref(), world.as_deref());
-    let results = compare::run_jobs(&exe, &list, &common, parallel);
-    let mut lines = Vec::new();
-    for (&k, result) in mine.iter().zip(results) {
-        let (walks, fault, error) = match result {
-            Ok((walks, fault)) => (walks, fault, None),
-            Err(e) => (Vec::new(), None, Some(e)),
-        };
-        lines.push(crate::sweep::SweepLine {
-            index: k,
-            label: crate::sweep::label(&all[k]),
-            set: all[k].iter().cloned().collect(),
-            walks,
-            fault,
-            error,
-        });
-    }
-    let mut text = String::new();
-    if json {
-        for l in &lines {
-            text += &(serde_json::to_string(l).expect("sweep lines serialise") + "\n");
+    let common = child::common_args(robot.as_deref(), world.as_deref(), imu_sim);
+    let line = |i: usize, t: &child::Timed| SweepLine::of(mine[i], &all[mine[i]], all.len(), t);
+    crate::interrupt::catch();
+    // With --json each variant's line is printed as it finishes (in the
+    // order they finish; each names its index), so a stop keeps them all.
+    let printing = std::sync::Mutex::new(Ok(()));
+    let results = child::run_jobs(&exe, &list, &common, parallel, Stop::Now, &|i, t| {
+        if json {
+            let mut p = printing.lock().unwrap_or_else(|e| e.into_inner());
+            if p.is_ok() {
+                *p = print(
+                    &(serde_json::to_string(&line(i, t)).expect("sweep lines serialise") + "\n"),
+                );
+            }
         }
-    } else {
-        let mut walks: Vec<_> = lines.iter().flat_map(|l| l.labelled_walks()).collect();
+    });
+    printing.into_inner().unwrap_or_else(|e| e.into_inner())?;
+    let lines: Vec<SweepLine> = results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, t)| t.as_ref().map(|t| line(i, t)))
+        .collect();
+    if !json {
+        let mut walks: Vec<_> = lines.iter().flat_map(SweepLine::labelled_walks).collect();
         if let Some(key) = &sort {
             key.sort(&mut walks);
         }
-        text = report::table(&walks, false);
+        let mut text = report::table(&walks, false);
+        if w.plant {
+            let plant: Vec<_> = lines.iter().flat_map(SweepLine::labelled_plant).collect();
+            text += &report::plant_table(&plant);
+        }
+        print(&text)?;
     }
-    print(&text)?;
+    if w.plant {
+        let stood = lines.iter().filter(|l| l.plant_walked()).count();
+        errln!(
+            "plant: {stood} of {} variants walked every walk without a fall",
+            lines.len()
+        );
+    }
     warn_about(&lines);
     let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
     for l in &failed {
@@ -101,6 +120,17 @@ pub(super) fn sweep(
             l.label,
             l.error.as_deref().unwrap_or_default()
         );
+    }
+    if crate::interrupt::requested() {
+        let cut = lines.iter().filter(|l| l.interrupted).count();
+        errln!(
+            "interrupted (Ctrl-C or SIGTERM): {} of {} variants finished, {cut} stopped mid-walk \
+             (marked interrupted), {} never started",
+            lines.len() - cut,
+            mine.len(),
+            mine.len() - lines.len()
+        );
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
     if failed.is_empty() {
         Ok(())
@@ -131,7 +161,7 @@ fn check_variants(
             if bad <= 3 {
                 errln!(
                     "error: variant {k} ({}) does not check:",
-                    crate::sweep::label(&all[k])
+                    crate::batch::sweep::label(&all[k])
                 );
                 crate::err!("{}", analysis.render());
             }
@@ -149,7 +179,7 @@ fn check_variants(
 }
 
 /// The children's warnings are not shown: says which variants had some.
-fn warn_about(lines: &[crate::sweep::SweepLine]) {
+fn warn_about(lines: &[crate::batch::sweep::SweepLine]) {
     let which = |has: &dyn Fn(&crate::metrics::WalkMetrics) -> bool| -> Vec<String> {
         lines
             .iter()
@@ -187,6 +217,8 @@ pub(super) struct CompareArgs {
     pub(super) tolerance: f64,
     pub(super) json: bool,
     pub(super) world: Option<PathBuf>,
+    /// The children run with `--imu sim`.
+    pub(super) imu_sim: bool,
 }
 
 pub(super) fn compare(
@@ -200,42 +232,54 @@ pub(super) fn compare(
             args.tolerance
         )));
     }
-    super::load_batch_world(args.world.as_deref(), "compare")?;
+    let world = super::load_world(args.world.as_deref())?;
     let baseline = args
         .baseline
         .as_deref()
         .map(compare::Baseline::load)
         .transpose()?;
     let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let exe = std::env::current_exe().map_err(|error| Error::Io {
-        path: PathBuf::from("<gait binary>"),
-        error,
-    })?;
+    let exe = child::this_binary()?;
     // Sweep outputs (`gait sweep --json`, .jsonl) are read, not run: their
     // variants, from all of them, in index order.
     let (sweeps, gaits): (Vec<PathBuf>, Vec<PathBuf>) = files
         .iter()
         .cloned()
         .partition(|f| f.extension().is_some_and(|e| e == "jsonl"));
-    let mut lines = Vec::new();
+    let mut shards = Vec::new();
     for path in &sweeps {
         let text = compare::read_data(path)?;
-        lines.extend(crate::sweep::read_lines(path, &text).map_err(Error::Usage)?);
+        let lines = crate::batch::sweep::read_lines(path, &text).map_err(Error::Usage)?;
+        shards.push((path.clone(), lines));
     }
-    lines.sort_by_key(|l| l.index);
-    let runs = compare::run_all(&exe, &gaits, opts, args.world.as_deref(), jobs);
+    let (lines, missing) = crate::batch::sweep::merge(shards).map_err(Error::Usage)?;
+    if let Some(m) = missing {
+        errln!("warning: {m}");
+    }
+    let list: Vec<child::Job> = gaits
+        .iter()
+        .map(|f| child::Job::new(f, opts.overrides.clone()))
+        .collect();
+    let common = child::common_args(opts.robot.as_deref(), args.world.as_deref(), args.imu_sim);
+    crate::interrupt::catch();
+    let runs = child::run_jobs(&exe, &list, &common, jobs, Stop::Now, &|_, _| {});
     let mut walks: Vec<crate::metrics::WalkMetrics> =
         lines.iter().flat_map(|l| l.labelled_walks()).collect();
+    let mut plant: Vec<_> = lines.iter().flat_map(|l| l.labelled_plant()).collect();
     let mut failed = lines
         .iter()
         .filter(|l| l.error.is_some() || l.fault.is_some())
         .count();
-    for r in &runs {
+    let mut sim_time = 0.0;
+    for (r, file) in runs.iter().zip(&gaits) {
+        let Some(r) = r else { continue };
+        sim_time += r.sim_time_s();
         match &r.result {
-            Ok((w, fault)) => {
-                walks.extend(w.iter().cloned());
-                if let Some(f) = fault {
-                    errln!("error: {}: {f}", r.file.display());
+            Ok(run) => {
+                walks.extend(run.walks.iter().cloned());
+                plant.extend(run.plant.iter().flatten().cloned());
+                if let Some(f) = &run.fault {
+                    errln!("error: {}: {f}", file.display());
                     failed += 1;
                 }
             }
@@ -249,11 +293,17 @@ pub(super) fn compare(
         key.sort(&mut walks);
     }
     let text = if args.json {
-        let fell = walks.iter().any(|w| w.fell);
-        let sim_time: f64 = runs.iter().map(|r| r.sim_time_s).sum();
-        report::json(&walks, fell, None, sim_time) + "\n"
+        let fell = walks.iter().any(|w| w.fell) || plant.iter().any(|w| w.fell);
+        let mut j = child::RunJson::of_walks(walks.clone(), fell, sim_time);
+        j.plant = world.plant.then_some(plant);
+        j.interrupted = crate::interrupt::requested();
+        j.to_line() + "\n"
     } else {
-        report::table(&walks, args.paper)
+        let mut t = report::table(&walks, args.paper);
+        if world.plant {
+            t += &report::plant_table(&plant);
+        }
+        t
     };
     print(&text)?;
     if let Some(path) = &args.write_baseline {
@@ -267,6 +317,15 @@ pub(super) fn compare(
         if !report_comparison(&compare::compare(b, &walks, args.tolerance), path) {
             return Err(Error::Reported(exit::SCRIPT));
         }
+    }
+    if crate::interrupt::requested() {
+        let ran = runs.iter().filter(|r| r.is_some()).count();
+        errln!(
+            "interrupted (Ctrl-C or SIGTERM): {ran} of {} files ran (those stopped mid-walk \
+             are marked interrupted)",
+            gaits.len()
+        );
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
     if failed > 0 {
         return Err(Error::Reported(exit::SCRIPT));
@@ -306,7 +365,7 @@ fn report_comparison(c: &compare::Comparison, path: &Path) -> bool {
 /// `gait converge`: the reference and every cell of every file, then one
 /// table (or JSON lines).
 pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
-    use crate::converge;
+    use crate::batch::converge;
     if c.jobs == Some(0) {
         return Err(Error::Usage("--jobs must be 1 or more".into()));
     }
@@ -327,7 +386,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let reference_dt = c
         .reference_dt
         .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
-    super::load_batch_world(c.world.path.as_deref(), "converge")?;
+    let world = super::load_world(c.world.path.as_deref())?;
     let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
     // Every file and cell is checked before any runs (a bad --set fails now).
     let mut jobs = Vec::new();
@@ -335,10 +394,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
         for cell in &cells {
             let mut overrides = c.set.clone();
             overrides.extend(cell.overrides());
-            jobs.push(compare::Job {
-                file: file.clone(),
-                overrides,
-            });
+            jobs.push(child::Job::new(file, overrides));
         }
     }
     let opts = |o: &[String]| lang::Options {
@@ -359,41 +415,48 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             return Err(Error::Reported(exit::SCRIPT));
         }
     }
-    let exe = std::env::current_exe().map_err(|error| Error::Io {
-        path: PathBuf::from("<gait binary>"),
-        error,
-    })?;
+    let exe = child::this_binary()?;
     let parallel = c
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let common = compare::child_args(c.robot.as_deref(), c.world.path.as_deref());
-    let results = compare::run_jobs_timed(&exe, &jobs, &common, parallel);
+    let common = child::common_args(c.robot.as_deref(), c.world.path.as_deref(), c.imu.sim());
+    crate::interrupt::catch();
+    let results = child::run_jobs(&exe, &jobs, &common, parallel, Stop::Now, &|_, _| {});
     let mut rows = Vec::new();
+    let mut plant_rows = Vec::new();
     let mut failed = 0;
     for (f, file) in c.files.iter().enumerate() {
         let runs = &results[f * cells.len()..(f + 1) * cells.len()];
-        let reference: &[crate::metrics::WalkMetrics] = match &runs[0].result {
-            Ok((walks, _)) => walks,
-            Err(_) => &[],
-        };
+        let ok =
+            |t: &Option<child::Timed>| t.as_ref().and_then(|t| t.result.as_ref().ok()).cloned();
+        let reference =
+            ok(&runs[0]).unwrap_or_else(|| child::RunJson::of_walks(Vec::new(), false, 0.0));
         for (cell, run) in cells.iter().zip(runs) {
+            let Some(run) = run else { continue };
             match &run.result {
-                Ok((walks, fault)) if walks.is_empty() => {
+                Ok(r) if r.walks.is_empty() => {
                     failed += 1;
                     errln!(
                         "error: {} at {} walked nothing: {}",
                         file.display(),
                         cell.label(),
-                        fault.as_deref().unwrap_or("no walk in the program")
+                        r.fault.as_deref().unwrap_or("no walk in the program")
                     );
                 }
-                Ok((walks, _)) => rows.extend(converge::rows(
-                    *cell,
-                    walks,
-                    reference,
-                    run.wall.as_secs_f64(),
-                    run.sim_time_s,
-                )),
+                Ok(r) => {
+                    rows.extend(converge::rows(
+                        *cell,
+                        &r.walks,
+                        &reference.walks,
+                        run.wall.as_secs_f64(),
+                        r.sim_time_s,
+                    ));
+                    if let Some(p) = &r.plant {
+                        let name = r.walks[0].file.clone();
+                        let refp = reference.plant.as_deref().unwrap_or_default();
+                        plant_rows.extend(converge::plant_rows(*cell, &name, p, refp));
+                    }
+                }
                 Err(e) => {
                     failed += 1;
                     errln!(
@@ -405,14 +468,25 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             }
         }
     }
+    if world.plant && c.json {
+        let text: String = plant_rows
+            .iter()
+            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
+            .collect();
+        print(&text)?;
+    }
     let text = if c.json {
         rows.iter()
             .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
             .collect()
     } else {
-        converge::markdown(&rows)
+        converge::markdown(&rows) + &converge::plant_markdown(&plant_rows)
     };
     print(&text)?;
+    if crate::interrupt::requested() {
+        errln!("interrupted (Ctrl-C or SIGTERM): the cells that ran are above");
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
+    }
     if failed == 0 {
         Ok(())
     } else {

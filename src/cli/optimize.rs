@@ -1,5 +1,5 @@
 //! `gait optimize`: CMA-ES over a gait's numbers, every variant a child
-//! `gait run` of the file with the values written in (crate::optimize has
+//! `gait run` of the file with the values written in (crate::batch::optimize has
 //! the parameters, the scores and the log).
 
 use std::collections::{BTreeMap, HashMap};
@@ -13,10 +13,11 @@ use cmaes::DVector;
 use super::args::OptimizeCmd;
 use super::batch::write_output;
 use super::print;
+use crate::batch::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
+use crate::batch::{child, compare};
 use crate::files::Overwrite;
 use crate::lang;
-use crate::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
-use crate::{compare, errln, Error};
+use crate::{errln, Error};
 
 /// Set by Ctrl-C or SIGTERM: no new evaluation starts.
 use crate::interrupt::STOP;
@@ -84,11 +85,8 @@ impl Search<'_> {
                     common.push("--source".into());
                     common.push(s.as_os_str().to_os_string());
                 }
-                let job = compare::Job {
-                    file: self.c.file.clone(),
-                    overrides: Vec::new(),
-                };
-                let result = compare::run_detached(&self.exe, &job, &common);
+                let job = child::Job::new(&self.c.file, Vec::new());
+                let result = child::run_child(&self.exe, &job, &common, child::Stop::Finish);
                 WorldRun::of(w.map(|p| p.display().to_string()), &result)
             })
             .collect()
@@ -127,6 +125,34 @@ impl Search<'_> {
             runs,
             score,
         }
+    }
+}
+
+/// A plant metric (`plant.NAME`) needs every world to have a plant: in
+/// another the metric is not measured and every variant would rank last.
+fn check_plant_metrics(c: &OptimizeCmd, minimize: &str) -> Result<(), Error> {
+    let named: Vec<&str> = std::iter::once(minimize)
+        .chain(c.subject_to.iter().map(|s| s.metric.as_str()))
+        .filter(|m| opt::is_plant_metric(m))
+        .collect();
+    let mut worlds = Vec::new();
+    for w in &c.worlds {
+        worlds.push((w, super::load_world(Some(w))?));
+    }
+    let Some(metric) = named.first() else {
+        return Ok(());
+    };
+    if worlds.is_empty() {
+        return Err(Error::Usage(format!(
+            "`{metric}` is the plant's: give a --world with `plant = true`"
+        )));
+    }
+    match worlds.iter().find(|(_, w)| !w.plant) {
+        Some((path, _)) => Err(Error::Usage(format!(
+            "`{metric}` is the plant's, and --world {} has no plant (`plant = true`)",
+            path.display()
+        ))),
+        None => Ok(()),
     }
 }
 
@@ -176,9 +202,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             }
         }
     }
-    for w in &c.worlds {
-        super::load_batch_world(Some(w), "optimize")?;
-    }
+    check_plant_metrics(&c, minimize)?;
     // The original must check, and its values are where the search starts.
     let opts = lang::Options {
         robot: c.robot.clone(),
@@ -201,7 +225,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
         })?,
         text,
         ast,
-        robot_args: compare::child_args(c.robot.as_deref(), None),
+        robot_args: child::common_args(c.robot.as_deref(), None, c.imu.sim()),
         scratch: Scratch::new()?,
         next_file: AtomicUsize::new(0),
     };

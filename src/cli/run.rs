@@ -11,10 +11,11 @@ use std::time::{Duration, Instant};
 use super::args::{RobotArg, RunCmd};
 use super::robot::{robot_up, sit_pose};
 use super::{compile, place, print};
+use crate::batch::child::RunJson;
 use crate::files::{AtomicFile, Overwrite};
 use crate::hw::robot::ServoBus;
 use crate::lang;
-use crate::report::{self, plot::Points, trace::Csv, view::Frames, RunJson};
+use crate::report::{self, plot::Points, trace::Csv, view::Frames};
 use crate::run::{Fault, Outcome, Profile, RunReport};
 use crate::{engine, Error};
 
@@ -40,7 +41,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     }
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let seed = engine::first_settings(&program).seed;
-    if seed != 0 && !matches!(world.ground, crate::world::Ground::Rough { .. }) {
+    if seed != 0 && !world.is_rough() {
         crate::errln!(
             "warning: `seed {seed}` does nothing: the world `{}` has no rough ground",
             world.name
@@ -106,6 +107,9 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     }
     let period = engine.control_period();
     crate::interrupt::catch();
+    if cmd.child {
+        crate::interrupt::watch_parent();
+    }
     engine.stop_on(&crate::interrupt::STOP);
     let report = engine.run();
     // Sit down and turn the torque off after a walk; after a fault, hold
@@ -389,45 +393,21 @@ fn results(
         }
         let mut s = report::table(&report.walks, false);
         if let Some(p) = plant {
-            s.push_str(&plant_table(p));
+            s.push_str(&report::plant_table(p));
         }
         return s;
     }
     let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));
     let j = RunJson {
-        walks: &report.walks,
+        walks: report.walks.clone(),
         fell: report.outcome.fell() || plant.is_some_and(|p| p.iter().any(|w| w.fell)),
         interrupted: report.outcome.interrupted(),
         fault,
         sim_time_s: report.sim_time,
         robot,
-        plant,
+        plant: plant.map(<[_]>::to_vec),
     };
     j.to_line() + "\n"
-}
-
-/// The plant's own measures, a row per walk, under the model's Table 2.
-fn plant_table(walks: &[crate::plant::PlantWalk]) -> String {
-    let mut s = String::from(
-        "plant                    mean mm   RMS mm   max mm  margin mm  distance  max tilt deg\n",
-    );
-    for w in walks {
-        let name = if w.fell {
-            format!("{} FELL", w.gait)
-        } else {
-            w.gait.clone()
-        };
-        s.push_str(&format!(
-            "{name:<22} {:>9.2} {:>8.2} {:>8.2} {:>10.1} {:>9.1} {:>13.2}\n",
-            w.mean_error_mm,
-            w.rms_error_mm,
-            w.max_error_mm,
-            w.min_stability_margin_mm,
-            w.distance_mm,
-            w.max_tilt_deg
-        ));
-    }
-    s
 }
 
 /// Puts `world` in a plant beside the engine's model: the targets go to it

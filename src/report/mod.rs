@@ -4,6 +4,6 @@ pub mod plot;
 pub mod table;
 pub mod trace;
 
-pub use table::{json, table, RunJson};
+pub use table::{plant_table, table};
 pub mod robot_svg;
 pub mod view;

@@ -1,51 +1,37 @@
 //! Table 2, one row per walk, as text or as the documented JSON.
 
-use serde::Serialize;
-
 use crate::metrics::{WalkMetrics, PAPER_TABLE_2};
 
-/// `gait run --json`: `{"walks":[...], "fell": bool, "sim_time_s": ...}`.
-#[derive(Debug, Serialize)]
-pub struct RunJson<'a> {
-    pub walks: &'a [WalkMetrics],
-    /// The robot fell, or the plant beside it (a bus fault is not a fall:
-    /// see `fault`).
-    pub fell: bool,
-    /// Ctrl-C or SIGTERM stopped the run (its walk under way is marked
-    /// `interrupted` too).
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub interrupted: bool,
-    /// Why the run stopped early, if it did.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub fault: Option<String>,
-    pub sim_time_s: f64,
-    /// Robot mode: the bus's traffic and the servos' readings.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub robot: Option<serde_json::Value>,
-    /// With a plant: each walk as the plant lived it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub plant: Option<&'a [crate::plant::PlantWalk]>,
-}
-
-impl RunJson<'_> {
-    /// One line of JSON, without the newline.
-    pub fn to_line(&self) -> String {
-        // Plain data with string keys: serialising cannot fail.
-        serde_json::to_string(self).expect("metrics serialise")
+/// The plant's own measures, a row per walk, under the model's Table 2.
+pub fn plant_table(walks: &[crate::run::PlantWalk]) -> String {
+    let names: Vec<String> = walks
+        .iter()
+        .map(|w| {
+            if w.fell {
+                format!("{} FELL", w.gait)
+            } else {
+                w.gait.clone()
+            }
+        })
+        .collect();
+    // Wide enough for the longest name (a sweep's variants are long).
+    let width = names.iter().map(|n| n.chars().count()).fold(22, usize::max);
+    let mut s = format!(
+        "{:<width$} {:>9} {:>8} {:>8} {:>10} {:>9} {:>13}\n",
+        "plant", "mean mm", "RMS mm", "max mm", "margin mm", "distance", "max tilt deg"
+    );
+    for (w, name) in walks.iter().zip(&names) {
+        s.push_str(&format!(
+            "{name:<width$} {:>9.2} {:>8.2} {:>8.2} {:>10.1} {:>9.1} {:>13.2}\n",
+            w.mean_error_mm,
+            w.rms_error_mm,
+            w.max_error_mm,
+            w.min_stability_margin_mm,
+            w.distance_mm,
+            w.max_tilt_deg
+        ));
     }
-}
-
-pub fn json(walks: &[WalkMetrics], fell: bool, fault: Option<String>, sim_time_s: f64) -> String {
-    RunJson {
-        walks,
-        fell,
-        interrupted: false,
-        fault,
-        sim_time_s,
-        robot: None,
-        plant: None,
-    }
-    .to_line()
+    s
 }
 
 /// The paper's row for a gait name, if it is one of Table 2's.

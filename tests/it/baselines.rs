@@ -5,7 +5,7 @@
 
 use crate::common::*;
 
-use gaitscript::compare::Baseline;
+use gaitscript::batch::compare::Baseline;
 
 /// The simulation is deterministic, so on the same binary and libode the
 /// numbers repeat exactly. 0.5 % leaves room for a different compiler or

@@ -184,3 +184,145 @@ fn sigterm_ends_a_simulated_stand_with_its_report() {
     assert!(stood > 0.0 && stood < 100000.0, "{json}");
     assert!(json["trunk_height_mm"]["min"].as_f64().is_some(), "{json}");
 }
+
+/// The processes whose parent is `pid`, from /proc.
+fn children_of(pid: u32) -> Vec<u32> {
+    let mut kids = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(p) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{p}/stat")) else {
+            continue;
+        };
+        // pid (comm) state ppid ...: the command name may hold spaces.
+        let after = stat.rsplit_once(')').map_or("", |(_, r)| r);
+        let ppid = after.split_whitespace().nth(1).and_then(|s| s.parse().ok());
+        if ppid == Some(pid) {
+            kids.push(p);
+        }
+    }
+    kids
+}
+
+/// Whether a process has ended (gone, or a zombie nobody has reaped yet).
+fn ended(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Err(_) => true,
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .is_some_and(|(_, r)| r.trim_start().starts_with(['Z', 'X'])),
+    }
+}
+
+/// Issue 21, bug 5: a batch command killed outright (SIGKILL: no handler
+/// runs) takes its children with it: each sees its watched pipe close and
+/// stops within a control period, instead of walking a million cycles.
+#[test]
+fn sigkill_of_a_batch_command_ends_its_children() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let file = endless(dir);
+    for batch in [
+        vec!["compare".to_string(), file.display().to_string()],
+        vec![
+            "optimize".to_string(),
+            file.display().to_string(),
+            "--param".into(),
+            "kx=0..0.15".into(),
+            "--minimize".into(),
+            "mean_error_mm".into(),
+            "--budget".into(),
+            "6".into(),
+            "--jobs".into(),
+            "1".into(),
+        ],
+    ] {
+        let mut parent = Command::new(env!("CARGO_BIN_EXE_gait"))
+            .args(&batch)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        let kids = loop {
+            let kids = children_of(parent.id());
+            if !kids.is_empty() {
+                break kids;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "{}: no child started",
+                batch[0]
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        // Let the child build its model and start walking.
+        std::thread::sleep(Duration::from_millis(500));
+        parent.kill().unwrap();
+        parent.wait().unwrap();
+        let killed = Instant::now();
+        while !kids.iter().all(|&k| ended(k)) {
+            assert!(
+                killed.elapsed() < Duration::from_secs(20),
+                "{}: its children {kids:?} outlived it",
+                batch[0]
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+/// Issue 21, bug 4: `gait sweep --json` prints each variant as it finishes,
+/// so SIGTERM (a Slurm time limit) keeps them: one variant done, the next
+/// stopped mid-walk by its parent and printed marked interrupted, exit 130.
+#[test]
+fn sigterm_of_a_sweep_keeps_its_finished_variants() {
+    use std::io::BufRead;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let file = dir.join("one.gait");
+    std::fs::write(
+        &file,
+        tripod.replace("walk tripod 5 cycles", "walk tripod 1 cycle"),
+    )
+    .unwrap();
+    // Variant 1 holds its last stance for 11 days: only a signal ends it.
+    let mut sweep = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .arg("sweep")
+        .arg(&file)
+        .args(["--vary", "settle=0.3s,1000000s", "--jobs", "1", "--json"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = std::io::BufReader::new(sweep.stdout.take().unwrap());
+    let mut first = String::new();
+    out.read_line(&mut first).unwrap();
+    let first: Value = serde_json::from_str(&first).unwrap();
+    assert_eq!(first["index"], 0, "{first}");
+    assert!(first.get("interrupted").is_none(), "{first}");
+    std::thread::sleep(Duration::from_millis(800));
+    Command::new("kill")
+        .args(["-TERM", &sweep.id().to_string()])
+        .status()
+        .unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    let status = sweep.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut sweep.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    let second: Value = serde_json::from_str(rest.trim()).unwrap();
+    assert_eq!(second["index"], 1, "{second}");
+    assert_eq!(second["interrupted"], true, "{second}");
+    assert_eq!(second["walks"][0]["cycles_walked"], 1.0, "{second}");
+    assert!(
+        err.contains("1 of 2 variants finished, 1 stopped mid-walk"),
+        "{err}"
+    );
+}

@@ -359,3 +359,82 @@ fn ctrl_c_stops_after_the_running_evaluations_and_keeps_the_log() {
         serde_json::from_str::<Value>(l).expect("every log line is whole");
     }
 }
+
+/// Issue 21: the plant's metrics in a search. On a plant world with a noisy
+/// IMU (the paper's real setting), `--imu sim` minimises the plant's mean
+/// error; the written file, run on the same world with the same IMU,
+/// gives the best's plant metric bit for bit. A plant metric with a world
+/// that has no plant is refused before anything runs.
+#[test]
+fn a_plant_metric_is_minimised_on_a_plant_world_and_reproduced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let file = one_cycle(dir);
+    let world = dir.join("noisy.toml");
+    std::fs::write(
+        &world,
+        "name = \"noisy plant\"\nplant = true\n[imu]\nbias_deg = [0.5, -0.5]\nnoise_deg = 0.2\nseed = 3\n",
+    )
+    .unwrap();
+    let best_file = dir.join("best.gait");
+    let args = |minimize: &'static str, world: &Path| {
+        let a: Vec<String> = [
+            "optimize",
+            file.to_str().unwrap(),
+            "--param",
+            "kx=0..0.15",
+            "--minimize",
+            minimize,
+            "--budget",
+            "8",
+            "--imu",
+            "sim",
+            "--json",
+            "--world",
+            world.to_str().unwrap(),
+            "--write",
+            best_file.to_str().unwrap(),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a
+    };
+    let a = args("plant.mean_error_mm", &world);
+    let out = gait(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let v = json(&out);
+    let best = v["best"]["runs"][0]["metrics"]["plant.mean_error_mm"]
+        .as_f64()
+        .unwrap();
+    let original = v["original"]["runs"][0]["metrics"]["plant.mean_error_mm"]
+        .as_f64()
+        .unwrap();
+    assert!(best <= original, "best {best}, original {original}");
+    let run = gait(&[
+        "run",
+        best_file.to_str().unwrap(),
+        "--world",
+        world.to_str().unwrap(),
+        "--imu",
+        "sim",
+        "--json",
+    ]);
+    let run = json(&run);
+    assert_eq!(
+        run["plant"][0]["mean_error_mm"].as_f64(),
+        Some(best),
+        "{run}"
+    );
+    std::fs::remove_file(&best_file).unwrap();
+
+    let flat = root().join("worlds/flat.toml");
+    let a = args("plant.mean_error_mm", &flat);
+    let out = gait(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("`plant.mean_error_mm` is the plant's, and --world"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!best_file.exists(), "nothing ran, nothing written");
+}

@@ -7,11 +7,22 @@ use crate::common::*;
 
 use serde_json::Value;
 
+/// The JSON lines of a sweep, in index order (they are printed in the order
+/// the variants finish).
 fn lines(out: &std::process::Output) -> Vec<Value> {
-    stdout(out)
+    let mut v: Vec<Value> = stdout(out)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
-        .collect()
+        .collect();
+    v.sort_by_key(|l| l["index"].as_u64());
+    v
+}
+
+/// A sweep's output lines, in index order.
+fn by_index(text: &str) -> Vec<&str> {
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.sort_by_key(|l| serde_json::from_str::<Value>(l).unwrap()["index"].as_u64());
+    lines
 }
 
 #[test]
@@ -63,7 +74,8 @@ fn shards_split_a_sweep_and_compare_merges_them() {
     let (a, b) = (sweep("0/2"), sweep("1/2"));
     // Round robin: shard 0 has variants 0 and 2, shard 1 has 1 and 3.
     let index = |text: &str| -> Vec<u64> {
-        text.lines()
+        by_index(text)
+            .into_iter()
             .map(|l| {
                 serde_json::from_str::<Value>(l).unwrap()["index"]
                     .as_u64()
@@ -75,7 +87,7 @@ fn shards_split_a_sweep_and_compare_merges_them() {
     assert_eq!(index(&b), [1, 3]);
     let mut merged: Vec<&str> = a.lines().chain(b.lines()).collect();
     merged.sort_by_key(|l| serde_json::from_str::<Value>(l).unwrap()["index"].as_u64());
-    assert_eq!(merged, whole.lines().collect::<Vec<_>>());
+    assert_eq!(merged, by_index(&whole));
 
     // `gait compare` reads the shards (second one first) in variant order.
     let (pa, pb) = (dir.join("s0.jsonl"), dir.join("s1.jsonl"));
@@ -246,4 +258,74 @@ fn a_closed_stdout_and_stderr_never_panic() {
         let status = with_closed_pipes(args);
         assert_eq!(status.code(), Some(code), "{args:?}: {status}");
     }
+}
+
+/// Issue 21, bugs 12, 19 and 20: a setting varied twice is refused (the rows
+/// would carry both labels and one value); `--vary seed` on the flat floor is
+/// warned of; `gait compare` refuses an empty sweep file and a shard given
+/// twice, and warns of a shard missing.
+#[test]
+fn repeated_axes_empty_and_doubled_shards_are_refused() {
+    let out = gait(&[
+        "sweep",
+        "gaits/tripod.gait",
+        "--vary",
+        "kx=0.02,0.05",
+        "--vary",
+        "kx=0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--vary kx is given twice"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(stdout(&out).is_empty());
+
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let file = dir.join("one.gait");
+    std::fs::write(
+        &file,
+        tripod.replace("walk tripod 5 cycles", "settle 0.3 s\nwalk tripod 1 cycle"),
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    let out = gait(&[
+        "sweep", file, "--vary", "seed=1,2", "--shard", "0/2", "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("warning: --vary seed=… does nothing: the world `flat`"),
+        "{}",
+        stderr(&out)
+    );
+    let shard = dir.join("s0.jsonl");
+    std::fs::write(&shard, stdout(&out)).unwrap();
+    let empty = dir.join("empty.jsonl");
+    std::fs::write(&empty, "").unwrap();
+    let (shard, empty) = (shard.to_str().unwrap(), empty.to_str().unwrap());
+
+    let out = gait(&["compare", empty]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("empty.jsonl: no line of `gait sweep --json`"),
+        "{}",
+        stderr(&out)
+    );
+    let out = gait(&["compare", shard, shard]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("variant 0 (seed=1) is also in"),
+        "{}",
+        stderr(&out)
+    );
+    let out = gait(&["compare", shard]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the sweep has 2 variants and 1 of them are in no file given (1)"),
+        "{}",
+        stderr(&out)
+    );
 }

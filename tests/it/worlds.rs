@@ -296,31 +296,78 @@ fn with_a_plant_the_push_pushes_the_plant_not_the_model() {
     );
 }
 
-/// A world that asks for a plant is refused by the batch commands, which
-/// report only the model's walks: walked as one world, or on the model's
-/// flat floor, its numbers would be passed off as the world's.
+/// The batch commands walk a world that asks for a plant as `gait run`
+/// does (issue 21, item 2): their tables carry the plant's rows under the
+/// model's, their JSON the plant's walks. A sweep over rough-ground seeds
+/// gives each seed its own plant walk (the model's stays on its flat floor)
+/// and counts the variants whose plant did not fall; converge tabulates the
+/// plant beside the model.
 #[test]
-fn batch_commands_refuse_a_world_that_asks_for_a_plant() {
+fn batch_commands_walk_plant_worlds_and_report_the_plant() {
     let dir = tempfile::tempdir().unwrap();
-    let w = dir.path().join("p.toml");
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let short = dir.path().join("tripod1.gait");
+    std::fs::write(
+        &short,
+        tripod.replace("walk tripod 5 cycles", "settle 0.3 s\nwalk tripod 1 cycle"),
+    )
+    .unwrap();
+    let short = short.to_str().unwrap();
+    let w = dir.path().join("rough-plant.toml");
     std::fs::write(
         &w,
-        "plant = true\n[ground]\nkind = \"slope\"\nangle_deg = 8.0\n",
+        "name = \"rough plant\"\nplant = true\n[ground]\nkind = \"rough\"\n\
+         amplitude_m = 0.01\nwavelength_m = 0.05\nseed = 1\n",
     )
     .unwrap();
     let w = w.to_str().unwrap();
-    for cmd in [
-        vec!["compare", "gaits/tripod.gait", "--world", w],
-        vec![
-            "sweep",
-            "gaits/tripod.gait",
-            "--vary",
-            "kx=0.05",
-            "--world",
-            w,
-        ],
-        vec!["converge", "gaits/tripod.gait", "--dt", "5", "--world", w],
-    ] {
-        refused(&cmd, 2, "asks for a plant");
+
+    let out = gait(&["sweep", short, "--vary", "seed=1..3/3", "--world", w]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("plant: 3 of 3 variants walked every walk without a fall"),
+        "{err}"
+    );
+    let table = stdout(&out);
+    let plant: Vec<&str> = table
+        .lines()
+        .skip_while(|l| !l.starts_with("plant "))
+        .skip(1)
+        .collect();
+    assert_eq!(plant.len(), 3, "{table}");
+    assert!(plant[0].starts_with("tripod [seed=1] "), "{table}");
+    // Each seed is its own ground: the plant's rows differ, the model's not.
+    assert_ne!(plant[0].split_at(17).1, plant[1].split_at(17).1, "{table}");
+
+    let out = gait(&["sweep", short, "--vary", "seed=1,2", "--world", w, "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    for line in stdout(&out).lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(v["plant"].as_array().map(Vec::len), Some(1), "{v}");
+        assert_eq!(v["variants"], 2, "{v}");
     }
+
+    let out = gait(&["compare", short, "--world", w, "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    assert_eq!(v["plant"][0]["gait"], "tripod", "{v}");
+    assert!(v["plant"][0]["max_tilt_deg"].as_f64().unwrap() > 0.0, "{v}");
+
+    let out = gait(&[
+        "converge",
+        short,
+        "--dt",
+        "5",
+        "--iterations",
+        "exact",
+        "--world",
+        w,
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("the plant's `tripod`"),
+        "{}",
+        stdout(&out)
+    );
 }

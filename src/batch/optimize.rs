@@ -19,6 +19,7 @@ use crate::lang::diagnostic::did_you_mean;
 use crate::lang::settings::{spec, Kind, SPECS};
 use crate::lang::units::{self, Dim};
 use crate::metrics::{WalkMetrics, NUMERIC};
+use crate::run::{PlantWalk, PLANT_METRICS, PLANT_NUMERIC};
 
 /// What a parameter changes in the file.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,9 +65,9 @@ impl std::str::FromStr for Param {
             .ok_or_else(|| format!("`{spec_text}`: {usage}"))?;
         let (target, dim) = target_of(name)?;
         let (lo, lo_unit) =
-            crate::sweep::number_and_unit(lo).map_err(|e| format!("`{spec_text}`: {e}"))?;
+            crate::batch::sweep::number_and_unit(lo).map_err(|e| format!("`{spec_text}`: {e}"))?;
         let (hi, hi_unit) =
-            crate::sweep::number_and_unit(hi).map_err(|e| format!("`{spec_text}`: {e}"))?;
+            crate::batch::sweep::number_and_unit(hi).map_err(|e| format!("`{spec_text}`: {e}"))?;
         let unit = if lo_unit.is_empty() { hi_unit } else { lo_unit };
         if !hi_unit.is_empty() && !lo_unit.is_empty() && hi_unit != lo_unit {
             return Err(format!(
@@ -306,16 +307,24 @@ fn item_start(item: &ast::Item) -> usize {
     }
 }
 
-/// `METRIC`: checked against the walk's numeric metrics.
+/// `METRIC`: checked against the walk's numeric metrics, and the plant's
+/// (`plant.NAME`, for plant worlds).
 pub fn metric_name(name: &str) -> Result<&'static str, String> {
-    NUMERIC.iter().copied().find(|m| *m == name).ok_or_else(|| {
-        let hint = did_you_mean(name, NUMERIC.iter().copied())
-            .map_or(String::new(), |m| format!(" (did you mean `{m}`?)"));
+    let all = || NUMERIC.iter().chain(PLANT_METRICS).copied();
+    all().find(|m| *m == name).ok_or_else(|| {
+        let hint =
+            did_you_mean(name, all()).map_or(String::new(), |m| format!(" (did you mean `{m}`?)"));
         format!(
-            "`{name}` is not a metric{hint}: use one of {}",
-            NUMERIC.join(", ")
+            "`{name}` is not a metric{hint}: use one of {}, or with a plant world one of {}",
+            NUMERIC.join(", "),
+            PLANT_METRICS.join(", ")
         )
     })
+}
+
+/// Whether a metric is the plant's (`plant.NAME`).
+pub fn is_plant_metric(name: &str) -> bool {
+    PLANT_METRICS.contains(&name)
 }
 
 /// One `--subject-to "METRIC >= X"` (or `<=`).
@@ -398,19 +407,30 @@ pub struct WorldRun {
 }
 
 impl WorldRun {
-    pub fn of(world: Option<String>, result: &crate::compare::RunResult) -> WorldRun {
+    pub fn of(world: Option<String>, result: &crate::batch::child::RunResult) -> WorldRun {
         match result {
-            Ok((walks, fault)) if !walks.is_empty() => WorldRun {
-                world,
-                metrics: mean_metrics(walks),
-                fell: walks.iter().any(|w| w.fell),
-                error: fault.clone().filter(|_| walks.iter().all(|w| !w.fell)),
-            },
-            Ok((_, fault)) => WorldRun {
+            Ok(r) if !r.walks.is_empty() => {
+                let fell = r.walks.iter().any(|w| w.fell) || r.plant_fell();
+                let mut metrics = mean_metrics(&r.walks);
+                if let Some(p) = r.plant.as_deref().filter(|p| !p.is_empty()) {
+                    metrics.extend(mean_plant_metrics(p));
+                }
+                WorldRun {
+                    world,
+                    metrics,
+                    fell,
+                    error: r.fault.clone().filter(|_| !fell),
+                }
+            }
+            Ok(r) => WorldRun {
                 world,
                 metrics: BTreeMap::new(),
-                fell: false,
-                error: Some(fault.clone().unwrap_or_else(|| "it walked nothing".into())),
+                fell: r.plant_fell(),
+                error: Some(
+                    r.fault
+                        .clone()
+                        .unwrap_or_else(|| "it walked nothing".into()),
+                ),
             },
             Err(e) => WorldRun {
                 world,
@@ -420,6 +440,18 @@ impl WorldRun {
             },
         }
     }
+}
+
+/// The plant's measures, each the mean over its walks, as `plant.NAME`.
+fn mean_plant_metrics(walks: &[PlantWalk]) -> BTreeMap<String, f64> {
+    PLANT_NUMERIC
+        .iter()
+        .zip(PLANT_METRICS)
+        .map(|(n, name)| {
+            let sum: f64 = walks.iter().filter_map(|w| w.number(n)).sum();
+            (name.to_string(), sum / walks.len() as f64)
+        })
+        .collect()
 }
 
 fn mean_metrics(walks: &[WalkMetrics]) -> BTreeMap<String, f64> {

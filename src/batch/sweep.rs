@@ -10,7 +10,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::child::Timed;
 use crate::metrics::WalkMetrics;
+use crate::run::PlantWalk;
 
 /// One `--vary NAME=VALUES`: a setting and the values it takes.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,6 +157,20 @@ impl std::str::FromStr for Shard {
     }
 }
 
+/// Refuses a setting varied twice (`--vary kx=… --vary kx=…`): the second
+/// would override the first and the rows be labelled with both.
+pub fn refuse_repeated(axes: &[Axis]) -> Result<(), String> {
+    for (i, a) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|b| b.name == a.name) {
+            return Err(format!(
+                "--vary {} is given twice: give all its values in one --vary",
+                a.name
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// One line of `gait sweep --json`: a variant and what its run gave.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepLine {
@@ -170,9 +186,68 @@ pub struct SweepLine {
     /// Why the variant could not run at all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// With a plant: each walk as the plant lived it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant: Option<Vec<PlantWalk>>,
+    /// Ctrl-C or SIGTERM stopped the variant mid-walk.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
+    /// How many variants the whole sweep has (every shard's), so that
+    /// `gait compare` can tell a shard that is missing (0: not said, an
+    /// older line).
+    #[serde(default)]
+    pub variants: usize,
 }
 
 impl SweepLine {
+    /// Variant `index` (of `variants`, with the settings `set`) and what its
+    /// child run gave.
+    pub fn of(index: usize, set: &[(String, String)], variants: usize, run: &Timed) -> SweepLine {
+        let (walks, fault, error, plant, interrupted) = match &run.result {
+            Ok(r) => (
+                r.walks.clone(),
+                r.fault.clone(),
+                None,
+                r.plant.clone(),
+                r.interrupted,
+            ),
+            Err(e) => (Vec::new(), None, Some(e.clone()), None, false),
+        };
+        SweepLine {
+            index,
+            label: label(set),
+            set: set.iter().cloned().collect(),
+            walks,
+            fault,
+            error,
+            plant,
+            interrupted,
+            variants,
+        }
+    }
+
+    /// The plant's walks, named as [`SweepLine::labelled_walks`] names them.
+    pub fn labelled_plant(&self) -> Vec<PlantWalk> {
+        self.plant
+            .iter()
+            .flatten()
+            .map(|w| PlantWalk {
+                gait: format!("{} [{}]", w.gait, self.label),
+                ..w.clone()
+            })
+            .collect()
+    }
+
+    /// The plant walked every walk of the program and none fell.
+    pub fn plant_walked(&self) -> bool {
+        self.error.is_none()
+            && !self.interrupted
+            && self
+                .plant
+                .as_ref()
+                .is_some_and(|p| p.len() == self.walks.len() && p.iter().all(|w| !w.fell))
+    }
+
     /// The walks, each gait named with the variant's settings, for tables
     /// and baselines: `tripod [kx=0.1 ky=0.05]`.
     pub fn labelled_walks(&self) -> Vec<WalkMetrics> {
@@ -202,6 +277,51 @@ pub fn read_lines(path: &Path, text: &str) -> Result<Vec<SweepLine>, String> {
             })
         })
         .collect()
+}
+
+/// The lines of several sweep outputs (shards) as one sweep, in index
+/// order. A file with no line, or a variant in two lines (a shard given
+/// twice), is refused; variants the sweep has and no file holds (a shard not
+/// given) are named in the second value, to warn of.
+pub fn merge(
+    shards: Vec<(std::path::PathBuf, Vec<SweepLine>)>,
+) -> Result<(Vec<SweepLine>, Option<String>), String> {
+    let mut seen: BTreeMap<usize, std::path::PathBuf> = BTreeMap::new();
+    let mut all = Vec::new();
+    let mut total = 0;
+    for (path, lines) in shards {
+        if lines.is_empty() {
+            return Err(format!(
+                "{}: no line of `gait sweep --json` in it (an empty shard?)",
+                path.display()
+            ));
+        }
+        for l in lines {
+            if let Some(first) = seen.insert(l.index, path.clone()) {
+                return Err(format!(
+                    "{}: variant {} ({}) is also in {}: a shard given twice?",
+                    path.display(),
+                    l.index,
+                    l.label,
+                    first.display()
+                ));
+            }
+            total = total.max(l.variants);
+            all.push(l);
+        }
+    }
+    all.sort_by_key(|l| l.index);
+    let missing: Vec<usize> = (0..total).filter(|k| !seen.contains_key(k)).collect();
+    let note = (!missing.is_empty()).then(|| {
+        let shown: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
+        format!(
+            "the sweep has {total} variants and {} of them are in no file given ({}{}): a shard missing?",
+            missing.len(),
+            shown.join(", "),
+            if missing.len() > 10 { ", …" } else { "" }
+        )
+    });
+    Ok((all, note))
 }
 
 #[cfg(test)]

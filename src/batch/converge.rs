@@ -6,6 +6,7 @@
 use serde::Serialize;
 
 use crate::metrics::WalkMetrics;
+use crate::run::{PlantWalk, PLANT_NUMERIC};
 
 /// A solver of a cell: QuickStep with some iterations, or the exact stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -198,6 +199,86 @@ pub fn rows(
             }
         })
         .collect()
+}
+
+/// One walk of one cell as the plant lived it, beside the reference's.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlantRow {
+    /// Always true: tells a plant row from a model row in the JSON lines.
+    pub plant: bool,
+    pub gait: String,
+    pub file: String,
+    pub cell: Cell,
+    pub fell: bool,
+    /// [`PLANT_NUMERIC`]'s names, in the order of `values` and `diff_pct`.
+    pub metrics: &'static [&'static str],
+    pub values: Vec<f64>,
+    pub diff_pct: Vec<Option<f64>>,
+}
+
+/// The plant's walks of a cell's run, each beside the reference run's walk
+/// of the same place in the program. `file` names the program (the plant's
+/// walks do not carry it).
+pub fn plant_rows(
+    cell: Cell,
+    file: &str,
+    walks: &[PlantWalk],
+    reference: &[PlantWalk],
+) -> Vec<PlantRow> {
+    walks
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            let r = reference.get(k).filter(|r| r.gait == w.gait && !r.fell);
+            let value = |w: &PlantWalk, n: &str| w.number(n).unwrap_or(f64::NAN);
+            PlantRow {
+                plant: true,
+                gait: w.gait.clone(),
+                file: file.to_string(),
+                cell,
+                fell: w.fell,
+                metrics: PLANT_NUMERIC,
+                values: PLANT_NUMERIC.iter().map(|n| value(w, n)).collect(),
+                diff_pct: PLANT_NUMERIC
+                    .iter()
+                    .map(|n| r.and_then(|r| diff_pct(value(w, n), value(r, n))))
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// A Markdown table per plant walk, as [`markdown`]'s for the model.
+pub fn plant_markdown(rows: &[PlantRow]) -> String {
+    let mut out = String::new();
+    let mut walks: Vec<(&str, &str)> = Vec::new();
+    for r in rows {
+        if !walks.contains(&(r.gait.as_str(), r.file.as_str())) {
+            walks.push((&r.gait, &r.file));
+        }
+    }
+    for (gait, file) in walks {
+        out += &format!(
+            "\nthe plant's `{gait}` ({file}); differences from the first row, the reference\n\n"
+        );
+        out += "| dt, iterations | mean mm | RMS mm | max mm | margin mm | distance mm | max tilt deg |\n";
+        out += "|---|---|---|---|---|---|---|\n";
+        for r in rows.iter().filter(|r| r.gait == gait && r.file == file) {
+            out += &format!("| {} ", r.cell.label());
+            if r.fell {
+                out += "| fell | | | | | ";
+            } else {
+                for (v, d) in r.values.iter().zip(&r.diff_pct) {
+                    out += &match d {
+                        Some(d) if !r.cell.reference => format!("| {v:.2} ({d:+.1} %) "),
+                        _ => format!("| {v:.2} "),
+                    };
+                }
+            }
+            out += "|\n";
+        }
+    }
+    out
 }
 
 /// A Markdown table per walk: each cell's metrics, each with its difference
