@@ -345,8 +345,25 @@ fn robot_of(file: &Path, overlay: Option<&Path>) -> Result<(Robot, String, Vec<S
     Ok((robot, text, notes))
 }
 
+/// A robot file (and a URDF's overlay, given or found beside it) as the
+/// inputs of an [`Io`](crate::files::Io) check.
+fn robot_io(file: &Path, overlay: Option<&Path>) -> crate::files::Io {
+    let io = crate::files::Io::new()
+        .input(format!("the robot file {}", file.display()), file)
+        .input_if("the overlay", overlay);
+    let beside = file.with_extension("overlay.toml");
+    match overlay {
+        None if is_urdf(file) && beside.exists() => io.input("the overlay beside it", beside),
+        _ => io,
+    }
+}
+
 /// `gait robot show`: the robot as a table.
 fn robot_show(file: &Path, overlay: Option<&Path>, svg: Option<&Path>) -> Result<(), Error> {
+    robot_io(file, overlay)
+        .output("--svg", svg)
+        .check()
+        .map_err(Error::Usage)?;
     let (r, _, notes) = robot_of(file, overlay)?;
     if let Some(out) = svg {
         let drawing = crate::report::robot_svg::svg(&r).map_err(Error::Usage)?;
@@ -446,6 +463,10 @@ fn robot_import(file: &Path, overlay: Option<&Path>, output: Option<&Path>) -> R
             file.display()
         )));
     }
+    robot_io(file, overlay)
+        .output("-o", output)
+        .check()
+        .map_err(Error::Usage)?;
     let (_, text, notes) = robot_of(file, overlay)?;
     for n in &notes {
         crate::errln!("note: {n}");

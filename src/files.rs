@@ -216,6 +216,100 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// The files a command reads and writes, checked once before any work
+/// (issue 21: one rule for every command). An output may not be an input
+/// nor another output, compared as files ([`same_file`]); it may not be a
+/// folder, and its folder must exist and take a new file. A device
+/// (`/dev/null`) may be named by several outputs.
+#[derive(Debug, Default)]
+pub struct Io {
+    inputs: Vec<(String, PathBuf)>,
+    outputs: Vec<(String, PathBuf)>,
+}
+
+impl Io {
+    pub fn new() -> Io {
+        Io::default()
+    }
+
+    /// An input, described as messages name it (`the gait file`, `--world`).
+    pub fn input(mut self, what: impl Into<String>, path: impl AsRef<Path>) -> Io {
+        self.inputs.push((what.into(), path.as_ref().to_path_buf()));
+        self
+    }
+
+    /// An input, if given.
+    pub fn input_if(self, what: impl Into<String>, path: Option<&Path>) -> Io {
+        match path {
+            Some(p) => self.input(what, p),
+            None => self,
+        }
+    }
+
+    /// An output, if given, named by its option (`--trace`).
+    pub fn output(mut self, flag: impl Into<String>, path: Option<&Path>) -> Io {
+        if let Some(p) = path {
+            self.outputs.push((flag.into(), p.to_path_buf()));
+        }
+        self
+    }
+
+    /// Every output against every input and every other output, then each
+    /// where it would be written. The message names the options and paths.
+    pub fn check(&self) -> Result<(), String> {
+        let device = |p: &Path| std::fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
+        for (i, (flag, out)) in self.outputs.iter().enumerate() {
+            if device(out) {
+                continue;
+            }
+            if let Some((what, _)) = self.inputs.iter().find(|(_, i)| same_file(out, i)) {
+                return Err(format!(
+                    "{flag} {}: that is {what}, an input: writing it would destroy it; \
+                     write elsewhere",
+                    out.display()
+                ));
+            }
+            if let Some((other, _)) = self.outputs[..i].iter().find(|(_, o)| same_file(out, o)) {
+                return Err(format!(
+                    "{other} and {flag} both name {}: one would overwrite the other",
+                    out.display()
+                ));
+            }
+            writable(out).map_err(|why| format!("{flag} {}: {why}", out.display()))?;
+        }
+        Ok(())
+    }
+}
+
+/// Whether a new file can be written at `path`: not a folder, in a folder
+/// that exists and takes a file (tried with a temporary file, removed).
+fn writable(path: &Path) -> Result<(), String> {
+    if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        return Err("is a folder, not a file".into());
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(format!("the folder {} does not exist", dir.display()));
+    }
+    let probe = temporary_beside(path);
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        // Our own temporary from an earlier call: the folder takes files.
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
+        Err(e) => Err(format!("cannot write in {}: {e}", dir.display())),
+    }
+}
+
 fn temporary_beside(path: &Path) -> PathBuf {
     let name = path
         .file_name()

@@ -232,6 +232,15 @@ pub(super) fn compare(
             args.tolerance
         )));
     }
+    let mut io = crate::files::Io::new()
+        .input_if("the --baseline", args.baseline.as_deref())
+        .input_if("the world file", args.world.as_deref())
+        .input_if("the robot file", opts.robot.as_deref())
+        .output("--write-baseline", args.write_baseline.as_deref());
+    for f in files {
+        io = io.input(format!("the input {}", f.display()), f);
+    }
+    io.check().map_err(Error::Usage)?;
     let world = super::load_world(args.world.as_deref())?;
     let baseline = args
         .baseline

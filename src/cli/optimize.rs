@@ -169,14 +169,6 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             return Err(Error::Usage(format!("--param {}: given twice", p.name)));
         }
     }
-    if let Some(w) = &c.write {
-        if same_file(w, &c.file) {
-            return Err(Error::Usage(format!(
-                "--write {}: that is the file being optimised; write the best elsewhere",
-                w.display()
-            )));
-        }
-    }
     // CMA-ES's default population, 4 + ⌊3 ln n⌋: the budget is whole generations.
     let lambda = 4 + (3.0 * (c.params.len() as f64).ln()).floor() as usize;
     if c.budget < lambda {
@@ -186,22 +178,17 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             c.params.len()
         )));
     }
-    for (flag, path) in [
-        ("--write", &c.write),
-        ("--plot", &c.plot),
-        ("--log", &c.log),
-    ] {
-        if let Some(p) = path {
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
-            if dir.is_some_and(|d| !d.is_dir()) {
-                return Err(Error::Usage(format!(
-                    "{flag} {}: the folder {} does not exist",
-                    p.display(),
-                    dir.map_or(String::new(), |d| d.display().to_string())
-                )));
-            }
-        }
+    let mut io = crate::files::Io::new()
+        .input(format!("the gait file {}", c.file.display()), &c.file)
+        .input_if("the robot file", c.robot.as_deref())
+        .input_if("the --resume log", c.resume.as_deref())
+        .output("--write", c.write.as_deref())
+        .output("--plot", c.plot.as_deref())
+        .output("--log", c.log.as_deref());
+    for w in &c.worlds {
+        io = io.input(format!("the world file {}", w.display()), w);
     }
+    io.check().map_err(Error::Usage)?;
     check_plant_metrics(&c, minimize)?;
     // The original must check, and its values are where the search starts.
     let opts = lang::Options {
@@ -409,6 +396,22 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     } else {
         outcome.table(&c)
     })?;
+    if let Some(best) = &outcome.best {
+        let o = &outcome.original.score;
+        if o.feasible && best.score.ranked > o.ranked {
+            errln!(
+                "warning: the best variant found ({minimize} {}) is worse than the file's own \
+                 values ({}): the search did not improve on them{}",
+                best.score.objective,
+                o.objective,
+                if c.write.is_some() {
+                    "; --write wrote the variant all the same"
+                } else {
+                    ""
+                }
+            );
+        }
+    }
     if interrupted {
         errln!(
             "interrupted after {} evaluations: the best so far is above; the log is kept",
@@ -437,13 +440,6 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
-    }
 }
 
 /// A parameter's value in the original program, SI.

@@ -336,6 +336,13 @@ fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(),
 }
 
 pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
+    crate::files::Io::new()
+        .input_if("the robot file", c.robot_file.as_deref())
+        .input_if("the world file", c.world.as_deref())
+        .input("the --link", &c.link)
+        .output("--stats", c.stats.as_deref())
+        .check()
+        .map_err(Error::Usage)?;
     let robot = load_robot(c.robot_file.as_deref())?;
     let faults = c
         .faults

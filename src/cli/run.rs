@@ -12,7 +12,7 @@ use super::args::{RobotArg, RunCmd};
 use super::robot::{robot_up, sit_pose};
 use super::{compile, place, print};
 use crate::batch::child::RunJson;
-use crate::files::{AtomicFile, Overwrite};
+use crate::files::{AtomicFile, Io, Overwrite};
 use crate::hw::robot::ServoBus;
 use crate::lang;
 use crate::report::{self, plot::Points, trace::Csv, view::Frames};
@@ -40,6 +40,14 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         ));
     }
     let (analysis, program) = compile(&cmd.file, &opts)?;
+    let inputs = analysis.input_files();
+    program_io(&inputs, cmd.source.as_deref())
+        .input_if("the world file", cmd.world.path.as_deref())
+        .output("--trace", cmd.trace.as_deref())
+        .output("--plot", cmd.plot.as_deref())
+        .output("--view", cmd.view.as_deref())
+        .check()
+        .map_err(Error::Usage)?;
     let seed = engine::first_settings(&program).seed;
     if seed != 0 && !world.is_rough() {
         crate::errln!(
@@ -168,6 +176,25 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     }
 }
 
+/// The files a program was read from, as the inputs of a command's [`Io`]
+/// check: the gait file, the files it `use`s, the robot file, and a
+/// `--source` text.
+pub(super) fn program_io(inputs: &[PathBuf], source: Option<&Path>) -> Io {
+    let mut io = Io::new();
+    for (k, f) in inputs.iter().enumerate() {
+        let what = if k == 0 {
+            format!("the gait file {}", f.display())
+        } else {
+            format!("{}, read by the program", f.display())
+        };
+        io = io.input(what, f);
+    }
+    if let Some(s) = source {
+        io = io.input("the --source file", s);
+    }
+    io
+}
+
 fn shut_down(
     link: &mut dyn ServoBus,
     report: &RunReport,
@@ -200,23 +227,6 @@ impl Outputs {
         cmd: &RunCmd,
         program: &lang::Program,
     ) -> Result<Outputs, Error> {
-        let named = [
-            ("--trace", &cmd.trace),
-            ("--plot", &cmd.plot),
-            ("--view", &cmd.view),
-        ];
-        for (i, (a, pa)) in named.iter().enumerate() {
-            for (b, pb) in &named[i + 1..] {
-                if let (Some(pa), Some(pb)) = (pa, pb) {
-                    if crate::files::same_file(pa, pb) {
-                        return Err(Error::Usage(format!(
-                            "{a} and {b} both name {}: one would overwrite the other",
-                            pa.display()
-                        )));
-                    }
-                }
-            }
-        }
         let open = |path: &PathBuf| {
             AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))
         };

@@ -42,6 +42,9 @@ pub struct Analysis {
     pub diagnostics: Vec<Diagnostic>,
     /// The robot the program was checked against.
     pub robot: Robot,
+    /// The robot file it was read from (the options' or the program's
+    /// `robot`), if not the default hexapod.
+    pub robot_file: Option<PathBuf>,
 }
 
 impl Analysis {
@@ -51,6 +54,14 @@ impl Analysis {
 
     pub fn warnings(&self) -> usize {
         self.diagnostics.len() - self.errors()
+    }
+
+    /// Every file the program was read from: the main file, each `use`d
+    /// one, and the robot file.
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut files = self.sources.paths();
+        files.extend(self.robot_file.clone());
+        files
     }
 
     /// All diagnostics, rendered, errors first.
@@ -190,8 +201,8 @@ fn finish(
             .and_then(|c| c.file_settings.robot.as_ref())
             .map(|r| dir.join(r))
     });
-    let robot = match robot_file {
-        Some(p) => robots(&p)?,
+    let robot = match &robot_file {
+        Some(p) => robots(p)?,
         None => Robot::default_hexapod(),
     };
     let mut program = None;
@@ -212,6 +223,7 @@ fn finish(
         program,
         diagnostics: diags,
         robot,
+        robot_file,
     })
 }
 

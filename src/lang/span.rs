@@ -79,6 +79,11 @@ impl Sources {
         &self.files[id.0 as usize]
     }
 
+    /// Every file's path, in the order they were added.
+    pub fn paths(&self) -> Vec<PathBuf> {
+        self.files.iter().map(|f| f.path.clone()).collect()
+    }
+
     pub fn path(&self, id: FileId) -> &Path {
         &self.get(id).path
     }

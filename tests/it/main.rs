@@ -14,6 +14,7 @@ mod interrupt;
 mod lang_bugs;
 mod memory;
 mod optimize;
+mod outputs;
 mod per_leg;
 mod phase_tables;
 mod physics;

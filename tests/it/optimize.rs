@@ -253,7 +253,7 @@ fn bad_input_is_refused_before_anything_runs() {
         ),
         (
             vec!["--param", "stride=20mm..50mm", "--write", f],
-            "that is the file being optimised",
+            "that is the gait file",
         ),
         (
             vec![
@@ -437,4 +437,36 @@ fn a_plant_metric_is_minimised_on_a_plant_world_and_reproduced() {
         stderr(&out)
     );
     assert!(!best_file.exists(), "nothing ran, nothing written");
+}
+
+/// Issue 21, bug 15: a search whose best is worse than the file's own values
+/// says so. Around kx = 0.05 (the file's) within ±0.001, the tripod's one
+/// cycle has its lowest mean error at 0.05 itself, so no sampled variant
+/// of seed 2 beats it.
+#[test]
+fn a_best_worse_than_the_file_is_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = one_cycle(tmp.path());
+    let out = gait(&[
+        "optimize",
+        file.to_str().unwrap(),
+        "--param",
+        "kx=0.049..0.051",
+        "--minimize",
+        "mean_error_mm",
+        "--budget",
+        "4",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    let v = json(&out);
+    let best = v["best"]["score"]["objective"].as_f64().unwrap();
+    let original = v["original"]["score"]["objective"].as_f64().unwrap();
+    assert!(best > original, "best {best}, original {original}");
+    assert!(
+        stderr(&out).contains("is worse than the file's own values"),
+        "{}",
+        stderr(&out)
+    );
 }
