@@ -226,11 +226,19 @@ impl Plant {
 
     /// The walks as the plant lived them, so far.
     pub fn walks(&self) -> Vec<PlantWalk> {
+        // A plant that fell before a walk began (in the start-up) still
+        // failed that walk: it is listed, fallen, with what it measured.
+        let failed = self.fell.as_ref().and_then(|_| {
+            self.windows
+                .iter()
+                .position(|(_, w)| self.t <= w.end + 1e-9)
+        });
         self.windows
             .iter()
             .zip(&self.sums)
-            .filter(|(_, s)| s.start_xy.is_some())
-            .map(|((gait, w), s)| {
+            .enumerate()
+            .filter(|(i, (_, s))| s.start_xy.is_some() || Some(*i) == failed)
+            .map(|(_, ((gait, w), s))| {
                 let d = s.end_xy - s.start_xy.unwrap_or(s.end_xy);
                 PlantWalk {
                     gait: gait.clone(),

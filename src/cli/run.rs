@@ -61,6 +61,14 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         profile: cmd.profile,
     };
     let with_plant = cmd.plant || world.plant;
+    let imu_read = with_plant && cmd.imu == crate::hw::imu::ImuSpec::Sim;
+    if world.imu != crate::world::ImuError::default() && !imu_read {
+        crate::errln!(
+            "warning: the world `{}` gives an [imu]: that is the plant's IMU, read with a plant \
+             (`plant = true` or --plant) and --imu sim; this run does not read it",
+            world.name
+        );
+    }
     // With a plant, the controller's model is the paper's: on the flat floor.
     let model_world = if with_plant {
         crate::world::World::flat()
@@ -398,11 +406,11 @@ fn results(
 ) -> String {
     if !cmd.json {
         // A program with no walk was warned of at check time: no empty table.
-        if report.walks.is_empty() {
-            return String::new();
+        let mut s = String::new();
+        if !report.walks.is_empty() {
+            s = report::table(&report.walks, false);
         }
-        let mut s = report::table(&report.walks, false);
-        if let Some(p) = plant {
+        if let Some(p) = plant.filter(|p| !p.is_empty()) {
             s.push_str(&report::plant_table(p));
         }
         return s;

@@ -242,6 +242,23 @@ fn a_plant_that_falls_is_a_failed_walk_and_bad_plant_options_are_refused() {
         "{}",
         stderr(&o)
     );
+    // Issue 21, bug 14: with --json the run fell (the plant did), the
+    // plant's walk under way is there and fell, and the fault gives one
+    // time, the plant's.
+    let o = gait(&[
+        "run",
+        "gaits/tripod.gait",
+        "--world",
+        limp.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(j["fell"], true, "{j}");
+    assert_eq!(j["plant"][0]["fell"], true, "{j}");
+    let fault = j["fault"].as_str().unwrap();
+    assert!(fault.starts_with("the plant fell at t = "), "{fault}");
+    assert_eq!(fault.matches(" t = ").count(), 1, "{fault}");
     refused(
         &[
             "run",
@@ -370,4 +387,40 @@ fn batch_commands_walk_plant_worlds_and_report_the_plant() {
         "{}",
         stdout(&out)
     );
+}
+
+/// Issue 21, bug 19: a world's `[imu]` is the plant's IMU; a run that does
+/// not read it (no plant, or a plant with `--imu none`) says so, and one
+/// that reads it does not.
+#[test]
+fn a_world_imu_that_is_not_read_is_warned_of() {
+    let dir = tempfile::tempdir().unwrap();
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let short = dir.path().join("t.gait");
+    std::fs::write(
+        &short,
+        tripod.replace("walk tripod 5 cycles", "settle 0.3 s\nwalk tripod 1 cycle"),
+    )
+    .unwrap();
+    let w = dir.path().join("imu.toml");
+    std::fs::write(&w, "name = \"noisy\"\n[imu]\nnoise_deg = 0.2\n").unwrap();
+    let (short, w) = (short.to_str().unwrap(), w.to_str().unwrap());
+    let says = "warning: the world `noisy` gives an [imu]: that is the plant's IMU";
+    for (args, warned) in [
+        (vec!["run", short, "--world", w], true),
+        (vec!["run", short, "--world", w, "--plant"], true),
+        (
+            vec!["run", short, "--world", w, "--plant", "--imu", "sim"],
+            false,
+        ),
+    ] {
+        let o = gait(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert_eq!(
+            stderr(&o).contains(says),
+            warned,
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
 }
