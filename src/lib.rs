@@ -18,6 +18,7 @@ pub mod metrics;
 pub mod plant;
 pub mod repl;
 pub mod report;
+pub mod rig;
 pub mod robot;
 pub mod run;
 pub mod stand;

@@ -10,14 +10,13 @@
 //! support polygon (the truth that the model's Table 2 only estimates), its
 //! minimum margin, its distance, and whether it fell.
 
-use std::cell::RefCell;
-use std::rc::Rc;
 use std::sync::mpsc;
 
 use nalgebra::Vector2;
 
 use crate::control::{Balance, Debounce};
 use crate::engine::fall_of;
+use crate::engine::{Body, Fault};
 use crate::hw::emulator::{Physics, PhysicsState};
 use crate::hw::imu::{Imu, ImuInput, SimImu};
 use crate::hw::servo_map::ServoMap;
@@ -83,10 +82,9 @@ pub struct Plant {
     fell: Option<String>,
     next_read: usize,
     ids: Vec<u8>,
+    /// Its IMU, read by the engine in step 1 ([`Plant::with_imu`]).
+    imu: Option<NoisyImu>,
 }
-
-/// The plant, shared by its two seams (the hook and the IMU).
-pub type SharedPlant = Rc<RefCell<Plant>>;
 
 impl Plant {
     /// The plant of `robot` in `world`, stepping `settings.dt` with
@@ -139,7 +137,15 @@ impl Plant {
                         .map_or(k as u8 + 1, |s| s.id)
                 })
                 .collect(),
+            imu: None,
         })
+    }
+
+    /// The plant with its IMU on (`--imu sim`): the engine reads it in
+    /// step 1 instead of the model's.
+    pub fn with_imu(mut self) -> Plant {
+        self.imu = Some(NoisyImu::new(&self.world));
+        self
     }
 
     /// One control period of the plant towards `targets`: its physics, its
@@ -260,24 +266,17 @@ impl Plant {
     }
 }
 
-/// The plant's IMU: a sensor fixed to its trunk (through the same filter as
-/// `--imu sim`), plus the world's bias and noise.
-pub struct PlantImu {
-    plant: SharedPlant,
-    sensor: NoisyImu,
-}
-
-impl PlantImu {
-    pub fn new(plant: SharedPlant) -> PlantImu {
-        let sensor = NoisyImu::new(&plant.borrow().world);
-        PlantImu { plant, sensor }
+/// The plant driven by the engine (step 11) and, with its IMU on, read in
+/// step 1: a sensor fixed to its trunk, through the same filter as `--imu
+/// sim`, with the world's bias and noise.
+impl Body for Plant {
+    fn period(&mut self, targets: &JointAngles) -> Result<Option<ServoReading>, Fault> {
+        Plant::period(self, targets).map(Some).map_err(Fault::Plant)
     }
-}
 
-impl Imu for PlantImu {
-    fn read(&mut self, _model: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
-        let input = ImuInput::of(&self.plant.borrow().model);
-        self.sensor.read(&input, dt)
+    fn imu(&mut self, dt: f64) -> Option<Result<[f64; 2], String>> {
+        let input = ImuInput::of(&self.model);
+        self.imu.as_mut().map(|sensor| sensor.read(&input, dt))
     }
 }
 
@@ -538,7 +537,7 @@ mod tests {
     use super::*;
     use crate::engine::{self, Engine, RunOptions};
     use crate::hw::local::LocalBus;
-    use crate::hw::robot::{BusImu, ServoBus, BUS_TIMEOUT_MS};
+    use crate::hw::robot::{ServoBus, BUS_TIMEOUT_MS};
     use crate::run::RunReport;
     use std::path::Path;
     use std::time::Duration;
@@ -561,25 +560,17 @@ mod tests {
     /// `gait run --world slope --plant --imu sim`).
     fn in_process(program: &crate::lang::Program, robot: &Robot) -> RunReport {
         let mut engine = Engine::new(program, robot, RunOptions::default()).unwrap();
-        let plant = Plant::new(
+        let mut plant = Plant::new(
             robot,
             &engine::sim_settings(program),
             &slope(),
             engine.control_period(),
             &[],
         )
-        .unwrap();
-        let plant = Rc::new(RefCell::new(plant));
+        .unwrap()
+        .with_imu();
         engine.set_push_model(false);
-        let p = Rc::clone(&plant);
-        engine.set_hook(Box::new(move |t| {
-            p.borrow_mut()
-                .period(t)
-                .map(Some)
-                .map_err(crate::run::Fault::Plant)
-        }));
-        engine.set_imu(Box::new(PlantImu::new(plant)));
-        engine.run()
+        engine.run_with(Some(&mut plant))
     }
 
     /// Issue 12, item 4: the same plant behind the emulated bus, reached only
@@ -595,21 +586,12 @@ mod tests {
 
         let plant = WirePlant::spawn(&robot, &slope()).unwrap();
         let bus = LocalBus::with_physics(&robot, Box::new(plant), 200);
-        let link = Rc::new(RefCell::new(
-            bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS)),
-        ));
-        link.borrow_mut().start().unwrap();
-        let mut engine = Engine::new(&program, &robot, RunOptions::default()).unwrap();
-        engine.set_imu(Box::new(BusImu::open(Rc::clone(&link), 200).unwrap()));
-        link.borrow_mut().move_to(&engine.targets(), 2.0).unwrap();
-        let l = Rc::clone(&link);
-        engine.set_hook(Box::new(move |t| {
-            l.borrow_mut()
-                .period(t)
-                .map(Some)
-                .map_err(crate::run::Fault::from)
-        }));
-        let wired = engine.run();
+        let mut link = bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS));
+        link.start().unwrap();
+        let engine = Engine::new(&program, &robot, RunOptions::default()).unwrap();
+        link.attach_imu(200).unwrap();
+        link.move_to(&engine.targets(), 2.0).unwrap();
+        let wired = engine.run_with(Some(&mut link));
         assert!(
             matches!(wired.outcome, crate::run::Outcome::Completed),
             "{:?}",
@@ -646,27 +628,24 @@ mod tests {
         let robot = Robot::default_hexapod();
         let plant = WirePlant::spawn(&robot, &slope()).unwrap();
         let bus = LocalBus::with_physics(&robot, Box::new(plant), 200);
-        let link = Rc::new(RefCell::new(
-            bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS)),
-        ));
-        let mut imu = BusImu::open(Rc::clone(&link), 200).unwrap();
-        let input = ImuInput::of(&Model::build(&robot, &SimSettings::default()).unwrap());
+        let mut link = bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS));
+        link.attach_imu(200).unwrap();
         let stance = Model::build(&robot, &SimSettings::default())
             .unwrap()
             .joint_angles();
         let mut last = [0.0; 2];
         for _ in 0..1000 {
-            link.borrow_mut().period(&stance).unwrap();
-            last = imu.read(&input, 0.01).unwrap();
+            ServoBus::period(&mut link, &stance).unwrap();
+            last = link.read_imu().unwrap();
         }
         assert!(bus.now() >= Duration::from_secs(10));
         let [roll, pitch] = last.map(f64::to_degrees);
         assert!((roll - 8.0).abs() < 0.5, "roll {roll}°");
         assert!(pitch.abs() < 0.5, "pitch {pitch}°");
         // A servo id is not the IMU.
-        let e = BusImu::open(Rc::clone(&link), 3).err().unwrap();
+        let e = link.attach_imu(3).err().unwrap();
         assert!(e.contains("the device at id 3 is model 12"), "{e}");
-        let e = BusImu::open(link, 201).err().unwrap();
+        let e = link.attach_imu(201).err().unwrap();
         assert!(e.contains("no IMU answers at id 201"), "{e}");
     }
 }

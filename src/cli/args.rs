@@ -7,8 +7,6 @@ use std::str::FromStr;
 
 use clap::{Args, Parser, Subcommand};
 
-use super::robot::BusArgs;
-
 #[derive(Debug, Parser)]
 #[command(
     name = "gait",
@@ -661,6 +659,38 @@ impl RobotArg {
             Some(RobotArg::File(f)) => (Some(f), None),
             Some(RobotArg::Port(p)) => (None, Some(p)),
             None => (None, None),
+        }
+    }
+}
+
+/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub(super) struct BusArgs {
+    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
+    #[arg(long)]
+    pub(super) baud: Option<u32>,
+    /// Robot mode: how long a servo may take to answer before the read is tried
+    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
+    #[arg(
+        long = "bus-timeout",
+        value_name = "MS",
+        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
+        value_parser = clap::value_parser!(u64).range(1..=10_000)
+    )]
+    pub(super) bus_timeout: u64,
+}
+
+impl BusArgs {
+    /// `--bus-timeout`.
+    pub(super) fn timeout(self) -> std::time::Duration {
+        std::time::Duration::from_millis(self.bus_timeout)
+    }
+
+    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
+    pub(super) fn settings(self, robot: &crate::robot::Robot) -> crate::hw::robot::BusSettings {
+        crate::hw::robot::BusSettings {
+            baud: self.baud.unwrap_or(robot.servo.baud),
+            timeout: std::time::Duration::from_millis(self.bus_timeout),
         }
     }
 }

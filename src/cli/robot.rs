@@ -2,45 +2,17 @@
 //! sitting down after it, `gait stand --robot`, `gait servos` and
 //! `gait emulate`.
 
-use std::cell::RefCell;
 use std::path::Path;
-use std::rc::Rc;
 
-use super::args::RunCmd;
+use super::args::BusArgs;
 use super::batch::write_output;
 use super::{load_robot, print};
 use crate::files::Overwrite;
-use crate::hw::robot::{BusImu, RobotLink, ServoBus};
+use crate::hw::robot::{RobotLink, ServoBus};
 use crate::lang;
+use crate::rig::sit_pose;
 use crate::robot::{Robot, SimSettings};
-use crate::{engine, Error};
-
-/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
-#[derive(clap::Args, Debug, Clone, Copy)]
-pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
-    #[arg(long)]
-    baud: Option<u32>,
-    /// Robot mode: how long a servo may take to answer before the read is tried
-    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
-    #[arg(
-        long = "bus-timeout",
-        value_name = "MS",
-        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
-        value_parser = clap::value_parser!(u64).range(1..=10_000)
-    )]
-    bus_timeout: u64,
-}
-
-impl BusArgs {
-    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
-    fn settings(self, robot: &Robot) -> crate::hw::robot::BusSettings {
-        crate::hw::robot::BusSettings {
-            baud: self.baud.unwrap_or(robot.servo.baud),
-            timeout: std::time::Duration::from_millis(self.bus_timeout),
-        }
-    }
-}
+use crate::Error;
 
 fn hardware(e: crate::hw::fault::BusFault) -> Error {
     Error::Hardware(e.to_string())
@@ -57,63 +29,12 @@ fn open(
     RobotLink::open(port, bus.settings(robot), robot, on_fault, period).map_err(hardware)
 }
 
-/// Robot mode: opens the bus, checks the servos (and `--imu bus`'s IMU)
-/// and stands the robot up slowly into the engine's stance.
-pub(super) fn robot_up(
-    port: &str,
-    robot: &Robot,
-    engine: &engine::Engine,
-    args: &RunCmd,
-) -> Result<(Rc<RefCell<RobotLink>>, Option<BusImu>), Error> {
-    let period = engine.control_period();
-    crate::interrupt::catch();
-    let link = Rc::new(RefCell::new(open(
-        port,
-        args.bus,
-        robot,
-        args.on_fault,
-        period,
-    )?));
-    // The bus IMU answers before any torque goes on.
-    let imu = match args.imu {
-        crate::hw::imu::ImuSpec::Bus { id } => Some(bus_imu(&link, id)?),
-        _ => None,
-    };
-    start_up(&mut link.borrow_mut())?;
-    let stood = link.borrow_mut().move_to(&engine.targets(), 2.0);
-    if let Err(e) = stood {
-        link.borrow_mut().on_fault();
-        return Err(Error::Hardware(format!(
-            "{e} while standing up; {}",
-            args.on_fault.outcome()
-        )));
-    }
-    Ok((link, imu))
-}
-
-/// `--imu bus:ID`'s IMU on the link, checked before start-up (nothing is
-/// powered if it does not answer as one).
-fn bus_imu(link: &Rc<RefCell<RobotLink>>, id: u8) -> Result<BusImu, Error> {
-    BusImu::open(Rc::clone(link), id)
-        .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))
-}
-
 /// Start-up's checks and settings. It fails before any torque is on, or
 /// while turning it on: `on_fault` then turns it off again if so asked.
 fn start_up(link: &mut RobotLink) -> Result<(), Error> {
     link.start().map_err(|e| {
         link.on_fault();
         hardware(e)
-    })
-}
-
-/// The joint angles with the trunk resting on the ground, feet where they stand.
-pub(super) fn sit_pose(robot: &Robot) -> crate::robot::JointAngles {
-    let h = robot.trunk.size_m[2] / 2.0 + 0.005;
-    std::array::from_fn(|i| {
-        let g = robot.leg_geometry(i as u8 + 1);
-        let foot = g.stance_foot(robot.stance.foot_reach_m, h, robot.foot.radius_m);
-        g.inverse(foot).unwrap_or_else(|u| u.clamped)
     })
 }
 
@@ -159,26 +80,27 @@ fn stand_on(
     let model = crate::robot::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
-    let link = Rc::new(RefCell::new(link));
-    let mut imu = match (imu, &args.imu) {
-        (None, crate::hw::imu::ImuSpec::Bus { id }) => {
-            Some(Box::new(bus_imu(&link, *id)?) as Box<dyn crate::hw::imu::Imu>)
-        }
-        (imu, _) => imu,
-    };
-    start_up(&mut link.borrow_mut())?;
-    let mut tilt = imu.as_ref().map(|_| Tilt::default());
-    // One borrow of the link at a time: the bus IMU reads through it too.
-    let up = link.borrow_mut().move_to(&stance, 2.0);
+    let mut link = link;
+    if let crate::hw::imu::ImuSpec::Bus { id } = args.imu {
+        link.attach_imu(id)
+            .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
+    }
+    let mut imu = imu;
+    start_up(&mut link)?;
+    let reads_imu = imu.is_some() || matches!(args.imu, crate::hw::imu::ImuSpec::Bus { .. });
+    let mut tilt = reads_imu.then(Tilt::default);
+    let up = link.move_to(&stance, 2.0);
     let mut held = 0u64;
     let stood = up.map_err(crate::run::Fault::from).and_then(|()| {
         for _ in 0..(args.seconds / period).round() as u64 {
-            link.borrow_mut().period(&stance)?;
+            ServoBus::period(&mut link, &stance)?;
             held += 1;
-            if let (Some(imu), Some(t)) = (imu.as_mut(), tilt.as_mut()) {
-                let [r, p] = imu
-                    .read(&crate::hw::imu::ImuInput::of(&model), period)
-                    .map_err(crate::run::Fault::Imu)?;
+            if let Some(t) = tilt.as_mut() {
+                let read = match imu.as_mut() {
+                    Some(imu) => imu.read(&crate::hw::imu::ImuInput::of(&model), period),
+                    None => link.read_imu(),
+                };
+                let [r, p] = read.map_err(crate::run::Fault::Imu)?;
                 if !(r.is_finite() && p.is_finite()) {
                     return Err(crate::run::Fault::Imu(format!(
                         "the IMU reads roll {r}, pitch {p}"
@@ -190,7 +112,6 @@ fn stand_on(
         }
         Ok(())
     });
-    let mut link = link.borrow_mut();
     let seconds = held as f64 * period;
     match stood {
         Err(e @ crate::run::Fault::Interrupted(_)) => {

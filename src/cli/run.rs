@@ -1,6 +1,7 @@
-//! `gait run`: check the file, build the engine (and, in robot mode, the
-//! link to the servos), run it with its outputs streaming, then report:
-//! warnings, the fault if any, Table 2 (or JSON), the profile.
+//! `gait run`: check the command line and the file, build the run (the
+//! rig: the engine and, beside it, a plant or the robot's servos), run it
+//! with its outputs streaming, then report: warnings, the fault if any,
+//! Table 2 (or JSON), the profile.
 
 use std::cell::RefCell;
 use std::io::Write;
@@ -9,17 +10,14 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use super::args::{RobotArg, RunCmd};
-use super::robot::{robot_up, sit_pose};
 use super::{compile, place, print};
 use crate::batch::child::RunJson;
 use crate::files::{AtomicFile, Io, Overwrite};
-use crate::hw::robot::ServoBus;
 use crate::lang;
 use crate::report::{self, plot::Points, trace::Csv, view::Frames};
+use crate::rig::{Config, Ran, Rig};
 use crate::run::{Fault, Outcome, Profile, RunReport};
 use crate::{engine, Error};
-
-type Link = Rc<RefCell<dyn ServoBus>>;
 
 pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let (robot_file, port) = RobotArg::split(cmd.robot.clone());
@@ -28,17 +26,21 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };
-    if port.is_some() && cmd.world.path.is_some() {
-        return Err(Error::Usage(
-            "--world is for the simulated robot; in robot mode the world is the real one".into(),
-        ));
-    }
     let world = super::load_world(cmd.world.path.as_deref())?;
-    if port.is_some() && cmd.plant {
-        return Err(Error::Usage(
-            "--plant is for the simulated robot; in robot mode the plant is the real one".into(),
-        ));
-    }
+    let bus = port.clone().map(|port| crate::rig::BusConfig {
+        port,
+        baud: cmd.bus.baud,
+        timeout: cmd.bus.timeout(),
+        on_fault: cmd.on_fault,
+    });
+    let config = Config::new(
+        world,
+        cmd.world.path.is_some(),
+        cmd.plant,
+        bus,
+        cmd.imu.clone(),
+        cmd.profile,
+    )?;
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let inputs = analysis.input_files();
     program_io(&inputs, cmd.source.as_deref())
@@ -48,6 +50,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         .output("--view", cmd.view.as_deref())
         .check()
         .map_err(Error::Usage)?;
+    let world = &config.world;
     let seed = engine::first_settings(&program).seed;
     if seed != 0 && !world.is_rough() {
         crate::errln!(
@@ -55,13 +58,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             world.name
         );
     }
-    let wall = Instant::now();
-    let run_opts = engine::RunOptions {
-        trace: false,
-        profile: cmd.profile,
-    };
-    let with_plant = cmd.plant || world.plant;
-    let imu_read = with_plant && cmd.imu == crate::hw::imu::ImuSpec::Sim;
+    let imu_read = config.with_plant() && cmd.imu == crate::hw::imu::ImuSpec::Sim;
     if world.imu != crate::world::ImuError::default() && !imu_read {
         crate::errln!(
             "warning: the world `{}` gives an [imu]: that is the plant's IMU, read with a plant \
@@ -69,77 +66,31 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             world.name
         );
     }
-    // With a plant, the controller's model is the paper's: on the flat floor.
-    let model_world = if with_plant {
-        crate::world::World::flat()
-    } else {
-        world.clone()
-    };
-    let mut engine = engine::Engine::new_in(&program, &analysis.robot, &model_world, run_opts)?;
-    let plant = if with_plant {
-        Some(attach_plant(
-            &mut engine,
-            &program,
-            &analysis.robot,
-            &world,
-            &cmd,
-        )?)
-    } else {
-        None
-    };
-    let on_bus = match cmd.imu {
-        crate::hw::imu::ImuSpec::Bus { id } => Some(id),
-        _ => None,
-    };
-    if on_bus.is_some() && port.is_none() {
-        return Err(Error::Usage(
-            "--imu bus is a device on the servo bus: it needs robot mode (--robot PORT)".into(),
-        ));
-    }
-    if plant.is_none() && on_bus.is_none() {
-        if let Some(imu) = crate::hw::imu::open(&cmd.imu).map_err(Error::Hardware)? {
-            engine.set_imu(imu);
-        }
-    }
-    let outputs = Outputs::attach(&mut engine, &cmd, &program)?;
-    let link: Option<Link> = match &port {
-        Some(port) => {
-            let (link, imu) = robot_up(port, &analysis.robot, &engine, &cmd)?;
-            if let Some(imu) = imu {
-                engine.set_imu(Box::new(imu));
-            }
-            Some(link)
-        }
-        None => None,
-    };
-    if let Some(l) = &link {
-        let l = Rc::clone(l);
-        engine.set_hook(Box::new(move |targets| {
-            l.borrow_mut()
-                .period(targets)
-                .map(Some)
-                .map_err(crate::run::Fault::from)
-        }));
-    }
-    let period = engine.control_period();
+    let wall = Instant::now();
+    let mut rig = Rig::build(&program, &analysis.robot, &config)?;
+    // The outputs are opened before the robot stands up: a path that
+    // cannot be written stops nothing mid-walk.
+    let outputs = Outputs::attach(&mut rig.engine, &cmd, &program)?;
+    rig.start(&analysis.robot)?;
+    let period = rig.engine.control_period();
     crate::interrupt::catch();
     if cmd.child {
         crate::interrupt::watch_parent();
     }
-    engine.stop_on(&crate::interrupt::STOP);
-    let report = engine.run();
-    // Sit down and turn the torque off after a walk; after a fault, hold
-    // or turn it off. Reported after the results, which are never lost.
-    let shutdown = link.as_ref().map_or(Ok(()), |l| {
-        shut_down(&mut *l.borrow_mut(), &report, &analysis.robot)
-    });
+    rig.stop_on(&crate::interrupt::STOP);
+    // Robot mode sits down and turns the torque off after a walk, and after
+    // a fault holds or turns it off: reported after the results, which are
+    // never lost.
+    let ran = rig.run();
+    let report = &ran.report;
     let run_time = wall.elapsed();
     let output_start = Instant::now();
     let safe_pose = cmd.on_fault.outcome();
-    let fault = fault_message(&report, &analysis.sources, link.is_some(), safe_pose);
-    warn(&report, &analysis.sources);
+    let robot_mode = config.robot_mode();
+    let fault = fault_message(report, &analysis.sources, robot_mode, safe_pose);
+    warn(report, &analysis.sources);
     // The outputs first: a trace ends at a fault, and is kept.
-    let note = match (&port, with_plant) {
+    let note = match (&port, config.with_plant()) {
         (Some(p), _) => format!("robot mode on {}: the model beside the robot", p),
         (None, true) => format!(
             "the controller's model, on the flat floor; the plant walked the world {}",
@@ -150,35 +101,32 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     outputs.finish(&ViewContext {
         title: cmd.file.display().to_string(),
         robot: &analysis.robot,
-        world: &model_world.with_seed(seed),
+        world: &config.model_world().with_seed(seed),
         program: &program,
         period,
         note,
     })?;
-    let plant_walks = plant.as_ref().map(|p| p.borrow().walks());
-    print(&results(
-        &cmd,
-        &report,
-        fault.clone(),
-        link.as_ref(),
-        plant_walks.as_deref(),
-    ))?;
+    print(&results(&cmd, &ran, fault.clone()))?;
     if let Some(p) = &report.profile {
         let output = output_start.elapsed();
         crate::err!("{}", profile_text(p, report.sim_time, run_time, output));
-        if let Some(l) = &link {
-            crate::errln!("{}", l.borrow().bus_cost());
+        if let Some(cost) = &ran.bus_cost {
+            crate::errln!("{cost}");
         }
     }
-    shutdown.map_err(|e| Error::Hardware(format!("{e} while sitting down; {safe_pose}")))?;
+    if let Err(e) = &ran.shutdown {
+        return Err(Error::Hardware(format!(
+            "{e} while sitting down; {safe_pose}"
+        )));
+    }
     match fault {
         Some(f) if report.outcome.interrupted() => {
             crate::errln!("{f}");
-            Err(Error::Reported(report.outcome.exit_code(link.is_some())))
+            Err(Error::Reported(ran.exit_code()))
         }
         Some(f) => {
             crate::errln!("error: {f}");
-            Err(Error::Reported(report.outcome.exit_code(link.is_some())))
+            Err(Error::Reported(ran.exit_code()))
         }
         None => Ok(()),
     }
@@ -201,22 +149,6 @@ pub(super) fn program_io(inputs: &[PathBuf], source: Option<&Path>) -> Io {
         io = io.input("the --source file", s);
     }
     io
-}
-
-fn shut_down(
-    link: &mut dyn ServoBus,
-    report: &RunReport,
-    robot: &crate::robot::Robot,
-) -> Result<(), String> {
-    if report.outcome != Outcome::Completed {
-        link.on_fault();
-        return Ok(());
-    }
-    let done = link.shut_down(&sit_pose(robot)).map_err(|e| e.to_string());
-    if done.is_err() {
-        link.on_fault();
-    }
-    done
 }
 
 /// `--trace`, `--plot` and `--view`: sinks the engine hands every row to as
@@ -397,13 +329,9 @@ fn fault_message(
 }
 
 /// Table 2, or the JSON of `--json`.
-fn results(
-    cmd: &RunCmd,
-    report: &RunReport,
-    fault: Option<String>,
-    link: Option<&Link>,
-    plant: Option<&[crate::plant::PlantWalk]>,
-) -> String {
+fn results(cmd: &RunCmd, ran: &Ran, fault: Option<String>) -> String {
+    let report = &ran.report;
+    let plant = ran.plant.as_deref();
     if !cmd.json {
         // A program with no walk was warned of at check time: no empty table.
         let mut s = String::new();
@@ -415,78 +343,16 @@ fn results(
         }
         return s;
     }
-    let robot = link.map(|l| serde_json::to_value(l.borrow().stats()).expect("stats serialise"));
     let j = RunJson {
         walks: report.walks.clone(),
-        fell: report.outcome.fell() || plant.is_some_and(|p| p.iter().any(|w| w.fell)),
+        fell: ran.fell(),
         interrupted: report.outcome.interrupted(),
         fault,
         sim_time_s: report.sim_time,
-        robot,
-        plant: plant.map(<[_]>::to_vec),
+        robot: ran.robot_stats.clone(),
+        plant: ran.plant.clone(),
     };
     j.to_line() + "\n"
-}
-
-/// Puts `world` in a plant beside the engine's model: the targets go to it
-/// every period (step 11's hook), and with `--imu sim` its IMU is step 1's.
-fn attach_plant(
-    engine: &mut engine::Engine,
-    program: &lang::Program,
-    robot: &crate::robot::Robot,
-    world: &crate::world::World,
-    cmd: &RunCmd,
-) -> Result<crate::plant::SharedPlant, Error> {
-    use crate::hw::imu::ImuSpec;
-    let first = engine::first_settings(program);
-    let walks: Vec<_> = engine
-        .windows()
-        .iter()
-        .cloned()
-        .zip(program.walks())
-        .map(|(window, w)| {
-            let s = &w.settings;
-            crate::plant::PlantWalkPlan {
-                window,
-                heading: s.heading,
-                settle: s.settle,
-                push: crate::plant::Push {
-                    force: s.push,
-                    at: s.push_at,
-                    duration: s.push_duration,
-                    direction: s.push_direction,
-                },
-            }
-        })
-        .collect();
-    let plant = crate::plant::Plant::new(
-        robot,
-        &engine::sim_settings(program),
-        &world.with_seed(first.seed),
-        engine.control_period(),
-        &walks,
-    )?;
-    let plant = Rc::new(RefCell::new(plant));
-    // The walks' pushes push the plant; the model knows of them only what
-    // the IMU tells it.
-    engine.set_push_model(false);
-    let p = Rc::clone(&plant);
-    engine.set_hook(Box::new(move |targets| {
-        p.borrow_mut()
-            .period(targets)
-            .map(Some)
-            .map_err(crate::run::Fault::Plant)
-    }));
-    match cmd.imu {
-        ImuSpec::None => {}
-        ImuSpec::Sim => engine.set_imu(Box::new(crate::plant::PlantImu::new(Rc::clone(&plant)))),
-        _ => {
-            return Err(Error::Usage(
-                "with --plant, --imu is `sim` (the plant's IMU) or `none`".into(),
-            ))
-        }
-    }
-    Ok(plant)
 }
 
 /// `--profile`: time per stage, the real-time factor, peak memory.

@@ -29,6 +29,7 @@ mod measure;
 pub(crate) use measure::fall_of;
 mod physics;
 mod plan;
+pub mod seam;
 mod walking;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -37,7 +38,6 @@ use std::time::Instant;
 use nalgebra::{Vector2, Vector3};
 
 use crate::control::{Balance, Debounce, Swing};
-use crate::hw::imu::{Imu, ImuInput};
 use crate::lang::{Program, Settings};
 use crate::metrics::WalkMetrics;
 use crate::robot::{JointAngles, Model, Robot, LEGS};
@@ -50,6 +50,7 @@ use crate::Error;
 use measure::WalkState;
 pub use plan::{first_settings, sim_settings};
 use plan::{Plan, Stretch};
+pub use seam::{Body, Imu, ImuInput};
 
 /// The run ends as a fall when the trunk is lower than this fraction of its
 /// stance height, or tilts more than `FALL_TILT_DEG`.
@@ -74,11 +75,6 @@ pub struct RunOptions {
     /// Time the collision, step, power and control stages.
     pub profile: bool,
 }
-
-/// Called once per control period with the joint targets (robot mode: send
-/// them to the servos, and return the servo read, if any, for the trace); an
-/// error stops the run as a fault.
-pub type Hook = Box<dyn FnMut(&JointAngles) -> Result<Option<ServoReading>, Fault>>;
 
 /// The engine: a plan, read-only, and the state of the run along it.
 pub struct Engine {
@@ -112,8 +108,6 @@ struct State {
     /// The state at the start of the latest period (what `--trace` writes).
     last: Option<TraceRow>,
     sink: Option<Box<dyn TraceSink>>,
-    /// Step 11 in robot mode: the period's targets to the servos.
-    hook: Option<Hook>,
     /// Step 1 with an IMU: its roll and pitch are applied to the model.
     imu: Option<Box<dyn Imu>>,
     /// Step 1's estimate of the ground's inclination: the roll and pitch
@@ -186,7 +180,6 @@ impl Engine {
             },
             last: None,
             sink: None,
-            hook: None,
             imu: None,
             incline: [0.0; 2],
             push_model: true,
@@ -243,11 +236,6 @@ impl Engine {
         self.st.stop = Some(flag);
     }
 
-    /// Installs step 11 (robot mode).
-    pub fn set_hook(&mut self, hook: Hook) {
-        self.st.hook = Some(hook);
-    }
-
     /// Hands every period's trace row to `sink` as the run goes (memory
     /// does not grow with the run's length).
     pub fn set_trace_sink(&mut self, sink: Box<dyn TraceSink>) {
@@ -280,9 +268,15 @@ impl Engine {
     }
 
     /// Runs to the end and returns the report.
-    pub fn run(mut self) -> RunReport {
+    pub fn run(self) -> RunReport {
+        self.run_with(None)
+    }
+
+    /// Runs to the end driving `body` beside the model (step 11, and its
+    /// IMU in step 1), and returns the report.
+    pub fn run_with(mut self, mut body: Option<&mut dyn Body>) -> RunReport {
         while !self.finished() {
-            self.period();
+            self.period_with(reborrow(&mut body));
         }
         self.finish()
     }
@@ -299,9 +293,14 @@ impl Engine {
         st.report
     }
 
-    /// One control period: steps 1–11. Does nothing once the run is
-    /// finished.
+    /// One control period: steps 1–10, on the model alone. Does nothing
+    /// once the run is finished.
     pub fn period(&mut self) {
+        self.period_with(None);
+    }
+
+    /// One control period, steps 1–11, with `body` driven beside the model.
+    pub fn period_with(&mut self, mut body: Option<&mut dyn Body>) {
         let Engine { plan, st } = self;
         if st.finished(plan) {
             return;
@@ -313,7 +312,7 @@ impl Engine {
             };
             return;
         }
-        if let Err(reason) = st.inclination(plan.control_period) {
+        if let Err(reason) = st.inclination(plan.control_period, reborrow(&mut body)) {
             st.report.outcome = Outcome::Fault {
                 t: st.t,
                 fault: Fault::Imu(reason),
@@ -321,7 +320,7 @@ impl Engine {
             return;
         }
         let tick = st.control(plan);
-        st.physics(plan, tick);
+        st.physics(plan, tick, body);
         st.emit_row();
         st.periods += 1;
     }
@@ -334,6 +333,15 @@ impl Engine {
         if !st.finished(plan) {
             let _ = st.control(plan);
         }
+    }
+}
+
+/// The body again, for one call (a trait object behind `&mut` reborrowed
+/// for a shorter lifetime).
+fn reborrow<'a>(body: &'a mut Option<&mut dyn Body>) -> Option<&'a mut dyn Body> {
+    match body {
+        Some(b) => Some(&mut **b),
+        None => None,
     }
 }
 
@@ -350,11 +358,17 @@ impl State {
 
     /// Step 1 with an IMU: its roll and pitch become the model's, by
     /// [`IMU_GAIN`]. A failed or NaN reading is a fault.
-    fn inclination(&mut self, control_period: f64) -> Result<(), String> {
-        let Some(imu) = self.imu.as_mut() else {
-            return Ok(());
+    fn inclination(
+        &mut self,
+        control_period: f64,
+        body: Option<&mut dyn Body>,
+    ) -> Result<(), String> {
+        let read = match (body.and_then(|b| b.imu(control_period)), self.imu.as_mut()) {
+            (Some(read), _) => read,
+            (None, Some(imu)) => imu.read(&ImuInput::of(&self.model), control_period),
+            (None, None) => return Ok(()),
         };
-        let [roll, pitch] = imu.read(&ImuInput::of(&self.model), control_period)?;
+        let [roll, pitch] = read?;
         if !(roll.is_finite() && pitch.is_finite()) {
             return Err(format!("the IMU reads roll {roll}, pitch {pitch}"));
         }

@@ -5,11 +5,11 @@
 use std::time::Instant;
 
 use super::plan::Plan;
-use super::{State, Tick};
+use super::{Body, State, Tick};
 use crate::run::{Outcome, Segment};
 
 impl State {
-    pub(super) fn physics(&mut self, plan: &Plan, tick: Tick) {
+    pub(super) fn physics(&mut self, plan: &Plan, tick: Tick, body: Option<&mut dyn Body>) {
         let Tick {
             stretch,
             walk,
@@ -32,9 +32,9 @@ impl State {
                 return;
             }
         }
-        // 11. Robot mode: the same targets to the servos.
-        if let Some(hook) = self.hook.as_mut() {
-            match hook(&self.targets) {
+        // 11. Robot mode, or a plant: the same targets to the body.
+        if let Some(body) = body {
+            match body.period(&self.targets) {
                 Ok(Some(reading)) => {
                     if let Some(row) = self.last.as_mut() {
                         row.servo = Some(reading);

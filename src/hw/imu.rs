@@ -17,41 +17,11 @@
 //! The complementary filter turns gyro and accelerometer samples into roll
 //! and pitch: the gyro for fast changes, gravity for the long-term level.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
-use crate::robot::{Model, GRAVITY};
+use crate::robot::GRAVITY;
 
-/// The trunk's state a simulated IMU measures, taken from the model each
-/// period: IMUs read a snapshot, never the model itself.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImuInput {
-    /// Trunk to world.
-    pub rotation: Matrix3<f64>,
-    /// World frame, m/s.
-    pub velocity: Vector3<f64>,
-    /// World frame, rad/s.
-    pub angular_velocity: Vector3<f64>,
-    /// The gravity the trunk is in, world frame, m/s².
-    pub gravity: Vector3<f64>,
-}
-
-impl ImuInput {
-    pub fn of(model: &Model) -> ImuInput {
-        ImuInput {
-            rotation: model.trunk_rotation(),
-            velocity: model.trunk_velocity(),
-            angular_velocity: model.trunk_angular_velocity(),
-            gravity: model.gravity(),
-        }
-    }
-}
-
-/// A source of the trunk's inclination, read once per control period.
-pub trait Imu {
-    /// Roll and pitch, rad. `trunk` is the model's trunk (what `sim`
-    /// measures), `dt` the time since the last reading, s.
-    fn read(&mut self, trunk: &ImuInput, dt: f64) -> Result<[f64; 2], String>;
-}
+pub use crate::engine::seam::{Imu, ImuInput};
 
 /// The filter's time constant, s: how long the accelerometer takes to pull
 /// the estimate back to gravity (α = τ / (τ + dt), 0.995 at 10 ms). Shorter

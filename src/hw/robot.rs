@@ -6,9 +6,7 @@
 //! robin); any fault stops new motion, holds or turns the torque off, and
 //! says what happened on which servo.
 
-use std::cell::RefCell;
 use std::io;
-use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -22,9 +20,10 @@ use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
 use super::protocol::{imu_reg, reg};
 use super::servo_map::{ServoJoint, ServoMap};
+use crate::engine::{Body, Fault};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
-use crate::robot::Robot;
+use crate::robot::{JointAngles, Robot};
 use crate::run::ServoReading;
 
 /// What to do when a fault stops the walk.
@@ -164,6 +163,8 @@ pub struct RobotLink {
     /// Degrees per position tick, and the following error that is a fault.
     deg_per_tick: f64,
     max_following_error_deg: f64,
+    /// The bus IMU's id, once attached ([`RobotLink::attach_imu`]).
+    imu_id: Option<u8>,
 }
 
 fn word(bytes: &[u8], at: usize) -> u16 {
@@ -231,6 +232,7 @@ impl RobotLink {
             compliance: robot.servo.compliance,
             deg_per_tick: robot.servo.range_deg / f64::from(robot.servo.ticks),
             max_following_error_deg: robot.servo.max_following_error_deg,
+            imu_id: None,
         }
     }
 
@@ -624,20 +626,13 @@ impl ServoBus for RobotLink {
     }
 }
 
-/// `--imu bus[:ID]`: an IMU device on the servo bus (see
-/// [`imu_reg`]), whose roll and pitch are read every control period in
-/// step 1, 4 bytes, with the servo read's retries and faults.
-pub struct BusImu {
-    link: Rc<RefCell<RobotLink>>,
-    id: u8,
-}
-
-impl BusImu {
-    /// The IMU at `id` on `link`'s bus, once it has answered with its
-    /// model number.
-    pub fn open(link: Rc<RefCell<RobotLink>>, id: u8) -> Result<BusImu, String> {
-        let model = link
-            .borrow_mut()
+impl RobotLink {
+    /// `--imu bus[:ID]`: the IMU device on the servo bus at `id` (see
+    /// [`imu_reg`]), once it has answered with its model number; from then
+    /// on [`Body::imu`] reads its roll and pitch every control period, 4
+    /// bytes, with the servo read's retries and faults.
+    pub fn attach_imu(&mut self, id: u8) -> Result<(), String> {
+        let model = self
             .read(id, imu_reg::MODEL_NUMBER, 2)
             .map_err(|e| format!("no IMU answers at id {id} on the bus ({e})"))?;
         let model = word(&model, 0);
@@ -648,19 +643,32 @@ impl BusImu {
                 imu_reg::MODEL
             ));
         }
-        Ok(BusImu { link, id })
+        self.imu_id = Some(id);
+        Ok(())
+    }
+
+    /// The bus IMU's roll and pitch, rad (after [`RobotLink::attach_imu`]).
+    pub fn read_imu(&mut self) -> Result<[f64; 2], String> {
+        let id = self.imu_id.ok_or("no IMU is attached to the bus")?;
+        let d = self
+            .read(id, imu_reg::ROLL, 4)
+            .map_err(|e| format!("the bus IMU at id {id}: {e}"))?;
+        let deg = |at: usize| f64::from(word(&d, at) as i16) / 100.0;
+        Ok([deg(0).to_radians(), deg(2).to_radians()])
     }
 }
 
-impl super::imu::Imu for BusImu {
-    fn read(&mut self, _trunk: &super::imu::ImuInput, _dt: f64) -> Result<[f64; 2], String> {
-        let d = self
-            .link
-            .borrow_mut()
-            .read(self.id, imu_reg::ROLL, 4)
-            .map_err(|e| format!("the bus IMU at id {}: {e}", self.id))?;
-        let deg = |at: usize| f64::from(word(&d, at) as i16) / 100.0;
-        Ok([deg(0).to_radians(), deg(2).to_radians()])
+/// Robot mode: the engine drives the servos (step 11) and, with `--imu
+/// bus`, reads the bus IMU (step 1).
+impl Body for RobotLink {
+    fn period(&mut self, targets: &JointAngles) -> Result<Option<ServoReading>, Fault> {
+        ServoBus::period(self, targets)
+            .map(Some)
+            .map_err(Fault::from)
+    }
+
+    fn imu(&mut self, _dt: f64) -> Option<Result<[f64; 2], String>> {
+        self.imu_id.map(|_| self.read_imu())
     }
 }
 
@@ -679,7 +687,7 @@ mod tests {
         let mut targets = [[0.0, 0.5, -1.5]; 6];
         l.move_to(&targets, 0.05).unwrap();
         targets[3][1] = f64::NAN;
-        let e = l.period(&targets).unwrap_err();
+        let e = ServoBus::period(&mut l, &targets).unwrap_err();
         assert_eq!(
             e.to_string(),
             "the engine's target for servo 11 (leg 4 femur) is NaN; nothing was sent"
