@@ -48,6 +48,9 @@ pub struct Config {
     pub beside: Beside,
     pub imu: ImuSpec,
     pub profile: bool,
+    /// Keep every period's trace row in the report (the REPL's `:plot`,
+    /// `:trace`; `gait run` streams them to its outputs instead).
+    pub trace: bool,
 }
 
 impl Config {
@@ -90,6 +93,7 @@ impl Config {
             beside,
             imu,
             profile,
+            trace: false,
         })
     }
 
@@ -160,7 +164,7 @@ impl Rig {
     /// plant is built; the bus is opened by [`Rig::start`]).
     pub fn build(program: &Program, robot: &Robot, config: &Config) -> Result<Rig, Error> {
         let opts = RunOptions {
-            trace: false,
+            trace: config.trace,
             profile: config.profile,
         };
         let mut engine = Engine::new_in(program, robot, &config.model_world(), opts)?;

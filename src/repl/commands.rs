@@ -78,8 +78,15 @@ impl Session {
             return fail(out, "`:load` needs a file: `:load gaits/tripod.gait`");
         }
         let path = self.dir.join(rest);
-        if !path.is_file() {
-            return fail(out, format!("cannot read `{rest}`: no such file"));
+        let why = match std::fs::metadata(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some("no such file".to_string()),
+            Err(e) => Some(e.to_string()),
+            Ok(m) if m.is_dir() => Some("it is a folder, not a gait file".into()),
+            Ok(m) if !m.is_file() => Some("it is not a regular file (a device or a pipe)".into()),
+            Ok(_) => None,
+        };
+        if let Some(why) = why {
+            return fail(out, format!("cannot read `{rest}`: {why}"));
         }
         self.loaded.push(path);
         match self.analyze(&[], out) {
@@ -104,15 +111,6 @@ impl Session {
                 self.world_file = None;
             }
             file => match crate::world::World::load(&self.dir.join(file)) {
-                Ok(w) if w.plant => {
-                    return fail(
-                        out,
-                        format!(
-                            "`{file}` asks for a plant (`plant = true`): the REPL walks one \
-                             world; run it with `gait run --world {file}`"
-                        ),
-                    )
-                }
                 Ok(w) => {
                     self.world = w;
                     self.world_file = Some(file.to_string());
@@ -121,7 +119,12 @@ impl Session {
             },
         }
         self.stepper = None;
-        let _ = writeln!(out, "ok: the world is {}", self.world.name);
+        let plant = if self.world.plant {
+            " (beside a plant: the model walks the flat floor, the plant the world)"
+        } else {
+            ""
+        };
+        let _ = writeln!(out, "ok: the world is {}{plant}", self.world.name);
         Status::Ok
     }
 
@@ -262,7 +265,8 @@ impl Session {
             w.write_all(text.as_bytes())
         });
         let status = wrote(out, "save", rest, written, "ok: saved");
-        if let (Status::Ok, Some(world)) = (&status, &self.world_file) {
+        // The note is of the world the saved walks walked in.
+        if let (Status::Ok, Some(world)) = (&status, &self.last_world_file) {
             let _ = writeln!(
                 out,
                 "note: a gait file holds no world: `gait run {rest} --world {world}` walks \

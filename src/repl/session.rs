@@ -11,9 +11,11 @@ use std::sync::Arc;
 
 use super::locate::{self, Entries};
 use super::step::Stepper;
-use crate::engine::{Engine, Outcome, RunOptions, RunReport};
+use crate::engine::{Fault, Outcome, RunReport};
+use crate::hw::imu::ImuSpec;
 use crate::lang::{self, ast, settings::SPECS, Program};
 use crate::report;
+use crate::rig::{Config, Rig};
 
 /// One REPL session.
 pub struct Session {
@@ -40,6 +42,8 @@ pub struct Session {
     pub(super) world: crate::world::World,
     /// The file `:world` loaded it from (`None`: the flat floor).
     pub(super) world_file: Option<String>,
+    /// The world file the last run walked in (`None`: the flat floor).
+    pub(super) last_world_file: Option<String>,
 }
 
 /// What executing one input did.
@@ -48,6 +52,19 @@ pub enum Status {
     Ok,
     Failed,
     Quit,
+}
+
+/// The run of `program` in `world`, as the REPL walks it: the model, or
+/// the model beside a plant when the world asks for one.
+pub(super) fn rig_in(
+    program: &Program,
+    robot: &crate::robot::Robot,
+    world: &crate::world::World,
+    trace: bool,
+) -> Result<Rig, crate::Error> {
+    let mut config = Config::new(world.clone(), false, false, None, ImuSpec::None, false)?;
+    config.trace = trace;
+    Rig::build(program, robot, &config)
 }
 
 impl Session {
@@ -77,6 +94,7 @@ impl Session {
             interrupt_after: None,
             world: crate::world::World::flat(),
             world_file: None,
+            last_world_file: None,
         };
         s.update_names();
         s
@@ -293,16 +311,8 @@ impl Session {
         let Some(program) = a.program else {
             return Status::Failed;
         };
-        let mut engine = match Engine::new_in(
-            &program,
-            &a.robot,
-            &self.world,
-            RunOptions {
-                trace: true,
-                profile: false,
-            },
-        ) {
-            Ok(e) => e,
+        let mut rig = match self.rig(&program, &a.robot, true) {
+            Ok(r) => r,
             Err(e) => {
                 let _ = writeln!(out, "error: {e}");
                 return Status::Failed;
@@ -310,38 +320,66 @@ impl Session {
         };
         self.interrupt.store(false, Ordering::SeqCst);
         let mut interrupted = false;
-        while !engine.finished() {
+        while !rig.engine.finished() {
             if self.interrupt.swap(false, Ordering::SeqCst)
-                || self.interrupt_after.is_some_and(|n| engine.periods() >= n)
+                || self
+                    .interrupt_after
+                    .is_some_and(|n| rig.engine.periods() >= n)
             {
                 interrupted = true;
                 break;
             }
-            engine.period();
+            rig.period();
         }
-        let t = engine.time();
-        self.position = engine.periods();
-        let report = engine.finish();
+        let t = rig.engine.time();
+        self.position = rig.engine.periods();
+        let ran = rig.finish();
         let mut status = Status::Ok;
         if interrupted {
             let _ = writeln!(out, "interrupted at t = {t:.2} s; the walk so far:");
         }
-        out.push_str(&report::table(&report.walks, false));
-        for w in &report.walks {
+        out.push_str(&report::table(&ran.report.walks, false));
+        if let Some(p) = ran.plant.as_deref().filter(|p| !p.is_empty()) {
+            out.push_str(&report::plant_table(p));
+        }
+        for w in &ran.report.walks {
             if let Some(warning) = w.chatter_warning() {
                 let _ = writeln!(out, "{warning}");
             }
         }
-        if let Outcome::Fell { t, reason, .. } = &report.outcome {
-            let _ = writeln!(out, "error: the robot fell at t = {t:.2} s: {reason}");
-            status = Status::Failed;
+        match &ran.report.outcome {
+            Outcome::Fell { t, reason, .. } => {
+                let _ = writeln!(out, "error: the robot fell at t = {t:.2} s: {reason}");
+                status = Status::Failed;
+            }
+            Outcome::Fault {
+                fault: Fault::Plant(why),
+                ..
+            } => {
+                let _ = writeln!(out, "error: {why}");
+                status = Status::Failed;
+            }
+            _ => {}
         }
+        let report = ran.report;
         self.last_walks = statements;
         self.last_program = Some(program);
         self.last_report = Some(report);
         self.last_robot = Some((a.robot, self.world.clone()));
+        self.last_world_file = self.world_file.clone();
         self.stepper = None;
         status
+    }
+
+    /// The run of `program` in the session's world (beside a plant, if the
+    /// world asks for one), through the one rig every run is built by.
+    pub(super) fn rig(
+        &self,
+        program: &Program,
+        robot: &crate::robot::Robot,
+        trace: bool,
+    ) -> Result<Rig, crate::Error> {
+        rig_in(program, robot, &self.world, trace)
     }
 
     /// Test hook: every run stops after `periods` control periods, as if

@@ -5,18 +5,23 @@
 
 use std::fmt::Write as _;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use super::commands::fail;
-use super::session::{Session, Status};
-use crate::engine::{Engine, RunOptions, TraceRow};
+use super::session::{rig_in, Session, Status};
+use crate::engine::{Engine, TraceRow};
 use crate::lang::Program;
+use crate::rig::Rig;
 use crate::run::Segment;
 
-/// A paused simulation for `:step`, `:phase` and `:back`.
+/// A paused simulation for `:step`, `:phase` and `:back`: the last run's
+/// program, robot and world (not the session's world now: `:world` after a
+/// run does not change the run being stepped through).
 pub struct Stepper {
     program: Program,
     robot: crate::robot::Robot,
     world: crate::world::World,
-    pub(super) engine: Engine,
+    pub(super) rig: Rig,
     /// Periods at which a phase (or segment) began, in order.
     boundaries: Vec<u64>,
     key: (Segment, u16, u16),
@@ -32,45 +37,53 @@ impl Stepper {
         robot: crate::robot::Robot,
         world: crate::world::World,
     ) -> Result<Stepper, String> {
-        let engine = Engine::new_in(&program, &robot, &world, RunOptions::default())
-            .map_err(|e| e.to_string())?;
+        let rig = rig_in(&program, &robot, &world, false).map_err(|e| e.to_string())?;
         Ok(Stepper {
             program,
             robot,
             world,
-            engine,
+            rig,
             boundaries: vec![0],
             key: (Segment::Startup, 0, 0),
         })
     }
 
+    fn engine(&self) -> &Engine {
+        &self.rig.engine
+    }
+
     /// One control period, noting where a phase begins.
     fn advance(&mut self) {
-        if self.engine.finished() {
+        if self.engine().finished() {
             return;
         }
-        self.engine.period();
-        if let Some(row) = self.engine.last() {
+        self.rig.period();
+        if let Some(row) = self.rig.engine.last() {
             let key = key_of(row);
             if key != self.key {
                 self.key = key;
-                self.boundaries.push(self.engine.periods() - 1);
+                self.boundaries.push(self.rig.engine.periods() - 1);
             }
         }
     }
 
-    /// Runs until `periods` control periods have run, or the run ends.
-    fn advance_to(&mut self, periods: u64) {
-        while self.engine.periods() < periods && !self.engine.finished() {
+    /// Runs until `periods` control periods have run, the run ends, or
+    /// Ctrl-C sets `stop`; whether it was stopped.
+    fn advance_to(&mut self, periods: u64, stop: &AtomicBool) -> bool {
+        while self.engine().periods() < periods && !self.engine().finished() {
+            if stop.swap(false, Ordering::SeqCst) {
+                return true;
+            }
             self.advance();
         }
+        false
     }
 
     /// Back to where the current phase began; if we are at that very period
     /// already, to where the phase before it began. The state shown after n
     /// periods is that of period n - 1.
-    fn back(&mut self) -> Result<(), String> {
-        let shown = self.engine.periods().saturating_sub(1);
+    fn back(&mut self, stop: &AtomicBool) -> Result<bool, String> {
+        let shown = self.engine().periods().saturating_sub(1);
         let before = |b: u64| self.boundaries.iter().rev().copied().find(|&x| x <= b);
         let start = before(shown).unwrap_or(0);
         let target = if start == shown {
@@ -81,8 +94,7 @@ impl Stepper {
             start
         };
         *self = Stepper::new(self.program.clone(), self.robot.clone(), self.world.clone())?;
-        self.advance_to(target + 1);
-        Ok(())
+        Ok(self.advance_to(target + 1, stop))
     }
 }
 
@@ -99,6 +111,7 @@ impl Session {
             }
             _ => 1,
         };
+        self.interrupt.store(false, Ordering::SeqCst);
         if self.stepper.is_none() {
             match self.start_stepper(out) {
                 Some(s) => self.stepper = Some(s),
@@ -108,22 +121,31 @@ impl Session {
         let Some(s) = self.stepper.as_mut() else {
             return Status::Failed;
         };
-        let at_end = s.engine.finished();
-        match name {
-            "step" => s.advance_to(s.engine.periods() + n),
+        let at_end = s.engine().finished();
+        let stop = &*self.interrupt;
+        let stopped = match name {
+            "step" => s.advance_to(s.engine().periods() + n, stop),
             "phase" => {
                 let start = s.boundaries.len();
-                while !s.engine.finished() && s.boundaries.len() == start {
+                let mut stopped = false;
+                while !s.engine().finished() && s.boundaries.len() == start {
+                    if stop.swap(false, Ordering::SeqCst) {
+                        stopped = true;
+                        break;
+                    }
                     s.advance();
                 }
+                stopped
             }
-            _ => {
-                if let Err(e) = s.back() {
-                    return fail(out, e);
-                }
-            }
+            _ => match s.back(stop) {
+                Ok(stopped) => stopped,
+                Err(e) => return fail(out, e),
+            },
+        };
+        if stopped {
+            let _ = writeln!(out, "interrupted: stopped here");
         }
-        out.push_str(&state_line(&s.engine));
+        out.push_str(&state_line(s.engine()));
         if at_end && name != "back" {
             let _ = writeln!(
                 out,
@@ -139,10 +161,17 @@ impl Session {
             fail(out, "nothing to step through yet: run a walk first");
             return None;
         };
-        let a = self.analyze(&self.last_walks.clone(), out)?;
-        match Stepper::new(program, a.robot, self.world.clone()) {
+        let Some((robot, world)) = self.last_robot.clone() else {
+            fail(out, "nothing to step through yet: run a walk first");
+            return None;
+        };
+        match Stepper::new(program, robot, world) {
             Ok(mut s) => {
-                s.advance_to(self.position);
+                // Ctrl-C here stops the replay early; the step after it
+                // then stops at once, where the replay did.
+                if s.advance_to(self.position, &self.interrupt) {
+                    self.interrupt.store(true, Ordering::SeqCst);
+                }
                 Some(s)
             }
             Err(e) => {

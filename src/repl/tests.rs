@@ -387,10 +387,110 @@ fn world_changes_where_the_walks_are_walked() {
     );
     assert!(ok(&mut s, ":world").contains("the world is slope"));
     assert!(ok(&mut s, ":save s.gait").contains("--world slope.toml"));
-    std::fs::write(dir.path().join("p.toml"), "plant = true\n").unwrap();
-    let (status, out) = exec(&mut s, ":world p.toml");
-    assert_eq!(status, Status::Failed);
-    assert!(out.contains("asks for a plant"), "{out}");
+    // Issue 21, bug 9: the note is of the world the saved walks walked in,
+    // not the one chosen after them.
     ok(&mut s, ":world flat");
+    assert!(ok(&mut s, ":save t.gait").contains("--world slope.toml"));
     assert_eq!(walk(&mut s).mean_error_mm, flat.mean_error_mm);
+    assert!(!ok(&mut s, ":save u.gait").contains("--world"));
+}
+
+/// Issue 21, item 2: a world that asks for a plant is walked beside one, as
+/// `gait run --world` walks it: the model on the flat floor (its Table 2 is
+/// the flat run's, bit for bit), the plant's rows under it, and a plant
+/// that falls is a failed walk.
+#[test]
+fn world_with_a_plant_walks_the_plant_beside_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("p.toml"),
+        "plant = true\n[ground]\nkind = \"slope\"\nangle_deg = 8.0\n",
+    )
+    .unwrap();
+    let mut s = session(dir.path());
+    ok(&mut s, TRI);
+    let flat = ok(&mut s, "walk tri 1 cycle");
+    assert!(ok(&mut s, ":world p.toml").contains("beside a plant"));
+    let out = ok(&mut s, "walk tri 1 cycle");
+    let (model, plant) = out.split_once("plant ").expect("a plant table");
+    assert_eq!(model, flat, "the model walks the flat floor");
+    assert!(plant.contains("\ntri "), "{out}");
+    let faults: String = (1..=6)
+        .map(|l| format!("[[fault]]\nleg = {l}\nkind = \"limp\"\n"))
+        .collect();
+    std::fs::write(
+        dir.path().join("limp.toml"),
+        format!("plant = true\n{faults}"),
+    )
+    .unwrap();
+    ok(&mut s, ":world limp.toml");
+    let (status, out) = exec(&mut s, "walk tri 1 cycle");
+    assert_eq!(status, Status::Failed);
+    assert!(out.contains("error: the plant fell at t = "), "{out}");
+}
+
+/// Issue 21, bug 9: `:step` and `:back` go on in the world the last walk
+/// walked, not the one `:world` chose after it.
+#[test]
+fn stepping_replays_the_last_walk_in_its_own_world() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("slope.toml"),
+        "[ground]\nkind = \"slope\"\nangle_deg = 8.0\n",
+    )
+    .unwrap();
+    let stepped = |change_world: bool| {
+        let mut s = session(dir.path());
+        ok(&mut s, TRI);
+        ok(&mut s, "walk tri 1 cycle");
+        if change_world {
+            ok(&mut s, ":world slope.toml");
+        }
+        ok(&mut s, ":back") + &ok(&mut s, ":back")
+    };
+    assert_eq!(stepped(true), stepped(false));
+}
+
+/// Issue 21, bug 8: Ctrl-C stops a long `:step` where it is, and the REPL
+/// says so (a million periods would take minutes).
+#[test]
+fn ctrl_c_stops_a_long_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let flag = Arc::new(AtomicBool::new(false));
+    let mut s = Session::new(dir.path(), Arc::clone(&flag));
+    ok(&mut s, TRI);
+    // The walk itself stops after 5 s, as at Ctrl-C; `:step` goes on.
+    s.interrupt_after(500);
+    ok(&mut s, "walk tri 100000 cycles");
+    let press = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        flag.store(true, std::sync::atomic::Ordering::SeqCst);
+    });
+    let start = std::time::Instant::now();
+    let out = ok(&mut s, ":step 1000000");
+    press.join().unwrap();
+    assert!(out.starts_with("interrupted: stopped here\n"), "{out}");
+    assert!(start.elapsed() < std::time::Duration::from_secs(60));
+}
+
+/// Issue 21, bug 11: `:load` of a folder or a device says what it is.
+#[test]
+fn load_says_why_a_path_is_not_a_gait_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let mut s = session(dir.path());
+    let (status, out) = exec(&mut s, ":load sub");
+    assert_eq!(status, Status::Failed);
+    assert!(
+        out.contains("cannot read `sub`: it is a folder, not a gait file"),
+        "{out}"
+    );
+    let (status, out) = exec(&mut s, ":load /dev/zero");
+    assert_eq!(status, Status::Failed);
+    assert!(
+        out.contains("it is not a regular file (a device or a pipe)"),
+        "{out}"
+    );
+    let (_, out) = exec(&mut s, ":load nothing.gait");
+    assert!(out.contains("no such file"), "{out}");
 }
