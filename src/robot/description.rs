@@ -392,14 +392,21 @@ impl Robot {
             if let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) {
                 let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
                 let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
+                let size = super::urdf::ABSURD;
                 match (at, r) {
-                    (Some(at), Some(r)) if r > 0.0 => foot = Some((at, r)),
+                    (Some(at), Some(r))
+                        if r > 0.0
+                            && r <= size
+                            && at.iter().all(|v| v.is_finite() && v.abs() <= size) =>
+                    {
+                        foot = Some((at, r))
+                    }
                     _ => {
                         return Err(RobotError {
                             file: o.to_path_buf(),
                             location: None,
                             field: "urdf".into(),
-                            problem: "needs foot_m = [x, y, z] (m, in the tibia link's frame) and foot_radius_m > 0".into(),
+                            problem: "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
                         })
                     }
                 }

@@ -364,3 +364,147 @@ fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
     // 1 kg of base, 17 segments of 0.05 kg and the one tibia of 0.2 kg.
     assert!(stdout(&o).contains("2.050 kg in all"), "{}", stdout(&o));
 }
+
+/// `text` as `dir/NAME.urdf`, shown: exit 2 and stderr exactly the one
+/// error about the file.
+fn refused(dir: &std::path::Path, name: &str, text: &str, problem: &str) {
+    let path = dir.join(format!("{name}.urdf"));
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!("error: robot file {}: {problem}\n", path.display()),
+        "{name}"
+    );
+    assert!(stdout(&o).is_empty(), "{name}");
+}
+
+/// A number the import reads that is NaN, infinite, of the wrong sign or
+/// absurd (past 1e6 m, kg, kg·m², rad, N·m or rad/s), and a zero axis, are
+/// refused naming the link or joint and the attribute. (A NaN mass had
+/// become 1 g, a negative one a placeholder; NaN, inf, 1e308 and a zero
+/// axis had made TOML that did not parse: `NaN.0`.)
+#[test]
+fn bad_numbers_in_a_urdf_name_the_link_or_joint_and_the_attribute() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let base_box = |size: &str| {
+        good.replacen(
+            "</inertial></link>",
+            &format!("</inertial><collision><geometry><box size=\"{size}\"/></geometry></collision></link>"),
+            1,
+        )
+    };
+    let cases: [(&str, String, &str); 16] = [
+        (
+            "nan-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"NaN\"")]),
+            "link `l1_2`: <mass value> is NaN: a mass must be a positive finite number",
+        ),
+        (
+            "negative-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"-0.05\"")]),
+            "link `l1_2`: <mass value> is -0.05: a mass must be a positive finite number",
+        ),
+        (
+            "inf-mass",
+            edit_lines(&good, &[("<link name=\"base\"", "mass value=\"1\"", "mass value=\"inf\"")]),
+            "link `base`: <mass value> is inf: a mass must be a positive finite number",
+        ),
+        (
+            "huge-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"1e308\"")]),
+            "link `l1_2`: <mass value> is 1e308: a mass must be at most 1e6 kg (a hexapod's link is far less)",
+        ),
+        (
+            "zero-axis",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "axis xyz=\"0 1 0\"", "axis xyz=\"0 0 0\"")]),
+            "joint `j1_1`: <axis xyz> is 0 0 0: an axis must be a direction, not 0 0 0",
+        ),
+        (
+            "nan-axis",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "axis xyz=\"0 0 1\"", "axis xyz=\"0 0 NaN\"")]),
+            "joint `j0_0`: <axis xyz> is 0 0 NaN: a coordinate must be a finite number",
+        ),
+        (
+            "nan-origin",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"NaN 0 0\"")]),
+            "joint `j1_1`: <origin xyz> is NaN 0 0: a coordinate must be a finite number",
+        ),
+        (
+            "far-origin",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"1e9 0 0\"")]),
+            "joint `j1_1`: <origin xyz> is 1e9 0 0: a coordinate must be within ±1e6 m (a hexapod's is far less)",
+        ),
+        (
+            "inf-rpy",
+            edit_lines(&good, &[("<joint name=\"j2_0\"", "rpy=\"0 0 ", "rpy=\"-inf 0 ")]),
+            "joint `j2_0`: <origin rpy> is -inf 0 2.0943951023931953: an angle must be a finite number",
+        ),
+        (
+            "inf-effort",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "effort=\"1.5\"", "effort=\"inf\"")]),
+            "joint `j0_0`: <limit effort> is inf: an effort must be a finite number of 0 or more",
+        ),
+        (
+            "negative-velocity",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "velocity=\"6\"", "velocity=\"-6\"")]),
+            "joint `j0_0`: <limit velocity> is -6: a velocity must be a finite number of 0 or more",
+        ),
+        (
+            "nan-limit",
+            edit_lines(&good, &[("<joint name=\"j2_1\"", "upper=\"2\"", "upper=\"NaN\"")]),
+            "joint `j2_1`: <limit upper> is NaN: a limit must be a finite number",
+        ),
+        (
+            "huge-inertia",
+            edit_lines(&good, &[("<link name=\"l3_0\"", "izz=\"1e-5\"", "izz=\"1e7\"")]),
+            "link `l3_0`: <inertia izz> is 1e7: an inertia must be within ±1e6 kg·m² (a hexapod's is far less)",
+        ),
+        (
+            "nan-foot",
+            edit_lines(&good, &[("<link name=\"l4_2\"", "sphere radius=\"0.01\"", "sphere radius=\"NaN\"")]),
+            "link `l4_2`: <collision><sphere radius> is NaN: a size must be a positive finite number",
+        ),
+        (
+            "huge-box",
+            base_box("0.1 1e7 0.04"),
+            "link `base`: <collision><box size> is 0.1 1e7 0.04: a size must be at most 1e6 m (a hexapod's is far less)",
+        ),
+        (
+            "zero-coxa",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"0 0 0.05\"")]),
+            "joint `j1_1` (the femur's) is right above, below or at the coxa joint `j1_0`: a coxa of 0 mm gives the leg no direction",
+        ),
+    ];
+    for (name, text, problem) in cases {
+        assert_ne!(text, good, "{name}: the edit did not apply");
+        refused(tmp.path(), name, &text, problem);
+    }
+    // A base box of sensible numbers imports.
+    let path = tmp.path().join("box.urdf");
+    std::fs::write(&path, base_box("0.1 0.2 0.04")).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+/// URDF 1.2 reads an omitted effort or velocity as infinite: that is no
+/// figure given, so the servo's are the AX-12A's (1.5 N·m, 59 rpm), as for
+/// a URDF 1.0 without them; a written `inf` in URDF 1.0 is refused (above).
+#[test]
+fn a_urdf_1_2s_omitted_effort_and_velocity_are_not_given() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = hexapod_urdf(6, 3, true)
+        .replace("<robot name=\"t\">", "<robot name=\"t\" version=\"1.2\">")
+        .replace(" effort=\"1.5\" velocity=\"6\"", "");
+    let path = tmp.path().join("v12.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("servo AX-12A: stall 1.5 N·m, 59 rpm"),
+        "{}",
+        stdout(&o)
+    );
+}
