@@ -393,23 +393,54 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         }
     }
     starts.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    // Chains too short to be legs: their joints' names.
+    let mut short: Vec<Vec<String>> = Vec::new();
     for (first, at) in starts {
         match chain(first, at, &children, &links, foot)? {
             Found::Leg(c) => chains.push(*c),
-            Found::NotALeg(joints) => notes.push(format!(
-                "joint `{}`: a chain of {joints} revolute joint{} without a foot, not a leg (a head?): \
-                 its links are counted into the trunk",
-                first.name,
-                if joints == 1 { "" } else { "s" }
-            )),
+            Found::NotALeg(joints) => short.push(joints),
         }
     }
     if chains.len() != 6 {
         let names: Vec<&str> = chains.iter().map(|c| c.joints[0].as_str()).collect();
-        return Err(format!(
+        let legs = format!(
             "{} legs (chains of revolute joints from the base: {}); a hexapod has 6",
             chains.len(),
             names.join(", ")
+        );
+        // Too few legs and chains too short to be one: a leg without its
+        // tibia (or its foot) is such a chain, and the problem.
+        if chains.len() < 6 && !short.is_empty() {
+            let first_link = |j: &str| {
+                urdf.joints
+                    .iter()
+                    .find(|x| x.name == j)
+                    .map_or("", |x| x.child.link.as_str())
+            };
+            let each: Vec<String> = short
+                .iter()
+                .map(|joints| {
+                    format!(
+                        "the chain from joint `{}` (first link `{}`) has {} revolute joint{} ({}) where 3 are needed (coxa, femur, tibia), and no foot sphere",
+                        joints[0],
+                        first_link(&joints[0]),
+                        joints.len(),
+                        if joints.len() == 1 { "" } else { "s" },
+                        joints.join(", ")
+                    )
+                })
+                .collect();
+            return Err(format!("{}; {legs}", each.join("; ")));
+        }
+        return Err(legs);
+    }
+    for joints in &short {
+        notes.push(format!(
+            "joint `{}`: a chain of {} revolute joint{} without a foot, not a leg (a head?): \
+             its links are counted into the trunk",
+            joints[0],
+            joints.len(),
+            if joints.len() == 1 { "" } else { "s" }
         ));
     }
     // Our order: clockwise seen from above from straight ahead.
@@ -704,8 +735,9 @@ fn ours(v: Vector3<f64>) -> Vector3<f64> {
 /// What a chain of revolute joints from the base is.
 enum Found {
     Leg(Box<Chain>),
-    /// Fewer than three joints and no foot: a head, a sensor mount.
-    NotALeg(usize),
+    /// Fewer than three joints and no foot: a head, a sensor mount (its
+    /// joints' names).
+    NotALeg(Vec<String>),
 }
 
 fn chain(
@@ -767,12 +799,15 @@ fn chain(
     };
     let last = joints.last().map_or("", |j| j.child.link.as_str());
     if joints.len() < 3 && !has_sphere(last) {
-        return Ok(Found::NotALeg(joints.len()));
+        return Ok(Found::NotALeg(
+            joints.iter().map(|j| j.name.clone()).collect(),
+        ));
     }
     if joints.len() != 3 {
         return Err(format!(
-            "the leg from joint `{}` has {} revolute joints ({}); a leg here has 3 (coxa, femur, tibia)",
+            "the leg from joint `{}` (first link `{}`) has {} revolute joints ({}) where 3 are needed (coxa, femur, tibia)",
             first.name,
+            first.child.link,
             joints.len(),
             joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
         ));

@@ -508,3 +508,33 @@ fn a_urdf_1_2s_omitted_effort_and_velocity_are_not_given() {
         stdout(&o)
     );
 }
+
+/// A leg without its tibia is a chain of 2 revolute joints and no foot:
+/// with five legs besides, the error names that chain, by its first joint
+/// and link, and its joints of the 3 needed (it had said "5 legs (...)").
+/// A chain of 2 that ends in a foot sphere is a leg of 2 joints, named so.
+#[test]
+fn a_leg_of_two_joints_is_named_with_its_joints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let lines: Vec<&str> = good
+        .lines()
+        .filter(|l| !l.starts_with("<joint name=\"j5_2\"") && !l.starts_with("<link name=\"l5_2\""))
+        .collect();
+    assert_eq!(lines.len() + 2, good.lines().count());
+    refused(
+        tmp.path(),
+        "no-tibia",
+        &lines.join("\n"),
+        "the chain from joint `j5_0` (first link `l5_0`) has 2 revolute joints (j5_0, j5_1) \
+         where 3 are needed (coxa, femur, tibia), and no foot sphere; 5 legs (chains of revolute \
+         joints from the base: j0_0, j1_0, j2_0, j3_0, j4_0); a hexapod has 6",
+    );
+    refused(
+        tmp.path(),
+        "two-joints",
+        &hexapod_urdf(6, 2, true),
+        "the leg from joint `j0_0` (first link `l0_0`) has 2 revolute joints (j0_0, j0_1) \
+         where 3 are needed (coxa, femur, tibia)",
+    );
+}
