@@ -289,12 +289,20 @@ pub struct RobotError {
     /// Dotted path of the field, e.g. `servo.map[3].id`; empty for the whole file.
     pub field: String,
     pub problem: String,
+    /// When `file` is an overlay, not a robot file: the URDF it is over.
+    pub overlay_of: Option<PathBuf>,
 }
 
 impl fmt::Display for RobotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let at = (&*self.file, self.location, &*self.field, &*self.problem);
-        write_file_error(f, "robot", at)
+        match &self.overlay_of {
+            None => write_file_error(f, "robot", at),
+            Some(urdf) => {
+                write_file_error(f, "overlay", at)?;
+                write!(f, " (the overlay over {})", urdf.display())
+            }
+        }
     }
 }
 
@@ -353,6 +361,7 @@ impl Robot {
             location: None,
             field: String::new(),
             problem,
+            overlay_of: None,
         })?;
         Robot::from_toml_str(&text, path)
     }
@@ -369,6 +378,15 @@ impl Robot {
             location: None,
             field: String::new(),
             problem,
+            overlay_of: None,
+        };
+        // An error in the overlay's own text or fields.
+        let overlay_err = |o: &Path, location, field: String, problem: String| RobotError {
+            file: o.to_path_buf(),
+            location,
+            field,
+            problem,
+            overlay_of: Some(path.to_path_buf()),
         };
         let bytes = crate::files::read_limited(path, crate::files::limit::URDF)
             .map_err(|e| err(path, format!("cannot read it: {e}")))?;
@@ -383,12 +401,15 @@ impl Robot {
         })?;
         // The overlay's [urdf] table is for the import: where the foot is.
         let mut ov: Option<toml::Value> = None;
+        let mut otext = String::new();
         let mut foot = None;
         if let Some(o) = overlay {
-            let otext = read_toml_text(o).map_err(|p| err(o, p))?;
-            let mut v: toml::Value = otext
-                .parse()
-                .map_err(|e| err(o, format!("invalid TOML: {e}")))?;
+            otext = read_toml_text(o).map_err(|p| overlay_err(o, None, String::new(), p))?;
+            let mut v: toml::Value = toml::from_str(&otext).map_err(|e| {
+                let at = e.span().map(|s| line_col(&otext, s.start));
+                let problem = format!("invalid TOML: {}", e.message().trim());
+                overlay_err(o, at, String::new(), problem)
+            })?;
             if let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) {
                 let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
                 let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
@@ -402,12 +423,12 @@ impl Robot {
                         foot = Some((at, r))
                     }
                     _ => {
-                        return Err(RobotError {
-                            file: o.to_path_buf(),
-                            location: None,
-                            field: "urdf".into(),
-                            problem: "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
-                        })
+                        return Err(overlay_err(
+                            o,
+                            locate_table(&otext, "urdf"),
+                            "urdf".into(),
+                            "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
+                        ))
                     }
                 }
             }
@@ -427,19 +448,37 @@ impl Robot {
             )
         })?;
         let mut toml_text = toml_text;
-        if let (Some(o), Some(ov)) = (overlay, ov) {
-            super::urdf::merge(&mut value, &ov);
+        let import = value.clone();
+        if let (Some(o), Some(ov)) = (overlay, &ov) {
+            super::urdf::merge(&mut value, ov);
             toml_text = format!(
                 "# Imported from {} with the overlay {} by `gait robot import`.\n{}",
                 path.display(),
                 o.display(),
-                toml::to_string(&value).map_err(|e| err(o, e.to_string()))?
+                toml::to_string(&value).map_err(|e| overlay_err(
+                    o,
+                    None,
+                    String::new(),
+                    e.to_string()
+                ))?
             );
         }
-        // Its errors are the import's: no line of the URDF to point at.
         let robot = Robot::from_toml_str(&toml_text, path).map_err(|mut e| {
+            // A field the overlay gives (or a table it alone makes) is the
+            // overlay's error, at its line.
+            if let (Some(o), Some(ov)) = (overlay, &ov) {
+                if let Some(f) = super::urdf::overlay_field(&import, ov, &value, &e.field) {
+                    return overlay_err(o, locate_table(&otext, &f), f, e.problem);
+                }
+            }
+            // Else the import's: no line of the URDF to point at.
             e.location = None;
-            e.problem += " (in the robot file the URDF makes: `gait robot import` prints it)";
+            e.problem += match overlay {
+                None => " (in the robot file the URDF makes: `gait robot import` prints it)",
+                Some(_) => {
+                    " (in the robot file the URDF and its overlay make: `gait robot import` prints it)"
+                }
+            };
             e
         })?;
         Ok((robot, toml_text, notes))
@@ -452,6 +491,7 @@ impl Robot {
             location,
             field,
             problem,
+            overlay_of: None,
         };
         let robot: Robot = from_toml(text).map_err(err)?;
         robot
@@ -853,6 +893,22 @@ pub(crate) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
         }
         f = &f[..f.rfind('.')?];
     }
+}
+
+/// [`locate`], or else the line of a `[field]` or `[[field]]` header (a
+/// table that is not one of the file's, as `[urdf]` or a misspelt one).
+fn locate_table(text: &str, field: &str) -> Option<(usize, usize)> {
+    locate(text, field).or_else(|| {
+        text.lines().enumerate().find_map(|(n, line)| {
+            let t = line.trim_start();
+            let name = t
+                .strip_prefix("[[")
+                .and_then(|r| r.split_once("]]"))
+                .or_else(|| t.strip_prefix('[').and_then(|r| r.split_once(']')))
+                .map(|(name, _)| name.trim());
+            (name == Some(field)).then(|| (n + 1, line.len() - t.len() + 1))
+        })
+    })
 }
 
 /// Entry `i` of an inline array of tables (`map = [` with an entry a line,

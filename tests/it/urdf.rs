@@ -538,3 +538,94 @@ fn a_leg_of_two_joints_is_named_with_its_joints() {
          where 3 are needed (coxa, femur, tibia)",
     );
 }
+
+/// An overlay's own mistakes (an unknown field, a wrong type, a bad value,
+/// a table of its own missing a field) are the overlay's: the error names
+/// the overlay file, the field as the overlay has it (its own `[[legs]]`
+/// entry) and its line:col, for --overlay and NAME.overlay.toml beside
+/// the URDF alike. (They had been blamed on the URDF.) What the import and
+/// the overlay make together stays the URDF's, saying so.
+#[test]
+fn an_overlays_mistakes_name_the_overlay_and_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let urdf = tmp.path().join("t.urdf");
+    std::fs::write(&urdf, hexapod_urdf(6, 3, true)).unwrap();
+    let u = urdf.to_str().unwrap();
+    let cases = [
+        (
+            "[stance]\ntrunk_height_m = 0.09\nfoot_reach_m = 0.1\nbogus = 3\n",
+            "4:1: field `stance.bogus`: unknown field `bogus`, expected `trunk_height_m` or `foot_reach_m`",
+        ),
+        (
+            "[trunk]\nmass_kg = 1.0\n\n[bogus]\nx = 1\n",
+            "4:1: field `bogus`: unknown field `bogus`, expected one of `name`, `trunk`, `coxa`, \
+             `femur`, `tibia`, `foot`, `limits_deg`, `stance`, `legs`, `servo`",
+        ),
+        (
+            "[[legs]]\nnumber = 5\nyaw_deg = 180.0\n\n[[legs]]\nnumber = 2\ntibia = { masss_kg = 0.2 }\n",
+            "7:1: field `legs[1].tibia.masss_kg`: unknown field `masss_kg`, expected one of \
+             `width_m`, `length_m`, `mass_kg`",
+        ),
+        (
+            "[servo]\nkp = \"x\"\n",
+            "2:1: field `servo.kp`: invalid type: string \"x\", expected f64",
+        ),
+        (
+            "[servo]\nkp = -1.0\n",
+            "2:1: field `servo.kp`: must be positive, got -1 1/s",
+        ),
+        (
+            "[servo]\nmap = [\n  { id = 1, leg = 1, joint = \"coxa\", sign = 1 },\n]\n",
+            "3:3: field `servo.map[0].offset_deg`: is missing",
+        ),
+        (
+            "[urdf]\nfoot_m = [0.08, 0, 0]\nfoot_radius_m = inf\n",
+            "1:1: field `urdf`: needs foot_m = [x, y, z] (m, in the tibia link's frame, each \
+             within ±1e6) and foot_radius_m, above 0 and at most 1e6",
+        ),
+    ];
+    for (i, (text, problem)) in cases.iter().enumerate() {
+        let o = tmp.path().join(format!("o{i}.toml"));
+        std::fs::write(&o, text).unwrap();
+        let out = gait(&["robot", "show", u, "--overlay", o.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        assert_eq!(
+            stderr(&out),
+            format!(
+                "error: overlay file {}:{problem} (the overlay over {u})\n",
+                o.display()
+            ),
+            "{text}"
+        );
+    }
+    // Beside the URDF, read by --robot.
+    let beside = tmp.path().join("t.overlay.toml");
+    std::fs::write(&beside, "[trunk]\nmas_kg = 1.0\n").unwrap();
+    let out = gait(&["stand", "--robot", u, "--seconds", "1"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "error: overlay file {}:2:1: field `trunk.mas_kg`: unknown field `mas_kg`, expected \
+             `size_m` or `mass_kg` (the overlay over {u})\n",
+            beside.display()
+        )
+    );
+    // A stance the legs cannot reach: the import's and the overlay's together.
+    std::fs::write(
+        &beside,
+        "[stance]\ntrunk_height_m = 0.5\nfoot_reach_m = 0.1\n",
+    )
+    .unwrap();
+    let out = gait(&["robot", "show", u]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "error: robot file {u}: field `legs[0]`: leg 1 (front-right) cannot reach the ground \
+             in the stance (stance.trunk_height_m 0.5 m, stance.foot_reach_m 0.1 m): the foot is \
+             492.5 mm from the femur joint, the leg reaches 130.0 mm (in the robot file the URDF \
+             and its overlay make: `gait robot import` prints it)\n"
+        )
+    );
+}
