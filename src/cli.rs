@@ -265,8 +265,8 @@ pub fn main() -> i32 {
 
 /// `gait import openshc`: the gait file on stdout, its notes on stderr.
 fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
-    let bad = |what: &str, v: f64| {
-        Error::Usage(format!("--{what} must be above zero and finite, got {v}"))
+    let bad = |what: &str, v: f64, rule: &str| {
+        Error::Usage(format!("--{what} must be {rule} and finite, got {v}"))
     };
     // Up to 100 Hz: a phase is then still 2.5 ms or more, far above what
     // the file's 6 decimals can write.
@@ -276,11 +276,11 @@ fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
             c.step_frequency
         )));
     }
-    if !(c.stride >= 0.0 && c.stride.is_finite()) {
-        return Err(bad("stride", c.stride));
+    if !(c.stride > 0.0 && c.stride.is_finite()) {
+        return Err(bad("stride", c.stride, "above zero"));
     }
     if !(c.clearance >= 0.0 && c.clearance.is_finite()) {
-        return Err(bad("clearance", c.clearance));
+        return Err(bad("clearance", c.clearance, "0 or more"));
     }
     if c.cycles == 0 {
         return Err(Error::Usage("--cycles must be 1 or more".into()));
@@ -316,6 +316,23 @@ fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
     let (out, warnings) = crate::import::gait_file(&c.file.display().to_string(), &gaits, &opts);
     for w in warnings {
         crate::errln!("note: {w}");
+    }
+    // Checked as `gait check` checks it (on the default hexapod): a file
+    // that does not check is not printed, and its errors are the program's
+    // (exit 1, as for `gait check`).
+    let name = format!("<import of {}>", c.file.display());
+    let dir = c.file.parent().unwrap_or(Path::new(""));
+    let analysis = lang::analyze_text(&name, &out, dir, &lang::Options::default(), &Robot::load)?;
+    crate::err!("{}", analysis.render());
+    let errors = analysis.errors();
+    if errors > 0 {
+        crate::errln!(
+            "error: the gait file imported from {} does not check ({}, above, as `gait check` \
+             would give them): it is not printed",
+            c.file.display(),
+            plural(errors, "error")
+        );
+        return Err(Error::Script(errors));
     }
     print(&out)
 }

@@ -423,7 +423,8 @@ pub(super) enum ImportCmd {
         phase_offset units into it and lasts 1 / step_frequency s. A gait with a swing\n\
         under way at every moment (OpenSHC's ripple) has the swings over its cycle's end\n\
         cut there (a note in the file and on stderr). Exit 2 for a file that is not an\n\
-        OpenSHC gait file (the field named)."
+        OpenSHC gait file (the field named). The file made is checked as `gait check`\n\
+        checks it; one that does not check is not printed: its errors on stderr, exit 1."
     )]
     Openshc(OpenshcCmd),
 }
@@ -440,7 +441,7 @@ pub(super) struct OpenshcCmd {
     /// OpenSHC's step_frequency, Hz: a swing lasts 1 / f s (OpenSHC's default 1).
     #[arg(long, default_value_t = crate::import::DEFAULT_STEP_FREQUENCY, value_name = "HZ", allow_negative_numbers = true)]
     pub(super) step_frequency: f64,
-    /// The stride written into each gait, mm.
+    /// The stride written into each gait, mm (above 0).
     #[arg(
         long,
         default_value_t = 30.0,

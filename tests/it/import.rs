@@ -115,3 +115,83 @@ fn bad_openshc_files_name_the_file_and_the_field() {
         stderr(&o)
     );
 }
+
+/// `--stride 0` is refused (exit 2). Options and gaits that make a file
+/// `gait check` rejects (a stride too long for the robot, more cycles than
+/// a walk may have, all legs on one offset) print no file: the check's
+/// errors go to stderr, exit 1 as for a gait program with errors. (All had
+/// been exit 0 with a file that failed `gait check`.)
+#[test]
+fn an_import_that_does_not_check_is_not_printed() {
+    let yaml = openshc_gaits();
+    let y = yaml.to_str().unwrap();
+    let o = gait(&["import", "openshc", y, "--gait", "tripod", "--stride", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "error: --stride must be above zero and finite, got 0\n"
+    );
+    assert!(stdout(&o).is_empty());
+    let not_printed = |source: &str, errors: &str| {
+        format!(
+            "error: the gait file imported from {source} does not check ({errors}, above, as \
+             `gait check` would give them): it is not printed\n"
+        )
+    };
+
+    let o = gait(&[
+        "import", "openshc", y, "--gait", "tripod", "--cycles", "2000000",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: a walk lasts a whole number of cycles, from 1 to 1000000, got 2000000\n  \
+             --> <import of {y}>:19:13\n   |\n19 | walk tripod 2000000 cycles\n   |             \
+             ^^^^^^^^^^^^^^\n\n{}",
+            not_printed(y, "1 error")
+        )
+    );
+
+    let o = gait(&[
+        "import", "openshc", y, "--gait", "tripod", "--stride", "1e9",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    let err = stderr(&o);
+    assert!(
+        err.starts_with(
+            "error: the stride of `tripod` (1000000000.0 mm) is too long for this robot: the \
+             longest that fits is 187.0 mm\n"
+        ),
+        "{err}"
+    );
+    assert!(err.ends_with(&not_printed(y, "11 errors")), "{err}");
+
+    let tmp = tempfile::tempdir().unwrap();
+    let one = tmp.path().join("one.yaml");
+    std::fs::write(
+        &one,
+        "syropod:\n  gait_parameters:\n    one_gait:\n      stance_phase: 2\n      swing_phase: 2\n      phase_offset: 1\n      offset_multiplier: {AR: 0, BR: 0, CR: 0, CL: 0, BL: 0, AL: 0}\n",
+    )
+    .unwrap();
+    let o = gait(&["import", "openshc", one.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
+    let err = stderr(&o);
+    assert_eq!(
+        err.matches("error: only 0 feet on the ground in this phase\n")
+            .count(),
+        2,
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!("--> <import of {}>:13:5\n", one.display())),
+        "{err}"
+    );
+    assert!(
+        err.ends_with(&not_printed(one.to_str().unwrap(), "2 errors")),
+        "{err}"
+    );
+}
