@@ -571,8 +571,8 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
 
     let mut s = format!(
         "# Imported from a URDF by `gait robot import`; every number is the URDF's unless a note\n\
-         # says it was guessed.\nname = \"{}\"\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
-        urdf.name,
+         # says it was guessed.\nname = {}\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
+        toml::Value::String(urdf.name.clone()),
         num(trunk[0]),
         num(trunk[1]),
         num(trunk[2]),
@@ -625,7 +625,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         let _ = write!(
             s,
             "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}{z}]\nyaw_deg = {}\n",
-            c.joints[0],
+            comment(&c.joints[0]),
             i + 1,
             names[i],
             num(c.at[0].x),
@@ -683,7 +683,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
                 ["coxa", "femur", "tibia"][j],
                 sg as i32,
                 num(-sg * z.to_degrees()),
-                c.joints[j]
+                comment(&c.joints[j])
             );
         }
     }
@@ -963,6 +963,14 @@ fn inertia_check(name: &str, l: &urdf_rs::Link, notes: &mut Vec<String>) {
             l.inertial.mass.value, size
         ));
     }
+}
+
+/// A URDF's name in a TOML comment: on one line (a control character, as
+/// a newline written `&#10;`, would end the comment).
+fn comment(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
 }
 
 fn num(v: f64) -> String {

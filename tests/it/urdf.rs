@@ -629,3 +629,30 @@ fn an_overlays_mistakes_name_the_overlay_and_the_field() {
         )
     );
 }
+
+/// A robot's name with a quote and a backslash, and a joint's with a
+/// newline (`&#10;`), import: the name is a TOML string, the joint's in a
+/// comment on one line. (Both had made TOML that did not parse.)
+#[test]
+fn names_with_quotes_and_newlines_import() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = hexapod_urdf(6, 3, true)
+        .replace("<robot name=\"t\">", "<robot name=\"a&quot;b\\c\">")
+        .replace("name=\"j1_0\"", "name=\"j1&#10;x\"");
+    let path = tmp.path().join("names.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).starts_with(&format!("a\"b\\c ({}): ", path.display())),
+        "{}",
+        stdout(&o)
+    );
+    let o = gait(&["robot", "import", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("[[legs]]   # from joint j1 x\n"),
+        "{}",
+        stdout(&o)
+    );
+}
