@@ -102,6 +102,195 @@ fn masses_from_collisions(links: &mut [urdf_rs::Link]) -> Vec<String> {
     )]
 }
 
+/// The largest number a URDF's length (m), mass (kg), inertia (kg·m²),
+/// angle (rad), effort (N·m) or velocity (rad/s) may be, as a size: past it
+/// a number is a typo or a placeholder, not a hexapod's.
+pub const ABSURD: f64 = 1e6;
+
+/// A number as the user wrote it, near enough: `NaN`, `inf`, `1e308`, `0.05`.
+fn shown(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// What a URDF number must be: `noun` (`a mass`) in `unit`, positive
+/// (`Some(true)`), at least 0 (`Some(false)`) or of either sign (`None`),
+/// and at most [`ABSURD`] in size.
+struct Rule {
+    noun: &'static str,
+    unit: &'static str,
+    sign: Option<bool>,
+}
+
+const LENGTH: Rule = Rule {
+    noun: "a coordinate",
+    unit: "m",
+    sign: None,
+};
+const ANGLE: Rule = Rule {
+    noun: "an angle",
+    unit: "rad",
+    sign: None,
+};
+const SIZE: Rule = Rule {
+    noun: "a size",
+    unit: "m",
+    sign: Some(true),
+};
+const INERTIA: Rule = Rule {
+    noun: "an inertia",
+    unit: "kg·m²",
+    sign: None,
+};
+const LIMIT: Rule = Rule {
+    noun: "a limit",
+    unit: "rad",
+    sign: None,
+};
+const EFFORT: Rule = Rule {
+    noun: "an effort",
+    unit: "N·m",
+    sign: Some(false),
+};
+const VELOCITY: Rule = Rule {
+    noun: "a velocity",
+    unit: "rad/s",
+    sign: Some(false),
+};
+
+/// `values`, the attribute `attr` of `element`, as `rule` says, or the
+/// error naming them: `joint `j1`: <origin xyz> is NaN 0 0: ...`.
+fn number(element: &str, attr: &str, values: &[f64], rule: &Rule) -> Result<(), String> {
+    let all: Vec<String> = values.iter().map(|v| shown(*v)).collect();
+    let is = format!("{element}: {attr} is {}", all.join(" "));
+    let (noun, unit) = (rule.noun, rule.unit);
+    let kind = match rule.sign {
+        Some(true) => "a positive finite number",
+        Some(false) => "a finite number of 0 or more",
+        None => "a finite number",
+    };
+    let bad_sign = |v: f64| match rule.sign {
+        Some(true) => v <= 0.0,
+        Some(false) => v < 0.0,
+        None => false,
+    };
+    if values.iter().any(|v| !v.is_finite() || bad_sign(*v)) {
+        return Err(format!("{is}: {noun} must be {kind}"));
+    }
+    if values.iter().any(|v| v.abs() > ABSURD) {
+        let within = if rule.sign.is_some() {
+            format!("at most {} {unit}", shown(ABSURD))
+        } else {
+            format!("within ±{} {unit}", shown(ABSURD))
+        };
+        return Err(format!(
+            "{is}: {noun} must be {within} (a hexapod's is far less)"
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a number the import reads that is not finite (NaN, inf), of the
+/// wrong sign or absurdly large ([`ABSURD`]), naming the link or joint and
+/// the attribute: origins, axes, limits, masses, inertias, collision
+/// shapes. A URDF 1.2's omitted effort or velocity (read as infinite) is
+/// taken as not given.
+fn check_numbers(urdf: &mut urdf_rs::Robot) -> Result<(), String> {
+    let v1_2 = urdf
+        .version
+        .as_deref()
+        .and_then(|v| {
+            let (major, minor) = v.trim().split_once('.')?;
+            Some((major.parse::<u32>().ok()?, minor.parse::<u32>().ok()?))
+        })
+        .is_some_and(|v| v >= (1, 2));
+    for l in &urdf.links {
+        let at = format!("link `{}`", l.name);
+        let m = l.inertial.mass.value;
+        // 0 is no mass: a link without <inertial>.
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(format!(
+                "{at}: <mass value> is {}: a mass must be a positive finite number",
+                shown(m)
+            ));
+        }
+        if m > ABSURD {
+            return Err(format!(
+                "{at}: <mass value> is {}: a mass must be at most {} kg (a hexapod's link is far less)",
+                shown(m),
+                shown(ABSURD)
+            ));
+        }
+        let i = &l.inertial.inertia;
+        for (name, v) in [
+            ("ixx", i.ixx),
+            ("ixy", i.ixy),
+            ("ixz", i.ixz),
+            ("iyy", i.iyy),
+            ("iyz", i.iyz),
+            ("izz", i.izz),
+        ] {
+            number(&at, &format!("<inertia {name}>"), &[v], &INERTIA)?;
+        }
+        for c in &l.collision {
+            number(&at, "<collision><origin xyz>", &c.origin.xyz.0, &LENGTH)?;
+            number(&at, "<collision><origin rpy>", &c.origin.rpy.0, &ANGLE)?;
+            match &c.geometry {
+                urdf_rs::Geometry::Box { size } => {
+                    number(&at, "<collision><box size>", &size.0, &SIZE)?
+                }
+                urdf_rs::Geometry::Sphere { radius } => {
+                    number(&at, "<collision><sphere radius>", &[*radius], &SIZE)?
+                }
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    number(&at, "<collision><cylinder radius>", &[*radius], &SIZE)?;
+                    number(&at, "<collision><cylinder length>", &[*length], &SIZE)?;
+                }
+                _ => {}
+            }
+        }
+    }
+    for j in &mut urdf.joints {
+        let at = format!("joint `{}`", j.name);
+        number(&at, "<origin xyz>", &j.origin.xyz.0, &LENGTH)?;
+        number(&at, "<origin rpy>", &j.origin.rpy.0, &ANGLE)?;
+        if !matches!(
+            j.joint_type,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+        ) {
+            continue;
+        }
+        let axis = j.axis.xyz.0;
+        number(&at, "<axis xyz>", &axis, &LENGTH)?;
+        if axis.iter().map(|v| v * v).sum::<f64>() < 1e-12 {
+            return Err(format!(
+                "{at}: <axis xyz> is {}: an axis must be a direction, not 0 0 0",
+                axis.map(shown).join(" ")
+            ));
+        }
+        // An infinite limit is no limit (URDF 1.2 writes an omitted one so):
+        // the leg's joints say so. NaN is not a number.
+        for (name, v) in [("lower", j.limit.lower), ("upper", j.limit.upper)] {
+            if !v.is_infinite() {
+                number(&at, &format!("<limit {name}>"), &[v], &LIMIT)?;
+            }
+        }
+        for (name, v, rule) in [
+            ("effort", &mut j.limit.effort, &EFFORT),
+            ("velocity", &mut j.limit.velocity, &VELOCITY),
+        ] {
+            if v1_2 && *v == f64::INFINITY {
+                *v = 0.0;
+            }
+            number(&at, &format!("<limit {name}>"), &[*v], rule)?;
+        }
+    }
+    Ok(())
+}
+
 /// A chain's link `j`'s mass, kg, at least the placeholder's.
 fn link_mass(c: &Chain, j: usize) -> f64 {
     c.mass[j].max(PLACEHOLDER_KG)
@@ -110,6 +299,7 @@ fn link_mass(c: &Chain, j: usize) -> f64 {
 /// The robot TOML of a URDF's text, and the notes on what was guessed.
 pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
     let mut urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
+    check_numbers(&mut urdf)?;
     let mut notes = masses_from_collisions(&mut urdf.links);
     let children: HashMap<&str, Vec<&urdf_rs::Joint>> =
         urdf.joints.iter().fold(HashMap::new(), |mut m, j| {
@@ -203,23 +393,54 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         }
     }
     starts.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    // Chains too short to be legs: their joints' names.
+    let mut short: Vec<Vec<String>> = Vec::new();
     for (first, at) in starts {
         match chain(first, at, &children, &links, foot)? {
             Found::Leg(c) => chains.push(*c),
-            Found::NotALeg(joints) => notes.push(format!(
-                "joint `{}`: a chain of {joints} revolute joint{} without a foot, not a leg (a head?): \
-                 its links are counted into the trunk",
-                first.name,
-                if joints == 1 { "" } else { "s" }
-            )),
+            Found::NotALeg(joints) => short.push(joints),
         }
     }
     if chains.len() != 6 {
         let names: Vec<&str> = chains.iter().map(|c| c.joints[0].as_str()).collect();
-        return Err(format!(
+        let legs = format!(
             "{} legs (chains of revolute joints from the base: {}); a hexapod has 6",
             chains.len(),
             names.join(", ")
+        );
+        // Too few legs and chains too short to be one: a leg without its
+        // tibia (or its foot) is such a chain, and the problem.
+        if chains.len() < 6 && !short.is_empty() {
+            let first_link = |j: &str| {
+                urdf.joints
+                    .iter()
+                    .find(|x| x.name == j)
+                    .map_or("", |x| x.child.link.as_str())
+            };
+            let each: Vec<String> = short
+                .iter()
+                .map(|joints| {
+                    format!(
+                        "the chain from joint `{}` (first link `{}`) has {} revolute joint{} ({}) where 3 are needed (coxa, femur, tibia), and no foot sphere",
+                        joints[0],
+                        first_link(&joints[0]),
+                        joints.len(),
+                        if joints.len() == 1 { "" } else { "s" },
+                        joints.join(", ")
+                    )
+                })
+                .collect();
+            return Err(format!("{}; {legs}", each.join("; ")));
+        }
+        return Err(legs);
+    }
+    for joints in &short {
+        notes.push(format!(
+            "joint `{}`: a chain of {} revolute joint{} without a foot, not a leg (a head?): \
+             its links are counted into the trunk",
+            joints[0],
+            joints.len(),
+            if joints.len() == 1 { "" } else { "s" }
         ));
     }
     // Our order: clockwise seen from above from straight ahead.
@@ -249,7 +470,15 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
     }
 
     let lengths: Vec<[f64; 3]> = chains.iter().map(segment_lengths).collect();
-    for c in &chains {
+    for (c, l) in chains.iter().zip(&lengths) {
+        // The coxa's direction is the leg's (its yaw, its joints' signs).
+        if l[0] < 1e-6 {
+            return Err(format!(
+                "joint `{}` (the femur's) is right above, below or at the coxa joint `{}`: \
+                 a coxa of 0 mm gives the leg no direction",
+                c.joints[1], c.joints[0]
+            ));
+        }
         let off = c.axis[0].z.abs().min(1.0).acos().to_degrees();
         if off > 0.1 && off < 2.56 {
             notes.push(format!(
@@ -342,8 +571,8 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
 
     let mut s = format!(
         "# Imported from a URDF by `gait robot import`; every number is the URDF's unless a note\n\
-         # says it was guessed.\nname = \"{}\"\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
-        urdf.name,
+         # says it was guessed.\nname = {}\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
+        toml::Value::String(urdf.name.clone()),
         num(trunk[0]),
         num(trunk[1]),
         num(trunk[2]),
@@ -396,7 +625,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
         let _ = write!(
             s,
             "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}{z}]\nyaw_deg = {}\n",
-            c.joints[0],
+            comment(&c.joints[0]),
             i + 1,
             names[i],
             num(c.at[0].x),
@@ -454,7 +683,7 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
                 ["coxa", "femur", "tibia"][j],
                 sg as i32,
                 num(-sg * z.to_degrees()),
-                c.joints[j]
+                comment(&c.joints[j])
             );
         }
     }
@@ -506,8 +735,9 @@ fn ours(v: Vector3<f64>) -> Vector3<f64> {
 /// What a chain of revolute joints from the base is.
 enum Found {
     Leg(Box<Chain>),
-    /// Fewer than three joints and no foot: a head, a sensor mount.
-    NotALeg(usize),
+    /// Fewer than three joints and no foot: a head, a sensor mount (its
+    /// joints' names).
+    NotALeg(Vec<String>),
 }
 
 fn chain(
@@ -569,12 +799,15 @@ fn chain(
     };
     let last = joints.last().map_or("", |j| j.child.link.as_str());
     if joints.len() < 3 && !has_sphere(last) {
-        return Ok(Found::NotALeg(joints.len()));
+        return Ok(Found::NotALeg(
+            joints.iter().map(|j| j.name.clone()).collect(),
+        ));
     }
     if joints.len() != 3 {
         return Err(format!(
-            "the leg from joint `{}` has {} revolute joints ({}); a leg here has 3 (coxa, femur, tibia)",
+            "the leg from joint `{}` (first link `{}`) has {} revolute joints ({}) where 3 are needed (coxa, femur, tibia)",
             first.name,
+            first.child.link,
             joints.len(),
             joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
         ));
@@ -732,6 +965,14 @@ fn inertia_check(name: &str, l: &urdf_rs::Link, notes: &mut Vec<String>) {
     }
 }
 
+/// A URDF's name in a TOML comment: on one line (a control character, as
+/// a newline written `&#10;`, would end the comment).
+fn comment(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
+}
+
 fn num(v: f64) -> String {
     let r = (v * 1e6).round() / 1e6 + 0.0;
     let s = format!("{r}");
@@ -771,10 +1012,135 @@ pub fn merge(base: &mut toml::Value, overlay: &toml::Value) {
     }
 }
 
+/// Whether the error at `field` of the robot file that `merge` made of
+/// `import` and `overlay` (`merged`) is the overlay's: a value the overlay
+/// gives, or a field inside a table or array that is the overlay's alone
+/// (one the import has not, or an array it replaced whole). Then the field
+/// as the overlay has it (its own `[[legs]]` entry's index), else `None`.
+pub fn overlay_field(
+    import: &toml::Value,
+    overlay: &toml::Value,
+    merged: &toml::Value,
+    field: &str,
+) -> Option<String> {
+    if field.is_empty() {
+        return None;
+    }
+    let mut out: Vec<String> = Vec::new();
+    let (mut o, mut i, mut m) = (Some(overlay), Some(import), Some(merged));
+    // The node reached is the overlay's alone: everything under it is too.
+    let mut owned = false;
+    let parts: Vec<&str> = field.split('.').collect();
+    for (k, part) in parts.iter().enumerate() {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (*part, None),
+        };
+        let Some(ov) = o.and_then(|o| o.get(name)) else {
+            // A field the overlay's own table lacks (one serde misses).
+            if owned {
+                out.extend(parts[k..].iter().map(|p| p.to_string()));
+                return Some(out.join("."));
+            }
+            return None;
+        };
+        let iv = i.and_then(|i| i.get(name));
+        let mv = m.and_then(|m| m.get(name));
+        let merges = k == 0 && name == "legs" && numbered(ov) && iv.is_some_and(|v| v.is_array());
+        owned |= iv.is_none() || !(ov.is_table() || merges);
+        match index {
+            Some(n) if merges => {
+                // legs[n] of the merged file: the overlay's entry of its number.
+                let entry = mv.and_then(|v| v.get(n));
+                let number = entry.and_then(|e| e.get("number"));
+                let ours = ov
+                    .as_array()?
+                    .iter()
+                    .position(|e| e.get("number") == number)?;
+                out.push(format!("{name}[{ours}]"));
+                o = ov.get(ours);
+                let theirs = iv
+                    .and_then(|v| v.as_array())
+                    .and_then(|a| a.iter().find(|e| e.get("number") == number));
+                owned |= theirs.is_none();
+                i = theirs;
+                m = entry;
+            }
+            Some(n) => {
+                out.push(format!("{name}[{n}]"));
+                o = ov.get(n);
+                i = None;
+                m = mv.and_then(|v| v.get(n));
+            }
+            None => {
+                out.push(name.to_string());
+                o = Some(ov);
+                i = iv;
+                m = mv;
+            }
+        }
+        if o.is_none() {
+            return owned.then(|| out.join("."));
+        }
+    }
+    owned.then(|| out.join("."))
+}
+
 /// An array of tables that each have a `number`.
 fn numbered(v: &toml::Value) -> bool {
     v.as_array().is_some_and(|a| {
         a.iter()
             .all(|e| e.get("number").is_some_and(toml::Value::is_integer))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `overlay_field` on the import's `[stance]` and two legs, merged
+    /// with `overlay`.
+    fn blamed(overlay: &str, field: &str) -> Option<String> {
+        let import: toml::Value = "[stance]\ntrunk_height_m = 0.09\nfoot_reach_m = 0.1\n\n\
+             [[legs]]\nnumber = 1\nyaw_deg = 0.0\n\n[[legs]]\nnumber = 2\nyaw_deg = 0.0\n"
+            .parse()
+            .unwrap();
+        let overlay: toml::Value = overlay.parse().unwrap();
+        let mut merged = import.clone();
+        merge(&mut merged, &overlay);
+        overlay_field(&import, &overlay, &merged, field)
+    }
+
+    #[test]
+    fn an_error_is_the_overlays_where_it_gives_the_field_or_its_table_alone() {
+        // A value it gives, and a key of its own in a table it merges into.
+        let stance = "[stance]\ntrunk_height_m = -1.0\nbogus = 1\n";
+        assert_eq!(
+            blamed(stance, "stance.trunk_height_m").as_deref(),
+            Some("stance.trunk_height_m")
+        );
+        assert_eq!(
+            blamed(stance, "stance.bogus").as_deref(),
+            Some("stance.bogus")
+        );
+        // The table it merges into, and a field it does not give: the import's.
+        assert_eq!(blamed(stance, "stance"), None);
+        assert_eq!(blamed(stance, "stance.foot_reach_m"), None);
+        // A numbered [[legs]] entry is the leg of its number: merged legs[1]
+        // is the overlay's legs[0].
+        let leg = "[[legs]]\nnumber = 2\ntibia = { mass_kg = 0.2 }\n";
+        assert_eq!(
+            blamed(leg, "legs[1].tibia.width_m").as_deref(),
+            Some("legs[0].tibia.width_m")
+        );
+        assert_eq!(blamed(leg, "legs[0].yaw_deg"), None);
+        assert_eq!(blamed(leg, "legs[1]"), None);
+        // Legs without numbers replace the import's whole: all the overlay's.
+        let whole = "[[legs]]\nyaw_deg = 0.0\n";
+        assert_eq!(
+            blamed(whole, "legs[0].number").as_deref(),
+            Some("legs[0].number")
+        );
+        assert_eq!(blamed(whole, ""), None);
+    }
 }

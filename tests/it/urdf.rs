@@ -364,3 +364,295 @@ fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
     // 1 kg of base, 17 segments of 0.05 kg and the one tibia of 0.2 kg.
     assert!(stdout(&o).contains("2.050 kg in all"), "{}", stdout(&o));
 }
+
+/// `text` as `dir/NAME.urdf`, shown: exit 2 and stderr exactly the one
+/// error about the file.
+fn refused(dir: &std::path::Path, name: &str, text: &str, problem: &str) {
+    let path = dir.join(format!("{name}.urdf"));
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!("error: robot file {}: {problem}\n", path.display()),
+        "{name}"
+    );
+    assert!(stdout(&o).is_empty(), "{name}");
+}
+
+/// A number the import reads that is NaN, infinite, of the wrong sign or
+/// absurd (past 1e6 m, kg, kg·m², rad, N·m or rad/s), and a zero axis, are
+/// refused naming the link or joint and the attribute. (A NaN mass had
+/// become 1 g, a negative one a placeholder; NaN, inf, 1e308 and a zero
+/// axis had made TOML that did not parse: `NaN.0`.)
+#[test]
+fn bad_numbers_in_a_urdf_name_the_link_or_joint_and_the_attribute() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let base_box = |size: &str| {
+        good.replacen(
+            "</inertial></link>",
+            &format!("</inertial><collision><geometry><box size=\"{size}\"/></geometry></collision></link>"),
+            1,
+        )
+    };
+    let cases: [(&str, String, &str); 16] = [
+        (
+            "nan-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"NaN\"")]),
+            "link `l1_2`: <mass value> is NaN: a mass must be a positive finite number",
+        ),
+        (
+            "negative-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"-0.05\"")]),
+            "link `l1_2`: <mass value> is -0.05: a mass must be a positive finite number",
+        ),
+        (
+            "inf-mass",
+            edit_lines(&good, &[("<link name=\"base\"", "mass value=\"1\"", "mass value=\"inf\"")]),
+            "link `base`: <mass value> is inf: a mass must be a positive finite number",
+        ),
+        (
+            "huge-mass",
+            edit_lines(&good, &[("<link name=\"l1_2\"", "mass value=\"0.05\"", "mass value=\"1e308\"")]),
+            "link `l1_2`: <mass value> is 1e308: a mass must be at most 1e6 kg (a hexapod's link is far less)",
+        ),
+        (
+            "zero-axis",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "axis xyz=\"0 1 0\"", "axis xyz=\"0 0 0\"")]),
+            "joint `j1_1`: <axis xyz> is 0 0 0: an axis must be a direction, not 0 0 0",
+        ),
+        (
+            "nan-axis",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "axis xyz=\"0 0 1\"", "axis xyz=\"0 0 NaN\"")]),
+            "joint `j0_0`: <axis xyz> is 0 0 NaN: a coordinate must be a finite number",
+        ),
+        (
+            "nan-origin",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"NaN 0 0\"")]),
+            "joint `j1_1`: <origin xyz> is NaN 0 0: a coordinate must be a finite number",
+        ),
+        (
+            "far-origin",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"1e9 0 0\"")]),
+            "joint `j1_1`: <origin xyz> is 1e9 0 0: a coordinate must be within ±1e6 m (a hexapod's is far less)",
+        ),
+        (
+            "inf-rpy",
+            edit_lines(&good, &[("<joint name=\"j2_0\"", "rpy=\"0 0 ", "rpy=\"-inf 0 ")]),
+            "joint `j2_0`: <origin rpy> is -inf 0 2.0943951023931953: an angle must be a finite number",
+        ),
+        (
+            "inf-effort",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "effort=\"1.5\"", "effort=\"inf\"")]),
+            "joint `j0_0`: <limit effort> is inf: an effort must be a finite number of 0 or more",
+        ),
+        (
+            "negative-velocity",
+            edit_lines(&good, &[("<joint name=\"j0_0\"", "velocity=\"6\"", "velocity=\"-6\"")]),
+            "joint `j0_0`: <limit velocity> is -6: a velocity must be a finite number of 0 or more",
+        ),
+        (
+            "nan-limit",
+            edit_lines(&good, &[("<joint name=\"j2_1\"", "upper=\"2\"", "upper=\"NaN\"")]),
+            "joint `j2_1`: <limit upper> is NaN: a limit must be a finite number",
+        ),
+        (
+            "huge-inertia",
+            edit_lines(&good, &[("<link name=\"l3_0\"", "izz=\"1e-5\"", "izz=\"1e7\"")]),
+            "link `l3_0`: <inertia izz> is 1e7: an inertia must be within ±1e6 kg·m² (a hexapod's is far less)",
+        ),
+        (
+            "nan-foot",
+            edit_lines(&good, &[("<link name=\"l4_2\"", "sphere radius=\"0.01\"", "sphere radius=\"NaN\"")]),
+            "link `l4_2`: <collision><sphere radius> is NaN: a size must be a positive finite number",
+        ),
+        (
+            "huge-box",
+            base_box("0.1 1e7 0.04"),
+            "link `base`: <collision><box size> is 0.1 1e7 0.04: a size must be at most 1e6 m (a hexapod's is far less)",
+        ),
+        (
+            "zero-coxa",
+            edit_lines(&good, &[("<joint name=\"j1_1\"", "origin xyz=\"0.05 0 0\"", "origin xyz=\"0 0 0.05\"")]),
+            "joint `j1_1` (the femur's) is right above, below or at the coxa joint `j1_0`: a coxa of 0 mm gives the leg no direction",
+        ),
+    ];
+    for (name, text, problem) in cases {
+        assert_ne!(text, good, "{name}: the edit did not apply");
+        refused(tmp.path(), name, &text, problem);
+    }
+    // A base box of sensible numbers imports.
+    let path = tmp.path().join("box.urdf");
+    std::fs::write(&path, base_box("0.1 0.2 0.04")).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+/// URDF 1.2 reads an omitted effort or velocity as infinite: that is no
+/// figure given, so the servo's are the AX-12A's (1.5 N·m, 59 rpm), as for
+/// a URDF 1.0 without them; a written `inf` in URDF 1.0 is refused (above).
+#[test]
+fn a_urdf_1_2s_omitted_effort_and_velocity_are_not_given() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = hexapod_urdf(6, 3, true)
+        .replace("<robot name=\"t\">", "<robot name=\"t\" version=\"1.2\">")
+        .replace(" effort=\"1.5\" velocity=\"6\"", "");
+    let path = tmp.path().join("v12.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("servo AX-12A: stall 1.5 N·m, 59 rpm"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+/// A leg without its tibia is a chain of 2 revolute joints and no foot:
+/// with five legs besides, the error names that chain, by its first joint
+/// and link, and its joints of the 3 needed (it had said "5 legs (...)").
+/// A chain of 2 that ends in a foot sphere is a leg of 2 joints, named so.
+#[test]
+fn a_leg_of_two_joints_is_named_with_its_joints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = hexapod_urdf(6, 3, true);
+    let lines: Vec<&str> = good
+        .lines()
+        .filter(|l| !l.starts_with("<joint name=\"j5_2\"") && !l.starts_with("<link name=\"l5_2\""))
+        .collect();
+    assert_eq!(lines.len() + 2, good.lines().count());
+    refused(
+        tmp.path(),
+        "no-tibia",
+        &lines.join("\n"),
+        "the chain from joint `j5_0` (first link `l5_0`) has 2 revolute joints (j5_0, j5_1) \
+         where 3 are needed (coxa, femur, tibia), and no foot sphere; 5 legs (chains of revolute \
+         joints from the base: j0_0, j1_0, j2_0, j3_0, j4_0); a hexapod has 6",
+    );
+    refused(
+        tmp.path(),
+        "two-joints",
+        &hexapod_urdf(6, 2, true),
+        "the leg from joint `j0_0` (first link `l0_0`) has 2 revolute joints (j0_0, j0_1) \
+         where 3 are needed (coxa, femur, tibia)",
+    );
+}
+
+/// An overlay's own mistakes (an unknown field, a wrong type, a bad value,
+/// a table of its own missing a field) are the overlay's: the error names
+/// the overlay file, the field as the overlay has it (its own `[[legs]]`
+/// entry) and its line:col, for --overlay and NAME.overlay.toml beside
+/// the URDF alike. (They had been blamed on the URDF.) What the import and
+/// the overlay make together stays the URDF's, saying so.
+#[test]
+fn an_overlays_mistakes_name_the_overlay_and_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let urdf = tmp.path().join("t.urdf");
+    std::fs::write(&urdf, hexapod_urdf(6, 3, true)).unwrap();
+    let u = urdf.to_str().unwrap();
+    let cases = [
+        (
+            "[stance]\ntrunk_height_m = 0.09\nfoot_reach_m = 0.1\nbogus = 3\n",
+            "4:1: field `stance.bogus`: unknown field `bogus`, expected `trunk_height_m` or `foot_reach_m`",
+        ),
+        (
+            "[trunk]\nmass_kg = 1.0\n\n[bogus]\nx = 1\n",
+            "4:1: field `bogus`: unknown field `bogus`, expected one of `name`, `trunk`, `coxa`, \
+             `femur`, `tibia`, `foot`, `limits_deg`, `stance`, `legs`, `servo`",
+        ),
+        (
+            "[[legs]]\nnumber = 5\nyaw_deg = 180.0\n\n[[legs]]\nnumber = 2\ntibia = { masss_kg = 0.2 }\n",
+            "7:1: field `legs[1].tibia.masss_kg`: unknown field `masss_kg`, expected one of \
+             `width_m`, `length_m`, `mass_kg`",
+        ),
+        (
+            "[servo]\nkp = \"x\"\n",
+            "2:1: field `servo.kp`: invalid type: string \"x\", expected f64",
+        ),
+        (
+            "[servo]\nkp = -1.0\n",
+            "2:1: field `servo.kp`: must be positive, got -1 1/s",
+        ),
+        (
+            "[servo]\nmap = [\n  { id = 1, leg = 1, joint = \"coxa\", sign = 1 },\n]\n",
+            "3:3: field `servo.map[0].offset_deg`: is missing",
+        ),
+        (
+            "[urdf]\nfoot_m = [0.08, 0, 0]\nfoot_radius_m = inf\n",
+            "1:1: field `urdf`: needs foot_m = [x, y, z] (m, in the tibia link's frame, each \
+             within ±1e6) and foot_radius_m, above 0 and at most 1e6",
+        ),
+    ];
+    for (i, (text, problem)) in cases.iter().enumerate() {
+        let o = tmp.path().join(format!("o{i}.toml"));
+        std::fs::write(&o, text).unwrap();
+        let out = gait(&["robot", "show", u, "--overlay", o.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        assert_eq!(
+            stderr(&out),
+            format!(
+                "error: overlay file {}:{problem} (the overlay over {u})\n",
+                o.display()
+            ),
+            "{text}"
+        );
+    }
+    // Beside the URDF, read by --robot.
+    let beside = tmp.path().join("t.overlay.toml");
+    std::fs::write(&beside, "[trunk]\nmas_kg = 1.0\n").unwrap();
+    let out = gait(&["stand", "--robot", u, "--seconds", "1"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "error: overlay file {}:2:1: field `trunk.mas_kg`: unknown field `mas_kg`, expected \
+             `size_m` or `mass_kg` (the overlay over {u})\n",
+            beside.display()
+        )
+    );
+    // A stance the legs cannot reach: the import's and the overlay's together.
+    std::fs::write(
+        &beside,
+        "[stance]\ntrunk_height_m = 0.5\nfoot_reach_m = 0.1\n",
+    )
+    .unwrap();
+    let out = gait(&["robot", "show", u]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "error: robot file {u}: field `legs[0]`: leg 1 (front-right) cannot reach the ground \
+             in the stance (stance.trunk_height_m 0.5 m, stance.foot_reach_m 0.1 m): the foot is \
+             492.5 mm from the femur joint, the leg reaches 130.0 mm (in the robot file the URDF \
+             and its overlay make: `gait robot import` prints it)\n"
+        )
+    );
+}
+
+/// A robot's name with a quote and a backslash, and a joint's with a
+/// newline (`&#10;`), import: the name is a TOML string, the joint's in a
+/// comment on one line. (Both had made TOML that did not parse.)
+#[test]
+fn names_with_quotes_and_newlines_import() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = hexapod_urdf(6, 3, true)
+        .replace("<robot name=\"t\">", "<robot name=\"a&quot;b\\c\">")
+        .replace("name=\"j1_0\"", "name=\"j1&#10;x\"");
+    let path = tmp.path().join("names.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = gait(&["robot", "show", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).starts_with(&format!("a\"b\\c ({}): ", path.display())),
+        "{}",
+        stdout(&o)
+    );
+    let o = gait(&["robot", "import", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("[[legs]]   # from joint j1 x\n"),
+        "{}",
+        stdout(&o)
+    );
+}
