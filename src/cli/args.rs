@@ -140,8 +140,8 @@ pub(super) enum Command {
         not replaced. The robot must be the one the trace was recorded with (its legs are\n\
         drawn from the trace's joint angles): a trace whose feet are not where this robot's\n\
         legs put them is refused, and so is one whose feet do not stand on the world's\n\
-        ground. Exit code 2 for a file that is not a trace, a truncated one, another\n\
-        robot's or world's, or an I/O error."
+        ground. Exit code 2 for a file that is not a trace, a truncated one, one with a\n\
+        number that is not finite (NaN or inf), another robot's or world's, or an I/O error."
     )]
     View(ViewCmd),
     /// List the servos on the real robot's bus, against the robot file's servo map.

@@ -219,7 +219,10 @@ pub fn read(text: &str) -> Result<Trace, TraceError> {
         }
         let row = parse_row(&fields).map_err(|(col, problem)| {
             let name = want.trim_end().split(',').nth(col).unwrap_or("?");
-            err(n, format!("column `{name}`: {problem}"))
+            match problem.strip_prefix("is ") {
+                Some(rest) => err(n, format!("column `{name}` is {rest}")),
+                None => err(n, format!("column `{name}`: {problem}")),
+            }
         })?;
         if let Some(last) = trace.rows.last() {
             if row.t < last.t {
@@ -263,15 +266,53 @@ fn split_row(line: &str) -> (Vec<&str>, String) {
     (head.split(',').collect(), at)
 }
 
+/// The balance columns, `centroid_x_mm` to `margin_mm`: NaN, all six, in
+/// a period with no foot on the ground (no support polygon); the only
+/// numbers of a trace that are not finite.
+const BALANCE: std::ops::RangeInclusive<usize> = 6..=11;
+
 fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
     let num = |i: usize| -> Result<f64, (usize, String)> {
-        f[i].parse::<f64>()
-            .map_err(|_| (i, format!("`{}` is not a number", f[i])))
+        let v = f[i]
+            .parse::<f64>()
+            .map_err(|_| (i, format!("`{}` is not a number", f[i])))?;
+        if v.is_nan() && !BALANCE.contains(&i) {
+            Err((
+                i,
+                "is NaN: a trace holds finite numbers (NaN only from centroid_x_mm to \
+                 margin_mm, all six, when no foot is on the ground)"
+                    .into(),
+            ))
+        } else if v.is_infinite() {
+            Err((
+                i,
+                format!(
+                    "is `{}`, not a finite number: a trace holds finite numbers",
+                    f[i]
+                ),
+            ))
+        } else {
+            Ok(v)
+        }
     };
     let small = |i: usize| -> Result<u16, (usize, String)> {
         f[i].parse::<u16>()
             .map_err(|_| (i, format!("`{}` is not a whole number", f[i])))
     };
+    // No support polygon leaves every balance column NaN, or none.
+    if let (Some(a), Some(b)) = (
+        BALANCE.clone().find(|&i| num(i).is_ok_and(f64::is_nan)),
+        BALANCE.clone().find(|&i| num(i).is_ok_and(|v| !v.is_nan())),
+    ) {
+        return Err((
+            a,
+            format!(
+                "is NaN and `{}` is not: the balance columns, centroid_x_mm to margin_mm, \
+                 are NaN all six (no foot on the ground) or none",
+                LEAD.split(',').nth(b).unwrap_or("?")
+            ),
+        ));
+    }
     let segment = match f[1] {
         "startup" => Segment::Startup,
         "walk" => Segment::Walk,
@@ -347,7 +388,7 @@ mod tests {
             },
             walk,
             phase,
-            cog: [0.0123, f64::NAN],
+            cog: [0.0123, -0.004],
             centroid: [0.0; 2],
             d: [0.0; 2],
             d_euc: 0.004,
@@ -367,13 +408,21 @@ mod tests {
         }
     }
 
+    /// A period with no foot on the ground: no support polygon, so no
+    /// centroid, error or margin.
+    fn airborne(mut r: TraceRow) -> TraceRow {
+        (r.centroid, r.d, r.d_euc, r.margin) = ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, f64::NAN);
+        r.contacts = [false; 6];
+        r
+    }
+
     /// What `write` writes, `read` reads back: every column to its
     /// printed precision (0.001 mm, 0.001 deg: 8.7e-6 rad at most off, and
-    /// 0.0001 deg for the attitude), NaN as NaN, and a place with a comma
-    /// in its path.
+    /// 0.0001 deg for the attitude), an airborne period's NaNs as NaN, and
+    /// a place with a comma in its path.
     #[test]
     fn a_trace_reads_back_what_was_written() {
-        let rows = [row(0.0, 0, 0), row(0.01, 1, 2)];
+        let rows = [row(0.0, 0, 0), airborne(row(0.01, 1, 2))];
         let places = vec![vec![
             "a.gait:3".to_string(),
             "dir, with comma/b.gait:9".to_string(),
@@ -391,7 +440,9 @@ mod tests {
                 (a.segment, a.walk, a.phase, a.contacts),
                 (b.segment, b.walk, b.phase, b.contacts)
             );
-            assert!((a.cog[0] - b.cog[0]).abs() < 1e-9 && b.cog[1].is_nan());
+            assert!((a.cog[1] - b.cog[1]).abs() < 1e-9);
+            assert_eq!(a.margin.is_nan(), b.margin.is_nan());
+            assert_eq!(a.centroid[1].is_nan(), b.centroid[1].is_nan());
             assert!((a.feet[3][1] - b.feet[3][1]).abs() < 1e-9);
             assert!((a.angles[5][2] - b.angles[5][2]).abs() < 1e-5);
             assert!((a.trunk[5] - b.trunk[5]).abs() < 1e-6);
@@ -413,5 +464,53 @@ mod tests {
         let e = read(&bad).unwrap_err();
         assert_eq!(e.line, 2);
         assert!(e.problem.contains("column `segment`"), "{}", e.problem);
+    }
+
+    /// Issue bug 24: NaN and inf were read as numbers, and a time of 1e999
+    /// was "time goes back, from inf". Now a number that is not finite is
+    /// refused where it is, before the times are compared; the balance
+    /// columns may be NaN, but all six together.
+    #[test]
+    fn a_number_that_is_not_finite_is_refused() {
+        let mut out = Vec::new();
+        let rows = [row(0.0, 0, 0), row(0.01, 1, 1), row(0.02, 1, 1)];
+        write(&rows, &Places::new(), &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        // Field `col` of line `line` (1 the header) set to `to`.
+        let with = |line: usize, col: usize, to: &str| -> String {
+            let mut lines: Vec<String> = text.lines().map(String::from).collect();
+            let mut fields: Vec<&str> = lines[line - 1].split(',').collect();
+            fields[col] = to;
+            lines[line - 1] = fields.join(",");
+            lines.join("\n") + "\n"
+        };
+        let cases = [
+            (with(4, 0, "1e999"), 4, "column `t_s` is `1e999`, not a finite number: a trace holds finite numbers"),
+            (with(3, 40, "-inf"), 3, "column `angle_2_femur_deg` is `-inf`, not a finite number: a trace holds finite numbers"),
+            (
+                with(2, 4, "NaN"),
+                2,
+                "column `cog_x_mm` is NaN: a trace holds finite numbers (NaN only from \
+                 centroid_x_mm to margin_mm, all six, when no foot is on the ground)",
+            ),
+            (
+                with(3, 10, "NaN"),
+                3,
+                "column `d_euc_mm` is NaN and `centroid_x_mm` is not: the balance columns, \
+                 centroid_x_mm to margin_mm, are NaN all six (no foot on the ground) or none",
+            ),
+        ];
+        for (bad, line, want) in cases {
+            let e = read(&bad).unwrap_err();
+            assert_eq!((e.line, e.problem.as_str()), (line, want));
+        }
+        let airborne = write_rows(&[row(0.0, 0, 0), airborne(row(0.01, 1, 1))]);
+        assert_eq!(read(&airborne).unwrap().rows.len(), 2);
+    }
+
+    fn write_rows(rows: &[TraceRow]) -> String {
+        let mut out = Vec::new();
+        write(rows, &Places::new(), &mut out).unwrap();
+        String::from_utf8(out).unwrap()
     }
 }

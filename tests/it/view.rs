@@ -388,3 +388,92 @@ fn run_checks_its_outputs_before_it_walks() {
     assert!(o.stdout.is_empty(), "it walked: {}", stdout(&o));
     assert!(stderr(&o).contains("/nonexistent/v.html"), "{}", stderr(&o));
 }
+
+/// Bug 24: a NaN or an infinity in a trace was read as a number (a time of
+/// 1e999 came out as "time goes back, from inf"). `gait view` now refuses
+/// one, naming the file, the line and the column, before it compares the
+/// times; an airborne period's balance columns, NaN all six, are a trace's.
+#[test]
+fn gait_view_refuses_a_number_that_is_not_finite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("t.csv");
+    let gait_file = tmp.path().join("one.gait");
+    let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    std::fs::write(
+        &gait_file,
+        text.replace("walk tripod 5 cycles", "walk tripod 1 cycle"),
+    )
+    .unwrap();
+    let o = gait(&[
+        "run",
+        gait_file.to_str().unwrap(),
+        "--trace",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    // The trace with line `line`'s columns `cols` set to `to`.
+    let with = |line: usize, cols: &[&str], to: &str| -> String {
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let mut fields: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+        for c in cols {
+            fields[head.iter().position(|h| h == c).unwrap()] = to.to_string();
+        }
+        lines[line - 1] = fields.join(",");
+        lines.join("\n") + "\n"
+    };
+    let out = tmp.path().join("page.html");
+    let view = |name: &str, body: String| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        let o = gait(&["view", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        (p, o)
+    };
+    let cases = [
+        (
+            "inf.csv",
+            with(12, &["t_s"], "1e999"),
+            ":12: column `t_s` is `1e999`, not a finite number: a trace holds finite numbers",
+        ),
+        (
+            "tibia.csv",
+            with(30, &["angle_4_tibia_deg"], "inf"),
+            ":30: column `angle_4_tibia_deg` is `inf`, not a finite number: a trace holds \
+             finite numbers",
+        ),
+        (
+            "cog.csv",
+            with(12, &["cog_y_mm"], "NaN"),
+            ":12: column `cog_y_mm` is NaN: a trace holds finite numbers (NaN only from \
+             centroid_x_mm to margin_mm, all six, when no foot is on the ground)",
+        ),
+        (
+            "d_euc.csv",
+            with(12, &["d_euc_mm"], "NaN"),
+            ":12: column `d_euc_mm` is NaN and `centroid_x_mm` is not: the balance columns, \
+             centroid_x_mm to margin_mm, are NaN all six (no foot on the ground) or none",
+        ),
+    ];
+    for (name, body, want) in cases {
+        let (p, o) = view(name, body);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert_eq!(
+            stderr(&o),
+            format!("error: trace {}{want}\n", p.display()),
+            "{name}"
+        );
+        assert!(!out.exists(), "{name}: a page was written");
+    }
+    // What a period with no foot on the ground writes.
+    let balance = [
+        "centroid_x_mm",
+        "centroid_y_mm",
+        "dx_mm",
+        "dy_mm",
+        "d_euc_mm",
+        "margin_mm",
+    ];
+    let (_, o) = view("airborne.csv", with(12, &balance, "NaN"));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
