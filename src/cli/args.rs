@@ -122,8 +122,10 @@ pub(super) enum Command {
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
         corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
         delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
-        overload, overheat, voltage (error bits), disappear (close the link), stuck\n\
-        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats.\n\n\
+        overload, overheat, voltage (error bits), disappear (close the link, no id), stuck\n\
+        (stop moving, no error bit); N a servo of the robot (or, with --world, the IMU),\n\
+        every servo without; SECONDS 0 or more after the first packet. Runs until Ctrl-C\n\
+        or SIGTERM, then writes --stats.\n\n\
         With --world, the servos are a simulated robot's standing in that world (its\n\
         ground, payload and faults; 5 ms physics steps in real time): their positions\n\
         and loads are the plant's, and an IMU device on the bus (id 200, --imu-id)\n\

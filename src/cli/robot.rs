@@ -344,13 +344,20 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         .check()
         .map_err(Error::Usage)?;
     let robot = load_robot(c.robot_file.as_deref())?;
+    let imu_id = c.imu_id.unwrap_or(crate::hw::protocol::imu_reg::DEFAULT_ID);
+    // A fault must act on something: a servo of the robot, or the IMU that
+    // answers with --world.
+    let servos: Vec<u8> = robot.servo.map.iter().map(|m| m.id).collect();
+    let imu = c.world.is_some().then_some(imu_id);
     let faults = c
         .faults
         .iter()
-        .map(|f| crate::hw::emulator::Fault::parse(f))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(Error::Usage)?;
-    let imu_id = c.imu_id.unwrap_or(crate::hw::protocol::imu_reg::DEFAULT_ID);
+        .map(|f| {
+            crate::hw::emulator::Fault::parse(f)
+                .and_then(|fault| fault.check_id(&servos, imu).map(|()| fault))
+                .map_err(|e| Error::Usage(format!("--fault {f}: {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let plant = match &c.world {
         Some(path) => {
             let world = crate::world::World::load(path)?;

@@ -83,17 +83,28 @@ impl Fault {
         };
         for p in parts {
             match p.split_once('=') {
+                Some(("id", _)) if kind == FaultKind::Disappear => {
+                    return Err(format!(
+                        "`{p}`: disappear closes the whole link, it takes no id"
+                    ))
+                }
                 Some(("id", v)) => {
                     fault.id = Some(
                         v.parse()
-                            .map_err(|_| format!("`{p}`: id must be 1 to 253"))?,
+                            .ok()
+                            .filter(|id: &u8| *id <= 253)
+                            .ok_or_else(|| format!("`{p}`: id must be 0 to 253"))?,
                     )
                 }
                 Some(("after", v)) => {
                     fault.after_s = v
                         .trim_end_matches('s')
                         .parse()
-                        .map_err(|_| format!("`{p}`: after takes seconds"))?
+                        .ok()
+                        .filter(|s: &f64| s.is_finite() && *s >= 0.0)
+                        .ok_or_else(|| {
+                            format!("`{p}`: after takes seconds, a finite number, 0 or more")
+                        })?
                 }
                 Some(("ms", v)) if kind == FaultKind::Delay => {
                     fault.delay_ms = v
@@ -102,13 +113,53 @@ impl Fault {
                 }
                 _ => {
                     return Err(format!(
-                        "`{p}` in `{spec}`: expected id=N, after=SECONDS or (for delay) ms=N"
+                        "`{p}`: expected id=N, after=SECONDS or (for delay) ms=N"
                     ))
                 }
             }
         }
         Ok(fault)
     }
+
+    /// Whether the fault's servo is on the bus: one of `servos`, or the
+    /// IMU device at `imu` (a fault on an id nobody answers does nothing).
+    pub fn check_id(&self, servos: &[u8], imu: Option<u8>) -> Result<(), String> {
+        match self.id {
+            Some(id) if !servos.contains(&id) && imu != Some(id) => {
+                let imu = imu.map_or(String::new(), |i| format!("; the IMU is {i}"));
+                Err(format!(
+                    "the robot has no servo {id} (ids {}{imu})",
+                    id_ranges(servos)
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Ids as ranges, e.g. `1-18` or `1-6, 9, 11-12`.
+fn id_ranges(ids: &[u8]) -> String {
+    let mut ids = ids.to_vec();
+    ids.sort_unstable();
+    ids.dedup();
+    let mut runs: Vec<(u8, u8)> = Vec::new();
+    for id in ids {
+        match runs.last_mut() {
+            Some((_, hi)) if u16::from(*hi) + 1 == u16::from(id) => *hi = id,
+            _ => runs.push((id, id)),
+        }
+    }
+    let text: Vec<String> = runs
+        .iter()
+        .map(|&(lo, hi)| {
+            if lo == hi {
+                lo.to_string()
+            } else {
+                format!("{lo}-{hi}")
+            }
+        })
+        .collect();
+    text.join(", ")
 }
 
 /// Goal positions one servo received.
@@ -750,6 +801,54 @@ mod tests {
             run(&mut e, protocol::packet(2, instr::PING, &[])),
             protocol::packet(2, error_bit::OVERHEATING, &[])
         );
+    }
+
+    /// Issue bug 18: a fault that could do nothing was accepted: on a
+    /// servo the robot does not have, on id 0, never (`after=inf`), at a
+    /// NaN or a negative time. Each is refused, saying why.
+    #[test]
+    fn a_fault_that_would_do_nothing_is_refused() {
+        for (spec, want) in [
+            (
+                "drop:after=nan",
+                "`after=nan`: after takes seconds, a finite number, 0 or more",
+            ),
+            (
+                "drop:after=inf",
+                "`after=inf`: after takes seconds, a finite number, 0 or more",
+            ),
+            (
+                "drop:after=-1",
+                "`after=-1`: after takes seconds, a finite number, 0 or more",
+            ),
+            ("drop:id=254", "`id=254`: id must be 0 to 253"),
+            (
+                "disappear:id=3",
+                "`id=3`: disappear closes the whole link, it takes no id",
+            ),
+            (
+                "drop:x=1",
+                "`x=1`: expected id=N, after=SECONDS or (for delay) ms=N",
+            ),
+        ] {
+            assert_eq!(Fault::parse(spec).unwrap_err(), want, "{spec}");
+        }
+        assert_eq!(Fault::parse("drop:after=0").unwrap().after_s, 0.0);
+        assert_eq!(Fault::parse("drop:after=1.5s").unwrap().after_s, 1.5);
+        let servos: Vec<u8> = (1..=18).collect();
+        let check = |spec: &str, imu| Fault::parse(spec).unwrap().check_id(&servos, imu);
+        assert_eq!(
+            check("overload:id=99", None).unwrap_err(),
+            "the robot has no servo 99 (ids 1-18)"
+        );
+        assert_eq!(
+            check("drop:id=0", Some(200)).unwrap_err(),
+            "the robot has no servo 0 (ids 1-18; the IMU is 200)"
+        );
+        assert_eq!(check("drop:id=200", Some(200)), Ok(()));
+        assert_eq!(check("drop:id=18", None), Ok(()));
+        assert_eq!(check("drop", None), Ok(()));
+        assert_eq!(id_ranges(&[12, 1, 2, 3, 9, 11]), "1-3, 9, 11-12");
     }
 
     /// A plant that holds every servo at 600 ticks, loaded 100 clockwise,

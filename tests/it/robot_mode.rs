@@ -464,6 +464,76 @@ fn emulate_refuses_a_link_path_that_is_a_file() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "my notes");
 }
 
+/// `gait emulate` with `args`, expected to exit at once: its output, or,
+/// if it serves on for 10 s, the output of it stopped (a failure to report).
+fn emulate_exits(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .arg("emulate")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while child.try_wait().unwrap().is_none() && t.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    child.wait_with_output().unwrap()
+}
+
+/// Bug 18: a fault on a servo the robot does not have, on id 0, never
+/// (`after=inf`) or at a NaN or negative time was accepted, and the
+/// emulator served on without it. Each is refused with exit 2, at once,
+/// before any link is made.
+#[test]
+fn emulate_refuses_a_fault_that_would_do_nothing() {
+    let tmp = scratch("faults");
+    let link = tmp.path().join("bus");
+    let seconds = "after takes seconds, a finite number, 0 or more";
+    let cases = [
+        (
+            "overload:id=99",
+            "the robot has no servo 99 (ids 1-18)".to_string(),
+        ),
+        ("drop:id=0", "the robot has no servo 0 (ids 1-18)".into()),
+        ("drop:after=nan", format!("`after=nan`: {seconds}")),
+        ("drop:after=inf", format!("`after=inf`: {seconds}")),
+        ("overheat:id=3:after=-1", format!("`after=-1`: {seconds}")),
+    ];
+    for (fault, want) in cases {
+        let out = emulate_exits(&[
+            "--link".as_ref(),
+            link.as_os_str(),
+            "--fault".as_ref(),
+            fault.as_ref(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{fault}: {}", stderr(&out));
+        assert_eq!(
+            stderr(&out),
+            format!("error: --fault {fault}: {want}\n"),
+            "{fault}"
+        );
+        assert!(std::fs::symlink_metadata(&link).is_err(), "{fault}: a link");
+    }
+    // With --world the IMU answers too: a fault may be its.
+    let out = emulate_exits(&[
+        "--link".as_ref(),
+        link.as_os_str(),
+        "--world".as_ref(),
+        root().join("worlds/flat.toml").as_os_str(),
+        "--fault".as_ref(),
+        "drop:id=7".as_ref(),
+        "--fault".as_ref(),
+        "drop:id=0".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        "error: --fault drop:id=0: the robot has no servo 0 (ids 1-18; the IMU is 200)\n"
+    );
+}
+
 mod in_process {
     //! The link and the emulator in one process on one manual clock.
 
