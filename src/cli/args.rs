@@ -562,7 +562,8 @@ pub(super) struct ReplCmd {
 #[derive(Debug, Args)]
 pub(super) struct EmulateCmd {
     /// Where to put the link to the emulated bus (use it as --robot PORT). Refused
-    /// if something other than an earlier emulator's link is there.
+    /// if something other than an earlier, stopped emulator's link is there (a
+    /// running emulator's link is refused too).
     #[arg(long, value_name = "PATH")]
     pub(super) link: PathBuf,
     /// A fault to inject (repeatable).

@@ -396,7 +396,8 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         )
     };
     crate::hw::pty::serve(link, &mut emu, &stop, &clock, ready).map_err(|e| match e {
-        crate::hw::pty::ServeError::LinkTaken { .. } => Error::Usage(e.to_string()),
+        crate::hw::pty::ServeError::LinkTaken { .. }
+        | crate::hw::pty::ServeError::LinkLive { .. } => Error::Usage(e.to_string()),
         crate::hw::pty::ServeError::Failed(m) => Error::Hardware(m),
     })?;
     if let Some(path) = &c.stats {

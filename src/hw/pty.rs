@@ -1,10 +1,22 @@
 //! `gait emulate`'s pseudo-terminal: the emulator answers on its master
 //! end, and a symbolic link to its slave end is the port robot mode opens.
-//! The link never replaces what the user has at that path, and only the
-//! link this emulator made is removed when it stops.
+//! The link never replaces what the user has at that path, nor a running
+//! emulator's link, and only the link this emulator made is removed when it
+//! stops.
+//!
+//! A running emulator's link is told from one a killed emulator left by the
+//! process behind it (Linux's /proc): an emulator holds its pseudo-terminal's
+//! slave open while it serves, so a live link's target is open in a process
+//! whose command line is `gait emulate ... --link PATH`, PATH naming this
+//! link. A killed emulator's pseudo-terminal is gone, or its number is
+//! another's now (a shell's, or another emulator's at another link): no
+//! such process, and the link is replaced as before. No lock file is
+//! written, so none is left behind by a kill -9, and a reused process id
+//! cannot pass for the emulator.
 
 use std::fmt;
 use std::io::{Read, Write};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -19,6 +31,12 @@ use super::emulator::Emulator;
 pub enum ServeError {
     /// Something that is not an emulator's link is at the link's path.
     LinkTaken { path: PathBuf, what: String },
+    /// The link of an emulator still running, process `pid`, on `target`.
+    LinkLive {
+        path: PathBuf,
+        pid: u32,
+        target: PathBuf,
+    },
     /// The pseudo-terminal or the link could not be made.
     Failed(String),
 }
@@ -31,6 +49,13 @@ impl fmt::Display for ServeError {
                 "{}: already exists ({what}) and is not a link that `gait emulate` made; \
                  not replaced: remove it or choose another --link",
                 path.display()
+            ),
+            ServeError::LinkLive { path, pid, target } => write!(
+                f,
+                "{}: the link of a running `gait emulate` (process {pid}, on {}); \
+                 not replaced: stop that emulator or choose another --link",
+                path.display(),
+                target.display()
             ),
             ServeError::Failed(m) => f.write_str(m),
         }
@@ -46,6 +71,49 @@ fn is_pseudo_terminal(target: &Path) -> bool {
     t.starts_with("/dev/pts/") || t.starts_with("/dev/ttys")
 }
 
+/// The process, not this one, of the `gait emulate` still serving on
+/// `target` through the link at `link`: one that holds `target` open and
+/// whose `--link` names `link` (the same file). `None` where there is no
+/// /proc to look in.
+fn live_emulator(link: &Path, target: &Path) -> Option<u32> {
+    let file = |p: &Path| {
+        std::fs::symlink_metadata(p)
+            .ok()
+            .map(|m| (m.dev(), m.ino()))
+    };
+    let this = file(link)?;
+    let me = std::process::id();
+    std::fs::read_dir("/proc")
+        .ok()?
+        .flatten()
+        .find_map(|entry| {
+            let pid: u32 = entry.file_name().to_str()?.parse().ok()?;
+            let dir = entry.path();
+            let holds = std::fs::read_dir(dir.join("fd"))
+                .ok()?
+                .flatten()
+                .any(|fd| std::fs::read_link(fd.path()).is_ok_and(|t| t == target));
+            (pid != me && holds && file(&emulator_link(&dir)?) == Some(this)).then_some(pid)
+        })
+}
+
+/// The `--link` of the `gait emulate` whose /proc folder is `dir` (relative
+/// to its working folder), or `None` for another command.
+fn emulator_link(dir: &Path) -> Option<PathBuf> {
+    use std::os::unix::ffi::OsStrExt;
+    let cmdline = std::fs::read(dir.join("cmdline")).ok()?;
+    let args: Vec<&[u8]> = cmdline.split(|b| *b == 0).collect();
+    if !args.contains(&&b"emulate"[..]) {
+        return None;
+    }
+    let link = args
+        .windows(2)
+        .find_map(|w| (w[0] == b"--link").then_some(w[1]))
+        .or_else(|| args.iter().find_map(|a| a.strip_prefix(b"--link=")))?;
+    let link = Path::new(std::ffi::OsStr::from_bytes(link));
+    Some(std::fs::read_link(dir.join("cwd")).ok()?.join(link))
+}
+
 /// The link this emulator made: removed on drop if it is still ours.
 #[derive(Debug)]
 pub struct PtyLink {
@@ -55,7 +123,8 @@ pub struct PtyLink {
 
 impl PtyLink {
     /// Links `path` to `target`. A link an earlier emulator left there (to a
-    /// pseudo-terminal) is replaced; anything else is refused, untouched.
+    /// pseudo-terminal) is replaced, unless that emulator still runs;
+    /// anything else is refused, untouched.
     pub fn create(path: &Path, target: &Path) -> Result<PtyLink, ServeError> {
         let taken = |what: String| ServeError::LinkTaken {
             path: path.to_path_buf(),
@@ -68,6 +137,13 @@ impl PtyLink {
                 let old = std::fs::read_link(path).unwrap_or_default();
                 if !is_pseudo_terminal(&old) {
                     return Err(taken(format!("a link to {}", old.display())));
+                }
+                if let Some(pid) = live_emulator(path, &old) {
+                    return Err(ServeError::LinkLive {
+                        path: path.to_path_buf(),
+                        pid,
+                        target: old,
+                    });
                 }
                 // An earlier emulator's, left by a kill -9.
                 let _ = std::fs::remove_file(path);

@@ -534,6 +534,74 @@ fn emulate_refuses_a_fault_that_would_do_nothing() {
     );
 }
 
+/// Bug 6: a second `gait emulate --link L` took over a running emulator's
+/// link, and removed it when it stopped, leaving the first emulator with no
+/// link. Now it is refused (exit 2, the path and the process named) and the
+/// first serves on; once that one is killed (kill -9: its link stays
+/// behind), the stale link is replaced by the next emulator, as before.
+#[test]
+fn a_second_emulator_refuses_a_running_ones_link_and_replaces_a_stale_one() {
+    let _turn = turn();
+    let tmp = scratch("two");
+    let mut first = emulate(tmp.path(), &[]);
+    let link = first.link.clone();
+    let target = std::fs::read_link(&link).unwrap();
+    let out = emulate_exits(&["--link".as_ref(), link.as_os_str()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        format!(
+            "error: {}: the link of a running `gait emulate` (process {}, on {}); \
+             not replaced: stop that emulator or choose another --link\n",
+            link.display(),
+            first.child.id(),
+            target.display()
+        )
+    );
+    let servos = || {
+        gait(&[
+            "servos",
+            "--robot",
+            link.to_str().unwrap(),
+            BUS_TIMEOUT[0],
+            BUS_TIMEOUT[1],
+        ])
+    };
+    // The first keeps its link, and answers on it.
+    assert_eq!(std::fs::read_link(&link).unwrap(), target);
+    let o = servos();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // Killed, it leaves its link: the next emulator replaces it.
+    first.child.kill().unwrap();
+    first.child.wait().unwrap();
+    assert!(std::fs::symlink_metadata(&link).is_ok(), "the stale link");
+    let mut second = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .args(["emulate", "--link"])
+        .arg(&link)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Its first line comes once its link is in place.
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(second.stderr.take().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    assert!(line.starts_with("emulating 18 AX-12 servos at "), "{line}");
+    let o = servos();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let _ = Command::new("kill")
+        .arg("-TERM")
+        .arg(second.id().to_string())
+        .status();
+    assert!(second.wait().unwrap().success());
+    assert!(
+        std::fs::symlink_metadata(&link).is_err(),
+        "its link removed"
+    );
+}
+
 mod in_process {
     //! The link and the emulator in one process on one manual clock.
 
