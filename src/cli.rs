@@ -266,14 +266,17 @@ pub fn main() -> i32 {
 /// `gait import openshc`: the gait file on stdout, its notes on stderr.
 fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
     let bad = |what: &str, v: f64| {
-        Error::Usage(format!("--{what} must be above zero and finite, got {v}"))
+        Error::Usage(format!(
+            "--{what} must be above zero and finite, got {}",
+            crate::number::readable(v)
+        ))
     };
     // Up to 100 Hz: a phase is then still 2.5 ms or more, far above what
     // the file's 6 decimals can write.
     if !(c.step_frequency > 0.0 && c.step_frequency <= 100.0) {
         return Err(Error::Usage(format!(
             "--step-frequency must be above 0 and at most 100 Hz, got {}",
-            c.step_frequency
+            crate::number::readable(c.step_frequency)
         )));
     }
     if !(c.stride >= 0.0 && c.stride.is_finite()) {

@@ -15,6 +15,7 @@ pub mod import;
 pub mod interrupt;
 pub mod lang;
 pub mod metrics;
+pub mod number;
 pub mod plant;
 pub mod repl;
 pub mod report;

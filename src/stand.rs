@@ -57,7 +57,8 @@ pub fn stand_in(
 ) -> Result<StandReport, Error> {
     if !(seconds.is_finite() && seconds > SETTLE_S) {
         return Err(Error::Usage(format!(
-            "--seconds must be a number above {SETTLE_S} (the settling time), got {seconds}"
+            "--seconds must be a number above {SETTLE_S} (the settling time), got {}",
+            crate::number::readable(seconds)
         )));
     }
     let mut model = Model::build_in(robot, settings, world)?;

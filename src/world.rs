@@ -222,7 +222,10 @@ fn within(field: &str, value: Option<f64>, lo: f64, hi: f64, unit: &str) -> Resu
     } else {
         Err(problem(
             field,
-            format!("is {v}; it must be from {lo} to {hi}{unit}"),
+            format!(
+                "is {}; it must be from {lo} to {hi}{unit}",
+                crate::number::readable(v)
+            ),
         ))
     }
 }

@@ -80,7 +80,9 @@ impl std::str::FromStr for Param {
         }
         if lo >= hi {
             return Err(format!(
-                "`{spec_text}`: the low bound must be below the high one ({lo} ≥ {hi})"
+                "`{spec_text}`: the low bound must be below the high one ({} ≥ {})",
+                crate::number::readable(lo),
+                crate::number::readable(hi)
             ));
         }
         let step = (hi - lo) / 1e4;
@@ -174,9 +176,15 @@ impl Param {
         ((value - self.lo) / (self.hi - self.lo)).clamp(0.0, 1.0)
     }
 
-    /// The value as the gait file writes it: `41.237 mm`, `0.03125`.
+    /// The value as the gait file writes it: `41.237 mm`, `0.03125`; from
+    /// 1e6 on in exponent form, the shortest that reads back as the value
+    /// (`2.5e6`, `1e300`, where `{:.0}` wrote 301 digits).
     pub fn text(&self, value: f64) -> String {
-        let number = format!("{value:.*}", self.decimals);
+        let number = if value.abs() < 1e6 {
+            format!("{value:.*}", self.decimals)
+        } else {
+            format!("{value:e}")
+        };
         if self.unit.is_empty() {
             number
         } else {
@@ -615,6 +623,12 @@ mod tests {
         assert_eq!(p.text(p.value(0.123456)), "24.938 mm");
         let k = param("kx=0..0.15");
         assert_eq!((k.unit.as_str(), k.decimals), ("", 5));
+        // Bug 23: from 1e6 on, exponent form, not hundreds of digits.
+        let huge = param("kx=0..1e300");
+        assert_eq!(huge.text(huge.value(1.0)), "1e300");
+        let c = param("contact_stiffness=1e6..4e6");
+        assert_eq!(c.text(2.5e6), "2.5e6");
+        assert_eq!(c.text(c.value(0.5)).parse::<f64>(), Ok(c.value(0.5)));
         assert_eq!(k.text(k.value(2.0)), "0.15000", "clamped to the bound");
         assert_eq!(
             param("tripod.phase2=0.2s..1s").target,

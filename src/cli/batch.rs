@@ -229,7 +229,7 @@ pub(super) fn compare(
     if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
         return Err(Error::Usage(format!(
             "--tolerance must be a percentage of 0 or more, got {}",
-            args.tolerance
+            crate::number::readable(args.tolerance)
         )));
     }
     let mut io = crate::files::Io::new()
@@ -384,7 +384,8 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             .find(|d| !(**d > 0.0 && d.is_finite()))
     {
         return Err(Error::Usage(format!(
-            "--dt and --reference-dt must be above zero, got {bad}"
+            "--dt and --reference-dt must be above zero, got {}",
+            crate::number::readable(*bad)
         )));
     }
     if c.dt.is_empty() || c.iterations.is_empty() {

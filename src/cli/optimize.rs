@@ -519,12 +519,13 @@ fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> 
             let got = current_value(&program, &ast, p)?;
             if (got - want).abs() > 1e-9 * want.abs().max(1e-9) {
                 return Err(Error::Usage(format!(
-                    "--param {}: written as {} into {}, but its walks get {} ({got} in SI units): \
+                    "--param {}: written as {} into {}, but its walks get {} ({} in SI units): \
                      a gait that a `use`d file defines sets it itself; optimise that file",
                     p.name,
                     p.text(p.value(u)),
                     c.file.display(),
-                    p.text(got / p.factor)
+                    p.text(got / p.factor),
+                    crate::number::readable(got)
                 )));
             }
         }

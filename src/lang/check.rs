@@ -172,7 +172,10 @@ impl<'a> Checker<'a> {
                     }),
                     Ok(t) => self.error(Diagnostic::error(
                         s.duration.span,
-                        format!("`stand` must last more than zero, got {t} s"),
+                        format!(
+                            "`stand` must last more than zero, got {} s",
+                            crate::number::readable(t)
+                        ),
                     )),
                     Err(d) => self.error(d),
                 },
@@ -512,7 +515,10 @@ impl<'a> Checker<'a> {
                 self.error(
                     Diagnostic::error(
                         q.span,
-                        format!("a phase must last more than zero, got {t} s"),
+                        format!(
+                            "a phase must last more than zero, got {} s",
+                            crate::number::readable(t)
+                        ),
                     )
                     .label("zero or negative duration"),
                 );
@@ -584,7 +590,7 @@ impl<'a> Checker<'a> {
                 )
                 .note(format!(
                     "one cycle covers {:.3} {unit_name}",
-                    per_cycle * scale
+                    crate::number::readable(per_cycle * scale)
                 )),
             );
             return None;
@@ -600,7 +606,7 @@ impl<'a> Checker<'a> {
                 )
                 .note(format!(
                     "one cycle covers {:.3} {unit_name}",
-                    per_cycle * scale
+                    crate::number::readable(per_cycle * scale)
                 )),
             );
         }

@@ -256,7 +256,7 @@ fn stride_diagnostics(
             format!(
                 "the stride of `{}` ({:.1} mm) is too long for this robot: the longest that fits is {shown:.1} mm",
                 w.gait,
-                w.settings.stride * 1e3,
+                crate::number::readable(w.settings.stride * 1e3),
             ),
         )
         .label(if stride_span.is_some() {

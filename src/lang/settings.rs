@@ -7,6 +7,7 @@ use super::ast::{Setting, Value};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::span::Span;
 use super::units::{self, Dim};
+use crate::number::readable;
 
 /// Every setting, resolved to SI units (m, rad, s, N).
 #[derive(Debug, Clone, PartialEq)]
@@ -195,7 +196,11 @@ pub fn quantity_si(q: &super::ast::Quantity, dim: Dim, what: &str) -> Result<f64
         (None, d) => Err(
             Diagnostic::error(q.span, format!("{what} needs a unit: {}", d.units()))
                 .label(format!("{d} without a unit"))
-                .help(format!("write e.g. `{} {}`", q.value, first_unit(d))),
+                .help(format!(
+                    "write e.g. `{} {}`",
+                    readable(q.value),
+                    first_unit(d)
+                )),
         ),
         (Some(u), d) => match units::lookup(&u.node) {
             None => Err(
@@ -270,7 +275,10 @@ impl Settings {
                 if v.fract() != 0.0 || !(1.0..=1000.0).contains(&v) {
                     return Err(Diagnostic::error(
                         vspan,
-                        format!("{what} must be a whole number from 1 to 1000, got {v}"),
+                        format!(
+                            "{what} must be a whole number from 1 to 1000, got {}",
+                            readable(v)
+                        ),
                     ));
                 }
                 self.iterations = v as u32;
@@ -318,7 +326,8 @@ impl Settings {
             "kx" | "ky" => {
                 if !(0.0..=1.0).contains(&v) {
                     return Err(range_err(&format!(
-                        "must be from 0 to 1 (a fraction per control period), got {v}"
+                        "must be from 0 to 1 (a fraction per control period), got {}",
+                        readable(v)
                     )));
                 }
                 if name == "kx" {
@@ -333,7 +342,8 @@ impl Settings {
             "erp" => {
                 if !(v > 0.0 && v <= 1.0) {
                     return Err(range_err(&format!(
-                        "must be above 0 and at most 1, got {v}"
+                        "must be above 0 and at most 1, got {}",
+                        readable(v)
                     )));
                 }
                 self.erp = v
@@ -346,7 +356,8 @@ impl Settings {
             "seed" => {
                 if v.fract() != 0.0 || !(0.0..=9.0e15).contains(&v) {
                     return Err(range_err(&format!(
-                        "must be a whole number from 0 to 9e15, got {v}"
+                        "must be a whole number from 0 to 9e15, got {}",
+                        readable(v)
                     )));
                 }
                 self.seed = v as u64
@@ -402,8 +413,8 @@ impl Settings {
                 span,
                 format!(
                     "`control_period` ({} ms) must be a whole number of `dt` steps ({} ms)",
-                    self.control_period * 1e3,
-                    self.dt * 1e3
+                    readable(self.control_period * 1e3),
+                    readable(self.dt * 1e3)
                 ),
             ));
         }
@@ -427,11 +438,11 @@ impl Settings {
 
 fn shown(name: &str, v: f64) -> String {
     match spec(name).map(|s| s.kind) {
-        Some(Kind::Quantity(Dim::Length)) => format!("{} mm", v * 1e3),
-        Some(Kind::Quantity(Dim::Time)) => format!("{} s", v),
-        Some(Kind::Quantity(Dim::Angle)) => format!("{} deg", v.to_degrees()),
-        Some(Kind::Quantity(Dim::Force)) => format!("{} N", v),
-        _ => v.to_string(),
+        Some(Kind::Quantity(Dim::Length)) => format!("{} mm", readable(v * 1e3)),
+        Some(Kind::Quantity(Dim::Time)) => format!("{} s", readable(v)),
+        Some(Kind::Quantity(Dim::Angle)) => format!("{} deg", readable(v.to_degrees())),
+        Some(Kind::Quantity(Dim::Force)) => format!("{} N", readable(v)),
+        _ => readable(v).to_string(),
     }
 }
 

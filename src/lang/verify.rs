@@ -178,7 +178,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                     if margin < 0.0 {
                         polygon_reported[k] = true;
                         diags.push(
-                            Diagnostic::error(phase.span, format!("the centre of gravity is outside the support polygon in this phase (margin {:.1} mm)", margin * 1e3))
+                            Diagnostic::error(phase.span, format!("the centre of gravity is outside the support polygon in this phase (margin {:.1} mm)", crate::number::readable(margin * 1e3)))
                                 .label(format!("feet down: {}", legs_text(phase)))
                                 .note(format!("in cycle {} of `walk {}`; the robot would tip over", c + 1, w.gait))
                                 .help(if both_sides(phase, &feet) {
@@ -200,7 +200,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                             .label(format!("feet down: {}", legs_text(phase)))
                             .note(format!(
                                 "below `margin_warning` ({:.1} mm), in cycle {} of `walk {}`",
-                                s.margin_warning * 1e3,
+                                crate::number::readable(s.margin_warning * 1e3),
                                 c + 1,
                                 w.gait
                             )),

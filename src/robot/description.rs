@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::kinematics::{LegGeometry, JOINT_NAMES};
+use crate::number::readable;
 
 /// One rigid link of a leg (coxa, femur or tibia).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -590,7 +591,8 @@ impl Robot {
                 return Err((
                     "servo.moving_speed_rpm".into(),
                     format!(
-                        "must be from {AX_SPEED_UNIT_RPM} to {top:.1} rpm (the AX-12's moving speed register), got {rpm}"
+                        "must be from {AX_SPEED_UNIT_RPM} to {top:.1} rpm (the AX-12's moving speed register), got {}",
+                        readable(rpm)
                     ),
                 ));
             }
@@ -618,8 +620,9 @@ impl Robot {
             return Err((
                 "servo.max_following_error_deg".into(),
                 format!(
-                    "must be above 0 and at most servo.range_deg ({} deg), got {limit}",
-                    self.servo.range_deg
+                    "must be above 0 and at most servo.range_deg ({} deg), got {}",
+                    readable(self.servo.range_deg),
+                    readable(limit)
                 ),
             ));
         }
@@ -644,7 +647,11 @@ impl Robot {
             } else {
                 Err((
                     field,
-                    format!("must be [min, max] with -180 <= min < max <= 180, got [{lo}, {hi}]"),
+                    format!(
+                        "must be [min, max] with -180 <= min < max <= 180, got [{}, {}]",
+                        readable(lo),
+                        readable(hi)
+                    ),
                 ))
             }
         };
@@ -680,7 +687,7 @@ impl Robot {
                 if !(a.is_finite() && a.abs() < 90.0) {
                     return Err((
                         format!("legs[{i}].{k}"),
-                        format!("must be between -90 and 90 degrees, got {a}"),
+                        format!("must be between -90 and 90 degrees, got {}", readable(a)),
                     ));
                 }
             }
@@ -963,7 +970,10 @@ fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err((field.into(), format!("must be positive, got {v} {unit}")))
+        Err((
+            field.into(),
+            format!("must be positive, got {} {unit}", readable(v)),
+        ))
     }
 }
 

@@ -8,6 +8,7 @@
 //! Of the two inverse solutions the knee-up one (tibia angle ≤ 0) is used,
 //! which keeps the leg's shape for every leg, left or right.
 
+use crate::number::readable;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::f64::consts::PI;
 use std::fmt;
@@ -57,14 +58,14 @@ impl fmt::Display for Reach {
             Reach::TooFar { distance, max } => write!(
                 f,
                 "the foot is {:.1} mm from the femur joint, the leg reaches {:.1} mm",
-                distance * 1e3,
-                max * 1e3
+                readable(distance * 1e3),
+                readable(max * 1e3)
             ),
             Reach::TooClose { distance, min } => write!(
                 f,
                 "the foot is {:.1} mm from the femur joint, the folded leg needs {:.1} mm",
-                distance * 1e3,
-                min * 1e3
+                readable(distance * 1e3),
+                readable(min * 1e3)
             ),
             Reach::JointLimit {
                 joint,
@@ -75,9 +76,9 @@ impl fmt::Display for Reach {
                 f,
                 "the {} would be at {:.1} deg, its limits are {:.1} to {:.1} deg",
                 JOINT_NAMES[joint],
-                angle.to_degrees(),
-                min.to_degrees(),
-                max.to_degrees()
+                readable(angle.to_degrees()),
+                readable(min.to_degrees()),
+                readable(max.to_degrees())
             ),
             Reach::NotFinite => write!(f, "the foot target is not a finite point"),
         }

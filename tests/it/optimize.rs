@@ -470,3 +470,71 @@ fn a_best_worse_than_the_file_is_warned_of() {
         stderr(&out)
     );
 }
+
+/// Bug 23: a huge bound was printed in full (1e300 as 301 digits) in the
+/// errors and warnings, and written so into the variant the errors quote.
+/// Now it is in exponent form, in both.
+#[test]
+fn huge_bounds_are_printed_readably() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = one_cycle(tmp.path());
+    let f = file.to_str().unwrap();
+    let optimize = |param: &str| {
+        gait(&[
+            "optimize",
+            f,
+            "--param",
+            param,
+            "--minimize",
+            "cost_of_transport",
+            "--budget",
+            "4",
+        ])
+    };
+    let o = optimize("kx=0..1e300");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(
+        lines[0],
+        "error: `kx` must be from 0 to 1 (a fraction per control period), got 1e300"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.ends_with("| kx 1e300; gait tripod {")),
+        "{err}"
+    );
+    assert_eq!(
+        lines.last().copied(),
+        Some(
+            "error: nothing ran: the file does not check with every parameter at its high \
+             bound (1e300)"
+        )
+    );
+    let o = optimize("stride=1e300mm..1e301mm");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(
+        err.lines().next(),
+        Some(
+            "warning: --param stride: the file has 30 mm, outside 1e300 mm..1e301 mm: the \
+             search starts at the nearest bound"
+        )
+    );
+    assert!(
+        err.lines().any(|l| l
+            == "error: the stride of `tripod` (1e300 mm) is too long for this robot: the \
+                longest that fits is 187.0 mm"),
+        "{err}"
+    );
+    let o = optimize("stride=1e301mm..1e300mm");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).lines().next(),
+        Some(
+            "error: invalid value 'stride=1e301mm..1e300mm' for '--param <NAME=LO..HI>': \
+             `stride=1e301mm..1e300mm`: the low bound must be below the high one (1e301 ≥ 1e300)"
+        )
+    );
+}

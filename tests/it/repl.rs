@@ -155,3 +155,27 @@ fn save_over_an_existing_file_is_refused_and_the_file_kept() {
         tripod
     );
 }
+
+/// Bug 23: huge numbers were printed in full in the REPL's errors (1e300 as
+/// 301 digits, the foot's distance as 303). Now in exponent form.
+#[test]
+fn huge_numbers_in_errors_are_printed_readably() {
+    let dir = scratch();
+    let script = format!(
+        ":load {}\n:set kx = 1e300\n:set stride = 1e300 mm\nwalk tripod 1 cycle\n",
+        root().join("gaits/tripod.gait").display()
+    );
+    let o = repl(dir.path(), &script);
+    let out = stdout(&o);
+    for want in [
+        "error: `kx` must be from 0 to 1 (a fraction per control period), got 1e300",
+        "error: the stride of `tripod` (1e300 mm) is too long for this robot: the longest \
+         that fits is 187.0 mm",
+        "error: leg 2 cannot reach its foothold in this phase: the foot is 3.333e299 mm \
+         from the femur joint, the leg reaches 200.0 mm",
+    ] {
+        assert!(out.lines().any(|l| l == want), "`{want}` not in\n{out}");
+    }
+    let longest = out.lines().map(str::len).max().unwrap_or(0);
+    assert!(longest < 200, "a line of {longest} bytes:\n{out}");
+}

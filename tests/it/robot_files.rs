@@ -59,6 +59,16 @@ fn negative_mass() {
     );
 }
 
+/// Bug 23: a huge number was printed in full, -1e300 as 302 characters.
+#[test]
+fn a_huge_number_is_printed_in_exponent_form() {
+    assert_eq!(
+        refused("huge-negative-mass.toml"),
+        "error: robot file tests/robots/huge-negative-mass.toml:15:1: field `trunk.mass_kg`: \
+         must be positive, got -1e300 kg\n"
+    );
+}
+
 #[test]
 fn duplicate_servo_id() {
     assert_eq!(

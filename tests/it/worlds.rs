@@ -371,3 +371,22 @@ fn batch_commands_walk_plant_worlds_and_report_the_plant() {
         stdout(&out)
     );
 }
+
+/// Bug 23: a huge number in a world file was printed in full (1e300 as 301
+/// digits). Now it is in exponent form.
+#[test]
+fn a_huge_number_in_a_world_file_is_printed_readably() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = dir.path().join("huge.toml");
+    std::fs::write(&w, "[ground]\nkind = \"slope\"\nangle_deg = 1e300\n").unwrap();
+    let o = gait(&["run", "gaits/tripod.gait", "--world", w.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: world file {}:3:1: field `ground.angle_deg`: is 1e300; it must be from \
+             -30 to 30 deg\n",
+            w.display()
+        )
+    );
+}
