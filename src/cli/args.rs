@@ -120,8 +120,10 @@ pub(super) enum Command {
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
         corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
         delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\
-        overload, overheat, voltage (error bits), disappear (close the link), stuck\n\
-        (stop moving, no error bit). Runs until Ctrl-C or SIGTERM, then writes --stats.\n\n\
+        overload, overheat, voltage (error bits), disappear (close the link, no id), stuck\n\
+        (stop moving, no error bit); N a servo of the robot (or, with --world, the IMU),\n\
+        every servo without; SECONDS 0 or more after the first packet. Runs until Ctrl-C\n\
+        or SIGTERM, then writes --stats.\n\n\
         With --world, the servos are a simulated robot's standing in that world (its\n\
         ground, payload and faults; 5 ms physics steps in real time): their positions\n\
         and loads are the plant's, and an IMU device on the bus (id 200, --imu-id)\n\
@@ -138,8 +140,8 @@ pub(super) enum Command {
         not replaced. The robot must be the one the trace was recorded with (its legs are\n\
         drawn from the trace's joint angles): a trace whose feet are not where this robot's\n\
         legs put them is refused, and so is one whose feet do not stand on the world's\n\
-        ground. Exit code 2 for a file that is not a trace, a truncated one, another\n\
-        robot's or world's, or an I/O error."
+        ground. Exit code 2 for a file that is not a trace, a truncated one, one with a\n\
+        number that is not finite (NaN or inf), another robot's or world's, or an I/O error."
     )]
     View(ViewCmd),
     /// List the servos on the real robot's bus, against the robot file's servo map.
@@ -559,7 +561,8 @@ pub(super) struct ReplCmd {
 #[derive(Debug, Args)]
 pub(super) struct EmulateCmd {
     /// Where to put the link to the emulated bus (use it as --robot PORT). Refused
-    /// if something other than an earlier emulator's link is there.
+    /// if something other than an earlier, stopped emulator's link is there (a
+    /// running emulator's link is refused too).
     #[arg(long, value_name = "PATH")]
     pub(super) link: PathBuf,
     /// A fault to inject (repeatable).
