@@ -162,7 +162,7 @@ fn an_import_that_does_not_check_is_not_printed() {
     let err = stderr(&o);
     assert!(
         err.starts_with(
-            "error: the stride of `tripod` (1000000000.0 mm) is too long for this robot: the \
+            "error: the stride of `tripod` (1e9 mm) is too long for this robot: the \
              longest that fits is 187.0 mm\n"
         ),
         "{err}"
