@@ -13,7 +13,7 @@ use gaitscript::robot::Robot;
 
 fn tripod() -> (gaitscript::lang::Program, Robot) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("gaits/tripod.gait");
-    let a = analyze_file(&file, &Options::default(), &Robot::load).unwrap();
+    let a = analyze_file(&file, &Options::default(), &gaitscript::import::load_robot).unwrap();
     (a.program.unwrap(), a.robot)
 }
 

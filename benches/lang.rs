@@ -5,7 +5,6 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gaitscript::lang::{analyze_text, Options};
-use gaitscript::robot::Robot;
 
 /// One gait of `phases` phases (a tripod pattern, 1 ms each), walked once.
 pub fn generated(phases: usize) -> String {
@@ -32,8 +31,14 @@ fn shipped(c: &mut Criterion) {
         let text = std::fs::read_to_string(root.join(format!("gaits/{name}.gait"))).unwrap();
         g.bench_function(name, |b| {
             b.iter(|| {
-                let a = analyze_text("bench.gait", &text, root, &Options::default(), &Robot::load)
-                    .unwrap();
+                let a = analyze_text(
+                    "bench.gait",
+                    &text,
+                    root,
+                    &Options::default(),
+                    &gaitscript::import::load_robot,
+                )
+                .unwrap();
                 assert!(a.program.is_some());
             })
         });
@@ -50,8 +55,14 @@ fn scaling(c: &mut Criterion) {
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::from_parameter(n), &text, |b, text| {
             b.iter(|| {
-                let a = analyze_text("bench.gait", text, root, &Options::default(), &Robot::load)
-                    .unwrap();
+                let a = analyze_text(
+                    "bench.gait",
+                    text,
+                    root,
+                    &Options::default(),
+                    &gaitscript::import::load_robot,
+                )
+                .unwrap();
                 assert!(a.program.is_some(), "{}", a.render());
             })
         });

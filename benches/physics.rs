@@ -5,7 +5,8 @@
 //! (dWorldStep, dt 5 ms: docs/PHYSICS.md). Criterion's throughput line is
 //! in steps/s ("elem/s"); multiply by dt for the real-time factor.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use gaitscript::robot::{Model, Robot, SimSettings};
+use gaitscript::robot::Robot;
+use gaitscript::sim::{Model, SimSettings};
 
 const STEPS: u64 = 1000;
 

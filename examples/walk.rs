@@ -6,7 +6,6 @@ use std::path::PathBuf;
 
 use gaitscript::engine::{self, Outcome, RunOptions};
 use gaitscript::lang::{analyze_file, Options};
-use gaitscript::robot::Robot;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let file = PathBuf::from(
@@ -14,7 +13,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .nth(1)
             .unwrap_or_else(|| "gaits/tripod.gait".into()),
     );
-    let analysis = analyze_file(&file, &Options::default(), &Robot::load)?;
+    let analysis = analyze_file(&file, &Options::default(), &gaitscript::import::load_robot)?;
     eprint!("{}", analysis.render());
     let program = analysis.program.ok_or("the gait file has errors")?;
     let report = engine::run(&program, &analysis.robot, RunOptions::default())?;

@@ -36,9 +36,9 @@ pub enum Error {
 
 impl Error {
     /// An input that could not be read, or an output not written.
-    pub fn file(path: &std::path::Path, e: crate::files::FileError) -> Error {
+    pub fn file(path: &std::path::Path, e: crate::input::files::FileError) -> Error {
         let error = match e {
-            crate::files::FileError::Io(error) => error,
+            crate::input::files::FileError::Io(error) => error,
             other => std::io::Error::other(other.to_string()),
         };
         Error::Io {

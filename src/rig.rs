@@ -13,8 +13,8 @@ use crate::engine::{self, Body, Engine, Outcome, RunOptions, RunReport};
 use crate::hw::imu::ImuSpec;
 use crate::hw::robot::{BusSettings, OnFault, RobotLink, ServoBus};
 use crate::lang::Program;
-use crate::plant::{Plant, PlantWalk, PlantWalkPlan, Push};
 use crate::robot::Robot;
+use crate::sim::plant::{Plant, PlantWalk, PlantWalkPlan, Push};
 use crate::world::World;
 use crate::Error;
 

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::robot::description::{from_toml, locate, read_toml_text, TomlProblem};
+use crate::input::toml::{from_toml, locate, read_toml_text, TomlProblem};
 use crate::robot::LEGS;
 
 /// The ground's shape. Heights are world z, m; the robot starts at the
@@ -138,7 +138,7 @@ pub struct WorldError {
 impl fmt::Display for WorldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let at = (&*self.file, self.location, &*self.field, &*self.problem);
-        crate::robot::description::write_file_error(f, "world", at)
+        crate::input::toml::write_file_error(f, "world", at)
     }
 }
 
@@ -160,7 +160,7 @@ struct WorldFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ImuFile {
-    #[serde(default, deserialize_with = "crate::robot::description::exactly")]
+    #[serde(default, deserialize_with = "crate::input::toml::exactly")]
     bias_deg: [f64; 2],
     #[serde(default)]
     noise_deg: f64,
@@ -189,7 +189,7 @@ struct GroundFile {
 #[serde(deny_unknown_fields)]
 struct PayloadFile {
     mass_kg: f64,
-    #[serde(deserialize_with = "crate::robot::description::exactly")]
+    #[serde(deserialize_with = "crate::input::toml::exactly")]
     position_m: [f64; 3],
 }
 

@@ -6,7 +6,6 @@
 //! The only test in this binary, so nothing else allocates meanwhile.
 use gaitscript::engine::{Engine, RunOptions};
 use gaitscript::lang::{analyze_file, Options};
-use gaitscript::robot::Robot;
 
 #[global_allocator]
 static ALLOC: dhat::Alloc = dhat::Alloc;
@@ -15,7 +14,7 @@ static ALLOC: dhat::Alloc = dhat::Alloc;
 fn a_thousand_control_periods_allocate_nothing() {
     let _profiler = dhat::Profiler::builder().testing().build();
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("gaits/tripod.gait");
-    let a = analyze_file(&file, &Options::default(), &Robot::load).unwrap();
+    let a = analyze_file(&file, &Options::default(), &gaitscript::import::load_robot).unwrap();
     let program = a.program.unwrap();
     let mut engine = Engine::new(
         &program,

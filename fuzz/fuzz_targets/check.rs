@@ -8,7 +8,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
         let dir = std::env::temp_dir().join("gaitscript-fuzz-empty");
         let _ = std::fs::create_dir_all(&dir);
-        if let Ok(a) = gaitscript::lang::analyze_text("fuzz.gait", text, &dir, &Default::default(), &gaitscript::robot::Robot::load) {
+        if let Ok(a) = gaitscript::lang::analyze_text("fuzz.gait", text, &dir, &Default::default(), &gaitscript::import::load_robot) {
             assert_eq!(a.program.is_some(), a.errors() == 0);
             let _ = a.render();
         }

@@ -17,7 +17,7 @@ pub struct Baseline {
 
 /// Reads a data file (a baseline, a sweep's JSON lines) within its limit.
 pub(crate) fn read_data(path: &Path) -> Result<String, Error> {
-    let bytes = crate::files::read_limited(path, crate::files::limit::DATA)
+    let bytes = crate::input::files::read_limited(path, crate::input::files::limit::DATA)
         .map_err(|e| Error::file(path, e))?;
     String::from_utf8(bytes)
         .map_err(|_| Error::Usage(format!("{}: not UTF-8 text", path.display())))

@@ -439,7 +439,7 @@ pub(super) struct OpenshcCmd {
     #[arg(long, value_name = "NAME")]
     pub(super) gait: Option<String>,
     /// OpenSHC's step_frequency, Hz: a swing lasts 1 / f s (OpenSHC's default 1).
-    #[arg(long, default_value_t = crate::import::DEFAULT_STEP_FREQUENCY, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::import::openshc::DEFAULT_STEP_FREQUENCY, value_name = "HZ", allow_negative_numbers = true)]
     pub(super) step_frequency: f64,
     /// The stride written into each gait, mm (above 0).
     #[arg(

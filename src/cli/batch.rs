@@ -2,11 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{plural, print};
+use super::common::{load_world, plural, print};
 use crate::batch::child::{self, Stop};
 use crate::batch::compare;
 use crate::error::exit;
-use crate::files::{write_atomic, Overwrite};
+use crate::input::files::{write_atomic, Overwrite};
 use crate::{errln, lang, report, Error};
 
 /// Writes an output file through a temporary file and a rename, so a failed
@@ -55,7 +55,7 @@ pub(super) fn sweep(
         o.extend(all[k].iter().map(|(n, v)| format!("{n}={v}")));
         o
     };
-    let w = super::load_world(world.as_deref())?;
+    let w = load_world(world.as_deref())?;
     if axes.iter().any(|a| a.name == "seed") && !w.is_rough() {
         errln!(
             "warning: --vary seed=… does nothing: the world `{}` has no rough ground",
@@ -155,7 +155,7 @@ fn check_variants(
             overrides: overrides(k),
             source: None,
         };
-        let analysis = lang::analyze_file(file, &opts, &crate::robot::Robot::load)?;
+        let analysis = lang::analyze_file(file, &opts, &crate::import::load_robot)?;
         if analysis.program.is_none() {
             bad += 1;
             if bad <= 3 {
@@ -232,7 +232,7 @@ pub(super) fn compare(
             crate::number::readable(args.tolerance)
         )));
     }
-    let mut io = crate::files::Io::new()
+    let mut io = crate::input::files::Io::new()
         .input_if("the --baseline", args.baseline.as_deref())
         .input_if("the world file", args.world.as_deref())
         .input_if("the robot file", opts.robot.as_deref())
@@ -241,7 +241,7 @@ pub(super) fn compare(
         io = io.input(format!("the input {}", f.display()), f);
     }
     io.check().map_err(Error::Usage)?;
-    let world = super::load_world(args.world.as_deref())?;
+    let world = load_world(args.world.as_deref())?;
     let baseline = args
         .baseline
         .as_deref()
@@ -396,7 +396,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     let reference_dt = c
         .reference_dt
         .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
-    let world = super::load_world(c.world.path.as_deref())?;
+    let world = load_world(c.world.path.as_deref())?;
     let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
     // Every file and cell is checked before any runs (a bad --set fails now).
     let mut jobs = Vec::new();
@@ -414,7 +414,7 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     };
     for j in &jobs {
         let analysis =
-            lang::analyze_file(&j.file, &opts(&j.overrides), &crate::robot::Robot::load)?;
+            lang::analyze_file(&j.file, &opts(&j.overrides), &crate::import::load_robot)?;
         if analysis.program.is_none() {
             crate::err!("{}", analysis.render());
             errln!(

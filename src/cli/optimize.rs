@@ -12,10 +12,10 @@ use cmaes::DVector;
 
 use super::args::OptimizeCmd;
 use super::batch::write_output;
-use super::print;
+use super::common::{load_world, plural, print};
 use crate::batch::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
 use crate::batch::{child, compare};
-use crate::files::Overwrite;
+use crate::input::files::Overwrite;
 use crate::lang;
 use crate::{errln, Error};
 
@@ -137,7 +137,7 @@ fn check_plant_metrics(c: &OptimizeCmd, minimize: &str) -> Result<(), Error> {
         .collect();
     let mut worlds = Vec::new();
     for w in &c.worlds {
-        worlds.push((w, super::load_world(Some(w))?));
+        worlds.push((w, load_world(Some(w))?));
     }
     let Some(metric) = named.first() else {
         return Ok(());
@@ -178,7 +178,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             c.params.len()
         )));
     }
-    let mut io = crate::files::Io::new()
+    let mut io = crate::input::files::Io::new()
         .input(format!("the gait file {}", c.file.display()), &c.file)
         .input_if("the robot file", c.robot.as_deref())
         .input_if("the --resume log", c.resume.as_deref())
@@ -195,7 +195,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
         robot: c.robot.clone(),
         ..Default::default()
     };
-    let mut analysis = lang::analyze_file(&c.file, &opts, &crate::robot::Robot::load)?;
+    let mut analysis = lang::analyze_file(&c.file, &opts, &crate::import::load_robot)?;
     crate::err!("{}", analysis.render());
     let Some(program) = analysis.program.take() else {
         errln!("{}: nothing ran: it has errors", c.file.display());
@@ -381,7 +381,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             .collect();
         let text = search.variant(&values)?;
         write_output(path, Overwrite::Yes, text.as_bytes())?;
-        let written = lang::analyze_file(path, &opts, &crate::robot::Robot::load);
+        let written = lang::analyze_file(path, &opts, &crate::import::load_robot);
         if !written.is_ok_and(|a| a.program.is_some()) {
             errln!(
                 "warning: {} does not check where it is: its `use` and `robot` paths are relative \
@@ -503,7 +503,7 @@ fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> 
             source: Some(path),
             ..opts.clone()
         };
-        let mut a = lang::analyze_file(&c.file, &o, &crate::robot::Robot::load)?;
+        let mut a = lang::analyze_file(&c.file, &o, &crate::import::load_robot)?;
         let Some(program) = a.program.take() else {
             crate::err!("{}", a.render());
             errln!(
@@ -676,8 +676,8 @@ impl Outcome {
             "gait optimize {}: minimise {} over {} ({} of {}), stopped: {}\n\n",
             c.file.display(),
             self.minimize,
-            super::plural(self.evaluations, "evaluation"),
-            super::plural(self.generations, "generation"),
+            plural(self.evaluations, "evaluation"),
+            plural(self.generations, "generation"),
             self.lambda,
             self.stopped
         );

@@ -5,13 +5,15 @@
 use std::path::Path;
 
 use super::args::BusArgs;
+use super::args::RobotArg;
 use super::batch::write_output;
-use super::{load_robot, print};
-use crate::files::Overwrite;
+use super::common::{load_robot, load_world, print};
 use crate::hw::robot::{RobotLink, ServoBus};
+use crate::input::files::Overwrite;
 use crate::lang;
 use crate::rig::sit_pose;
-use crate::robot::{Robot, SimSettings};
+use crate::robot::Robot;
+use crate::sim::SimSettings;
 use crate::Error;
 
 fn hardware(e: crate::hw::fault::BusFault) -> Error {
@@ -77,7 +79,7 @@ fn stand_on(
     port: &str,
     args: &StandArgs,
 ) -> Result<String, Error> {
-    let model = crate::robot::Model::build(robot, &SimSettings::default())?;
+    let model = crate::sim::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
     let mut link = link;
@@ -257,7 +259,7 @@ fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(),
 }
 
 pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
-    crate::files::Io::new()
+    crate::input::files::Io::new()
         .input_if("the robot file", c.robot_file.as_deref())
         .input_if("the world file", c.world.as_deref())
         .input("the --link", &c.link)
@@ -288,7 +290,10 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
                     robot.name
                 )));
             }
-            Some((crate::plant::WirePlant::spawn(&robot, &world)?, world.name))
+            Some((
+                crate::sim::plant::WirePlant::spawn(&robot, &world)?,
+                world.name,
+            ))
         }
         None => None,
     };
@@ -325,6 +330,58 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         let json = serde_json::to_string_pretty(emu.final_stats()).expect("stats serialise") + "\n";
         // Naming the file asks for it: an older one is replaced, atomically.
         write_output(path, Overwrite::Yes, json.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// `gait stand`: the simulated robot, or the real one with `--robot PORT`.
+pub(super) fn stand(c: super::args::StandCmd) -> Result<(), Error> {
+    let (file, port) = RobotArg::split(c.robot);
+    if port.is_none() && c.imu != crate::hw::imu::ImuSpec::None {
+        return Err(Error::Usage(
+            "--imu is for robot mode (--robot PORT): the simulated stand reports its tilt itself"
+                .into(),
+        ));
+    }
+    if port.is_some() && c.world.is_some() {
+        return Err(Error::Usage(
+            "--world is for the simulated robot; the real one stands on the real floor".into(),
+        ));
+    }
+    if port.is_none() && c.robot_file.is_some() {
+        return Err(Error::Usage(
+            "--robot-file is for robot mode (--robot PORT); in simulation give the \
+             description as --robot FILE.toml"
+                .into(),
+        ));
+    }
+    let robot = load_robot(file.or(c.robot_file).as_deref())?;
+    if let Some(port) = port {
+        let args = StandArgs {
+            bus: c.bus,
+            seconds: c.seconds,
+            on_fault: c.on_fault,
+            imu: c.imu,
+            json: c.json,
+        };
+        return stand_robot(&robot, &port, args);
+    }
+    let world = load_world(c.world.as_deref())?;
+    crate::interrupt::catch();
+    let report = crate::sim::stand::stand_in(&robot, &SimSettings::default(), &world, c.seconds)?;
+    if c.json {
+        let mut s = serde_json::to_string(&report).expect("report serialises");
+        s.push('\n');
+        print(&s)?;
+    } else {
+        print(&report.to_text())?;
+    }
+    if report.interrupted {
+        crate::errln!(
+            "interrupted (Ctrl-C or SIGTERM) after {:.2} s of the stand",
+            report.seconds
+        );
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
     Ok(())
 }

@@ -10,9 +10,9 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use super::args::{RobotArg, RunCmd};
-use super::{compile, place, print};
+use super::common::{compile, load_world, place, print};
 use crate::batch::child::RunJson;
-use crate::files::{AtomicFile, Io, Overwrite};
+use crate::input::files::{AtomicFile, Io, Overwrite};
 use crate::lang;
 use crate::report::{self, plot::Points, trace::Csv, view::Frames};
 use crate::rig::{Config, Ran, Rig};
@@ -26,7 +26,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };
-    let world = super::load_world(cmd.world.path.as_deref())?;
+    let world = load_world(cmd.world.path.as_deref())?;
     let bus = port.clone().map(|port| crate::rig::BusConfig {
         port,
         baud: cmd.bus.baud,

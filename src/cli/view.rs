@@ -1,7 +1,7 @@
 //! `gait view TRACE.csv`: a trace as the page `gait run --view` writes.
 
 use super::args::ViewCmd;
-use crate::files::Overwrite;
+use crate::input::files::Overwrite;
 use crate::report::{trace, view};
 use crate::robot::Robot;
 use crate::Error;
@@ -22,13 +22,13 @@ pub const OTHER_ROBOT_MM: f64 = 2.0;
 pub const OTHER_WORLD_MM: f64 = 2.0;
 
 pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
-    let bytes = crate::files::read_limited(&c.trace, crate::files::limit::DATA)
+    let bytes = crate::input::files::read_limited(&c.trace, crate::input::files::limit::DATA)
         .map_err(|e| Error::file(&c.trace, e))?;
     let robot = match &c.robot {
-        Some(p) => Robot::load(p)?,
+        Some(p) => crate::import::load_robot(p)?,
         None => Robot::default_hexapod(),
     };
-    let world = super::load_world(c.world.as_deref())?;
+    let world = super::common::load_world(c.world.as_deref())?;
     let world = match c.seed {
         Some(0) => return Err(Error::Usage("--seed: seeds start at 1".into())),
         Some(s) if matches!(world.ground, crate::world::Ground::Rough { .. }) => world.with_seed(s),
@@ -44,7 +44,7 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         Some(o) => (o.clone(), Overwrite::Yes),
         None => (c.trace.with_extension("html"), Overwrite::No),
     };
-    if crate::files::same_file(&out, &c.trace) {
+    if crate::input::files::same_file(&out, &c.trace) {
         return Err(Error::Usage(match &c.output {
             Some(_) => format!(
                 "-o {} is the trace itself; name another page",
@@ -121,17 +121,17 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
             note: "",
         },
     );
-    crate::files::write_atomic(&out, overwrite, |w| w.write_all(page.as_bytes())).map_err(|e| {
-        match e {
-            crate::files::FileError::Exists => Error::Usage(format!(
+    crate::input::files::write_atomic(&out, overwrite, |w| w.write_all(page.as_bytes())).map_err(
+        |e| match e {
+            crate::input::files::FileError::Exists => Error::Usage(format!(
                 "{} already exists; -o {} replaces it",
                 out.display(),
                 out.display()
             )),
             e => Error::file(&out, e),
-        }
-    })?;
-    super::print(&format!(
+        },
+    )?;
+    super::common::print(&format!(
         "wrote {} ({} periods, {:.1} MB)\n",
         out.display(),
         frames.len(),

@@ -4,73 +4,16 @@
 
 use std::time::Instant;
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector2;
 
 use super::plan::{Plan, Stretch};
-use super::{State, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
+use super::{State, WalkState};
 use crate::control::balance::BalanceError;
 use crate::lang::Span;
 use crate::metrics::{Accumulator, WalkMetrics};
-use crate::robot::{Model, Work, GRAVITY, LEGS};
+use crate::robot::{GRAVITY, LEGS};
 use crate::run::{Outcome, Segment, TraceRow, MAX_KEPT_ROWS};
-use crate::world::World;
-
-/// Per-walk state that lives from the walk's start to the end of its settle.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct WalkState {
-    /// Index into the plan's walks.
-    pub walk: usize,
-    pub acc: Accumulator,
-    pub start_pos: Vector3<f64>,
-    pub heading_world: Vector2<f64>,
-    pub yaw_turned: f64,
-    pub work0: Work,
-    pub work: Work,
-    pub clamped: u32,
-    pub clamp_reported: bool,
-    pub cycle: u32,
-    pub phase: usize,
-    /// Target yaw at the start of the current cycle (steps are turned by it).
-    pub cycle_yaw: f64,
-    pub fell: bool,
-    /// Feet that lifted or touched down (debounced), period by period.
-    pub contact_changes: u32,
-    /// Largest horizontal distance of a stance foot from its foothold, m.
-    pub max_slip: f64,
-    /// Legs lifted by the program: each explains one lift and one touchdown.
-    pub swings: u32,
-    /// When the walk started, s of the run.
-    pub t0: f64,
-}
-
-/// Why `model`, standing in `world` with a stance `stance_height` m high,
-/// counts as fallen or diverged, if it does: the engine's model and the
-/// plant are judged alike.
-pub(crate) fn fall_of(model: &Model, world: &World, stance_height: f64) -> Option<String> {
-    let p = model.trunk_position();
-    if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-        return Some("the simulation diverged (the trunk position is not finite)".into());
-    }
-    if model.max_joint_error() > 0.01 {
-        return Some(format!(
-            "the simulation diverged (a joint came {:.1} mm apart)",
-            model.max_joint_error() * 1e3
-        ));
-    }
-    let above = p.z - world.height(p.x, p.y);
-    if above < FALL_HEIGHT_FRACTION * stance_height {
-        return Some(format!(
-            "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
-            above * 1e3,
-            stance_height * 1e3
-        ));
-    }
-    let tilt = model.tilt().to_degrees();
-    if tilt > FALL_TILT_DEG {
-        return Some(format!("the trunk tilted {tilt:.0} deg"));
-    }
-    None
-}
+use crate::sim::fall_of;
 
 impl State {
     /// The first period of a stretch.
@@ -258,14 +201,4 @@ impl State {
             p.trace += t0.elapsed();
         }
     }
-}
-
-pub(super) fn wrap(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a < -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
 }

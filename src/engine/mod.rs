@@ -26,10 +26,8 @@
 //! arrays, and trace rows go to a sink as they are made.
 
 mod measure;
-pub(crate) use measure::fall_of;
 mod physics;
 mod plan;
-pub mod seam;
 mod walking;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -39,23 +37,21 @@ use nalgebra::{Vector2, Vector3};
 
 use crate::control::{Balance, Debounce, Swing};
 use crate::lang::{Program, Settings};
+use crate::metrics::Accumulator;
 use crate::metrics::WalkMetrics;
-use crate::robot::{JointAngles, Model, Robot, LEGS};
+use crate::robot::{JointAngles, Robot, LEGS};
 pub use crate::run::{
     Fault, Outcome, Profile, RunReport, Segment, ServoReading, TraceRow, TraceSink, WalkWindow,
     STARTUP_S,
 };
+pub use crate::seam::{Body, Imu, ImuInput};
+use crate::sim::{Model, Work};
 use crate::world::World;
 use crate::Error;
-use measure::WalkState;
 pub use plan::{first_settings, sim_settings};
 use plan::{Plan, Stretch};
-pub use seam::{Body, Imu, ImuInput};
 
-/// The run ends as a fall when the trunk is lower than this fraction of its
-/// stance height, or tilts more than `FALL_TILT_DEG`.
-pub const FALL_HEIGHT_FRACTION: f64 = 0.5;
-pub const FALL_TILT_DEG: f64 = 45.0;
+pub use crate::sim::model::{fall_of, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
 
 /// The share of the difference between the IMU's roll/pitch and the
 /// model trunk's (against the model's vertical) that step 1 applies to the
@@ -120,6 +116,45 @@ struct State {
     world: World,
     /// Set by a signal: the run stops at the start of the next period.
     stop: Option<&'static AtomicBool>,
+}
+
+/// Per-walk state that lives from the walk's start to the end of its settle.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct WalkState {
+    /// Index into the plan's walks.
+    pub walk: usize,
+    pub acc: Accumulator,
+    pub start_pos: Vector3<f64>,
+    pub heading_world: Vector2<f64>,
+    pub yaw_turned: f64,
+    pub work0: Work,
+    pub work: Work,
+    pub clamped: u32,
+    pub clamp_reported: bool,
+    pub cycle: u32,
+    pub phase: usize,
+    /// Target yaw at the start of the current cycle (steps are turned by it).
+    pub cycle_yaw: f64,
+    pub fell: bool,
+    /// Feet that lifted or touched down (debounced), period by period.
+    pub contact_changes: u32,
+    /// Largest horizontal distance of a stance foot from its foothold, m.
+    pub max_slip: f64,
+    /// Legs lifted by the program: each explains one lift and one touchdown.
+    pub swings: u32,
+    /// When the walk started, s of the run.
+    pub t0: f64,
+}
+
+/// An angle in (-π, π].
+fn wrap(a: f64) -> f64 {
+    let mut a = a % std::f64::consts::TAU;
+    if a > std::f64::consts::PI {
+        a -= std::f64::consts::TAU;
+    } else if a < -std::f64::consts::PI {
+        a += std::f64::consts::TAU;
+    }
+    a
 }
 
 /// What the control half of a period hands to the physics half.
@@ -402,7 +437,7 @@ impl State {
         // 1. Inclination: the model's trunk (turned toward the IMU's
         // reading, if there is one, in `inclination`).
         let attitude = self.model.trunk_attitude();
-        let yaw_step = measure::wrap(attitude[2] - self.last_yaw);
+        let yaw_step = wrap(attitude[2] - self.last_yaw);
         self.last_yaw = attitude[2];
         if let Some(ws) = self.walk.as_mut() {
             ws.yaw_turned += yaw_step;

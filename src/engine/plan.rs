@@ -5,8 +5,9 @@
 
 use crate::lang::settings::Solver;
 use crate::lang::{LegState, PhaseKind, Program, Settings, Step, Walk};
-use crate::robot::{LegGeometry, Robot, SimSettings, LEGS};
+use crate::robot::{LegGeometry, Robot, LEGS};
 use crate::run::{Segment, WalkWindow, STARTUP_S};
+use crate::sim::SimSettings;
 
 /// One stretch of the run.
 #[derive(Debug, Clone, Copy, PartialEq)]

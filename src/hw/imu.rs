@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 
 use crate::robot::GRAVITY;
 
-pub use crate::engine::seam::{Imu, ImuInput};
+pub use crate::seam::{Imu, ImuInput};
 
 /// The filter's time constant, s: how long the accelerometer takes to pull
 /// the estimate back to gravity (α = τ / (τ + dt), 0.995 at 10 ms). Shorter

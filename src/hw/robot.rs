@@ -20,11 +20,12 @@ use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
 use super::protocol::{imu_reg, reg};
 use super::servo_map::{ServoJoint, ServoMap};
-use crate::engine::{Body, Fault};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::{JointAngles, Robot};
+use crate::run::Fault;
 use crate::run::ServoReading;
+use crate::seam::Body;
 
 /// What to do when a fault stops the walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

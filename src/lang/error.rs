@@ -6,7 +6,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::files::FileError;
+use crate::input::files::FileError;
 use crate::robot::RobotError;
 
 #[derive(Debug)]

@@ -7,7 +7,7 @@ use super::ast;
 use super::diagnostic::Diagnostic;
 use super::parse::parse_file;
 use super::span::{FileId, Sources, Span};
-use crate::files::{self, limit, FileError};
+use crate::input::files::{self, limit, FileError};
 
 /// One parsed file.
 #[derive(Debug, Clone)]

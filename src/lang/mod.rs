@@ -30,7 +30,7 @@ use crate::robot::{Robot, RobotError};
 
 /// Loads the robot file a program asks for (`--robot`, or its `robot`
 /// setting, relative to the gait file). The caller chooses how: the CLI
-/// passes `&Robot::load`; lang itself reads no robot file.
+/// passes `&crate::import::load_robot`; lang itself reads no robot file.
 pub type RobotLoader<'a> = &'a dyn Fn(&Path) -> Result<Robot, RobotError>;
 
 /// Everything a check of one program found.

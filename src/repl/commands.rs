@@ -1,11 +1,13 @@
 //! The `:commands`, one function each.
 
 use std::fmt::Write as _;
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use super::session::{Session, Status};
+use super::step::{state_line, Stepper};
 use super::COMMANDS;
-use crate::files::{write_atomic, FileError, Overwrite};
+use crate::input::files::{write_atomic, FileError, Overwrite};
 use crate::lang;
 use crate::report;
 
@@ -249,7 +251,7 @@ impl Session {
             &text,
             &self.dir,
             &lang::Options::default(),
-            &crate::robot::Robot::load,
+            &crate::import::load_robot,
         ) {
             Ok(a) if a.errors() == 0 => {}
             Ok(a) => {
@@ -325,4 +327,88 @@ fn help(topic: &str) -> String {
         let _ = writeln!(s, "  {:<30} {about}", format!("{name} {args}"));
     }
     s
+}
+
+impl Session {
+    /// `:step [N]`, `:phase`, `:back`.
+    pub(super) fn step(&mut self, name: &str, rest: &str, out: &mut String) -> Status {
+        let n: u64 = match (name, rest.parse()) {
+            ("step", Ok(n)) => n,
+            ("step", Err(_)) if !rest.is_empty() => {
+                return fail(
+                    out,
+                    format!("`:step` takes a number of control periods, got `{rest}`"),
+                )
+            }
+            _ => 1,
+        };
+        self.interrupt.store(false, Ordering::SeqCst);
+        if self.stepper.is_none() {
+            match self.start_stepper(out) {
+                Some(s) => self.stepper = Some(s),
+                None => return Status::Failed,
+            }
+        }
+        let Some(s) = self.stepper.as_mut() else {
+            return Status::Failed;
+        };
+        let at_end = s.engine().finished();
+        let stop = &*self.interrupt;
+        let stopped = match name {
+            "step" => s.advance_to(s.engine().periods() + n, stop),
+            "phase" => {
+                let start = s.boundaries.len();
+                let mut stopped = false;
+                while !s.engine().finished() && s.boundaries.len() == start {
+                    if stop.swap(false, Ordering::SeqCst) {
+                        stopped = true;
+                        break;
+                    }
+                    s.advance();
+                }
+                stopped
+            }
+            _ => match s.back(stop) {
+                Ok(stopped) => stopped,
+                Err(e) => return fail(out, e),
+            },
+        };
+        if stopped {
+            let _ = writeln!(out, "interrupted: stopped here");
+        }
+        out.push_str(&state_line(s.engine()));
+        if at_end && name != "back" {
+            let _ = writeln!(
+                out,
+                "the run is over: `:back` returns to the phase before, `:run` walks again"
+            );
+        }
+        Status::Ok
+    }
+
+    /// A paused simulation of the last run, where that run stopped.
+    fn start_stepper(&mut self, out: &mut String) -> Option<Stepper> {
+        let Some(program) = self.last_program.clone() else {
+            fail(out, "nothing to step through yet: run a walk first");
+            return None;
+        };
+        let Some((robot, world)) = self.last_robot.clone() else {
+            fail(out, "nothing to step through yet: run a walk first");
+            return None;
+        };
+        match Stepper::new(program, robot, world) {
+            Ok(mut s) => {
+                // Ctrl-C here stops the replay early; the step after it
+                // then stops at once, where the replay did.
+                if s.advance_to(self.position, &self.interrupt) {
+                    self.interrupt.store(true, Ordering::SeqCst);
+                }
+                Some(s)
+            }
+            Err(e) => {
+                fail(out, e);
+                None
+            }
+        }
+    }
 }

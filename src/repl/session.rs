@@ -10,12 +10,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use super::locate::{self, Entries};
-use super::step::Stepper;
+use super::step::{rig_in, Stepper};
 use crate::engine::{Fault, Outcome, RunReport};
-use crate::hw::imu::ImuSpec;
 use crate::lang::{self, ast, settings::SPECS, Program};
 use crate::report;
-use crate::rig::{Config, Rig};
+use crate::rig::Rig;
 
 /// One REPL session.
 pub struct Session {
@@ -52,19 +51,6 @@ pub enum Status {
     Ok,
     Failed,
     Quit,
-}
-
-/// The run of `program` in `world`, as the REPL walks it: the model, or
-/// the model beside a plant when the world asks for one.
-pub(super) fn rig_in(
-    program: &Program,
-    robot: &crate::robot::Robot,
-    world: &crate::world::World,
-    trace: bool,
-) -> Result<Rig, crate::Error> {
-    let mut config = Config::new(world.clone(), false, false, None, ImuSpec::None, false)?;
-    config.trace = trace;
-    Rig::build(program, robot, &config)
 }
 
 impl Session {
@@ -196,7 +182,7 @@ impl Session {
             &entries.text,
             &self.dir,
             &self.options(),
-            &crate::robot::Robot::load,
+            &crate::import::load_robot,
         ) {
             Ok(a) => {
                 out.push_str(&entries.render(&a));

@@ -3,15 +3,12 @@
 //! it): runs are deterministic, so replaying the run's periods gives its
 //! state, and `:back` replays from the start to a phase boundary.
 
-use std::fmt::Write as _;
-
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::commands::fail;
-use super::session::{rig_in, Session, Status};
 use crate::engine::{Engine, TraceRow};
+use crate::hw::imu::ImuSpec;
 use crate::lang::Program;
-use crate::rig::Rig;
+use crate::rig::{Config, Rig};
 use crate::run::Segment;
 
 /// A paused simulation for `:step`, `:phase` and `:back`: the last run's
@@ -23,7 +20,7 @@ pub struct Stepper {
     world: crate::world::World,
     pub(super) rig: Rig,
     /// Periods at which a phase (or segment) began, in order.
-    boundaries: Vec<u64>,
+    pub(super) boundaries: Vec<u64>,
     key: (Segment, u16, u16),
 }
 
@@ -32,7 +29,7 @@ fn key_of(row: &TraceRow) -> (Segment, u16, u16) {
 }
 
 impl Stepper {
-    fn new(
+    pub(super) fn new(
         program: Program,
         robot: crate::robot::Robot,
         world: crate::world::World,
@@ -48,12 +45,12 @@ impl Stepper {
         })
     }
 
-    fn engine(&self) -> &Engine {
+    pub(super) fn engine(&self) -> &Engine {
         &self.rig.engine
     }
 
     /// One control period, noting where a phase begins.
-    fn advance(&mut self) {
+    pub(super) fn advance(&mut self) {
         if self.engine().finished() {
             return;
         }
@@ -69,7 +66,7 @@ impl Stepper {
 
     /// Runs until `periods` control periods have run, the run ends, or
     /// Ctrl-C sets `stop`; whether it was stopped.
-    fn advance_to(&mut self, periods: u64, stop: &AtomicBool) -> bool {
+    pub(super) fn advance_to(&mut self, periods: u64, stop: &AtomicBool) -> bool {
         while self.engine().periods() < periods && !self.engine().finished() {
             if stop.swap(false, Ordering::SeqCst) {
                 return true;
@@ -82,7 +79,7 @@ impl Stepper {
     /// Back to where the current phase began; if we are at that very period
     /// already, to where the phase before it began. The state shown after n
     /// periods is that of period n - 1.
-    fn back(&mut self, stop: &AtomicBool) -> Result<bool, String> {
+    pub(super) fn back(&mut self, stop: &AtomicBool) -> Result<bool, String> {
         let shown = self.engine().periods().saturating_sub(1);
         let before = |b: u64| self.boundaries.iter().rev().copied().find(|&x| x <= b);
         let start = before(shown).unwrap_or(0);
@@ -98,92 +95,21 @@ impl Stepper {
     }
 }
 
-impl Session {
-    /// `:step [N]`, `:phase`, `:back`.
-    pub(super) fn step(&mut self, name: &str, rest: &str, out: &mut String) -> Status {
-        let n: u64 = match (name, rest.parse()) {
-            ("step", Ok(n)) => n,
-            ("step", Err(_)) if !rest.is_empty() => {
-                return fail(
-                    out,
-                    format!("`:step` takes a number of control periods, got `{rest}`"),
-                )
-            }
-            _ => 1,
-        };
-        self.interrupt.store(false, Ordering::SeqCst);
-        if self.stepper.is_none() {
-            match self.start_stepper(out) {
-                Some(s) => self.stepper = Some(s),
-                None => return Status::Failed,
-            }
-        }
-        let Some(s) = self.stepper.as_mut() else {
-            return Status::Failed;
-        };
-        let at_end = s.engine().finished();
-        let stop = &*self.interrupt;
-        let stopped = match name {
-            "step" => s.advance_to(s.engine().periods() + n, stop),
-            "phase" => {
-                let start = s.boundaries.len();
-                let mut stopped = false;
-                while !s.engine().finished() && s.boundaries.len() == start {
-                    if stop.swap(false, Ordering::SeqCst) {
-                        stopped = true;
-                        break;
-                    }
-                    s.advance();
-                }
-                stopped
-            }
-            _ => match s.back(stop) {
-                Ok(stopped) => stopped,
-                Err(e) => return fail(out, e),
-            },
-        };
-        if stopped {
-            let _ = writeln!(out, "interrupted: stopped here");
-        }
-        out.push_str(&state_line(s.engine()));
-        if at_end && name != "back" {
-            let _ = writeln!(
-                out,
-                "the run is over: `:back` returns to the phase before, `:run` walks again"
-            );
-        }
-        Status::Ok
-    }
-
-    /// A paused simulation of the last run, where that run stopped.
-    fn start_stepper(&mut self, out: &mut String) -> Option<Stepper> {
-        let Some(program) = self.last_program.clone() else {
-            fail(out, "nothing to step through yet: run a walk first");
-            return None;
-        };
-        let Some((robot, world)) = self.last_robot.clone() else {
-            fail(out, "nothing to step through yet: run a walk first");
-            return None;
-        };
-        match Stepper::new(program, robot, world) {
-            Ok(mut s) => {
-                // Ctrl-C here stops the replay early; the step after it
-                // then stops at once, where the replay did.
-                if s.advance_to(self.position, &self.interrupt) {
-                    self.interrupt.store(true, Ordering::SeqCst);
-                }
-                Some(s)
-            }
-            Err(e) => {
-                fail(out, e);
-                None
-            }
-        }
-    }
+/// The run of `program` in `world`, as the REPL walks it: the model, or
+/// the model beside a plant when the world asks for one.
+pub(super) fn rig_in(
+    program: &Program,
+    robot: &crate::robot::Robot,
+    world: &crate::world::World,
+    trace: bool,
+) -> Result<Rig, crate::Error> {
+    let mut config = Config::new(world.clone(), false, false, None, ImuSpec::None, false)?;
+    config.trace = trace;
+    Rig::build(program, robot, &config)
 }
 
 /// The simulation's state in a line: time, segment, phase, feet, error.
-fn state_line(e: &Engine) -> String {
+pub(super) fn state_line(e: &Engine) -> String {
     let Some(r) = e.last() else {
         return "not started\n".into();
     };

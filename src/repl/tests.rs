@@ -73,7 +73,7 @@ fn a_saved_session_walks_bit_for_bit_as_the_session_did() {
     let a = lang::analyze_file(
         &dir.path().join("saved.gait"),
         &lang::Options::default(),
-        &crate::robot::Robot::load,
+        &crate::import::load_robot,
     )
     .unwrap();
     assert_eq!(a.errors(), 0, "{}", a.render());

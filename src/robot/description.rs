@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::input::toml::{exactly, from_toml, locate, read_toml_text, write_file_error};
+
 use super::kinematics::{LegGeometry, JOINT_NAMES};
 use crate::number::readable;
 
@@ -44,19 +46,6 @@ pub struct Limits {
     pub femur: [f64; 2],
     #[serde(deserialize_with = "exactly")]
     pub tibia: [f64; 2],
-}
-
-/// `[f64; N]` from an array of exactly N numbers: serde's own takes the
-/// first N and drops the rest (`[-80, 90, 3]` read as `[-80, 90]`).
-pub(crate) fn exactly<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
-where
-    D: serde::Deserializer<'de>,
-{
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into().map_err(|_| {
-        serde::de::Error::invalid_length(n, &format!("an array of {N} numbers").as_str())
-    })
 }
 
 /// [`exactly`] for a field that may be left out.
@@ -307,24 +296,6 @@ impl fmt::Display for RobotError {
     }
 }
 
-/// `KIND file PATH[:LINE:COL]: [field `F`: ]PROBLEM`, for robot and world
-/// files alike.
-pub(crate) fn write_file_error(
-    f: &mut fmt::Formatter<'_>,
-    kind: &str,
-    (file, location, field, problem): (&Path, Option<(usize, usize)>, &str, &str),
-) -> fmt::Result {
-    write!(f, "{kind} file {}", file.display())?;
-    if let Some((line, col)) = location {
-        write!(f, ":{line}:{col}")?;
-    }
-    if field.is_empty() {
-        write!(f, ": {problem}")
-    } else {
-        write!(f, ": field `{field}`: {problem}")
-    }
-}
-
 impl std::error::Error for RobotError {}
 
 /// The default robot, built in so that `gait` runs from any directory.
@@ -337,26 +308,11 @@ impl Robot {
             .expect("the built-in robots/hexapod.toml is valid (tested)")
     }
 
-    /// Reads and validates a robot file: a regular file of at most
-    /// [`limit::TOML`](crate::files::limit::TOML) bytes; a `.urdf` is
-    /// imported ([`Robot::load_urdf`], with `NAME.overlay.toml` beside it if
-    /// there is one), and what had to be guessed is printed as notes.
-    pub fn load(path: &Path) -> Result<Robot, RobotError> {
-        if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
-        {
-            let overlay = path.with_extension("overlay.toml");
-            let overlay = overlay.exists().then_some(overlay);
-            let (robot, _, mut notes) = Robot::load_urdf(path, overlay.as_deref())?;
-            if let Some(o) = &overlay {
-                notes.insert(0, format!("the overlay {} is merged in", o.display()));
-            }
-            for n in notes {
-                crate::errln!("note: {}: {n}", path.display());
-            }
-            return Ok(robot);
-        }
+    /// Reads and validates a robot file (TOML): a regular file of at most
+    /// [`limit::TOML`](crate::input::files::limit::TOML) bytes. A robot
+    /// file of either kind, TOML or URDF, is read by
+    /// [`crate::import::load_robot`].
+    pub fn load_toml(path: &Path) -> Result<Robot, RobotError> {
         let text = read_toml_text(path).map_err(|problem| RobotError {
             file: path.to_path_buf(),
             location: None,
@@ -365,124 +321,6 @@ impl Robot {
             overlay_of: None,
         })?;
         Robot::from_toml_str(&text, path)
-    }
-
-    /// A URDF as a robot: the robot file it makes (with `overlay`'s tables
-    /// merged in), the robot, and the notes on what was guessed. A URDF that
-    /// is not a hexapod is an error naming the element.
-    pub fn load_urdf(
-        path: &Path,
-        overlay: Option<&Path>,
-    ) -> Result<(Robot, String, Vec<String>), RobotError> {
-        let err = |file: &Path, problem: String| RobotError {
-            file: file.to_path_buf(),
-            location: None,
-            field: String::new(),
-            problem,
-            overlay_of: None,
-        };
-        // An error in the overlay's own text or fields.
-        let overlay_err = |o: &Path, location, field: String, problem: String| RobotError {
-            file: o.to_path_buf(),
-            location,
-            field,
-            problem,
-            overlay_of: Some(path.to_path_buf()),
-        };
-        let bytes = crate::files::read_limited(path, crate::files::limit::URDF)
-            .map_err(|e| err(path, format!("cannot read it: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            err(
-                path,
-                format!(
-                    "not a text file: invalid UTF-8 at byte {}",
-                    e.utf8_error().valid_up_to()
-                ),
-            )
-        })?;
-        // The overlay's [urdf] table is for the import: where the foot is.
-        let mut ov: Option<toml::Value> = None;
-        let mut otext = String::new();
-        let mut foot = None;
-        if let Some(o) = overlay {
-            otext = read_toml_text(o).map_err(|p| overlay_err(o, None, String::new(), p))?;
-            let mut v: toml::Value = toml::from_str(&otext).map_err(|e| {
-                let at = e.span().map(|s| line_col(&otext, s.start));
-                let problem = format!("invalid TOML: {}", e.message().trim());
-                overlay_err(o, at, String::new(), problem)
-            })?;
-            if let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) {
-                let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
-                let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
-                let size = super::urdf::ABSURD;
-                match (at, r) {
-                    (Some(at), Some(r))
-                        if r > 0.0
-                            && r <= size
-                            && at.iter().all(|v| v.is_finite() && v.abs() <= size) =>
-                    {
-                        foot = Some((at, r))
-                    }
-                    _ => {
-                        return Err(overlay_err(
-                            o,
-                            locate_table(&otext, "urdf"),
-                            "urdf".into(),
-                            "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
-                        ))
-                    }
-                }
-            }
-            ov = Some(v);
-        }
-        let (toml_text, mut notes) = super::urdf::to_toml(&text, foot).map_err(|p| err(path, p))?;
-        // A guess the overlay replaces is no longer one.
-        let sets = |t: &str| ov.as_ref().is_some_and(|v| v.get(t).is_some());
-        notes.retain(|n| {
-            !(n.starts_with("the stance is guessed") && sets("stance")
-                || n.starts_with("servo ids are guessed") && sets("servo"))
-        });
-        let mut value: toml::Value = toml_text.parse().map_err(|e| {
-            err(
-                path,
-                format!("the import made TOML that does not parse: {e}"),
-            )
-        })?;
-        let mut toml_text = toml_text;
-        let import = value.clone();
-        if let (Some(o), Some(ov)) = (overlay, &ov) {
-            super::urdf::merge(&mut value, ov);
-            toml_text = format!(
-                "# Imported from {} with the overlay {} by `gait robot import`.\n{}",
-                path.display(),
-                o.display(),
-                toml::to_string(&value).map_err(|e| overlay_err(
-                    o,
-                    None,
-                    String::new(),
-                    e.to_string()
-                ))?
-            );
-        }
-        let robot = Robot::from_toml_str(&toml_text, path).map_err(|mut e| {
-            // A field the overlay gives (or a table it alone makes) is the
-            // overlay's error, at its line.
-            if let (Some(o), Some(ov)) = (overlay, &ov) {
-                if let Some(f) = super::urdf::overlay_field(&import, ov, &value, &e.field) {
-                    return overlay_err(o, locate_table(&otext, &f), f, e.problem);
-                }
-            }
-            // Else the import's: no line of the URDF to point at.
-            e.location = None;
-            e.problem += match overlay {
-                None => " (in the robot file the URDF makes: `gait robot import` prints it)",
-                Some(_) => {
-                    " (in the robot file the URDF and its overlay make: `gait robot import` prints it)"
-                }
-            };
-            e
-        })?;
-        Ok((robot, toml_text, notes))
     }
 
     /// Parses and validates TOML text; `path` is only used in errors.
@@ -835,200 +673,6 @@ impl Robot {
     }
 }
 
-/// 1-based line and column (in characters) of byte offset `at`.
-/// A description file's text: read with the size limit, UTF-8 checked.
-/// The error says what is wrong with the file (its name is the caller's).
-pub(crate) fn read_toml_text(path: &Path) -> Result<String, String> {
-    let bytes = crate::files::read_limited(path, crate::files::limit::TOML)
-        .map_err(|e| format!("cannot read it: {e}"))?;
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "not a text file: invalid UTF-8 at byte {}",
-            e.utf8_error().valid_up_to()
-        )
-    })
-}
-
-/// Where a description's TOML could not be read into `T`: the `line:col`
-/// when known, the dotted field (empty for the whole file) and the problem.
-pub(crate) type TomlProblem = (Option<(usize, usize)>, String, String);
-
-/// Deserialises TOML text, naming the field of the first problem.
-pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, TomlProblem> {
-    let de = toml::Deserializer::new(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let mut field = e.path().to_string();
-        if field == "." {
-            field.clear();
-        }
-        let inner = e.into_inner();
-        let mut problem = inner.message().trim().to_string();
-        // serde says "missing field `x`" about the table; name the field itself.
-        if let Some(name) = problem
-            .strip_prefix("missing field `")
-            .and_then(|r| r.strip_suffix('`'))
-        {
-            field = if field.is_empty() {
-                name.to_string()
-            } else {
-                format!("{field}.{name}")
-            };
-            problem = "is missing".to_string();
-        } else if field.is_empty() {
-            problem = format!("invalid TOML: {problem}");
-        }
-        (
-            inner.span().map(|s| line_col(text, s.start)),
-            field,
-            problem,
-        )
-    })
-}
-
-/// Where the dotted `field` (`fault[1].leg`, `ground.angle_deg`,
-/// `legs[3]`) is written in TOML `text`, `line:col` of its key or of the
-/// header that opens it, when it is a key of a `[table]` or `[[array]]`
-/// (or of the top level); `None` for what this cannot find (inline tables
-/// and arrays, fields left out).
-pub(crate) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
-    // A key inside an inline table (`tibia = { length_m = ... }`): the
-    // line of the table's own key.
-    let mut f = field;
-    loop {
-        if let Some(at) = locate_exactly(text, f) {
-            return Some(inline_entry(text, f, at).unwrap_or(at));
-        }
-        f = &f[..f.rfind('.')?];
-    }
-}
-
-/// [`locate`], or else the line of a `[field]` or `[[field]]` header (a
-/// table that is not one of the file's, as `[urdf]` or a misspelt one).
-fn locate_table(text: &str, field: &str) -> Option<(usize, usize)> {
-    locate(text, field).or_else(|| {
-        text.lines().enumerate().find_map(|(n, line)| {
-            let t = line.trim_start();
-            let name = t
-                .strip_prefix("[[")
-                .and_then(|r| r.split_once("]]"))
-                .or_else(|| t.strip_prefix('[').and_then(|r| r.split_once(']')))
-                .map(|(name, _)| name.trim());
-            (name == Some(field)).then(|| (n + 1, line.len() - t.len() + 1))
-        })
-    })
-}
-
-/// Entry `i` of an inline array of tables (`map = [` with an entry a line,
-/// `{ ... }`) when `field` is `...name[i]` and `at` is the array's line.
-fn inline_entry(text: &str, field: &str, (line, _): (usize, usize)) -> Option<(usize, usize)> {
-    let i: usize = field
-        .rsplit('.')
-        .next()?
-        .split_once('[')?
-        .1
-        .trim_end_matches(']')
-        .parse()
-        .ok()?;
-    let mut lines = text.lines().enumerate().skip(line - 1);
-    let (_, first) = lines.next()?;
-    let after = &first[first.find("= [")? + 3..];
-    let mut seen = 0;
-    for (n, l) in std::iter::once((line - 1, after)).chain(lines) {
-        if let Some(c) = l.find('{') {
-            if seen == i {
-                let col = if n + 1 == line {
-                    first.len() - after.len() + c
-                } else {
-                    c
-                };
-                return Some((n + 1, col + 1));
-            }
-            seen += 1;
-        }
-        if l.contains(']') && !l.contains('[') && l.trim_start().starts_with(']') {
-            return None;
-        }
-    }
-    None
-}
-
-fn locate_exactly(text: &str, field: &str) -> Option<(usize, usize)> {
-    let mut segs: Vec<(&str, Option<usize>)> = Vec::new();
-    for part in field.split('.') {
-        let (name, index) = match part.split_once('[') {
-            Some((n, rest)) => (n, rest.trim_end_matches(']').parse().ok()),
-            None => (part, None),
-        };
-        segs.push((name, index));
-    }
-    let ((last, last_index), parents) = segs.split_last()?;
-    let parent: Vec<&str> = parents.iter().map(|(n, _)| *n).collect();
-    let parent = parent.join(".");
-    let parent_index = parents.last().and_then(|(_, i)| *i);
-    // A field that is itself an array of tables' entry: find its header.
-    let (want_header, want_index, key) = match last_index {
-        Some(i) if parents.is_empty() || !text.contains(&format!("{last} =")) => {
-            let mut h = parent.clone();
-            if !h.is_empty() {
-                h.push('.');
-            }
-            h.push_str(last);
-            (h, Some(*i), None)
-        }
-        _ => (parent, parent_index, Some(*last)),
-    };
-    let mut inside = want_header.is_empty();
-    let mut seen: std::collections::HashMap<String, usize> = Default::default();
-    for (n, line) in text.lines().enumerate() {
-        let t = line.trim_start();
-        let col = line.len() - t.len() + 1;
-        if let Some(rest) = t.strip_prefix("[[") {
-            let name = rest.split("]]").next().unwrap_or("").trim().to_string();
-            let k = seen.entry(name.clone()).or_insert(0);
-            let here = *k;
-            *k += 1;
-            inside = name == want_header && want_index.is_none_or(|i| i == here);
-            if inside && key.is_none() {
-                return Some((n + 1, col));
-            }
-        } else if let Some(rest) = t.strip_prefix('[') {
-            let name = rest.split(']').next().unwrap_or("").trim();
-            inside = name == want_header && want_index.is_none();
-            if inside && key.is_none() {
-                return Some((n + 1, col));
-            }
-        } else if inside {
-            if let (Some(key), Some((k, _))) = (key, t.split_once('=')) {
-                if k.trim() == key {
-                    return Some((n + 1, col));
-                }
-            }
-        }
-    }
-    None
-}
-
-pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = &text[..text.floor_char_boundary_compat(at)];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
-
-trait FloorCharBoundary {
-    fn floor_char_boundary_compat(&self, at: usize) -> usize;
-}
-
-impl FloorCharBoundary for str {
-    fn floor_char_boundary_compat(&self, mut at: usize) -> usize {
-        while !self.is_char_boundary(at) {
-            at -= 1;
-        }
-        at
-    }
-}
-
 fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -1070,12 +714,5 @@ mod tests {
         );
         let stall = s.stall_torque_nm / kt;
         assert!((stall * stall * r - s.supply_voltage_v * s.stall_current_a).abs() < 1e-12);
-    }
-
-    #[test]
-    fn line_col_counts_characters() {
-        assert_eq!(line_col("ab\ncé\nx", 0), (1, 1));
-        assert_eq!(line_col("ab\ncé\nx", 3), (2, 1));
-        assert_eq!(line_col("ab\ncé\nx", 7), (3, 1));
     }
 }

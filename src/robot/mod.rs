@@ -1,12 +1,9 @@
 //! The robot: its description (TOML), leg kinematics, and its ODE model.
 pub mod description;
 pub mod kinematics;
-pub mod model;
-pub mod urdf;
 
 pub use description::{JointKind, Robot, RobotError};
 pub use kinematics::{LegGeometry, Reach, Unreachable};
-pub use model::{Model, SimSettings, Work};
 
 /// The legs of a hexapod, numbered 1–6 clockwise from the front right.
 pub const LEGS: usize = 6;

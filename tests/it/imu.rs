@@ -7,7 +7,8 @@ use crate::common::*;
 use gaitscript::engine::{Engine, Fault, Outcome, RunOptions, IMU_GAIN};
 use gaitscript::hw::imu::{ComplementaryFilter, Imu, SimImu, FILTER_TIME_CONSTANT};
 use gaitscript::lang::{analyze_file, Options};
-use gaitscript::robot::{Model, Robot, SimSettings};
+use gaitscript::robot::Robot;
+use gaitscript::sim::{Model, SimSettings};
 
 /// An IMU that reads a fixed roll and pitch, and fails from a given period on.
 struct Fixed {
@@ -33,7 +34,12 @@ impl Imu for Fixed {
 }
 
 fn engine(file: &str, trace: bool) -> Engine {
-    let a = analyze_file(&root().join(file), &Options::default(), &Robot::load).unwrap();
+    let a = analyze_file(
+        &root().join(file),
+        &Options::default(),
+        &gaitscript::import::load_robot,
+    )
+    .unwrap();
     let program = a.program.clone().unwrap();
     let opts = RunOptions {
         trace,

@@ -23,7 +23,7 @@ fn analyze(text: &str) -> Analysis {
         text,
         &root(),
         &Options::default(),
-        &Robot::load,
+        &gaitscript::import::load_robot,
     )
     .unwrap()
 }
@@ -40,7 +40,7 @@ fn a_device_a_folder_and_a_file_past_the_limit_are_refused_by_name_with_exit_2()
     assert_eq!(stderr(&out), "error: gaits: not a regular file\n");
 
     // One byte over the 1 MiB limit (all comment: it would parse).
-    let over = "#".repeat((gaitscript::files::limit::GAIT + 1) as usize);
+    let over = "#".repeat((gaitscript::input::files::limit::GAIT + 1) as usize);
     let (out, dir) = check_text("big.gait", &over);
     assert_eq!(out.status.code(), Some(2));
     let path = dir.path().join("big.gait");
@@ -68,9 +68,9 @@ fn a_robot_file_that_is_a_device_or_too_large_is_refused_with_exit_2() {
     );
     let dir = tempfile::tempdir().unwrap();
     let big = dir.path().join("big.toml");
-    let over = "#".repeat((gaitscript::files::limit::TOML + 1) as usize);
+    let over = "#".repeat((gaitscript::input::files::limit::TOML + 1) as usize);
     std::fs::write(&big, over).unwrap();
-    let e = Robot::load(&big).unwrap_err();
+    let e = gaitscript::import::load_robot(&big).unwrap_err();
     assert_eq!(e.problem, "cannot read it: larger than the limit of 1 MiB");
     assert_eq!(e.file, big);
 }
@@ -94,7 +94,7 @@ fn lang_loads_the_robot_through_the_callers_loader() {
     let asked = std::cell::RefCell::new(Vec::new());
     let loader = |p: &Path| {
         asked.borrow_mut().push(p.to_path_buf());
-        Robot::load(p)
+        gaitscript::import::load_robot(p)
     };
     let e = analyze_text(
         "t.gait",
@@ -208,7 +208,14 @@ fn the_walking_files_settings_apply_to_a_used_gait() {
         overrides: vec!["kx=0.02".into()],
         ..Default::default()
     };
-    let a = analyze_text("t.gait", text, &root(), &opts, &Robot::load).unwrap();
+    let a = analyze_text(
+        "t.gait",
+        text,
+        &root(),
+        &opts,
+        &gaitscript::import::load_robot,
+    )
+    .unwrap();
     assert_eq!(a.program.unwrap().walks().next().unwrap().settings.kx, 0.02);
 }
 

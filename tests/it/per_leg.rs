@@ -3,7 +3,8 @@
 //! on them, and today's robot files mean what they meant.
 
 use crate::common::*;
-use gaitscript::robot::{Model, Robot, SimSettings};
+use gaitscript::robot::Robot;
+use gaitscript::sim::{Model, SimSettings};
 use nalgebra::Vector3;
 use std::path::Path;
 

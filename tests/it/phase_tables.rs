@@ -3,7 +3,6 @@
 //! a diff to review. Update with `INSTA_UPDATE=always cargo test` (never
 //! under `CI=true`): the test then fails, naming the snapshots it rewrote.
 use gaitscript::lang::{analyze_file, Options};
-use gaitscript::robot::Robot;
 
 /// Every snapshot file and its text.
 fn snapshots() -> Vec<(std::path::PathBuf, String)> {
@@ -31,7 +30,7 @@ fn shipped_gaits_compile_to_their_phase_tables() {
     );
     let before = snapshots();
     insta::glob!("../../gaits", "*.gait", |path| {
-        let a = analyze_file(path, &Options::default(), &Robot::load).unwrap();
+        let a = analyze_file(path, &Options::default(), &gaitscript::import::load_robot).unwrap();
         assert_eq!(a.diagnostics, vec![], "{}", a.render());
         let program = a.program.expect("no errors, so a program");
         // Paths in the table are as given; make them independent of the checkout.
@@ -64,7 +63,7 @@ fn the_paper_gaits_have_the_cycle_times_and_velocities_of_table_2() {
         ("gaits/pentapod.gait", 9.0, 30.0 / 9.0),
     ] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-        let p = analyze_file(&path, &Options::default(), &Robot::load)
+        let p = analyze_file(&path, &Options::default(), &gaitscript::import::load_robot)
             .unwrap()
             .program
             .unwrap();

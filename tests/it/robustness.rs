@@ -4,7 +4,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use gaitscript::lang::{analyze_text, Options};
-use gaitscript::robot::Robot;
 use proptest::prelude::*;
 
 /// An empty directory, so `use` in random input finds nothing to read.
@@ -16,7 +15,13 @@ fn empty_dir() -> PathBuf {
 
 /// Runs the whole front end and checks its invariants.
 fn check_never_panics(text: &str, dir: &Path) {
-    match analyze_text("fuzz.gait", text, dir, &Options::default(), &Robot::load) {
+    match analyze_text(
+        "fuzz.gait",
+        text,
+        dir,
+        &Options::default(),
+        &gaitscript::import::load_robot,
+    ) {
         Ok(a) => {
             // A program exists exactly when there is no error, and every
             // diagnostic renders.

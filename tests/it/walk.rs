@@ -11,7 +11,6 @@ use std::sync::{Mutex, OnceLock};
 use gaitscript::engine::{self, Outcome, RunOptions, RunReport};
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::metrics::WalkMetrics;
-use gaitscript::robot::Robot;
 
 /// Runs a shipped gait once per test binary (they are deterministic).
 fn run(file: &str, overrides: &[&str], trace: bool) -> RunReport {
@@ -30,7 +29,7 @@ fn run(file: &str, overrides: &[&str], trace: bool) -> RunReport {
         overrides: overrides.iter().map(|s| s.to_string()).collect(),
         ..Default::default()
     };
-    let a = analyze_file(&root().join(file), &opts, &Robot::load).unwrap();
+    let a = analyze_file(&root().join(file), &opts, &gaitscript::import::load_robot).unwrap();
     let program = a
         .program
         .clone()
@@ -344,7 +343,12 @@ fn an_interrupted_walk_reports_what_was_walked() {
         overrides: vec![],
         ..Default::default()
     };
-    let a = analyze_file(&root().join("gaits/tripod.gait"), &opts, &Robot::load).unwrap();
+    let a = analyze_file(
+        &root().join("gaits/tripod.gait"),
+        &opts,
+        &gaitscript::import::load_robot,
+    )
+    .unwrap();
     let program = a.program.clone().unwrap();
     let mut e = engine::Engine::new(&program, &a.robot, RunOptions::default()).unwrap();
     // 1 s of start-up, then 7.5 s of the walk: 850 periods of 10 ms.

@@ -15,15 +15,16 @@ use std::sync::mpsc;
 use nalgebra::Vector2;
 
 use crate::control::{Balance, Debounce};
-use crate::engine::fall_of;
-use crate::engine::{Body, Fault};
 use crate::hw::emulator::{Physics, PhysicsState};
 use crate::hw::imu::{Imu, ImuInput, SimImu};
 use crate::hw::servo_map::ServoMap;
 use crate::metrics::Accumulator;
-use crate::robot::{JointAngles, Model, Robot, SimSettings, LEGS};
+use crate::robot::{JointAngles, Robot, LEGS};
+use crate::run::Fault;
 pub use crate::run::PlantWalk;
 use crate::run::{ServoReading, WalkWindow};
+use crate::seam::Body;
+use crate::sim::{fall_of, Model, SimSettings};
 use crate::world::World;
 
 /// Where a walk is in the run, and its heading.
@@ -546,7 +547,7 @@ mod tests {
         let a = crate::lang::analyze_file(
             Path::new("gaits/tripod.gait"),
             &crate::lang::Options::default(),
-            &Robot::load,
+            &crate::import::load_robot,
         )
         .unwrap();
         (a.program.expect("the tripod checks"), a.robot)

@@ -2,7 +2,8 @@
 
 use serde::Serialize;
 
-use crate::robot::{Model, Robot, SimSettings};
+use crate::robot::Robot;
+use crate::sim::{Model, SimSettings};
 use crate::world::World;
 use crate::Error;
 

@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::robot::{JointAngles, Model};
+use crate::robot::JointAngles;
 use crate::run::{Fault, ServoReading};
 
 /// The trunk's state a simulated IMU measures, taken from the model each
@@ -20,17 +20,6 @@ pub struct ImuInput {
     pub angular_velocity: Vector3<f64>,
     /// The gravity the trunk is in, world frame, m/s².
     pub gravity: Vector3<f64>,
-}
-
-impl ImuInput {
-    pub fn of(model: &Model) -> ImuInput {
-        ImuInput {
-            rotation: model.trunk_rotation(),
-            velocity: model.trunk_velocity(),
-            angular_velocity: model.trunk_angular_velocity(),
-            gravity: model.gravity(),
-        }
-    }
 }
 
 /// A source of the trunk's inclination, read once per control period.

@@ -10,8 +10,9 @@ use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldC
 
 use crate::world::{FaultKind, Ground, World, ROUGH_HALF_SIZE_M, ROUGH_SAMPLE_M};
 
-use super::description::{Link, Robot};
-use super::JointAngles;
+use crate::robot::description::{Link, Robot};
+use crate::robot::JointAngles;
+use crate::seam::ImuInput;
 
 /// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -267,7 +268,7 @@ impl Model {
             erp: settings.erp,
             cfm: settings.cfm,
             quickstep_iterations: settings.iterations,
-            gravity: [0.0, 0.0, -super::GRAVITY],
+            gravity: [0.0, 0.0, -crate::robot::GRAVITY],
             ..WorldConfig::default()
         };
         let mut sim = Sim::new(&cfg, settings.solver)?;
@@ -381,7 +382,7 @@ impl Model {
             trunk_contact: false,
             work: Work::default(),
             electrical: robot.servo.electrical(),
-            gravity: Vector3::new(0.0, 0.0, -super::GRAVITY),
+            gravity: Vector3::new(0.0, 0.0, -crate::robot::GRAVITY),
             torque_off: [[false; 3]; 6],
             torque_switched: false,
         })
@@ -549,7 +550,7 @@ impl Model {
     /// and its bodies stay.
     pub fn incline(&mut self, roll: f64, pitch: f64) {
         let q = Rotation3::from_euler_angles(roll, pitch, 0.0);
-        self.gravity = q * Vector3::new(0.0, 0.0, -super::GRAVITY);
+        self.gravity = q * Vector3::new(0.0, 0.0, -crate::robot::GRAVITY);
         self.sim.set_gravity(arr(self.gravity));
     }
 
@@ -656,5 +657,51 @@ impl Model {
                 (Vector3::from(a) - Vector3::from(b)).norm()
             })
             .fold(0.0, f64::max)
+    }
+}
+
+/// The run ends as a fall when the trunk is lower than this fraction of its
+/// stance height, or tilts more than `FALL_TILT_DEG`.
+pub const FALL_HEIGHT_FRACTION: f64 = 0.5;
+pub const FALL_TILT_DEG: f64 = 45.0;
+
+/// Why `model`, standing in `world` with a stance `stance_height` m high,
+/// counts as fallen or diverged, if it does: the engine's model and the
+/// plant are judged alike.
+pub fn fall_of(model: &Model, world: &World, stance_height: f64) -> Option<String> {
+    let p = model.trunk_position();
+    if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+        return Some("the simulation diverged (the trunk position is not finite)".into());
+    }
+    if model.max_joint_error() > 0.01 {
+        return Some(format!(
+            "the simulation diverged (a joint came {:.1} mm apart)",
+            model.max_joint_error() * 1e3
+        ));
+    }
+    let above = p.z - world.height(p.x, p.y);
+    if above < FALL_HEIGHT_FRACTION * stance_height {
+        return Some(format!(
+            "the trunk dropped to {:.1} mm above the ground (stance {:.1} mm)",
+            above * 1e3,
+            stance_height * 1e3
+        ));
+    }
+    let tilt = model.tilt().to_degrees();
+    if tilt > FALL_TILT_DEG {
+        return Some(format!("the trunk tilted {tilt:.0} deg"));
+    }
+    None
+}
+
+/// The trunk's state, for an IMU simulated on this model.
+impl ImuInput {
+    pub fn of(model: &Model) -> ImuInput {
+        ImuInput {
+            rotation: model.trunk_rotation(),
+            velocity: model.trunk_velocity(),
+            angular_velocity: model.trunk_angular_velocity(),
+            gravity: model.gravity(),
+        }
     }
 }

@@ -1,0 +1,6 @@
+//! What comes in from the user's files: size limits, reading text, writing
+//! outputs atomically and checking them against the inputs (`files`), and
+//! TOML files with their error locations (`toml`).
+
+pub mod files;
+pub mod toml;
