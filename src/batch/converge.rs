@@ -201,6 +201,34 @@ pub fn rows(
         .collect()
 }
 
+/// Each (gait, file) once, in the order of first appearance.
+fn walks_of<'a>(rows: impl Iterator<Item = (&'a str, &'a str)>) -> Vec<(&'a str, &'a str)> {
+    let mut walks = Vec::new();
+    for w in rows {
+        if !walks.contains(&w) {
+            walks.push(w);
+        }
+    }
+    walks
+}
+
+/// A row's cell label and its values, each with its difference from the
+/// reference (`fell` written instead for a walk that fell).
+fn cells(cell: Cell, fell: bool, values: &[f64], diff: &[Option<f64>], fell_row: &str) -> String {
+    let mut out = format!("| {} ", cell.label());
+    if fell {
+        out += fell_row;
+        return out;
+    }
+    for (v, d) in values.iter().zip(diff) {
+        out += &match d {
+            Some(d) if !cell.reference => format!("| {v:.2} ({d:+.1} %) "),
+            _ => format!("| {v:.2} "),
+        };
+    }
+    out
+}
+
 /// One walk of one cell as the plant lived it, beside the reference's.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlantRow {
@@ -251,30 +279,14 @@ pub fn plant_rows(
 /// A Markdown table per plant walk, as [`markdown`]'s for the model.
 pub fn plant_markdown(rows: &[PlantRow]) -> String {
     let mut out = String::new();
-    let mut walks: Vec<(&str, &str)> = Vec::new();
-    for r in rows {
-        if !walks.contains(&(r.gait.as_str(), r.file.as_str())) {
-            walks.push((&r.gait, &r.file));
-        }
-    }
-    for (gait, file) in walks {
+    for (gait, file) in walks_of(rows.iter().map(|r| (r.gait.as_str(), r.file.as_str()))) {
         out += &format!(
             "\nthe plant's `{gait}` ({file}); differences from the first row, the reference\n\n"
         );
         out += "| dt, iterations | mean mm | RMS mm | max mm | margin mm | distance mm | max tilt deg |\n";
         out += "|---|---|---|---|---|---|---|\n";
         for r in rows.iter().filter(|r| r.gait == gait && r.file == file) {
-            out += &format!("| {} ", r.cell.label());
-            if r.fell {
-                out += "| fell | | | | | ";
-            } else {
-                for (v, d) in r.values.iter().zip(&r.diff_pct) {
-                    out += &match d {
-                        Some(d) if !r.cell.reference => format!("| {v:.2} ({d:+.1} %) "),
-                        _ => format!("| {v:.2} "),
-                    };
-                }
-            }
+            out += &cells(r.cell, r.fell, &r.values, &r.diff_pct, "| fell | | | | | ");
             out += "|\n";
         }
     }
@@ -285,28 +297,18 @@ pub fn plant_markdown(rows: &[PlantRow]) -> String {
 /// from the reference.
 pub fn markdown(rows: &[Row]) -> String {
     let mut out = String::new();
-    let mut walks: Vec<(&str, &str)> = Vec::new();
-    for r in rows {
-        if !walks.contains(&(r.gait.as_str(), r.file.as_str())) {
-            walks.push((&r.gait, &r.file));
-        }
-    }
-    for (gait, file) in walks {
+    for (gait, file) in walks_of(rows.iter().map(|r| (r.gait.as_str(), r.file.as_str()))) {
         out += &format!("\n`{gait}` ({file}); differences from the first row, the reference\n\n");
         out += "| dt, iterations | mean mm | RMS mm | area mm·s | max mm | velocity mm/s | distance mm | margin mm | energy J | electrical J | contact changes (swings×2) | wall s | RTF |\n";
         out += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for r in rows.iter().filter(|r| r.gait == gait && r.file == file) {
-            out += &format!("| {} ", r.cell.label());
-            if r.fell {
-                out += "| fell | | | | | | | | | ";
-            } else {
-                for (v, d) in r.values.iter().zip(&r.diff_pct) {
-                    out += &match d {
-                        Some(d) if !r.cell.reference => format!("| {v:.2} ({d:+.1} %) "),
-                        _ => format!("| {v:.2} "),
-                    };
-                }
-            }
+            out += &cells(
+                r.cell,
+                r.fell,
+                &r.values,
+                &r.diff_pct,
+                "| fell | | | | | | | | | ",
+            );
             out += &format!(
                 "| {} ({}) | {:.2} | {:.1} |\n",
                 r.contact_changes,

@@ -30,14 +30,7 @@ pub fn load_robot(path: &Path) -> Result<Robot, RobotError> {
         }
         return Ok(robot);
     }
-    let text = read_toml_text(path).map_err(|problem| RobotError {
-        file: path.to_path_buf(),
-        location: None,
-        field: String::new(),
-        problem,
-        overlay_of: None,
-    })?;
-    Robot::from_toml_str(&text, path)
+    Robot::load_toml(path)
 }
 
 /// A URDF as a robot: the robot file it makes (with `overlay`'s tables
