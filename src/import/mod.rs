@@ -2,7 +2,7 @@
 //! (`urdf`) and OpenSHC gait files (`openshc`); and the one reader of a
 //! robot file of either kind, TOML or URDF ([`load_robot`]).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::input::toml::{line_col, locate_table, read_toml_text};
 use crate::robot::{Robot, RobotError};
@@ -40,6 +40,38 @@ pub fn load_urdf(
     path: &Path,
     overlay: Option<&Path>,
 ) -> Result<(Robot, String, Vec<String>), RobotError> {
+    let err = |file: &Path, problem: String, overlay_of: Option<PathBuf>| RobotError {
+        file: file.to_path_buf(),
+        location: None,
+        field: String::new(),
+        problem,
+        overlay_of,
+    };
+    let bytes = crate::input::files::read_limited(path, crate::input::files::limit::URDF)
+        .map_err(|e| err(path, format!("cannot read it: {e}"), None))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        err(
+            path,
+            format!(
+                "not a text file: invalid UTF-8 at byte {}",
+                e.utf8_error().valid_up_to()
+            ),
+            None,
+        )
+    })?;
+    let otext = overlay
+        .map(|o| read_toml_text(o).map_err(|p| err(o, p, Some(path.to_path_buf()))))
+        .transpose()?;
+    from_urdf_str(&text, path, overlay.zip(otext.as_deref()))
+}
+
+/// [`load_urdf`] of texts: the URDF's `text` (`path` names it in errors and
+/// notes) and the overlay's path and text, if any.
+pub fn from_urdf_str(
+    text: &str,
+    path: &Path,
+    overlay: Option<(&Path, &str)>,
+) -> Result<(Robot, String, Vec<String>), RobotError> {
     let err = |file: &Path, problem: String| RobotError {
         file: file.to_path_buf(),
         location: None,
@@ -55,25 +87,16 @@ pub fn load_urdf(
         problem,
         overlay_of: Some(path.to_path_buf()),
     };
-    let bytes = crate::input::files::read_limited(path, crate::input::files::limit::URDF)
-        .map_err(|e| err(path, format!("cannot read it: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        err(
-            path,
-            format!(
-                "not a text file: invalid UTF-8 at byte {}",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })?;
+    let (overlay, otext) = match overlay {
+        Some((o, t)) => (Some(o), t),
+        None => (None, ""),
+    };
     // The overlay's [urdf] table is for the import: where the foot is.
     let mut ov: Option<toml::Value> = None;
-    let mut otext = String::new();
     let mut foot = None;
     if let Some(o) = overlay {
-        otext = read_toml_text(o).map_err(|p| overlay_err(o, None, String::new(), p))?;
-        let mut v: toml::Value = toml::from_str(&otext).map_err(|e| {
-            let at = e.span().map(|s| line_col(&otext, s.start));
+        let mut v: toml::Value = toml::from_str(otext).map_err(|e| {
+            let at = e.span().map(|s| line_col(otext, s.start));
             let problem = format!("invalid TOML: {}", e.message().trim());
             overlay_err(o, at, String::new(), problem)
         })?;
@@ -92,7 +115,7 @@ pub fn load_urdf(
                 _ => {
                     return Err(overlay_err(
                         o,
-                        locate_table(&otext, "urdf"),
+                        locate_table(otext, "urdf"),
                         "urdf".into(),
                         "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
                     ))
@@ -101,7 +124,7 @@ pub fn load_urdf(
         }
         ov = Some(v);
     }
-    let (toml_text, mut notes) = urdf::to_toml(&text, foot).map_err(|p| err(path, p))?;
+    let (toml_text, mut notes) = urdf::to_toml(text, foot).map_err(|p| err(path, p))?;
     // A guess the overlay replaces is no longer one.
     let sets = |t: &str| ov.as_ref().is_some_and(|v| v.get(t).is_some());
     notes.retain(|n| {
@@ -135,7 +158,7 @@ pub fn load_urdf(
         // overlay's error, at its line.
         if let (Some(o), Some(ov)) = (overlay, &ov) {
             if let Some(f) = urdf::overlay_field(&import, ov, &value, &e.field) {
-                return overlay_err(o, locate_table(&otext, &f), f, e.problem);
+                return overlay_err(o, locate_table(otext, &f), f, e.problem);
             }
         }
         // Else the import's: no line of the URDF to point at.
