@@ -369,10 +369,43 @@ impl Robot {
 
     /// A URDF as a robot: the robot file it makes (with `overlay`'s tables
     /// merged in), the robot, and the notes on what was guessed. A URDF that
-    /// is not a hexapod is an error naming the element.
+    /// is not a hexapod is an error naming the element. Reads the files
+    /// (with their size limits, UTF-8 checked) for [`Robot::from_urdf_str`].
     pub fn load_urdf(
         path: &Path,
         overlay: Option<&Path>,
+    ) -> Result<(Robot, String, Vec<String>), RobotError> {
+        let err = |file: &Path, problem: String, overlay_of: Option<PathBuf>| RobotError {
+            file: file.to_path_buf(),
+            location: None,
+            field: String::new(),
+            problem,
+            overlay_of,
+        };
+        let bytes = crate::files::read_limited(path, crate::files::limit::URDF)
+            .map_err(|e| err(path, format!("cannot read it: {e}"), None))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            err(
+                path,
+                format!(
+                    "not a text file: invalid UTF-8 at byte {}",
+                    e.utf8_error().valid_up_to()
+                ),
+                None,
+            )
+        })?;
+        let otext = overlay
+            .map(|o| read_toml_text(o).map_err(|p| err(o, p, Some(path.to_path_buf()))))
+            .transpose()?;
+        Robot::from_urdf_str(&text, path, overlay.zip(otext.as_deref()))
+    }
+
+    /// [`Robot::load_urdf`] of texts: the URDF's `text` (`path` names it in
+    /// errors and notes) and the overlay's path and text, if any.
+    pub fn from_urdf_str(
+        text: &str,
+        path: &Path,
+        overlay: Option<(&Path, &str)>,
     ) -> Result<(Robot, String, Vec<String>), RobotError> {
         let err = |file: &Path, problem: String| RobotError {
             file: file.to_path_buf(),
@@ -389,25 +422,16 @@ impl Robot {
             problem,
             overlay_of: Some(path.to_path_buf()),
         };
-        let bytes = crate::files::read_limited(path, crate::files::limit::URDF)
-            .map_err(|e| err(path, format!("cannot read it: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            err(
-                path,
-                format!(
-                    "not a text file: invalid UTF-8 at byte {}",
-                    e.utf8_error().valid_up_to()
-                ),
-            )
-        })?;
+        let (overlay, otext) = match overlay {
+            Some((o, t)) => (Some(o), t),
+            None => (None, ""),
+        };
         // The overlay's [urdf] table is for the import: where the foot is.
         let mut ov: Option<toml::Value> = None;
-        let mut otext = String::new();
         let mut foot = None;
         if let Some(o) = overlay {
-            otext = read_toml_text(o).map_err(|p| overlay_err(o, None, String::new(), p))?;
-            let mut v: toml::Value = toml::from_str(&otext).map_err(|e| {
-                let at = e.span().map(|s| line_col(&otext, s.start));
+            let mut v: toml::Value = toml::from_str(otext).map_err(|e| {
+                let at = e.span().map(|s| line_col(otext, s.start));
                 let problem = format!("invalid TOML: {}", e.message().trim());
                 overlay_err(o, at, String::new(), problem)
             })?;
@@ -426,7 +450,7 @@ impl Robot {
                     _ => {
                         return Err(overlay_err(
                             o,
-                            locate_table(&otext, "urdf"),
+                            locate_table(otext, "urdf"),
                             "urdf".into(),
                             "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
                         ))
@@ -435,7 +459,7 @@ impl Robot {
             }
             ov = Some(v);
         }
-        let (toml_text, mut notes) = super::urdf::to_toml(&text, foot).map_err(|p| err(path, p))?;
+        let (toml_text, mut notes) = super::urdf::to_toml(text, foot).map_err(|p| err(path, p))?;
         // A guess the overlay replaces is no longer one.
         let sets = |t: &str| ov.as_ref().is_some_and(|v| v.get(t).is_some());
         notes.retain(|n| {
@@ -469,7 +493,7 @@ impl Robot {
             // overlay's error, at its line.
             if let (Some(o), Some(ov)) = (overlay, &ov) {
                 if let Some(f) = super::urdf::overlay_field(&import, ov, &value, &e.field) {
-                    return overlay_err(o, locate_table(&otext, &f), f, e.problem);
+                    return overlay_err(o, locate_table(otext, &f), f, e.problem);
                 }
             }
             // Else the import's: no line of the URDF to point at.
