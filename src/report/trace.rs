@@ -173,9 +173,17 @@ pub struct Trace {
     pub places: Places,
 }
 
+/// The room for places a trace's rows make, per row read: places are kept
+/// densely (walk `w`'s phase `p` at `[w - 1][p - 1]`), so one row of walk
+/// 65535, phase 65535 would make room for 131,070 of them, and a row for
+/// each walk 4e9. A real trace has about a row or more for each phase of
+/// each walk (a phase of a control period or longer): 64 is room to spare.
+const PLACES_PER_ROW: usize = 64;
+
 /// Reads a trace that `--trace` (or `:trace`) wrote. A file with another
 /// header, a row cut short or a field that is not a number is refused,
-/// naming the line.
+/// naming the line. A place that would need room for more than
+/// [`PLACES_PER_ROW`] places per row read is not kept (its row is).
 pub fn read(text: &str) -> Result<Trace, TraceError> {
     let err = |line: usize, problem: String| TraceError { line, problem };
     let mut lines = text.split_inclusive('\n');
@@ -198,6 +206,8 @@ pub fn read(text: &str) -> Result<Trace, TraceError> {
     }
     let columns = want.trim_end().split(',').count();
     let mut trace = Trace::default();
+    // The places' room taken: walks plus their phases (see PLACES_PER_ROW).
+    let mut room = 0;
     for (i, line) in lines.enumerate() {
         let n = i + 2;
         if !line.ends_with('\n') {
@@ -234,15 +244,22 @@ pub fn read(text: &str) -> Result<Trace, TraceError> {
         }
         let (w, p) = (usize::from(row.walk), usize::from(row.phase));
         if w > 0 && p > 0 && !at.is_empty() {
-            if trace.places.len() < w {
-                trace.places.resize(w, Vec::new());
-            }
-            let ps = &mut trace.places[w - 1];
-            if ps.len() < p {
-                ps.resize(p, String::new());
-            }
-            if ps[p - 1].is_empty() {
-                ps[p - 1] = at;
+            // Room for this place: the walks up to `w`, walk `w`'s phases up
+            // to `p`, within the room the rows read so far allow.
+            let walks = w.saturating_sub(trace.places.len());
+            let phases = p.saturating_sub(trace.places.get(w - 1).map_or(0, Vec::len));
+            if room + walks + phases <= PLACES_PER_ROW * (trace.rows.len() + 1) {
+                room += walks + phases;
+                if trace.places.len() < w {
+                    trace.places.resize(w, Vec::new());
+                }
+                let ps = &mut trace.places[w - 1];
+                if ps.len() < p {
+                    ps.resize(p, String::new());
+                }
+                if ps[p - 1].is_empty() {
+                    ps[p - 1] = at;
+                }
             }
         }
         trace.rows.push(row);
@@ -506,6 +523,41 @@ mod tests {
         }
         let airborne = write_rows(&[row(0.0, 0, 0), airborne(row(0.01, 1, 1))]);
         assert_eq!(read(&airborne).unwrap().rows.len(), 2);
+    }
+
+    /// Found by the `trace` fuzz target (an out-of-memory): places are kept
+    /// densely, walk `w`'s phase `p` at `[w - 1][p - 1]`, so a row of walk
+    /// 65535, phase 65535 made room for 65,535 walks and that walk's
+    /// 65,535 phases (3 MB), and a row for each walk 6 GB. A 1.6 MB trace of
+    /// such rows went past 2 GB. Now room is made for a few places per row
+    /// read; a place past that is not kept (the row is).
+    #[test]
+    fn a_trace_with_huge_walk_and_phase_numbers_makes_room_for_few_places() {
+        let mut bomb = write_rows(&[row(0.0, 1, 1)]);
+        let line = bomb.lines().nth(1).unwrap().to_string();
+        for w in 1..=50u16 {
+            let r = line.replacen(",walk,1,1,", &format!(",walk,{w},65535,"), 1);
+            bomb += &format!("{r}x.gait:{w}\n");
+        }
+        let t = read(&bomb).unwrap();
+        assert_eq!(t.rows.len(), 51);
+        let room = t.places.len() + t.places.iter().map(Vec::len).sum::<usize>();
+        assert!(room <= 64 * 51, "room for {room} places");
+        // The walks and phases a real trace has keep theirs.
+        let mut rows = write_rows(&[row(0.0, 1, 1)]);
+        for (w, p) in [(1, 1), (1, 2), (2, 1), (2, 3)] {
+            let r = line.replacen(",walk,1,1,", &format!(",walk,{w},{p},"), 1);
+            rows += &format!("{r}g.gait:{w}{p}\n");
+        }
+        let t = read(&rows).unwrap();
+        let s = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            t.places,
+            vec![
+                s(&["g.gait:11", "g.gait:12"]),
+                s(&["g.gait:21", "", "g.gait:23"])
+            ]
+        );
     }
 
     fn write_rows(rows: &[TraceRow]) -> String {
