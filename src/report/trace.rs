@@ -269,13 +269,14 @@ pub fn read(text: &str) -> Result<Trace, TraceError> {
 
 /// A row's fields before `phase_at`, and `phase_at` (unquoted).
 fn split_row(line: &str) -> (Vec<&str>, String) {
-    // Only the last column may be quoted.
-    let (head, at) = match line.find(",\"") {
-        Some(q) if line.ends_with('"') => (
-            &line[..q],
-            line[q + 2..line.len() - 1].replace("\"\"", "\""),
-        ),
-        _ => match line.rfind(',') {
+    // Only the last column may be quoted; a quoted one ends with a quote
+    // of its own, after the opening one.
+    let quoted = line
+        .find(",\"")
+        .and_then(|q| Some((q, line[q + 2..].strip_suffix('"')?)));
+    let (head, at) = match quoted {
+        Some((q, inner)) => (&line[..q], inner.replace("\"\"", "\"")),
+        None => match line.rfind(',') {
             Some(c) => (&line[..c], line[c + 1..].to_string()),
             None => (line, String::new()),
         },
@@ -557,6 +558,25 @@ mod tests {
                 s(&["g.gait:11", "g.gait:12"]),
                 s(&["g.gait:21", "", "g.gait:23"])
             ]
+        );
+    }
+
+    /// Found by the `trace` fuzz target: a row ending `,"` was taken for a
+    /// quoted place whose quotes are one character, and sliced from after
+    /// the opening quote to before it (a panic). Now the place is quoted
+    /// only with a quote of its own at the end; else it is the text after
+    /// the last comma.
+    #[test]
+    fn a_row_ending_in_a_lone_quote_is_read_not_a_panic() {
+        let text = write_rows(&[row(0.0, 1, 1)]);
+        let lone = text.trim_end().to_string() + "\"\n";
+        let t = read(&lone).unwrap();
+        assert_eq!(t.rows.len(), 1);
+        assert_eq!(t.places, vec![vec!["\"".to_string()]]);
+        let quoted = text.trim_end().to_string() + "\"a,\"\"b\"\"\"\n";
+        assert_eq!(
+            read(&quoted).unwrap().places,
+            vec![vec!["a,\"b\"".to_string()]]
         );
     }
 
