@@ -296,8 +296,45 @@ fn link_mass(c: &Chain, j: usize) -> f64 {
     c.mass[j].max(PLACEHOLDER_KG)
 }
 
+/// How deep a URDF's elements may nest: urdf-rs walks the XML tree
+/// recursively, so a file nested thousands deep (20,000: 140 KB) would
+/// overflow the stack. A URDF's nest some 5 deep (robot, link, visual,
+/// geometry, mesh).
+pub const MAX_XML_DEPTH: usize = 100;
+
+/// Whether the elements of XML `text` nest more than [`MAX_XML_DEPTH`]
+/// deep, read as urdf-rs reads them (by its parser, RustyXML's, to the end
+/// of the first element), event by event, without recursion. A text that is
+/// not XML is left to urdf-rs to refuse.
+fn nests_too_deep(text: &str) -> bool {
+    let mut parser = rustyxml::Parser::new();
+    parser.feed_str(text);
+    let mut depth = 0usize;
+    for event in parser {
+        match event {
+            Ok(rustyxml::Event::ElementStart(_)) => {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return true;
+                }
+            }
+            // The first element is the document; a stray end tag, an error.
+            Ok(rustyxml::Event::ElementEnd(_)) if depth <= 1 => break,
+            Ok(rustyxml::Event::ElementEnd(_)) => depth -= 1,
+            Ok(_) => {}
+            Err(_) => break,
+        }
+    }
+    false
+}
+
 /// The robot TOML of a URDF's text, and the notes on what was guessed.
 pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
+    if nests_too_deep(text) {
+        return Err(format!(
+            "not a URDF: its elements nest more than {MAX_XML_DEPTH} deep (a URDF's nest some 5 deep)"
+        ));
+    }
     let mut urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
     check_numbers(&mut urdf)?;
     let mut notes = masses_from_collisions(&mut urdf.links);
@@ -1142,5 +1179,31 @@ mod tests {
             Some("legs[0].number")
         );
         assert_eq!(blamed(whole, ""), None);
+    }
+    /// Found by feeding the `urdf` fuzz target a deeply nested file (its
+    /// mutations of 32 KB at most had not): urdf-rs walks the XML tree
+    /// recursively, so 20,000 nested elements (140 KB) overflowed the stack
+    /// of `gait robot import` (an abort, not an error). The nesting is now
+    /// measured first, without recursion, and a URDF nested deeper than
+    /// any is refused.
+    #[test]
+    fn a_urdf_nested_deeper_than_any_is_refused_not_a_stack_overflow() {
+        let n = 100_000;
+        let deep = format!(
+            "<robot name=\"t\"><link name=\"base\">{}{}</link></robot>",
+            "<x>".repeat(n),
+            "</x>".repeat(n)
+        );
+        let e = to_toml(&deep, None).unwrap_err();
+        assert!(e.contains("nest more than 100 deep"), "{e}");
+        // As deep as allowed: read (and refused for what it lacks).
+        let k = MAX_XML_DEPTH - 2;
+        let ok = format!(
+            "<robot name=\"t\"><link name=\"base\">{}{}</link></robot>",
+            "<x>".repeat(k),
+            "</x>".repeat(k)
+        );
+        let e = to_toml(&ok, None).unwrap_err();
+        assert!(!e.contains("nest"), "{e}");
     }
 }
