@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use crate::input::toml::{exactly, from_toml, locate, read_toml_text, write_file_error};
 
+use super::actuator::{self, Law, Motor};
 use super::kinematics::{LegGeometry, JOINT_NAMES};
 use crate::number::readable;
 
@@ -187,7 +188,19 @@ pub struct Servo {
     pub stall_current_a: f64,
     #[serde(default = "default_supply_voltage")]
     pub supply_voltage_v: f64,
+    /// The servo's physics, one of [`actuator::NAMES`] (docs/PHYSICS.md,
+    /// "Servo models"). Absent: `torque-speed`, the model of every result
+    /// before the identified models, so an old file gives its old numbers.
+    #[serde(default = "default_actuator")]
+    pub actuator: String,
+    /// Numbers that override the named model's (a DC model only).
+    #[serde(default)]
+    pub motor: Option<Motor>,
     pub map: Vec<ServoMapEntry>,
+}
+
+fn default_actuator() -> String {
+    "torque-speed".into()
 }
 
 fn default_stall_current() -> f64 {
@@ -244,6 +257,25 @@ impl Servo {
         (
             self.stall_torque_nm / self.stall_current_a,
             self.supply_voltage_v / self.stall_current_a,
+        )
+    }
+
+    /// The servo's law: its model with the file's overrides (validated at
+    /// load; a file that was not falls back to the torque-speed line).
+    pub fn law(&self) -> Law {
+        self.resolve_law().unwrap_or(Law::TorqueSpeed {
+            stall: self.stall_torque_nm,
+            damping: self.back_emf_damping(),
+        })
+    }
+
+    fn resolve_law(&self) -> Result<Law, String> {
+        actuator::resolve(
+            &self.actuator,
+            self.motor.as_ref(),
+            self.stall_torque_nm,
+            self.no_load_speed_rpm * std::f64::consts::TAU / 60.0,
+            self.supply_voltage_v,
         )
     }
 
@@ -511,7 +543,8 @@ impl Robot {
                 ),
             ));
         }
-        positive("servo.kp", self.servo.kp, "1/s")?;
+        positive("servo.kp", self.servo.kp, "")?;
+        self.validate_law()?;
         if self.servo.ticks < 2 || self.servo.center_tick >= self.servo.ticks {
             return Err((
                 "servo.center_tick".into(),
@@ -520,6 +553,38 @@ impl Robot {
                     self.servo.ticks, self.servo.center_tick
                 ),
             ));
+        }
+        Ok(())
+    }
+
+    /// The servo model and its numbers.
+    fn validate_law(&self) -> Result<(), (String, String)> {
+        let law = self.servo.resolve_law().map_err(|e| {
+            let field = if self.servo.motor.is_some() && e.contains("motor numbers") {
+                "servo.motor"
+            } else {
+                "servo.actuator"
+            };
+            (field.to_string(), e)
+        })?;
+        let Law::Dc(dc) = law else { return Ok(()) };
+        for (name, v) in actuator::fields(&dc) {
+            let ok = match name {
+                "armature_kgm2" | "friction_nm" | "viscous_nm_s" => v.is_finite() && v >= 0.0,
+                "max_pwm" => v > 0.0 && v <= 1.0,
+                _ => v.is_finite() && v > 0.0,
+            };
+            if !ok {
+                let rule = match name {
+                    "armature_kgm2" | "friction_nm" | "viscous_nm_s" => "must be 0 or more",
+                    "max_pwm" => "must be above 0 and at most 1",
+                    _ => "must be above 0",
+                };
+                return Err((
+                    format!("servo.motor.{name}"),
+                    format!("{rule}, got {}", readable(v)),
+                ));
+            }
         }
         Ok(())
     }
@@ -679,7 +744,9 @@ fn positive(field: &str, v: f64, unit: &str) -> Result<(), (String, String)> {
     } else {
         Err((
             field.into(),
-            format!("must be positive, got {} {unit}", readable(v)),
+            format!("must be positive, got {} {unit}", readable(v))
+                .trim_end()
+                .to_string(),
         ))
     }
 }

@@ -1,4 +1,5 @@
 //! The robot: its description (TOML), leg kinematics, and its ODE model.
+pub mod actuator;
 pub mod description;
 pub mod kinematics;
 

@@ -14,6 +14,8 @@ use crate::robot::description::{Link, Robot};
 use crate::robot::JointAngles;
 use crate::seam::ImuInput;
 
+use super::servo::{Goal, ServoRow};
+
 /// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimSettings {
@@ -77,13 +79,10 @@ pub struct Model {
     masses: [f64; BODIES],
     total_mass: f64,
     kp: f64,
-    vmax: f64,
-    /// The servos' stall torque, N·m.
-    stall: f64,
-    /// The motors' damping, N·m·s/rad (see `build`).
-    damping: f64,
-    /// Each motor's velocity goal and torque limit in the current step.
-    goal: [[(f64, f64); 3]; 6],
+    /// The servos' law as the hinge motors' rows.
+    servo: ServoRow,
+    /// Each servo's row in the current step.
+    goal: [[Goal; 3]; 6],
     /// The servos' compliance, if the robot file models it.
     compliance: Option<ServoCompliance>,
     surface: Surface,
@@ -91,8 +90,6 @@ pub struct Model {
     contact: [bool; 6],
     trunk_contact: bool,
     work: Work,
-    /// The servos' torque constant (N·m/A) and winding resistance (Ω).
-    electrical: (f64, f64),
     /// The world's gravity, m/s² (turned by step 1's inclination).
     gravity: Vector3<f64>,
     /// Joints whose servo's torque is off (limp), and whether any ever was
@@ -296,7 +293,7 @@ impl Model {
         let mut joints = [[None; 3]; 6];
         let mut feet = [None; 6];
         let mut offset = [[0.0; 3]; 6];
-        let damping = robot.servo.back_emf_damping();
+        let servo = ServoRow::of(&robot.servo);
         for leg in 0..6 {
             let g = robot.leg_geometry(leg as u8 + 1);
             let foot = robot.stance_foot(leg as u8 + 1);
@@ -311,20 +308,22 @@ impl Model {
             let ends = [(mount, hip), (hip, knee), (knee, tip)];
             let mut parent = trunk;
             for (j, (from, to)) in ends.into_iter().enumerate() {
-                let body = sim.add_body(
-                    arr((from + to) / 2.0),
-                    frame(to - from, lift_axis),
-                    &link_mass(robot.link(leg as u8 + 1, j)),
-                );
                 let axis = if j == 0 { g.up() } else { lift_axis };
+                let rot = frame(to - from, lift_axis);
+                // The servo's rotor turns with the link it drives: its
+                // inertia about the hinge is the link's (sim/servo.rs).
+                let local = Matrix3::from(rot).transpose() * axis;
+                let mass = link_mass(robot.link(leg as u8 + 1, j))
+                    .with_axis_inertia(arr(local), servo.armature);
+                let body = sim.add_body(arr((from + to) / 2.0), rot, &mass);
                 let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
                 let (lo, hi) = g.limits[j];
                 sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
                 sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
-                sim.set_hinge_param(joint, Param::FMax, robot.servo.stall_torque_nm);
+                sim.set_hinge_param(joint, Param::FMax, servo.goal(0.0, 0.0).fmax);
                 // The motor row as a damper of `damping` N·m·s/rad towards
-                // the P law's velocity (ODE: CFM = 1 / damping for a damper).
-                sim.set_hinge_param(joint, Param::Cfm, 1.0 / damping);
+                // the servo law's velocity (ODE: CFM = 1 / damping).
+                sim.set_hinge_param(joint, Param::Cfm, 1.0 / servo.damping);
                 segments[leg][j] = body;
                 joints[leg][j] = Some(joint);
                 parent = body;
@@ -366,10 +365,8 @@ impl Model {
             masses,
             total_mass: masses.iter().sum::<f64>() + payload.map_or(0.0, |(_, m)| m),
             kp: settings.kp.unwrap_or(robot.servo.kp),
-            vmax: robot.servo.max_speed(),
-            damping,
-            stall: robot.servo.stall_torque_nm,
-            goal: [[(0.0, robot.servo.stall_torque_nm); 3]; 6],
+            servo,
+            goal: [[servo.goal(0.0, 0.0); 3]; 6],
             compliance: compliance_of(robot),
             surface: contact_surface(
                 settings.contact_stiffness,
@@ -381,7 +378,6 @@ impl Model {
             contact: [false; 6],
             trunk_contact: false,
             work: Work::default(),
-            electrical: robot.servo.electrical(),
             gravity: Vector3::new(0.0, 0.0, -crate::robot::GRAVITY),
             torque_off: [[false; 3]; 6],
             torque_switched: false,
@@ -445,26 +441,33 @@ impl Model {
                     Some(FaultKind::Compliant { share }) => self.kp * share,
                     _ => self.kp,
                 };
-                let vel = (kp * error).clamp(-self.vmax, self.vmax);
-                self.sim.set_hinge_param(joint, Param::Vel, vel);
-                let mut fmax = self.stall;
+                let w = self.sim.hinge_rate(joint);
+                let mut goal = self.servo.goal(kp, error);
+                let fmax = &mut goal.fmax;
                 if let Some(c) = &self.compliance {
                     let share = ((error.abs() - c.margin) / c.slope).clamp(c.punch, 1.0);
-                    fmax = c.stall * share;
+                    *fmax = c.stall * share;
                 }
                 match fault {
-                    Some(FaultKind::Weak { share }) => fmax *= share,
-                    Some(FaultKind::Limp) => fmax = 0.0,
-                    Some(FaultKind::Backlash { rad }) if error.abs() < rad / 2.0 => fmax = 0.0,
+                    Some(FaultKind::Weak { share }) => *fmax = fmax.min(self.servo.stall) * share,
+                    Some(FaultKind::Limp) => *fmax = 0.0,
+                    Some(FaultKind::Backlash { rad }) if error.abs() < rad / 2.0 => *fmax = 0.0,
                     _ => {}
                 }
                 if self.torque_off[leg][j] {
-                    fmax = 0.0;
+                    *fmax = 0.0;
                 }
-                if self.compliance.is_some() || fault.is_some() || self.torque_switched {
-                    self.sim.set_hinge_param(joint, Param::FMax, fmax);
+                let row = self.servo.row(goal, w);
+                self.sim.set_hinge_param(joint, Param::Vel, row.vel);
+                let merged = self.servo.friction > 0.0;
+                if merged {
+                    self.sim
+                        .set_hinge_param(joint, Param::Cfm, 1.0 / row.damping);
                 }
-                self.goal[leg][j] = (vel, fmax);
+                if merged || self.compliance.is_some() || fault.is_some() || self.torque_switched {
+                    self.sim.set_hinge_param(joint, Param::FMax, row.fmax);
+                }
+                self.goal[leg][j] = goal;
             }
         }
     }
@@ -506,14 +509,12 @@ impl Model {
     /// the electrical energy Σ max(I²R + τ·ω, 0) with I = |τ| / kt, what
     /// the supply gives the motors (no regeneration).
     pub fn sample_power(&mut self) {
-        let (kt, r) = self.electrical;
+        let (kt, r) = self.servo.electrical;
         let (mut power, mut positive, mut electrical) = (0.0, 0.0, 0.0);
         for leg in 0..6 {
             for j in 0..3 {
-                let joint = self.joints[leg][j];
-                let (vel, fmax) = self.goal[leg][j];
-                let w = self.sim.hinge_rate(joint);
-                let torque = (self.damping * (vel - w)).clamp(-fmax, fmax);
+                let torque = self.motor_torque(leg, j);
+                let w = self.sim.hinge_rate(self.joints[leg][j]);
                 let p = torque * w;
                 power += p.abs();
                 positive += p.max(0.0);
@@ -535,9 +536,14 @@ impl Model {
     /// stall torque, signed like the joint (what an AX-12 reports as its
     /// load).
     pub fn joint_load(&self, leg: usize, j: usize) -> f64 {
-        let (vel, fmax) = self.goal[leg][j];
+        self.motor_torque(leg, j) / self.servo.stall
+    }
+
+    /// Joint `j` of leg `leg`'s motor torque over the last step, N·m: the
+    /// servo row's at the rate the joint ended the step with.
+    fn motor_torque(&self, leg: usize, j: usize) -> f64 {
         let w = self.sim.hinge_rate(self.joints[leg][j]);
-        (self.damping * (vel - w)).clamp(-fmax, fmax) / self.stall
+        self.servo.torque(self.goal[leg][j], w)
     }
 
     /// Gravity in the model's world, m/s².

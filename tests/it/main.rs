@@ -15,6 +15,7 @@ mod lang_bugs;
 mod memory;
 mod optimize;
 mod outputs;
+mod pendulum;
 mod per_leg;
 mod phase_tables;
 mod physics;

@@ -227,7 +227,13 @@ extern "C" {
     pub fn dJointCreateContact(w: dWorldID, group: dJointGroupID, c: *const dContact) -> dJointID;
     pub fn dJointDestroy(j: dJointID);
     pub fn dJointAttach(j: dJointID, body1: dBodyID, body2: dBodyID);
+    pub fn dJointGetBody(j: dJointID, index: c_int) -> dBodyID;
     pub fn dJointCreateFixed(w: dWorldID, group: dJointGroupID) -> dJointID;
+    pub fn dJointCreateAMotor(w: dWorldID, group: dJointGroupID) -> dJointID;
+    pub fn dJointSetAMotorNumAxes(j: dJointID, num: c_int);
+    pub fn dJointSetAMotorAxis(j: dJointID, anum: c_int, rel: c_int, x: dReal, y: dReal, z: dReal);
+    pub fn dJointSetAMotorParam(j: dJointID, parameter: c_int, value: dReal);
+    pub fn dJointGetAMotorParam(j: dJointID, parameter: c_int) -> dReal;
     pub fn dJointSetFixed(j: dJointID);
     pub fn dJointSetFeedback(j: dJointID, fb: *mut dJointFeedback);
     pub fn dJointSetHingeAnchor(j: dJointID, x: dReal, y: dReal, z: dReal);

@@ -187,6 +187,11 @@ pub struct Geom(u32);
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Joint(u32);
 
+/// A joint's friction (an angular motor of one axis beside a hinge) of a
+/// [`Sim`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Friction(u32);
+
 impl Body {
     pub fn index(self) -> usize {
         self.0 as usize
@@ -226,6 +231,33 @@ impl Mass {
 
     pub fn kg(&self) -> f64 {
         self.0.mass
+    }
+
+    /// This mass with `inertia` kg·m² more about `axis` (unit, in the
+    /// body's frame) through the centre of mass: a geared rotor's inertia
+    /// seen at the joint (its armature), carried by the body it turns.
+    pub fn with_axis_inertia(mut self, axis: [f64; 3], inertia: f64) -> Mass {
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        let a = axis.map(|x| x / n);
+        // dMatrix3 is 3 rows of 4; the inertia tensor is its 3×3 part.
+        for r in 0..3 {
+            for c in 0..3 {
+                self.0.I[4 * r + c] += inertia * a[r] * a[c];
+            }
+        }
+        self
+    }
+
+    /// Moment of inertia about the unit `axis` (body frame) through the
+    /// centre of mass, kg·m².
+    pub fn axis_inertia(&self, axis: [f64; 3]) -> f64 {
+        let mut sum = 0.0;
+        for r in 0..3 {
+            for c in 0..3 {
+                sum += axis[r] * self.0.I[4 * r + c] * axis[c];
+            }
+        }
+        sum
     }
 
     /// True if the mass is positive and the inertia positive definite.
@@ -719,6 +751,46 @@ impl Sim {
 
     pub fn joint_count(&self) -> usize {
         self.world.joints.len()
+    }
+
+    /// Friction on hinge `j`: a motor of one axis, the hinge's, between the
+    /// same bodies, that holds their relative rate about it at zero with at
+    /// most `torque` N·m (Coulomb friction, the way ODE's manual suggests:
+    /// it holds the joint still until the other torques on it exceed
+    /// `torque`, then resists with `torque`).
+    pub fn add_friction(&mut self, j: Joint, torque: f64) -> Friction {
+        let hinge = self.joint_id(j);
+        let axis = self.hinge_axis(j);
+        // SAFETY: live world and hinge; the motor joins the hinge's own
+        // bodies (read from it) and is, like every joint here, standalone
+        // and destroyed by World::drop. Axis mode 1 fixes the axis to the
+        // first body, as the hinge's is; one axis in the user mode.
+        let m = unsafe {
+            let b1 = sys::dJointGetBody(hinge, 0);
+            let b2 = sys::dJointGetBody(hinge, 1);
+            let m = sys::dJointCreateAMotor(self.world.id, std::ptr::null_mut());
+            sys::dJointAttach(m, b1, b2);
+            sys::dJointSetAMotorNumAxes(m, 1);
+            sys::dJointSetAMotorAxis(m, 0, 1, axis[0], axis[1], axis[2]);
+            sys::dJointSetAMotorParam(m, sys::dParamVel, 0.0);
+            sys::dJointSetAMotorParam(m, sys::dParamFMax, torque);
+            m
+        };
+        created();
+        self.world.joints.push(m);
+        // Keeps `feedback` in step with `joints` (indexed alike).
+        self.world
+            .feedback
+            .push(Box::new(sys::dJointFeedback::default()));
+        Friction(self.world.joints.len() as u32 - 1)
+    }
+
+    /// Sets friction `f`'s torque, N·m (0: none).
+    pub fn set_friction(&mut self, f: Friction, torque: f64) {
+        // SAFETY: live angular motor made by `add_friction`.
+        unsafe {
+            sys::dJointSetAMotorParam(self.world.joints[f.0 as usize], sys::dParamFMax, torque)
+        };
     }
 
     #[inline]
