@@ -19,8 +19,8 @@ pub struct Baseline {
 pub(crate) fn read_data(path: &Path) -> Result<String, Error> {
     let bytes = crate::input::files::read_limited(path, crate::input::files::limit::DATA)
         .map_err(|e| Error::file(path, e))?;
-    String::from_utf8(bytes)
-        .map_err(|_| Error::Usage(format!("{}: not UTF-8 text", path.display())))
+    crate::input::files::text_of(bytes)
+        .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))
 }
 
 impl Baseline {

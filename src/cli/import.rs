@@ -37,12 +37,7 @@ pub(super) fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
     };
     let bytes = crate::input::files::read_limited(&c.file, crate::input::files::limit::TOML)
         .map_err(|e| Error::file(&c.file, e))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        file_error(format!(
-            "not a text file: invalid UTF-8 at byte {}",
-            e.utf8_error().valid_up_to()
-        ))
-    })?;
+    let text = crate::input::files::text_of(bytes).map_err(|e| file_error(e.to_string()))?;
     let mut gaits = crate::import::openshc::parse(&text).map_err(file_error)?;
     if let Some(name) = &c.gait {
         let known: Vec<String> = gaits.iter().map(|g| g.key.clone()).collect();

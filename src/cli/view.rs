@@ -62,13 +62,10 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
     if bytes.is_empty() {
         return Err(bad(1, "the file is empty: not a trace"));
     }
-    let text = String::from_utf8(bytes).map_err(|e| {
+    let text = crate::input::files::text_of(bytes).map_err(|e| {
         bad(
             1,
-            &format!(
-                "not a trace: not text (invalid UTF-8 at byte {})",
-                e.utf8_error().valid_up_to()
-            ),
+            &format!("not a trace: not text (invalid UTF-8 at byte {})", e.at),
         )
     })?;
     let t = trace::read(&text).map_err(|e| bad(e.line, &e.problem))?;

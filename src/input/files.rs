@@ -81,6 +81,28 @@ pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, FileError> {
     Ok(buf)
 }
 
+/// Bytes that are not UTF-8: where the valid text ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NotText {
+    /// The offset of the first byte that is not UTF-8.
+    pub at: usize,
+}
+
+impl fmt::Display for NotText {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "not a text file: invalid UTF-8 at byte {}", self.at)
+    }
+}
+
+impl std::error::Error for NotText {}
+
+/// A file's bytes as text: the one UTF-8 check of every input reader.
+pub fn text_of(bytes: Vec<u8>) -> Result<String, NotText> {
+    String::from_utf8(bytes).map_err(|e| NotText {
+        at: e.utf8_error().valid_up_to(),
+    })
+}
+
 /// Whether [`write_atomic`] may replace an existing file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Overwrite {
@@ -320,6 +342,15 @@ fn temporary_beside(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Text passes whole; the first byte that is not UTF-8 is named.
+    #[test]
+    fn text_of_names_the_first_bad_byte() {
+        assert_eq!(text_of("héllo".as_bytes().to_vec()).unwrap(), "héllo");
+        let e = text_of(b"ab\xffcd".to_vec()).unwrap_err();
+        assert_eq!(e, NotText { at: 2 });
+        assert_eq!(e.to_string(), "not a text file: invalid UTF-8 at byte 2");
+    }
 
     /// A FIFO stays a FIFO, and what is written reaches its reader; a
     /// symbolic link stays a link, and the file it points to is replaced.

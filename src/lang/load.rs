@@ -77,13 +77,10 @@ pub fn load_text(
 /// (`/dev/zero` would otherwise be read without end), in UTF-8.
 fn read_text(path: &Path) -> Result<String, FileError> {
     let bytes = files::read_limited(path, limit::GAIT)?;
-    String::from_utf8(bytes).map_err(|e| {
+    files::text_of(bytes).map_err(|e| {
         FileError::Io(std::io::Error::new(
             std::io::ErrorKind::InvalidData,
-            format!(
-                "not a text file: invalid UTF-8 at byte {}",
-                e.utf8_error().valid_up_to()
-            ),
+            e.to_string(),
         ))
     })
 }
