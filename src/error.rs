@@ -3,7 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::robot::RobotError;
+use crate::input::DescriptionError;
 
 /// Exit codes, as documented in the README: 0 success, 1 the user's gait
 /// program is wrong or the walk failed (diagnostics, a fall), 2 usage, I/O,
@@ -16,8 +16,8 @@ pub mod exit {
 
 #[derive(Debug)]
 pub enum Error {
-    Robot(RobotError),
-    World(crate::world::WorldError),
+    /// A robot file (TOML or URDF, or its overlay) or a world file.
+    Description(DescriptionError),
     Ode(ode::OdeError),
     Io {
         path: PathBuf,
@@ -51,8 +51,7 @@ impl Error {
         match self {
             Error::Script(_) | Error::Diverged(_) => exit::SCRIPT,
             Error::Reported(code) => *code,
-            Error::Robot(_)
-            | Error::World(_)
+            Error::Description(_)
             | Error::Ode(_)
             | Error::Io { .. }
             | Error::Usage(_)
@@ -64,8 +63,7 @@ impl Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Robot(e) => e.fmt(f),
-            Error::World(e) => e.fmt(f),
+            Error::Description(e) => e.fmt(f),
             Error::Ode(e) => write!(f, "physics engine: {e}"),
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Usage(m) | Error::Diverged(m) => f.write_str(m),
@@ -82,15 +80,9 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
-impl From<RobotError> for Error {
-    fn from(e: RobotError) -> Self {
-        Error::Robot(e)
-    }
-}
-
-impl From<crate::world::WorldError> for Error {
-    fn from(e: crate::world::WorldError) -> Self {
-        Error::World(e)
+impl From<DescriptionError> for Error {
+    fn from(e: DescriptionError) -> Self {
+        Error::Description(e)
     }
 }
 

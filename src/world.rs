@@ -19,12 +19,12 @@
 //! torque_share = 0.3
 //! ```
 
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Deserialize;
 
 use crate::input::toml::{from_toml, locate, read_toml_text, TomlProblem};
+use crate::input::{DescriptionError, FileKind};
 use crate::robot::LEGS;
 
 /// The ground's shape. Heights are world z, m; the robot starts at the
@@ -124,25 +124,6 @@ impl Default for World {
         World::flat()
     }
 }
-
-/// A world file that cannot be used: which file, which field, what is wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WorldError {
-    pub file: PathBuf,
-    pub location: Option<(usize, usize)>,
-    /// Dotted path of the field, e.g. `fault[1].leg`; empty for the whole file.
-    pub field: String,
-    pub problem: String,
-}
-
-impl fmt::Display for WorldError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let at = (&*self.file, self.location, &*self.field, &*self.problem);
-        crate::input::toml::write_file_error(f, "world", at)
-    }
-}
-
-impl std::error::Error for WorldError {}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -428,20 +409,17 @@ impl World {
         }
     }
 
-    pub fn load(path: &Path) -> Result<World, WorldError> {
-        let text = read_toml_text(path).map_err(|problem| WorldError {
-            file: path.to_path_buf(),
-            location: None,
-            field: String::new(),
-            problem,
-        })?;
+    pub fn load(path: &Path) -> Result<World, DescriptionError> {
+        let text = read_toml_text(path)
+            .map_err(|problem| DescriptionError::whole(FileKind::World, path.into(), problem))?;
         World::from_toml_str(&text, path)
     }
 
     /// Parses and validates TOML text; `path` names the file in errors and
     /// gives the world its name when the file has none.
-    pub fn from_toml_str(text: &str, path: &Path) -> Result<World, WorldError> {
-        let err = |(location, field, problem): TomlProblem| WorldError {
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<World, DescriptionError> {
+        let err = |(location, field, problem): TomlProblem| DescriptionError {
+            kind: FileKind::World,
             file: path.to_path_buf(),
             location,
             field,
@@ -605,7 +583,7 @@ fn rough_height(x: f64, y: f64, amplitude: f64, wavelength: f64, seed: u64) -> f
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<World, WorldError> {
+    fn parse(text: &str) -> Result<World, DescriptionError> {
         World::from_toml_str(text, Path::new("w.toml"))
     }
 

@@ -2,10 +2,11 @@
 //! (`urdf`) and OpenSHC gait files (`openshc`); and the one reader of a
 //! robot file of either kind, TOML or URDF ([`load_robot`]).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::input::toml::{line_col, locate_table, read_toml_text};
-use crate::robot::{Robot, RobotError};
+use crate::input::{DescriptionError, FileKind};
+use crate::robot::Robot;
 
 pub mod openshc;
 pub mod urdf;
@@ -14,7 +15,7 @@ pub mod urdf;
 /// [`limit::TOML`](crate::input::files::limit::TOML) bytes; a `.urdf` is
 /// imported ([`load_urdf`], with `NAME.overlay.toml` beside it if
 /// there is one), and what had to be guessed is printed as notes.
-pub fn load_robot(path: &Path) -> Result<Robot, RobotError> {
+pub fn load_robot(path: &Path) -> Result<Robot, DescriptionError> {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
@@ -39,28 +40,20 @@ pub fn load_robot(path: &Path) -> Result<Robot, RobotError> {
 pub fn load_urdf(
     path: &Path,
     overlay: Option<&Path>,
-) -> Result<(Robot, String, Vec<String>), RobotError> {
-    let err = |file: &Path, problem: String, overlay_of: Option<PathBuf>| RobotError {
+) -> Result<(Robot, String, Vec<String>), DescriptionError> {
+    let err = |file: &Path, problem: String, kind: FileKind| DescriptionError {
+        kind,
         file: file.to_path_buf(),
         location: None,
         field: String::new(),
         problem,
-        overlay_of,
     };
     let bytes = crate::input::files::read_limited(path, crate::input::files::limit::URDF)
-        .map_err(|e| err(path, format!("cannot read it: {e}"), None))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        err(
-            path,
-            format!(
-                "not a text file: invalid UTF-8 at byte {}",
-                e.utf8_error().valid_up_to()
-            ),
-            None,
-        )
-    })?;
+        .map_err(|e| err(path, format!("cannot read it: {e}"), FileKind::Robot))?;
+    let text = crate::input::files::text_of(bytes)
+        .map_err(|e| err(path, e.to_string(), FileKind::Robot))?;
     let otext = overlay
-        .map(|o| read_toml_text(o).map_err(|p| err(o, p, Some(path.to_path_buf()))))
+        .map(|o| read_toml_text(o).map_err(|p| err(o, p, FileKind::Overlay(path.to_path_buf()))))
         .transpose()?;
     from_urdf_str(&text, path, overlay.zip(otext.as_deref()))
 }
@@ -71,21 +64,21 @@ pub fn from_urdf_str(
     text: &str,
     path: &Path,
     overlay: Option<(&Path, &str)>,
-) -> Result<(Robot, String, Vec<String>), RobotError> {
-    let err = |file: &Path, problem: String| RobotError {
+) -> Result<(Robot, String, Vec<String>), DescriptionError> {
+    let err = |file: &Path, problem: String| DescriptionError {
+        kind: FileKind::Robot,
         file: file.to_path_buf(),
         location: None,
         field: String::new(),
         problem,
-        overlay_of: None,
     };
     // An error in the overlay's own text or fields.
-    let overlay_err = |o: &Path, location, field: String, problem: String| RobotError {
+    let overlay_err = |o: &Path, location, field: String, problem: String| DescriptionError {
+        kind: FileKind::Overlay(path.to_path_buf()),
         file: o.to_path_buf(),
         location,
         field,
         problem,
-        overlay_of: Some(path.to_path_buf()),
     };
     let (overlay, otext) = match overlay {
         Some((o, t)) => (Some(o), t),

@@ -3,7 +3,6 @@
 //! first problem named and its `line:col` found, and the one way their
 //! errors are written.
 
-use std::fmt;
 use std::path::Path;
 
 use serde::Deserialize;
@@ -21,35 +20,12 @@ where
     })
 }
 
-/// `KIND file PATH[:LINE:COL]: [field `F`: ]PROBLEM`, for robot and world
-/// files alike.
-pub(crate) fn write_file_error(
-    f: &mut fmt::Formatter<'_>,
-    kind: &str,
-    (file, location, field, problem): (&Path, Option<(usize, usize)>, &str, &str),
-) -> fmt::Result {
-    write!(f, "{kind} file {}", file.display())?;
-    if let Some((line, col)) = location {
-        write!(f, ":{line}:{col}")?;
-    }
-    if field.is_empty() {
-        write!(f, ": {problem}")
-    } else {
-        write!(f, ": field `{field}`: {problem}")
-    }
-}
-
 /// A description file's text: read with the size limit, UTF-8 checked.
 /// The error says what is wrong with the file (its name is the caller's).
 pub(crate) fn read_toml_text(path: &Path) -> Result<String, String> {
     let bytes = crate::input::files::read_limited(path, crate::input::files::limit::TOML)
         .map_err(|e| format!("cannot read it: {e}"))?;
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "not a text file: invalid UTF-8 at byte {}",
-            e.utf8_error().valid_up_to()
-        )
-    })
+    crate::input::files::text_of(bytes).map_err(|e| e.to_string())
 }
 
 /// Where a description's TOML could not be read into `T`: the `line:col`

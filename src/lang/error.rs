@@ -7,7 +7,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use crate::input::files::FileError;
-use crate::robot::RobotError;
+use crate::input::DescriptionError;
 
 #[derive(Debug)]
 pub enum LangError {
@@ -16,7 +16,7 @@ pub enum LangError {
     Read { path: PathBuf, error: FileError },
     /// The robot file (`--robot` or the `robot` setting), from the caller's
     /// loader.
-    Robot(RobotError),
+    Robot(DescriptionError),
 }
 
 impl fmt::Display for LangError {
@@ -30,8 +30,8 @@ impl fmt::Display for LangError {
 
 impl std::error::Error for LangError {}
 
-impl From<RobotError> for LangError {
-    fn from(e: RobotError) -> Self {
+impl From<DescriptionError> for LangError {
+    fn from(e: DescriptionError) -> Self {
         LangError::Robot(e)
     }
 }
@@ -48,7 +48,7 @@ impl From<LangError> for crate::Error {
                 path,
                 error: std::io::Error::other(error),
             },
-            LangError::Robot(e) => crate::Error::Robot(e),
+            LangError::Robot(e) => crate::Error::Description(e),
         }
     }
 }

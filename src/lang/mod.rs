@@ -26,12 +26,13 @@ pub use program::{LegState, Phase, PhaseKind, Program, Step, Walk};
 pub use settings::Settings;
 pub use span::{FileId, Sources, Span};
 
-use crate::robot::{Robot, RobotError};
+use crate::input::DescriptionError;
+use crate::robot::Robot;
 
 /// Loads the robot file a program asks for (`--robot`, or its `robot`
 /// setting, relative to the gait file). The caller chooses how: the CLI
 /// passes `&crate::import::load_robot`; lang itself reads no robot file.
-pub type RobotLoader<'a> = &'a dyn Fn(&Path) -> Result<Robot, RobotError>;
+pub type RobotLoader<'a> = &'a dyn Fn(&Path) -> Result<Robot, DescriptionError>;
 
 /// Everything a check of one program found.
 #[derive(Debug)]

@@ -1,12 +1,12 @@
 //! The robot description (`robots/*.toml`): every dimension, mass, limit and
 //! servo number of a robot, loaded with serde and validated before use.
 
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::input::toml::{exactly, from_toml, locate, read_toml_text, write_file_error};
+use crate::input::toml::{exactly, from_toml, locate, read_toml_text};
+use crate::input::{DescriptionError, FileKind};
 
 use super::kinematics::{LegGeometry, JOINT_NAMES};
 use crate::number::readable;
@@ -270,34 +270,6 @@ pub struct Robot {
     pub servo: Servo,
 }
 
-/// A robot file that cannot be used: which file, which field, what is wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RobotError {
-    pub file: PathBuf,
-    /// `line:col` where the problem was found, when known.
-    pub location: Option<(usize, usize)>,
-    /// Dotted path of the field, e.g. `servo.map[3].id`; empty for the whole file.
-    pub field: String,
-    pub problem: String,
-    /// When `file` is an overlay, not a robot file: the URDF it is over.
-    pub overlay_of: Option<PathBuf>,
-}
-
-impl fmt::Display for RobotError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let at = (&*self.file, self.location, &*self.field, &*self.problem);
-        match &self.overlay_of {
-            None => write_file_error(f, "robot", at),
-            Some(urdf) => {
-                write_file_error(f, "overlay", at)?;
-                write!(f, " (the overlay over {})", urdf.display())
-            }
-        }
-    }
-}
-
-impl std::error::Error for RobotError {}
-
 /// The default robot, built in so that `gait` runs from any directory.
 pub const DEFAULT_ROBOT_TOML: &str = include_str!("../../robots/hexapod.toml");
 
@@ -312,25 +284,20 @@ impl Robot {
     /// [`limit::TOML`](crate::input::files::limit::TOML) bytes. A robot
     /// file of either kind, TOML or URDF, is read by
     /// [`crate::import::load_robot`].
-    pub fn load_toml(path: &Path) -> Result<Robot, RobotError> {
-        let text = read_toml_text(path).map_err(|problem| RobotError {
-            file: path.to_path_buf(),
-            location: None,
-            field: String::new(),
-            problem,
-            overlay_of: None,
-        })?;
+    pub fn load_toml(path: &Path) -> Result<Robot, DescriptionError> {
+        let text = read_toml_text(path)
+            .map_err(|problem| DescriptionError::whole(FileKind::Robot, path.into(), problem))?;
         Robot::from_toml_str(&text, path)
     }
 
     /// Parses and validates TOML text; `path` is only used in errors.
-    pub fn from_toml_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
-        let err = |(location, field, problem)| RobotError {
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Robot, DescriptionError> {
+        let err = |(location, field, problem)| DescriptionError {
+            kind: FileKind::Robot,
             file: path.to_path_buf(),
             location,
             field,
             problem,
-            overlay_of: None,
         };
         let robot: Robot = from_toml(text).map_err(err)?;
         robot

@@ -2,7 +2,7 @@
 pub mod description;
 pub mod kinematics;
 
-pub use description::{JointKind, Robot, RobotError};
+pub use description::{JointKind, Robot};
 pub use kinematics::{LegGeometry, Reach, Unreachable};
 
 /// The legs of a hexapod, numbered 1–6 clockwise from the front right.
