@@ -289,30 +289,33 @@ fn split_row(line: &str) -> (Vec<&str>, String) {
 /// numbers of a trace that are not finite.
 const BALANCE: std::ops::RangeInclusive<usize> = 6..=11;
 
+/// Column `i` of a row as a number: finite, or NaN in a balance column.
+fn number(f: &[&str], i: usize) -> Result<f64, (usize, String)> {
+    let v = f[i]
+        .parse::<f64>()
+        .map_err(|_| (i, format!("`{}` is not a number", f[i])))?;
+    if v.is_nan() && !BALANCE.contains(&i) {
+        Err((
+            i,
+            "is NaN: a trace holds finite numbers (NaN only from centroid_x_mm to \
+             margin_mm, all six, when no foot is on the ground)"
+                .into(),
+        ))
+    } else if v.is_infinite() {
+        Err((
+            i,
+            format!(
+                "is `{}`, not a finite number: a trace holds finite numbers",
+                f[i]
+            ),
+        ))
+    } else {
+        Ok(v)
+    }
+}
+
 fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
-    let num = |i: usize| -> Result<f64, (usize, String)> {
-        let v = f[i]
-            .parse::<f64>()
-            .map_err(|_| (i, format!("`{}` is not a number", f[i])))?;
-        if v.is_nan() && !BALANCE.contains(&i) {
-            Err((
-                i,
-                "is NaN: a trace holds finite numbers (NaN only from centroid_x_mm to \
-                 margin_mm, all six, when no foot is on the ground)"
-                    .into(),
-            ))
-        } else if v.is_infinite() {
-            Err((
-                i,
-                format!(
-                    "is `{}`, not a finite number: a trace holds finite numbers",
-                    f[i]
-                ),
-            ))
-        } else {
-            Ok(v)
-        }
-    };
+    let num = |i: usize| number(f, i);
     let small = |i: usize| -> Result<u16, (usize, String)> {
         f[i].parse::<u16>()
             .map_err(|_| (i, format!("`{}` is not a whole number", f[i])))
@@ -331,18 +334,7 @@ fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
             ),
         ));
     }
-    let segment = match f[1] {
-        "startup" => Segment::Startup,
-        "walk" => Segment::Walk,
-        "settle" => Segment::Settle,
-        "stand" => Segment::Stand,
-        other => {
-            return Err((
-                1,
-                format!("`{other}` is not startup, walk, settle or stand"),
-            ))
-        }
-    };
+    let segment = segment_of(f[1]).map_err(|e| (1, e))?;
     let m = |i: usize| num(i).map(|v| v * 1e-3);
     let r = |i: usize| num(i).map(f64::to_radians);
     let mut targets = [[0.0; 3]; 6];
@@ -355,20 +347,7 @@ fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
     if c.len() != 6 || !c.iter().all(|b| *b == b'0' || *b == b'1') {
         return Err((54, format!("`{}` is not six 0/1 digits", f[54])));
     }
-    let servo = if f[55].is_empty() {
-        None
-    } else {
-        let id = f[55]
-            .parse::<u8>()
-            .map_err(|_| (55, format!("`{}` is not a servo id", f[55])))?;
-        Some(ServoReading {
-            id,
-            angle: r(56)?,
-            load: num(57)? / 100.0,
-            voltage: num(58)?,
-            temperature: num(59)?,
-        })
-    };
+    let servo = servo_of(f)?;
     let mut feet = [[0.0; 3]; 6];
     for k in 0..18 {
         feet[k / 3][k % 3] = m(60 + k)?;
@@ -390,6 +369,34 @@ fn parse_row(f: &[&str]) -> Result<TraceRow, (usize, String)> {
         servo,
         feet,
     })
+}
+
+/// The segment column's word.
+fn segment_of(word: &str) -> Result<Segment, String> {
+    match word {
+        "startup" => Ok(Segment::Startup),
+        "walk" => Ok(Segment::Walk),
+        "settle" => Ok(Segment::Settle),
+        "stand" => Ok(Segment::Stand),
+        other => Err(format!("`{other}` is not startup, walk, settle or stand")),
+    }
+}
+
+/// The servo reading of columns 55 to 59, if the row has one.
+fn servo_of(f: &[&str]) -> Result<Option<ServoReading>, (usize, String)> {
+    if f[55].is_empty() {
+        return Ok(None);
+    }
+    let id = f[55]
+        .parse::<u8>()
+        .map_err(|_| (55, format!("`{}` is not a servo id", f[55])))?;
+    Ok(Some(ServoReading {
+        id,
+        angle: number(f, 56)?.to_radians(),
+        load: number(f, 57)? / 100.0,
+        voltage: number(f, 58)?,
+        temperature: number(f, 59)?,
+    }))
 }
 
 #[cfg(test)]
