@@ -201,94 +201,12 @@ pub fn variant_text(
     params: &[Param],
     values: &[String],
 ) -> Result<String, String> {
-    let mut edits: Vec<(usize, usize, String)> = Vec::new();
+    let mut edits: Vec<Edit> = Vec::new();
     for (p, v) in params.iter().zip(values) {
         match &p.target {
-            Target::Setting(name) => {
-                let mut found = false;
-                let mut settings: Vec<&ast::Setting> = Vec::new();
-                for item in &file.items {
-                    match item {
-                        ast::Item::Setting(s) => settings.push(s),
-                        ast::Item::Gait(g) => {
-                            settings.extend(g.items.iter().filter_map(|i| match i {
-                                ast::GaitItem::Setting(s) => Some(s),
-                                _ => None,
-                            }))
-                        }
-                        _ => {}
-                    }
-                }
-                for s in settings.into_iter().filter(|s| s.name.node == *name) {
-                    edits.push((s.value.span.start, s.value.span.end, v.clone()));
-                    found = true;
-                }
-                if !found {
-                    // At file level, before the first statement, on its
-                    // line (`;` ends a statement): every line keeps its
-                    // number, so diagnostics point where the file has it.
-                    let at = file
-                        .items
-                        .iter()
-                        .map(item_start)
-                        .min()
-                        .unwrap_or(text.len());
-                    edits.push((at, at, format!("{name} {v}; ")));
-                }
-            }
+            Target::Setting(name) => edits.extend(setting_edits(text, file, name, v)),
             Target::Phase { gait, index } => {
-                let gaits: Vec<&ast::GaitDef> = file
-                    .items
-                    .iter()
-                    .filter_map(|i| match i {
-                        ast::Item::Gait(g) => Some(g),
-                        _ => None,
-                    })
-                    .collect();
-                let g = match gait {
-                    Some(name) => gaits.iter().find(|g| g.name.node == *name).ok_or_else(|| {
-                        format!("`{}`: the file defines no gait `{name}`", p.name)
-                    })?,
-                    None if gaits.len() == 1 => &gaits[0],
-                    None => {
-                        return Err(format!(
-                            "`{}`: the file defines {} gaits: name one, as GAIT.{}",
-                            p.name,
-                            gaits.len(),
-                            p.name
-                        ))
-                    }
-                };
-                let phases: Vec<&ast::Phase> = g
-                    .items
-                    .iter()
-                    .filter_map(|i| match i {
-                        ast::GaitItem::Phase(ph) => Some(ph),
-                        _ => None,
-                    })
-                    .collect();
-                let ph = phases.get(index - 1).ok_or_else(|| {
-                    format!(
-                        "`{}`: gait `{}` has {} phases",
-                        p.name,
-                        g.name.node,
-                        phases.len()
-                    )
-                })?;
-                match &ph.duration {
-                    Some(q) => edits.push((q.span.start, q.span.end, v.clone())),
-                    None => {
-                        // After the legs (a phase's span runs on over its
-                        // line's comment), or after `recovery`.
-                        let end = match &ph.kind {
-                            ast::PhaseKind::Legs(legs) => {
-                                legs.last().map_or(ph.span.end, |l| l.span.end)
-                            }
-                            ast::PhaseKind::Recovery => ph.span.start + "recovery".len(),
-                        };
-                        edits.push((end, end, format!(" for {v}")));
-                    }
-                }
+                edits.push(phase_edit(file, p, gait.as_deref(), *index, v)?);
             }
         }
     }
@@ -301,6 +219,105 @@ pub fn variant_text(
         out.replace_range(start..end, &new);
     }
     Ok(out)
+}
+
+/// A change to a file's text: the bytes `start..end` replaced by the text.
+type Edit = (usize, usize, String);
+
+/// Every place that sets the setting `name` (at file level and in gaits),
+/// given the value `v`; if none does, the setting put in at file level.
+fn setting_edits(text: &str, file: &ast::File, name: &str, v: &str) -> Vec<Edit> {
+    let mut settings: Vec<&ast::Setting> = Vec::new();
+    for item in &file.items {
+        match item {
+            ast::Item::Setting(s) => settings.push(s),
+            ast::Item::Gait(g) => settings.extend(g.items.iter().filter_map(|i| match i {
+                ast::GaitItem::Setting(s) => Some(s),
+                _ => None,
+            })),
+            _ => {}
+        }
+    }
+    let edits: Vec<Edit> = settings
+        .into_iter()
+        .filter(|s| s.name.node == *name)
+        .map(|s| (s.value.span.start, s.value.span.end, v.to_string()))
+        .collect();
+    if !edits.is_empty() {
+        return edits;
+    }
+    // At file level, before the first statement, on its line (`;` ends a
+    // statement): every line keeps its number, so diagnostics point where
+    // the file has it.
+    let at = file
+        .items
+        .iter()
+        .map(item_start)
+        .min()
+        .unwrap_or(text.len());
+    vec![(at, at, format!("{name} {v}; "))]
+}
+
+/// The phase `index` (from 1) of `gait` (the file's only gait when
+/// `None`) given the duration `v`: its own replaced, or `for v` added.
+fn phase_edit(
+    file: &ast::File,
+    p: &Param,
+    gait: Option<&str>,
+    index: usize,
+    v: &str,
+) -> Result<Edit, String> {
+    let gaits: Vec<&ast::GaitDef> = file
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            ast::Item::Gait(g) => Some(g),
+            _ => None,
+        })
+        .collect();
+    let g = match gait {
+        Some(name) => gaits
+            .iter()
+            .find(|g| g.name.node == *name)
+            .ok_or_else(|| format!("`{}`: the file defines no gait `{name}`", p.name))?,
+        None if gaits.len() == 1 => &gaits[0],
+        None => {
+            return Err(format!(
+                "`{}`: the file defines {} gaits: name one, as GAIT.{}",
+                p.name,
+                gaits.len(),
+                p.name
+            ))
+        }
+    };
+    let phases: Vec<&ast::Phase> = g
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            ast::GaitItem::Phase(ph) => Some(ph),
+            _ => None,
+        })
+        .collect();
+    let ph = phases.get(index - 1).ok_or_else(|| {
+        format!(
+            "`{}`: gait `{}` has {} phases",
+            p.name,
+            g.name.node,
+            phases.len()
+        )
+    })?;
+    Ok(match &ph.duration {
+        Some(q) => (q.span.start, q.span.end, v.to_string()),
+        None => {
+            // After the legs (a phase's span runs on over its line's
+            // comment), or after `recovery`.
+            let end = match &ph.kind {
+                ast::PhaseKind::Legs(legs) => legs.last().map_or(ph.span.end, |l| l.span.end),
+                ast::PhaseKind::Recovery => ph.span.start + "recovery".len(),
+            };
+            (end, end, format!(" for {v}"))
+        }
+    })
 }
 
 fn item_start(item: &ast::Item) -> usize {
