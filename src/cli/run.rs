@@ -26,21 +26,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };
-    let world = load_world(cmd.world.path.as_deref())?;
-    let bus = port.clone().map(|port| crate::rig::BusConfig {
-        port,
-        baud: cmd.bus.baud,
-        timeout: cmd.bus.timeout(),
-        on_fault: cmd.on_fault,
-    });
-    let config = Config::new(
-        world,
-        cmd.world.path.is_some(),
-        cmd.plant,
-        bus,
-        cmd.imu.clone(),
-        cmd.profile,
-    )?;
+    let config = run_config(&cmd, port.clone())?;
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let inputs = analysis.input_files();
     program_io(&inputs, cmd.source.as_deref())
@@ -52,20 +38,11 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         .map_err(Error::Usage)?;
     let world = &config.world;
     let seed = engine::first_settings(&program).seed;
-    if seed != 0 && !world.is_rough() {
-        crate::errln!(
-            "warning: `seed {seed}` does nothing: the world `{}` has no rough ground",
-            world.name
-        );
-    }
-    let imu_read = config.with_plant() && cmd.imu == crate::hw::imu::ImuSpec::Sim;
-    if world.imu != crate::world::ImuError::default() && !imu_read {
-        crate::errln!(
-            "warning: the world `{}` gives an [imu]: that is the plant's IMU, read with a plant \
-             (`plant = true` or --plant) and --imu sim; this run does not read it",
-            world.name
-        );
-    }
+    warn_unused_world(
+        world,
+        seed,
+        config.with_plant() && cmd.imu == crate::hw::imu::ImuSpec::Sim,
+    );
     let wall = Instant::now();
     let mut rig = Rig::build(&program, &analysis.robot, &config)?;
     // The outputs are opened before the robot stands up: a path that
@@ -114,13 +91,61 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             crate::errln!("{cost}");
         }
     }
+    exit_of(&ran, fault, safe_pose)
+}
+
+/// The run's configuration from the command line: the world, the plant,
+/// the bus on `port` (robot mode), the IMU, the profile.
+fn run_config(cmd: &RunCmd, port: Option<String>) -> Result<Config, Error> {
+    let world = load_world(cmd.world.path.as_deref())?;
+    let bus = port.map(|port| crate::rig::BusConfig {
+        port,
+        baud: cmd.bus.baud,
+        timeout: cmd.bus.timeout(),
+        on_fault: cmd.on_fault,
+    });
+    Config::new(
+        world,
+        cmd.world.path.is_some(),
+        cmd.plant,
+        bus,
+        cmd.imu.clone(),
+        cmd.profile,
+    )
+}
+
+/// Warns of what the world gives and this run does not use: a seed
+/// without rough ground, an [imu] when the plant's IMU is not read.
+fn warn_unused_world(world: &crate::world::World, seed: u64, imu_read: bool) {
+    if seed != 0 && !world.is_rough() {
+        crate::errln!(
+            "warning: `seed {seed}` does nothing: the world `{}` has no rough ground",
+            world.name
+        );
+    }
+    if world.imu != crate::world::ImuError::default() && !imu_read {
+        crate::errln!(
+            "warning: the world `{}` gives an [imu]: that is the plant's IMU, read with a plant \
+             (`plant = true` or --plant) and --imu sim; this run does not read it",
+            world.name
+        );
+    }
+}
+
+/// How the run ends, once its results are out: a failed sit-down, the
+/// fault (an interruption is not an error), or success.
+fn exit_of(
+    ran: &Ran,
+    fault: Option<String>,
+    safe_pose: impl std::fmt::Display,
+) -> Result<(), Error> {
     if let Err(e) = &ran.shutdown {
         return Err(Error::Hardware(format!(
             "{e} while sitting down; {safe_pose}"
         )));
     }
     match fault {
-        Some(f) if report.outcome.interrupted() => {
+        Some(f) if ran.report.outcome.interrupted() => {
             crate::errln!("{f}");
             Err(Error::Reported(ran.exit_code()))
         }
