@@ -28,34 +28,8 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         Some(p) => crate::import::load_robot(p)?,
         None => Robot::default_hexapod(),
     };
-    let world = super::common::load_world(c.world.as_deref())?;
-    let world = match c.seed {
-        Some(0) => return Err(Error::Usage("--seed: seeds start at 1".into())),
-        Some(s) if matches!(world.ground, crate::world::Ground::Rough { .. }) => world.with_seed(s),
-        Some(_) => {
-            return Err(Error::Usage(format!(
-                "--seed is for rough ground; the world {} has none",
-                world.name
-            )))
-        }
-        None => world,
-    };
-    let (out, overwrite) = match &c.output {
-        Some(o) => (o.clone(), Overwrite::Yes),
-        None => (c.trace.with_extension("html"), Overwrite::No),
-    };
-    if crate::input::files::same_file(&out, &c.trace) {
-        return Err(Error::Usage(match &c.output {
-            Some(_) => format!(
-                "-o {} is the trace itself; name another page",
-                out.display()
-            ),
-            None => format!(
-                "the page would be the trace itself ({}); name it with -o OUT.html",
-                out.display()
-            ),
-        }));
-    }
+    let world = world_of(&c)?;
+    let (out, overwrite) = page_of(&c)?;
     let bad = |line: usize, problem: &str| {
         Error::Usage(format!("trace {}:{line}: {problem}", c.trace.display()))
     };
@@ -72,28 +46,7 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
     if t.rows.is_empty() {
         return Err(bad(2, "the trace has a header and no rows"));
     }
-    let elsewhere = |what: String| Error::Usage(format!("trace {}: {what}", c.trace.display()));
-    if let Some((off, leg, at)) = view::foot_mismatch(&t.rows, &robot) {
-        if off.is_nan() || off > OTHER_ROBOT_MM {
-            return Err(elsewhere(format!(
-                "a trace of another robot: at t = {at:.2} s leg {leg}'s foot is {off:.1} mm \
-                 from where {}'s legs put it at the trace's joint angles; pass the robot it was \
-                 recorded with (--robot FILE)",
-                robot.name
-            )));
-        }
-    }
-    if let Some(off) = view::ground_mismatch(&t.rows, &world, robot.foot.radius_m) {
-        if off.is_nan() || off > OTHER_WORLD_MM {
-            return Err(elsewhere(format!(
-                "a trace of another world: a tenth of its feet on the ground stand {off:.1} mm or \
-                 more off the ground of the world {}; pass the world it was walked in (--world FILE, \
-                 and --seed N for rough ground walked with `seed N`; a run with a plant walks its \
-                 model on the flat floor)",
-                world.name
-            )));
-        }
-    }
+    walked_by(&c.trace, &t.rows, &robot, &world)?;
     let period = view::period(&t.rows);
     let title = match t.places.iter().flatten().find(|p| !p.is_empty()) {
         Some(p) => format!(
@@ -134,4 +87,75 @@ pub(super) fn view(c: ViewCmd) -> Result<(), Error> {
         frames.len(),
         page.len() as f64 / 1e6
     ))
+}
+
+/// The world of `--world`, at the seed of `--seed`.
+fn world_of(c: &ViewCmd) -> Result<crate::world::World, Error> {
+    let world = super::common::load_world(c.world.as_deref())?;
+    match c.seed {
+        Some(0) => Err(Error::Usage("--seed: seeds start at 1".into())),
+        Some(s) if matches!(world.ground, crate::world::Ground::Rough { .. }) => {
+            Ok(world.with_seed(s))
+        }
+        Some(_) => Err(Error::Usage(format!(
+            "--seed is for rough ground; the world {} has none",
+            world.name
+        ))),
+        None => Ok(world),
+    }
+}
+
+/// Where the page goes (`-o`, else beside the trace, never replacing a
+/// file not named), and never over the trace itself.
+fn page_of(c: &ViewCmd) -> Result<(std::path::PathBuf, Overwrite), Error> {
+    let (out, overwrite) = match &c.output {
+        Some(o) => (o.clone(), Overwrite::Yes),
+        None => (c.trace.with_extension("html"), Overwrite::No),
+    };
+    if crate::input::files::same_file(&out, &c.trace) {
+        return Err(Error::Usage(match &c.output {
+            Some(_) => format!(
+                "-o {} is the trace itself; name another page",
+                out.display()
+            ),
+            None => format!(
+                "the page would be the trace itself ({}); name it with -o OUT.html",
+                out.display()
+            ),
+        }));
+    }
+    Ok((out, overwrite))
+}
+
+/// Refuses a trace that `robot` did not walk in `world`: its feet are not
+/// where the robot's legs put them, or not on the world's ground.
+fn walked_by(
+    trace: &std::path::Path,
+    rows: &[crate::run::TraceRow],
+    robot: &Robot,
+    world: &crate::world::World,
+) -> Result<(), Error> {
+    let elsewhere = |what: String| Error::Usage(format!("trace {}: {what}", trace.display()));
+    if let Some((off, leg, at)) = view::foot_mismatch(rows, robot) {
+        if off.is_nan() || off > OTHER_ROBOT_MM {
+            return Err(elsewhere(format!(
+                "a trace of another robot: at t = {at:.2} s leg {leg}'s foot is {off:.1} mm \
+                 from where {}'s legs put it at the trace's joint angles; pass the robot it was \
+                 recorded with (--robot FILE)",
+                robot.name
+            )));
+        }
+    }
+    if let Some(off) = view::ground_mismatch(rows, world, robot.foot.radius_m) {
+        if off.is_nan() || off > OTHER_WORLD_MM {
+            return Err(elsewhere(format!(
+                "a trace of another world: a tenth of its feet on the ground stand {off:.1} mm or \
+                 more off the ground of the world {}; pass the world it was walked in (--world FILE, \
+                 and --seed N for rough ground walked with `seed N`; a run with a plant walks its \
+                 model on the flat floor)",
+                world.name
+            )));
+        }
+    }
+    Ok(())
 }
