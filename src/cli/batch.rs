@@ -104,14 +104,25 @@ pub(super) fn sweep(
         }
         print(&text)?;
     }
-    if w.plant {
+    sweep_end(&lines, mine.len(), w.plant)
+}
+
+/// After a sweep's table: the plant's count, the variants that warned or
+/// failed, and the exit (interrupted, failed, or success). `mine` is the
+/// number of variants of the shard.
+fn sweep_end(
+    lines: &[crate::batch::sweep::SweepLine],
+    mine: usize,
+    plant: bool,
+) -> Result<(), Error> {
+    if plant {
         let stood = lines.iter().filter(|l| l.plant_walked()).count();
         errln!(
             "plant: {stood} of {} variants walked every walk without a fall",
             lines.len()
         );
     }
-    warn_about(&lines);
+    warn_about(lines);
     let failed: Vec<_> = lines.iter().filter(|l| l.error.is_some()).collect();
     for l in &failed {
         errln!(
@@ -127,8 +138,8 @@ pub(super) fn sweep(
             "interrupted (Ctrl-C or SIGTERM): {} of {} variants finished, {cut} stopped mid-walk \
              (marked interrupted), {} never started",
             lines.len() - cut,
-            mine.len(),
-            mine.len() - lines.len()
+            mine,
+            mine - lines.len()
         );
         return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
@@ -226,21 +237,7 @@ pub(super) fn compare(
     opts: &lang::Options,
     args: CompareArgs,
 ) -> Result<(), Error> {
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        return Err(Error::Usage(format!(
-            "--tolerance must be a percentage of 0 or more, got {}",
-            crate::number::readable(args.tolerance)
-        )));
-    }
-    let mut io = crate::input::files::Io::new()
-        .input_if("the --baseline", args.baseline.as_deref())
-        .input_if("the world file", args.world.as_deref())
-        .input_if("the robot file", opts.robot.as_deref())
-        .output("--write-baseline", args.write_baseline.as_deref());
-    for f in files {
-        io = io.input(format!("the input {}", f.display()), f);
-    }
-    io.check().map_err(Error::Usage)?;
+    check_compare_args(files, opts, &args)?;
     let world = load_world(args.world.as_deref())?;
     let baseline = args
         .baseline
@@ -275,29 +272,12 @@ pub(super) fn compare(
     let mut walks: Vec<crate::metrics::WalkMetrics> =
         lines.iter().flat_map(|l| l.labelled_walks()).collect();
     let mut plant: Vec<_> = lines.iter().flat_map(|l| l.labelled_plant()).collect();
-    let mut failed = lines
-        .iter()
-        .filter(|l| l.error.is_some() || l.fault.is_some())
-        .count();
-    let mut sim_time = 0.0;
-    for (r, file) in runs.iter().zip(&gaits) {
-        let Some(r) = r else { continue };
-        sim_time += r.sim_time_s();
-        match &r.result {
-            Ok(run) => {
-                walks.extend(run.walks.iter().cloned());
-                plant.extend(run.plant.iter().flatten().cloned());
-                if let Some(f) = &run.fault {
-                    errln!("error: {}: {f}", file.display());
-                    failed += 1;
-                }
-            }
-            Err(e) => {
-                errln!("{e}");
-                failed += 1;
-            }
-        }
-    }
+    let (run_failed, sim_time) = gather_runs(&runs, &gaits, &mut walks, &mut plant);
+    let failed = run_failed
+        + lines
+            .iter()
+            .filter(|l| l.error.is_some() || l.fault.is_some())
+            .count();
     if let Some(key) = &args.sort {
         key.sort(&mut walks);
     }
@@ -342,6 +322,61 @@ pub(super) fn compare(
     Ok(())
 }
 
+/// Refuses a bad --tolerance, and inputs and outputs that are missing or
+/// the same file.
+fn check_compare_args(
+    files: &[PathBuf],
+    opts: &lang::Options,
+    args: &CompareArgs,
+) -> Result<(), Error> {
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--tolerance must be a percentage of 0 or more, got {}",
+            crate::number::readable(args.tolerance)
+        )));
+    }
+    let mut io = crate::input::files::Io::new()
+        .input_if("the --baseline", args.baseline.as_deref())
+        .input_if("the world file", args.world.as_deref())
+        .input_if("the robot file", opts.robot.as_deref())
+        .output("--write-baseline", args.write_baseline.as_deref());
+    for f in files {
+        io = io.input(format!("the input {}", f.display()), f);
+    }
+    io.check().map_err(Error::Usage)
+}
+
+/// Adds the walks (and the plant's) of the files that ran to `walks` and
+/// `plant`, printing each failure: how many failed, and the simulated time.
+fn gather_runs(
+    runs: &[Option<child::Timed>],
+    gaits: &[PathBuf],
+    walks: &mut Vec<crate::metrics::WalkMetrics>,
+    plant: &mut Vec<crate::run::PlantWalk>,
+) -> (usize, f64) {
+    let mut failed = 0;
+    let mut sim_time = 0.0;
+    for (r, file) in runs.iter().zip(gaits) {
+        let Some(r) = r else { continue };
+        sim_time += r.sim_time_s();
+        match &r.result {
+            Ok(run) => {
+                walks.extend(run.walks.iter().cloned());
+                plant.extend(run.plant.iter().flatten().cloned());
+                if let Some(f) = &run.fault {
+                    errln!("error: {}: {f}", file.display());
+                    failed += 1;
+                }
+            }
+            Err(e) => {
+                errln!("{e}");
+                failed += 1;
+            }
+        }
+    }
+    (failed, sim_time)
+}
+
 /// Prints a comparison with the baseline at `path`: each drift, each walk
 /// missing from the run or from the baseline, and a count of each kind.
 /// Whether it was clean.
@@ -375,6 +410,56 @@ fn report_comparison(c: &compare::Comparison, path: &Path) -> bool {
 /// table (or JSON lines).
 pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     use crate::batch::converge;
+    let reference_dt = reference_dt(&c)?;
+    let world = load_world(c.world.path.as_deref())?;
+    let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
+    // Every file and cell is checked before any runs (a bad --set fails now).
+    let mut jobs = Vec::new();
+    for file in &c.files {
+        for cell in &cells {
+            let mut overrides = c.set.clone();
+            overrides.extend(cell.overrides());
+            jobs.push(child::Job::new(file, overrides));
+        }
+    }
+    check_cells(&jobs, c.robot.as_ref())?;
+    let exe = child::this_binary()?;
+    let parallel = c
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let common = child::common_args(c.robot.as_deref(), c.world.path.as_deref(), c.imu.sim());
+    crate::interrupt::catch();
+    let results = child::run_jobs(&exe, &jobs, &common, parallel, Stop::Now, &|_, _| {});
+    let (rows, plant_rows, failed) = cell_rows(&c.files, &cells, &results);
+    if world.plant && c.json {
+        let text: String = plant_rows
+            .iter()
+            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
+            .collect();
+        print(&text)?;
+    }
+    let text = if c.json {
+        rows.iter()
+            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
+            .collect()
+    } else {
+        converge::markdown(&rows) + &converge::plant_markdown(&plant_rows)
+    };
+    print(&text)?;
+    if crate::interrupt::requested() {
+        errln!("interrupted (Ctrl-C or SIGTERM): the cells that ran are above");
+        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
+    }
+    if failed == 0 {
+        Ok(())
+    } else {
+        Err(Error::Reported(exit::SCRIPT))
+    }
+}
+
+/// Checks the command line's numbers: the reference step, --dt's smallest
+/// when not given.
+fn reference_dt(c: &super::args::ConvergeCmd) -> Result<f64, Error> {
     if c.jobs == Some(0) {
         return Err(Error::Usage("--jobs must be 1 or more".into()));
     }
@@ -393,26 +478,18 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             "--dt and --iterations need at least one value each".into(),
         ));
     }
-    let reference_dt = c
-        .reference_dt
-        .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min));
-    let world = load_world(c.world.path.as_deref())?;
-    let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
-    // Every file and cell is checked before any runs (a bad --set fails now).
-    let mut jobs = Vec::new();
-    for file in &c.files {
-        for cell in &cells {
-            let mut overrides = c.set.clone();
-            overrides.extend(cell.overrides());
-            jobs.push(child::Job::new(file, overrides));
-        }
-    }
+    Ok(c.reference_dt
+        .unwrap_or_else(|| c.dt.iter().copied().fold(f64::INFINITY, f64::min)))
+}
+
+/// Every file and cell checked before any runs (a bad --set fails now).
+fn check_cells(jobs: &[child::Job], robot: Option<&PathBuf>) -> Result<(), Error> {
     let opts = |o: &[String]| lang::Options {
-        robot: c.robot.clone(),
+        robot: robot.cloned(),
         overrides: o.to_vec(),
         source: None,
     };
-    for j in &jobs {
+    for j in jobs {
         let analysis =
             lang::analyze_file(&j.file, &opts(&j.overrides), &crate::import::load_robot)?;
         if analysis.program.is_none() {
@@ -425,17 +502,25 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             return Err(Error::Reported(exit::SCRIPT));
         }
     }
-    let exe = child::this_binary()?;
-    let parallel = c
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let common = child::common_args(c.robot.as_deref(), c.world.path.as_deref(), c.imu.sim());
-    crate::interrupt::catch();
-    let results = child::run_jobs(&exe, &jobs, &common, parallel, Stop::Now, &|_, _| {});
+    Ok(())
+}
+
+/// The table's rows of every file's cells (each against the file's
+/// reference, its first cell), the plant's, and how many cells failed.
+fn cell_rows(
+    files: &[PathBuf],
+    cells: &[crate::batch::converge::Cell],
+    results: &[Option<child::Timed>],
+) -> (
+    Vec<crate::batch::converge::Row>,
+    Vec<crate::batch::converge::PlantRow>,
+    usize,
+) {
+    use crate::batch::converge;
     let mut rows = Vec::new();
     let mut plant_rows = Vec::new();
     let mut failed = 0;
-    for (f, file) in c.files.iter().enumerate() {
+    for (f, file) in files.iter().enumerate() {
         let runs = &results[f * cells.len()..(f + 1) * cells.len()];
         let ok =
             |t: &Option<child::Timed>| t.as_ref().and_then(|t| t.result.as_ref().ok()).cloned();
@@ -478,28 +563,5 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
             }
         }
     }
-    if world.plant && c.json {
-        let text: String = plant_rows
-            .iter()
-            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
-            .collect();
-        print(&text)?;
-    }
-    let text = if c.json {
-        rows.iter()
-            .map(|r| serde_json::to_string(r).expect("rows serialise") + "\n")
-            .collect()
-    } else {
-        converge::markdown(&rows) + &converge::plant_markdown(&plant_rows)
-    };
-    print(&text)?;
-    if crate::interrupt::requested() {
-        errln!("interrupted (Ctrl-C or SIGTERM): the cells that ran are above");
-        return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
-    }
-    if failed == 0 {
-        Ok(())
-    } else {
-        Err(Error::Reported(exit::SCRIPT))
-    }
+    (rows, plant_rows, failed)
 }
