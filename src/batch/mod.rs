@@ -7,4 +7,5 @@ pub mod child;
 pub mod compare;
 pub mod converge;
 pub mod optimize;
+pub mod search;
 pub mod sweep;

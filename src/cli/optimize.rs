@@ -1,43 +1,23 @@
 //! `gait optimize`: CMA-ES over a gait's numbers, every variant a child
-//! `gait run` of the file with the values written in (crate::batch::optimize has
-//! the parameters, the scores and the log).
+//! `gait run` of the file with the values written in. Here: the command
+//! line's checks, the evaluations' set-up, the outputs and the exit;
+//! crate::batch::optimize has the parameters, the scores and the log's
+//! lines, crate::batch::search the search loop, the scratch folder and the
+//! log file.
 
 use std::collections::{BTreeMap, HashMap};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use cmaes::DVector;
-
 use super::args::OptimizeCmd;
 use super::batch::write_output;
 use super::common::{load_world, plural, print};
-use crate::batch::optimize::{self as opt, Evaluation, Header, LogLine, Param, Target, WorldRun};
-use crate::batch::{child, compare};
+use crate::batch::optimize::{self as opt, Evaluation, Header, WorldRun};
+use crate::batch::{child, compare, search};
 use crate::input::files::Overwrite;
 use crate::lang;
 use crate::{errln, Error};
-
-/// Set by Ctrl-C or SIGTERM: no new evaluation starts.
-use crate::interrupt::STOP;
-
-/// The folder of a search's variant files, removed with everything in it.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new() -> Result<Scratch, Error> {
-        let dir = std::env::temp_dir().join(format!("gaitscript-optimize-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).map_err(|e| Error::file(&dir, e.into()))?;
-        Ok(Scratch(dir))
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// What every evaluation needs: the file, its text and syntax tree, the
 /// child's common arguments, and where its variants go.
@@ -47,8 +27,30 @@ struct Search<'a> {
     text: String,
     ast: lang::ast::File,
     robot_args: Vec<std::ffi::OsString>,
-    scratch: Scratch,
+    scratch: search::Scratch,
     next_file: AtomicUsize,
+}
+
+impl<'a> Search<'a> {
+    /// The search of `c`'s file: its text and syntax tree, this binary to
+    /// run the children, a scratch folder for the variants.
+    fn of(c: &'a OptimizeCmd) -> Result<Search<'a>, Error> {
+        let text = lang::load::read_main(&c.file).map_err(|e| Error::file(&c.file, e))?;
+        let ast = lang::parse::parse(lang::FileId(0), &text)
+            .map_err(|_| Error::Usage(format!("{}: does not parse", c.file.display())))?;
+        Ok(Search {
+            c,
+            exe: std::env::current_exe().map_err(|error| Error::Io {
+                path: PathBuf::from("<gait binary>"),
+                error,
+            })?,
+            text,
+            ast,
+            robot_args: child::common_args(c.robot.as_deref(), None, c.imu.sim()),
+            scratch: search::Scratch::new()?,
+            next_file: AtomicUsize::new(0),
+        })
+    }
 }
 
 impl Search<'_> {
@@ -157,6 +159,111 @@ fn check_plant_metrics(c: &OptimizeCmd, minimize: &str) -> Result<(), Error> {
 }
 
 pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
+    let (minimize, lambda) = check_command(&c)?;
+    // The original must check, and its values are where the search starts.
+    let opts = lang::Options {
+        robot: c.robot.clone(),
+        ..Default::default()
+    };
+    let mut analysis = lang::analyze_file(&c.file, &opts, &crate::import::load_robot)?;
+    crate::err!("{}", analysis.render());
+    let Some(program) = analysis.program.take() else {
+        errln!("{}: nothing ran: it has errors", c.file.display());
+        return Err(Error::Reported(crate::error::exit::SCRIPT));
+    };
+    let search = Search::of(&c)?;
+    let current = starting_values(&search, &program)?;
+    let start: Vec<f64> = c
+        .params
+        .iter()
+        .zip(&current)
+        .map(|(p, &v)| p.position(v))
+        .collect();
+    check_bounds(&search, &opts)?;
+    let (header, known) = open_log(&c, minimize)?;
+    let mut log = search::LogFile::open(c.resume.as_deref(), c.log.as_deref(), &header)?;
+
+    crate::interrupt::catch();
+    let original = search.run(None);
+    let original_score = opt::score(&original, minimize, &c.subject_to, c.aggregate);
+
+    let jobs = c
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = progress(c.budget);
+    let best_so_far = Mutex::new(f64::INFINITY);
+    let log_lock = Mutex::new(&mut log);
+    let found = search::cma_es(
+        &search::Settings {
+            params: &c.params,
+            start,
+            seed: c.seed,
+            budget: c.budget,
+            lambda,
+            jobs,
+        },
+        known,
+        &|values, g| search.evaluate(values, g),
+        &|eval, new| {
+            if new {
+                search::lock(&log_lock).write(eval);
+            }
+            if eval.score.feasible {
+                let mut b = search::lock(&best_so_far);
+                if eval.score.ranked < *b {
+                    *b = eval.score.ranked;
+                    bar.set_message(format!("best {minimize} {:.4}", *b));
+                }
+            }
+            bar.inc(1);
+        },
+    )
+    .map_err(Error::Usage)?;
+    bar.finish_and_clear();
+    let search::Found { history, stopped } = found;
+    let interrupted = stopped.starts_with("interrupted");
+    let outcome = Outcome {
+        minimize,
+        generations: history.last().map_or(0, |e| e.generation),
+        evaluations: history.len(),
+        lambda,
+        stopped,
+        original: Evaluation {
+            generation: 0,
+            values: c
+                .params
+                .iter()
+                .zip(&current)
+                .map(|(p, &v)| (p.name.clone(), p.text(v)))
+                .collect(),
+            runs: original,
+            score: original_score,
+        },
+        best: best_of(&c.params, &history),
+    };
+    write_outputs(&search, &opts, &history, &outcome)?;
+    report(&c, &outcome, interrupted)
+}
+
+/// The best feasible evaluation: the lowest rank, ties broken by the
+/// values, so that the order the jobs finished in does not matter.
+fn best_of(params: &[opt::Param], history: &[Evaluation]) -> Option<Evaluation> {
+    history
+        .iter()
+        .filter(|e| e.score.feasible)
+        .min_by(|a, b| {
+            a.score
+                .ranked
+                .total_cmp(&b.score.ranked)
+                .then_with(|| opt::key(params, &a.values).cmp(&opt::key(params, &b.values)))
+        })
+        .cloned()
+}
+
+/// Checks the command line before any work: the metric (its canonical
+/// name is returned), the budget (whole generations of `lambda`, also
+/// returned), the parameters, the files, the plant's metrics.
+fn check_command(c: &OptimizeCmd) -> Result<(&'static str, usize), Error> {
     let minimize = opt::metric_name(&c.minimize).map_err(Error::Usage)?;
     if c.budget == 0 {
         return Err(Error::Usage("--budget must be 1 or more".into()));
@@ -189,33 +296,15 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
         io = io.input(format!("the world file {}", w.display()), w);
     }
     io.check().map_err(Error::Usage)?;
-    check_plant_metrics(&c, minimize)?;
-    // The original must check, and its values are where the search starts.
-    let opts = lang::Options {
-        robot: c.robot.clone(),
-        ..Default::default()
-    };
-    let mut analysis = lang::analyze_file(&c.file, &opts, &crate::import::load_robot)?;
-    crate::err!("{}", analysis.render());
-    let Some(program) = analysis.program.take() else {
-        errln!("{}: nothing ran: it has errors", c.file.display());
-        return Err(Error::Reported(crate::error::exit::SCRIPT));
-    };
-    let text = lang::load::read_main(&c.file).map_err(|e| Error::file(&c.file, e))?;
-    let ast = lang::parse::parse(lang::FileId(0), &text)
-        .map_err(|_| Error::Usage(format!("{}: does not parse", c.file.display())))?;
-    let search = Search {
-        c: &c,
-        exe: std::env::current_exe().map_err(|error| Error::Io {
-            path: PathBuf::from("<gait binary>"),
-            error,
-        })?,
-        text,
-        ast,
-        robot_args: child::common_args(c.robot.as_deref(), None, c.imu.sim()),
-        scratch: Scratch::new()?,
-        next_file: AtomicUsize::new(0),
-    };
+    check_plant_metrics(c, minimize)?;
+    Ok((minimize, lambda))
+}
+
+/// The parameters' values in the original program (where the search
+/// starts), each after checking that it names a place in the file (a
+/// phase it has, a gait it defines); a warning for each outside its bounds.
+fn starting_values(search: &Search<'_>, program: &lang::Program) -> Result<Vec<f64>, Error> {
+    let c = search.c;
     // Every parameter names a place in the file (a phase it has, a gait
     // it defines), or the error says which does not.
     let low: Vec<String> = c.params.iter().map(|p| p.text(p.lo)).collect();
@@ -223,7 +312,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     let current: Vec<f64> = c
         .params
         .iter()
-        .map(|p| current_value(&program, &search.ast, p).map(|v| v / p.factor))
+        .map(|p| search::current_value(program, &search.ast, p).map(|v| v / p.factor))
         .collect::<Result<_, _>>()?;
     for (p, &v) in c.params.iter().zip(&current) {
         if v < p.lo - 1e-12 || v > p.hi + 1e-12 {
@@ -236,141 +325,26 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             );
         }
     }
-    let start: Vec<f64> = c
-        .params
-        .iter()
-        .zip(&current)
-        .map(|(p, &v)| p.position(v))
-        .collect();
-    check_bounds(&search, &opts)?;
-    let (header, mut known) = open_log(&c, minimize)?;
-    let mut log = LogFile::open(&c, &header)?;
+    Ok(current)
+}
 
-    crate::interrupt::catch();
-    let original = search.run(None);
-    let original_score = opt::score(&original, minimize, &c.subject_to, c.aggregate);
-
-    let jobs = c
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| Error::Usage(format!("cannot start {jobs} worker threads: {e}")))?;
-    let bar = progress(c.budget);
-    let generation = AtomicUsize::new(1);
-    let this_generation: Mutex<Vec<Evaluation>> = Mutex::new(Vec::new());
-    let best_text = Mutex::new(f64::INFINITY);
-    let known_lock = Mutex::new(std::mem::take(&mut known));
-    let log_lock = Mutex::new(&mut log);
-    let objective = |x: &DVector<f64>| -> f64 {
-        let values: Vec<String> = c
-            .params
-            .iter()
-            .zip(x.iter())
-            .map(|(p, &u)| p.text(p.value(u)))
-            .collect();
-        let named: BTreeMap<String, String> = c
-            .params
-            .iter()
-            .zip(&values)
-            .map(|(p, v)| (p.name.clone(), v.clone()))
-            .collect();
-        let key = opt::key(&c.params, &named);
-        let g = generation.load(Ordering::SeqCst);
-        let found = lock(&known_lock).get(&key).cloned();
-        let eval = match found {
-            Some(mut e) => {
-                e.generation = g;
-                e
-            }
-            // After Ctrl-C nothing new starts; this generation is dropped.
-            None if STOP.load(Ordering::SeqCst) => return f64::MAX,
-            None => {
-                let e = search.evaluate(&values, g);
-                lock(&known_lock).insert(key, e.clone());
-                lock(&log_lock).write(&e);
-                e
-            }
-        };
-        if eval.score.feasible {
-            let mut b = lock(&best_text);
-            if eval.score.ranked < *b {
-                *b = eval.score.ranked;
-                bar.set_message(format!("best {minimize} {:.4}", *b));
-            }
-        }
-        bar.inc(1);
-        let ranked = eval.score.ranked;
-        lock(&this_generation).push(eval);
-        // Outside the bounds: the clamped variant's rank, made worse with
-        // the distance out, so the search comes back inside.
-        let out: f64 = x.iter().map(|&u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
-        ranked + (ranked.abs() + 1.0) * out
-    };
-    let mut cma = cmaes::CMAESOptions::new(start.clone(), 0.3)
-        .seed(c.seed)
-        .build(&objective)
-        .map_err(|e| Error::Usage(format!("the optimiser refused its options: {e:?}")))?;
-    debug_assert_eq!(lambda, cma.parameters().lambda());
-    let mut history: Vec<Evaluation> = Vec::new();
-    let stopped = loop {
-        if STOP.load(Ordering::SeqCst) {
-            break "interrupted (Ctrl-C)".to_string();
-        }
-        if history.len() + lambda > c.budget {
-            break "budget".to_string();
-        }
-        let end = pool.install(|| cma.next_parallel());
-        let mut done = std::mem::take(&mut *lock(&this_generation));
-        if STOP.load(Ordering::SeqCst) {
-            // The evaluations that ran are in the log; the rest never began.
-            done.sort_by_key(|e| opt::key(&c.params, &e.values));
-            history.extend(done);
-            break "interrupted (Ctrl-C)".to_string();
-        }
-        // In a deterministic order, whatever order the jobs finished in.
-        done.sort_by_key(|e| opt::key(&c.params, &e.values));
-        history.extend(done);
-        generation.fetch_add(1, Ordering::SeqCst);
-        if let Some(t) = end {
-            break format!("converged ({:?})", t.reasons);
-        }
-    };
-    bar.finish_and_clear();
-    drop(cma);
-    let interrupted = stopped.starts_with("interrupted");
-    let best = history
-        .iter()
-        .filter(|e| e.score.feasible)
-        .min_by(|a, b| {
-            a.score
-                .ranked
-                .total_cmp(&b.score.ranked)
-                .then_with(|| opt::key(&c.params, &a.values).cmp(&opt::key(&c.params, &b.values)))
-        })
-        .cloned();
-    let outcome = Outcome {
-        minimize,
-        generations: history.last().map_or(0, |e| e.generation),
-        evaluations: history.len(),
-        lambda,
-        stopped,
-        original: Evaluation {
-            generation: 0,
-            values: c
-                .params
-                .iter()
-                .zip(&current)
-                .map(|(p, &v)| (p.name.clone(), p.text(v)))
-                .collect(),
-            runs: original,
-            score: original_score,
-        },
-        best,
-    };
+/// --plot's convergence and --write's best variant, with a warning when
+/// the written file does not check where it is.
+fn write_outputs(
+    search: &Search<'_>,
+    opts: &lang::Options,
+    history: &[Evaluation],
+    outcome: &Outcome,
+) -> Result<(), Error> {
+    let c = search.c;
+    let minimize = outcome.minimize;
     if let Some(path) = &c.plot {
-        let svg = convergence_svg(&history, minimize).map_err(Error::Usage)?;
+        let objectives: Vec<Option<f64>> = history
+            .iter()
+            .map(|e| e.score.feasible.then_some(e.score.objective))
+            .collect();
+        let svg =
+            crate::report::plot::convergence_svg(&objectives, minimize).map_err(Error::Usage)?;
         write_output(path, Overwrite::Yes, svg.as_bytes())?;
     }
     if let (Some(path), Some(best)) = (&c.write, &outcome.best) {
@@ -381,7 +355,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             .collect();
         let text = search.variant(&values)?;
         write_output(path, Overwrite::Yes, text.as_bytes())?;
-        let written = lang::analyze_file(path, &opts, &crate::import::load_robot);
+        let written = lang::analyze_file(path, opts, &crate::import::load_robot);
         if !written.is_ok_and(|a| a.program.is_some()) {
             errln!(
                 "warning: {} does not check where it is: its `use` and `robot` paths are relative \
@@ -391,10 +365,18 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
             );
         }
     }
+    Ok(())
+}
+
+/// Prints the outcome (a table, or JSON), warns if the best is worse than
+/// the original, and ends: interrupted, no variant kept the constraints,
+/// or success.
+fn report(c: &OptimizeCmd, outcome: &Outcome, interrupted: bool) -> Result<(), Error> {
+    let minimize = outcome.minimize;
     print(&if c.json {
-        serde_json::to_string(&outcome.json(&c)).expect("the outcome serialises") + "\n"
+        serde_json::to_string(&outcome.json(c)).expect("the outcome serialises") + "\n"
     } else {
-        outcome.table(&c)
+        outcome.table(c)
     })?;
     if let Some(best) = &outcome.best {
         let o = &outcome.original.score;
@@ -438,58 +420,6 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     Ok(())
 }
 
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// A parameter's value in the original program, SI.
-fn current_value(program: &lang::Program, file: &lang::ast::File, p: &Param) -> Result<f64, Error> {
-    let walks: Vec<&lang::Walk> = program.walks().collect();
-    match &p.target {
-        Target::Setting(name) => Ok(walks
-            .first()
-            .map(|w| &w.settings)
-            .unwrap_or(&program.settings)
-            .number(name)
-            // kp left to the robot file: start in the middle.
-            .unwrap_or((p.lo + p.hi) / 2.0 * p.factor)),
-        Target::Phase { .. } => {
-            let span = phase_span(file, p)?;
-            let d: f64 = walks
-                .iter()
-                .flat_map(|w| &w.phases)
-                .filter(|ph| ph.span.start == span.start && ph.span.end == span.end)
-                .map(lang::Phase::duration)
-                .fold(0.0, f64::max);
-            Ok(d)
-        }
-    }
-}
-
-/// Where the file writes the phase a parameter names.
-fn phase_span(file: &lang::ast::File, p: &Param) -> Result<lang::Span, Error> {
-    let Target::Phase { gait, index } = &p.target else {
-        unreachable!("a phase parameter")
-    };
-    file.items
-        .iter()
-        .filter_map(|i| match i {
-            lang::ast::Item::Gait(g) if gait.as_ref().is_none_or(|n| *n == g.name.node) => Some(g),
-            _ => None,
-        })
-        .flat_map(|g| {
-            g.items
-                .iter()
-                .filter_map(|i| match i {
-                    lang::ast::GaitItem::Phase(ph) => Some(ph.span),
-                    _ => None,
-                })
-                .nth(index - 1)
-        })
-        .next()
-        .ok_or_else(|| Error::Usage(format!("--param {}: the file has no such phase", p.name)))
-}
-
 /// Before anything runs: the variants at the low and at the high bounds
 /// check, and each parameter's value is the one their walks get (a setting
 /// that a gait of another file sets itself would not be).
@@ -516,7 +446,7 @@ fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> 
             .map_err(|_| Error::Usage("a variant does not parse".into()))?;
         for p in &c.params {
             let want = p.value(u) * p.factor;
-            let got = current_value(&program, &ast, p)?;
+            let got = search::current_value(&program, &ast, p)?;
             if (got - want).abs() > 1e-9 * want.abs().max(1e-9) {
                 return Err(Error::Usage(format!(
                     "--param {}: written as {} into {}, but its walks get {} ({} in SI units): \
@@ -531,66 +461,6 @@ fn check_bounds(search: &Search<'_>, opts: &lang::Options) -> Result<(), Error> 
         }
     }
     Ok(())
-}
-
-/// The log to write to, if any: a new one, or the one resumed (its
-/// evaluations known, so they are not run again).
-struct LogFile(Option<std::io::BufWriter<std::fs::File>>);
-
-impl LogFile {
-    fn open(c: &OptimizeCmd, header: &Header) -> Result<LogFile, Error> {
-        if let Some(path) = &c.resume {
-            let f = std::fs::OpenOptions::new()
-                .read(true)
-                .append(true)
-                .open(path)
-                .map_err(|e| Error::file(path, e.into()))?;
-            // A line cut short by a kill is dropped, so the next one starts
-            // on a line of its own.
-            let text = std::fs::read(path).map_err(|e| Error::file(path, e.into()))?;
-            let whole = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-            if whole < text.len() {
-                f.set_len(whole as u64)
-                    .map_err(|e| Error::file(path, e.into()))?;
-            }
-            return Ok(LogFile(Some(std::io::BufWriter::new(f))));
-        }
-        let Some(path) = &c.log else {
-            return Ok(LogFile(None));
-        };
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-            .map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    Error::Usage(format!(
-                        "--log {}: exists; --resume it to go on, or name another",
-                        path.display()
-                    ))
-                } else {
-                    Error::file(path, e.into())
-                }
-            })?;
-        let mut log = LogFile(Some(std::io::BufWriter::new(f)));
-        log.line(&LogLine::Optimize(header.clone()));
-        Ok(log)
-    }
-
-    fn write(&mut self, e: &Evaluation) {
-        self.line(&LogLine::Eval(e.clone()));
-    }
-
-    /// One line, flushed: a kill loses at most the line being written.
-    fn line(&mut self, l: &LogLine) {
-        if let Some(w) = &mut self.0 {
-            let text = serde_json::to_string(l).expect("log lines serialise");
-            if writeln!(w, "{text}").and_then(|()| w.flush()).is_err() {
-                errln!("warning: the log could not be written; the search goes on");
-                self.0 = None;
-            }
-        }
-    }
 }
 
 /// This search's header, and what a resumed log already holds.
@@ -774,76 +644,4 @@ fn short_world(path: &str) -> String {
     Path::new(path)
         .file_stem()
         .map_or(path.to_string(), |s| s.to_string_lossy().into_owned())
-}
-
-/// The objective of every feasible evaluation (dots) and the best so far
-/// (a line), against the evaluation's number.
-fn convergence_svg(history: &[Evaluation], minimize: &str) -> Result<String, String> {
-    use plotters::prelude::*;
-    let points: Vec<(f64, f64)> = history
-        .iter()
-        .enumerate()
-        .filter(|(_, e)| e.score.feasible)
-        .map(|(i, e)| ((i + 1) as f64, e.score.objective))
-        .collect();
-    let mut best = Vec::new();
-    let mut so_far = f64::INFINITY;
-    for &(x, y) in &points {
-        if y < so_far {
-            if let Some(&(_, prev)) = best.last() {
-                best.push((x, prev));
-            }
-            so_far = y;
-        }
-        best.push((x, so_far));
-    }
-    if let Some(&(_, y)) = best.last() {
-        best.push((history.len().max(1) as f64, y));
-    }
-    let (lo, hi) = points
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.1), b.max(p.1))
-        });
-    let (lo, hi) = if lo.is_finite() {
-        (lo, hi.max(lo + 1e-9))
-    } else {
-        (0.0, 1.0)
-    };
-    let pad = (hi - lo) * 0.05;
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, (900, 500)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let infeasible = history.len() - points.len();
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("{minimize} per evaluation ({infeasible} infeasible not drawn), and the best so far"),
-                ("sans-serif", 16),
-            )
-            .margin(12)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..history.len().max(1) as f64 + 1.0, (lo - pad)..(hi + pad))
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("evaluation")
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_desc(minimize)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|&p| Circle::new(p, 2, RGBColor(120, 120, 200).filled())),
-            )
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(best, RGBColor(200, 40, 40).stroke_width(2)))
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(text)
 }

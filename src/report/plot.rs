@@ -349,6 +349,77 @@ fn feet<DB: DrawingBackend>(
     Ok(())
 }
 
+/// `gait optimize --plot`: the objective of every feasible evaluation
+/// (dots; `None` for an infeasible one) and the best so far (a line),
+/// against the evaluation's number.
+pub fn convergence_svg(objectives: &[Option<f64>], minimize: &str) -> Result<String, String> {
+    let points: Vec<(f64, f64)> = objectives
+        .iter()
+        .enumerate()
+        .filter_map(|(i, o)| o.map(|y| ((i + 1) as f64, y)))
+        .collect();
+    let mut best = Vec::new();
+    let mut so_far = f64::INFINITY;
+    for &(x, y) in &points {
+        if y < so_far {
+            if let Some(&(_, prev)) = best.last() {
+                best.push((x, prev));
+            }
+            so_far = y;
+        }
+        best.push((x, so_far));
+    }
+    if let Some(&(_, y)) = best.last() {
+        best.push((objectives.len().max(1) as f64, y));
+    }
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let (lo, hi) = if lo.is_finite() {
+        (lo, hi.max(lo + 1e-9))
+    } else {
+        (0.0, 1.0)
+    };
+    let pad = (hi - lo) * 0.05;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (900, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let infeasible = objectives.len() - points.len();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{minimize} per evaluation ({infeasible} infeasible not drawn), and the best so far"),
+                ("sans-serif", 16),
+            )
+            .margin(12)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..objectives.len().max(1) as f64 + 1.0, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("evaluation")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_desc(minimize)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, 2, RGBColor(120, 120, 200).filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(best, RGBColor(200, 40, 40).stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
