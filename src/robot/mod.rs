@@ -3,7 +3,7 @@ pub mod actuator;
 pub mod description;
 pub mod kinematics;
 
-pub use description::{JointKind, Robot, RobotError};
+pub use description::{JointKind, Robot};
 pub use kinematics::{LegGeometry, Reach, Unreachable};
 
 /// The legs of a hexapod, numbered 1–6 clockwise from the front right.
