@@ -94,9 +94,11 @@ pub(super) fn robot_show(
         r.stance.foot_reach_m * 1e3
     );
     s += &format!(
-        "  servo {}: stall {} N·m, {} rpm, kp {} 1/s\n\n leg  name          mount x mm  mount y mm  yaw deg  servos (id sign offset)\n",
+        "  servo {}: stall {} N·m, {} rpm, kp {}\n",
         r.servo.model, r.servo.stall_torque_nm, r.servo.no_load_speed_rpm, r.servo.kp
     );
+    s += &servo_model_line(&r.servo);
+    s += "\n leg  name          mount x mm  mount y mm  yaw deg  servos (id sign offset)\n";
     for leg in &r.legs {
         let ids: Vec<String> = r
             .servo
@@ -173,4 +175,38 @@ pub(super) fn robot_import(
         .map_err(|e| Error::file(p, e)),
         None => print(&text),
     }
+}
+
+/// The servo model's line of `gait robot show`: its name, where its numbers
+/// come from, and the numbers.
+fn servo_model_line(servo: &crate::robot::description::Servo) -> String {
+    use crate::robot::actuator::{source, Law};
+    let name = &servo.actuator;
+    let own = if servo.motor.is_some() {
+        ", with the file's [servo.motor]"
+    } else {
+        ""
+    };
+    let numbers = match servo.law() {
+        Law::TorqueSpeed { stall, damping } => {
+            format!("{stall} N·m at rest, less {damping:.3} N·m per rad/s; no armature, no friction")
+        }
+        Law::Dc(dc) => format!(
+            "kt {:.3} N·m/A, R {:.2} Ω, {} V, error gain {:.4}, max PWM {}; armature {:.4} kg·m², friction {:.4} N·m + {:.4} N·m·s/rad (stall {:.2} N·m, no-load {:.1} rpm)",
+            dc.kt,
+            dc.r,
+            dc.vin,
+            dc.error_gain,
+            dc.max_pwm,
+            dc.armature,
+            dc.friction,
+            dc.viscous,
+            dc.stall_torque(),
+            dc.no_load_speed() * 60.0 / std::f64::consts::TAU
+        ),
+    };
+    format!(
+        "  servo model {name}, {}{own}:\n    {numbers}\n",
+        source(name)
+    )
 }

@@ -79,9 +79,9 @@ pub struct Dc {
 /// Where a model's numbers come from, for `gait robot show`.
 pub fn source(name: &str) -> &'static str {
     match name {
-        "torque-speed" => "the stall torque and no-load speed's line (the model before BAM)",
-        "ax12" => "estimate from the AX-12A datasheet (docs/PHYSICS.md, \"Servo models\")",
-        _ => "identified by Rhoban's BAM (arXiv 2410.08650), model m1, Apache-2.0",
+        "torque-speed" => "the line from the stall torque to the no-load speed, the model before the identified ones",
+        "ax12" => "estimated from the AX-12A's datasheet: docs/PHYSICS.md, Servo models",
+        _ => "identified by Rhoban's BAM, arXiv 2410.08650, model m1, Apache-2.0",
     }
 }
 
