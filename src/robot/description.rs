@@ -4,7 +4,7 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::input::toml::{exactly, from_toml, locate, read_toml_text, write_file_error};
 
@@ -12,7 +12,7 @@ use super::kinematics::{LegGeometry, JOINT_NAMES};
 use crate::number::readable;
 
 /// One rigid link of a leg (coxa, femur or tibia).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Link {
     /// Side of the square cross-section, m (only the inertia depends on it).
@@ -21,7 +21,7 @@ pub struct Link {
     pub mass_kg: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Trunk {
     /// Box size: x (across), y (along), z (thickness), m.
@@ -30,14 +30,14 @@ pub struct Trunk {
     pub mass_kg: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Foot {
     pub radius_m: f64,
 }
 
 /// Kinematic joint limits, `[min, max]` in degrees.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
     #[serde(deserialize_with = "exactly")]
@@ -67,7 +67,7 @@ impl Limits {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Stance {
     /// Trunk centre above the ground, m.
@@ -76,7 +76,7 @@ pub struct Stance {
     pub foot_reach_m: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LegMount {
     /// 1–6, clockwise from front right.
@@ -90,32 +90,49 @@ pub struct LegMount {
     /// The mount's tilt, degrees: a roll about the leg's rest direction
     /// and a pitch about the axis to its left (positive tips the rest
     /// direction down). Zero: the coxa axis is vertical.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub roll_deg: f64,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub pitch_deg: f64,
     /// This leg's links and limits where they differ from the robot's
     /// `[coxa]`, `[femur]`, `[tibia]` and `[limits_deg]`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coxa: Option<Link>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub femur: Option<Link>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tibia: Option<Link>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits_deg: Option<LegLimits>,
 }
 
 /// One leg's joint limits where they differ from the robot's, degrees.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LegLimits {
-    #[serde(default, deserialize_with = "exactly_some")]
+    #[serde(
+        default,
+        deserialize_with = "exactly_some",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub coxa: Option<[f64; 2]>,
-    #[serde(default, deserialize_with = "exactly_some")]
+    #[serde(
+        default,
+        deserialize_with = "exactly_some",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub femur: Option<[f64; 2]>,
-    #[serde(default, deserialize_with = "exactly_some")]
+    #[serde(
+        default,
+        deserialize_with = "exactly_some",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub tibia: Option<[f64; 2]>,
+}
+
+/// A tilt of 0 is left out of a written robot file (it is the default).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl LegMount {
@@ -126,7 +143,7 @@ impl LegMount {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JointKind {
     Coxa,
@@ -141,7 +158,7 @@ impl JointKind {
 }
 
 /// Where one joint's servo is and how its angle maps to the kinematic one.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ServoMapEntry {
     pub id: u8,
@@ -152,7 +169,7 @@ pub struct ServoMapEntry {
     pub offset_deg: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Servo {
     pub model: String,
@@ -168,12 +185,12 @@ pub struct Servo {
     /// A speed limit for every servo, rpm: sent with the goal positions in
     /// robot mode (the AX-12's moving speed) and obeyed by the model. Absent:
     /// the servos move at full speed and only goals are sent.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moving_speed_rpm: Option<f64>,
     /// The AX-12's compliance, written to every servo at start-up in robot
     /// mode and modelled by the simulated servos. Absent: the model's
     /// servos are stiff and the real ones keep their own settings.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub compliance: Option<Compliance>,
     /// Robot mode: a servo read this far from its goal, degrees, is a fault
     /// (a blocked joint, or a servo too weak for its load).
@@ -210,7 +227,7 @@ fn default_following_error_deg() -> f64 {
 /// AX-12 compliance: no torque within `margin_ticks` of the goal, then a
 /// torque that grows from `punch` (of 1023, the stall torque) to the full
 /// stall torque over `slope_ticks`. An AX-12 leaves the factory at 1, 32, 32.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Compliance {
     pub margin_ticks: u8,
@@ -255,7 +272,7 @@ impl Servo {
 }
 
 /// A whole robot description, validated.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Robot {
     pub name: String,

@@ -134,3 +134,46 @@ fn compliance_slope_the_servo_cannot_take() {
          must be 2, 4, 8, 16, 32, 64 or 128 (an AX-12 keeps only those), got 30\n"
     );
 }
+
+/// A robot written through `Serialize` reads back as the same robot: the
+/// shipped robot files, tests/robots/compliant.toml (compliance, a moving
+/// speed) and the default hexapod with a leg of its own (links, limits, a
+/// tilt, a mount height), so the URDF import can write through it.
+#[test]
+fn a_robot_written_through_serialize_reads_back_the_same() {
+    use gaitscript::robot::description::{LegLimits, Link};
+    use gaitscript::robot::Robot;
+    use std::path::Path;
+    let mut robots = Vec::new();
+    for f in [
+        "robots/hexapod.toml",
+        "robots/pexod.toml",
+        "robots/phantomx.toml",
+        "tests/robots/compliant.toml",
+    ] {
+        robots.push(Robot::load_toml(&root().join(f)).unwrap());
+    }
+    let mut own = Robot::default_hexapod();
+    let leg = &mut own.legs[2];
+    leg.roll_deg = 4.5;
+    leg.pitch_deg = -3.0;
+    leg.mount_m.push(0.01);
+    leg.tibia = Some(Link {
+        width_m: 0.03,
+        length_m: 0.105,
+        mass_kg: 0.07,
+    });
+    leg.limits_deg = Some(LegLimits {
+        coxa: None,
+        femur: Some([-80.0, 85.0]),
+        tibia: None,
+    });
+    robots.push(own);
+    for r in robots {
+        let text = toml::to_string(&r).unwrap();
+        assert!(!text.contains("roll_deg = 0.0"), "{text}");
+        let back = Robot::from_toml_str(&text, Path::new("written.toml"))
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back, r, "{text}");
+    }
+}
