@@ -41,11 +41,8 @@ pub fn load_urdf(
     overlay: Option<&Path>,
 ) -> Result<(Robot, String, Vec<String>), RobotError> {
     let err = |file: &Path, problem: String, overlay_of: Option<PathBuf>| RobotError {
-        file: file.to_path_buf(),
-        location: None,
-        field: String::new(),
-        problem,
         overlay_of,
+        ..err_in(file, problem)
     };
     let bytes = crate::input::files::read_limited(path, crate::input::files::limit::URDF)
         .map_err(|e| err(path, format!("cannot read it: {e}"), None))?;
@@ -66,110 +63,129 @@ pub fn load_urdf(
 }
 
 /// [`load_urdf`] of texts: the URDF's `text` (`path` names it in errors and
-/// notes) and the overlay's path and text, if any.
+/// notes) and the overlay's path and text, if any. The robot file made is
+/// the imported robot written through `Serialize` (with the overlay's
+/// tables merged in), after a header of where it is from and the notes.
 pub fn from_urdf_str(
     text: &str,
     path: &Path,
     overlay: Option<(&Path, &str)>,
 ) -> Result<(Robot, String, Vec<String>), RobotError> {
-    let err = |file: &Path, problem: String| RobotError {
-        file: file.to_path_buf(),
+    let err = |problem: String| RobotError {
+        file: path.to_path_buf(),
         location: None,
         field: String::new(),
         problem,
         overlay_of: None,
     };
-    // An error in the overlay's own text or fields.
-    let overlay_err = |o: &Path, location, field: String, problem: String| RobotError {
-        file: o.to_path_buf(),
-        location,
-        field,
-        problem,
-        overlay_of: Some(path.to_path_buf()),
-    };
-    let (overlay, otext) = match overlay {
-        Some((o, t)) => (Some(o), t),
-        None => (None, ""),
-    };
-    // The overlay's [urdf] table is for the import: where the foot is.
-    let mut ov: Option<toml::Value> = None;
-    let mut foot = None;
-    if let Some(o) = overlay {
-        let mut v: toml::Value = toml::from_str(otext).map_err(|e| {
-            let at = e.span().map(|s| line_col(otext, s.start));
-            let problem = format!("invalid TOML: {}", e.message().trim());
-            overlay_err(o, at, String::new(), problem)
-        })?;
-        if let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) {
-            let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
-            let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
-            let size = urdf::ABSURD;
-            match (at, r) {
-                (Some(at), Some(r))
-                    if r > 0.0
-                        && r <= size
-                        && at.iter().all(|v| v.is_finite() && v.abs() <= size) =>
-                {
-                    foot = Some((at, r))
-                }
-                _ => {
-                    return Err(overlay_err(
-                        o,
-                        locate_table(otext, "urdf"),
-                        "urdf".into(),
-                        "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
-                    ))
-                }
-            }
-        }
-        ov = Some(v);
-    }
-    let (toml_text, mut notes) = urdf::to_toml(text, foot).map_err(|p| err(path, p))?;
+    let ov = overlay.map(|(o, t)| read_overlay(o, t, path)).transpose()?;
+    let foot = ov.as_ref().and_then(|(_, foot)| *foot);
+    let urdf::Imported {
+        robot,
+        mut notes,
+        joints,
+    } = urdf::import(text, foot).map_err(err)?;
     // A guess the overlay replaces is no longer one.
-    let sets = |t: &str| ov.as_ref().is_some_and(|v| v.get(t).is_some());
+    let sets = |t: &str| ov.as_ref().is_some_and(|(v, _)| v.get(t).is_some());
     notes.retain(|n| {
         !(n.starts_with("the stance is guessed") && sets("stance")
             || n.starts_with("servo ids are guessed") && sets("servo"))
     });
-    let mut value: toml::Value = toml_text.parse().map_err(|e| {
-        err(
-            path,
-            format!("the import made TOML that does not parse: {e}"),
-        )
+    let source = path.display().to_string();
+    let Some(((o, otext), (ov, _))) = overlay.zip(ov) else {
+        let body = urdf::body(&robot).map_err(err)?;
+        let toml_text = urdf::header(&source, None, &notes, &joints) + &body;
+        let robot = Robot::from_toml_str(&toml_text, path).map_err(|e| made_error(e, false))?;
+        return Ok((robot, toml_text, notes));
+    };
+    let import = toml::Value::try_from(&robot).map_err(|e| err(e.to_string()))?;
+    let mut value = import.clone();
+    urdf::merge(&mut value, &ov);
+    let body = urdf::body(&value).map_err(|e| RobotError {
+        overlay_of: Some(path.to_path_buf()),
+        ..err_in(o, e)
     })?;
-    let mut toml_text = toml_text;
-    let import = value.clone();
-    if let (Some(o), Some(ov)) = (overlay, &ov) {
-        urdf::merge(&mut value, ov);
-        toml_text = format!(
-            "# Imported from {} with the overlay {} by `gait robot import`.\n{}",
-            path.display(),
-            o.display(),
-            toml::to_string(&value).map_err(|e| overlay_err(
-                o,
-                None,
-                String::new(),
-                e.to_string()
-            ))?
-        );
-    }
-    let robot = Robot::from_toml_str(&toml_text, path).map_err(|mut e| {
+    let header = urdf::header(&source, Some(&o.display().to_string()), &notes, &joints);
+    let toml_text = header + &body;
+    let robot = Robot::from_toml_str(&toml_text, path).map_err(|e| {
         // A field the overlay gives (or a table it alone makes) is the
         // overlay's error, at its line.
-        if let (Some(o), Some(ov)) = (overlay, &ov) {
-            if let Some(f) = urdf::overlay_field(&import, ov, &value, &e.field) {
-                return overlay_err(o, locate_table(otext, &f), f, e.problem);
-            }
+        match urdf::overlay_field(&import, &ov, &value, &e.field) {
+            Some(f) => RobotError {
+                location: locate_table(otext, &f),
+                field: f,
+                problem: e.problem,
+                overlay_of: Some(path.to_path_buf()),
+                ..err_in(o, String::new())
+            },
+            None => made_error(e, true),
         }
-        // Else the import's: no line of the URDF to point at.
-        e.location = None;
-        e.problem += match overlay {
-            None => " (in the robot file the URDF makes: `gait robot import` prints it)",
-            Some(_) => {
-                " (in the robot file the URDF and its overlay make: `gait robot import` prints it)"
-            }
-        };
-        e
     })?;
     Ok((robot, toml_text, notes))
+}
+
+/// An error of `file`'s, at no place in it.
+fn err_in(file: &Path, problem: String) -> RobotError {
+    RobotError {
+        file: file.to_path_buf(),
+        location: None,
+        field: String::new(),
+        problem,
+        overlay_of: None,
+    }
+}
+
+/// An error in the robot file the import made (with an `overlay`, or
+/// not): the URDF's, with no line of it to point at.
+fn made_error(mut e: RobotError, overlay: bool) -> RobotError {
+    e.location = None;
+    e.problem += if overlay {
+        " (in the robot file the URDF and its overlay make: `gait robot import` prints it)"
+    } else {
+        " (in the robot file the URDF makes: `gait robot import` prints it)"
+    };
+    e
+}
+
+/// The overlay `o`'s `text` (over the URDF at `urdf`) as TOML, without its
+/// `[urdf]` table, and that table's foot, if it gives one.
+fn read_overlay(
+    o: &Path,
+    text: &str,
+    urdf: &Path,
+) -> Result<(toml::Value, Option<urdf::FootOverride>), RobotError> {
+    // An error in the overlay's own text or fields.
+    let overlay_err = |location, field: String, problem: String| RobotError {
+        location,
+        field,
+        overlay_of: Some(urdf.to_path_buf()),
+        ..err_in(o, problem)
+    };
+    let mut v: toml::Value = toml::from_str(text).map_err(|e| {
+        let at = e.span().map(|s| line_col(text, s.start));
+        overlay_err(
+            at,
+            String::new(),
+            format!("invalid TOML: {}", e.message().trim()),
+        )
+    })?;
+    // The overlay's [urdf] table is for the import: where the foot is.
+    let Some(u) = v.as_table_mut().and_then(|t| t.remove("urdf")) else {
+        return Ok((v, None));
+    };
+    let at: Option<[f64; 3]> = u.get("foot_m").and_then(|f| f.clone().try_into().ok());
+    let r = u.get("foot_radius_m").and_then(toml::Value::as_float);
+    let size = urdf::ABSURD;
+    match (at, r) {
+        (Some(at), Some(r))
+            if r > 0.0 && r <= size && at.iter().all(|v| v.is_finite() && v.abs() <= size) =>
+        {
+            Ok((v, Some((at, r))))
+        }
+        _ => Err(overlay_err(
+            locate_table(text, "urdf"),
+            "urdf".into(),
+            "needs foot_m = [x, y, z] (m, in the tibia link's frame, each within ±1e6) and foot_radius_m, above 0 and at most 1e6".into(),
+        )),
+    }
 }

@@ -22,10 +22,14 @@
 //! the robot's; a leg whose own differ gets them in its `[[legs]]` entry, and a
 //! mount above or below the base link's origin gets its height.
 
-use std::collections::HashMap;
-use std::fmt::Write as _;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::robot::description::{
+    Foot, JointKind, LegLimits, LegMount, Limits, Link, Servo, ServoMapEntry, Stance, Trunk,
+};
+use crate::robot::Robot;
 
 /// Below this a link's mass is a placeholder (a URDF made for kinematics).
 pub const PLACEHOLDER_KG: f64 = 1e-3;
@@ -328,163 +332,36 @@ fn nests_too_deep(text: &str) -> bool {
     false
 }
 
-/// The robot TOML of a URDF's text, and the notes on what was guessed.
-pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
-    if nests_too_deep(text) {
-        return Err(format!(
-            "not a URDF: its elements nest more than {MAX_XML_DEPTH} deep (a URDF's nest some 5 deep)"
-        ));
-    }
-    let mut urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
-    check_numbers(&mut urdf)?;
-    let mut notes = masses_from_collisions(&mut urdf.links);
-    let children: HashMap<&str, Vec<&urdf_rs::Joint>> =
-        urdf.joints.iter().fold(HashMap::new(), |mut m, j| {
-            m.entry(j.parent.link.as_str()).or_default().push(j);
-            m
-        });
-    if urdf.links.is_empty() {
-        return Err("not a URDF: no <robot> with <link>s".into());
-    }
-    let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
-    for l in &urdf.links {
-        if links.insert(l.name.as_str(), l).is_some() {
-            return Err(format!("two links are named `{}`", l.name));
-        }
-    }
-    // The base: the one link that is no joint's child.
-    let mut parent_of: HashMap<&str, &str> = HashMap::new();
-    for j in &urdf.joints {
-        if !links.contains_key(j.parent.link.as_str()) {
-            return Err(format!(
-                "joint `{}`: its parent link `{}` is not in the file",
-                j.name, j.parent.link
-            ));
-        }
-        if !links.contains_key(j.child.link.as_str()) {
-            return Err(format!(
-                "joint `{}`: its child link `{}` is not in the file",
-                j.name, j.child.link
-            ));
-        }
-        if let Some(p) = parent_of.insert(j.child.link.as_str(), j.parent.link.as_str()) {
-            return Err(format!(
-                "link `{}` has two parents, `{p}` and `{}`: a loop of links",
-                j.child.link, j.parent.link
-            ));
-        }
-    }
-    let roots: Vec<&str> = urdf
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|l| !parent_of.contains_key(l))
-        .collect();
-    let base = match roots.as_slice() {
-        [one] => *one,
-        [] => {
-            return Err("no base link: every link is some joint's child (a loop of links)".into())
-        }
-        many => {
-            return Err(format!(
-                "{} links have no parent: {}; a URDF has one base link",
-                many.len(),
-                many.join(", ")
-            ))
-        }
-    };
-    // A loop not through the base: a link that cannot be reached from it.
-    let mut reached = vec![base];
-    let mut k = 0;
-    while k < reached.len() {
-        for j in children.get(reached[k]).into_iter().flatten() {
-            reached.push(j.child.link.as_str());
-        }
-        k += 1;
-    }
-    if let Some(l) = urdf
-        .links
-        .iter()
-        .find(|l| !reached.contains(&l.name.as_str()))
-    {
-        return Err(format!(
-            "link `{}` is on a loop of links, not under the base `{base}`",
-            l.name
-        ));
-    }
+/// A URDF imported: the robot (not yet validated: the robot file's reader
+/// does that, on the TOML written of it), the notes on what was guessed,
+/// and each leg's joints as the URDF names them (coxa, femur, tibia).
+#[derive(Debug, Clone)]
+pub struct Imported {
+    pub robot: Robot,
+    pub notes: Vec<String>,
+    pub joints: Vec<[String; 3]>,
+}
 
-    let mut chains = Vec::new();
-    // Each revolute joint under the base (through fixed joints) starts a leg.
-    let mut starts: Vec<(&urdf_rs::Joint, Iso)> = Vec::new();
-    let mut stack: Vec<(&str, Iso)> = vec![(base, Iso::identity())];
-    while let Some((link, at)) = stack.pop() {
-        for j in children.get(link).into_iter().flatten() {
-            let t = at.then(&Iso::of(&j.origin));
-            match j.joint_type {
-                urdf_rs::JointType::Fixed => stack.push((j.child.link.as_str(), t)),
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    starts.push((j, at))
-                }
-                _ => {}
-            }
-        }
-    }
-    starts.sort_by(|a, b| a.0.name.cmp(&b.0.name));
-    // Chains too short to be legs: their joints' names.
-    let mut short: Vec<Vec<String>> = Vec::new();
-    for (first, at) in starts {
-        match chain(first, at, &children, &links, foot)? {
-            Found::Leg(c) => chains.push(*c),
-            Found::NotALeg(joints) => short.push(joints),
-        }
-    }
-    if chains.len() != 6 {
-        let names: Vec<&str> = chains.iter().map(|c| c.joints[0].as_str()).collect();
-        let legs = format!(
-            "{} legs (chains of revolute joints from the base: {}); a hexapod has 6",
-            chains.len(),
-            names.join(", ")
-        );
-        // Too few legs and chains too short to be one: a leg without its
-        // tibia (or its foot) is such a chain, and the problem.
-        if chains.len() < 6 && !short.is_empty() {
-            let first_link = |j: &str| {
-                urdf.joints
-                    .iter()
-                    .find(|x| x.name == j)
-                    .map_or("", |x| x.child.link.as_str())
-            };
-            let each: Vec<String> = short
-                .iter()
-                .map(|joints| {
-                    format!(
-                        "the chain from joint `{}` (first link `{}`) has {} revolute joint{} ({}) where 3 are needed (coxa, femur, tibia), and no foot sphere",
-                        joints[0],
-                        first_link(&joints[0]),
-                        joints.len(),
-                        if joints.len() == 1 { "" } else { "s" },
-                        joints.join(", ")
-                    )
-                })
-                .collect();
-            return Err(format!("{}; {legs}", each.join("; ")));
-        }
-        return Err(legs);
-    }
-    for joints in &short {
-        notes.push(format!(
-            "joint `{}`: a chain of {} revolute joint{} without a foot, not a leg (a head?): \
-             its links are counted into the trunk",
-            joints[0],
-            joints.len(),
-            if joints.len() == 1 { "" } else { "s" }
-        ));
-    }
-    // Our order: clockwise seen from above from straight ahead.
-    chains.sort_by(|a, b| {
-        let angle = |c: &Chain| c.at[0].x.atan2(c.at[0].y).rem_euclid(std::f64::consts::TAU);
-        angle(a).total_cmp(&angle(b))
-    });
+/// The robot TOML of a URDF's text (with the [`header`] of "a URDF"), and
+/// the notes on what was guessed.
+pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<String>), String> {
+    let i = import(text, foot)?;
+    let body = body(&i.robot)?;
+    Ok((header("a URDF", None, &i.notes, &i.joints) + &body, i.notes))
+}
+
+/// A robot (or an imported robot with an overlay merged in) as a robot
+/// file's TOML, through `Serialize`.
+pub fn body<T: serde::Serialize>(robot: &T) -> Result<String, String> {
+    toml::to_string(robot).map_err(|e| format!("the import made a robot it cannot write: {e}"))
+}
+
+/// The robot of a URDF's text, and the notes on what was guessed.
+pub fn import(text: &str, foot: Option<FootOverride>) -> Result<Imported, String> {
+    let mut urdf = read(text)?;
+    let mut notes = masses_from_collisions(&mut urdf.links);
+    let tree = Tree::of(&urdf)?;
+    let chains = legs(&urdf, &tree, foot, &mut notes)?;
     let mut placeholders: Vec<&str> = urdf
         .links
         .iter()
@@ -505,11 +382,228 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
     for l in &urdf.links {
         inertia_check(&l.name, l, &mut notes);
     }
+    check_coxas(&chains, &mut notes)?;
+    let robot = robot(&urdf, &tree, &chains, &mut notes);
+    let joints = chains.iter().map(|c| c.joints.clone()).collect();
+    Ok(Imported {
+        robot,
+        notes,
+        joints,
+    })
+}
 
-    let lengths: Vec<[f64; 3]> = chains.iter().map(segment_lengths).collect();
-    for (c, l) in chains.iter().zip(&lengths) {
+/// The URDF of `text`, its numbers checked ([`check_numbers`]).
+fn read(text: &str) -> Result<urdf_rs::Robot, String> {
+    if nests_too_deep(text) {
+        return Err(format!(
+            "not a URDF: its elements nest more than {MAX_XML_DEPTH} deep (a URDF's nest some 5 deep)"
+        ));
+    }
+    let mut urdf = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF: {e}"))?;
+    check_numbers(&mut urdf)?;
+    Ok(urdf)
+}
+
+/// A URDF's links and joints as a tree: the links by name, the joints
+/// under each link, and the base.
+struct Tree<'a> {
+    links: HashMap<&'a str, &'a urdf_rs::Link>,
+    children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    base: &'a str,
+}
+
+impl<'a> Tree<'a> {
+    /// The tree of `urdf`, or why it is none: two links of a name, a joint
+    /// to a link not in the file, a link of two parents, no base or more
+    /// than one, a link not under the base.
+    fn of(urdf: &'a urdf_rs::Robot) -> Result<Tree<'a>, String> {
+        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+        for j in &urdf.joints {
+            children.entry(j.parent.link.as_str()).or_default().push(j);
+        }
+        if urdf.links.is_empty() {
+            return Err("not a URDF: no <robot> with <link>s".into());
+        }
+        let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
+        for l in &urdf.links {
+            if links.insert(l.name.as_str(), l).is_some() {
+                return Err(format!("two links are named `{}`", l.name));
+            }
+        }
+        // The base: the one link that is no joint's child.
+        let mut parent_of: HashMap<&str, &str> = HashMap::new();
+        for j in &urdf.joints {
+            for (what, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+                if !links.contains_key(link.as_str()) {
+                    return Err(format!(
+                        "joint `{}`: its {what} link `{link}` is not in the file",
+                        j.name
+                    ));
+                }
+            }
+            if let Some(p) = parent_of.insert(j.child.link.as_str(), j.parent.link.as_str()) {
+                return Err(format!(
+                    "link `{}` has two parents, `{p}` and `{}`: a loop of links",
+                    j.child.link, j.parent.link
+                ));
+            }
+        }
+        let roots: Vec<&str> = urdf
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !parent_of.contains_key(l))
+            .collect();
+        let base = match roots.as_slice() {
+            [one] => *one,
+            [] => {
+                return Err(
+                    "no base link: every link is some joint's child (a loop of links)".into(),
+                )
+            }
+            many => {
+                return Err(format!(
+                    "{} links have no parent: {}; a URDF has one base link",
+                    many.len(),
+                    many.join(", ")
+                ))
+            }
+        };
+        let tree = Tree {
+            links,
+            children,
+            base,
+        };
+        // A loop not through the base: a link that cannot be reached from it.
+        let reached = tree.under_base();
+        if let Some(l) = urdf
+            .links
+            .iter()
+            .find(|l| !reached.contains(l.name.as_str()))
+        {
+            return Err(format!(
+                "link `{}` is on a loop of links, not under the base `{base}`",
+                l.name
+            ));
+        }
+        Ok(tree)
+    }
+
+    /// The links that can be reached from the base.
+    fn under_base(&self) -> HashSet<&'a str> {
+        let mut reached = HashSet::from([self.base]);
+        let mut todo = vec![self.base];
+        while let Some(link) = todo.pop() {
+            for j in self.children.get(link).into_iter().flatten() {
+                if reached.insert(j.child.link.as_str()) {
+                    todo.push(j.child.link.as_str());
+                }
+            }
+        }
+        reached
+    }
+
+    /// The joints under `link`.
+    fn under(&self, link: &str) -> impl Iterator<Item = &'a urdf_rs::Joint> + '_ {
+        self.children.get(link).into_iter().flatten().copied()
+    }
+}
+
+/// The six legs of the URDF, in our order (clockwise seen from above from
+/// straight ahead), or why there are not six; a chain too short to be a
+/// leg (a head) is a note.
+fn legs(
+    urdf: &urdf_rs::Robot,
+    tree: &Tree,
+    foot: Option<FootOverride>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Chain>, String> {
+    // Each revolute joint under the base (through fixed joints) starts a leg.
+    let mut starts: Vec<(&urdf_rs::Joint, Iso)> = Vec::new();
+    let mut stack: Vec<(&str, Iso)> = vec![(tree.base, Iso::identity())];
+    while let Some((link, at)) = stack.pop() {
+        for j in tree.under(link) {
+            let t = at.then(&Iso::of(&j.origin));
+            match j.joint_type {
+                urdf_rs::JointType::Fixed => stack.push((j.child.link.as_str(), t)),
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    starts.push((j, at))
+                }
+                _ => {}
+            }
+        }
+    }
+    starts.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    let mut chains = Vec::new();
+    // Chains too short to be legs: their joints' names.
+    let mut short: Vec<Vec<String>> = Vec::new();
+    for (first, at) in starts {
+        match chain(first, at, &tree.children, &tree.links, foot)? {
+            Found::Leg(c) => chains.push(*c),
+            Found::NotALeg(joints) => short.push(joints),
+        }
+    }
+    if chains.len() != 6 {
+        return Err(not_six(urdf, &chains, &short));
+    }
+    for joints in &short {
+        notes.push(format!(
+            "joint `{}`: a chain of {} revolute joint{} without a foot, not a leg (a head?): \
+             its links are counted into the trunk",
+            joints[0],
+            joints.len(),
+            if joints.len() == 1 { "" } else { "s" }
+        ));
+    }
+    chains.sort_by(|a, b| {
+        let angle = |c: &Chain| c.at[0].x.atan2(c.at[0].y).rem_euclid(std::f64::consts::TAU);
+        angle(a).total_cmp(&angle(b))
+    });
+    Ok(chains)
+}
+
+/// Why `chains` (and the chains too `short` to be legs) are not a
+/// hexapod's six legs.
+fn not_six(urdf: &urdf_rs::Robot, chains: &[Chain], short: &[Vec<String>]) -> String {
+    let names: Vec<&str> = chains.iter().map(|c| c.joints[0].as_str()).collect();
+    let legs = format!(
+        "{} legs (chains of revolute joints from the base: {}); a hexapod has 6",
+        chains.len(),
+        names.join(", ")
+    );
+    // Too few legs and chains too short to be one: a leg without its
+    // tibia (or its foot) is such a chain, and the problem.
+    if chains.len() > 6 || short.is_empty() {
+        return legs;
+    }
+    let first_link = |j: &str| {
+        urdf.joints
+            .iter()
+            .find(|x| x.name == j)
+            .map_or("", |x| x.child.link.as_str())
+    };
+    let each: Vec<String> = short
+        .iter()
+        .map(|joints| {
+            format!(
+                "the chain from joint `{}` (first link `{}`) has {} revolute joint{} ({}) where 3 are needed (coxa, femur, tibia), and no foot sphere",
+                joints[0],
+                first_link(&joints[0]),
+                joints.len(),
+                if joints.len() == 1 { "" } else { "s" },
+                joints.join(", ")
+            )
+        })
+        .collect();
+    format!("{}; {legs}", each.join("; "))
+}
+
+/// Refuses a leg whose coxa gives it no direction, or whose coxa axis is
+/// not vertical; one a little off vertical is taken as vertical, noted.
+fn check_coxas(chains: &[Chain], notes: &mut Vec<String>) -> Result<(), String> {
+    for c in chains {
         // The coxa's direction is the leg's (its yaw, its joints' signs).
-        if l[0] < 1e-6 {
+        if segment_lengths(c)[0] < 1e-6 {
             return Err(format!(
                 "joint `{}` (the femur's) is right above, below or at the coxa joint `{}`: \
                  a coxa of 0 mm gives the leg no direction",
@@ -532,35 +626,144 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             ));
         }
     }
-    // The robot's links and limits are those most legs share; a leg that
-    // differs gets its own in its [[legs]] entry (0.05 mm, 1 g, 0.5°).
-    let same_link = |a: usize, b: usize, j: usize| {
-        (lengths[a][j] - lengths[b][j]).abs() <= 5e-5
-            && (link_mass(&chains[a], j) - link_mass(&chains[b], j)).abs() <= 1e-3
-    };
-    let most = |same: &dyn Fn(usize, usize) -> bool| {
-        (0..chains.len())
-            .max_by_key(|&a| {
-                (
-                    (0..chains.len()).filter(|&b| same(a, b)).count(),
-                    std::cmp::Reverse(a),
-                )
-            })
+    Ok(())
+}
+
+/// The six legs' figures a robot is made of: each one's segment lengths,
+/// joint signs and angles at the URDF's zero, and for each joint the leg
+/// whose link (and the leg whose limits) most legs share.
+struct Figures<'a> {
+    chains: &'a [Chain],
+    lengths: Vec<[f64; 3]>,
+    signs: Vec<[f64; 3]>,
+    zeros: Vec<[f64; 3]>,
+    base_link: [usize; 3],
+    base_limit: [usize; 3],
+}
+
+impl<'a> Figures<'a> {
+    fn of(chains: &'a [Chain]) -> Figures<'a> {
+        let mut f = Figures {
+            chains,
+            lengths: chains.iter().map(segment_lengths).collect(),
+            signs: chains.iter().map(joint_signs).collect(),
+            zeros: chains.iter().map(zero_angles).collect(),
+            base_link: [0; 3],
+            base_limit: [0; 3],
+        };
+        f.base_link = std::array::from_fn(|j| f.most(|a, b| f.same_link(a, b, j)));
+        f.base_limit = std::array::from_fn(|j| f.most(|a, b| f.same_limit(a, b, j)));
+        f
+    }
+
+    /// The leg most legs are `same` as (the first of those).
+    fn most(&self, same: impl Fn(usize, usize) -> bool) -> usize {
+        let n = self.chains.len();
+        (0..n)
+            .max_by_key(|&a| ((0..n).filter(|&b| same(a, b)).count(), std::cmp::Reverse(a)))
             .unwrap_or(0)
-    };
-    let base_link: [usize; 3] = std::array::from_fn(|j| most(&|a, b| same_link(a, b, j)));
-    let [coxa, femur, tibia] = [0, 1, 2].map(|j| lengths[base_link[j]][j]);
-    let leg_links: Vec<&String> = chains.iter().flat_map(|c| &c.links).collect();
-    let trunk_mass: f64 = urdf
+    }
+
+    /// Whether legs `a` and `b` have the same link `j` (within 0.05 mm, 1 g).
+    fn same_link(&self, a: usize, b: usize, j: usize) -> bool {
+        (self.lengths[a][j] - self.lengths[b][j]).abs() <= 5e-5
+            && (link_mass(&self.chains[a], j) - link_mass(&self.chains[b], j)).abs() <= 1e-3
+    }
+
+    /// Leg `i`'s kinematic limits of joint `j`, degrees.
+    fn kin_limits(&self, i: usize, j: usize) -> [f64; 2] {
+        let (s, z, (lo, hi)) = (self.signs[i][j], self.zeros[i][j], self.chains[i].limits[j]);
+        let (a, b) = (s * lo + z, s * hi + z);
+        [a.min(b).to_degrees(), a.max(b).to_degrees()]
+    }
+
+    /// Whether legs `a` and `b` have the same limits of joint `j` (within 0.5°).
+    fn same_limit(&self, a: usize, b: usize, j: usize) -> bool {
+        let (ka, kb) = (self.kin_limits(a, j), self.kin_limits(b, j));
+        (ka[0] - kb[0]).abs() <= 0.5 && (ka[1] - kb[1]).abs() <= 0.5
+    }
+
+    /// Leg `i`'s link `j`, as written.
+    fn link(&self, i: usize, j: usize) -> Link {
+        Link {
+            width_m: 0.03,
+            length_m: round(self.lengths[i][j]),
+            mass_kg: round(link_mass(&self.chains[i], j)),
+        }
+    }
+
+    /// Leg `i`'s limits of joint `j`, as written.
+    fn limits(&self, i: usize, j: usize) -> [f64; 2] {
+        self.kin_limits(i, j).map(round)
+    }
+}
+
+/// The robot of the URDF's six legs (`chains`, in our order): the links
+/// and limits most legs share, each leg's own where it differs, the trunk
+/// (every link not on a leg), and the guesses (the stance, the servos),
+/// each with its note.
+fn robot(urdf: &urdf_rs::Robot, tree: &Tree, chains: &[Chain], notes: &mut Vec<String>) -> Robot {
+    let f = Figures::of(chains);
+    let trunk = trunk(urdf, tree, chains, notes);
+    let [coxa, femur, tibia] = [0, 1, 2].map(|j| f.link(f.base_link[j], j));
+    let foot = chains[0].foot_radius;
+    // The stance guessed: the femur level, the tibia hanging straight down.
+    let [c, fe, t] = [0, 1, 2].map(|j| f.lengths[f.base_link[j]][j]);
+    let (reach, height) = (c + fe, t + foot);
+    notes.push(format!(
+        "the stance is guessed: the femur level and the tibia straight down (trunk {:.1} mm high, feet {:.1} mm out); set [stance] in the overlay",
+        height * 1e3,
+        reach * 1e3
+    ));
+    notes.push("each segment's width (for its inertia) is set to 30 mm, not taken from the URDF's collision boxes".into());
+    notes.push("servo ids are guessed in chain order (leg 1's coxa, femur, tibia are 1, 2, 3, ...), the servo's electrics and gains are the AX-12A's; set [servo] in the overlay".into());
+    let (legs, own) = leg_mounts(&f);
+    if own > 0 {
+        notes.push(format!(
+            "the legs differ: {own} of their links or limits are their own, written in their [[legs]] entries"
+        ));
+    }
+    Robot {
+        name: urdf.name.clone(),
+        trunk,
+        coxa,
+        femur,
+        tibia,
+        foot: Foot {
+            radius_m: round(foot),
+        },
+        limits_deg: Limits {
+            coxa: f.limits(f.base_limit[0], 0),
+            femur: f.limits(f.base_limit[1], 1),
+            tibia: f.limits(f.base_limit[2], 2),
+        },
+        stance: Stance {
+            trunk_height_m: round(height),
+            foot_reach_m: round(reach),
+        },
+        legs,
+        servo: servo(&f),
+    }
+}
+
+/// The trunk: the base link's collision boxes (or the mounts' span), and
+/// the mass of every link not on a leg.
+fn trunk(urdf: &urdf_rs::Robot, tree: &Tree, chains: &[Chain], notes: &mut Vec<String>) -> Trunk {
+    let leg_links: HashSet<&str> = chains
+        .iter()
+        .flat_map(|c| &c.links)
+        .map(String::as_str)
+        .collect();
+    let mass_kg: f64 = urdf
         .links
         .iter()
-        .filter(|l| !leg_links.contains(&&l.name))
+        .filter(|l| !leg_links.contains(l.name.as_str()))
         .map(|l| l.inertial.mass.value)
         .sum();
     let others: Vec<&str> = urdf
         .links
         .iter()
-        .filter(|l| l.name != base && !leg_links.contains(&&l.name))
+        .filter(|l| l.name != tree.base && !leg_links.contains(l.name.as_str()))
         .map(|l| l.name.as_str())
         .collect();
     if !others.is_empty() {
@@ -570,162 +773,182 @@ pub fn to_toml(text: &str, foot: Option<FootOverride>) -> Result<(String, Vec<St
             others.join(", ")
         ));
     }
-    let trunk = trunk_size(links[base]).unwrap_or_else(|| {
+    let size = trunk_size(tree.links[tree.base]).unwrap_or_else(|| {
         notes.push("the base link has no collision box: the trunk's box spans the mounts".into());
         let (mut x, mut y) = (0.0f64, 0.0f64);
-        for c in &chains {
+        for c in chains {
             x = x.max(c.at[0].x.abs());
             y = y.max(c.at[0].y.abs());
         }
         [2.0 * x, 2.0 * y, 0.04]
     });
-
-    // Signs: our coxa turns counter-clockwise about +z, femur and tibia lift.
-    let first = &chains[0];
-    let signs: Vec<[f64; 3]> = chains.iter().map(joint_signs).collect();
-    let zeros: Vec<[f64; 3]> = chains.iter().map(zero_angles).collect();
-    let kin_limits = |i: usize, j: usize| {
-        let (s, z, (lo, hi)) = (signs[i][j], zeros[i][j], chains[i].limits[j]);
-        let (a, b) = (s * lo + z, s * hi + z);
-        [a.min(b).to_degrees(), a.max(b).to_degrees()]
-    };
-    let same_limit = |a: usize, b: usize, j: usize| {
-        let (ka, kb) = (kin_limits(a, j), kin_limits(b, j));
-        (ka[0] - kb[0]).abs() <= 0.5 && (ka[1] - kb[1]).abs() <= 0.5
-    };
-    let base_limit: [usize; 3] = std::array::from_fn(|j| most(&|a, b| same_limit(a, b, j)));
-    let foot = first.foot_radius;
-    // The stance guessed: the femur level, the tibia hanging straight down.
-    let reach = coxa + femur;
-    let height = tibia + foot;
-    notes.push(format!(
-        "the stance is guessed: the femur level and the tibia straight down (trunk {:.1} mm high, feet {:.1} mm out); set [stance] in the overlay",
-        height * 1e3,
-        reach * 1e3
-    ));
-    notes.push("each segment's width (for its inertia) is set to 30 mm, not taken from the URDF's collision boxes".into());
-    notes.push("servo ids are guessed in chain order (leg 1's coxa, femur, tibia are 1, 2, 3, ...), the servo's electrics and gains are the AX-12A's; set [servo] in the overlay".into());
-
-    let mut s = format!(
-        "# Imported from a URDF by `gait robot import`; every number is the URDF's unless a note\n\
-         # says it was guessed.\nname = {}\n\n[trunk]\nsize_m = [{}, {}, {}]\nmass_kg = {}\n\n",
-        toml::Value::String(urdf.name.clone()),
-        num(trunk[0]),
-        num(trunk[1]),
-        num(trunk[2]),
-        num(trunk_mass)
-    );
-    for (k, (name, len)) in [("coxa", coxa), ("femur", femur), ("tibia", tibia)]
-        .iter()
-        .enumerate()
-    {
-        let _ = write!(
-            s,
-            "[{name}]\nwidth_m = 0.03\nlength_m = {}\nmass_kg = {}\n\n",
-            num(*len),
-            num(link_mass(&chains[base_link[k]], k))
-        );
+    Trunk {
+        size_m: size.map(round),
+        mass_kg: round(mass_kg),
     }
-    let _ = write!(s, "[foot]\nradius_m = {}\n\n", num(foot));
-    let _ = write!(
-        s,
-        "[limits_deg]\ncoxa = [{}, {}]\nfemur = [{}, {}]\ntibia = [{}, {}]\n\n",
-        num(kin_limits(base_limit[0], 0)[0]),
-        num(kin_limits(base_limit[0], 0)[1]),
-        num(kin_limits(base_limit[1], 1)[0]),
-        num(kin_limits(base_limit[1], 1)[1]),
-        num(kin_limits(base_limit[2], 2)[0]),
-        num(kin_limits(base_limit[2], 2)[1])
-    );
-    let _ = write!(
-        s,
-        "[stance]\ntrunk_height_m = {}\nfoot_reach_m = {}\n\n",
-        num(height),
-        num(reach)
-    );
-    let names = [
-        "front-right",
-        "middle-right",
-        "rear-right",
-        "rear-left",
-        "middle-left",
-        "front-left",
-    ];
+}
+
+/// The legs' names, in our order (clockwise from the front right).
+const LEG_NAMES: [&str; 6] = [
+    "front-right",
+    "middle-right",
+    "rear-right",
+    "rear-left",
+    "middle-left",
+    "front-left",
+];
+
+/// The legs' entries: each one's mount, rest yaw, and its own links and
+/// limits where they differ from those most legs share (by more than
+/// 0.05 mm, 1 g or 0.5°); and how many of those there are.
+fn leg_mounts(f: &Figures) -> (Vec<LegMount>, usize) {
     let mut own = 0;
-    for (i, c) in chains.iter().enumerate() {
+    let mut legs = Vec::new();
+    for (i, c) in f.chains.iter().enumerate() {
         let d = c.at[1] - c.at[0];
-        let z = if c.at[0].z.abs() > 5e-5 {
-            format!(", {}", num(c.at[0].z))
+        let mut mount_m = vec![round(c.at[0].x), round(c.at[0].y)];
+        if c.at[0].z.abs() > 5e-5 {
+            mount_m.push(round(c.at[0].z));
+        }
+        let link = |j: usize| (!f.same_link(i, f.base_link[j], j)).then(|| f.link(i, j));
+        let limit = |j: usize| (!f.same_limit(i, f.base_limit[j], j)).then(|| f.limits(i, j));
+        let (links, limits) = ([0, 1, 2].map(link), [0, 1, 2].map(limit));
+        own += links.iter().flatten().count() + limits.iter().flatten().count();
+        let [coxa, femur, tibia] = links;
+        let limits_deg = limits.iter().any(Option::is_some).then_some(LegLimits {
+            coxa: limits[0],
+            femur: limits[1],
+            tibia: limits[2],
+        });
+        legs.push(LegMount {
+            number: i as u8 + 1,
+            name: LEG_NAMES[i].into(),
+            mount_m,
+            yaw_deg: round(d.y.atan2(d.x).to_degrees()),
+            roll_deg: 0.0,
+            pitch_deg: 0.0,
+            coxa,
+            femur,
+            tibia,
+            limits_deg,
+        });
+    }
+    (legs, own)
+}
+
+/// The servos: the first leg's coxa joint's effort and velocity (else the
+/// AX-12A's), the AX-12A's electrics and gain, and the map, ids in chain
+/// order: servo angle = sign · kinematic angle + offset, the servo's 0 at
+/// the URDF's 0 (kinematic = sign · urdf + zero).
+fn servo(f: &Figures) -> Servo {
+    let first = &f.chains[0];
+    let mut map = Vec::new();
+    for i in 0..f.chains.len() {
+        for (j, joint) in [JointKind::Coxa, JointKind::Femur, JointKind::Tibia]
+            .into_iter()
+            .enumerate()
+        {
+            let (sign, zero) = (f.signs[i][j], f.zeros[i][j]);
+            map.push(ServoMapEntry {
+                id: (3 * i + j + 1) as u8,
+                leg: i as u8 + 1,
+                joint,
+                sign: sign as i8,
+                offset_deg: round(-sign * zero.to_degrees()),
+            });
+        }
+    }
+    Servo {
+        model: "AX-12A".into(),
+        stall_torque_nm: round(if first.effort > 0.0 {
+            first.effort
         } else {
-            String::new()
-        };
-        let _ = write!(
-            s,
-            "[[legs]]   # from joint {}\nnumber = {}\nname = \"{}\"\nmount_m = [{}, {}{z}]\nyaw_deg = {}\n",
-            comment(&c.joints[0]),
-            i + 1,
-            names[i],
-            num(c.at[0].x),
-            num(c.at[0].y),
-            num(d.y.atan2(d.x).to_degrees())
-        );
-        // A leg's own links and limits where they differ from the first's
-        // (by more than 0.05 mm, 1 g or 0.5 deg).
-        let mut limits = Vec::new();
-        for (j, name) in ["coxa", "femur", "tibia"].iter().enumerate() {
-            let differs = !same_link(i, base_link[j], j);
-            if differs {
-                own += 1;
-                let _ = writeln!(
-                    s,
-                    "{name} = {{ width_m = 0.03, length_m = {}, mass_kg = {} }}",
-                    num(lengths[i][j]),
-                    num(link_mass(c, j))
-                );
-            }
-            let k = kin_limits(i, j);
-            if !same_limit(i, base_limit[j], j) {
-                own += 1;
-                limits.push(format!("{name} = [{}, {}]", num(k[0]), num(k[1])));
-            }
-        }
-        if !limits.is_empty() {
-            let _ = writeln!(s, "limits_deg = {{ {} }}", limits.join(", "));
-        }
-        s.push('\n');
+            1.5
+        }),
+        no_load_speed_rpm: round(if first.velocity > 0.0 {
+            first.velocity * 60.0 / std::f64::consts::TAU
+        } else {
+            59.0
+        }),
+        range_deg: 300.0,
+        ticks: 1024,
+        center_tick: 512,
+        baud: 1_000_000,
+        kp: 20.0,
+        moving_speed_rpm: None,
+        compliance: None,
+        max_following_error_deg: 20.0,
+        stall_current_a: 1.5,
+        supply_voltage_v: 12.0,
+        map,
     }
-    if own > 0 {
-        notes.push(format!(
-            "the legs differ: {own} of their links or limits are their own, written in their [[legs]] entries"
-        ));
-    }
-    let _ = write!(
-        s,
-        "[servo]\nmodel = \"AX-12A\"\nstall_torque_nm = {}\nno_load_speed_rpm = {}\nrange_deg = 300.0\nticks = 1024\n\
-         center_tick = 512\nbaud = 1000000\nkp = 20.0\nmax_following_error_deg = 20.0\nstall_current_a = 1.5\n\
-         supply_voltage_v = 12.0\nmap = [\n",
-        num(if first.effort > 0.0 { first.effort } else { 1.5 }),
-        num(if first.velocity > 0.0 { first.velocity * 60.0 / std::f64::consts::TAU } else { 59.0 })
+}
+
+/// The comment a robot file the import writes starts with: what it was
+/// imported from (`source`, and the `overlay`), what was guessed (the
+/// `notes`), and which of the URDF's joints each leg's are. Each line is
+/// a comment, whatever the names hold.
+pub fn header(
+    source: &str,
+    overlay: Option<&str>,
+    notes: &[String],
+    joints: &[[String; 3]],
+) -> String {
+    let (from, whose) = match overlay {
+        Some(o) => (
+            format!("{source} with the overlay {o}"),
+            "the URDF's or the overlay's",
+        ),
+        None => (source.to_string(), "the URDF's"),
+    };
+    let mut s = wrap(
+        "# ",
+        "# ",
+        &format!(
+            "Imported from {from} by `gait robot import`: every number is {whose} unless a \
+             note says it was guessed."
+        ),
     );
-    for (i, c) in chains.iter().enumerate() {
-        for j in 0..3 {
-            // servo angle = sign · kinematic angle + offset, the servo's 0 at
-            // the URDF's 0: kinematic = sign · urdf + zero.
-            let (sg, z) = (signs[i][j], zeros[i][j]);
-            let _ = writeln!(
-                s,
-                "  {{ id = {}, leg = {}, joint = \"{}\", sign = {}, offset_deg = {} }},   # {}",
-                3 * i + j + 1,
-                i + 1,
-                ["coxa", "femur", "tibia"][j],
-                sg as i32,
-                num(-sg * z.to_degrees()),
-                comment(&c.joints[j])
-            );
+    if !notes.is_empty() {
+        s += "# The notes:\n";
+        for n in notes {
+            s += &wrap("#   - ", "#     ", n);
         }
     }
-    s += "]\n";
-    Ok((s, notes))
+    s += "# The legs, from the URDF's joints (coxa, femur, tibia):\n";
+    for (i, j) in joints.iter().enumerate() {
+        let name = LEG_NAMES.get(i).unwrap_or(&"");
+        s += &wrap(
+            "#   ",
+            "#     ",
+            &format!("{} {name}: {}", i + 1, j.join(", ")),
+        );
+    }
+    s + "\n"
+}
+
+/// `text` as comment lines of at most 90 columns (a longer word on a line
+/// of its own), the first starting with `first`, the others with `rest`;
+/// control characters (a name's newline) become spaces.
+fn wrap(first: &str, rest: &str, text: &str) -> String {
+    let text = comment(text);
+    let mut out = String::new();
+    let mut line = first.to_string();
+    let mut empty = true;
+    for word in text.split(' ').filter(|w| !w.is_empty()) {
+        if !empty && line.chars().count() + 1 + word.chars().count() > 90 {
+            out += &line;
+            out.push('\n');
+            line = rest.to_string();
+            empty = true;
+        }
+        if !empty {
+            line.push(' ');
+        }
+        line += word;
+        empty = false;
+    }
+    out + &line + "\n"
 }
 
 /// A rigid transform: rotation then translation.
@@ -1002,17 +1225,23 @@ fn inertia_check(name: &str, l: &urdf_rs::Link, notes: &mut Vec<String>) {
     }
 }
 
-/// A URDF's name in a TOML comment: on one line (a control character, as
-/// a newline written `&#10;`, would end the comment).
+/// A URDF's name (or a note naming one) in a TOML comment: on one line (a
+/// control character, as a newline written `&#10;`, would end the comment).
 fn comment(name: &str) -> String {
     name.chars()
         .map(|c| if c.is_control() { ' ' } else { c })
         .collect()
 }
 
+/// `v` rounded to 1e-6, as the import writes its numbers: read back, it
+/// is the number written (no `0.10697700000000001`), and never `-0.0`.
+fn round(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6 + 0.0
+}
+
+/// A number in a note, as [`round`] writes it.
 fn num(v: f64) -> String {
-    let r = (v * 1e6).round() / 1e6 + 0.0;
-    let s = format!("{r}");
+    let s = format!("{}", round(v));
     if s.contains('.') || s.contains('e') {
         s
     } else {

@@ -286,11 +286,17 @@ fn a_leg_of_its_own_imports_with_its_own_values() {
     );
     assert!(odd.contains("0.09 0 0") && odd.contains(" 0.01\" rpy="));
     let (path, toml) = import_one_odd_leg(tmp.path(), &odd);
+    // Leg 2's (chain j5's) own tibia, and its mount's height.
+    let leg2 = toml.split("\n[[legs]]\n").nth(2).unwrap();
     assert!(
-        toml.contains("tibia = { width_m = 0.03, length_m = 0.09,"),
+        leg2.contains("\n[legs.tibia]\nwidth_m = 0.03\nlength_m = 0.09\nmass_kg = 0.05\n"),
         "{toml}"
     );
-    assert!(toml.contains(", 0.01]\n"), "the mount's height: {toml}");
+    assert!(
+        leg2.contains("mount_m = [0.086603, 0.05, 0.01]\n"),
+        "the mount's height: {toml}"
+    );
+    assert_eq!(toml.matches("[legs.").count(), 1, "{toml}");
     let o = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "2"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
@@ -348,11 +354,12 @@ fn the_odd_leg_out_is_the_one_with_its_own_and_the_overlay_reaches_it() {
         toml.contains("[tibia]\nwidth_m = 0.03\nlength_m = 0.08\n"),
         "{toml}"
     );
-    assert_eq!(toml.matches("tibia = {").count(), 1, "{toml}");
+    assert_eq!(toml.matches("[legs.tibia]").count(), 1, "{toml}");
     let leg = toml
-        .split("[[legs]]")
-        .position(|e| e.contains("tibia = {"))
+        .split("\n[[legs]]\n")
+        .position(|e| e.contains("[legs.tibia]"))
         .unwrap();
+    assert_eq!(leg, 1, "the first leg's own tibia: {toml}");
     let overlay = tmp.path().join("odd.overlay.toml");
     std::fs::write(
         &overlay,
@@ -631,8 +638,8 @@ fn an_overlays_mistakes_name_the_overlay_and_the_field() {
 }
 
 /// A robot's name with a quote and a backslash, and a joint's with a
-/// newline (`&#10;`), import: the name is a TOML string, the joint's in a
-/// comment on one line. (Both had made TOML that did not parse.)
+/// newline (`&#10;`), import: the name is a TOML string, the joint's in the
+/// header's comment on one line. (Both had made TOML that did not parse.)
 #[test]
 fn names_with_quotes_and_newlines_import() {
     let tmp = tempfile::tempdir().unwrap();
@@ -651,8 +658,40 @@ fn names_with_quotes_and_newlines_import() {
     let o = gait(&["robot", "import", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("[[legs]]   # from joint j1 x\n"),
+        stdout(&o).contains("\n#   6 front-left: j1 x, j1_1, j1_2\n"),
         "{}",
         stdout(&o)
     );
+}
+
+/// The import writes the robot it makes through `Serialize`, each number
+/// rounded to 1e-6 first: the text read back is that robot, number for
+/// number. And the shipped imports are the import's robots, whatever their
+/// comments: robots/pexod.toml the Pexod's, robots/phantomx.toml the
+/// PhantomX's with its overlay.
+#[test]
+fn the_imports_text_reads_back_as_the_robot_it_made() {
+    use gaitscript::import::{load_urdf, urdf};
+    use gaitscript::robot::Robot;
+    let pexod = std::fs::read_to_string(real("pexod/pexod.urdf")).unwrap();
+    let made = urdf::import(&pexod, None).unwrap().robot;
+    let (text, _) = urdf::to_toml(&pexod, None).unwrap();
+    let back = Robot::from_toml_str(&text, std::path::Path::new("pexod.toml")).unwrap();
+    assert_eq!(back, made, "{text}");
+    assert!(text.contains("\nlength_m = 0.106977\n"), "{text}");
+    for (file, overlay, shipped) in [
+        ("pexod/pexod.urdf", None, "robots/pexod.toml"),
+        (
+            "phantomx/phantomX.urdf",
+            Some(root().join("robots/phantomx.overlay.toml")),
+            "robots/phantomx.toml",
+        ),
+    ] {
+        let (robot, _, _) = load_urdf(&real(file), overlay.as_deref()).unwrap();
+        assert_eq!(
+            robot,
+            Robot::load_toml(&root().join(shipped)).unwrap(),
+            "{shipped} is not the import of {file}"
+        );
+    }
 }
