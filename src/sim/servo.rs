@@ -115,7 +115,7 @@ impl ServoRow {
                 let v = (dc.duty(kp, error) * dc.vin / dc.kt).clamp(-self.vmax, self.vmax);
                 Goal {
                     vel: v * dc.back_emf_damping() / self.damping,
-                    fmax: f64::INFINITY,
+                    fmax: 2.0 * self.stall,
                     damping: self.damping,
                 }
             }
@@ -149,10 +149,17 @@ impl ServoRow {
         let k = fc / STICTION_RAD_S / x.cosh().powi(2);
         let friction = k * w - fc * x.tanh();
         if goal.fmax == 0.0 {
+            // The friction's row alone: at speed its slope k vanishes
+            // (cosh² grows without bound), so it is held to a floor that
+            // keeps the row's CFM finite; the floor's own damping is a
+            // millionth of the friction's at rest.
+            // Bounded by the friction itself: no friction gives more (an
+            // unbounded row let ODE's solver diverge on a limp leg).
+            let k = k.max(fc / STICTION_RAD_S * 1e-6);
             return Row {
-                vel: friction / k,
+                vel: w - fc * x.tanh() / k,
                 damping: k,
-                fmax: f64::INFINITY,
+                fmax: fc,
             };
         }
         let damping = goal.damping + k;
@@ -172,5 +179,69 @@ impl ServoRow {
             return 0.0;
         }
         (goal.damping * (goal.vel - w)).clamp(-goal.fmax, goal.fmax) + self.viscous * w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::actuator::{named, Law};
+
+    fn mx64() -> ServoRow {
+        match named("mx64", 0.0, 1.0, 0.0) {
+            Some(Law::Dc(dc)) => ServoRow::dc(dc),
+            other => panic!("mx64 is a DC model, got {other:?}"),
+        }
+    }
+
+    /// The torque a row gives at the rate `w` it starts the step at.
+    fn force(r: &Row, w: f64) -> f64 {
+        (r.damping * (r.vel - w)).clamp(-r.fmax, r.fmax)
+    }
+
+    /// Found by a plant world of six limp legs: a limp servo's row is its
+    /// friction's alone, and at speed the linearised friction's slope
+    /// vanished, so the row's velocity was 0/0 and ODE aborted on a NaN.
+    /// Now the row is finite at any speed and resists with the Coulomb
+    /// torque (to 0.1 %).
+    #[test]
+    fn a_limp_servos_friction_row_is_finite_at_any_speed() {
+        let servo = mx64();
+        let limp = Goal {
+            fmax: 0.0,
+            ..servo.goal(20.0, 0.0)
+        };
+        for w in [0.0, 1e-3, 0.5, 30.0, 1e3, 1e6, -1e6] {
+            let r = servo.row(limp, w);
+            assert!(
+                r.vel.is_finite() && r.damping.is_finite() && r.damping > 0.0,
+                "{w}: {r:?}"
+            );
+            if w.abs() >= 0.5 {
+                let f = force(&r, w);
+                assert!(
+                    (f + servo.friction * w.signum()).abs() < 1e-3 * servo.friction,
+                    "{w}: {f}"
+                );
+            }
+        }
+    }
+
+    /// Merged into a driving servo's row, the friction takes fc off the
+    /// motor's torque when the joint moves, and nothing at rest with no
+    /// command.
+    #[test]
+    fn merged_friction_takes_the_coulomb_torque_off_a_moving_joint() {
+        let servo = mx64();
+        let goal = servo.goal(32.0, 0.1);
+        let w = 2.0;
+        let motor = servo.torque(goal, w) - servo.viscous * w;
+        let merged = force(&servo.row(goal, w), w);
+        assert!(
+            (merged - (motor - servo.friction)).abs() < 1e-9,
+            "{merged} vs {motor}"
+        );
+        let rest = servo.row(servo.goal(32.0, 0.0), 0.0);
+        assert_eq!(force(&rest, 0.0), 0.0);
     }
 }

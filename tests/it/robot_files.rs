@@ -134,3 +134,115 @@ fn compliance_slope_the_servo_cannot_take() {
          must be 2, 4, 8, 16, 32, 64 or 128 (an AX-12 keeps only those), got 30\n"
     );
 }
+
+/// A robot written through `Serialize` reads back as the same robot: the
+/// shipped robot files, tests/robots/compliant.toml (compliance, a moving
+/// speed) and the default hexapod with a leg of its own (links, limits, a
+/// tilt, a mount height), so the URDF import can write through it.
+#[test]
+fn a_robot_written_through_serialize_reads_back_the_same() {
+    use gaitscript::robot::description::{LegLimits, Link};
+    use gaitscript::robot::Robot;
+    use std::path::Path;
+    let mut robots = Vec::new();
+    for f in [
+        "robots/hexapod.toml",
+        "robots/pexod.toml",
+        "robots/phantomx.toml",
+        "tests/robots/compliant.toml",
+    ] {
+        robots.push(Robot::load_toml(&root().join(f)).unwrap());
+    }
+    let mut own = Robot::default_hexapod();
+    let leg = &mut own.legs[2];
+    leg.roll_deg = 4.5;
+    leg.pitch_deg = -3.0;
+    leg.mount_m.push(0.01);
+    leg.tibia = Some(Link {
+        width_m: 0.03,
+        length_m: 0.105,
+        mass_kg: 0.07,
+    });
+    leg.limits_deg = Some(LegLimits {
+        coxa: None,
+        femur: Some([-80.0, 85.0]),
+        tibia: None,
+    });
+    robots.push(own);
+    for r in robots {
+        let text = toml::to_string(&r).unwrap();
+        assert!(!text.contains("roll_deg = 0.0"), "{text}");
+        let back = Robot::from_toml_str(&text, Path::new("written.toml"))
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back, r, "{text}");
+    }
+}
+
+/// Every shipped robot file names its servo model (docs/ROBOTS.md, "The
+/// servo's model"), and `gait robot show` prints it with its numbers.
+#[test]
+fn every_shipped_robot_names_its_servo_model_and_show_prints_it() {
+    for entry in std::fs::read_dir(root().join("robots")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        if !name.ends_with(".toml") || name.ends_with(".overlay.toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.lines().any(|l| l.starts_with("actuator = ")),
+            "{name} names no servo model"
+        );
+        let out = gait(&["robot", "show", &format!("robots/{name}")]);
+        let shown = stdout(&out);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(
+            shown.contains("servo model ax12, estimated from the AX-12A's datasheet"),
+            "{name}: {shown}"
+        );
+        assert!(shown.contains("armature 0.00"), "{name}: {shown}");
+    }
+}
+
+/// A servo model the program does not have, and a motor number out of its
+/// range, are refused with the field named.
+#[test]
+fn an_unknown_servo_model_or_a_bad_motor_number_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    let unknown = dir.path().join("unknown.toml");
+    std::fs::write(
+        &unknown,
+        base.replace("actuator = \"ax12\"", "actuator = \"ax-12\""),
+    )
+    .unwrap();
+    let out = gait(&[
+        "stand",
+        "--robot",
+        unknown.to_str().unwrap(),
+        "--seconds",
+        "0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("field `servo.actuator`: unknown servo model \"ax-12\"; the models are torque-speed, ax12, mx64"), "{err}");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        base.replace("[servo]\n", "[servo.motor]\nmax_pwm = 1.5\n\n[servo]\n"),
+    )
+    .unwrap();
+    let out = gait(&[
+        "stand",
+        "--robot",
+        bad.to_str().unwrap(),
+        "--seconds",
+        "0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains("field `servo.motor.max_pwm`: must be above 0 and at most 1, got 1.5"),
+        "{err}"
+    );
+}

@@ -340,15 +340,46 @@ fn a_fall_of_the_model_is_a_robot_fault() {
     let dir = tmp.path();
     let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
-    let mut args = vec!["--trace", trace.to_str().unwrap()];
+    // The servo model's rotors make the pushed model fall some 3 s after
+    // the push (docs/PHYSICS.md), by when its goals have run further from
+    // the emulated servos than the robot file's following-error limit of
+    // 20°, which stops the run first (as it should a real robot). This
+    // robot allows any following error, so the fall is what stops it.
+    let robot = dir.join("lax.toml");
+    let base = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    let lax = base.replace(
+        "max_following_error_deg = 20.0",
+        "max_following_error_deg = 300.0",
+    );
+    assert_ne!(lax, base);
+    std::fs::write(&robot, lax).unwrap();
+    let gait_file = dir.join("tripod.gait");
+    let tripod = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    std::fs::write(
+        &gait_file,
+        format!("robot \"{}\"\n{tripod}", robot.display()),
+    )
+    .unwrap();
+    let mut args = vec![
+        "run",
+        gait_file.to_str().unwrap(),
+        "--robot",
+        emu.link.to_str().unwrap(),
+        "--json",
+        "--trace",
+        trace.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&BUS_TIMEOUT);
     args.extend(FALLING_PUSH);
-    let out = run_robot(&emu.link, &args);
+    let out = gait(&args);
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains(": the model fell in the phase at gaits/tripod.gait:")
-            && err.contains("; the servos hold their last pose"),
+        err.contains(&format!(
+            ": the model fell in the phase at {}:",
+            gait_file.display()
+        )) && err.contains("; the servos hold their last pose"),
         "{err}"
     );
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();

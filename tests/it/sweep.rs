@@ -179,9 +179,10 @@ fn bad_sweep_options_are_usage_errors() {
 }
 
 /// A variant's warnings stay in its child process; the sweep says which
-/// variants had targets out of reach or chattered. Gains of 0.2 and 0.3 per
-/// period are past the stable 0.15 (README): they clamp the tripod's legs,
-/// and its stance feet chatter, which `gait run` warns of too.
+/// variants had targets out of reach or chattered. Gains of 0.2 per period
+/// are past the stable 0.15 (README): they clamp the tripod's legs, and its
+/// stance feet chatter, which `gait run` warns of too. (Under the servo
+/// model 0.2 and 0.3, the gains this test had, make it fall.)
 #[test]
 fn the_sweep_names_the_variants_that_clamped_or_chattered() {
     let out = gait(&[
@@ -190,7 +191,7 @@ fn the_sweep_names_the_variants_that_clamped_or_chattered() {
         "--vary",
         "kx=0.2",
         "--vary",
-        "ky=0.3",
+        "ky=0.2",
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(
@@ -212,7 +213,7 @@ fn the_sweep_names_the_variants_that_clamped_or_chattered() {
         "--set",
         "kx=0.2",
         "--set",
-        "ky=0.3",
+        "ky=0.2",
     ]);
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     assert!(
