@@ -174,7 +174,10 @@ pub fn piped(session: &mut Session, input: impl BufRead) -> bool {
 }
 
 /// The prompt on a terminal: rustyline with completion, hints,
-/// highlighting, multi-line blocks and a history file.
+/// highlighting, multi-line blocks and a history file. Lines typed while a
+/// command runs wait in the terminal; the next prompt reads them in one
+/// gulp, and rustyline's `buffer-redux` feature (Cargo.toml) keeps what it
+/// read past the first line for the prompts after it.
 pub fn interactive(session: &mut Session) {
     let mut rl: Editor<editor::ReplHelper, DefaultHistory> = match Editor::new() {
         Ok(rl) => rl,

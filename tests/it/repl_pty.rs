@@ -1,7 +1,7 @@
 //! `gait repl` on a pseudo-terminal, as a person types: a multi-line block,
 //! tab completion of a gait name, the up arrow recalling history (kept in
 //! the history file across sessions), and Ctrl-C stopping a walk while the
-//! REPL goes on.
+//! REPL goes on; lines typed while a walk runs are not lost.
 use std::process::Command;
 use std::time::Duration;
 
@@ -73,4 +73,45 @@ fn typing_at_the_prompt() {
         kept.contains("walk tripod_a 500 cycles"),
         "history file: {kept}"
     );
+}
+
+/// Issue 21, bug 10: two lines typed while a walk runs are both executed.
+/// rustyline reads what was typed in one gulp when the next prompt starts;
+/// without its `buffer-redux` feature it dropped all but the first line.
+#[test]
+fn lines_typed_during_a_walk_all_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(
+        dir.join("g.gait"),
+        "gait tri {\n  phase 1-5-3 for 1 s\n  phase 1n-5n-3n\n  phase 6-2-4 for 1 s\n  phase 6n-2n-4n\n}\n",
+    )
+    .unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
+    cmd.args(["repl", "g.gait"])
+        .current_dir(dir)
+        .env("GAIT_HISTORY", dir.join("history"))
+        .env("TERM", "xterm");
+    let mut p = Session::spawn(cmd).unwrap();
+    p.set_expect_timeout(Some(Duration::from_secs(120)));
+    p.expect("gait> ").unwrap();
+    // About 5 s of work in a debug build; the two lines follow at once.
+    p.send_line("walk tri 40 cycles").unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    p.send(":show gaits\r:help quit\r").unwrap();
+    let sent = std::time::Instant::now();
+    p.expect("tri x40 ").unwrap();
+    // The walk's row is printed when the walk ends and read as it comes: it
+    // came well after the lines, so they were typed while the walk ran
+    // (else this test would prove nothing).
+    assert!(
+        sent.elapsed() > Duration::from_millis(200),
+        "the walk was over before the lines were typed: {:?}",
+        sent.elapsed()
+    );
+    p.expect("gaits of g.gait: tri").unwrap();
+    p.expect("leave (Ctrl-D does too)").unwrap();
+    p.expect("gait> ").unwrap();
+    p.send_line(":quit").unwrap();
+    p.expect(expectrl::Eof).unwrap();
 }
