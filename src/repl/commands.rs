@@ -352,31 +352,21 @@ impl Session {
         let Some(s) = self.stepper.as_mut() else {
             return Status::Failed;
         };
-        let at_end = s.engine().finished();
+        let at_end = s.at_end();
         let stop = &*self.interrupt;
         let stopped = match name {
-            "step" => s.advance_to(s.engine().periods() + n, stop),
-            "phase" => {
-                let start = s.boundaries.len();
-                let mut stopped = false;
-                while !s.engine().finished() && s.boundaries.len() == start {
-                    if stop.swap(false, Ordering::SeqCst) {
-                        stopped = true;
-                        break;
-                    }
-                    s.advance();
-                }
-                stopped
-            }
-            _ => match s.back(stop) {
-                Ok(stopped) => stopped,
-                Err(e) => return fail(out, e),
-            },
+            "step" => s.advance_to(s.periods() + n, stop),
+            "phase" => s.next_phase(stop),
+            _ => s.back(stop),
+        };
+        let stopped = match stopped {
+            Ok(stopped) => stopped,
+            Err(e) => return fail(out, e),
         };
         if stopped {
             let _ = writeln!(out, "interrupted: stopped here");
         }
-        out.push_str(&state_line(s.engine()));
+        out.push_str(&state_line(s));
         if at_end && name != "back" {
             let _ = writeln!(
                 out,
@@ -396,15 +386,30 @@ impl Session {
             fail(out, "nothing to step through yet: run a walk first");
             return None;
         };
-        match Stepper::new(program, robot, world) {
-            Ok(mut s) => {
-                // Ctrl-C here stops the replay early; the step after it
-                // then stops at once, where the replay did.
-                if s.advance_to(self.position, &self.interrupt) {
-                    self.interrupt.store(true, Ordering::SeqCst);
-                }
-                Some(s)
+        // From the run's trace when it kept every period: no replay.
+        let trace = self.last_report.as_ref().map_or(&[][..], |r| &r.trace[..]);
+        let from_run = Stepper::from_run(
+            program.clone(),
+            robot.clone(),
+            world.clone(),
+            self.history,
+            trace,
+            self.position,
+            self.last_over,
+        );
+        if from_run.is_some() {
+            return from_run;
+        }
+        let replayed = Stepper::new(program, robot, world, self.history).and_then(|mut s| {
+            // Ctrl-C here stops the replay early; the step after it
+            // then stops at once, where the replay did.
+            if s.advance_to(self.position, &self.interrupt)? {
+                self.interrupt.store(true, Ordering::SeqCst);
             }
+            Ok(s)
+        });
+        match replayed {
+            Ok(s) => Some(s),
             Err(e) => {
                 fail(out, e);
                 None

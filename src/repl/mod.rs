@@ -7,8 +7,9 @@
 //! The session keeps its definitions (gaits, groups, `use`) as chunks of
 //! source — typing a gait again replaces it — and its settings as overrides
 //! (a setting typed at the prompt is the same as `:set`). Every `walk` or
-//! `:run` starts a fresh simulation: runs are deterministic, so `:back`
-//! replays from the start.
+//! `:run` starts a fresh simulation. `:back` shows the states kept of the
+//! last periods (a bounded ring, [`step::HISTORY`]), and replays from the
+//! start (runs are deterministic) only to go back further.
 //!
 //! Rooms: `session` (the state, statements and runs), `commands` (one
 //! function per `:command`), `step` (the paused simulation of `:step`,
@@ -54,7 +55,11 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "advance the paused simulation N control periods (1)",
     ),
     (":phase", "", "advance to the next phase boundary"),
-    (":back", "", "return to the previous phase boundary"),
+    (
+        ":back",
+        "",
+        "return to the previous phase boundary (the last 6000 periods at once, further by a replay)",
+    ),
     (
         ":show",
         "cog|polygon|contacts|joints|metrics|settings|phases|gaits",

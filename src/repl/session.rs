@@ -35,6 +35,10 @@ pub struct Session {
     names: Rc<RefCell<Vec<String>>>,
     /// Control periods the last run ran: `:step` goes on from there.
     pub(super) position: u64,
+    /// Whether the last run ran to its end (not stopped by Ctrl-C).
+    pub(super) last_over: bool,
+    /// Periods whose states `:back` keeps ([`super::step::HISTORY`]).
+    pub(super) history: usize,
     /// Test hook: a run stops after this many periods, as at Ctrl-C.
     interrupt_after: Option<u64>,
     /// The world runs walk in (`:world`), the flat floor by default.
@@ -77,6 +81,8 @@ impl Session {
             interrupt,
             names,
             position: 0,
+            last_over: false,
+            history: super::step::HISTORY,
             interrupt_after: None,
             world: crate::world::World::flat(),
             world_file: None,
@@ -319,6 +325,7 @@ impl Session {
         }
         let t = rig.engine.time();
         self.position = rig.engine.periods();
+        self.last_over = rig.engine.finished();
         let ran = rig.finish();
         let mut status = Status::Ok;
         if interrupted {

@@ -41,7 +41,7 @@ impl Session {
     fn shown_row(&self) -> Option<TraceRow> {
         self.stepper
             .as_ref()
-            .and_then(|s| s.rig.engine.last().copied())
+            .and_then(|s| s.row().copied())
             .or_else(|| {
                 self.last_report
                     .as_ref()

@@ -494,3 +494,112 @@ fn load_says_why_a_path_is_not_a_gait_file() {
     let (_, out) = exec(&mut s, ":load nothing.gait");
     assert!(out.contains("no such file"), "{out}");
 }
+
+/// The states of `walk tri 10 cycles` run straight through, one a period.
+fn straight_trace(dir: &Path) -> Vec<engine::TraceRow> {
+    let mut s = session(dir);
+    ok(&mut s, TRI);
+    ok(&mut s, "walk tri 10 cycles");
+    let report = s.last_report.take().unwrap();
+    assert_eq!(report.trace_dropped, 0);
+    report.trace
+}
+
+/// The state the paused simulation shows, and the periods it shows.
+fn shown(s: &Session) -> (String, u64) {
+    let st = s.stepper.as_ref().unwrap();
+    (format!("{:?}", st.row().unwrap()), st.periods())
+}
+
+/// Issue 21, bug 8: `:back` replayed the walk from the start, so its cost
+/// grew with the walk. Within the last `history` periods it now simulates
+/// nothing (not even just after the walk), beyond them it replays, and
+/// every state it shows is the straight run's, to the last bit.
+#[test]
+fn back_shows_the_straight_runs_states_and_replays_only_beyond_its_history() {
+    let dir = tempfile::tempdir().unwrap();
+    let straight = straight_trace(dir.path());
+    let same = |s: &Session| {
+        let (row, n) = shown(s);
+        assert_eq!(row, format!("{:?}", straight[n as usize - 1]), "after {n}");
+        n
+    };
+    let mut s = session(dir.path());
+    s.history = 300;
+    ok(&mut s, TRI);
+    s.interrupt_after(900);
+    ok(&mut s, "walk tri 10 cycles");
+    // Back from where Ctrl-C stopped the walk: from its trace, no replay.
+    let line = ok(&mut s, ":back");
+    let mut at = same(&s);
+    assert!(at < 900, "{at}");
+    assert_eq!(s.stepper.as_ref().unwrap().simulated, 0, "{line}");
+    // Past the walk's end: the simulation replays to 900, then goes on.
+    ok(&mut s, ":step 400");
+    assert_eq!(same(&s), at + 400);
+    at += 400;
+    let end = s.stepper.as_ref().unwrap().end();
+    let simulated = s.stepper.as_ref().unwrap().simulated;
+    assert!(simulated >= 900, "{simulated}");
+    // Back phase by phase: the cursor moves within the last 300 periods
+    // without simulating one.
+    let mut backs = 0;
+    loop {
+        ok(&mut s, ":back");
+        let n = same(&s);
+        assert!(n < at, "{n} after {at}");
+        at = n;
+        if s.stepper.as_ref().unwrap().simulated > simulated {
+            break;
+        }
+        backs += 1;
+    }
+    assert!(backs >= 3, "only {backs} backs before a replay");
+    // Replayed from the start for a state before the 300 kept.
+    assert!(at - 1 < end - 300, "{at} of {end}");
+    // The replay refilled the history: back once more and forward again,
+    // by `:phase` and `:step`, without simulating a period.
+    let simulated = s.stepper.as_ref().unwrap().simulated;
+    ok(&mut s, ":back");
+    let back = same(&s);
+    assert!(back < at, "{back}");
+    ok(&mut s, ":phase");
+    assert_eq!(same(&s), at, "`:phase` returns to where `:back` left");
+    ok(&mut s, ":step 1");
+    assert_eq!(same(&s), at + 1);
+    assert_eq!(s.stepper.as_ref().unwrap().simulated, simulated + 1);
+    ok(&mut s, ":back");
+    ok(&mut s, ":step 5");
+    assert_eq!(same(&s), at + 5);
+    // And back to the start-up: the first state of the run.
+    for _ in 0..40 {
+        ok(&mut s, ":back");
+    }
+    assert_eq!(same(&s), 1);
+}
+
+/// Issue 21, bug 8: the history is bounded: after many periods the
+/// stepper keeps `history` states, not one a period.
+#[test]
+fn the_steppers_history_is_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    s.history = 50;
+    ok(&mut s, TRI);
+    s.interrupt_after(100);
+    ok(&mut s, "walk tri 100 cycles");
+    ok(&mut s, ":step 400");
+    let st = s.stepper.as_ref().unwrap();
+    assert_eq!(st.periods(), 500);
+    // 50 states, and the phase starts among them and the two before
+    // (one every 50 periods here: ten in 500 periods).
+    let (rows, phases) = st.kept();
+    assert_eq!(rows, 50);
+    assert!(phases <= 3, "{phases}");
+    // `:help back` and the README give the bound in force.
+    let bound = super::step::HISTORY.to_string();
+    let back = super::COMMANDS.iter().find(|c| c.0 == ":back").unwrap();
+    assert!(back.2.contains(&bound), "{}", back.2);
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    assert!(readme.contains(&format!("within the last {bound} periods")));
+}
