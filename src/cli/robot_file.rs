@@ -57,11 +57,7 @@ pub(super) fn robot_show(
         .map_err(Error::Usage)?;
     let (r, _, notes) = robot_of(file, overlay)?;
     if let Some(out) = svg {
-        let drawing = crate::report::robot_svg::svg(&r).map_err(Error::Usage)?;
-        crate::input::files::write_atomic(out, crate::input::files::Overwrite::Yes, |w| {
-            w.write_all(drawing.as_bytes())
-        })
-        .map_err(|e| Error::file(out, e))?;
+        write_svg(&r, out)?;
     }
     let mut s = format!(
         "{} ({}): {:.3} kg in all, trunk {:.3} kg, {:.0} x {:.0} x {:.0} mm (across, along, thick)\n",
@@ -209,4 +205,13 @@ fn servo_model_line(servo: &crate::robot::description::Servo) -> String {
         "  servo model {name}, {}{own}:\n    {numbers}\n",
         source(name)
     )
+}
+
+/// `robot show --svg`: the robot drawn from above and the side, to `out`.
+fn write_svg(r: &crate::robot::Robot, out: &Path) -> Result<(), Error> {
+    let drawing = crate::report::robot_svg::svg(r).map_err(Error::Usage)?;
+    crate::input::files::write_atomic(out, crate::input::files::Overwrite::Yes, |w| {
+        w.write_all(drawing.as_bytes())
+    })
+    .map_err(|e| Error::file(out, e))
 }

@@ -423,6 +423,34 @@ impl State {
     }
 
     /// Steps 2–9: from the model's state to the 18 joint targets.
+    /// Steps 3–4's support: the feet in contact (the first `n` of the
+    /// array), and the CoG projected onto them along the model's gravity
+    /// (inclined by step 1).
+    fn support(
+        &self,
+        positions: &[Vector3<f64>; LEGS],
+    ) -> ([Vector2<f64>; LEGS], usize, Vector2<f64>) {
+        let cog3 = self.model.cog();
+        let mut feet = [Vector2::zeros(); LEGS];
+        let mut n = 0;
+        let mut feet_z = 0.0;
+        for (c, p) in self.contacts.iter().zip(positions) {
+            if *c {
+                feet[n] = Vector2::new(p.x, p.y);
+                feet_z += p.z;
+                n += 1;
+            }
+        }
+        let g = self.model.gravity();
+        let cog = if (g.x != 0.0 || g.y != 0.0) && n > 0 {
+            let drop = cog3.z - feet_z / n as f64;
+            Vector2::new(cog3.x, cog3.y) + Vector2::new(g.x, g.y) * (drop / -g.z)
+        } else {
+            Vector2::new(cog3.x, cog3.y)
+        };
+        (feet, n, cog)
+    }
+
     fn control(&mut self, plan: &Plan) -> Tick {
         let started = self.opts.profile.then(Instant::now);
         let stretch = plan.stretches[self.stretch];
@@ -454,25 +482,8 @@ impl State {
         // 3–4. CoG and its error against the support polygon; with the
         // model's vertical inclined (step 1), the CoG projected onto the
         // support along its gravity.
-        let cog3 = self.model.cog();
-        let mut feet = [Vector2::zeros(); LEGS];
-        let mut n = 0;
-        let mut feet_z = 0.0;
         let positions = self.model.foot_positions();
-        for (c, p) in self.contacts.iter().zip(&positions) {
-            if *c {
-                feet[n] = Vector2::new(p.x, p.y);
-                feet_z += p.z;
-                n += 1;
-            }
-        }
-        let g = self.model.gravity();
-        let cog = if (g.x != 0.0 || g.y != 0.0) && n > 0 {
-            let drop = cog3.z - feet_z / n as f64;
-            Vector2::new(cog3.x, cog3.y) + Vector2::new(g.x, g.y) * (drop / -g.z)
-        } else {
-            Vector2::new(cog3.x, cog3.y)
-        };
+        let (feet, n, cog) = self.support(&positions);
         let error = Balance::error(cog, &feet[..n]);
         if let (Some(ws), Some(_)) = (self.walk.as_mut(), walk) {
             for (leg, p) in positions.iter().enumerate() {

@@ -159,7 +159,7 @@ pub const SPECS: &[Spec] = &[
     Spec { name: "balance", kind: Switch, scope: Scope::Anywhere, default: "on", about: "`off` runs the standard gait, without the balance controller" },
     Spec { name: "kx", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain across (x): fraction of the CoG error corrected per control period, 0 to 1" },
     Spec { name: "ky", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "0.05", about: "balance gain along (y), as kx" },
-    Spec { name: "kp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "robot file", about: "joint P gain, 1/s (velocity = kp x angle error)" },
+    Spec { name: "kp", kind: Quantity(Dim::Number), scope: Scope::Anywhere, default: "robot file", about: "the servos' P gain: 1/s for the ax12 and torque-speed models (unloaded velocity = kp x angle error), the firmware's gain for the identified ones (docs/ROBOTS.md)" },
     Spec { name: "dt", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "5 ms", about: "physics step" },
     Spec { name: "control_period", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "10 ms", about: "period of the balance and walking controllers, a whole number of dt" },
     Spec { name: "iterations", kind: Count, scope: Scope::Anywhere, default: "20", about: "QuickStep solver iterations (with `solver quick`)" },

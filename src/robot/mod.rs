@@ -2,6 +2,7 @@
 pub mod actuator;
 pub mod description;
 pub mod kinematics;
+pub mod servo;
 
 pub use description::{JointKind, Robot};
 pub use kinematics::{LegGeometry, Reach, Unreachable};

@@ -1,5 +1,5 @@
 //! The pendulum bench: one servo swinging a mass on an arm along a goal
-//! trajectory, in ODE with the engine's own servo row (sim/servo.rs), the
+//! trajectory, in ODE with the engine's own servo row (sim/servo_row.rs), the
 //! way Rhoban's BAM identifies servos (arXiv 2410.08650): 0.567 kg at
 //! 0.105 m, a 1 Hz sine of ±1 rad. `examples/pendulum.rs` prints it as
 //! CSV; `tests/it/pendulum.rs` checks it against the equations integrated
@@ -7,7 +7,7 @@
 
 use ode::{Mass, OdeError, Param, Sim, Solver, WorldConfig};
 
-use super::servo::ServoRow;
+use super::servo_row::ServoRow;
 use crate::robot::actuator::Dc;
 use crate::robot::GRAVITY;
 

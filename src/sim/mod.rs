@@ -3,9 +3,10 @@
 //! (in process, or behind the emulated wire), and `gait stand`.
 
 pub mod bench;
+mod ground;
 pub mod model;
 pub mod plant;
-pub mod servo;
+pub mod servo_row;
 pub mod stand;
 
 pub use model::{fall_of, Model, SimSettings, Work};

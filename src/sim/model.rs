@@ -8,13 +8,15 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use ode::{Body, Geom, Joint, Mass, OdeError, Param, Sim, Solver, Surface, WorldConfig};
 
-use crate::world::{FaultKind, Ground, World, ROUGH_HALF_SIZE_M, ROUGH_SAMPLE_M};
+use crate::world::{FaultKind, World};
+
+use super::ground::add_ground;
 
 use crate::robot::description::{Link, Robot};
 use crate::robot::JointAngles;
 use crate::seam::ImuInput;
 
-use super::servo::{Goal, ServoRow};
+use super::servo_row::{Goal, ServoRow};
 
 /// Physics settings of a run (the language's `dt`, `erp`, `cfm`, … settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,59 +170,76 @@ pub fn contact_surface(stiffness: f64, damping: f64, dt: f64, mu: f64) -> Surfac
     }
 }
 
-/// Adds the world's ground to `sim`, before any other geom, and returns how
-/// many geoms it took.
-fn add_ground(sim: &mut Sim, world: &World) -> Result<usize, OdeError> {
-    match world.ground {
-        Ground::Flat => {
-            sim.add_plane([0.0, 0.0, 1.0], 0.0);
+/// The six legs' bodies, hinges and feet, built in the stance pose.
+struct Legs {
+    segments: [[Body; 3]; 6],
+    joints: [[Joint; 3]; 6],
+    feet: [Geom; 6],
+    /// Kinematic angle at ODE angle zero (the build pose), rad.
+    offset: JointAngles,
+}
+
+/// Adds the legs to `sim` on the trunk at `trunk_pos`: per leg a coxa,
+/// femur and tibia (with the servo's armature about each hinge), the hinges
+/// with their limits and motor rows, and the foot sphere.
+fn add_legs(
+    sim: &mut Sim,
+    robot: &Robot,
+    trunk: Body,
+    trunk_pos: Vector3<f64>,
+    servo: &ServoRow,
+) -> Legs {
+    let mut segments = [[trunk; 3]; 6];
+    let mut joints = [[None; 3]; 6];
+    let mut feet = [None; 6];
+    let mut offset = [[0.0; 3]; 6];
+    for leg in 0..6 {
+        let g = robot.leg_geometry(leg as u8 + 1);
+        let foot = robot.stance_foot(leg as u8 + 1);
+        // Validated at load: the stance is reachable.
+        let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
+        offset[leg] = q;
+        let [hip, knee, tip] = g.joints(q);
+        let mount = trunk_pos + g.mount;
+        let (hip, knee, tip) = (trunk_pos + hip, trunk_pos + knee, trunk_pos + tip);
+        // Positive rotation about this axis lifts the femur and tibia.
+        let lift_axis = g.lift_axis(q[0]);
+        let ends = [(mount, hip), (hip, knee), (knee, tip)];
+        let mut parent = trunk;
+        for (j, (from, to)) in ends.into_iter().enumerate() {
+            let axis = if j == 0 { g.up() } else { lift_axis };
+            let rot = frame(to - from, lift_axis);
+            // The servo's rotor turns with the link it drives: its
+            // inertia about the hinge is the link's (sim/servo_row.rs).
+            let local = Matrix3::from(rot).transpose() * axis;
+            let mass = link_mass(robot.link(leg as u8 + 1, j))
+                .with_axis_inertia(arr(local), servo.armature);
+            let body = sim.add_body(arr((from + to) / 2.0), rot, &mass);
+            let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
+            let (lo, hi) = g.limits[j];
+            sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
+            sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
+            sim.set_hinge_param(joint, Param::FMax, servo.goal(0.0, 0.0).fmax);
+            // The motor row as a damper of `damping` N·m·s/rad towards
+            // the servo law's velocity (ODE: CFM = 1 / damping).
+            sim.set_hinge_param(joint, Param::Cfm, 1.0 / servo.damping);
+            segments[leg][j] = body;
+            joints[leg][j] = Some(joint);
+            parent = body;
         }
-        Ground::Slope {
-            angle_deg,
-            direction_deg,
-        } => {
-            let (a, d) = (angle_deg.to_radians(), direction_deg.to_radians());
-            let n = [-a.sin() * d.cos(), -a.sin() * d.sin(), a.cos()];
-            sim.add_plane(n, 0.0);
-        }
-        Ground::Steps {
-            height_m,
-            depth_m,
-            start_m,
-            count,
-            direction_deg,
-        } => {
-            sim.add_plane([0.0, 0.0, 1.0], 0.0);
-            let d = direction_deg.to_radians();
-            let (c, s) = (d.cos(), d.sin());
-            let rot = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
-            for k in 0..count {
-                // The last step is a landing 2 m deep; all are 2 m wide.
-                let len = if k + 1 == count { 2.0 } else { depth_m };
-                let top = height_m * f64::from(k + 1);
-                let u = start_m + depth_m * f64::from(k) + len / 2.0;
-                sim.add_static_box([len, 2.0, top], [u * c, u * s, top / 2.0], rot);
-            }
-        }
-        Ground::Rough { amplitude_m, .. } => {
-            let n = (2.0 * ROUGH_HALF_SIZE_M / ROUGH_SAMPLE_M).round() as usize + 1;
-            let x0 = -ROUGH_HALF_SIZE_M;
-            let mut heights = Vec::with_capacity(n * n);
-            for j in 0..n {
-                for i in 0..n {
-                    let (x, y) = (
-                        x0 + ROUGH_SAMPLE_M * i as f64,
-                        x0 + ROUGH_SAMPLE_M * j as f64,
-                    );
-                    heights.push(world.height(x, y));
-                }
-            }
-            sim.add_heightfield([x0, x0], [ROUGH_SAMPLE_M; 2], [n, n], &heights, 0.05)?;
-            // Beyond the heightfield, a floor below its lowest point.
-            sim.add_plane([0.0, 0.0, 1.0], -amplitude_m);
-        }
+        let tibia_half = g.tibia / 2.0;
+        feet[leg] = Some(sim.add_sphere(
+            robot.foot.radius_m,
+            segments[leg][2],
+            [tibia_half, 0.0, 0.0],
+        ));
     }
-    Ok(sim.geom_count())
+    Legs {
+        segments,
+        joints: joints.map(|leg| leg.map(|j| j.expect("every joint was made above"))),
+        feet: feet.map(|f| f.expect("every foot was made above")),
+        offset,
+    }
 }
 
 /// The servos' work so far, J: mechanical Σ∫|τ·ω| (absolute) and
@@ -289,54 +308,14 @@ impl Model {
         );
         let trunk_geom = sim.add_box(t.size_m, trunk, [0.0; 3]);
 
-        let mut segments = [[trunk; 3]; 6];
-        let mut joints = [[None; 3]; 6];
-        let mut feet = [None; 6];
-        let mut offset = [[0.0; 3]; 6];
         let servo = ServoRow::of(&robot.servo);
-        for leg in 0..6 {
-            let g = robot.leg_geometry(leg as u8 + 1);
-            let foot = robot.stance_foot(leg as u8 + 1);
-            // Validated at load: the stance is reachable.
-            let q = g.inverse(foot).unwrap_or_else(|u| u.clamped);
-            offset[leg] = q;
-            let [hip, knee, tip] = g.joints(q);
-            let mount = trunk_pos + g.mount;
-            let (hip, knee, tip) = (trunk_pos + hip, trunk_pos + knee, trunk_pos + tip);
-            // Positive rotation about this axis lifts the femur and tibia.
-            let lift_axis = g.lift_axis(q[0]);
-            let ends = [(mount, hip), (hip, knee), (knee, tip)];
-            let mut parent = trunk;
-            for (j, (from, to)) in ends.into_iter().enumerate() {
-                let axis = if j == 0 { g.up() } else { lift_axis };
-                let rot = frame(to - from, lift_axis);
-                // The servo's rotor turns with the link it drives: its
-                // inertia about the hinge is the link's (sim/servo.rs).
-                let local = Matrix3::from(rot).transpose() * axis;
-                let mass = link_mass(robot.link(leg as u8 + 1, j))
-                    .with_axis_inertia(arr(local), servo.armature);
-                let body = sim.add_body(arr((from + to) / 2.0), rot, &mass);
-                let joint = sim.add_hinge(body, Some(parent), arr(from), arr(axis));
-                let (lo, hi) = g.limits[j];
-                sim.set_hinge_param(joint, Param::LoStop, lo - q[j]);
-                sim.set_hinge_param(joint, Param::HiStop, hi - q[j]);
-                sim.set_hinge_param(joint, Param::FMax, servo.goal(0.0, 0.0).fmax);
-                // The motor row as a damper of `damping` N·m·s/rad towards
-                // the servo law's velocity (ODE: CFM = 1 / damping).
-                sim.set_hinge_param(joint, Param::Cfm, 1.0 / servo.damping);
-                segments[leg][j] = body;
-                joints[leg][j] = Some(joint);
-                parent = body;
-            }
-            let tibia_half = g.tibia / 2.0;
-            feet[leg] = Some(sim.add_sphere(
-                robot.foot.radius_m,
-                segments[leg][2],
-                [tibia_half, 0.0, 0.0],
-            ));
-        }
-        let joints = joints.map(|leg| leg.map(|j| j.expect("every joint was made above")));
-        let feet = feet.map(|f| f.expect("every foot was made above"));
+        let legs = add_legs(&mut sim, robot, trunk, trunk_pos, &servo);
+        let Legs {
+            segments,
+            joints,
+            feet,
+            offset,
+        } = legs;
         let payload = world.payload.filter(|p| p.mass_kg > 0.0).map(|p| {
             let side = 0.04;
             let at = trunk_pos + Vector3::from(p.position_m);

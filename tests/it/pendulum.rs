@@ -120,7 +120,7 @@ fn the_bench_follows_the_rk4_integration_of_the_mx64_within_half_a_degree() {
 }
 
 /// The Coulomb friction merged into the servo's row (smoothed over
-/// 0.01 rad/s, sim/servo.rs) against a row of its own (ODE's angular motor,
+/// 0.01 rad/s, sim/servo_row.rs) against a row of its own (ODE's angular motor,
 /// the exact Coulomb law in the LCP): measured, they part by 0.12° at most
 /// over the 5 s, while the friction itself moves the swing by 0.33°. The
 /// check: the merging's error is under half the friction's effect, so the
