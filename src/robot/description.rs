@@ -9,7 +9,7 @@ use crate::input::toml::{exactly, from_toml, locate, read_toml_text};
 use crate::input::{DescriptionError, FileKind};
 
 use super::kinematics::{LegGeometry, JOINT_NAMES};
-pub use super::servo::{Compliance, Servo, ServoMapEntry, AX_SPEED_UNIT_RPM};
+pub use super::servo::{Compliance, JointKind, Servo, ServoMapEntry, AX_SPEED_UNIT_RPM};
 use crate::number::readable;
 
 /// One rigid link of a leg (coxa, femur or tibia).
@@ -141,20 +141,6 @@ impl LegMount {
     pub fn mount(&self) -> nalgebra::Vector3<f64> {
         let z = self.mount_m.get(2).copied().unwrap_or(0.0);
         nalgebra::Vector3::new(self.mount_m[0], self.mount_m[1], z)
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum JointKind {
-    Coxa,
-    Femur,
-    Tibia,
-}
-
-impl JointKind {
-    pub fn index(self) -> usize {
-        self as usize
     }
 }
 

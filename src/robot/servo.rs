@@ -4,8 +4,22 @@
 use serde::{Deserialize, Serialize};
 
 use super::actuator::{self, Law, Motor};
-use super::description::JointKind;
 use crate::number::readable;
+
+/// Which joint of a leg a servo turns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    Coxa,
+    Femur,
+    Tibia,
+}
+
+impl JointKind {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
 
 /// Where one joint's servo is and how its angle maps to the kinematic one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
