@@ -170,7 +170,7 @@ impl Rig {
         let mut engine = Engine::new_in(program, robot, &config.model_world(), opts)?;
         let driven = match &config.beside {
             Beside::Nothing => {
-                if let Some(imu) = crate::hw::imu::open(&config.imu).map_err(Error::Hardware)? {
+                if let Some(imu) = open_imu(&config.imu).map_err(Error::Hardware)? {
                     engine.set_imu(imu);
                 }
                 Driven::Nothing
@@ -203,7 +203,7 @@ impl Rig {
             let link = robot_up(bus, robot, &self.engine, imu)?;
             if let Some(imu) = match imu {
                 ImuSpec::Bus { .. } => None,
-                spec => crate::hw::imu::open(spec).map_err(Error::Hardware)?,
+                spec => open_imu(spec).map_err(Error::Hardware)?,
             } {
                 self.engine.set_imu(imu);
             }
@@ -370,4 +370,15 @@ pub fn sit_pose(robot: &Robot) -> crate::robot::JointAngles {
         let foot = g.stance_foot(robot.stance.foot_reach_m, h, robot.foot.radius_m);
         g.inverse(foot).unwrap_or_else(|u| u.clamped)
     })
+}
+
+/// Opens the IMU a spec names (`None` for `none`): the simulated one on the
+/// model's trunk, or a real one through the hardware room.
+pub fn open_imu(
+    spec: &crate::hw::imu::ImuSpec,
+) -> Result<Option<Box<dyn crate::seam::Imu>>, String> {
+    match spec {
+        crate::hw::imu::ImuSpec::Sim => Ok(Some(Box::new(crate::sim::imu::SimImu::new()))),
+        spec => crate::hw::imu::open(spec),
+    }
 }

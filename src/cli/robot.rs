@@ -66,7 +66,7 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
     let link = open(port, args.bus, robot, args.on_fault, period)?;
     let imu = match args.imu {
         crate::hw::imu::ImuSpec::Bus { .. } => None, // opened on the link
-        ref spec => crate::hw::imu::open(spec).map_err(Error::Hardware)?,
+        ref spec => crate::rig::open_imu(spec).map_err(Error::Hardware)?,
     };
     print(&stand_on(robot, link, imu, port, &args)?)
 }
@@ -446,7 +446,7 @@ mod tests {
     fn stand_stands_up_holds_and_sits_down() {
         let robot = Robot::default_hexapod();
         let bus = LocalBus::new(&robot, Vec::new());
-        let imu = crate::hw::imu::open(&crate::hw::imu::ImuSpec::Sim).unwrap();
+        let imu = crate::rig::open_imu(&crate::hw::imu::ImuSpec::Sim).unwrap();
         let args = stand_args(1.0, OnFault::Hold, true);
         let text = stand_on(&robot, bus.link(&robot, TIMEOUT), imu, "bus", &args).unwrap();
         let json: serde_json::Value = serde_json::from_str(text.trim()).unwrap();

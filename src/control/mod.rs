@@ -2,6 +2,7 @@
 //! from the CoG error), the swing trajectory of a lifted foot, and contact
 //! debouncing. The joint P controllers live with the model
 //! (`robot::model`), and the walking schedule with the engine.
+pub mod attitude;
 pub mod balance;
 pub mod contacts;
 pub mod swing;

@@ -170,27 +170,7 @@ pub struct Goals {
     pub max: u16,
 }
 
-/// A simulated robot that moves the emulated servos instead of their
-/// kinematic motion: the plant behind the wire. `Send`, as the emulator is
-/// (the plant's own physics may live on a thread of its own).
-pub trait Physics: Send {
-    /// Moves on `dt` s with each servo's goal (id, goal position in ticks,
-    /// torque on) and returns what the bus reads afterwards.
-    fn advance(&mut self, dt: f64, goals: &[(u8, u16, bool)]) -> PhysicsState;
-    /// Statistics of its own for `--stats` (`"plant"`).
-    fn report(&mut self) -> serde_json::Value;
-}
-
-/// What the bus reads of a [`Physics`].
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct PhysicsState {
-    /// Per servo: id, present position (ticks), present load (the AX-12's
-    /// register: 10 bits of magnitude, bit 10 set when turning clockwise).
-    pub servos: Vec<(u8, u16, u16)>,
-    /// The IMU's roll and pitch, rad, and the trunk's rates, rad/s.
-    pub attitude: [f64; 2],
-    pub rates: [f64; 3],
-}
+pub use crate::seam::{Physics, PhysicsState};
 
 /// What `--stats` writes on exit.
 #[derive(Debug, Clone, Default, Serialize)]

@@ -17,20 +17,10 @@
 //! The complementary filter turns gyro and accelerometer samples into roll
 //! and pitch: the gyro for fast changes, gravity for the long-term level.
 
-use nalgebra::Vector3;
-
 use crate::robot::GRAVITY;
 
+pub use crate::control::attitude::{ComplementaryFilter, FILTER_TIME_CONSTANT};
 pub use crate::seam::{Imu, ImuInput};
-
-/// The filter's time constant, s: how long the accelerometer takes to pull
-/// the estimate back to gravity (α = τ / (τ + dt), 0.995 at 10 ms). Shorter
-/// trusts an accelerometer that also feels the trunk's sway: with `--imu
-/// sim` on the tripod, τ = 0.5 s (α = 0.98) erred by up to 2.1° against
-/// the model's true roll and pitch, τ = 2 s by 0.74° (tests/imu.rs, on
-/// samples recorded from that walk). Longer lets a gyro bias b offset the estimate by b·τ: 0.6° for
-/// 0.005 rad/s left after the start-up calibration.
-pub const FILTER_TIME_CONSTANT: f64 = 2.0;
 
 /// Standard gravity, m/s².
 const G: f64 = GRAVITY;
@@ -112,7 +102,7 @@ impl std::str::FromStr for ImuSpec {
 pub fn open(spec: &ImuSpec) -> Result<Option<Box<dyn Imu>>, String> {
     match spec {
         ImuSpec::None => Ok(None),
-        ImuSpec::Sim => Ok(Some(Box::new(SimImu::new()))),
+        ImuSpec::Sim => Err("--imu sim is simulated: the rig opens it (rig::open_imu)".into()),
         ImuSpec::Mpu {
             model,
             bus,
@@ -137,52 +127,6 @@ fn open_mpu(model: u16, bus: &str, _address: u16) -> Result<Option<Box<dyn Imu>>
         "the MPU-{model} on {bus} needs the I2C driver, which this build leaves out: \
          rebuild with `cargo build --release --features mpu`"
     ))
-}
-
-/// An IMU simulated on the model's trunk: what a perfect, bias-free sensor
-/// fixed to it would read, through the complementary filter.
-pub struct SimImu {
-    filter: ComplementaryFilter,
-    last_velocity: Option<Vector3<f64>>,
-}
-
-impl SimImu {
-    pub fn new() -> SimImu {
-        SimImu {
-            filter: ComplementaryFilter::new(FILTER_TIME_CONSTANT),
-            last_velocity: None,
-        }
-    }
-}
-
-impl Default for SimImu {
-    fn default() -> SimImu {
-        SimImu::new()
-    }
-}
-
-impl SimImu {
-    /// What the sensor reads now: body rates (rad/s) and specific force
-    /// (m/s²: the trunk's acceleration over the last `dt` minus gravity),
-    /// both in the trunk's axes.
-    pub fn sample(&mut self, trunk: &ImuInput, dt: f64) -> ([f64; 3], [f64; 3]) {
-        let r = trunk.rotation;
-        let v = trunk.velocity;
-        let a = self
-            .last_velocity
-            .map_or(Vector3::zeros(), |v0| (v - v0) / dt);
-        self.last_velocity = Some(v);
-        let gyro = r.transpose() * trunk.angular_velocity;
-        let force = r.transpose() * (a - trunk.gravity);
-        (gyro.into(), force.into())
-    }
-}
-
-impl Imu for SimImu {
-    fn read(&mut self, trunk: &ImuInput, dt: f64) -> Result<[f64; 2], String> {
-        let (gyro, force) = self.sample(trunk, dt);
-        Ok(self.filter.update(gyro, force, dt))
-    }
 }
 
 /// Register access to an MPU over some bus (Linux I2C, or a test's fake).
@@ -311,47 +255,6 @@ mod linux {
         fn wait_for_sample(&mut self) {
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
-    }
-}
-
-/// Roll and pitch from gyro rates and accelerometer readings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ComplementaryFilter {
-    /// Time constant of the accelerometer's correction, s: each sample
-    /// weighs the integrated gyro by α = τ / (τ + dt).
-    pub tau: f64,
-    pub roll: f64,
-    pub pitch: f64,
-    started: bool,
-}
-
-impl ComplementaryFilter {
-    pub fn new(tau: f64) -> ComplementaryFilter {
-        ComplementaryFilter {
-            tau,
-            roll: 0.0,
-            pitch: 0.0,
-            started: false,
-        }
-    }
-
-    /// One sample: body rates (rad/s, x y z), specific force (m/s², x y z),
-    /// and the time since the last sample (s).
-    pub fn update(&mut self, gyro: [f64; 3], accel: [f64; 3], dt: f64) -> [f64; 2] {
-        let [ax, ay, az] = accel;
-        let roll_acc = ay.atan2(az);
-        let pitch_acc = (-ax).atan2(ay.hypot(az));
-        if !self.started {
-            // Start from gravity, not from level.
-            self.roll = roll_acc;
-            self.pitch = pitch_acc;
-            self.started = true;
-        } else {
-            let alpha = self.tau / (self.tau + dt);
-            self.roll = alpha * (self.roll + gyro[0] * dt) + (1.0 - alpha) * roll_acc;
-            self.pitch = alpha * (self.pitch + gyro[1] * dt) + (1.0 - alpha) * pitch_acc;
-        }
-        [self.roll, self.pitch]
     }
 }
 

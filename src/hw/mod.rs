@@ -10,5 +10,5 @@ pub mod pacer;
 pub mod protocol;
 pub mod pty;
 pub mod robot;
-pub mod servo_map;
+pub use crate::robot::servo_map;
 pub mod survey;

@@ -3,6 +3,7 @@ pub mod actuator;
 pub mod description;
 pub mod kinematics;
 pub mod servo;
+pub mod servo_map;
 
 pub use description::{JointKind, Robot};
 pub use kinematics::{LegGeometry, Reach, Unreachable};

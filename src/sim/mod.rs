@@ -4,6 +4,7 @@
 
 pub mod bench;
 mod ground;
+pub mod imu;
 pub mod model;
 pub mod plant;
 pub mod servo_row;

@@ -15,15 +15,15 @@ use std::sync::mpsc;
 use nalgebra::Vector2;
 
 use crate::control::{Balance, Debounce};
-use crate::hw::emulator::{Physics, PhysicsState};
-use crate::hw::imu::{Imu, ImuInput, SimImu};
-use crate::hw::servo_map::ServoMap;
 use crate::metrics::Accumulator;
+use crate::robot::servo_map::ServoMap;
 use crate::robot::{JointAngles, Robot, LEGS};
 use crate::run::Fault;
 pub use crate::run::PlantWalk;
 use crate::run::{ServoReading, WalkWindow};
 use crate::seam::Body;
+use crate::seam::{Imu, ImuInput, Physics, PhysicsState};
+use crate::sim::imu::SimImu;
 use crate::sim::{fall_of, Model, SimSettings};
 use crate::world::World;
 

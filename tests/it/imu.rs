@@ -4,10 +4,12 @@
 
 use crate::common::*;
 
+use gaitscript::control::attitude::{ComplementaryFilter, FILTER_TIME_CONSTANT};
 use gaitscript::engine::{Engine, Fault, Outcome, RunOptions, IMU_GAIN};
-use gaitscript::hw::imu::{ComplementaryFilter, Imu, SimImu, FILTER_TIME_CONSTANT};
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::robot::Robot;
+use gaitscript::seam::Imu;
+use gaitscript::sim::imu::SimImu;
 use gaitscript::sim::{Model, SimSettings};
 
 /// An IMU that reads a fixed roll and pitch, and fails from a given period on.
