@@ -35,7 +35,7 @@ test: deps
 	$(CARGO) test --workspace
 	$(CARGO) run --quiet --example walk -- gaits/tripod.gait
 	$(CARGO) run --quiet --example custom_gait
-	$(CARGO) run --quiet --example pendulum -- mx64 | tail -n 1   # the bench's last row: t = 5 s
+	$(CARGO) run --quiet --example pendulum -- mx64 > target/pendulum.csv && tail -n 1 target/pendulum.csv   # the bench's last row: t = 5 s
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
 
