@@ -264,41 +264,76 @@ pub fn named(name: &str, stall_nm: f64, no_load_rad_s: f64, supply_v: f64) -> Op
     Some(Law::Dc(dc))
 }
 
-/// The law of `name` with `motor`'s overrides, or what is wrong.
+/// The law of `name` with `motor`'s overrides, or the field that is wrong
+/// (`servo.actuator` or `servo.motor`) and what is wrong with it.
 pub fn resolve(
     name: &str,
     motor: Option<&Motor>,
     stall_nm: f64,
     no_load_rad_s: f64,
     supply_v: f64,
-) -> Result<Law, String> {
+) -> Result<Law, (&'static str, String)> {
     let law = named(name, stall_nm, no_load_rad_s, supply_v).ok_or_else(|| {
-        format!(
-            "unknown servo model \"{name}\"; the models are {}",
-            NAMES.join(", ")
+        (
+            "servo.actuator",
+            format!(
+                "unknown servo model \"{name}\"; the models are {}",
+                NAMES.join(", ")
+            ),
         )
     })?;
     match (law, motor) {
         (law, None) => Ok(law),
-        (Law::TorqueSpeed { .. }, Some(_)) => Err(
+        (Law::TorqueSpeed { .. }, Some(_)) => Err((
+            "servo.motor",
             "the torque-speed model has no motor numbers: name a DC model (e.g. \"ax12\") to set them"
                 .into(),
-        ),
+        )),
         (Law::Dc(dc), Some(m)) => Ok(Law::Dc(dc.overridden(m))),
     }
 }
 
-/// Each of the DC law's numbers with its field name, for validation.
-pub fn fields(dc: &Dc) -> [(&'static str, f64); 8] {
+/// What a motor number may be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// Finite and above 0.
+    Positive,
+    /// Finite, 0 or more.
+    NonNegative,
+    /// Above 0, at most 1.
+    Share,
+}
+
+impl Range {
+    pub fn holds(self, v: f64) -> bool {
+        match self {
+            Range::Positive => v.is_finite() && v > 0.0,
+            Range::NonNegative => v.is_finite() && v >= 0.0,
+            Range::Share => v > 0.0 && v <= 1.0,
+        }
+    }
+
+    pub fn rule(self) -> &'static str {
+        match self {
+            Range::Positive => "must be above 0",
+            Range::NonNegative => "must be 0 or more",
+            Range::Share => "must be above 0 and at most 1",
+        }
+    }
+}
+
+/// Each of the DC law's numbers with its `[servo.motor]` field name and
+/// range, for validation.
+pub fn fields(dc: &Dc) -> [(&'static str, f64, Range); 8] {
     [
-        ("kt_nm_per_a", dc.kt),
-        ("r_ohm", dc.r),
-        ("vin_v", dc.vin),
-        ("error_gain", dc.error_gain),
-        ("max_pwm", dc.max_pwm),
-        ("armature_kgm2", dc.armature),
-        ("friction_nm", dc.friction),
-        ("viscous_nm_s", dc.viscous),
+        ("kt_nm_per_a", dc.kt, Range::Positive),
+        ("r_ohm", dc.r, Range::Positive),
+        ("vin_v", dc.vin, Range::Positive),
+        ("error_gain", dc.error_gain, Range::Positive),
+        ("max_pwm", dc.max_pwm, Range::Share),
+        ("armature_kgm2", dc.armature, Range::NonNegative),
+        ("friction_nm", dc.friction, Range::NonNegative),
+        ("viscous_nm_s", dc.viscous, Range::NonNegative),
     ]
 }
 
@@ -338,9 +373,12 @@ mod tests {
         for name in NAMES {
             assert!(named(name, 1.5, 6.0, 12.0).is_some(), "{name}");
         }
-        assert!(resolve("ax-12", None, 1.5, 6.0, 12.0)
-            .unwrap_err()
-            .contains("the models are torque-speed, ax12"));
+        let (field, problem) = resolve("ax-12", None, 1.5, 6.0, 12.0).unwrap_err();
+        assert_eq!(field, "servo.actuator");
+        assert!(
+            problem.contains("the models are torque-speed, ax12"),
+            "{problem}"
+        );
     }
 
     #[test]

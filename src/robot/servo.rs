@@ -118,30 +118,15 @@ pub const AX_SPEED_UNIT_RPM: f64 = 0.111;
 impl Servo {
     /// The servo model and its numbers.
     pub(super) fn validate_law(&self) -> Result<(), (String, String)> {
-        let law = self.resolve_law().map_err(|e| {
-            let field = if self.motor.is_some() && e.contains("motor numbers") {
-                "servo.motor"
-            } else {
-                "servo.actuator"
-            };
-            (field.to_string(), e)
-        })?;
+        let law = self
+            .resolve_law()
+            .map_err(|(field, e)| (field.to_string(), e))?;
         let Law::Dc(dc) = law else { return Ok(()) };
-        for (name, v) in actuator::fields(&dc) {
-            let ok = match name {
-                "armature_kgm2" | "friction_nm" | "viscous_nm_s" => v.is_finite() && v >= 0.0,
-                "max_pwm" => v > 0.0 && v <= 1.0,
-                _ => v.is_finite() && v > 0.0,
-            };
-            if !ok {
-                let rule = match name {
-                    "armature_kgm2" | "friction_nm" | "viscous_nm_s" => "must be 0 or more",
-                    "max_pwm" => "must be above 0 and at most 1",
-                    _ => "must be above 0",
-                };
+        for (name, v, range) in actuator::fields(&dc) {
+            if !range.holds(v) {
                 return Err((
                     format!("servo.motor.{name}"),
-                    format!("{rule}, got {}", readable(v)),
+                    format!("{}, got {}", range.rule(), readable(v)),
                 ));
             }
         }
@@ -181,7 +166,7 @@ impl Servo {
         })
     }
 
-    fn resolve_law(&self) -> Result<Law, String> {
+    fn resolve_law(&self) -> Result<Law, (&'static str, String)> {
         actuator::resolve(
             &self.actuator,
             self.motor.as_ref(),

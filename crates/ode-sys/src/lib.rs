@@ -233,7 +233,6 @@ extern "C" {
     pub fn dJointSetAMotorNumAxes(j: dJointID, num: c_int);
     pub fn dJointSetAMotorAxis(j: dJointID, anum: c_int, rel: c_int, x: dReal, y: dReal, z: dReal);
     pub fn dJointSetAMotorParam(j: dJointID, parameter: c_int, value: dReal);
-    pub fn dJointGetAMotorParam(j: dJointID, parameter: c_int) -> dReal;
     pub fn dJointSetFixed(j: dJointID);
     pub fn dJointSetFeedback(j: dJointID, fb: *mut dJointFeedback);
     pub fn dJointSetHingeAnchor(j: dJointID, x: dReal, y: dReal, z: dReal);

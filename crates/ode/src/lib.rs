@@ -187,11 +187,6 @@ pub struct Geom(u32);
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Joint(u32);
 
-/// A joint's friction (an angular motor of one axis beside a hinge) of a
-/// [`Sim`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Friction(u32);
-
 impl Body {
     pub fn index(self) -> usize {
         self.0 as usize
@@ -246,18 +241,6 @@ impl Mass {
             }
         }
         self
-    }
-
-    /// Moment of inertia about the unit `axis` (body frame) through the
-    /// centre of mass, kg·m².
-    pub fn axis_inertia(&self, axis: [f64; 3]) -> f64 {
-        let mut sum = 0.0;
-        for r in 0..3 {
-            for c in 0..3 {
-                sum += axis[r] * self.0.I[4 * r + c] * axis[c];
-            }
-        }
-        sum
     }
 
     /// True if the mass is positive and the inertia positive definite.
@@ -758,7 +741,7 @@ impl Sim {
     /// most `torque` N·m (Coulomb friction, the way ODE's manual suggests:
     /// it holds the joint still until the other torques on it exceed
     /// `torque`, then resists with `torque`).
-    pub fn add_friction(&mut self, j: Joint, torque: f64) -> Friction {
+    pub fn add_friction(&mut self, j: Joint, torque: f64) {
         let hinge = self.joint_id(j);
         let axis = self.hinge_axis(j);
         // SAFETY: live world and hinge; the motor joins the hinge's own
@@ -782,15 +765,6 @@ impl Sim {
         self.world
             .feedback
             .push(Box::new(sys::dJointFeedback::default()));
-        Friction(self.world.joints.len() as u32 - 1)
-    }
-
-    /// Sets friction `f`'s torque, N·m (0: none).
-    pub fn set_friction(&mut self, f: Friction, torque: f64) {
-        // SAFETY: live angular motor made by `add_friction`.
-        unsafe {
-            sys::dJointSetAMotorParam(self.world.joints[f.0 as usize], sys::dParamFMax, torque)
-        };
     }
 
     #[inline]
