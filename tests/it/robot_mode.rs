@@ -470,19 +470,7 @@ fn emulate_refuses_a_link_path_that_is_a_file() {
     let file = tmp.path().join("notes.txt");
     std::fs::write(&file, "my notes").unwrap();
     // Before the fix it served on: give it 10 s, then stop it and fail.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .args(["emulate", "--link"])
-        .arg(&file)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t = Instant::now();
-    while child.try_wait().unwrap().is_none() && t.elapsed() < Duration::from_secs(10) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let _ = child.kill();
-    let out = child.wait_with_output().unwrap();
+    let out = emulate_exits(&["--link".as_ref(), file.as_os_str()]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert_eq!(
         stderr(&out).lines().last().unwrap_or_default(),
