@@ -3,7 +3,7 @@
 //! so start-up, the stand-up, pacing, timeouts and every injected fault run
 //! without a pseudo-terminal and without real time. A few tests stay end to
 //! end, `gait emulate` on a pseudo-terminal and `gait run --robot` against
-//! it in real time: the tripod's 5 cycles with one SYNC_WRITE per control
+//! it in real time: the tripod's 2 cycles with one SYNC_WRITE per control
 //! period and the simulation's metrics, the bus disappearing (the trace kept
 //! up to the fault), Ctrl-C, a fall of the model, and `gait servos`.
 
@@ -15,21 +15,15 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-/// One emulator and client pair at a time: both run in real time (the
-/// client paces itself to the control period), and several pairs at once on
-/// a 2-core machine miss the bus timeout from CPU starvation alone.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 /// The client's `--bus-timeout` here, 250 ms a try where a real bus gets 30:
 /// the emulator, on a pseudo-terminal of a shared 2-core machine, has been
 /// seen to stall 265 ms, and one stall past 3 × 30 ms on a clean CI machine
 /// failed a test with a timeout that no fault had injected. The faults'
 /// own detection does not depend on it (the `delay` fault is set to 1 s).
+/// With it, the end-to-end tests passed with three CPU hogs on the 2 cores,
+/// so they run beside each other and beside the rest: each pair uses a
+/// tenth of a core.
 const BUS_TIMEOUT: [&str; 2] = ["--bus-timeout", "250"];
-
-fn turn() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 struct Emulator {
     child: Child,
@@ -110,26 +104,49 @@ fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
     gait(&args)
 }
 
+/// The shipped tripod, cut to 2 cycles (6 s of walking in real time: the
+/// 5 of the file add nothing the bus or the metrics can show).
+fn two_cycle_tripod(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+    let two = text.replace("walk tripod 5 cycles", "walk tripod 2 cycles");
+    assert_ne!(two, text);
+    let file = dir.join("tripod.gait");
+    std::fs::write(&file, two).unwrap();
+    file
+}
+
 #[test]
-fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
-    let _turn = turn();
+fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
     let tmp = scratch("walk");
     let dir = tmp.path();
     let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
-    let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
+    let file = two_cycle_tripod(dir);
+    let mut args = vec![
+        "run",
+        file.to_str().unwrap(),
+        "--robot",
+        emu.link.to_str().unwrap(),
+        "--json",
+        "--trace",
+        trace.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&BUS_TIMEOUT);
+    let out = gait(&args);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     servo_readings_are_in_the_trace(&trace);
     let robot: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
     let w = &robot["walks"][0];
-    assert_eq!(w["cycles"], 5);
+    assert_eq!(w["cycles"], 2);
     assert_eq!(robot["fell"], false);
 
     // One SYNC_WRITE per control period (stand-up, walk, sit-down), plus the
-    // one that turns the torque off.
+    // one that turns the torque off: 1,200 periods were seen, of which the
+    // settle and the walk are 850 (the trace's rows) and the stand-up and
+    // the sit-down the rest.
     let periods = robot["robot"]["periods"].as_u64().unwrap();
-    assert!(periods > 1750, "{periods} periods");
+    assert!(periods > 1150, "{periods} periods");
     // Every servo read kept within 5° of its goal (the fault limit is 20°).
     let following = robot["robot"]["worst_following_error_deg"]
         .as_f64()
@@ -146,7 +163,7 @@ fn the_tripod_walks_five_cycles_on_the_emulated_bus() {
     }
 
     // The metrics are those of the simulation alone, within 1 %.
-    let sim = gait(&["run", "gaits/tripod.gait", "--json"]);
+    let sim = gait(&["run", file.to_str().unwrap(), "--json"]);
     let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
     for m in [
         "mean_error_mm",
@@ -219,14 +236,13 @@ fn servo_readings_are_in_the_trace(trace: &Path) {
         assert_eq!((f[volt_col], f[temp_col]), ("12.0", "35"));
         rows += 1;
     }
-    assert!(rows > 1700, "{rows} rows");
+    assert!(rows > 800, "{rows} rows");
 }
 
 /// Runs the tripod against an emulator with `fault` and checks the outcome:
 /// exit 2, `expected` in the message, and the trace written up to the fault
 /// (its last row within 2 control periods of the fault's time).
 fn fault_case(name: &str, fault: &str, expected: &str) {
-    let _turn = turn();
     let tmp = scratch(name);
     let dir = tmp.path();
     let emu = emulate(dir, &[fault]);
@@ -282,7 +298,6 @@ fn the_bus_disappears() {
 /// torque is off.
 #[test]
 fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off() {
-    let _turn = turn();
     let tmp = scratch("ctrl-c");
     let dir = tmp.path();
     let hexapod = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
@@ -335,7 +350,6 @@ fn ctrl_c_stops_a_walk_with_speeds_and_compliance_set_and_turns_the_torque_off()
 /// fault like any other, exit 2, the servos told to hold, the trace kept.
 #[test]
 fn a_fall_of_the_model_is_a_robot_fault() {
-    let _turn = turn();
     let tmp = scratch("fall");
     let dir = tmp.path();
     let emu = emulate(dir, &[]);
@@ -398,7 +412,6 @@ fn a_fall_of_the_model_is_a_robot_fault() {
 /// torque off; the silent one is named, and the exit code is 2.
 #[test]
 fn servos_lists_the_bus_and_names_the_servo_that_is_missing() {
-    let _turn = turn();
     let tmp = scratch("servos");
     let dir = tmp.path();
     let emu = emulate(dir, &["drop:id=7"]);
@@ -560,7 +573,6 @@ fn emulate_refuses_a_fault_that_would_do_nothing() {
 /// behind), the stale link is replaced by the next emulator, as before.
 #[test]
 fn a_second_emulator_refuses_a_running_ones_link_and_replaces_a_stale_one() {
-    let _turn = turn();
     let tmp = scratch("two");
     let mut first = emulate(tmp.path(), &[]);
     let link = first.link.clone();
@@ -844,7 +856,6 @@ mod in_process {
 /// off as `--on-fault torque-off` says.
 #[test]
 fn an_interrupted_stand_prints_its_json() {
-    let _turn = turn();
     let tmp = scratch("stand-ctrl-c");
     let emu = emulate(tmp.path(), &[]);
     let mut stand = Command::new(env!("CARGO_BIN_EXE_gait"));

@@ -19,11 +19,13 @@
 //! # Determinism
 //! `dWorldQuickStep` reorders constraints with ODE's random generator, whose
 //! seed is a single process-wide static. Each `Sim` keeps a seed of its own
-//! and steps under a process-wide lock that installs it, steps, and saves it
-//! back; so a `Sim` gives the same result bit for bit whatever other `Sim`s
-//! exist or run on other threads. The price: steps of different `Sim`s never
-//! overlap in time, so run independent simulations in separate processes to
-//! use several cores.
+//! and quick-steps under a process-wide lock that installs it, steps, and
+//! saves it back; so a `Sim` gives the same result bit for bit whatever other
+//! `Sim`s exist or run on other threads. `dWorldStep` draws no random numbers
+//! (ODE 0.16's `lcp.cpp` calls `dRand` only in its own test solver and in a
+//! commented-out swap), so exact steps take no lock and the steps of
+//! `Sim`s on different threads overlap; quick steps of different `Sim`s do
+//! not.
 //!
 //! # Units
 //! SI throughout: metres, kilograms, seconds, radians, newtons, N·m.
@@ -112,8 +114,8 @@ pub fn configuration() -> String {
 
 static LIVE: AtomicIsize = AtomicIsize::new(0);
 
-/// Held while a world steps: the random seed is global state (see the
-/// crate docs on determinism).
+/// Held while a world quick-steps: the random seed is global state (see
+/// the crate docs on determinism).
 static STEP_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Number of ODE objects (worlds, spaces, joint groups, bodies, joints, geoms)
@@ -1028,22 +1030,25 @@ impl Sim {
 
     /// Advances the world by `dt` seconds, then empties the contact group.
     pub fn step(&mut self, dt: f64) -> Result<(), OdeError> {
-        let ok = {
-            // A poisoned lock only means another thread panicked mid-step;
-            // the seed it guards is still a plain number.
-            let _turn = STEP_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-            // SAFETY: live world; ODE's per-thread data is held by `_thread`;
-            // the seed calls only read and write ODE's global seed, which the
-            // lock makes ours for the duration of the step.
-            unsafe {
-                sys::dRandSetSeed(self.seed);
-                let ok = match self.solver {
-                    Solver::Quick => sys::dWorldQuickStep(self.world.id, dt),
-                    Solver::Exact => sys::dWorldStep(self.world.id, dt),
-                };
-                self.seed = sys::dRandGetSeed();
-                ok
+        let ok = match self.solver {
+            Solver::Quick => {
+                // A poisoned lock only means another thread panicked
+                // mid-step; the seed it guards is still a plain number.
+                let _turn = STEP_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+                // SAFETY: live world; ODE's per-thread data is held by
+                // `_thread`; the seed calls only read and write ODE's global
+                // seed, which the lock makes ours for the duration of the step.
+                unsafe {
+                    sys::dRandSetSeed(self.seed);
+                    let ok = sys::dWorldQuickStep(self.world.id, dt);
+                    self.seed = sys::dRandGetSeed();
+                    ok
+                }
             }
+            // SAFETY: live world; ODE's per-thread data is held by `_thread`;
+            // dWorldStep reads no global state (no random numbers), and this
+            // world is stepped by this thread alone (`Sim` is !Send).
+            Solver::Exact => unsafe { sys::dWorldStep(self.world.id, dt) },
         };
         // SAFETY: live group; its contact joints are no longer needed.
         unsafe { sys::dJointGroupEmpty(self.contacts.id) };

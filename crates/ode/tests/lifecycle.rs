@@ -164,3 +164,25 @@ fn same_scene_gives_the_same_result_bit_for_bit_whatever_else_runs() {
     assert_eq!(a, first);
     assert_eq!(b, first);
 }
+
+/// Exact steps take no lock (dWorldStep draws no random numbers): two
+/// exact simulations stepping at once on two threads, beside a quick one
+/// that consumes random numbers, each give the result of one alone.
+#[test]
+fn exact_steps_on_threads_at_once_give_the_result_of_one_alone() {
+    let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
+    let exact = || {
+        let mut sim = Sim::new(&WorldConfig::default(), Solver::Exact).unwrap();
+        sim.add_plane([0.0, 0.0, 1.0], 0.0);
+        tumble(&mut sim)
+    };
+    let alone = exact();
+    let (a, b, _) = std::thread::scope(|s| {
+        let a = s.spawn(exact);
+        let b = s.spawn(exact);
+        let q = s.spawn(|| tumble(&mut fresh()));
+        (a.join().unwrap(), b.join().unwrap(), q.join().unwrap())
+    });
+    assert_eq!(a, alone);
+    assert_eq!(b, alone);
+}
