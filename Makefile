@@ -32,12 +32,17 @@ run: build
 test: deps
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets --all-features -- -D warnings   # with the MPU's I2C driver, off by default
-	$(CARGO) test --workspace
+	RUST_TEST_THREADS=$(TEST_THREADS) $(CARGO) test --workspace
 	$(CARGO) run --quiet --example walk -- gaits/tripod.gait
 	$(CARGO) run --quiet --example custom_gait
 	$(CARGO) run --quiet --example pendulum -- mx64 > target/pendulum.csv && tail -n 1 target/pendulum.csv   # the bench's last row: t = 5 s
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
+
+# One test thread more than the cores: the robot-mode tests walk in real time
+# on a tenth of a core each, and a thread waiting on one leaves a core idle
+# (the integration tests took 99 s on 2 threads, 79 s on 3, 74 s on 4 here).
+TEST_THREADS ?= $(shell echo $$(( $$(nproc) + 1 )))
 
 # The ODE wrapper's lifecycle and terrain tests under valgrind: no invalid access, no leak.
 VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite --show-possibly-lost=no

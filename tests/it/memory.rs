@@ -5,10 +5,13 @@
 
 use crate::common::*;
 
-/// The shipped tripod (3 s cycles, 300 control periods each) at the
-/// default physics: 100 cycles are 300 s of walking, 30,000 periods. (A
-/// faster tripod of 20 ms transitions needed 2 ms steps not to fall, and
-/// took the test 2.5 times as long.)
+/// The shipped tripod (3 s cycles, 300 control periods each): 100 cycles
+/// are 300 s of walking, 30,000 periods. The physics steps at 10 ms, one
+/// step a period instead of the default two: the rows and the memory they
+/// would take are the same, the test takes half the time, and the tripod
+/// walks at 10 ms as at 5 (docs/PHYSICS.md). (A faster tripod of 20 ms
+/// transitions needed 2 ms steps not to fall, and took the test 2.5 times
+/// as long.)
 fn tripod(cycles: u32) -> String {
     let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
     assert!(text.contains("walk tripod 5 cycles"));
@@ -29,6 +32,8 @@ fn walk(dir: &std::path::Path, cycles: u32) -> (f64, usize) {
         file.to_str().unwrap(),
         "--set",
         "settle=0s",
+        "--set",
+        "dt=10ms",
         "--trace",
         trace.to_str().unwrap(),
         "--plot",

@@ -95,12 +95,12 @@ fn lines_typed_during_a_walk_all_run() {
     let mut p = Session::spawn(cmd).unwrap();
     p.set_expect_timeout(Some(Duration::from_secs(120)));
     p.expect("gait> ").unwrap();
-    // About 5 s of work in a debug build; the two lines follow at once.
-    p.send_line("walk tri 40 cycles").unwrap();
+    // About 1.5 s of work; the two lines follow at once.
+    p.send_line("walk tri 15 cycles").unwrap();
     std::thread::sleep(Duration::from_millis(300));
     p.send(":show gaits\r:help quit\r").unwrap();
     let sent = std::time::Instant::now();
-    p.expect("tri x40 ").unwrap();
+    p.expect("tri x15 ").unwrap();
     // The walk's row is printed when the walk ends and read as it comes: it
     // came well after the lines, so they were typed while the walk ran
     // (else this test would prove nothing).

@@ -6,50 +6,47 @@ use crate::common::*;
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use gaitscript::engine::{self, Outcome, RunOptions, RunReport};
 use gaitscript::lang::{analyze_file, Options};
 use gaitscript::metrics::WalkMetrics;
 
-/// Runs a shipped gait once per test binary (they are deterministic).
+/// Runs a shipped gait once per test binary (they are deterministic): a
+/// test that asks for a run another is computing waits for it.
 fn run(file: &str, overrides: &[&str], trace: bool) -> RunReport {
-    static CACHE: OnceLock<Mutex<HashMap<String, RunReport>>> = OnceLock::new();
+    type Slot = Arc<OnceLock<RunReport>>;
+    static CACHE: OnceLock<Mutex<HashMap<String, Slot>>> = OnceLock::new();
     let key = format!("{file} {overrides:?} {trace}");
-    if let Some(r) = CACHE
+    let slot = CACHE
         .get_or_init(Default::default)
         .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .entry(key)
+        .or_default()
+        .clone();
+    slot.get_or_init(|| {
+        let opts = Options {
+            robot: None,
+            overrides: overrides.iter().map(|s| s.to_string()).collect(),
+            ..Default::default()
+        };
+        let a = analyze_file(&root().join(file), &opts, &gaitscript::import::load_robot).unwrap();
+        let program = a
+            .program
+            .clone()
+            .unwrap_or_else(|| panic!("{file}: {}", a.render()));
+        engine::run(
+            &program,
+            &a.robot,
+            RunOptions {
+                trace,
+                profile: false,
+            },
+        )
         .unwrap()
-        .get(&key)
-    {
-        return r.clone();
-    }
-    let opts = Options {
-        robot: None,
-        overrides: overrides.iter().map(|s| s.to_string()).collect(),
-        ..Default::default()
-    };
-    let a = analyze_file(&root().join(file), &opts, &gaitscript::import::load_robot).unwrap();
-    let program = a
-        .program
-        .clone()
-        .unwrap_or_else(|| panic!("{file}: {}", a.render()));
-    let report = engine::run(
-        &program,
-        &a.robot,
-        RunOptions {
-            trace,
-            profile: false,
-        },
-    )
-    .unwrap();
-    CACHE
-        .get()
-        .unwrap()
-        .lock()
-        .unwrap()
-        .insert(key, report.clone());
-    report
+    })
+    .clone()
 }
 
 fn walk(file: &str) -> WalkMetrics {
