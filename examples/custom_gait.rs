@@ -39,6 +39,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let walk = Walk {
+        with: String::new(),
+        repetition: Vec::new(),
         gait: "tetrapod".into(),
         file: "(built in code)".into(),
         cycles: 4,

@@ -134,6 +134,14 @@ pub struct WalkMetrics {
     /// fraction of them walked.
     #[serde(default)]
     pub cycles_walked: f64,
+    /// The walk's own settings, as after its amount (`heading 45 deg,
+    /// stride 20 mm`); absent when it has none.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub with: String,
+    /// The `repeat` blocks around the walk, outermost first: which time
+    /// round each is, of how many (`[[2, 4]]`); absent outside any.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub repetition: Vec<[u32; 2]>,
 }
 
 /// The numeric metrics of a walk by their JSON names: what `--minimize` and
@@ -197,16 +205,29 @@ pub const CHATTER_RATIO: f64 = 1.5;
 
 impl WalkMetrics {
     /// The walk's name in a table: `tripod x5`, `tripod x2.37 of 300
-    /// interrupted`, `tripod x5 FELL`.
+    /// interrupted`, `tripod x5 FELL`; with its own settings and its
+    /// repetitions, `tripod x5 heading 45 deg [2/4]`.
     pub fn label(&self) -> String {
         let fell = if self.fell { " FELL" } else { "" };
+        let mut extra = String::new();
+        if !self.with.is_empty() {
+            extra += &format!(" {}", self.with);
+        }
+        if !self.repetition.is_empty() {
+            let rounds: Vec<String> = self
+                .repetition
+                .iter()
+                .map(|[i, n]| format!("{i}/{n}"))
+                .collect();
+            extra += &format!(" [{}]", rounds.join(" "));
+        }
         if self.interrupted && !self.fell {
             format!(
-                "{} x{:.2} of {} interrupted",
+                "{} x{:.2} of {}{extra} interrupted",
                 self.gait, self.cycles_walked, self.cycles
             )
         } else {
-            format!("{} x{}{fell}", self.gait, self.cycles)
+            format!("{} x{}{extra}{fell}", self.gait, self.cycles)
         }
     }
 

@@ -108,6 +108,8 @@ impl State {
         let weight = self.model.total_mass() * GRAVITY;
         self.report.walks.push(WalkMetrics {
             gait: w.gait.clone(),
+            with: w.with.clone(),
+            repetition: w.repetition.iter().map(|r| [r.index, r.of]).collect(),
             file: w.file.display().to_string(),
             cycles: w.cycles,
             duration_s: t,

@@ -18,6 +18,7 @@ pub enum Item {
     Setting(Setting),
     Walk(Walk),
     Stand(Stand),
+    Repeat(Repeat),
     /// A phase or recovery outside any gait block (an error for the checker).
     StrayPhase(Phase),
 }
@@ -109,6 +110,19 @@ pub enum Amount {
 pub struct Walk {
     pub gait: Ident,
     pub amount: Spanned<Amount>,
+    /// Settings for this walk alone (`walk tripod 5 cycles heading 45 deg`).
+    pub settings: Vec<Setting>,
+    /// Names after the amount with no value (an error for the checker).
+    pub bare: Vec<Ident>,
+    pub span: Span,
+}
+
+/// `repeat N { ... }`: walks, stands and repeats, N times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Repeat {
+    /// As written; `None` when it does not fit a u64.
+    pub count: Spanned<Option<u64>>,
+    pub items: Vec<Item>,
     pub span: Span,
 }
 

@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 
-use super::ast::{self, Amount, GaitItem, Item, LegTarget, PhaseKind as AstKind};
+use super::ast::{self, GaitItem, Item, LegTarget, PhaseKind as AstKind};
 pub use super::checked::{Checked, CheckedGait, CheckedPhase, CheckedStep, LEGS};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::load::Loaded;
@@ -14,6 +14,7 @@ use super::program::PhaseKind;
 use super::sequence::{sequence, Fault, Written, WrittenPhase};
 use super::settings::{quantity_si, Settings};
 use super::span::{Sources, Span};
+use super::steps::{GaitSource, Scope};
 use super::units::{self, Dim};
 
 /// Most cycles a walk may last (its trace and its checks stay bounded).
@@ -35,19 +36,19 @@ pub fn check(
     (checked.filter(|_| ok), c.diags)
 }
 
-struct Checker<'a> {
-    diags: Vec<Diagnostic>,
+pub(super) struct Checker<'a> {
+    pub(super) diags: Vec<Diagnostic>,
     sources: &'a Sources,
 }
 
-type Groups<'a> = HashMap<&'a str, (&'a ast::GroupDef, [bool; LEGS])>;
+pub(super) type Groups<'a> = HashMap<&'a str, (&'a ast::GroupDef, [bool; LEGS])>;
 
 impl<'a> Checker<'a> {
-    fn error(&mut self, d: Diagnostic) {
+    pub(super) fn error(&mut self, d: Diagnostic) {
         self.diags.push(d);
     }
 
-    fn here(&self, span: Span) -> String {
+    pub(super) fn here(&self, span: Span) -> String {
         let (l, c) = self.sources.line_col(span.file, span.start);
         format!("{}:{l}:{c}", self.sources.path(span.file).display())
     }
@@ -93,6 +94,7 @@ impl<'a> Checker<'a> {
 
         // Gaits: unique names across all files.
         let mut gaits = Vec::new();
+        let mut sources: Vec<GaitSource<'a>> = Vec::new();
         let mut by_name: HashMap<&str, usize> = HashMap::new();
         for &(m, def) in &gait_defs {
             if let Some(&first) = by_name.get(def.name.node.as_str()) {
@@ -111,12 +113,26 @@ impl<'a> Checker<'a> {
                 continue;
             }
             let (base, stride_span) = file_level(&module_settings[m], &module_items, m);
-            let gait = self.gait(def, m, &base, stride_span, &module_groups[m], overrides);
+            let src = GaitSource {
+                module: m,
+                def,
+                base,
+                stride: stride_span,
+            };
+            let gait = self.gait(&src, &module_groups[m], &[], overrides);
             by_name.insert(def.name.node.as_str(), gaits.len());
             gaits.push(gait);
+            sources.push(src);
         }
 
-        let steps = self.steps(loaded, &gaits, &by_name);
+        let scope = Scope {
+            gaits: &gaits,
+            by_name: &by_name,
+            sources: &sources,
+            groups: &module_groups,
+            overrides,
+        };
+        let steps = self.steps(loaded, &scope);
         let file_settings = module_settings.into_iter().next().unwrap_or_default();
         Some(Checked {
             file_settings,
@@ -125,69 +141,9 @@ impl<'a> Checker<'a> {
         })
     }
 
-    /// The main module's statements, in order.
-    fn steps(
-        &mut self,
-        loaded: &Loaded,
-        gaits: &[CheckedGait],
-        by_name: &HashMap<&str, usize>,
-    ) -> Vec<CheckedStep> {
-        let mut steps = Vec::new();
-        for item in loaded
-            .modules
-            .first()
-            .map(|m| m.ast.items.as_slice())
-            .unwrap_or(&[])
-        {
-            match item {
-                Item::Walk(w) => {
-                    let Some(&g) = by_name.get(w.gait.node.as_str()) else {
-                        let mut d = Diagnostic::error(
-                            w.gait.span,
-                            format!("unknown gait `{}`", w.gait.node),
-                        )
-                        .label("no gait of this name");
-                        d = match did_you_mean(&w.gait.node, by_name.keys().copied()) {
-                            Some(m) => d.help(format!("did you mean `{m}`?")),
-                            None if by_name.is_empty() => d.help(
-                                "define it with `gait NAME { ... }` or `use` a file that does",
-                            ),
-                            None => d.note(format!("the gaits are: {}", sorted_names(by_name))),
-                        };
-                        self.error(d);
-                        continue;
-                    };
-                    if let Some(cycles) = self.cycles(w, &gaits[g]) {
-                        steps.push(CheckedStep::Walk {
-                            gait: g,
-                            cycles,
-                            span: w.span,
-                        });
-                    }
-                }
-                Item::Stand(s) => match quantity_si(&s.duration, Dim::Time, "`stand`") {
-                    Ok(t) if t > 0.0 => steps.push(CheckedStep::Stand {
-                        seconds: t,
-                        span: s.span,
-                    }),
-                    Ok(t) => self.error(Diagnostic::error(
-                        s.duration.span,
-                        format!(
-                            "`stand` must last more than zero, got {} s",
-                            crate::number::readable(t)
-                        ),
-                    )),
-                    Err(d) => self.error(d),
-                },
-                _ => {}
-            }
-        }
-        steps
-    }
-
     /// Applies settings over `base`, reporting unknown names, duplicates and
     /// bad values; then the overrides.
-    fn settings(
+    pub(super) fn settings(
         &mut self,
         base: &Settings,
         items: &[&ast::Setting],
@@ -303,15 +259,17 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn gait(
+    /// Checks one gait from where it was defined (`src`), with the groups
+    /// of its file, a walk's own settings over its own, and `--set` over all.
+    pub(super) fn gait(
         &mut self,
-        def: &'a ast::GaitDef,
-        module: usize,
-        file_settings: &Settings,
-        file_stride: Option<Span>,
+        src: &GaitSource<'a>,
         file_groups: &Groups<'a>,
+        walk: &[&ast::Setting],
         overrides: &[ast::Setting],
     ) -> CheckedGait {
+        let (def, module, file_settings, file_stride) =
+            (src.def, src.module, &src.base, src.stride);
         let items: Vec<&ast::Setting> = def
             .items
             .iter()
@@ -323,7 +281,11 @@ impl<'a> Checker<'a> {
                 }
             })
             .collect();
-        let settings = self.settings(file_settings, &items, false, overrides);
+        let mut settings = self.settings(file_settings, &items, false, overrides);
+        if !walk.is_empty() {
+            // The walk's own settings go over the gait's, and `--set` over both.
+            settings = self.settings(&settings, walk, false, overrides);
+        }
         let mut groups = file_groups.clone();
         for item in &def.items {
             if let GaitItem::Group(g) = item {
@@ -397,6 +359,7 @@ impl<'a> Checker<'a> {
             phases,
             span: def.name.span,
             stride_span: stride_span(overrides.iter())
+                .or_else(|| stride_span(walk.iter().copied()))
                 .or_else(|| stride_span(items.iter().copied()))
                 .or(file_stride),
         }
@@ -530,129 +493,6 @@ impl<'a> Checker<'a> {
             }
         }
     }
-
-    /// Whole cycles of a walk: given, or from a distance, a turn or a time.
-    fn cycles(&mut self, w: &ast::Walk, gait: &CheckedGait) -> Option<u32> {
-        let s = &gait.settings;
-        let span = w.amount.span;
-        let q = match &w.amount.node {
-            Amount::Cycles(n) => return self.whole_cycles(*n as f64, span),
-            Amount::Quantity(q) => q,
-        };
-        let unit = q.unit.as_ref();
-        let dim = unit.and_then(|u| units::lookup(&u.node)).map(|(d, _)| d);
-        let (per_cycle, unit_name, scale) = match dim {
-            Some(Dim::Length) => (s.stride, "mm", 1e3),
-            Some(Dim::Angle) => (s.turn, "deg", 180.0 / std::f64::consts::PI),
-            Some(Dim::Time) => (gait.phases.iter().map(|p| p.duration).sum(), "s", 1.0),
-            _ => {
-                self.not_an_amount(q, span);
-                return None;
-            }
-        };
-        let amount = quantity_si(q, dim.unwrap_or(Dim::Number), "the walk").ok()?;
-        let cycles = amount / per_cycle;
-        if per_cycle == 0.0 || per_cycle.is_nan() || !cycles.is_finite() || cycles <= 0.0 {
-            let what = match unit_name {
-                "mm" => "its stride is zero",
-                "deg" => "it does not turn, or turns the other way",
-                _ => "its cycle takes no time",
-            };
-            self.error(Diagnostic::error(
-                span,
-                format!("gait `{}` cannot cover this: {what}", gait.name),
-            ));
-            return None;
-        }
-        // 0.27 m / 0.03 m is 9.000000000000002: a ratio this close to a whole
-        // number is that number. Each operand carries a relative rounding
-        // error of about 1e-16 (parsing, the unit factor, the division), so
-        // 1e-9 of the count is a million times that, and still far below a
-        // fraction a user can mean: 1 mm over the 1e6 cycles of a 30 mm
-        // stride is 3e-8 of the count.
-        let nearest = cycles.round();
-        let snapped = (cycles - nearest).abs() <= 1e-9 * nearest.max(1.0);
-        let cycles = if snapped { nearest } else { cycles };
-        let whole = cycles.ceil();
-        if whole > f64::from(MAX_CYCLES) {
-            self.error(
-                Diagnostic::error(
-                    span,
-                    format!(
-                        "this makes {} cycles of `{}`; a walk lasts at most {MAX_CYCLES}",
-                        if whole < 1e15 {
-                            format!("{whole:.0}")
-                        } else {
-                            "more than 10^15".to_string()
-                        },
-                        gait.name
-                    ),
-                )
-                .note(format!(
-                    "one cycle covers {:.3} {unit_name}",
-                    crate::number::readable(per_cycle * scale)
-                )),
-            );
-            return None;
-        }
-        if !snapped {
-            self.diags.push(
-                Diagnostic::warning(
-                    span,
-                    format!(
-                        "this is {cycles:.2} cycles of `{}`; the walk makes {whole}",
-                        gait.name
-                    ),
-                )
-                .note(format!(
-                    "one cycle covers {:.3} {unit_name}",
-                    crate::number::readable(per_cycle * scale)
-                )),
-            );
-        }
-        Some(whole as u32)
-    }
-
-    /// `N cycles`: a whole number from 1 to [`MAX_CYCLES`].
-    fn whole_cycles(&mut self, n: f64, span: Span) -> Option<u32> {
-        if n.fract() == 0.0 && (1.0..=f64::from(MAX_CYCLES)).contains(&n) {
-            return Some(n as u32);
-        }
-        let shown = if n >= 1e15 {
-            "a very large number".to_string()
-        } else {
-            n.to_string()
-        };
-        self.error(Diagnostic::error(
-            span,
-            format!("a walk lasts a whole number of cycles, from 1 to {MAX_CYCLES}, got {shown}"),
-        ));
-        None
-    }
-
-    /// A walk's amount that is no amount: a part or too many cycles, a
-    /// misspelt `cycles`, or a quantity of another kind.
-    fn not_an_amount(&mut self, q: &ast::Quantity, span: Span) {
-        let unit = q.unit.as_ref().map(|u| u.node.as_str());
-        if matches!(unit, Some("cycles" | "cycle")) {
-            self.whole_cycles(q.value, span);
-            return;
-        }
-        if let (Some(u), Some(_)) = (
-            &q.unit,
-            unit.and_then(|u| did_you_mean(u, ["cycles", "cycle"])),
-        ) {
-            self.error(
-                Diagnostic::error(u.span, format!("unknown unit `{}`", u.node))
-                    .help("did you mean `cycles`?"),
-            );
-            return;
-        }
-        self.error(
-            Diagnostic::error(span, "a walk lasts a number of cycles, a distance, a turn or a time")
-                .help("write e.g. `walk tripod 5 cycles`, `walk tripod 150 mm`, `walk turn 90 deg` or `walk tripod 15 s`"),
-        );
-    }
 }
 
 /// The file-level settings a gait of module `m` starts from: its own
@@ -685,13 +525,4 @@ fn join(legs: &[usize], sep: &str) -> String {
         .map(|l| l.to_string())
         .collect::<Vec<_>>()
         .join(sep)
-}
-
-fn sorted_names(names: &HashMap<&str, usize>) -> String {
-    let mut v: Vec<&str> = names.keys().copied().collect();
-    v.sort_unstable();
-    v.iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
 }

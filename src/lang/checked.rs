@@ -29,17 +29,41 @@ pub struct CheckedGait {
     pub stride_span: Option<Span>,
 }
 
+/// Which time round a `repeat` block a step is: `index` of `of`, from 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Repetition {
+    pub index: u32,
+    pub of: u32,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum CheckedStep {
     Walk {
         gait: usize,
         cycles: u32,
         span: Span,
+        /// The gait checked again with the walk's own settings, if it has any.
+        variant: Option<Box<CheckedGait>>,
+        /// The walk's own settings as its row shows them (empty: none).
+        with: String,
+        /// The `repeat` blocks around it, outermost first.
+        repetition: Vec<Repetition>,
     },
     Stand {
         seconds: f64,
         span: Span,
+        repetition: Vec<Repetition>,
     },
+}
+
+impl CheckedStep {
+    pub fn repetition_mut(&mut self) -> &mut Vec<Repetition> {
+        match self {
+            CheckedStep::Walk { repetition, .. } | CheckedStep::Stand { repetition, .. } => {
+                repetition
+            }
+        }
+    }
 }
 
 /// The checked program, ready to compile.

@@ -39,9 +39,16 @@ pub fn compile(checked: &Checked, robot: &Robot, sources: &Sources) -> Program {
         .steps
         .iter()
         .map(|s| match *s {
-            CheckedStep::Stand { seconds, span } => Step::Stand { seconds, span },
-            CheckedStep::Walk { gait, cycles, span } => {
-                let g = &checked.gaits[gait];
+            CheckedStep::Stand { seconds, span, .. } => Step::Stand { seconds, span },
+            CheckedStep::Walk {
+                gait,
+                cycles,
+                span,
+                ref variant,
+                ref with,
+                ref repetition,
+            } => {
+                let g = variant.as_deref().unwrap_or(&checked.gaits[gait]);
                 let mut t = 0.0;
                 let phases = g
                     .phases
@@ -69,6 +76,8 @@ pub fn compile(checked: &Checked, robot: &Robot, sources: &Sources) -> Program {
                     steps: cycle_steps(&feet, st.stride, st.heading, st.turn),
                     span,
                     gait_span: g.span,
+                    with: with.clone(),
+                    repetition: repetition.clone(),
                 })
             }
         })

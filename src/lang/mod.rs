@@ -15,6 +15,7 @@ pub mod program;
 pub mod sequence;
 pub mod settings;
 pub mod span;
+pub mod steps;
 pub mod units;
 pub mod verify;
 
@@ -166,7 +167,7 @@ fn walks_anything(loaded: &load::Loaded) -> bool {
         .ast
         .items
         .iter()
-        .any(|i| matches!(i, ast::Item::Walk(_)))
+        .any(|i| matches!(i, ast::Item::Walk(_) | ast::Item::Repeat(_)))
 }
 
 /// Checks and compiles source text (the REPL's, or a test's); `use` and
@@ -219,6 +220,10 @@ fn finish(
     if diags.iter().any(Diagnostic::is_error) {
         program = None;
     }
+    // A gait checked again for a walk's own settings, and a walk in a
+    // `repeat`, find the same things again: each is said once.
+    let mut said = std::collections::HashSet::new();
+    diags.retain(|d| said.insert((d.span, d.message.clone())));
     Ok(Analysis {
         sources,
         program,
@@ -237,10 +242,15 @@ fn stride_diagnostics(
     robot: &Robot,
 ) -> Vec<Diagnostic> {
     let mut out: Vec<Diagnostic> = Vec::new();
+    // One search per statement (see `verify::verify`).
+    let mut searched = std::collections::HashSet::new();
     for (step, walk) in checked.steps.iter().zip(&program.steps) {
         let (check::CheckedStep::Walk { gait, .. }, Step::Walk(w)) = (step, walk) else {
             continue;
         };
+        if !searched.insert(w.span) {
+            continue;
+        }
         // Balance off and no recovery: the trunk never follows, which its
         // own warning says; any stride fails given cycles enough.
         if !w.settings.balance && !w.has_recovery() {
@@ -249,7 +259,12 @@ fn stride_diagnostics(
         let Some(longest) = verify::longest_stride(w, robot) else {
             continue;
         };
-        let stride_span = checked.gaits[*gait].stride_span;
+        let stride_span = match step {
+            check::CheckedStep::Walk {
+                variant: Some(v), ..
+            } => v.stride_span,
+            _ => checked.gaits[*gait].stride_span,
+        };
         // Floored to the tenth of a millimetre shown, so the stride shown fits.
         let shown = (longest * 1e4).floor() / 10.0;
         let d = Diagnostic::error(

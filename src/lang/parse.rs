@@ -79,7 +79,7 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
 /// brace, a name (a setting). Braces in comments and strings do not count;
 /// inside a block left open by the error, only the keywords do.
 fn next_statement(text: &str, at: usize) -> Option<usize> {
-    const STARTS: [&str; 5] = ["gait", "walk", "stand", "use", "group"];
+    const STARTS: [&str; 6] = ["gait", "walk", "stand", "repeat", "use", "group"];
     let mut depth = 0i32;
     let mut start = 0;
     for line in text.split_inclusive('\n') {
@@ -140,6 +140,8 @@ impl Builder {
             Rule::group_def => Item::Group(self.group(p)),
             Rule::setting => Item::Setting(self.setting(p)),
             Rule::walk_stmt => Item::Walk(self.walk(p)),
+            Rule::repeat_stmt => Item::Repeat(self.repeat(p)),
+            Rule::block_item => self.item(first(p)),
             Rule::stand_stmt => {
                 let span = self.span(&p);
                 Item::Stand(Stand {
@@ -276,11 +278,33 @@ impl Builder {
             Rule::quantity => Amount::Quantity(self.quantity(a)),
             r => unreachable!("grammar: amount is never {r:?}"),
         };
+        let (mut settings, mut bare) = (Vec::new(), Vec::new());
+        for q in inner {
+            if q.clone().into_inner().nth(1).is_some() {
+                settings.push(self.setting(q));
+            } else {
+                bare.push(self.ident(first(q)));
+            }
+        }
         Walk {
             gait,
             amount: Spanned::new(node, aspan),
+            settings,
+            bare,
             span,
         }
+    }
+
+    fn repeat(&self, p: Pair<'_, Rule>) -> Repeat {
+        let span = self.span(&p);
+        let mut inner = p.into_inner();
+        let count = inner.next().expect("repeat count");
+        let count = Spanned::new(count.as_str().parse().ok(), self.span(&count));
+        let items = inner
+            .filter(|q| q.as_rule() == Rule::block_item)
+            .map(|q| self.item(q))
+            .collect();
+        Repeat { count, items, span }
     }
 }
 
@@ -293,8 +317,10 @@ fn describe(rule: Rule) -> Vec<&'static str> {
             "a setting",
             "`walk`",
             "`stand`",
+            "`repeat`",
             "`use`",
         ],
+        Rule::block_item => vec!["`walk`", "`stand`", "`repeat`"],
         Rule::gait_item => vec!["a phase", "`recovery`", "a group", "a setting"],
         r => describe_one(r).into_iter().collect(),
     }
@@ -316,6 +342,9 @@ fn describe_one(rule: Rule) -> Option<&'static str> {
         Rule::walk_stmt => "`walk`",
         Rule::amount | Rule::cycles => "an amount like `5 cycles` or `150 mm`",
         Rule::stand_stmt => "`stand`",
+        Rule::repeat_stmt => "`repeat`",
+        Rule::count => "a whole number of times",
+        Rule::walk_setting => "a setting for this walk, like `heading 45 deg`",
         Rule::setting | Rule::setting_name => "a setting",
         Rule::value => "a value like `30 mm`, `on`, `off` or \"text\"",
         Rule::switch => "`on` or `off`",
@@ -412,17 +441,39 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         );
     }
     if expected.contains(&"`}`") {
-        // Only where the block ends unclosed: at the end of the file or at
-        // a statement that cannot be inside a block, not at a typo inside it.
-        let outside = rest.is_empty()
-            || ["gait", "walk", "stand", "use"].iter().any(|k| {
-                rest.strip_prefix(k)
-                    .is_some_and(|r| r.starts_with([' ', '\t']))
+        let open = unclosed_brace(&text[..at]);
+        // The block's own keyword: `gait NAME {` or `repeat N {`.
+        let in_repeat = open.is_some_and(|o| {
+            let line = text[..o].rfind('\n').map_or(0, |i| i + 1);
+            text[line..o].trim_start().starts_with("repeat")
+        });
+        let starts = |k: &&str| {
+            rest.strip_prefix(*k)
+                .is_some_and(|r| r.starts_with([' ', '\t']))
+        };
+        if in_repeat && !rest.is_empty() {
+            // A definition or a setting inside `repeat`: the block is open
+            // on purpose, its content is what is wrong.
+            d = d.help(
+                "a `repeat N { ... }` block holds walks, stands and repeats: define gaits, groups and settings outside it",
+            );
+        } else {
+            // Only where the block ends unclosed: at the end of the file or
+            // at a statement that cannot be inside a block, not at a typo
+            // inside it.
+            let outside = rest.is_empty()
+                || ["gait", "walk", "stand", "repeat", "use"]
+                    .iter()
+                    .any(starts);
+            if let Some(open) = open.filter(|_| outside) {
+                d = d.also(Span::new(file, open, open + 1), "this `{` is never closed");
+            }
+            d = d.help(if in_repeat {
+                "every `repeat N {` block needs a closing `}`"
+            } else {
+                "every `gait NAME {` block needs a closing `}`"
             });
-        if let Some(open) = unclosed_brace(&text[..at]).filter(|_| outside) {
-            d = d.also(Span::new(file, open, open + 1), "this `{` is never closed");
         }
-        d = d.help("every `gait NAME {` block needs a closing `}`");
     } else if rest.starts_with('=') && !first_word.is_empty() {
         // `kx = 0.1`: the REPL's `:set` form, typed into a file.
         d = d.help(format!(
@@ -456,7 +507,9 @@ fn unclosed_brace(text: &str) -> Option<usize> {
 
 /// The statement keyword a mistyped first word was probably meant to be.
 fn keyword_typo(word: &str) -> Option<&'static str> {
-    const KEYWORDS: [&str; 7] = ["gait", "phase", "recovery", "group", "walk", "stand", "use"];
+    const KEYWORDS: [&str; 8] = [
+        "gait", "phase", "recovery", "group", "walk", "stand", "repeat", "use",
+    ];
     if word.is_empty() || KEYWORDS.contains(&word) || super::settings::spec(word).is_some() {
         return None;
     }

@@ -84,6 +84,10 @@ pub struct Walk {
     pub span: Span,
     /// The gait's name in its definition.
     pub gait_span: Span,
+    /// The walk's own settings as its row shows them (empty: none).
+    pub with: String,
+    /// The `repeat` blocks around it, outermost first.
+    pub repetition: Vec<super::checked::Repetition>,
 }
 
 impl Walk {

@@ -17,11 +17,17 @@ use super::program::{LegState, Phase, PhaseKind, Program, Step, Walk};
 use crate::geometry::Polygon;
 use crate::robot::Robot;
 
+/// The geometry of every walk. Each walk starts from the nominal stance,
+/// so a walk is checked once per statement: the times round a `repeat`
+/// compile to the same walk, and find the same.
 pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
     let mut diags = Vec::new();
+    let mut checked = std::collections::HashSet::new();
     for step in &program.steps {
         if let Step::Walk(w) = step {
-            verify_walk(w, robot, &mut diags);
+            if checked.insert(w.span) {
+                verify_walk(w, robot, &mut diags);
+            }
         }
     }
     diags

@@ -12,7 +12,9 @@ use crate::lang;
 use crate::report;
 
 /// The language's statements, which `:help` knows are not commands.
-const STATEMENTS: [&str; 7] = ["gait", "group", "walk", "stand", "use", "phase", "recovery"];
+const STATEMENTS: [&str; 8] = [
+    "gait", "group", "walk", "stand", "repeat", "use", "phase", "recovery",
+];
 
 /// Prints `error: MSG` and fails.
 pub(super) fn fail(out: &mut String, msg: impl std::fmt::Display) -> Status {
@@ -321,7 +323,7 @@ fn help(topic: &str) -> String {
         s.push('\n');
     }
     s.push_str(
-        "Type gait statements (a `gait NAME { ... }` block may span lines), `walk GAIT N cycles`, or a command:\n",
+        "Type gait statements (a `gait NAME { ... }` or `repeat N { ... }` block may span lines), `walk GAIT N cycles [heading 45 deg ...]`, or a command:\n",
     );
     for (name, args, about) in COMMANDS {
         let _ = writeln!(s, "  {:<30} {about}", format!("{name} {args}"));

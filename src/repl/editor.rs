@@ -15,13 +15,14 @@ use rustyline::{Context, Helper};
 use super::{COMMANDS, SHOW};
 use crate::lang;
 
-const KEYWORDS: [&str; 12] = [
+const KEYWORDS: [&str; 13] = [
     "gait",
     "phase",
     "recovery",
     "group",
     "walk",
     "stand",
+    "repeat",
     "use",
     "for",
     "cycles",

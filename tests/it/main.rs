@@ -20,6 +20,7 @@ mod per_leg;
 mod phase_tables;
 mod physics;
 mod profile;
+mod program;
 mod repl;
 mod repl_pty;
 mod robot_files;

@@ -128,6 +128,22 @@ fn a_failing_input_does_not_end_the_session_but_sets_exit_code_1() {
     assert!(text.contains("\ng x1 "), "and walked: {text}");
 }
 
+/// Issue 22: a `repeat` block typed over several lines runs when its `}`
+/// comes, a row for each time round, and a walk takes settings of its own.
+#[test]
+fn a_repeat_typed_over_lines_walks_each_time_round() {
+    let dir = scratch();
+    let out = repl(
+        dir.path(),
+        "gait g {\n  phase 1-5-3 for 1 s\n  phase 1n-5n-3n\n  phase 6-2-4 for 1 s\n  phase 6n-2n-4n\n}\nrepeat 2 {\n  walk g 1 cycle\n}\nwalk g 1 cycle stride 20 mm\n",
+    );
+    let text = stdout(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    for row in ["\ng x1 [1/2] ", "\ng x1 [2/2] ", "\ng x1 stride 20 mm "] {
+        assert!(text.contains(row), "no `{row}` in {text}");
+    }
+}
+
 #[test]
 fn an_unclosed_block_at_the_end_of_input_is_an_error() {
     let dir = scratch();
