@@ -20,6 +20,8 @@ pub enum Item {
     Stand(Stand),
     /// A phase or recovery outside any gait block (an error for the checker).
     StrayPhase(Phase),
+    /// A `duty` or `offsets` outside any gait block (an error too): its span.
+    StrayDuty(Span),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +36,36 @@ pub enum GaitItem {
     Phase(Phase),
     Group(GroupDef),
     Setting(Setting),
+    /// `duty 1/2`: the fraction of the cycle each foot is down.
+    Duty(Duty),
+    /// `offsets 1-5-3:0 6-2-4:1/2`: when in the cycle each leg lifts.
+    Offsets(Offsets),
+}
+
+/// A fraction as written (`1/6`, `0.25`): the checker reads it exactly.
+pub type Fraction = Spanned<String>;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Duty {
+    pub value: Fraction,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offsets {
+    /// The `offsets` keyword.
+    pub keyword: Span,
+    pub entries: Vec<Offset>,
+    pub span: Span,
+}
+
+/// One entry of `offsets`: `2:1/6`, `1-5-3:0` or `front:1/2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offset {
+    pub legs: Vec<LegRef>,
+    /// The fraction of the cycle at which these legs lift.
+    pub at: Fraction,
+    pub span: Span,
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -148,6 +148,7 @@ impl Builder {
                 })
             }
             Rule::phase | Rule::recovery => Item::StrayPhase(self.phase(p)),
+            Rule::duty | Rule::offsets => Item::StrayDuty(self.span(&p)),
             r => unreachable!("grammar: item is never {r:?}"),
         }
     }
@@ -164,6 +165,11 @@ impl Builder {
                     Rule::phase | Rule::recovery => GaitItem::Phase(self.phase(q)),
                     Rule::group_def => GaitItem::Group(self.group(q)),
                     Rule::setting => GaitItem::Setting(self.setting(q)),
+                    Rule::duty => GaitItem::Duty(Duty {
+                        span: self.span(&q),
+                        value: self.ident(first(q)),
+                    }),
+                    Rule::offsets => GaitItem::Offsets(self.offsets(q)),
                     r => unreachable!("grammar: gait_item is never {r:?}"),
                 });
             }
@@ -196,6 +202,27 @@ impl Builder {
         Phase {
             kind,
             duration,
+            span,
+        }
+    }
+
+    fn offsets(&self, p: Pair<'_, Rule>) -> Offsets {
+        let span = self.span(&p);
+        // The keyword is the rule's first word (pest keeps no pair for it).
+        let keyword = Span::new(self.file, span.start, span.start + "offsets".len());
+        let entries = p
+            .into_inner()
+            .map(|e| {
+                let span = self.span(&e);
+                let mut inner = e.into_inner();
+                let legs = self.leg_list(inner.next().expect("offset legs"));
+                let at = self.ident(inner.next().expect("offset fraction"));
+                Offset { legs, at, span }
+            })
+            .collect();
+        Offsets {
+            keyword,
+            entries,
             span,
         }
     }
@@ -309,6 +336,10 @@ fn describe_one(rule: Rule) -> Option<&'static str> {
         Rule::phase => "a phase",
         Rule::recovery => "`recovery`",
         Rule::duration => "`for` and a duration",
+        Rule::duty => "`duty`",
+        Rule::offsets => "`offsets`",
+        Rule::offset => "an offset like `2:1/6` (legs, `:`, a fraction of the cycle)",
+        Rule::fraction => "a fraction like `1/2` or `0.25`",
         Rule::leg_list | Rule::leg_ref | Rule::leg_number | Rule::group_ref => {
             "a leg list like `1-5-3` or `1n-5n-3n`"
         }
@@ -456,7 +487,9 @@ fn unclosed_brace(text: &str) -> Option<usize> {
 
 /// The statement keyword a mistyped first word was probably meant to be.
 fn keyword_typo(word: &str) -> Option<&'static str> {
-    const KEYWORDS: [&str; 7] = ["gait", "phase", "recovery", "group", "walk", "stand", "use"];
+    const KEYWORDS: [&str; 9] = [
+        "gait", "phase", "recovery", "group", "walk", "stand", "use", "duty", "offsets",
+    ];
     if word.is_empty() || KEYWORDS.contains(&word) || super::settings::spec(word).is_some() {
         return None;
     }

@@ -99,13 +99,18 @@ fn inline_gait(
             ast::GaitItem::Group(d) => own_groups.push(d.name.node.as_str()),
             ast::GaitItem::Phase(p) => {
                 if let ast::PhaseKind::Legs(legs) = &p.kind {
-                    for l in legs {
-                        if let ast::LegTarget::Group(name) = &l.target {
-                            used_groups.push(name.as_str());
-                        }
-                    }
+                    used_groups.extend(legs.iter().filter_map(group_name));
                 }
             }
+            ast::GaitItem::Offsets(o) => {
+                used_groups.extend(
+                    o.entries
+                        .iter()
+                        .flat_map(|e| &e.legs)
+                        .filter_map(group_name),
+                );
+            }
+            ast::GaitItem::Duty(_) => {}
         }
     }
     let mut inserted = String::new();
@@ -144,4 +149,12 @@ fn inline_gait(
     let brace = out.find('{').map_or(out.len(), |i| i + 1);
     out.insert_str(brace, &format!("\n{inserted}"));
     out
+}
+
+/// The group a leg reference names, if it names one.
+fn group_name(l: &ast::LegRef) -> Option<&str> {
+    match &l.target {
+        ast::LegTarget::Group(name) => Some(name.as_str()),
+        ast::LegTarget::Number(_) => None,
+    }
 }

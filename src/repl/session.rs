@@ -255,6 +255,15 @@ impl Session {
                     (self.chunks, self.overrides) = saved;
                     return Status::Failed;
                 }
+                ast::Item::StrayDuty(span) => {
+                    let d = lang::Diagnostic::error(
+                        *span,
+                        "`duty` and `offsets` must be inside a `gait NAME { ... }` block",
+                    );
+                    out.push_str(&d.render(&sources));
+                    (self.chunks, self.overrides) = saved;
+                    return Status::Failed;
+                }
             }
         }
         // The whole session must still check, or the input is taken back.
