@@ -55,11 +55,16 @@ enum Event {
 }
 
 impl Event {
-    fn verb(self) -> &'static str {
-        match self {
-            Event::Lift => "lifts",
-            Event::Place => "starts down",
-            Event::Land => "lands",
+    /// What the legs of `e` do, agreeing with their number.
+    fn verb(self, e: &Entry) -> &'static str {
+        let one = e.legs.len() == 1;
+        match (self, one) {
+            (Event::Lift, true) => "lifts",
+            (Event::Lift, false) => "lift",
+            (Event::Place, true) => "starts down",
+            (Event::Place, false) => "start down",
+            (Event::Land, true) => "lands",
+            (Event::Land, false) => "land",
         }
     }
 }
@@ -151,9 +156,12 @@ impl Form<'_> {
                 Diagnostic::error(
                     e.at_span,
                     format!(
-                        "the swing of {} crosses the end of the cycle: it lifts at {} and lands at {}, after the {} cycle",
+                        "the swing of {} crosses the end of the cycle: {} {} at {} and {} at {}, after the {} cycle",
                         legs_named(e),
+                        if e.legs.len() == 1 { "it" } else { "they" },
+                        Event::Lift.verb(e),
                         self.seconds(self.lift(e)),
+                        Event::Land.verb(e),
                         self.seconds(land),
                         self.seconds(cycle),
                     ),
@@ -197,7 +205,7 @@ impl Form<'_> {
                     format!(
                         "{} {} at {}, while {} {} coming down ({} to {})",
                         legs_named(e),
-                        ev.verb(),
+                        ev.verb(e),
                         self.seconds(t),
                         legs_named(other),
                         if other.legs.len() == 1 { "is" } else { "are" },
@@ -205,11 +213,18 @@ impl Form<'_> {
                         self.seconds(land),
                     ),
                 )
-                .also(other.span, "the leg coming down")
+                .also(
+                    other.span,
+                    if other.legs.len() == 1 {
+                        "the leg coming down"
+                    } else {
+                        "the legs coming down"
+                    },
+                )
                 .note(format!(
                     "a leg is put down in one phase, from {TO_PLACE} to {SWING} transitions after it lifts: nothing else may start or end in it"
                 ))
-                .help("move this offset so that it lifts when the other leg lifts, or at least a transition apart"),
+                .help("move this offset so that its legs lift, start down and land outside that time"),
             );
         }
         out
@@ -260,7 +275,7 @@ impl Form<'_> {
                 .label(format!(
                     "{} {} here, at {}",
                     legs_named(e),
-                    Event::Lift.verb(),
+                    Event::Lift.verb(e),
                     self.seconds(self.lift(e))
                 ))
                 .note("a statically stable stance needs at least three feet down")

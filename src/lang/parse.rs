@@ -587,6 +587,40 @@ walk tripod 5 cycles
     }
 
     #[test]
+    fn parses_the_duty_factor_form() {
+        let src = "gait w {\n  duty 5/6\n  offsets 1-5:0 front : 0.25 2:1/6\n}\n";
+        let f = parse(FileId(0), src).unwrap();
+        let Item::Gait(g) = &f.items[0] else { panic!() };
+        let GaitItem::Duty(d) = &g.items[0] else {
+            panic!()
+        };
+        assert_eq!(d.value.node, "5/6");
+        let GaitItem::Offsets(o) = &g.items[1] else {
+            panic!()
+        };
+        assert_eq!(&src[o.keyword.start..o.keyword.end], "offsets");
+        let at: Vec<&str> = o.entries.iter().map(|e| e.at.node.as_str()).collect();
+        assert_eq!(at, ["0", "0.25", "1/6"]);
+        assert_eq!(o.entries[0].legs.len(), 2);
+        assert_eq!(
+            o.entries[1].legs[0].target,
+            LegTarget::Group("front".into())
+        );
+        assert_eq!(
+            &src[o.entries[2].span.start..o.entries[2].span.end],
+            "2:1/6"
+        );
+        // Keywords now: not names.
+        assert!(parse(FileId(0), "group duty = 1-2\n").is_err());
+        let e = parse(FileId(0), "gait w {\n  duty half\n}\n").unwrap_err();
+        assert!(
+            e.message.starts_with("expected a fraction"),
+            "{}",
+            e.message
+        );
+    }
+
+    #[test]
     fn the_unclosed_brace_is_the_last_one_left_open() {
         assert_eq!(
             unclosed_brace("gait a { }\ngait b {\n  # {\n  \"{\"\n"),

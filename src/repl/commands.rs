@@ -12,7 +12,9 @@ use crate::lang;
 use crate::report;
 
 /// The language's statements, which `:help` knows are not commands.
-const STATEMENTS: [&str; 7] = ["gait", "group", "walk", "stand", "use", "phase", "recovery"];
+const STATEMENTS: [&str; 9] = [
+    "gait", "group", "walk", "stand", "use", "phase", "recovery", "duty", "offsets",
+];
 
 /// Prints `error: MSG` and fails.
 pub(super) fn fail(out: &mut String, msg: impl std::fmt::Display) -> Status {

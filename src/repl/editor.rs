@@ -15,10 +15,12 @@ use rustyline::{Context, Helper};
 use super::{COMMANDS, SHOW};
 use crate::lang;
 
-const KEYWORDS: [&str; 12] = [
+const KEYWORDS: [&str; 14] = [
     "gait",
     "phase",
     "recovery",
+    "duty",
+    "offsets",
     "group",
     "walk",
     "stand",

@@ -343,6 +343,53 @@ fn completion_follows_the_live_session_across_reset() {
     assert_eq!(completions(&helper, "walk fr"), ["fresh", "friction"]);
 }
 
+/// A file-level group used only by a duty-factor gait's `offsets`.
+const DUTY: &str = "group right = 1-5-3\n\
+    gait dt {\n  duty 1/2\n  offsets right:0 6-2-4:1/2\n}\n";
+
+// Issue 22, item 5: the duty-factor form in the REPL: typed, completed,
+// helped, and saved with the file-level group its offsets use.
+#[test]
+fn a_duty_factor_gait_is_typed_completed_and_saved() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("duty.gait"), DUTY).unwrap();
+    let mut s = session(dir.path());
+    let helper = ReplHelper::new(s.names());
+    assert_eq!(completions(&helper, "du"), ["duty"]);
+    assert_eq!(completions(&helper, "off"), ["off", "offsets"]);
+    let out = ok(&mut s, ":help duty");
+    assert!(
+        out.starts_with("no command `:duty`; `duty` is a statement"),
+        "{out}"
+    );
+    ok(&mut s, ":load duty.gait");
+    // An override brings the loaded gait into the saved file, with the
+    // file-level groups it uses.
+    ok(&mut s, ":set kx 0.1");
+    ok(&mut s, "walk dt 1 cycle");
+    let walked = numbers(&s.last_report.as_ref().unwrap().walks);
+    // Duty 1/2 and swings of three 0.5 s transitions: a 3 s cycle, and 30
+    // mm in it (to the rounding of 30 mm / 3 s).
+    let v = walked[0].nominal_velocity_mm_s;
+    assert!((v - 10.0).abs() < 1e-9, "{v}");
+    ok(&mut s, ":save saved.gait");
+    let saved = std::fs::read_to_string(dir.path().join("saved.gait")).unwrap();
+    assert!(saved.contains("    group right = 1-5-3\n"), "{saved}");
+    let a = lang::analyze_file(
+        &dir.path().join("saved.gait"),
+        &lang::Options::default(),
+        &crate::import::load_robot,
+    )
+    .unwrap();
+    assert_eq!(a.errors(), 0, "{}", a.render());
+    let opts = RunOptions {
+        trace: true,
+        profile: false,
+    };
+    let report = engine::run(&a.program.unwrap(), &a.robot, opts).unwrap();
+    assert_eq!(numbers(&report.walks), walked, "walks as the session did");
+}
+
 /// The README's REPL section names every command `:help` lists, and the
 /// `!` that replaces a file.
 #[test]

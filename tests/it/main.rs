@@ -8,6 +8,7 @@ mod common;
 mod baselines;
 mod diagnostics;
 mod docs;
+mod duty;
 mod import;
 mod imu;
 mod interrupt;
