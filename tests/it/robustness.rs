@@ -92,6 +92,17 @@ const TOKENS: &[&str] = &[
     "settle",
     "dt",
     "control_period",
+    "duty",
+    "offsets",
+    ":",
+    "/",
+    "1/2",
+    "5/6",
+    "1/0",
+    "0.1234567",
+    "1-5-3:0",
+    "6-2-4:1/2",
+    "a:1/3",
 ];
 
 const SHIPPED: &[&str] = &[
@@ -101,6 +112,8 @@ const SHIPPED: &[&str] = &[
     include_str!("../../gaits/standard-tripod.gait"),
     include_str!("../../gaits/ripple.gait"),
     include_str!("../../gaits/turn.gait"),
+    include_str!("../../tests/data/duty/wave.gait"),
+    include_str!("../../tests/data/duty/ripple.gait"),
 ];
 
 #[derive(Debug, Clone)]
