@@ -330,6 +330,7 @@ fn item_start(item: &ast::Item) -> usize {
         ast::Item::Stand(s) => s.span.start,
         ast::Item::Repeat(r) => r.span.start,
         ast::Item::StrayPhase(p) => p.span.start,
+        ast::Item::StrayDuty(span) => span.start,
     }
 }
 

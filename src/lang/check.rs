@@ -17,6 +17,8 @@ use super::span::{Sources, Span};
 use super::steps::{GaitSource, Scope};
 use super::units::{self, Dim};
 
+mod duty;
+
 /// Most cycles a walk may last (its trace and its checks stay bounded).
 pub const MAX_CYCLES: u32 = 1_000_000;
 
@@ -79,6 +81,13 @@ impl<'a> Checker<'a> {
                 match item {
                     Item::Group(g) => self.define_group(&mut groups, g),
                     Item::Gait(g) => gait_defs.push((m, g)),
+                    Item::StrayDuty(span) => self.error(
+                        Diagnostic::error(
+                            *span,
+                            "`duty` and `offsets` must be inside a `gait NAME { ... }` block",
+                        )
+                        .help("they describe one gait: put them between its braces"),
+                    ),
                     Item::StrayPhase(p) => self.error(
                         Diagnostic::error(
                             p.span,
@@ -293,25 +302,15 @@ impl<'a> Checker<'a> {
             }
         }
 
-        let mut written = Vec::new();
-        let mut durations = Vec::new();
-        for item in &def.items {
-            let GaitItem::Phase(p) = item else { continue };
-            durations.push(self.duration(p, &settings));
-            let legs = match &p.kind {
-                AstKind::Recovery => Written::Recovery,
-                AstKind::Legs(refs) => Written::Legs(
-                    refs.iter()
-                        .flat_map(|r| {
-                            self.resolve(r, &groups)
-                                .into_iter()
-                                .map(move |(i, place)| (i, place, r.span))
-                        })
-                        .collect(),
-                ),
-            };
-            written.push(WrittenPhase { span: p.span, legs });
-        }
+        let duty_form = def
+            .items
+            .iter()
+            .any(|i| matches!(i, GaitItem::Duty(_) | GaitItem::Offsets(_)));
+        let (written, durations) = if duty_form {
+            self.duty_phases(def, &settings, &groups)
+        } else {
+            self.written_phases(def, &settings, &groups)
+        };
         let (states, faults) = sequence(&written);
         for (fault, span) in faults {
             let d = self.sequence_diagnostic(fault, span, &def.name.node);
@@ -343,7 +342,8 @@ impl<'a> Checker<'a> {
                 .help("add a `recovery` phase (all feet down, it pulls the trunk by the stride), or turn balance on"),
             );
         }
-        if phases.is_empty() {
+        // A duty form that does not expand has said why.
+        if phases.is_empty() && !duty_form {
             self.error(
                 Diagnostic::error(
                     def.name.span,
@@ -363,6 +363,35 @@ impl<'a> Checker<'a> {
                 .or_else(|| stride_span(items.iter().copied()))
                 .or(file_stride),
         }
+    }
+
+    /// The phases of a gait as written, and their durations, s.
+    fn written_phases(
+        &mut self,
+        def: &'a ast::GaitDef,
+        settings: &Settings,
+        groups: &Groups<'a>,
+    ) -> (Vec<WrittenPhase>, Vec<f64>) {
+        let mut written = Vec::new();
+        let mut durations = Vec::new();
+        for item in &def.items {
+            let GaitItem::Phase(p) = item else { continue };
+            durations.push(self.duration(p, settings));
+            let legs = match &p.kind {
+                AstKind::Recovery => Written::Recovery,
+                AstKind::Legs(refs) => Written::Legs(
+                    refs.iter()
+                        .flat_map(|r| {
+                            self.resolve(r, groups)
+                                .into_iter()
+                                .map(move |(i, place)| (i, place, r.span))
+                        })
+                        .collect(),
+                ),
+            };
+            written.push(WrittenPhase { span: p.span, legs });
+        }
+        (written, durations)
     }
 
     /// A sequencing fault in words.

@@ -150,6 +150,7 @@ impl Builder {
                 })
             }
             Rule::phase | Rule::recovery => Item::StrayPhase(self.phase(p)),
+            Rule::duty | Rule::offsets => Item::StrayDuty(self.span(&p)),
             r => unreachable!("grammar: item is never {r:?}"),
         }
     }
@@ -166,6 +167,11 @@ impl Builder {
                     Rule::phase | Rule::recovery => GaitItem::Phase(self.phase(q)),
                     Rule::group_def => GaitItem::Group(self.group(q)),
                     Rule::setting => GaitItem::Setting(self.setting(q)),
+                    Rule::duty => GaitItem::Duty(Duty {
+                        span: self.span(&q),
+                        value: self.ident(first(q)),
+                    }),
+                    Rule::offsets => GaitItem::Offsets(self.offsets(q)),
                     r => unreachable!("grammar: gait_item is never {r:?}"),
                 });
             }
@@ -198,6 +204,27 @@ impl Builder {
         Phase {
             kind,
             duration,
+            span,
+        }
+    }
+
+    fn offsets(&self, p: Pair<'_, Rule>) -> Offsets {
+        let span = self.span(&p);
+        // The keyword is the rule's first word (pest keeps no pair for it).
+        let keyword = Span::new(self.file, span.start, span.start + "offsets".len());
+        let entries = p
+            .into_inner()
+            .map(|e| {
+                let span = self.span(&e);
+                let mut inner = e.into_inner();
+                let legs = self.leg_list(inner.next().expect("offset legs"));
+                let at = self.ident(inner.next().expect("offset fraction"));
+                Offset { legs, at, span }
+            })
+            .collect();
+        Offsets {
+            keyword,
+            entries,
             span,
         }
     }
@@ -335,6 +362,10 @@ fn describe_one(rule: Rule) -> Option<&'static str> {
         Rule::phase => "a phase",
         Rule::recovery => "`recovery`",
         Rule::duration => "`for` and a duration",
+        Rule::duty => "`duty`",
+        Rule::offsets => "`offsets`",
+        Rule::offset => "an offset like `2:1/6` (legs, `:`, a fraction of the cycle)",
+        Rule::fraction => "a fraction like `1/2` or `0.25`",
         Rule::leg_list | Rule::leg_ref | Rule::leg_number | Rule::group_ref => {
             "a leg list like `1-5-3` or `1n-5n-3n`"
         }
@@ -507,8 +538,8 @@ fn unclosed_brace(text: &str) -> Option<usize> {
 
 /// The statement keyword a mistyped first word was probably meant to be.
 fn keyword_typo(word: &str) -> Option<&'static str> {
-    const KEYWORDS: [&str; 8] = [
-        "gait", "phase", "recovery", "group", "walk", "stand", "repeat", "use",
+    const KEYWORDS: [&str; 10] = [
+        "gait", "phase", "recovery", "group", "walk", "stand", "repeat", "use", "duty", "offsets",
     ];
     if word.is_empty() || KEYWORDS.contains(&word) || super::settings::spec(word).is_some() {
         return None;
@@ -604,6 +635,40 @@ walk tripod 5 cycles
         };
         assert_eq!(l[0].target, LegTarget::Group("front".into()));
         assert!(l[0].place);
+    }
+
+    #[test]
+    fn parses_the_duty_factor_form() {
+        let src = "gait w {\n  duty 5/6\n  offsets 1-5:0 front : 0.25 2:1/6\n}\n";
+        let f = parse(FileId(0), src).unwrap();
+        let Item::Gait(g) = &f.items[0] else { panic!() };
+        let GaitItem::Duty(d) = &g.items[0] else {
+            panic!()
+        };
+        assert_eq!(d.value.node, "5/6");
+        let GaitItem::Offsets(o) = &g.items[1] else {
+            panic!()
+        };
+        assert_eq!(&src[o.keyword.start..o.keyword.end], "offsets");
+        let at: Vec<&str> = o.entries.iter().map(|e| e.at.node.as_str()).collect();
+        assert_eq!(at, ["0", "0.25", "1/6"]);
+        assert_eq!(o.entries[0].legs.len(), 2);
+        assert_eq!(
+            o.entries[1].legs[0].target,
+            LegTarget::Group("front".into())
+        );
+        assert_eq!(
+            &src[o.entries[2].span.start..o.entries[2].span.end],
+            "2:1/6"
+        );
+        // Keywords now: not names.
+        assert!(parse(FileId(0), "group duty = 1-2\n").is_err());
+        let e = parse(FileId(0), "gait w {\n  duty half\n}\n").unwrap_err();
+        assert!(
+            e.message.starts_with("expected a fraction"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
