@@ -683,8 +683,8 @@ mod tests {
     fn every_number_setting_can_be_read_back() {
         let s = crate::lang::Settings::default();
         for spec in SPECS.iter().filter(|s| matches!(s.kind, Kind::Quantity(_))) {
-            if spec.name == "kp" {
-                assert_eq!(s.number("kp"), None, "kp defaults to the robot file's");
+            if matches!(spec.name, "kp" | "body_height") {
+                assert_eq!(s.number(spec.name), None, "defaults to the robot file's");
                 continue;
             }
             assert!(s.number(spec.name).is_some(), "{}", spec.name);

@@ -23,6 +23,7 @@ impl State {
         };
         let w = &plan.walks[i].walk;
         self.apply_settings(&w.settings);
+        self.pose_goal = super::pose::Pose::of(&w.settings.body, plan.stance_height);
         self.capture_pose(plan);
         let yaw = self.model.trunk_attitude()[2];
         let h = w.settings.heading + yaw;

@@ -28,6 +28,7 @@
 mod measure;
 mod physics;
 mod plan;
+mod pose;
 mod walking;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -93,6 +94,10 @@ struct State {
     trunk_target: Vector3<f64>,
     yaw_target: f64,
     last_yaw: f64,
+    /// The body's pose over the trunk target, as commanded now, and the
+    /// pose it moves to (the walk's), by at most [`pose::RATE`] a second.
+    pose: pose::Pose,
+    pose_goal: pose::Pose,
     foothold: [Vector3<f64>; LEGS],
     swing: [Option<Swing>; LEGS],
     targets: JointAngles,
@@ -196,6 +201,8 @@ impl Engine {
             trunk_target: Vector3::zeros(),
             yaw_target: 0.0,
             last_yaw: 0.0,
+            pose: pose::Pose::level(plan.stance_height),
+            pose_goal: pose::Pose::level(plan.stance_height),
             foothold: [Vector3::zeros(); LEGS],
             swing: [None; LEGS],
             targets,
@@ -513,7 +520,9 @@ impl State {
         // foothold from kinematics; the trunk's height follows them.
         self.land_swings(plan);
         self.follow_support(plan);
-        // 9. Inverse kinematics against the target trunk pose.
+        // 9. Inverse kinematics against the target trunk pose, the body's
+        // pose on it (moving towards the walk's).
+        self.pose = self.pose.towards(&self.pose_goal, plan.control_period);
         let clamped = self.inverse_kinematics(plan, walk.map(|i| (i, phase_no)));
         if clamped {
             if let Some(ws) = self.walk.as_mut() {

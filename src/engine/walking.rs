@@ -60,8 +60,9 @@ impl State {
     pub(super) fn capture_pose(&mut self, plan: &Plan) {
         let p = self.model.trunk_position();
         self.trunk_target = Vector3::new(p.x, p.y, plan.stance_height);
-        self.yaw_target = self.model.trunk_attitude()[2];
-        self.last_yaw = self.yaw_target;
+        // The trunk faces its target turned by the body's yaw.
+        self.last_yaw = self.model.trunk_attitude()[2];
+        self.yaw_target = self.last_yaw - self.pose.yaw;
         for i in 0..LEGS {
             self.land(plan, i);
         }
@@ -220,15 +221,26 @@ impl State {
     /// report of a clamp. Returns whether some target had to be clamped.
     pub(super) fn inverse_kinematics(&mut self, plan: &Plan, walk: Option<(usize, usize)>) -> bool {
         let inv = rot2(-self.yaw_target);
+        // A tilted or turned body: the feet in its own frame. (A level one
+        // keeps the plain turn about z, bit for bit as before poses.)
+        let p = self.pose;
+        let tilted = (p.roll != 0.0 || p.pitch != 0.0 || p.yaw != 0.0)
+            .then(|| p.rotation(self.yaw_target).inverse());
+        let origin = self.trunk_target + Vector3::new(0.0, 0.0, p.height - plan.stance_height);
         let mut clamped = false;
         for leg in 0..LEGS {
             let world = match &self.swing[leg] {
                 Some(s) => s.at(self.t),
                 None => self.foothold[leg],
             };
-            let rel = world - self.trunk_target;
-            let xy = inv * Vector2::new(rel.x, rel.y);
-            let local = Vector3::new(xy.x, xy.y, rel.z);
+            let rel = world - origin;
+            let local = match &tilted {
+                Some(r) => r * rel,
+                None => {
+                    let xy = inv * Vector2::new(rel.x, rel.y);
+                    Vector3::new(xy.x, xy.y, rel.z)
+                }
+            };
             match plan.legs[leg].inverse(local) {
                 Ok(q) => self.targets[leg] = q,
                 Err(u) => {

@@ -472,44 +472,52 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         );
     }
     if expected.contains(&"`}`") {
-        let open = unclosed_brace(&text[..at]);
-        // The block's own keyword: `gait NAME {` or `repeat N {`.
-        let in_repeat = open.is_some_and(|o| {
-            let line = text[..o].rfind('\n').map_or(0, |i| i + 1);
-            text[line..o].trim_start().starts_with("repeat")
-        });
-        let starts = |k: &&str| {
-            rest.strip_prefix(*k)
-                .is_some_and(|r| r.starts_with([' ', '\t']))
-        };
-        if in_repeat && !rest.is_empty() {
-            // A definition or a setting inside `repeat`: the block is open
-            // on purpose, its content is what is wrong.
-            d = d.help(
-                "a `repeat N { ... }` block holds walks, stands and repeats: define gaits, groups and settings outside it",
-            );
-        } else {
-            // Only where the block ends unclosed: at the end of the file or
-            // at a statement that cannot be inside a block, not at a typo
-            // inside it.
-            let outside = rest.is_empty()
-                || ["gait", "walk", "stand", "repeat", "use"]
-                    .iter()
-                    .any(starts);
-            if let Some(open) = open.filter(|_| outside) {
-                d = d.also(Span::new(file, open, open + 1), "this `{` is never closed");
-            }
-            d = d.help(if in_repeat {
-                "every `repeat N {` block needs a closing `}`"
-            } else {
-                "every `gait NAME {` block needs a closing `}`"
-            });
-        }
+        d = unclosed_block(d, file, text, at);
     } else if rest.starts_with('=') && !first_word.is_empty() {
         // `kx = 0.1`: the REPL's `:set` form, typed into a file.
         d = d.help(format!(
             "a setting takes no `=`: write `{first_word} VALUE` (`:set {first_word} = VALUE` is the REPL's form)"
         ));
+    }
+    d
+}
+
+/// The help for a block that a `}` should have closed where `at` is: an
+/// unclosed `gait` or `repeat`, or what cannot be inside a `repeat`.
+fn unclosed_block(mut d: Diagnostic, file: FileId, text: &str, at: usize) -> Diagnostic {
+    let rest = &text[at..];
+    let open = unclosed_brace(&text[..at]);
+    // The block's own keyword: `gait NAME {` or `repeat N {`.
+    let in_repeat = open.is_some_and(|o| {
+        let line = text[..o].rfind('\n').map_or(0, |i| i + 1);
+        text[line..o].trim_start().starts_with("repeat")
+    });
+    let starts = |k: &&str| {
+        rest.strip_prefix(*k)
+            .is_some_and(|r| r.starts_with([' ', '\t']))
+    };
+    if in_repeat && !rest.is_empty() {
+        // A definition or a setting inside `repeat`: the block is open
+        // on purpose, its content is what is wrong.
+        d = d.help(
+            "a `repeat N { ... }` block holds walks, stands and repeats: define gaits, groups and settings outside it",
+        );
+    } else {
+        // Only where the block ends unclosed: at the end of the file or
+        // at a statement that cannot be inside a block, not at a typo
+        // inside it.
+        let outside = rest.is_empty()
+            || ["gait", "walk", "stand", "repeat", "use"]
+                .iter()
+                .any(starts);
+        if let Some(open) = open.filter(|_| outside) {
+            d = d.also(Span::new(file, open, open + 1), "this `{` is never closed");
+        }
+        d = d.help(if in_repeat {
+            "every `repeat N {` block needs a closing `}`"
+        } else {
+            "every `gait NAME {` block needs a closing `}`"
+        });
     }
     d
 }

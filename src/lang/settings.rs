@@ -64,7 +64,56 @@ pub struct Settings {
     pub push_direction: f64,
     /// Robot description file (file level only), relative to the gait file.
     pub robot: Option<PathBuf>,
+    /// The body's pose where a setting gives it (`body_height` etc.);
+    /// what is not set follows the program's `pose` statements.
+    pub body: BodyPose,
 }
+
+/// The trunk's pose over its footholds: height above the ground (m), roll,
+/// pitch and yaw (rad). `None`: not given here (the robot's stance height,
+/// level, facing its walk).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyPose {
+    pub height: Option<f64>,
+    pub roll: Option<f64>,
+    pub pitch: Option<f64>,
+    pub yaw: Option<f64>,
+}
+
+impl BodyPose {
+    /// The settings' names of the pose's six values, in the order of
+    /// [`BodyPose::values`].
+    pub const NAMES: [&'static str; 4] = ["body_height", "body_roll", "body_pitch", "body_yaw"];
+
+    pub fn values(&self) -> [Option<f64>; 4] {
+        [self.height, self.roll, self.pitch, self.yaw]
+    }
+
+    fn slot(&mut self, name: &str) -> Option<&mut Option<f64>> {
+        Some(match name {
+            "body_height" => &mut self.height,
+            "body_roll" => &mut self.roll,
+            "body_pitch" => &mut self.pitch,
+            "body_yaw" => &mut self.yaw,
+            _ => return None,
+        })
+    }
+
+    /// Each value given here, over `under`'s.
+    pub fn over(&self, under: &BodyPose) -> BodyPose {
+        BodyPose {
+            height: self.height.or(under.height),
+            roll: self.roll.or(under.roll),
+            pitch: self.pitch.or(under.pitch),
+            yaw: self.yaw.or(under.yaw),
+        }
+    }
+}
+
+/// Largest body roll, pitch or yaw a setting takes, rad (20°): under the
+/// 45° at which a run calls the trunk fallen, with room for the walk's own
+/// sway; the reach check refuses what the legs cannot do at smaller angles.
+pub const MAX_BODY_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 impl Default for Settings {
     fn default() -> Self {
@@ -96,6 +145,7 @@ impl Default for Settings {
             push_duration: 0.1,
             push_direction: 0.0,
             robot: None,
+            body: BodyPose::default(),
         }
     }
 }
@@ -176,6 +226,10 @@ pub const SPECS: &[Spec] = &[
     Spec { name: "push_at", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "0 s", about: "when the push starts, from the walk's start" },
     Spec { name: "push_duration", kind: Quantity(Dim::Time), scope: Scope::Anywhere, default: "100 ms", about: "how long the push lasts" },
     Spec { name: "push_direction", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "direction of the push, counter-clockwise from +x" },
+    Spec { name: "body_height", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "robot file", about: "the body's height above the ground (the trunk's centre over its footholds' plane); more than 0 mm" },
+    Spec { name: "body_roll", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's roll about +x, as the trace's roll_deg: positive raises the front (+y); within 20 deg" },
+    Spec { name: "body_pitch", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's pitch about +y, as the trace's pitch_deg: positive lowers the right side (+x); within 20 deg" },
+    Spec { name: "body_yaw", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's yaw over its feet, counter-clockwise positive, within 20 deg" },
     Spec { name: "robot", kind: Path, scope: Scope::FileOnly, default: "built-in hexapod", about: "robot description file, relative to this gait file" },
 ];
 
@@ -368,13 +422,26 @@ impl Settings {
             "push_at" => self.push_at = non_negative(v)?,
             "push_duration" => self.push_duration = positive(v)?,
             "push_direction" => self.push_direction = v,
+            "body_height" => self.body.height = Some(positive(v)?),
+            body if body.starts_with("body_") => {
+                if v.is_nan() || v.abs() > MAX_BODY_ANGLE {
+                    return Err(range_err(&format!(
+                        "must be within 20 deg either way, got {}",
+                        shown(name, v)
+                    )));
+                }
+                if let Some(slot) = self.body.slot(body) {
+                    *slot = Some(v);
+                }
+            }
             other => unreachable!("settings table and set_number disagree on `{other}`"),
         }
         Ok(())
     }
 
     /// A number setting's value in SI units, by name (`None` for a setting
-    /// that is not a number, or `kp` left to the robot file).
+    /// that is not a number, or `kp` and `body_height` left to the robot
+    /// file).
     pub fn number(&self, name: &str) -> Option<f64> {
         Some(match name {
             "transition" => self.transition,
@@ -400,6 +467,10 @@ impl Settings {
             "push_at" => self.push_at,
             "push_duration" => self.push_duration,
             "push_direction" => self.push_direction,
+            "body_height" => self.body.height?,
+            "body_roll" => self.body.roll.unwrap_or(0.0),
+            "body_pitch" => self.body.pitch.unwrap_or(0.0),
+            "body_yaw" => self.body.yaw.unwrap_or(0.0),
             _ => return None,
         })
     }

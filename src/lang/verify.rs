@@ -9,7 +9,7 @@
 //! controller makes it follow the feet; with `balance off` it moves only in
 //! recovery phases. Feet move from foothold to foothold at their place phase.
 
-use nalgebra::{Isometry2, Point2, Vector2, Vector3};
+use nalgebra::{Isometry2, Point2, Rotation3, Vector2, Vector3};
 
 use super::compile::{cycle_steps, stance_feet};
 use super::diagnostic::Diagnostic;
@@ -158,15 +158,13 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
     // World footholds at the start of the current cycle, and after it.
     let mut hold: [Point2<f64>; 6] = feet.map(Point2::from);
     let mut polygon_reported = vec![false; w.phases.len()];
-    // The phase in which each leg is first put down in a cycle (or never).
-    let first_place: [usize; 6] = std::array::from_fn(|i| {
-        w.phases
-            .iter()
-            .position(|p| p.legs[i] == LegState::Place)
-            .unwrap_or(usize::MAX)
-    });
+    let first_place = first_places(w);
     let mut reach_reported = [false; 6];
-    let height = robot.stance.trunk_height_m - robot.foot.radius_m;
+    let (height, tilt) = body_of(w, robot);
+    if let Some(d) = pose_unreachable(w, robot, &feet, height, tilt.as_ref()) {
+        diags.push(d);
+        return;
+    }
     let cycles = w.cycles.min(10_000);
     for c in 0..cycles {
         let next_pose = planned * nominal.per_cycle;
@@ -219,7 +217,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                         continue;
                     }
                     let p = foothold(&first_place, i, &hold, &target, k);
-                    if let Some(why) = out_of_reach(robot, i, pose, p, -height) {
+                    if let Some(why) = out_of_reach(robot, i, pose, tilt.as_ref(), p, -height) {
                         *reported = true;
                         diags.push(reach_error(w, phase, i, c, &why));
                     }
@@ -232,7 +230,9 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                 }
                 let mid = Point2::from((hold[i].coords + target[i].coords) / 2.0);
                 let pose = nominal.trunk(w, planned, k, (phase.start + phase.end) / 2.0);
-                if let Some(why) = out_of_reach(robot, i, pose, mid, -height + s.clearance) {
+                if let Some(why) =
+                    out_of_reach(robot, i, pose, tilt.as_ref(), mid, -height + s.clearance)
+                {
                     *reported = true;
                     diags.push(reach_error(w, phase, i, c, &why).note("at the top of its swing"));
                 }
@@ -241,6 +241,16 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
         hold = target;
         planned = next_pose;
     }
+}
+
+/// The phase in which each leg is first put down in a cycle (or never).
+fn first_places(w: &Walk) -> [usize; 6] {
+    std::array::from_fn(|i| {
+        w.phases
+            .iter()
+            .position(|p| p.legs[i] == LegState::Place)
+            .unwrap_or(usize::MAX)
+    })
 }
 
 /// Where leg `i`, on the ground in phase `k`, stands: on its old foothold
@@ -259,18 +269,76 @@ fn foothold(
     }
 }
 
+/// Why leg `leg` cannot reach `foot` (on the ground, `z` below the trunk)
+/// from the planned trunk pose, the body turned by `tilt` on it.
 fn out_of_reach(
     robot: &Robot,
     leg: usize,
     trunk: Isometry2<f64>,
+    tilt: Option<&Rotation3<f64>>,
     foot: Point2<f64>,
     z: f64,
 ) -> Option<String> {
     let local = trunk.inverse() * foot;
+    let v = Vector3::new(local.x, local.y, z);
+    let v = tilt.map_or(v, |r| r.inverse() * v);
     let g = robot.leg_geometry(leg as u8 + 1);
-    g.inverse(Vector3::new(local.x, local.y, z))
-        .err()
-        .map(|u| u.reason.to_string())
+    g.inverse(v).err().map(|u| u.reason.to_string())
+}
+
+/// A body pose no leg can stand in on its stance foothold: said once, at
+/// the walk, not at every phase.
+fn pose_unreachable(
+    w: &Walk,
+    robot: &Robot,
+    feet: &[Vector2<f64>; 6],
+    height: f64,
+    tilt: Option<&Rotation3<f64>>,
+) -> Option<Diagnostic> {
+    if tilt.is_none() && w.settings.body.height.is_none() {
+        return None;
+    }
+    feet.iter().enumerate().find_map(|(i, p)| {
+        let why = out_of_reach(robot, i, Isometry2::identity(), tilt, Point2::from(*p), -height)?;
+        Some(
+            Diagnostic::error(
+                w.span,
+                format!("leg {} cannot stand at this walk's body pose: {why}", i + 1),
+            )
+            .label(pose_text(w, robot))
+            .help("bring `body_height`, `body_roll`, `body_pitch` and `body_yaw` nearer the robot's stance"),
+        )
+    })
+}
+
+/// The walk's body pose in words: `body at 250 mm, roll 0°, pitch 0°, yaw 0°`.
+fn pose_text(w: &Walk, robot: &Robot) -> String {
+    let b = &w.settings.body;
+    let deg = |a: Option<f64>| crate::number::readable(a.unwrap_or(0.0).to_degrees());
+    format!(
+        "body at {} mm, roll {}°, pitch {}°, yaw {}°",
+        crate::number::readable(b.height.unwrap_or(robot.stance.trunk_height_m) * 1e3),
+        deg(b.roll),
+        deg(b.pitch),
+        deg(b.yaw)
+    )
+}
+
+/// The walk's body pose as the reach check needs it: the trunk's height
+/// over the feet's centres, and its turn when it is not level.
+fn body_of(w: &Walk, robot: &Robot) -> (f64, Option<Rotation3<f64>>) {
+    let b = &w.settings.body;
+    let height = b.height.unwrap_or(robot.stance.trunk_height_m) - robot.foot.radius_m;
+    let (roll, pitch, yaw) = (
+        b.roll.unwrap_or(0.0),
+        b.pitch.unwrap_or(0.0),
+        b.yaw.unwrap_or(0.0),
+    );
+    let tilted = roll != 0.0 || pitch != 0.0 || yaw != 0.0;
+    (
+        height,
+        tilted.then(|| Rotation3::from_euler_angles(roll, pitch, yaw)),
+    )
 }
 
 fn reach_error(w: &Walk, phase: &Phase, leg: usize, cycle: u32, why: &str) -> Diagnostic {

@@ -175,3 +175,53 @@ fn repeat_walks_its_block_and_each_row_says_which_time_round() {
         "{table}"
     );
 }
+
+/// Mean trunk height (mm) and roll (deg) over the last two thirds of the
+/// walk's rows of a trace (the first third moves into the pose).
+fn held(dir: &Path, name: &str, program: &str) -> (f64, f64) {
+    let file = dir.join(format!("{name}.gait"));
+    std::fs::write(&file, format!("{TRIPOD}{program}")).unwrap();
+    let trace = dir.join(format!("{name}.csv"));
+    let out = gait(&[
+        "run",
+        file.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (seg, z, roll) = (col("segment"), col("trunk_z_mm"), col("roll_deg"));
+    let rows: Vec<Vec<&str>> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[seg] == "walk")
+        .collect();
+    let late = &rows[rows.len() / 3..];
+    let mean = |c: usize| {
+        late.iter()
+            .map(|f| f[c].parse::<f64>().unwrap())
+            .sum::<f64>()
+            / late.len() as f64
+    };
+    (mean(z), mean(roll))
+}
+
+/// Issue 22's pose: the body 20 mm higher and rolled 5° holds each within
+/// 10 % of the command, measured against the same walk at the stance
+/// (whose trunk sags about 6 mm under its 92 mm and rolls 0.03°).
+#[test]
+fn a_walk_at_a_raised_and_rolled_body_holds_its_pose() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (z0, roll0) = held(tmp.path(), "stance", "walk tripod 3 cycles\n");
+    let (z, roll) = held(
+        tmp.path(),
+        "posed",
+        "walk tripod 3 cycles body_height 112 mm, body_roll 5 deg\n",
+    );
+    let rise = z - z0;
+    assert!((rise - 20.0).abs() <= 2.0, "rose {rise:.2} mm of 20");
+    let rolled = roll - roll0;
+    assert!((rolled - 5.0).abs() <= 0.5, "rolled {rolled:.2}° of 5");
+}
