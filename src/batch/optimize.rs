@@ -329,6 +329,7 @@ fn item_start(item: &ast::Item) -> usize {
         ast::Item::Walk(w) => w.span.start,
         ast::Item::Stand(s) => s.span.start,
         ast::Item::Repeat(r) => r.span.start,
+        ast::Item::Pose(p) => p.span.start,
         ast::Item::StrayPhase(p) => p.span.start,
         ast::Item::StrayDuty(span) => span.start,
     }

@@ -18,12 +18,16 @@ use crate::sim::fall_of;
 impl State {
     /// The first period of a stretch.
     pub(super) fn enter(&mut self, plan: &Plan, stretch: Stretch) {
+        if let Some((to, rate)) = stretch.pose {
+            (self.pose_goal, self.pose_rate) = (to, rate);
+        }
         let (Segment::Walk, Some(i)) = (stretch.segment, stretch.walk) else {
             return;
         };
         let w = &plan.walks[i].walk;
         self.apply_settings(&w.settings);
         self.pose_goal = super::pose::Pose::of(&w.settings.body, plan.stance_height);
+        self.pose_rate = super::pose::RATE;
         self.capture_pose(plan);
         let yaw = self.model.trunk_attitude()[2];
         let h = w.settings.heading + yaw;

@@ -98,6 +98,7 @@ struct State {
     /// pose it moves to (the walk's), by at most [`pose::RATE`] a second.
     pose: pose::Pose,
     pose_goal: pose::Pose,
+    pose_rate: [f64; 4],
     foothold: [Vector3<f64>; LEGS],
     swing: [Option<Swing>; LEGS],
     targets: JointAngles,
@@ -203,6 +204,7 @@ impl Engine {
             last_yaw: 0.0,
             pose: pose::Pose::level(plan.stance_height),
             pose_goal: pose::Pose::level(plan.stance_height),
+            pose_rate: pose::RATE,
             foothold: [Vector3::zeros(); LEGS],
             swing: [None; LEGS],
             targets,
@@ -522,7 +524,9 @@ impl State {
         self.follow_support(plan);
         // 9. Inverse kinematics against the target trunk pose, the body's
         // pose on it (moving towards the walk's).
-        self.pose = self.pose.towards(&self.pose_goal, plan.control_period);
+        self.pose = self
+            .pose
+            .towards(&self.pose_goal, &self.pose_rate, plan.control_period);
         let clamped = self.inverse_kinematics(plan, walk.map(|i| (i, phase_no)));
         if clamped {
             if let Some(ws) = self.walk.as_mut() {

@@ -3,6 +3,7 @@
 //! each walk with what its periods look up, and the robot's fixed numbers.
 //! Read-only while the run goes.
 
+use super::pose::Pose;
 use crate::lang::settings::Solver;
 use crate::lang::{LegState, PhaseKind, Program, Settings, Step, Walk};
 use crate::robot::{LegGeometry, Robot, LEGS};
@@ -17,6 +18,8 @@ pub(super) struct Stretch {
     /// settles.
     pub walk: Option<usize>,
     pub periods: u64,
+    /// A `pose`: the body's pose to move to, and each value's rate, per s.
+    pub pose: Option<(Pose, [f64; 4])>,
 }
 
 /// A walk of the program and what its periods look up.
@@ -84,7 +87,11 @@ impl Plan {
             segment: Segment::Startup,
             walk: None,
             periods: periods(STARTUP_S),
+            pose: None,
         }];
+        let stance = robot.stance.trunk_height_m;
+        // The body's pose after each step, to time the `pose` statements.
+        let mut now = Pose::level(stance);
         let mut walks = Vec::new();
         let mut windows = Vec::new();
         let mut t = STARTUP_S;
@@ -96,11 +103,14 @@ impl Plan {
                         segment: Segment::Walk,
                         walk: Some(i),
                         periods: periods(w.duration()),
+                        pose: None,
                     });
+                    now = Pose::of(&w.settings.body, stance);
                     stretches.push(Stretch {
                         segment: Segment::Settle,
                         walk: Some(i),
                         periods: periods(w.settings.settle),
+                        pose: None,
                     });
                     let mut boundaries = vec![0.0];
                     boundaries.extend(w.phases.iter().map(|p| p.end));
@@ -129,7 +139,20 @@ impl Plan {
                         segment: Segment::Stand,
                         walk: None,
                         periods: periods(*seconds),
+                        pose: None,
                     });
+                    t += seconds;
+                }
+                Step::Pose { pose, seconds, .. } => {
+                    let to = Pose::of(pose, stance);
+                    let (seconds, rate) = now.move_to(&to, *seconds, control_period);
+                    stretches.push(Stretch {
+                        segment: Segment::Stand,
+                        walk: None,
+                        periods: periods(seconds),
+                        pose: Some((to, rate)),
+                    });
+                    now = to;
                     t += seconds;
                 }
             }

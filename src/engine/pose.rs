@@ -48,12 +48,24 @@ impl Pose {
         [self.height, self.roll, self.pitch, self.yaw]
     }
 
+    /// The time a `pose` takes from here to `to` (`seconds`, or as fast
+    /// as [`RATE`] allows, in whole periods of `period` s and at least one),
+    /// and each value's rate on the way, so that all arrive together.
+    pub fn move_to(&self, to: &Pose, seconds: Option<f64>, period: f64) -> (f64, [f64; 4]) {
+        let (a, b) = (self.values(), to.values());
+        let fastest = (0..4)
+            .map(|i| (b[i] - a[i]).abs() / RATE[i])
+            .fold(0.0, f64::max);
+        let t = seconds.unwrap_or(((fastest / period).ceil() * period).max(period));
+        (t, std::array::from_fn(|i| (b[i] - a[i]).abs() / t))
+    }
+
     /// One control period of `dt` s closer to `goal`, each value by at most
-    /// its [`RATE`].
-    pub fn towards(&self, goal: &Pose, dt: f64) -> Pose {
+    /// its `rate` a second.
+    pub fn towards(&self, goal: &Pose, rate: &[f64; 4], dt: f64) -> Pose {
         let (a, b) = (self.values(), goal.values());
         let v: [f64; 4] = std::array::from_fn(|i| {
-            let step = RATE[i] * dt;
+            let step = rate[i] * dt;
             a[i] + (b[i] - a[i]).clamp(-step, step)
         });
         Pose {
@@ -86,13 +98,13 @@ mod tests {
             ..p
         };
         for _ in 0..50 {
-            p = p.towards(&goal, 0.01);
+            p = p.towards(&goal, &RATE, 0.01);
         }
         // Half a second: 10 mm of the 20, all of the 5° (10°/s).
         assert!((p.height - 0.102).abs() < 1e-12, "{}", p.height);
         assert!((p.roll - goal.roll).abs() < 1e-12);
         for _ in 0..100 {
-            p = p.towards(&goal, 0.01);
+            p = p.towards(&goal, &RATE, 0.01);
         }
         assert_eq!(p, goal);
     }

@@ -18,6 +18,7 @@ pub enum Item {
     Setting(Setting),
     Walk(Walk),
     Stand(Stand),
+    Pose(Pose),
     Repeat(Repeat),
     /// A phase or recovery outside any gait block (an error for the checker).
     StrayPhase(Phase),
@@ -146,6 +147,15 @@ pub struct Walk {
     pub settings: Vec<Setting>,
     /// Names after the amount with no value (an error for the checker).
     pub bare: Vec<Ident>,
+    pub span: Span,
+}
+
+/// `pose height 110 mm, roll 5 deg for 1 s`: the body's new pose (each
+/// item a name and its value, as written) and the time to move there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    pub items: Vec<Setting>,
+    pub duration: Option<Quantity>,
     pub span: Span,
 }
 

@@ -2,7 +2,7 @@
 //! resolved, settings applied, each phase's legs and duration known.
 
 use super::program::{LegState, PhaseKind};
-use super::settings::Settings;
+use super::settings::{BodyPose, Settings};
 use super::span::Span;
 
 /// Legs of the robot (the engine's arrays are fixed at six).
@@ -54,14 +54,22 @@ pub enum CheckedStep {
         span: Span,
         repetition: Vec<Repetition>,
     },
+    /// `pose`: what it gives of the body's pose, and in how long (`None`:
+    /// as fast as the pose may change).
+    Pose {
+        pose: BodyPose,
+        seconds: Option<f64>,
+        span: Span,
+        repetition: Vec<Repetition>,
+    },
 }
 
 impl CheckedStep {
     pub fn repetition_mut(&mut self) -> &mut Vec<Repetition> {
         match self {
-            CheckedStep::Walk { repetition, .. } | CheckedStep::Stand { repetition, .. } => {
-                repetition
-            }
+            CheckedStep::Walk { repetition, .. }
+            | CheckedStep::Stand { repetition, .. }
+            | CheckedStep::Pose { repetition, .. } => repetition,
         }
     }
 }

@@ -4,6 +4,7 @@ use nalgebra::{Rotation2, Vector2};
 
 use super::check::{Checked, CheckedStep};
 use super::program::{Phase, Program, Step, Walk};
+use super::settings::BodyPose;
 use super::span::Sources;
 use crate::robot::Robot;
 
@@ -35,11 +36,27 @@ pub fn cycle_steps(
 
 pub fn compile(checked: &Checked, robot: &Robot, sources: &Sources) -> Program {
     let feet = stance_feet(robot);
+    // The pose the `pose` statements so far give: what a walk's settings
+    // leave out of its pose.
+    let mut posed = BodyPose::default();
     let steps = checked
         .steps
         .iter()
         .map(|s| match *s {
             CheckedStep::Stand { seconds, span, .. } => Step::Stand { seconds, span },
+            CheckedStep::Pose {
+                pose,
+                seconds,
+                span,
+                ..
+            } => {
+                posed = pose.over(&posed);
+                Step::Pose {
+                    pose: posed,
+                    seconds,
+                    span,
+                }
+            }
             CheckedStep::Walk {
                 gait,
                 cycles,
@@ -66,7 +83,8 @@ pub fn compile(checked: &Checked, robot: &Robot, sources: &Sources) -> Program {
                         }
                     })
                     .collect();
-                let st = &g.settings;
+                let mut st = g.settings.clone();
+                st.body = st.body.over(&posed);
                 Step::Walk(Walk {
                     gait: g.name.clone(),
                     file: sources.path(g.span.file).to_path_buf(),

@@ -79,7 +79,7 @@ pub fn parse_file(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
 /// brace, a name (a setting). Braces in comments and strings do not count;
 /// inside a block left open by the error, only the keywords do.
 fn next_statement(text: &str, at: usize) -> Option<usize> {
-    const STARTS: [&str; 6] = ["gait", "walk", "stand", "repeat", "use", "group"];
+    const STARTS: [&str; 7] = ["gait", "walk", "stand", "pose", "repeat", "use", "group"];
     let mut depth = 0i32;
     let mut start = 0;
     for line in text.split_inclusive('\n') {
@@ -141,6 +141,7 @@ impl Builder {
             Rule::setting => Item::Setting(self.setting(p)),
             Rule::walk_stmt => Item::Walk(self.walk(p)),
             Rule::repeat_stmt => Item::Repeat(self.repeat(p)),
+            Rule::pose_stmt => Item::Pose(self.pose(p)),
             Rule::block_item => self.item(first(p)),
             Rule::stand_stmt => {
                 let span = self.span(&p);
@@ -322,6 +323,23 @@ impl Builder {
         }
     }
 
+    fn pose(&self, p: Pair<'_, Rule>) -> Pose {
+        let span = self.span(&p);
+        let (mut items, mut duration) = (Vec::new(), None);
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::pose_item => items.push(self.setting(q)),
+                Rule::duration => duration = Some(self.quantity(first(q))),
+                r => unreachable!("grammar: pose is never {r:?}"),
+            }
+        }
+        Pose {
+            items,
+            duration,
+            span,
+        }
+    }
+
     fn repeat(&self, p: Pair<'_, Rule>) -> Repeat {
         let span = self.span(&p);
         let mut inner = p.into_inner();
@@ -344,10 +362,11 @@ fn describe(rule: Rule) -> Vec<&'static str> {
             "a setting",
             "`walk`",
             "`stand`",
+            "`pose`",
             "`repeat`",
             "`use`",
         ],
-        Rule::block_item => vec!["`walk`", "`stand`", "`repeat`"],
+        Rule::block_item => vec!["`walk`", "`stand`", "`pose`", "`repeat`"],
         Rule::gait_item => vec!["a phase", "`recovery`", "a group", "a setting"],
         r => describe_one(r).into_iter().collect(),
     }
@@ -374,6 +393,8 @@ fn describe_one(rule: Rule) -> Option<&'static str> {
         Rule::amount | Rule::cycles => "an amount like `5 cycles` or `150 mm`",
         Rule::stand_stmt => "`stand`",
         Rule::repeat_stmt => "`repeat`",
+        Rule::pose_stmt => "`pose`",
+        Rule::pose_item => "a pose like `height 110 mm` or `roll 5 deg`",
         Rule::count => "a whole number of times",
         Rule::walk_setting => "a setting for this walk, like `heading 45 deg`",
         Rule::setting | Rule::setting_name => "a setting",
@@ -500,7 +521,7 @@ fn unclosed_block(mut d: Diagnostic, file: FileId, text: &str, at: usize) -> Dia
         // A definition or a setting inside `repeat`: the block is open
         // on purpose, its content is what is wrong.
         d = d.help(
-            "a `repeat N { ... }` block holds walks, stands and repeats: define gaits, groups and settings outside it",
+            "a `repeat N { ... }` block holds walks, stands, poses and repeats: define gaits, groups and settings outside it",
         );
     } else {
         // Only where the block ends unclosed: at the end of the file or
@@ -546,8 +567,9 @@ fn unclosed_brace(text: &str) -> Option<usize> {
 
 /// The statement keyword a mistyped first word was probably meant to be.
 fn keyword_typo(word: &str) -> Option<&'static str> {
-    const KEYWORDS: [&str; 10] = [
-        "gait", "phase", "recovery", "group", "walk", "stand", "repeat", "use", "duty", "offsets",
+    const KEYWORDS: [&str; 11] = [
+        "gait", "phase", "recovery", "group", "walk", "stand", "pose", "repeat", "use", "duty",
+        "offsets",
     ];
     if word.is_empty() || KEYWORDS.contains(&word) || super::settings::spec(word).is_some() {
         return None;

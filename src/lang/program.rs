@@ -124,6 +124,14 @@ pub enum Step {
         seconds: f64,
         span: Span,
     },
+    /// All feet down, the body moved to `pose` (the `pose` statements so
+    /// far; what they leave out is the stance) in `seconds`, or as fast as
+    /// the pose may change.
+    Pose {
+        pose: super::settings::BodyPose,
+        seconds: Option<f64>,
+        span: Span,
+    },
 }
 
 /// A checked, compiled gait program.
@@ -138,7 +146,7 @@ impl Program {
     pub fn walks(&self) -> impl Iterator<Item = &Walk> {
         self.steps.iter().filter_map(|s| match s {
             Step::Walk(w) => Some(w),
-            Step::Stand { .. } => None,
+            Step::Stand { .. } | Step::Pose { .. } => None,
         })
     }
 }
@@ -196,6 +204,24 @@ impl fmt::Display for Program {
             match step {
                 Step::Walk(w) => w.fmt(f)?,
                 Step::Stand { seconds, .. } => writeln!(f, "stand {seconds:.3} s")?,
+                Step::Pose { pose, seconds, .. } => {
+                    let shown = |v: Option<f64>, scale: f64| {
+                        v.map_or("-".to_string(), |v| format!("{:.1}", v * scale))
+                    };
+                    let deg = 180.0 / std::f64::consts::PI;
+                    write!(
+                        f,
+                        "pose height {} mm, roll {} deg, pitch {} deg, yaw {} deg",
+                        shown(pose.height, 1e3),
+                        shown(pose.roll, deg),
+                        shown(pose.pitch, deg),
+                        shown(pose.yaw, deg)
+                    )?;
+                    match seconds {
+                        Some(t) => writeln!(f, " for {t:.3} s")?,
+                        None => writeln!(f)?,
+                    }
+                }
             }
         }
         Ok(())

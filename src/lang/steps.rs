@@ -8,7 +8,7 @@ use super::check::{Checker, Groups, MAX_CYCLES};
 use super::checked::{CheckedGait, CheckedStep, Repetition};
 use super::diagnostic::{did_you_mean, Diagnostic};
 use super::load::Loaded;
-use super::settings::{quantity_si, spec, Settings};
+use super::settings::{quantity_si, spec, BodyPose, Settings};
 use super::span::Span;
 use super::units::{self, Dim};
 
@@ -77,6 +77,11 @@ impl<'a> Checker<'a> {
                     Err(d) => self.error(d),
                 },
                 Item::Repeat(r) => self.repeat(r, scope, out),
+                Item::Pose(p) => {
+                    if let Some(step) = self.pose(p) {
+                        self.push_steps(out, vec![step], p.span);
+                    }
+                }
                 _ => {}
             }
         }
@@ -192,6 +197,68 @@ impl<'a> Checker<'a> {
             span: w.span,
             variant,
             with,
+            repetition: Vec::new(),
+        })
+    }
+
+    /// A `pose` statement: each item a part of the pose, once, in range.
+    fn pose(&mut self, p: &ast::Pose) -> Option<CheckedStep> {
+        let mut s = Settings::default();
+        let mut seen: Vec<&str> = Vec::new();
+        let errors = self.diags.len();
+        for item in &p.items {
+            let short = item
+                .name
+                .node
+                .strip_prefix("body_")
+                .unwrap_or(&item.name.node);
+            let Some(name) = BodyPose::NAMES.iter().find(|n| n[5..] == *short) else {
+                let mut d = Diagnostic::error(
+                    item.name.span,
+                    format!("`{}` is not part of a pose", item.name.node),
+                )
+                .note("a pose takes `height`, `roll`, `pitch` and `yaw`");
+                if let Some(m) = did_you_mean(short, ["height", "roll", "pitch", "yaw"]) {
+                    d = d.help(format!("did you mean `{m}`?"));
+                }
+                self.error(d);
+                continue;
+            };
+            if seen.contains(name) {
+                self.error(Diagnostic::error(
+                    item.name.span,
+                    format!("the body's {short} is given twice in this pose"),
+                ));
+                continue;
+            }
+            seen.push(name);
+            let mut named = item.clone();
+            named.name.node = name.to_string();
+            if let Err(d) = s.apply(&named, false) {
+                self.error(d);
+            }
+        }
+        let seconds = match &p.duration {
+            None => None,
+            Some(q) => match quantity_si(q, Dim::Time, "a pose's `for`") {
+                Ok(t) if t > 0.0 => Some(t),
+                Ok(_) => {
+                    self.error(Diagnostic::error(
+                        q.span,
+                        "a pose takes more than zero time",
+                    ));
+                    None
+                }
+                Err(d) => {
+                    self.error(d);
+                    None
+                }
+            },
+        };
+        (self.diags.len() == errors).then_some(CheckedStep::Pose {
+            pose: s.body,
+            seconds,
+            span: p.span,
             repetition: Vec::new(),
         })
     }

@@ -14,6 +14,8 @@ use nalgebra::{Isometry2, Point2, Rotation3, Vector2, Vector3};
 use super::compile::{cycle_steps, stance_feet};
 use super::diagnostic::Diagnostic;
 use super::program::{LegState, Phase, PhaseKind, Program, Step, Walk};
+use super::settings::BodyPose;
+use super::span::Span;
 use crate::geometry::Polygon;
 use crate::robot::Robot;
 
@@ -23,11 +25,20 @@ use crate::robot::Robot;
 pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
     let mut diags = Vec::new();
     let mut checked = std::collections::HashSet::new();
+    let mut refused: Option<BodyPose> = None;
     for step in &program.steps {
-        if let Step::Walk(w) = step {
-            if checked.insert(w.span) {
-                verify_walk(w, robot, &mut diags);
+        match step {
+            // A walk at a pose refused at its `pose` fails with it.
+            Step::Walk(w) if refused == Some(w.settings.body) => {}
+            Step::Walk(w) if checked.insert(w.span) => verify_walk(w, robot, &mut diags),
+            Step::Pose { pose, span, .. } if checked.insert(*span) => {
+                let feet = stance_feet(robot);
+                let (height, tilt) = body_of(pose, robot);
+                let found = pose_unreachable(*span, pose, robot, &feet, height, tilt.as_ref());
+                refused = found.is_some().then_some(*pose);
+                diags.extend(found);
             }
+            _ => {}
         }
     }
     diags
@@ -160,11 +171,9 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
     let mut polygon_reported = vec![false; w.phases.len()];
     let first_place = first_places(w);
     let mut reach_reported = [false; 6];
-    let (height, tilt) = body_of(w, robot);
-    if let Some(d) = pose_unreachable(w, robot, &feet, height, tilt.as_ref()) {
-        diags.push(d);
+    let Some((height, tilt)) = standing_pose(w, robot, &feet, diags) else {
         return;
-    }
+    };
     let cycles = w.cycles.min(10_000);
     for c in 0..cycles {
         let next_pose = planned * nominal.per_cycle;
@@ -286,34 +295,53 @@ fn out_of_reach(
     g.inverse(v).err().map(|u| u.reason.to_string())
 }
 
-/// A body pose no leg can stand in on its stance foothold: said once, at
-/// the walk, not at every phase.
-fn pose_unreachable(
+/// The walk's body pose (see [`body_of`]), or `None` with the error when no
+/// leg can stand in it.
+fn standing_pose(
     w: &Walk,
+    robot: &Robot,
+    feet: &[Vector2<f64>; 6],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<(f64, Option<Rotation3<f64>>)> {
+    let (height, tilt) = body_of(&w.settings.body, robot);
+    let found = pose_unreachable(w.span, &w.settings.body, robot, feet, height, tilt.as_ref());
+    match found {
+        Some(d) => {
+            diags.push(d);
+            None
+        }
+        None => Some((height, tilt)),
+    }
+}
+
+/// A body pose no leg can stand in on its stance foothold: said once, at
+/// the walk or the `pose` (`span`), not at every phase.
+fn pose_unreachable(
+    span: Span,
+    body: &BodyPose,
     robot: &Robot,
     feet: &[Vector2<f64>; 6],
     height: f64,
     tilt: Option<&Rotation3<f64>>,
 ) -> Option<Diagnostic> {
-    if tilt.is_none() && w.settings.body.height.is_none() {
+    if tilt.is_none() && body.height.is_none() {
         return None;
     }
     feet.iter().enumerate().find_map(|(i, p)| {
         let why = out_of_reach(robot, i, Isometry2::identity(), tilt, Point2::from(*p), -height)?;
         Some(
             Diagnostic::error(
-                w.span,
-                format!("leg {} cannot stand at this walk's body pose: {why}", i + 1),
+                span,
+                format!("leg {} cannot stand at this body pose: {why}", i + 1),
             )
-            .label(pose_text(w, robot))
+            .label(pose_text(body, robot))
             .help("bring `body_height`, `body_roll`, `body_pitch` and `body_yaw` nearer the robot's stance"),
         )
     })
 }
 
 /// The walk's body pose in words: `body at 250 mm, roll 0°, pitch 0°, yaw 0°`.
-fn pose_text(w: &Walk, robot: &Robot) -> String {
-    let b = &w.settings.body;
+fn pose_text(b: &BodyPose, robot: &Robot) -> String {
     let deg = |a: Option<f64>| crate::number::readable(a.unwrap_or(0.0).to_degrees());
     format!(
         "body at {} mm, roll {}°, pitch {}°, yaw {}°",
@@ -326,8 +354,7 @@ fn pose_text(w: &Walk, robot: &Robot) -> String {
 
 /// The walk's body pose as the reach check needs it: the trunk's height
 /// over the feet's centres, and its turn when it is not level.
-fn body_of(w: &Walk, robot: &Robot) -> (f64, Option<Rotation3<f64>>) {
-    let b = &w.settings.body;
+fn body_of(b: &BodyPose, robot: &Robot) -> (f64, Option<Rotation3<f64>>) {
     let height = b.height.unwrap_or(robot.stance.trunk_height_m) - robot.foot.radius_m;
     let (roll, pitch, yaw) = (
         b.roll.unwrap_or(0.0),

@@ -12,8 +12,9 @@ use crate::lang;
 use crate::report;
 
 /// The language's statements, which `:help` knows are not commands.
-const STATEMENTS: [&str; 10] = [
-    "gait", "group", "walk", "stand", "repeat", "use", "phase", "recovery", "duty", "offsets",
+const STATEMENTS: [&str; 11] = [
+    "gait", "group", "walk", "stand", "pose", "repeat", "use", "phase", "recovery", "duty",
+    "offsets",
 ];
 
 /// Prints `error: MSG` and fails.

@@ -15,7 +15,7 @@ use rustyline::{Context, Helper};
 use super::{COMMANDS, SHOW};
 use crate::lang;
 
-const KEYWORDS: [&str; 15] = [
+const KEYWORDS: [&str; 16] = [
     "gait",
     "phase",
     "recovery",
@@ -24,6 +24,7 @@ const KEYWORDS: [&str; 15] = [
     "group",
     "walk",
     "stand",
+    "pose",
     "repeat",
     "use",
     "for",

@@ -247,6 +247,7 @@ impl Session {
                 ast::Item::Walk(w) => runs.push(text(w.span)),
                 ast::Item::Stand(s) => runs.push(text(s.span)),
                 ast::Item::Repeat(r) => runs.push(text(r.span)),
+                ast::Item::Pose(p) => runs.push(text(p.span)),
                 ast::Item::StrayPhase(p) => {
                     let d = lang::Diagnostic::error(
                         p.span,

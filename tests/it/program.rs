@@ -208,20 +208,60 @@ fn held(dir: &Path, name: &str, program: &str) -> (f64, f64) {
     (mean(z), mean(roll))
 }
 
-/// Issue 22's pose: the body 20 mm higher and rolled 5° holds each within
-/// 10 % of the command, measured against the same walk at the stance
-/// (whose trunk sags about 6 mm under its 92 mm and rolls 0.03°).
+/// Issue 22's pose: a `pose` raises the body 20 mm and rolls it 5°, and
+/// the walk after it holds each within 10 % of the command, measured
+/// against the same walk at the stance (whose trunk sags about 6 mm under
+/// its 92 mm and rolls 0.03°). A walk's own settings do the same.
 #[test]
-fn a_walk_at_a_raised_and_rolled_body_holds_its_pose() {
+fn a_raised_and_rolled_body_holds_its_pose() {
     let tmp = tempfile::tempdir().unwrap();
     let (z0, roll0) = held(tmp.path(), "stance", "walk tripod 3 cycles\n");
-    let (z, roll) = held(
-        tmp.path(),
-        "posed",
-        "walk tripod 3 cycles body_height 112 mm, body_roll 5 deg\n",
-    );
-    let rise = z - z0;
-    assert!((rise - 20.0).abs() <= 2.0, "rose {rise:.2} mm of 20");
-    let rolled = roll - roll0;
-    assert!((rolled - 5.0).abs() <= 0.5, "rolled {rolled:.2}° of 5");
+    for (name, program) in [
+        (
+            "statement",
+            "pose height 112 mm, roll 5 deg for 1 s\nwalk tripod 3 cycles\n",
+        ),
+        (
+            "settings",
+            "walk tripod 3 cycles body_height 112 mm, body_roll 5 deg\n",
+        ),
+    ] {
+        let (z, roll) = held(tmp.path(), name, program);
+        let rise = z - z0;
+        assert!(
+            (rise - 20.0).abs() <= 2.0,
+            "{name}: rose {rise:.2} mm of 20"
+        );
+        let rolled = roll - roll0;
+        assert!(
+            (rolled - 5.0).abs() <= 0.5,
+            "{name}: rolled {rolled:.2}° of 5"
+        );
+    }
+}
+
+/// On the plant (with the simulated IMU) the same pose tilts the plant's
+/// trunk 5° within 10 %: its largest tilt over the walk, 5.08° seen, where
+/// the level walk's own sway reaches 0.67°.
+#[test]
+fn the_plant_takes_the_pose_too() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("pose.gait");
+    std::fs::write(
+        &file,
+        format!("{TRIPOD}pose height 112 mm, roll 5 deg for 1 s\nwalk tripod 3 cycles\n"),
+    )
+    .unwrap();
+    let out = gait(&[
+        "run",
+        file.to_str().unwrap(),
+        "--plant",
+        "--imu",
+        "sim",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let tilt = json["plant"][0]["max_tilt_deg"].as_f64().unwrap();
+    assert!((tilt - 5.0).abs() <= 0.5, "the plant tilted {tilt:.2}°");
 }
