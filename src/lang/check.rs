@@ -404,11 +404,18 @@ impl<'a> Checker<'a> {
                 span,
                 format!("leg {leg} is lifted again while it is still in the air"),
             )
-            .note(format!("lifted at {}", self.here(lifted)))
+            .note(if lifted.start > span.start {
+                format!(
+                    "lifted at {}, in the cycle before: a leg still in the air at the cycle's end is carried into the next",
+                    self.here(lifted)
+                )
+            } else {
+                format!("lifted at {}", self.here(lifted))
+            })
             .help(format!("put it down first with `{leg}n`")),
             Fault::PlacedUnlifted { leg } => {
                 Diagnostic::error(span, format!("leg {leg} is put down but was never lifted"))
-                    .help(format!("lift it in an earlier phase with `{leg}`"))
+                    .help(format!("lift it in an earlier phase with `{leg}`, or in a later one to carry it across the cycle's end"))
             }
             Fault::RecoveryInAir { legs } => Diagnostic::error(
                 span,
@@ -441,21 +448,21 @@ impl<'a> Checker<'a> {
             )
             .note("a statically stable stance needs at least three feet down"),
             Fault::NeverPlaced { legs } => {
-                let (what, verb) = if legs.len() == 1 {
-                    ("leg", "is")
+                let (what, verb, them) = if legs.len() == 1 {
+                    ("leg", "is", "it")
                 } else {
-                    ("legs", "are")
+                    ("legs", "are", "them")
                 };
                 let places: Vec<String> = legs.iter().map(|l| format!("{l}n")).collect();
                 Diagnostic::error(
                     span,
                     format!(
-                        "{what} {} {verb} lifted but never put down before the cycle ends",
+                        "{what} {} {verb} lifted but never put down",
                         join(&legs, ", ")
                     ),
                 )
                 .help(format!(
-                    "add `{}` to a later phase of `{gait}`",
+                    "add `{}` to a later phase of `{gait}`, or to an earlier one to put {them} down early in the next cycle",
                     places.join("-")
                 ))
             }

@@ -109,6 +109,38 @@ impl Walk {
         }
     }
 
+    /// For each leg whose swing crosses the cycle's end (lifted late in a
+    /// cycle, put down early in the next): the phase that lifts it and the
+    /// phase that puts it down, indices in the cycle.
+    pub fn carried(&self) -> [Option<(usize, usize)>; 6] {
+        std::array::from_fn(|i| {
+            let first = self.phases.first()?.legs[i];
+            if !matches!(first, LegState::Carry | LegState::Place) {
+                return None;
+            }
+            let place = self
+                .phases
+                .iter()
+                .position(|p| p.legs[i] == LegState::Place)?;
+            let lift = self
+                .phases
+                .iter()
+                .rposition(|p| p.legs[i] == LegState::Lift)?;
+            Some((lift, place))
+        })
+    }
+
+    /// How long the walk goes on after its last cycle, s: until the swings
+    /// carried across the last cycle's end land (the end of their place
+    /// phases in the cycle after it, which lifts no leg). 0 without them.
+    pub fn tail(&self) -> f64 {
+        self.carried()
+            .iter()
+            .flatten()
+            .map(|&(_, place)| self.phases[place].end)
+            .fold(0.0, f64::max)
+    }
+
     /// Whether the trunk moves only in recovery phases (the standard gait).
     pub fn has_recovery(&self) -> bool {
         self.phases.iter().any(|p| p.kind == PhaseKind::Recovery)
@@ -170,10 +202,16 @@ impl fmt::Display for Walk {
             f,
             "  #   start     end  leg 1   leg 2   leg 3   leg 4   leg 5   leg 6   feet  line"
         )?;
+        let carried = self.carried();
         for (i, p) in self.phases.iter().enumerate() {
             write!(f, "  {:<2} {:>6.3}  {:>6.3} ", i + 1, p.start, p.end)?;
-            for l in p.legs {
-                write!(f, " {:<7}", l.name())?;
+            for (l, c) in p.legs.iter().zip(carried) {
+                // In the air from the cycle before.
+                let name = match c {
+                    Some((_, place)) if i < place => "carried",
+                    _ => l.name(),
+                };
+                write!(f, " {name:<7}")?;
             }
             let tag = if p.kind == PhaseKind::Recovery {
                 "  recovery"
@@ -181,6 +219,28 @@ impl fmt::Display for Walk {
                 ""
             };
             writeln!(f, " {:<5} {}{tag}", p.feet_down(), p.line)?;
+        }
+        let mut pairs: Vec<(usize, usize)> = carried.iter().flatten().copied().collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        for (lift, place) in pairs {
+            let legs: Vec<String> = (0..6)
+                .filter(|&i| carried[i] == Some((lift, place)))
+                .map(|i| (i + 1).to_string())
+                .collect();
+            writeln!(
+                f,
+                "  leg{} {} {} the cycle's end: lifted in phase {}, put down in phase {} of the next cycle \
+                 (down in the first cycle until the lift; the walk ends {:.3} s after its last cycle, as {} land{})",
+                if legs.len() == 1 { "" } else { "s" },
+                legs.join(", "),
+                if legs.len() == 1 { "swings across" } else { "swing across" },
+                lift + 1,
+                place + 1,
+                self.tail(),
+                if legs.len() == 1 { "it" } else { "they" },
+                if legs.len() == 1 { "s" } else { "" },
+            )?;
         }
         write!(f, "  steps (x, y) mm:")?;
         for (i, st) in self.steps.iter().enumerate() {

@@ -1,8 +1,12 @@
 //! Leg sequencing within one gait cycle: the lift / carry / place state
 //! machine. A leg listed in a phase lifts (`1`) or comes down (`1n`); in
 //! between it is carried; `recovery` needs every foot down; every phase
-//! keeps three feet on the ground; every leg lifted is put down again
-//! before the cycle ends.
+//! keeps three feet on the ground; every leg lifted is put down again.
+//!
+//! The cycle repeats, so a leg may be lifted late in it and put down early
+//! in the next: a leg whose last reference in the cycle lifts it (`1` after
+//! its `1n`) is in the air at the cycle's end, and so at its start: it is
+//! carried from the first phase until its `1n`.
 
 use super::checked::LEGS;
 use super::program::{LegState, PhaseKind};
@@ -35,20 +39,44 @@ pub enum Fault {
     RecoveryInAir { legs: Vec<usize> },
     /// At the phase: fewer than three feet on the ground (these are).
     TooFewFeet { down: Vec<usize> },
-    /// At the phase that lifted them: never put down before the cycle ends.
+    /// At the phase that lifted them: never put down, in this cycle or
+    /// early in the next.
     NeverPlaced { legs: Vec<usize> },
 }
 
 /// Each phase's kind and what every leg does in it.
 pub type States = Vec<(PhaseKind, [LegState; LEGS])>;
 
-/// Runs the state machine over one cycle: each phase's kind and legs, and
-/// every fault with its span, in the order found.
+/// For each leg in the air at the cycle's end, and so carried into the
+/// next cycle: the span of the phase that lifts it last. Those are the legs
+/// whose last reference lifts them and that are put down somewhere in the
+/// cycle (one never put down is a fault, not a swing across the end).
+pub fn carried(phases: &[WrittenPhase]) -> [Option<Span>; LEGS] {
+    let mut last: [Option<(bool, Span)>; LEGS] = [None; LEGS];
+    let mut placed = [false; LEGS];
+    for p in phases {
+        if let Written::Legs(refs) = &p.legs {
+            for &(i, place, _) in refs {
+                last[i] = Some((place, p.span));
+                placed[i] |= place;
+            }
+        }
+    }
+    std::array::from_fn(|i| match last[i] {
+        Some((false, span)) if placed[i] => Some(span),
+        _ => None,
+    })
+}
+
+/// Runs the state machine over one cycle, each leg starting as the cycle
+/// ends ([`carried`]): each phase's kind and legs, and every fault with its
+/// span, in the order found.
 pub fn sequence(phases: &[WrittenPhase]) -> (States, Vec<(Fault, Span)>) {
     let mut out = Vec::with_capacity(phases.len());
     let mut faults = Vec::new();
     // For each leg: the span of the phase that lifted it, while in the air.
-    let mut up: [Option<Span>; LEGS] = [None; LEGS];
+    let carried = carried(phases);
+    let mut up: [Option<Span>; LEGS] = carried;
     for p in phases {
         let mut legs = up.map(|u| {
             if u.is_some() {
@@ -97,7 +125,13 @@ pub fn sequence(phases: &[WrittenPhase]) -> (States, Vec<(Fault, Span)>) {
         }
         out.push((kind, legs));
     }
-    // Legs still in the air at the end: one fault per lifting phase.
+    // Legs still in the air at the end and not carried into the next
+    // cycle: one fault per lifting phase.
+    for (u, c) in up.iter_mut().zip(carried) {
+        if c.is_some() {
+            *u = None;
+        }
+    }
     let mut spans: Vec<Span> = up.iter().flatten().copied().collect();
     spans.sort_by_key(|s| s.start);
     spans.dedup();
@@ -122,6 +156,11 @@ mod tests {
 
     /// The faults of the first gait in `src` (legs by number only).
     fn faults(src: &str) -> Vec<(Fault, Span)> {
+        sequence(&written(src)).1
+    }
+
+    /// The phases of the first gait in `src` (legs by number only).
+    fn written(src: &str) -> Vec<WrittenPhase> {
         let file = parse(FileId(0), src).expect("the snippet parses");
         let Some(Item::Gait(g)) = file.items.first() else {
             panic!("the snippet starts with a gait")
@@ -148,7 +187,7 @@ mod tests {
                 },
             })
             .collect();
-        sequence(&phases).1
+        phases
     }
 
     /// The span of the `nth` (from 0) occurrence of `what` in `src`.
@@ -269,5 +308,60 @@ mod tests {
                 span_of(src, "phase 1-5", 0)
             )]
         );
+    }
+
+    #[test]
+    fn a_leg_lifted_last_and_put_down_first_is_carried_across_the_cycles_end() {
+        let src = "gait g { phase 1; phase 5n; phase 1n; phase 5 }";
+        let (states, f) = sequence(&written(src));
+        assert!(f.is_empty(), "{f:?}");
+        let leg5: Vec<LegState> = states.iter().map(|(_, l)| l[4]).collect();
+        assert_eq!(
+            leg5,
+            [
+                LegState::Carry,
+                LegState::Place,
+                LegState::Stance,
+                LegState::Lift
+            ]
+        );
+        // Leg 1 swings within the cycle, as before.
+        let leg1: Vec<LegState> = states.iter().map(|(_, l)| l[0]).collect();
+        assert_eq!(
+            leg1,
+            [
+                LegState::Lift,
+                LegState::Carry,
+                LegState::Place,
+                LegState::Stance
+            ]
+        );
+    }
+
+    #[test]
+    fn a_carried_leg_counts_as_in_the_air_at_the_cycles_start() {
+        // Legs 1, 2, 3 swing across the end: with legs 4 and 5 lifted in the
+        // first phase, one foot is down in it and in the next, where all
+        // five come down; the last phase has three.
+        let src = "gait g { phase 4-5; phase 4n-5n-1n-2n-3n; phase 1-2-3 }";
+        let down = |what| (Fault::TooFewFeet { down: vec![6] }, span_of(src, what, 0));
+        assert_eq!(
+            faults(src),
+            vec![down("phase 4-5"), down("phase 4n-5n-1n-2n-3n")]
+        );
+    }
+
+    sequence_fault! {
+        name: a_leg_carried_in_and_lifted_before_it_is_put_down_is_lifted_again,
+        input: "gait g { phase 1; phase 1n; phase 1 }",
+        offending: "1",
+        kind: Fault::LiftedAgain { leg: 1, .. },
+    }
+
+    sequence_fault! {
+        name: a_recovery_before_a_carried_leg_is_put_down_has_it_in_the_air,
+        input: "gait g { recovery; phase 2n; phase 2 }",
+        offending: "recovery",
+        kind: Fault::RecoveryInAir { .. },
     }
 }

@@ -8,6 +8,9 @@
 //! the cycle (stride and turn spread over the cycle time), as the balance
 //! controller makes it follow the feet; with `balance off` it moves only in
 //! recovery phases. Feet move from foothold to foothold at their place phase.
+//! A leg whose swing crosses the cycle's end is in the air from the cycle's
+//! start to its place phase (in the first cycle too, though it stands there:
+//! the check is the stricter for it).
 
 use nalgebra::{Isometry2, Point2, Vector2, Vector3};
 
@@ -158,11 +161,11 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
     // World footholds at the start of the current cycle, and after it.
     let mut hold: [Point2<f64>; 6] = feet.map(Point2::from);
     let mut polygon_reported = vec![false; w.phases.len()];
-    // The phase in which each leg is first put down in a cycle (or never).
-    let first_place: [usize; 6] = std::array::from_fn(|i| {
+    // The phase in which each leg is first lifted in a cycle (or never).
+    let first_lift: [usize; 6] = std::array::from_fn(|i| {
         w.phases
             .iter()
-            .position(|p| p.legs[i] == LegState::Place)
+            .position(|p| p.legs[i] == LegState::Lift)
             .unwrap_or(usize::MAX)
     });
     let mut reach_reported = [false; 6];
@@ -177,7 +180,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                 // Feet down during the phase, where they stand at time t.
                 let down: Vec<Vector2<f64>> = (0..6)
                     .filter(|&i| phase.legs[i].on_ground())
-                    .map(|i| foothold(&first_place, i, &hold, &target, k).coords)
+                    .map(|i| foothold(&first_lift, i, &hold, &target, k).coords)
                     .collect();
                 if !polygon_reported[k] && down.len() >= 3 {
                     let margin = Polygon::hull(&down).margin(pose.translation.vector);
@@ -218,7 +221,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                     if *reported || !phase.legs[i].on_ground() {
                         continue;
                     }
-                    let p = foothold(&first_place, i, &hold, &target, k);
+                    let p = foothold(&first_lift, i, &hold, &target, k);
                     if let Some(why) = out_of_reach(robot, i, pose, p, -height) {
                         *reported = true;
                         diags.push(reach_error(w, phase, i, c, &why));
@@ -244,15 +247,18 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
 }
 
 /// Where leg `i`, on the ground in phase `k`, stands: on its old foothold
-/// before its place phase in this cycle, on the new one after.
+/// until it lifts in this cycle, on the new one after (its place phase). A
+/// swing across the cycle's end lifts from the old one late in the cycle and
+/// puts the leg down on it, a cycle's step on, early in the next: from
+/// that place to its lift the leg stands on the old foothold of the cycle.
 fn foothold(
-    first_place: &[usize; 6],
+    first_lift: &[usize; 6],
     i: usize,
     hold: &[Point2<f64>; 6],
     target: &[Point2<f64>; 6],
     k: usize,
 ) -> Point2<f64> {
-    if first_place[i] < k {
+    if first_lift[i] < k {
         target[i]
     } else {
         hold[i]
