@@ -26,8 +26,12 @@ pub(super) struct WalkPlan {
     /// Its index among the program's steps.
     pub step: usize,
     /// For each phase, for each leg, the index of the place phase that ends
-    /// the swing a lift in this phase starts.
+    /// the swing a lift in this phase starts: the phase count plus its
+    /// index for a place in the next cycle (a swing across the cycle's end).
     pub place_of: Vec<[usize; LEGS]>,
+    /// How long the walk goes on after its last cycle, s, for its carried
+    /// swings to land ([`Walk::tail`]).
+    pub tail: f64,
     /// Time per cycle spent in recovery phases, s (0: a balanced gait).
     pub recovery_per_cycle: f64,
 }
@@ -95,7 +99,7 @@ impl Plan {
                     stretches.push(Stretch {
                         segment: Segment::Walk,
                         walk: Some(i),
-                        periods: periods(w.duration()),
+                        periods: periods(w.duration() + w.tail()),
                     });
                     stretches.push(Stretch {
                         segment: Segment::Settle,
@@ -111,9 +115,10 @@ impl Plan {
                         cycles: w.cycles,
                         boundaries,
                     });
-                    t += w.duration() + w.settings.settle;
+                    t += w.duration() + w.tail() + w.settings.settle;
                     walks.push(WalkPlan {
                         place_of: place_phases(w),
+                        tail: w.tail(),
                         recovery_per_cycle: w
                             .phases
                             .iter()
@@ -149,11 +154,19 @@ impl Plan {
 }
 
 /// For each phase, for each leg lifted in it, the index of the phase that
-/// puts it down (the check guarantees one exists in the cycle).
+/// puts it down (the check guarantees one exists in the cycle): the next
+/// one in the cycle, or, past the cycle's end, the phase count plus the
+/// first one in the cycle.
 fn place_phases(w: &Walk) -> Vec<[usize; LEGS]> {
     let n = w.phases.len();
+    let first: [usize; LEGS] = std::array::from_fn(|leg| {
+        w.phases
+            .iter()
+            .position(|p| p.legs[leg] == LegState::Place)
+            .map_or(n.saturating_sub(1), |k| n + k)
+    });
     let mut out = vec![[n.saturating_sub(1); LEGS]; n];
-    let mut next = [n.saturating_sub(1); LEGS];
+    let mut next = first;
     for k in (0..n).rev() {
         for (leg, slot) in next.iter_mut().enumerate() {
             if w.phases[k].legs[leg] == LegState::Place {

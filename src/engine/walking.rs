@@ -140,24 +140,39 @@ impl State {
         let wp = &plan.walks[walk];
         let w = &wp.walk;
         let tc_len = w.cycle_time();
-        let cycle = ((local / tc_len).floor() as u32).min(w.cycles.saturating_sub(1));
+        // After the last cycle, the tail: the start of one more cycle, in
+        // which the swings carried across its end land and nothing lifts.
+        let last = if wp.tail > 0.0 {
+            w.cycles
+        } else {
+            w.cycles.saturating_sub(1)
+        };
+        let cycle = ((local / tc_len).floor() as u32).min(last);
+        let in_tail = cycle >= w.cycles;
         let tc = local - f64::from(cycle) * tc_len;
         let Some(mut ws) = self.walk else { return 0 };
         if ws.cycle != cycle {
             ws.cycle = cycle;
             ws.phase = 0;
             ws.cycle_yaw = self.yaw_target;
-            ws.swings += self.enter_phase(plan, wp, 0, cycle, ws.cycle_yaw);
+            if !in_tail {
+                ws.swings += self.enter_phase(plan, wp, 0, cycle, ws.cycle_yaw);
+            }
         }
         while ws.phase + 1 < w.phases.len() && tc >= w.phases[ws.phase].end - 1e-9 {
             ws.phase += 1;
-            ws.swings += self.enter_phase(plan, wp, ws.phase, cycle, ws.cycle_yaw);
+            if !in_tail {
+                ws.swings += self.enter_phase(plan, wp, ws.phase, cycle, ws.cycle_yaw);
+            }
         }
         let phase = &w.phases[ws.phase];
         let s = &w.settings;
         // The trunk's feed-forward motion: a standard gait's recovery phase
         // pulls it by the stride (and turn); a balanced gait turns evenly.
-        if phase.kind == PhaseKind::Recovery && wp.recovery_per_cycle > 0.0 {
+        // None in the tail: the walk's cycles have done their stride.
+        if in_tail {
+            // Feet coming down, the trunk held by the balance controller.
+        } else if phase.kind == PhaseKind::Recovery && wp.recovery_per_cycle > 0.0 {
             let f = plan.control_period / wp.recovery_per_cycle;
             let advance =
                 rot2(ws.cycle_yaw) * Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride * f;
@@ -201,13 +216,20 @@ impl State {
             // The planned foothold is at the height it lifted from; where
             // the ground is higher or lower, touchdown or the search decide.
             let to = Vector3::new(from.x + d.x, from.y + d.y, from.z);
-            let place = wp.place_of[k][leg].min(w.phases.len() - 1);
+            // A place past the cycle's end is in the next cycle.
+            let n = w.phases.len();
+            let place = wp.place_of[k][leg].min(2 * n - 1);
+            let (place_cycle, place) = if place < n {
+                (cycle_start, place)
+            } else {
+                (cycle_start + w.cycle_time(), place - n)
+            };
             self.swing[leg] = Some(Swing {
                 from,
                 to,
                 t0: cycle_start + w.phases[k].start,
-                t_place: cycle_start + w.phases[place].start,
-                t1: cycle_start + w.phases[place].end,
+                t_place: place_cycle + w.phases[place].start,
+                t1: place_cycle + w.phases[place].end,
                 clearance: w.settings.clearance,
                 search_depth: w.settings.search_depth,
             });

@@ -371,3 +371,54 @@ fn an_interrupted_walk_reports_what_was_walked() {
     let full = walk("gaits/tripod.gait");
     assert!(!full.interrupted && full.cycles_walked == 5.0, "{full:?}");
 }
+
+/// Issue 22, item 2: a swing across the cycle's end
+/// (tests/data/duty/ripple-across-hand.gait: leg 5 lifts 3.75 s into each
+/// 4.5 s cycle and is put down from 0.25 to 0.75 s into the next). In the
+/// first cycle the leg stands until its lift; each swing is one continuous
+/// path over the cycle's boundary onto a foothold a stride ahead of the one
+/// it left; the last lands after the last cycle, in the walk's 0.75 s tail,
+/// and Table 2's T is the 5 cycles.
+#[test]
+fn a_swing_across_the_cycles_end_is_one_continuous_step_a_stride_long() {
+    let r = run("tests/data/duty/ripple-across-hand.gait", &[], true);
+    assert_eq!(r.outcome, Outcome::Completed);
+    let w = &r.walks[0];
+    assert_eq!((w.swings, w.contact_changes), (30, 60), "{w:?}");
+    assert_eq!(w.duration_s, 22.5);
+    let rows: Vec<_> = r.trace.iter().filter(|row| row.walk == 1).collect();
+    let start = rows[0].t;
+    let leg = 4;
+    // Down from the start until its lift at 3.75 s: contact goes once the
+    // foot has risen past the contact's give, 0.11 s into the lift here.
+    let first_off = rows.iter().find(|row| !row.contacts[leg]).unwrap().t - start;
+    assert!((3.75..3.9).contains(&first_off), "{first_off}");
+    // In the air over every cycle boundary after it, and the walk's end.
+    for c in 1..=5 {
+        let at = start + 4.5 * f64::from(c);
+        let row = rows.iter().find(|row| row.t >= at - 1e-9).unwrap();
+        assert!(!row.contacts[leg], "leg 5 is down at {} s", row.t);
+    }
+    // Continuous: under 1 mm a 10 ms period here; a swing restarted or cut
+    // at the boundary would jump by its clearance or its stride.
+    for pair in rows.windows(2) {
+        let (a, b) = (pair[0].feet[leg], pair[1].feet[leg]);
+        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        assert!(d < 0.002, "leg 5 jumps {d} m at {} s", pair[1].t);
+    }
+    // Each landing a stride (30 mm along y) ahead of the foothold before,
+    // within 4 mm: this ripple's middle feet land 2.8 to 3.3 mm short.
+    let mut footholds = vec![(rows[0].t, rows[0].feet[leg][1])];
+    for pair in rows.windows(2) {
+        if !pair[0].contacts[leg] && pair[1].contacts[leg] {
+            footholds.push((pair[1].t, pair[1].feet[leg][1]));
+        }
+    }
+    assert_eq!(footholds.len(), 6, "{footholds:?}");
+    for step in footholds.windows(2) {
+        let along = (step[1].1 - step[0].1) * 1e3;
+        assert!((along - 30.0).abs() < 4.0, "{footholds:?}");
+    }
+    let last = footholds[5].0 - start;
+    assert!(last > 22.5 && last < 22.5 + 0.75, "lands at {last} s");
+}
