@@ -6,8 +6,11 @@
 //! down in one (`phase 1n-5n-3n`). With duty factor `β` a foot is down
 //! `β` of the cycle, so a cycle is `3 / (1 - β)` transitions. A leg with
 //! offset `φ` lifts `φ` of the way into the cycle, starts down two
-//! transitions later and lands one after that. Every such time starts a
-//! phase; a phase lasts until the next. All of it is exact arithmetic in
+//! transitions later and lands one after that: past the cycle's end, early
+//! in the next cycle, for an offset above `β` (the swing crosses the end,
+//! its `n` written before its lift, as `lang::sequence` reads it). Every
+//! such time, within the cycle, starts a phase; a phase lasts until the
+//! next. All of it is exact arithmetic in
 //! transitions, and a phase's duration is its whole or fractional number of
 //! transitions times `transition`, as `for 2 transitions` is.
 
@@ -90,6 +93,23 @@ impl Form<'_> {
         ]
     }
 
+    /// A time of the cycle's events as the time within a cycle: a swing's
+    /// start down and landing past the cycle's end are early in the next.
+    fn within(&self, t: Ratio) -> Ratio {
+        if t >= self.cycle() {
+            t - self.cycle()
+        } else {
+            t
+        }
+    }
+
+    /// Whether `t` is strictly inside the time `from` to `from + length`
+    /// of some cycle (the cycle repeats).
+    fn inside(&self, t: Ratio, from: Ratio, length: Ratio) -> bool {
+        let d = self.within(self.within(t) + self.cycle() - self.within(from));
+        Ratio::ZERO < d && d < length
+    }
+
     /// A time in transitions as seconds, for a message.
     fn seconds(&self, t: Ratio) -> String {
         format!("{:.3} s", t.to_f64() * self.transition)
@@ -97,10 +117,7 @@ impl Form<'_> {
 
     /// The phases, or what keeps the offsets from making a cycle.
     pub fn expand(&self) -> Result<Phases, Vec<Diagnostic>> {
-        let mut errors = self.crossings();
-        if errors.is_empty() {
-            errors = self.split_placings();
-        }
+        let mut errors = self.split_placings();
         if errors.is_empty() {
             errors = self.too_few_feet();
         }
@@ -115,7 +132,7 @@ impl Form<'_> {
             let mut refs = Vec::new();
             let mut span = None;
             for e in self.entries {
-                let [(_, lift), (_, place), (_, land)] = self.events(e);
+                let [lift, place, land] = self.events(e).map(|(_, t)| self.within(t));
                 if t == lift || t == place {
                     refs.extend(e.legs.iter().map(|&(i, s)| (i, t == place, s)));
                 }
@@ -137,68 +154,35 @@ impl Form<'_> {
     fn times(&self) -> Vec<Ratio> {
         let mut times = vec![Ratio::ZERO, self.cycle()];
         for e in self.entries {
-            times.extend(self.events(e).map(|(_, t)| t));
+            times.extend(self.events(e).map(|(_, t)| self.within(t)));
         }
         times.sort();
         times.dedup();
         times
     }
 
-    /// An error at each offset whose swing would end after the cycle does.
-    fn crossings(&self) -> Vec<Diagnostic> {
-        let cycle = self.cycle();
-        let latest = Ratio::ONE - Ratio::int(SWING) / cycle;
-        self.entries
-            .iter()
-            .filter(|e| self.lift(e) + Ratio::int(SWING) > cycle)
-            .map(|e| {
-                let land = self.lift(e) + Ratio::int(SWING);
-                Diagnostic::error(
-                    e.at_span,
-                    format!(
-                        "the swing of {} crosses the end of the cycle: {} {} at {} and {} at {}, after the {} cycle",
-                        legs_named(e),
-                        if e.legs.len() == 1 { "it" } else { "they" },
-                        Event::Lift.verb(e),
-                        self.seconds(self.lift(e)),
-                        Event::Land.verb(e),
-                        self.seconds(land),
-                        self.seconds(cycle),
-                    ),
-                )
-                .label("too late in the cycle")
-                .note(format!(
-                    "a swing takes {SWING} transitions, {} of the cycle, so an offset may be at most {latest}",
-                    Ratio::ONE - latest
-                ))
-                .help("swings across the end of the cycle are not supported yet: start the cycle at another leg")
-            })
-            .collect()
-    }
-
     /// An error at each offset with an event while another leg is being put
     /// down: that would split the put-down over two phases, which no written
     /// gait can (`1n` puts a leg down in one phase). Each clash is reported
-    /// once, at the leg that lifts later: if an earlier leg's event falls in
-    /// a later one's put-down, the later one's start down falls in the
-    /// earlier one's.
+    /// once, at the leg that lifts or starts down inside the other's
+    /// put-down: if a leg lands inside another's, that one starts down
+    /// inside its put-down, so landings are not looked at. The cycle
+    /// repeats: a put-down past its end is early in the next.
     fn split_placings(&self) -> Vec<Diagnostic> {
         let mut out = Vec::new();
+        let down = Ratio::int(SWING - TO_PLACE);
         for e in self.entries {
-            let conflict = self.events(e).into_iter().find_map(|(ev, t)| {
+            let conflict = self.events(e)[..2].iter().find_map(|&(ev, t)| {
                 self.entries
                     .iter()
-                    .filter(|o| self.lift(o) < self.lift(e))
-                    .find(|o| {
-                        let [_, (_, place), (_, land)] = self.events(o);
-                        place < t && t < land
-                    })
-                    .map(|o| (ev, t, o))
+                    .filter(|o| !std::ptr::eq(*o, e))
+                    .find(|o| self.inside(t, self.events(o)[1].1, down))
+                    .map(|o| (ev, self.within(t), o))
             });
             let Some((ev, t, other)) = conflict else {
                 continue;
             };
-            let [_, (_, place), (_, land)] = self.events(other);
+            let [_, (_, place), (_, land)] = self.events(other).map(|(v, t)| (v, self.within(t)));
             out.push(
                 Diagnostic::error(
                     e.at_span,
@@ -237,10 +221,12 @@ impl Form<'_> {
         let times = self.times();
         for w in times.windows(2) {
             let t = w[0];
+            // In the air at t: lifted at t, or less than a swing before
+            // (in this cycle or the one before).
             let up: Vec<usize> = (0..self.entries.len())
                 .filter(|&k| {
                     let lift = self.lift(&self.entries[k]);
-                    lift <= t && t < lift + Ratio::int(SWING)
+                    lift == t || self.inside(t, lift, Ratio::int(SWING))
                 })
                 .collect();
             let mut air: Vec<usize> = up
@@ -251,8 +237,10 @@ impl Form<'_> {
                 continue;
             }
             air.sort_unstable();
-            // The last to lift (the last written of those lifting together).
-            let Some(&k) = up.iter().max_by_key(|&&k| self.lift(&self.entries[k])) else {
+            // The last to lift (the last written of those lifting together),
+            // the least time before t.
+            let since = |k: usize| self.within(t + self.cycle() - self.lift(&self.entries[k]));
+            let Some(&k) = up.iter().max_by_key(|&&k| std::cmp::Reverse(since(k))) else {
                 continue;
             };
             if blamed.contains(&k) {

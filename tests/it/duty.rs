@@ -8,11 +8,17 @@ use crate::common::*;
 
 use gaitscript::lang::{analyze_file, Options, Program};
 
-/// (hand-written, duty-factor form, phases per cycle).
-const PAIRS: [(&str, &str, usize); 3] = [
+/// (hand-written, duty-factor form, phases per cycle). The last is
+/// OpenSHC's ripple, whose leg 5 swings across the cycle's end.
+const PAIRS: [(&str, &str, usize); 4] = [
     ("gaits/tripod.gait", "tests/data/duty/tripod.gait", 4),
     ("gaits/wave.gait", "tests/data/duty/wave.gait", 12),
     ("gaits/ripple.gait", "tests/data/duty/ripple.gait", 6),
+    (
+        "tests/data/duty/ripple-across-hand.gait",
+        "tests/data/duty/ripple-across.gait",
+        12,
+    ),
 ];
 
 fn program(file: &str) -> Program {
@@ -142,5 +148,34 @@ fn overlapping_swings_carry_and_the_cycle_ends_standing() {
             "4.75 5.25 stance stance stance stance stance place",
             "5.25 6 stance stance stance stance stance stance",
         ]
+    );
+}
+
+/// An offset whose swing crosses the cycle's end is expanded across it: its
+/// `n` early in the cycle, the leg carried from the cycle's start until then;
+/// the table says so, and how long the walk goes on for it to land.
+#[test]
+fn a_swing_across_the_cycles_end_is_carried_in_the_phase_table() {
+    let file = "tests/data/duty/ripple-across.gait";
+    let p = program(file);
+    let w = p.walks().next().unwrap();
+    assert_eq!(w.carried(), [None, None, None, None, Some((10, 1)), None]);
+    // Its place phase ends 3/2 transitions of 0.5 s into the next cycle.
+    assert_eq!(w.tail(), 0.75);
+    let t = table(&p, file);
+    let leg5: Vec<&str> = t
+        .lines()
+        .filter(|l| l.starts_with("  ") && l.trim_start().starts_with(char::is_numeric))
+        .map(|l| l.split_whitespace().nth(7).unwrap())
+        .collect();
+    assert_eq!(leg5[..3], ["carried", "place", "stance"], "{t}");
+    assert_eq!(leg5[10..], ["lift", "carry"], "{t}");
+    assert!(
+        t.contains(
+            "  leg 5 swings across the cycle's end: lifted in phase 11, put down in phase 2 of \
+             the next cycle (down in the first cycle until the lift; the walk ends 0.750 s after \
+             its last cycle, as it lands)\n"
+        ),
+        "{t}"
     );
 }
