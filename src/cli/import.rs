@@ -55,11 +55,7 @@ pub(super) fn import_openshc(c: &args::OpenshcCmd) -> Result<(), Error> {
         clearance: c.clearance * 1e-3,
         cycles: c.cycles,
     };
-    let (out, warnings) =
-        crate::import::openshc::gait_file(&c.file.display().to_string(), &gaits, &opts);
-    for w in warnings {
-        crate::errln!("note: {w}");
-    }
+    let out = crate::import::openshc::gait_file(&c.file.display().to_string(), &gaits, &opts);
     // Checked as `gait check` checks it (on the default hexapod): a file
     // that does not check is not printed, and its errors are the program's
     // (exit 1, as for `gait check`).

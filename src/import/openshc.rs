@@ -9,11 +9,10 @@
 //!
 //! The step becomes phases in half-units: a phase starts wherever a leg
 //! lifts or lands, lifting (`N`) the legs whose swing starts there and
-//! putting down (`Nn`) those whose swing ends with it. gaitscript's cycle
-//! holds each swing whole, so the cycle starts where a leg lifts and no
-//! swing is under way; a gait with a swing under way at every moment (the
-//! ripple) starts where fewest are, and those swings are cut short at the
-//! cycle's end (said in the file, and on stderr).
+//! putting down (`Nn`) those whose swing ends with it. The cycle starts
+//! where a leg lifts and fewest swings are under way; a swing under way
+//! there (the ripple always has one) crosses the cycle's end, put down
+//! early in the next cycle, each swing whole.
 
 use std::fmt::Write as _;
 
@@ -138,12 +137,11 @@ pub struct Slot {
     pub halves: u32,
 }
 
-/// The cycle: its phases, and the legs whose swing had to be cut short.
+/// The cycle: its phases, and the legs whose swing crosses its end.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cycle {
     pub phases: Vec<Slot>,
-    /// (leg, half-units of its swing kept, of the whole).
-    pub cut: Vec<(u8, u32, u32)>,
+    pub carried: Vec<u8>,
 }
 
 /// The gait's step as phases (see the module's documentation).
@@ -177,22 +175,13 @@ pub fn cycle(g: &ShcGait) -> Cycle {
         .copied()
         .min_by_key(|&s| (crossing(s).len(), s))
         .unwrap_or(0);
-    let cut_legs = crossing(r);
     let mut lift_at = vec![Vec::new(); n as usize];
     let mut place_at = vec![Vec::new(); n as usize];
-    let mut cut = Vec::new();
     for (i, &s) in start.iter().enumerate() {
         let a = (s + n - r) % n;
-        let len = if cut_legs.contains(&i) { n - a } else { w };
-        if len < w {
-            cut.push((i as u8 + 1, len, w));
-        }
         lift_at[a as usize].push(i as u8 + 1);
-        // A cut swing that would keep one half-unit lifts and lands in the
-        // same one; it lands in the next (so its leg misses a half-unit
-        // of stance instead).
-        let b = (a + len.max(2) - 1).min(n - 1);
-        place_at[b as usize].push(i as u8 + 1);
+        // The last half-unit of the swing, in the next cycle if it crosses.
+        place_at[((a + w - 1) % n) as usize].push(i as u8 + 1);
     }
     let mut phases: Vec<Slot> = Vec::new();
     for t in 0..n as usize {
@@ -208,7 +197,8 @@ pub fn cycle(g: &ShcGait) -> Cycle {
             halves: 1,
         });
     }
-    Cycle { phases, cut }
+    let carried = crossing(r).iter().map(|&i| i as u8 + 1).collect();
+    Cycle { phases, carried }
 }
 
 /// The gait's name in gaitscript: the key without OpenSHC's `_gait`.
@@ -237,8 +227,7 @@ pub struct ImportOptions {
 }
 
 /// The `.gait` text for `gaits` from `source` (named in its header).
-pub fn gait_file(source: &str, gaits: &[ShcGait], o: &ImportOptions) -> (String, Vec<String>) {
-    let mut warnings = Vec::new();
+pub fn gait_file(source: &str, gaits: &[ShcGait], o: &ImportOptions) -> String {
     let mut s = format!(
         "# Imported by `gait import openshc` from {source}.\n\
          # OpenSHC's legs AR, BR, CR, CL, BL, AL are legs 1-6; a step of stance_phase +\n\
@@ -270,17 +259,13 @@ pub fn gait_file(source: &str, gaits: &[ShcGait], o: &ImportOptions) -> (String,
             trim(o.stride * 1e3),
             trim(o.stride * 1e3 / (half * f64::from(2 * (g.stance + g.swing))))
         );
-        for &(leg, kept, whole) in &c.cut {
-            let w = format!(
-                "{}: every moment of its step has a swing under way, and a gaitscript cycle holds \
-                 each swing whole: leg {leg} ({})'s swing is cut to {} of its {} s",
-                g.key,
-                LEGS[usize::from(leg) - 1],
-                trim(half * f64::from(kept.max(2))),
-                trim(half * f64::from(whole))
+        for &leg in &c.carried {
+            let _ = writeln!(
+                s,
+                "# Leg {leg} ({})'s swing crosses the end of the cycle: lifted late in it, put down \
+                 early in the next.",
+                LEGS[usize::from(leg) - 1]
             );
-            let _ = writeln!(s, "# Note: {w}.");
-            warnings.push(w);
         }
         let _ = writeln!(s, "gait {name} {{");
         let _ = writeln!(s, "    stride     {} mm", trim(o.stride * 1e3));
@@ -312,7 +297,7 @@ pub fn gait_file(source: &str, gaits: &[ShcGait], o: &ImportOptions) -> (String,
     for g in gaits {
         let _ = writeln!(s, "walk {} {} cycles", name_of(&g.key), o.cycles);
     }
-    (s, warnings)
+    s
 }
 
 impl ShcGait {
@@ -339,7 +324,7 @@ mod tests {
         let g = &parse(TRIPOD).unwrap()[0];
         assert_eq!((g.stance, g.swing, g.offset), (2, 2, 2));
         let c = cycle(g);
-        assert!(c.cut.is_empty());
+        assert!(c.carried.is_empty());
         // AR, CR, BL (1, 3, 5) lift together, land as AL, BR, CL (6, 2, 4) lift.
         let legs: Vec<(Vec<u8>, Vec<u8>, u32)> = c
             .phases

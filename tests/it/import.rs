@@ -1,7 +1,7 @@
 //! `gait import openshc` on OpenSHC's own gait file (../shared/real, read
 //! in place: the project keeps no copy): each of its four gaits imports,
 //! checks clean and walks 5 cycles at the nominal velocity worked out here
-//! by hand from OpenSHC's ratios.
+//! by hand from OpenSHC's ratios, every swing whole.
 
 use crate::common::*;
 
@@ -20,31 +20,32 @@ fn openshc_gaits() -> std::path::PathBuf {
 /// - amble 2:1 → 3 units of 1 s, 3 s: 10 mm/s.
 ///
 /// The nominal velocity (stride / cycle, what the file says) is exactly
-/// that. The walked one is within 10 % of it: a balanced trunk ends its
-/// settle hold where its CoG balances over the last footholds, a few mm
-/// either side of the strides' 150 mm (the ripple, whose one cut swing
-/// lands early, walks 157.7 mm: +5 %).
+/// that. The ripple has a swing under way at every moment of its step, so
+/// one of its swings (leg 5's) crosses the cycle's end; it is imported
+/// whole, not cut.
 #[test]
 fn openshcs_four_gaits_import_check_and_walk_at_their_nominal_velocity() {
     let yaml = openshc_gaits();
     let tmp = tempfile::tempdir().unwrap();
-    for (name, nominal) in [
-        ("wave", 5.0),
-        ("tripod", 15.0),
-        ("ripple", 10.0),
-        ("amble", 10.0),
+    for (name, nominal, carried) in [
+        ("wave", 5.0, &[][..]),
+        ("tripod", 15.0, &[][..]),
+        ("ripple", 10.0, &[5][..]),
+        ("amble", 10.0, &[][..]),
     ] {
         let o = gait(&["import", "openshc", yaml.to_str().unwrap(), "--gait", name]);
         assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        assert_eq!(stderr(&o), "", "{name}: no swing is cut, no note");
+        let text = stdout(&o);
+        for leg in 1..=6 {
+            assert_eq!(
+                text.contains(&format!("# Leg {leg} (")),
+                carried.contains(&leg),
+                "{name}: {text}"
+            );
+        }
         let file = tmp.path().join(format!("{name}.gait"));
         std::fs::write(&file, &o.stdout).unwrap();
-        // The ripple, alone, has a swing under way at every moment.
-        assert_eq!(
-            stderr(&o).contains("is cut to"),
-            name == "ripple",
-            "{name}: {}",
-            stderr(&o)
-        );
         let check = gait(&["check", file.to_str().unwrap()]);
         assert_eq!(check.status.code(), Some(0), "{name}: {}", stderr(&check));
         assert!(
@@ -52,7 +53,14 @@ fn openshcs_four_gaits_import_check_and_walk_at_their_nominal_velocity() {
             "{name}: {}",
             stderr(&check)
         );
-        let run = gait(&["run", file.to_str().unwrap(), "--json"]);
+        let trace = tmp.path().join(format!("{name}.csv"));
+        let run = gait(&[
+            "run",
+            file.to_str().unwrap(),
+            "--json",
+            "--trace",
+            trace.to_str().unwrap(),
+        ]);
         assert_eq!(run.status.code(), Some(0), "{name}: {}", stderr(&run));
         let v: Value = serde_json::from_str(stdout(&run).trim()).unwrap();
         let w = &v["walks"][0];
@@ -61,16 +69,111 @@ fn openshcs_four_gaits_import_check_and_walk_at_their_nominal_velocity() {
             (Some(name), Some(5))
         );
         assert_eq!(w["fell"], false, "{name}");
+        assert_eq!(w["swings"], 30, "{name}: each leg once a cycle");
         let n = w["nominal_velocity_mm_s"].as_f64().unwrap();
         assert!(
             (n - nominal).abs() < 1e-9,
             "{name}: nominal {n}, by hand {nominal}"
         );
-        let vel = w["velocity_mm_s"].as_f64().unwrap();
+        let t = w["duration_s"].as_f64().unwrap();
+        assert!((t - 150.0 / nominal).abs() < 1e-9, "{name}: T {t} s");
+        let walked = walked_from_trace(&std::fs::read_to_string(&trace).unwrap());
+        // 2 %: the feet advance by the stride a swing, each from where the
+        // last landed, so each leg's few-mm landing error (the servos' lag
+        // and the legs' give) adds up over its 5 swings and is not made up;
+        // the mean of six legs' is within 1.8 % for all four (wave +1.8 %).
+        let vel = walked.feet_mm / t;
         assert!(
-            (vel - nominal).abs() <= 0.10 * nominal,
-            "{name}: {vel} mm/s"
+            (vel - nominal).abs() <= 0.02 * nominal,
+            "{name}: the feet walk {vel} mm/s"
         );
+        // Table 2's velocity is the trunk's, settled where its CoG balances
+        // over the last footholds: their spread moves it a few mm (the
+        // ripple's middle feet land 3.5 mm short a swing and its rear ones
+        // 3.5 mm long, and its trunk walks 156.7 mm: +4.5 %).
+        let table2 = w["velocity_mm_s"].as_f64().unwrap();
+        assert!(
+            (table2 - nominal).abs() <= 0.05 * nominal,
+            "{name}: {table2} mm/s"
+        );
+        for (leg, swings) in walked.swings.iter().enumerate() {
+            assert_eq!(swings.len(), 5, "{name}: leg {}: {swings:?}", leg + 1);
+            // Off the ground from the period the foot has risen clear of
+            // the contact's give to the one it is back on it, at the end of
+            // its place phase: 0.83 to 0.92 s of each 1 s swing. A swing cut
+            // to fit the cycle (0.5 s) or shortened in the first or last
+            // cycle is at most 0.75 s; none lasts longer than planned.
+            for &(up, down) in swings {
+                assert!(
+                    (0.8..=1.0).contains(&(down - up)),
+                    "{name}: leg {} is off the ground {up} s to {down} s",
+                    leg + 1
+                );
+            }
+        }
+        // A swing carried across the last cycle's end lands after it, in
+        // the walk's tail (0.5 s for the ripple's leg 5).
+        for &leg in carried {
+            let last = walked.swings[leg - 1].last().unwrap().1 - walked.start;
+            assert!(
+                last > t && last < t + 0.55,
+                "{name}: leg {leg} lands at {last} s"
+            );
+        }
+    }
+}
+
+/// What a run's trace shows of its one walk.
+struct Walked {
+    /// Time of the walk's first row, s.
+    start: f64,
+    /// The mean advance of the six feet along the heading (y), from the
+    /// walk's first row to its settle hold's last, mm.
+    feet_mm: f64,
+    /// Each leg's times off the ground (lost contact, regained it), s.
+    swings: Vec<Vec<(f64, f64)>>,
+}
+
+fn walked_from_trace(csv: &str) -> Walked {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, segment, contacts) = (col("t_s"), col("segment"), col("contacts"));
+    let rows: Vec<Vec<&str>> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| r[segment] == "walk" || r[segment] == "settle")
+        .collect();
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    let num = |r: &Vec<&str>, c: usize| r[c].parse::<f64>().unwrap();
+    let feet_mm = (1..=6)
+        .map(|leg| {
+            let c = col(&format!("foot_{leg}_y_mm"));
+            num(last, c) - num(first, c)
+        })
+        .sum::<f64>()
+        / 6.0;
+    let mut swings = vec![Vec::new(); 6];
+    let mut up: [Option<f64>; 6] = [None; 6];
+    for r in &rows {
+        for (leg, c) in r[contacts].chars().enumerate() {
+            match (c, up[leg]) {
+                ('0', None) => up[leg] = Some(num(r, t)),
+                ('1', Some(at)) => {
+                    swings[leg].push((at, num(r, t)));
+                    up[leg] = None;
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(
+        up.iter().all(Option::is_none),
+        "every foot is down at the end"
+    );
+    Walked {
+        start: num(first, t),
+        feet_mm,
+        swings,
     }
 }
 
