@@ -420,9 +420,9 @@ pub(super) enum ImportCmd {
         gait run openshc-tripod.gait\n\n\
         OpenSHC's legs AR, BR, CR, CL, BL, AL are legs 1-6. A step is stance_phase +\n\
         swing_phase units; leg i's swing starts stance_phase / 2 - offset_multiplier[i] x\n\
-        phase_offset units into it and lasts 1 / step_frequency s. A gait with a swing\n\
-        under way at every moment (OpenSHC's ripple) has the swings over its cycle's end\n\
-        cut there (a note in the file and on stderr). Exit 2 for a file that is not an\n\
+        phase_offset units into it and lasts 1 / step_frequency s, whole: a gait with a\n\
+        swing under way at every moment (OpenSHC's ripple) has it cross the cycle's end,\n\
+        put down early in the next (a comment in the file). Exit 2 for a file that is not an\n\
         OpenSHC gait file (the field named). The file made is checked as `gait check`\n\
         checks it; one that does not check is not printed: its errors on stderr, exit 1."
     )]
