@@ -422,3 +422,39 @@ fn a_swing_across_the_cycles_end_is_one_continuous_step_a_stride_long() {
     let last = footholds[5].0 - start;
     assert!(last > 22.5 && last < 22.5 + 0.75, "lands at {last} s");
 }
+
+/// The geometry check counts a leg carried across the cycle's end as in
+/// the air from the cycle's start: here leg 6 is, while legs 1 and 2 lift,
+/// so legs 3, 4, 5 alone stand in the first phase and the CoG is outside
+/// them (it would be inside with leg 6 down too). The second phase, with
+/// the same feet down, fails as well.
+#[test]
+fn a_leg_carried_across_the_cycles_end_is_in_the_air_for_the_support_polygon() {
+    let src =
+        "gait g {\n    phase 1-2 for 1 s\n    phase 1n-2n-6n\n    phase 6\n}\nwalk g 1 cycle\n";
+    let a = gaitscript::lang::analyze_text(
+        "carried.gait",
+        src,
+        &root(),
+        &Options::default(),
+        &gaitscript::import::load_robot,
+    )
+    .unwrap();
+    let outside: Vec<usize> = a
+        .diagnostics
+        .iter()
+        .filter(|d| d.message.starts_with("the centre of gravity is outside"))
+        .map(|d| d.span.start)
+        .collect();
+    assert_eq!(a.errors(), 2, "{}", a.render());
+    assert_eq!(
+        outside,
+        [
+            src.find("phase 1-2 ").unwrap(),
+            src.find("phase 1n").unwrap()
+        ],
+        "{}",
+        a.render()
+    );
+    assert!(a.render().contains("feet down: 3, 4, 5"), "{}", a.render());
+}
