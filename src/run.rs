@@ -111,6 +111,10 @@ pub struct PlantWalk {
     pub distance_mm: f64,
     /// The plant's largest trunk tilt over T, degrees.
     pub max_tilt_deg: f64,
+    /// The plant trunk's mean height above the ground under it over T, mm
+    /// (how it holds a body pose).
+    #[serde(default)]
+    pub mean_height_mm: f64,
     pub fell: bool,
 }
 

@@ -65,6 +65,10 @@ struct Sums {
     /// The plant's Table 2 sums over T.
     acc: Accumulator,
     max_tilt: f64,
+    /// The trunk's height above the ground under it, summed over T's
+    /// periods, m, and their number.
+    height_sum: f64,
+    height_n: u32,
     start_xy: Option<Vector2<f64>>,
     end_xy: Vector2<f64>,
 }
@@ -225,6 +229,8 @@ impl Plant {
                 continue;
             }
             s.max_tilt = s.max_tilt.max(tilt);
+            s.height_sum += p.z - self.world.height(p.x, p.y);
+            s.height_n += 1;
             if let Some(e) = Balance::error(cog, &feet) {
                 s.acc.sample(e.d_euc, e.margin, period);
             }
@@ -255,6 +261,7 @@ impl Plant {
                     min_stability_margin_mm: s.acc.min_margin_mm(),
                     distance_mm: (d.x * w.heading.cos() + d.y * w.heading.sin()) * 1e3,
                     max_tilt_deg: s.max_tilt,
+                    mean_height_mm: s.height_sum / f64::from(s.height_n.max(1)) * 1e3,
                     fell: self.fell.is_some() && self.t <= w.end + 1e-9,
                 }
             })

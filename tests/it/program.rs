@@ -240,28 +240,39 @@ fn a_raised_and_rolled_body_holds_its_pose() {
     }
 }
 
-/// On the plant (with the simulated IMU) the same pose tilts the plant's
-/// trunk 5° within 10 %: its largest tilt over the walk, 5.08° seen, where
-/// the level walk's own sway reaches 0.67°.
+/// On the plant (with the simulated IMU) the same pose holds within 10 %
+/// too: its trunk's mean height over the walk rises 21.9 mm above the
+/// level walk's (85.8 mm), and its largest tilt is 5.08°, where the level
+/// walk's own sway reaches 0.67°.
 #[test]
 fn the_plant_takes_the_pose_too() {
     let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("pose.gait");
-    std::fs::write(
-        &file,
-        format!("{TRIPOD}pose height 112 mm, roll 5 deg for 1 s\nwalk tripod 3 cycles\n"),
-    )
-    .unwrap();
-    let out = gait(&[
-        "run",
-        file.to_str().unwrap(),
-        "--plant",
-        "--imu",
-        "sim",
-        "--json",
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
-    let tilt = json["plant"][0]["max_tilt_deg"].as_f64().unwrap();
+    let plant = |name: &str, program: &str| {
+        let file = tmp.path().join(format!("{name}.gait"));
+        std::fs::write(&file, format!("{TRIPOD}{program}")).unwrap();
+        let out = gait(&[
+            "run",
+            file.to_str().unwrap(),
+            "--plant",
+            "--imu",
+            "sim",
+            "--json",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+        json["plant"][0].clone()
+    };
+    let level = plant("level", "walk tripod 3 cycles\n");
+    let posed = plant(
+        "posed",
+        "pose height 112 mm, roll 5 deg for 1 s\nwalk tripod 3 cycles\n",
+    );
+    let height = |p: &Value| p["mean_height_mm"].as_f64().unwrap();
+    let rise = height(&posed) - height(&level);
+    assert!(
+        (rise - 20.0).abs() <= 2.0,
+        "the plant rose {rise:.2} mm of 20"
+    );
+    let tilt = posed["max_tilt_deg"].as_f64().unwrap();
     assert!((tilt - 5.0).abs() <= 0.5, "the plant tilted {tilt:.2}°");
 }
