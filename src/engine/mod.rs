@@ -98,7 +98,7 @@ struct State {
     /// pose it moves to (the walk's), by at most [`pose::RATE`] a second.
     pose: pose::Pose,
     pose_goal: pose::Pose,
-    pose_rate: [f64; 4],
+    pose_rate: [f64; 6],
     foothold: [Vector3<f64>; LEGS],
     swing: [Option<Swing>; LEGS],
     targets: JointAngles,
@@ -504,7 +504,15 @@ impl State {
         }
         // 5–6. Balance: move the trunk target against the error.
         if let (true, Some(e)) = (self.balance_on, &error) {
-            let c = self.balance.correction(e);
+            // A shifted body: the CoG is held that far off the centroid.
+            let c = if self.pose.shifted() {
+                let shift = nalgebra::Rotation2::new(self.yaw_target)
+                    * Vector2::new(self.pose.x, self.pose.y);
+                Balance::error(cog - shift, &feet[..n])
+                    .map_or(Vector2::zeros(), |e| self.balance.correction(&e))
+            } else {
+                self.balance.correction(e)
+            };
             self.trunk_target.x += c.x;
             self.trunk_target.y += c.y;
         }

@@ -19,7 +19,7 @@ pub(super) struct Stretch {
     pub walk: Option<usize>,
     pub periods: u64,
     /// A `pose`: the body's pose to move to, and each value's rate, per s.
-    pub pose: Option<(Pose, [f64; 4])>,
+    pub pose: Option<(Pose, [f64; 6])>,
 }
 
 /// A walk of the program and what its periods look up.

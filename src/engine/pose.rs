@@ -9,9 +9,10 @@ use nalgebra::Rotation3;
 
 use crate::lang::settings::BodyPose;
 
-/// Fastest change of the commanded pose: 20 mm/s in height, 10°/s in each
-/// angle (a 20 mm rise or a 5° roll in 1 s, well inside an AX-12's speed).
-pub const RATE: [f64; 4] = [0.02, DEG_10, DEG_10, DEG_10];
+/// Fastest change of the commanded pose: 20 mm/s in height and shift,
+/// 10°/s in each angle (a 20 mm rise or a 5° roll in 1 s, well inside an
+/// AX-12's speed).
+pub const RATE: [f64; 6] = [0.02, DEG_10, DEG_10, DEG_10, 0.02, 0.02];
 const DEG_10: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// A pose in full: height above the ground, m; roll, pitch, yaw, rad.
@@ -21,6 +22,9 @@ pub struct Pose {
     pub roll: f64,
     pub pitch: f64,
     pub yaw: f64,
+    /// Shift across (+x) and along (+y), m.
+    pub x: f64,
+    pub y: f64,
 }
 
 impl Pose {
@@ -31,6 +35,8 @@ impl Pose {
             roll: 0.0,
             pitch: 0.0,
             yaw: 0.0,
+            x: 0.0,
+            y: 0.0,
         }
     }
 
@@ -41,19 +47,26 @@ impl Pose {
             roll: body.roll.unwrap_or(0.0),
             pitch: body.pitch.unwrap_or(0.0),
             yaw: body.yaw.unwrap_or(0.0),
+            x: body.x.unwrap_or(0.0),
+            y: body.y.unwrap_or(0.0),
         }
     }
 
-    fn values(&self) -> [f64; 4] {
-        [self.height, self.roll, self.pitch, self.yaw]
+    fn values(&self) -> [f64; 6] {
+        [self.height, self.roll, self.pitch, self.yaw, self.x, self.y]
+    }
+
+    /// Whether the body is shifted over its feet.
+    pub fn shifted(&self) -> bool {
+        self.x != 0.0 || self.y != 0.0
     }
 
     /// The time a `pose` takes from here to `to` (`seconds`, or as fast
     /// as [`RATE`] allows, in whole periods of `period` s and at least one),
     /// and each value's rate on the way, so that all arrive together.
-    pub fn move_to(&self, to: &Pose, seconds: Option<f64>, period: f64) -> (f64, [f64; 4]) {
+    pub fn move_to(&self, to: &Pose, seconds: Option<f64>, period: f64) -> (f64, [f64; 6]) {
         let (a, b) = (self.values(), to.values());
-        let fastest = (0..4)
+        let fastest = (0..6)
             .map(|i| (b[i] - a[i]).abs() / RATE[i])
             .fold(0.0, f64::max);
         let t = seconds.unwrap_or(((fastest / period).ceil() * period).max(period));
@@ -62,9 +75,9 @@ impl Pose {
 
     /// One control period of `dt` s closer to `goal`, each value by at most
     /// its `rate` a second.
-    pub fn towards(&self, goal: &Pose, rate: &[f64; 4], dt: f64) -> Pose {
+    pub fn towards(&self, goal: &Pose, rate: &[f64; 6], dt: f64) -> Pose {
         let (a, b) = (self.values(), goal.values());
-        let v: [f64; 4] = std::array::from_fn(|i| {
+        let v: [f64; 6] = std::array::from_fn(|i| {
             let step = rate[i] * dt;
             a[i] + (b[i] - a[i]).clamp(-step, step)
         });
@@ -73,6 +86,8 @@ impl Pose {
             roll: v[1],
             pitch: v[2],
             yaw: v[3],
+            x: v[4],
+            y: v[5],
         }
     }
 

@@ -248,7 +248,13 @@ impl State {
         let p = self.pose;
         let tilted = (p.roll != 0.0 || p.pitch != 0.0 || p.yaw != 0.0)
             .then(|| p.rotation(self.yaw_target).inverse());
-        let origin = self.trunk_target + Vector3::new(0.0, 0.0, p.height - plan.stance_height);
+        let mut origin = self.trunk_target + Vector3::new(0.0, 0.0, p.height - plan.stance_height);
+        if p.shifted() && !self.balance_on {
+            // Without the balance controller to hold the CoG off the
+            // centroid, the trunk itself moves by the shift.
+            let d = inv.inverse() * Vector2::new(p.x, p.y);
+            origin += Vector3::new(d.x, d.y, 0.0);
+        }
         let mut clamped = false;
         for leg in 0..LEGS {
             let world = match &self.swing[leg] {

@@ -429,7 +429,14 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         .chars()
         .next()
         .is_some_and(|c| c.is_alphanumeric() || c == '_');
-    let len = if first_is_word {
+    // A number is one token, `2.5` as a whole.
+    let number_len = rest
+        .find(|c: char| !(c.is_alphanumeric() || c == '.' || c == '_'))
+        .unwrap_or(rest.len());
+    let starts_number = rest.starts_with(|c: char| c.is_ascii_digit() || c == '.');
+    let len = if starts_number {
+        number_len
+    } else if first_is_word {
         word_len
     } else {
         rest.chars().next().map_or(0, char::len_utf8)
@@ -468,16 +475,10 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     } else if rest.starts_with('"') {
         d = Diagnostic::error(span, "this text has no closing `\"`")
             .help("a quoted text ends on the line it starts");
-    } else if rest.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
-        let len = rest
-            .find(|c: char| !(c.is_alphanumeric() || c == '.' || c == '_'))
-            .unwrap_or(rest.len());
+    } else if starts_number && rest[..len].parse::<f64>().is_err() {
         let token = &rest[..len];
-        d = Diagnostic::error(
-            Span::new(file, at, at + len),
-            format!("`{token}` is not a number"),
-        )
-        .help("numbers are written like `30`, `0.5`, `-2` or `1e-5`, then a unit");
+        d = Diagnostic::error(span, format!("`{token}` is not a number"))
+            .help("numbers are written like `30`, `0.5`, `-2` or `1e-5`, then a unit");
     } else if expected == ["end of file"] {
         d = Diagnostic::error(
             span,

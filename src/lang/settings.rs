@@ -78,15 +78,25 @@ pub struct BodyPose {
     pub roll: Option<f64>,
     pub pitch: Option<f64>,
     pub yaw: Option<f64>,
+    /// The body's shift over its feet across (+x) and along (+y), m.
+    pub x: Option<f64>,
+    pub y: Option<f64>,
 }
 
 impl BodyPose {
     /// The settings' names of the pose's six values, in the order of
     /// [`BodyPose::values`].
-    pub const NAMES: [&'static str; 4] = ["body_height", "body_roll", "body_pitch", "body_yaw"];
+    pub const NAMES: [&'static str; 6] = [
+        "body_height",
+        "body_roll",
+        "body_pitch",
+        "body_yaw",
+        "body_x",
+        "body_y",
+    ];
 
-    pub fn values(&self) -> [Option<f64>; 4] {
-        [self.height, self.roll, self.pitch, self.yaw]
+    pub fn values(&self) -> [Option<f64>; 6] {
+        [self.height, self.roll, self.pitch, self.yaw, self.x, self.y]
     }
 
     fn slot(&mut self, name: &str) -> Option<&mut Option<f64>> {
@@ -95,6 +105,8 @@ impl BodyPose {
             "body_roll" => &mut self.roll,
             "body_pitch" => &mut self.pitch,
             "body_yaw" => &mut self.yaw,
+            "body_x" => &mut self.x,
+            "body_y" => &mut self.y,
             _ => return None,
         })
     }
@@ -106,6 +118,8 @@ impl BodyPose {
             roll: self.roll.or(under.roll),
             pitch: self.pitch.or(under.pitch),
             yaw: self.yaw.or(under.yaw),
+            x: self.x.or(under.x),
+            y: self.y.or(under.y),
         }
     }
 }
@@ -114,6 +128,8 @@ impl BodyPose {
 /// 45° at which a run calls the trunk fallen, with room for the walk's own
 /// sway; the reach check refuses what the legs cannot do at smaller angles.
 pub const MAX_BODY_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+/// Largest body shift, m: a third of the hexapod's 150 mm half-width.
+pub const MAX_BODY_SHIFT: f64 = 0.05;
 
 impl Default for Settings {
     fn default() -> Self {
@@ -229,6 +245,8 @@ pub const SPECS: &[Spec] = &[
     Spec { name: "body_height", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "robot file", about: "the body's height above the ground (the trunk's centre over its footholds' plane); more than 0 mm" },
     Spec { name: "body_roll", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's roll about +x, as the trace's roll_deg: positive raises the front (+y); within 20 deg" },
     Spec { name: "body_pitch", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's pitch about +y, as the trace's pitch_deg: positive lowers the right side (+x); within 20 deg" },
+    Spec { name: "body_x", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "0 mm", about: "the body's shift over its feet across (+x, to the right), within 50 mm: the balance controller holds the CoG this far off the support's centroid (with balance off, the trunk moves by it)" },
+    Spec { name: "body_y", kind: Quantity(Dim::Length), scope: Scope::Anywhere, default: "0 mm", about: "the body's shift along (+y, forward), within 50 mm, as body_x" },
     Spec { name: "body_yaw", kind: Quantity(Dim::Angle), scope: Scope::Anywhere, default: "0 deg", about: "the body's yaw over its feet, counter-clockwise positive, within 20 deg" },
     Spec { name: "robot", kind: Path, scope: Scope::FileOnly, default: "built-in hexapod", about: "robot description file, relative to this gait file" },
 ];
@@ -424,9 +442,13 @@ impl Settings {
             "push_direction" => self.push_direction = v,
             "body_height" => self.body.height = Some(positive(v)?),
             body if body.starts_with("body_") => {
-                if v.is_nan() || v.abs() > MAX_BODY_ANGLE {
+                let (limit, limit_shown) = match body {
+                    "body_x" | "body_y" => (MAX_BODY_SHIFT, "50 mm"),
+                    _ => (MAX_BODY_ANGLE, "20 deg"),
+                };
+                if v.is_nan() || v.abs() > limit {
                     return Err(range_err(&format!(
-                        "must be within 20 deg either way, got {}",
+                        "must be within {limit_shown} either way, got {}",
                         shown(name, v)
                     )));
                 }
@@ -471,6 +493,8 @@ impl Settings {
             "body_roll" => self.body.roll.unwrap_or(0.0),
             "body_pitch" => self.body.pitch.unwrap_or(0.0),
             "body_yaw" => self.body.yaw.unwrap_or(0.0),
+            "body_x" => self.body.x.unwrap_or(0.0),
+            "body_y" => self.body.y.unwrap_or(0.0),
             _ => return None,
         })
     }
@@ -511,7 +535,11 @@ fn shown(name: &str, v: f64) -> String {
     match spec(name).map(|s| s.kind) {
         Some(Kind::Quantity(Dim::Length)) => format!("{} mm", readable(v * 1e3)),
         Some(Kind::Quantity(Dim::Time)) => format!("{} s", readable(v)),
-        Some(Kind::Quantity(Dim::Angle)) => format!("{} deg", readable(v.to_degrees())),
+        // Rounded past the degrees-radians round trip's last bits (30 deg
+        // came back as 29.999999999999996).
+        Some(Kind::Quantity(Dim::Angle)) => {
+            format!("{} deg", readable((v.to_degrees() * 1e9).round() / 1e9))
+        }
         Some(Kind::Quantity(Dim::Force)) => format!("{} N", readable(v)),
         _ => readable(v).to_string(),
     }

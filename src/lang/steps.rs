@@ -185,9 +185,13 @@ impl<'a> Checker<'a> {
             )))
         };
         let cycles = self.cycles(w, variant.as_deref().unwrap_or(&scope.gaits[g]))?;
+        // What the walk used of its own: `--set` goes over it.
+        let overridden =
+            |s: &&ast::Setting| scope.overrides.iter().any(|o| o.name.node == s.name.node);
         let with = w
             .settings
             .iter()
+            .filter(|s| !overridden(s))
             .map(setting_text)
             .collect::<Vec<_>>()
             .join(", ");
@@ -217,8 +221,8 @@ impl<'a> Checker<'a> {
                     item.name.span,
                     format!("`{}` is not part of a pose", item.name.node),
                 )
-                .note("a pose takes `height`, `roll`, `pitch` and `yaw`");
-                if let Some(m) = did_you_mean(short, ["height", "roll", "pitch", "yaw"]) {
+                .note("a pose takes `height`, `roll`, `pitch`, `yaw`, `x` and `y`");
+                if let Some(m) = did_you_mean(short, ["height", "roll", "pitch", "yaw", "x", "y"]) {
                     d = d.help(format!("did you mean `{m}`?"));
                 }
                 self.error(d);

@@ -12,7 +12,7 @@
 //! start to its place phase (in the first cycle too, though it stands there:
 //! the check is the stricter for it).
 
-use nalgebra::{Isometry2, Point2, Rotation3, Vector2, Vector3};
+use nalgebra::{Isometry2, Point2, Rotation3, Translation2, Vector2, Vector3};
 
 use super::compile::{cycle_steps, stance_feet};
 use super::diagnostic::Diagnostic;
@@ -172,7 +172,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
     // World footholds at the start of the current cycle, and after it.
     let mut hold: [Point2<f64>; 6] = feet.map(Point2::from);
     let mut polygon_reported = vec![false; w.phases.len()];
-    let first_lift = first_lifts(w);
+    let (first_lift, shift) = (first_lifts(w), shift_of(&w.settings.body));
     let mut reach_reported = [false; 6];
     let Some((height, tilt)) = standing_pose(w, robot, &feet, diags) else {
         return;
@@ -183,7 +183,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
         let target: [Point2<f64>; 6] = feet.map(|p| next_pose * Point2::from(p));
         for (k, phase) in w.phases.iter().enumerate() {
             for t in [phase.start, phase.end] {
-                let pose = nominal.trunk(w, planned, k, t);
+                let pose = nominal.trunk(w, planned, k, t) * shift;
                 // Feet down during the phase, where they stand at time t.
                 let down: Vec<Vector2<f64>> = (0..6)
                     .filter(|&i| phase.legs[i].on_ground())
@@ -241,7 +241,7 @@ fn verify_walk(w: &Walk, robot: &Robot, diags: &mut Vec<Diagnostic>) {
                     continue;
                 }
                 let mid = Point2::from((hold[i].coords + target[i].coords) / 2.0);
-                let pose = nominal.trunk(w, planned, k, (phase.start + phase.end) / 2.0);
+                let pose = nominal.trunk(w, planned, k, (phase.start + phase.end) / 2.0) * shift;
                 if let Some(why) =
                     out_of_reach(robot, i, pose, tilt.as_ref(), mid, -height + s.clearance)
                 {
@@ -330,11 +330,12 @@ fn pose_unreachable(
     height: f64,
     tilt: Option<&Rotation3<f64>>,
 ) -> Option<Diagnostic> {
-    if tilt.is_none() && body.height.is_none() {
+    if tilt.is_none() && body.height.is_none() && body.x.is_none() && body.y.is_none() {
         return None;
     }
+    let trunk = Isometry2::identity() * shift_of(body);
     feet.iter().enumerate().find_map(|(i, p)| {
-        let why = out_of_reach(robot, i, Isometry2::identity(), tilt, Point2::from(*p), -height)?;
+        let why = out_of_reach(robot, i, trunk, tilt, Point2::from(*p), -height)?;
         Some(
             Diagnostic::error(
                 span,
@@ -349,13 +350,24 @@ fn pose_unreachable(
 /// The walk's body pose in words: `body at 250 mm, roll 0°, pitch 0°, yaw 0°`.
 fn pose_text(b: &BodyPose, robot: &Robot) -> String {
     let deg = |a: Option<f64>| crate::number::readable(a.unwrap_or(0.0).to_degrees());
-    format!(
+    let mut text = format!(
         "body at {} mm, roll {}°, pitch {}°, yaw {}°",
         crate::number::readable(b.height.unwrap_or(robot.stance.trunk_height_m) * 1e3),
         deg(b.roll),
         deg(b.pitch),
         deg(b.yaw)
-    )
+    );
+    if b.x.is_some() || b.y.is_some() {
+        let mm = |v: Option<f64>| crate::number::readable(v.unwrap_or(0.0) * 1e3);
+        text += &format!(", shifted {} mm across and {} mm along", mm(b.x), mm(b.y));
+    }
+    text
+}
+
+/// The body's shift over its feet, in the trunk's frame: where the checks
+/// put the trunk (and the CoG) on the planned pose.
+fn shift_of(b: &BodyPose) -> Translation2<f64> {
+    Translation2::new(b.x.unwrap_or(0.0), b.y.unwrap_or(0.0))
 }
 
 /// The walk's body pose as the reach check needs it: the trunk's height
@@ -385,6 +397,8 @@ fn reach_error(w: &Walk, phase: &Phase, leg: usize, cycle: u32, why: &str) -> Di
     .label(format!("in cycle {} of `walk {}`", cycle + 1, w.gait));
     if !w.settings.balance && !w.has_recovery() {
         d.help("with `balance off` the trunk moves only in a `recovery` phase; add one, or turn balance on")
+    } else if w.settings.body.values().iter().any(Option::is_some) {
+        d.help("the walk's body pose takes reach from the legs: bring its `body_` settings, or the `pose` before it, nearer the stance; or shorten the stride")
     } else {
         d.help("shorten the stride, or step more often")
     }

@@ -11,10 +11,20 @@ use crate::input::files::{write_atomic, FileError, Overwrite};
 use crate::lang;
 use crate::report;
 
-/// The language's statements, which `:help` knows are not commands.
-const STATEMENTS: [&str; 11] = [
-    "gait", "group", "walk", "stand", "pose", "repeat", "use", "phase", "recovery", "duty",
-    "offsets",
+/// The language's statements, which `:help` knows are not commands, each
+/// with its form (docs/LANGUAGE.md says the rest).
+const STATEMENTS: [(&str, &str); 11] = [
+    ("gait", "gait NAME { ... }: a gait, its phases (or `duty` and `offsets`) and settings"),
+    ("group", "group NAME = 1-4: a name for some legs"),
+    ("walk", "walk GAIT 5 cycles [heading 45 deg, stride 20 mm]: walk it, with settings of its own"),
+    ("stand", "stand 2 s: all feet down for a time"),
+    ("pose", "pose height 110 mm, roll 5 deg [for 1 s]: the standing body to a pose (height, roll, pitch, yaw, x, y)"),
+    ("repeat", "repeat 4 { ... }: the walks, stands and poses of the block, 4 times (it may span lines)"),
+    ("use", "use \"file.gait\": the gaits and groups of another file"),
+    ("phase", "phase 1-5-3 [for 1 s]: inside a gait, lift legs 1, 5, 3 (`1n` puts one down)"),
+    ("recovery", "recovery [for 1 s]: inside a gait, all feet down, the trunk pulled by the stride"),
+    ("duty", "duty 1/2: inside a gait, the fraction of the cycle each foot is down"),
+    ("offsets", "offsets 1-5-3:0 6-2-4:1/2: inside a gait, when in the cycle each leg lifts"),
 ];
 
 /// Prints `error: MSG` and fails.
@@ -309,17 +319,17 @@ fn help(topic: &str) -> String {
     if let Some((name, args, about)) = COMMANDS.iter().find(|c| &c.0[1..] == topic) {
         return format!("{name} {args}\n  {about}\n");
     }
+    if let Some((_, form)) = STATEMENTS.iter().find(|(name, _)| *name == topic) {
+        return format!(
+            "`{topic}` is a statement of the language, typed as it is (docs/LANGUAGE.md):\n  {form}\n"
+        );
+    }
     let mut s = String::new();
     if !topic.is_empty() {
         let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
         let _ = write!(s, "no command `:{topic}`");
         if let Some(m) = lang::diagnostic::did_you_mean(topic, known.iter().copied()) {
             let _ = write!(s, "; did you mean `:{m}`?");
-        } else if STATEMENTS.contains(&topic) {
-            let _ = write!(
-                s,
-                "; `{topic}` is a statement of the language (docs/LANGUAGE.md), typed as it is"
-            );
         }
         s.push('\n');
     }

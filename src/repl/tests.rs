@@ -272,9 +272,12 @@ fn help_on_an_unknown_topic_says_so() {
     let mut s = session(dir.path());
     let out = ok(&mut s, ":help walk");
     assert!(
-        out.starts_with("no command `:walk`; `walk` is a statement"),
+        out.starts_with("`walk` is a statement of the language")
+            && out.contains("walk GAIT 5 cycles [heading 45 deg, stride 20 mm]"),
         "{out}"
     );
+    let out = ok(&mut s, ":help repeat");
+    assert!(out.contains("repeat 4 { ... }"), "{out}");
     let out = ok(&mut s, ":help sve");
     assert!(
         out.starts_with("no command `:sve`; did you mean `:save`?\n"),
@@ -359,7 +362,7 @@ fn a_duty_factor_gait_is_typed_completed_and_saved() {
     assert_eq!(completions(&helper, "off"), ["off", "offsets"]);
     let out = ok(&mut s, ":help duty");
     assert!(
-        out.starts_with("no command `:duty`; `duty` is a statement"),
+        out.starts_with("`duty` is a statement of the language") && out.contains("duty 1/2"),
         "{out}"
     );
     ok(&mut s, ":load duty.gait");

@@ -134,6 +134,8 @@ fn a_walks_settings_walk_as_the_gaits_own_and_set_goes_over_them() {
     );
     let v = set["walks"][0]["nominal_velocity_mm_s"].as_f64().unwrap();
     assert!((v - 10.0 / 3.0).abs() < 1e-9, "{v}");
+    // The row says what the walk used of its own: not the stride `--set` replaced.
+    assert_eq!(set["walks"][0]["with"], "heading 0 deg");
 }
 
 /// `repeat` unrolls its block, nested ones multiply, and each row says
@@ -275,4 +277,45 @@ fn the_plant_takes_the_pose_too() {
     );
     let tilt = posed["max_tilt_deg"].as_f64().unwrap();
     assert!((tilt - 5.0).abs() <= 0.5, "the plant tilted {tilt:.2}°");
+}
+
+/// A body shifted 20 mm across: the balance controller holds the CoG that
+/// far off the support's centroid, within 10 %, against the level walk's
+/// own offset (0.1 mm seen; 20.0 mm more with the shift).
+#[test]
+fn a_shifted_body_holds_the_cog_off_the_centroid() {
+    let tmp = tempfile::tempdir().unwrap();
+    let offset = |name: &str, program: &str| {
+        let file = tmp.path().join(format!("{name}.gait"));
+        std::fs::write(&file, format!("{TRIPOD}{program}")).unwrap();
+        let trace = tmp.path().join(format!("{name}.csv"));
+        let out = gait(&[
+            "run",
+            file.to_str().unwrap(),
+            "--trace",
+            trace.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let text = std::fs::read_to_string(&trace).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+        let (seg, cog, centroid) = (col("segment"), col("cog_x_mm"), col("centroid_x_mm"));
+        let rows: Vec<Vec<&str>> = lines
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[seg] == "walk")
+            .collect();
+        let late = &rows[rows.len() / 3..];
+        late.iter()
+            .map(|f| f[cog].parse::<f64>().unwrap() - f[centroid].parse::<f64>().unwrap())
+            .sum::<f64>()
+            / late.len() as f64
+    };
+    let level = offset("level", "walk tripod 3 cycles\n");
+    let shifted = offset("shifted", "walk tripod 3 cycles body_x 20 mm\n");
+    let moved = shifted - level;
+    assert!(
+        (moved - 20.0).abs() <= 2.0,
+        "the CoG moved {moved:.2} mm of 20"
+    );
 }
