@@ -33,6 +33,7 @@ impl State {
         let h = w.settings.heading + yaw;
         self.walk = Some(WalkState {
             walk: i,
+            pose_yaw0: self.pose.yaw,
             acc: Accumulator::default(),
             start_pos: self.model.trunk_position(),
             heading_world: Vector2::new(h.cos(), h.sin()),
@@ -126,7 +127,7 @@ impl State {
             area_mm_s: ws.acc.area_mm_s(),
             max_error_mm: ws.acc.max_mm(),
             min_stability_margin_mm: ws.acc.min_margin_mm(),
-            turn_deg: ws.yaw_turned.to_degrees(),
+            turn_deg: (ws.yaw_turned - (self.pose.yaw - ws.pose_yaw0)).to_degrees(),
             energy_j: work.absolute,
             positive_work_j: work.positive,
             electrical_energy_j: work.electrical,

@@ -129,6 +129,9 @@ struct State {
 pub(super) struct WalkState {
     /// Index into the plan's walks.
     pub walk: usize,
+    /// The body's commanded yaw over its feet at the walk's start: a change
+    /// of it during the walk turns the trunk, not the walk.
+    pub pose_yaw0: f64,
     pub acc: Accumulator,
     pub start_pos: Vector3<f64>,
     pub heading_world: Vector2<f64>,

@@ -130,11 +130,17 @@ impl Form<'_> {
         for w in times.windows(2) {
             let (t, next) = (w[0], w[1]);
             let mut refs = Vec::new();
-            let mut span = None;
+            // The phase is the offset that lifts in it, if one does (its
+            // legs are what the phase is about), else the first with an
+            // event there.
+            let (mut lifting, mut span) = (None, None);
             for e in self.entries {
                 let [lift, place, land] = self.events(e).map(|(_, t)| self.within(t));
                 if t == lift || t == place {
                     refs.extend(e.legs.iter().map(|&(i, s)| (i, t == place, s)));
+                }
+                if lifting.is_none() && t == lift {
+                    lifting = Some(e.span);
                 }
                 if span.is_none() && (t == lift || t == place || t == land) {
                     span = Some(e.span);
@@ -142,7 +148,7 @@ impl Form<'_> {
             }
             refs.sort_by_key(|r| r.0);
             phases.push(WrittenPhase {
-                span: span.unwrap_or(self.duty_span),
+                span: lifting.or(span).unwrap_or(self.duty_span),
                 legs: Written::Legs(refs),
             });
             durations.push((next - t).to_f64() * self.transition);

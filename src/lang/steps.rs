@@ -119,6 +119,12 @@ impl<'a> Checker<'a> {
         };
         let mut body = Vec::new();
         self.block(&r.items, scope, &mut body);
+        if r.items.is_empty() {
+            self.diags.push(
+                Diagnostic::warning(r.span, "this `repeat` block is empty: it does nothing")
+                    .help("put walks, stands or poses between its braces"),
+            );
+        }
         if body.is_empty() {
             return;
         }

@@ -179,3 +179,25 @@ fn a_swing_across_the_cycles_end_is_carried_in_the_phase_table() {
         "{t}"
     );
 }
+
+/// A phase of the duty form is the offset that lifts in it: the 6-2-4
+/// lift (with the 1-5-3 landing at the same time) is at line 4, where its
+/// offset is written, not at the landing's line 3.
+#[test]
+fn a_phase_is_placed_at_the_offset_that_lifts_in_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("d.gait");
+    std::fs::write(
+        &file,
+        "gait g {\n    duty 1/2\n    offsets 1-5-3:0\n    offsets 6-2-4:1/2\n}\nwalk g 1 cycle stride 500 mm\n",
+    )
+    .unwrap();
+    let out = gait(&["check", file.to_str().unwrap()]);
+    let err = stderr(&out);
+    // The phase that stands on 1, 3, 5 is the one where 6-2-4 lift.
+    let block = err
+        .split("\n\n")
+        .find(|b| b.contains("support polygon") && b.contains("feet down: 1, 3, 5"))
+        .unwrap_or_else(|| panic!("no polygon error on feet 1, 3, 5 in {err}"));
+    assert!(block.contains("d.gait:4:"), "{block}");
+}
