@@ -181,6 +181,13 @@ fn repeat_walks_its_block_and_each_row_says_which_time_round() {
 /// Mean trunk height (mm) and roll (deg) over the last two thirds of the
 /// walk's rows of a trace (the first third moves into the pose).
 fn held(dir: &Path, name: &str, program: &str) -> (f64, f64) {
+    let m = late_means(dir, name, program, &["trunk_z_mm", "roll_deg"]);
+    (m[0], m[1])
+}
+
+/// The means of `columns` over the last two thirds of the walk's rows of
+/// the trace of `program` (after the tripod's definition).
+fn late_means(dir: &Path, name: &str, program: &str, columns: &[&str]) -> Vec<f64> {
     let file = dir.join(format!("{name}.gait"));
     std::fs::write(&file, format!("{TRIPOD}{program}")).unwrap();
     let trace = dir.join(format!("{name}.csv"));
@@ -195,19 +202,22 @@ fn held(dir: &Path, name: &str, program: &str) -> (f64, f64) {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
-    let (seg, z, roll) = (col("segment"), col("trunk_z_mm"), col("roll_deg"));
+    let seg = col("segment");
     let rows: Vec<Vec<&str>> = lines
         .map(|l| l.split(',').collect::<Vec<_>>())
         .filter(|f| f[seg] == "walk")
         .collect();
     let late = &rows[rows.len() / 3..];
-    let mean = |c: usize| {
-        late.iter()
-            .map(|f| f[c].parse::<f64>().unwrap())
-            .sum::<f64>()
-            / late.len() as f64
-    };
-    (mean(z), mean(roll))
+    columns
+        .iter()
+        .map(|c| {
+            let c = col(c);
+            late.iter()
+                .map(|f| f[c].parse::<f64>().unwrap())
+                .sum::<f64>()
+                / late.len() as f64
+        })
+        .collect()
 }
 
 /// Issue 22's pose: a `pose` raises the body 20 mm and rolls it 5°, and
@@ -286,30 +296,8 @@ fn the_plant_takes_the_pose_too() {
 fn a_shifted_body_holds_the_cog_off_the_centroid() {
     let tmp = tempfile::tempdir().unwrap();
     let offset = |name: &str, program: &str| {
-        let file = tmp.path().join(format!("{name}.gait"));
-        std::fs::write(&file, format!("{TRIPOD}{program}")).unwrap();
-        let trace = tmp.path().join(format!("{name}.csv"));
-        let out = gait(&[
-            "run",
-            file.to_str().unwrap(),
-            "--trace",
-            trace.to_str().unwrap(),
-        ]);
-        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-        let text = std::fs::read_to_string(&trace).unwrap();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
-        let (seg, cog, centroid) = (col("segment"), col("cog_x_mm"), col("centroid_x_mm"));
-        let rows: Vec<Vec<&str>> = lines
-            .map(|l| l.split(',').collect::<Vec<_>>())
-            .filter(|f| f[seg] == "walk")
-            .collect();
-        let late = &rows[rows.len() / 3..];
-        late.iter()
-            .map(|f| f[cog].parse::<f64>().unwrap() - f[centroid].parse::<f64>().unwrap())
-            .sum::<f64>()
-            / late.len() as f64
+        let m = late_means(tmp.path(), name, program, &["cog_x_mm", "centroid_x_mm"]);
+        m[0] - m[1]
     };
     let level = offset("level", "walk tripod 3 cycles\n");
     let shifted = offset("shifted", "walk tripod 3 cycles body_x 20 mm\n");

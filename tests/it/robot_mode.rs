@@ -91,10 +91,11 @@ fn interrupted_after(mut cmd: Command, after: Duration) -> std::process::Output 
     child.wait_with_output().unwrap()
 }
 
-fn run_robot(link: &Path, extra: &[&str]) -> std::process::Output {
+/// `gait run FILE --robot LINK --json` with the tests' bus timeout.
+fn run_robot(file: &Path, link: &Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec![
         "run",
-        "gaits/tripod.gait",
+        file.to_str().unwrap(),
         "--robot",
         link.to_str().unwrap(),
         "--json",
@@ -122,17 +123,7 @@ fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
     let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
     let file = two_cycle_tripod(dir);
-    let mut args = vec![
-        "run",
-        file.to_str().unwrap(),
-        "--robot",
-        emu.link.to_str().unwrap(),
-        "--json",
-        "--trace",
-        trace.to_str().unwrap(),
-    ];
-    args.extend_from_slice(&BUS_TIMEOUT);
-    let out = gait(&args);
+    let out = run_robot(&file, &emu.link, &["--trace", trace.to_str().unwrap()]);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     servo_readings_are_in_the_trace(&trace);
@@ -247,7 +238,8 @@ fn fault_case(name: &str, fault: &str, expected: &str) {
     let dir = tmp.path();
     let emu = emulate(dir, &[fault]);
     let trace = dir.join("trace.csv");
-    let out = run_robot(&emu.link, &["--trace", trace.to_str().unwrap()]);
+    let tripod = root().join("gaits/tripod.gait");
+    let out = run_robot(&tripod, &emu.link, &["--trace", trace.to_str().unwrap()]);
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{name}: {err}");
@@ -374,18 +366,9 @@ fn a_fall_of_the_model_is_a_robot_fault() {
         format!("robot \"{}\"\n{tripod}", robot.display()),
     )
     .unwrap();
-    let mut args = vec![
-        "run",
-        gait_file.to_str().unwrap(),
-        "--robot",
-        emu.link.to_str().unwrap(),
-        "--json",
-        "--trace",
-        trace.to_str().unwrap(),
-    ];
-    args.extend_from_slice(&BUS_TIMEOUT);
-    args.extend(FALLING_PUSH);
-    let out = gait(&args);
+    let mut extra = vec!["--trace", trace.to_str().unwrap()];
+    extra.extend(FALLING_PUSH);
+    let out = run_robot(&gait_file, &emu.link, &extra);
     let stats = emu.stop();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
