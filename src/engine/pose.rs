@@ -42,13 +42,14 @@ impl Pose {
 
     /// The settings' pose, what they leave out from the stance.
     pub fn of(body: &BodyPose, stance_height: f64) -> Pose {
+        let [height, roll, pitch, yaw, x, y] = body.or_stance(stance_height);
         Pose {
-            height: body.height.unwrap_or(stance_height),
-            roll: body.roll.unwrap_or(0.0),
-            pitch: body.pitch.unwrap_or(0.0),
-            yaw: body.yaw.unwrap_or(0.0),
-            x: body.x.unwrap_or(0.0),
-            y: body.y.unwrap_or(0.0),
+            height,
+            roll,
+            pitch,
+            yaw,
+            x,
+            y,
         }
     }
 

@@ -111,6 +111,13 @@ impl BodyPose {
         })
     }
 
+    /// The pose in full, what is not given here the stance's (its height,
+    /// level, not shifted): height, roll, pitch, yaw, x, y.
+    pub fn or_stance(&self, stance_height: f64) -> [f64; 6] {
+        let v = self.values();
+        std::array::from_fn(|i| v[i].unwrap_or(if i == 0 { stance_height } else { 0.0 }))
+    }
+
     /// Each value given here, over `under`'s.
     pub fn over(&self, under: &BodyPose) -> BodyPose {
         BodyPose {

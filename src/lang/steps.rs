@@ -54,17 +54,17 @@ impl<'a> Checker<'a> {
             match item {
                 Item::Walk(w) => {
                     if let Some(step) = self.walk(w, scope) {
-                        self.push_steps(out, vec![step], w.span);
+                        self.push_step(out, step, w.span);
                     }
                 }
                 Item::Stand(s) => match quantity_si(&s.duration, Dim::Time, "`stand`") {
-                    Ok(t) if t > 0.0 => self.push_steps(
+                    Ok(t) if t > 0.0 => self.push_step(
                         out,
-                        vec![CheckedStep::Stand {
+                        CheckedStep::Stand {
                             seconds: t,
                             span: s.span,
                             repetition: Vec::new(),
-                        }],
+                        },
                         s.span,
                     ),
                     Ok(t) => self.error(Diagnostic::error(
@@ -79,7 +79,7 @@ impl<'a> Checker<'a> {
                 Item::Repeat(r) => self.repeat(r, scope, out),
                 Item::Pose(p) => {
                     if let Some(step) = self.pose(p) {
-                        self.push_steps(out, vec![step], p.span);
+                        self.push_step(out, step, p.span);
                     }
                 }
                 _ => {}
@@ -87,16 +87,13 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Appends `steps`, or reports that the program grew past [`MAX_STEPS`]
-    /// (once, at `span`).
-    fn push_steps(&mut self, out: &mut Vec<CheckedStep>, steps: Vec<CheckedStep>, span: Span) {
-        if out.len() + steps.len() <= MAX_STEPS {
-            out.extend(steps);
-        } else if !self
-            .diags
-            .iter()
-            .any(|d| d.message.contains("walks and stands"))
-        {
+    /// Appends `step`, or, for the first one past [`MAX_STEPS`], says so at
+    /// `span` (the steps after it are dropped: the program does not run).
+    fn push_step(&mut self, out: &mut Vec<CheckedStep>, step: CheckedStep, span: Span) {
+        if out.len() < MAX_STEPS {
+            out.push(step);
+        } else if out.len() == MAX_STEPS {
+            out.push(step);
             self.error(Diagnostic::error(
                 span,
                 format!("this makes more than {MAX_STEPS} walks and stands in the program, the most it may have"),

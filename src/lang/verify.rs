@@ -367,18 +367,15 @@ fn pose_text(b: &BodyPose, robot: &Robot) -> String {
 /// The body's shift over its feet, in the trunk's frame: where the checks
 /// put the trunk (and the CoG) on the planned pose.
 fn shift_of(b: &BodyPose) -> Translation2<f64> {
-    Translation2::new(b.x.unwrap_or(0.0), b.y.unwrap_or(0.0))
+    let [.., x, y] = b.or_stance(0.0);
+    Translation2::new(x, y)
 }
 
 /// The walk's body pose as the reach check needs it: the trunk's height
 /// over the feet's centres, and its turn when it is not level.
 fn body_of(b: &BodyPose, robot: &Robot) -> (f64, Option<Rotation3<f64>>) {
-    let height = b.height.unwrap_or(robot.stance.trunk_height_m) - robot.foot.radius_m;
-    let (roll, pitch, yaw) = (
-        b.roll.unwrap_or(0.0),
-        b.pitch.unwrap_or(0.0),
-        b.yaw.unwrap_or(0.0),
-    );
+    let [height, roll, pitch, yaw, ..] = b.or_stance(robot.stance.trunk_height_m);
+    let height = height - robot.foot.radius_m;
     let tilted = roll != 0.0 || pitch != 0.0 || yaw != 0.0;
     (
         height,
