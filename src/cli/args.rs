@@ -576,6 +576,10 @@ pub(super) struct EmulateCmd {
     /// speed; with --world, the whole robot).
     #[arg(long = "robot-file", value_name = "FILE.toml")]
     pub(super) robot_file: Option<PathBuf>,
+    /// The servos to emulate (default: the robot file's servo.family). The
+    /// PCA9685 has no serial bus to emulate.
+    #[arg(long, value_enum, value_name = "FAMILY")]
+    pub(super) family: Option<crate::hw::family::FamilyName>,
     /// A world file (worlds/*.toml): the servos move a simulated robot
     /// standing in it, and an IMU device answers on the bus.
     #[arg(long, value_name = "FILE.toml")]

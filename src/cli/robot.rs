@@ -266,7 +266,19 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
         .output("--stats", c.stats.as_deref())
         .check()
         .map_err(Error::Usage)?;
-    let robot = load_robot(c.robot_file.as_deref())?;
+    let mut robot = load_robot(c.robot_file.as_deref())?;
+    if let Some(name) = c.family {
+        robot.servo = robot.servo.with_family(name);
+    }
+    let family = robot.servo.family();
+    if family.table.is_none() {
+        return Err(Error::Usage(format!(
+            "--family {}: a {} takes pulses over I2C, not a serial bus; robot mode \
+             drives it open loop (--robot /dev/i2c-N), and the tests check it against \
+             a recording I2C device",
+            family.name, family.label
+        )));
+    }
     let imu_id = c.imu_id.unwrap_or(crate::hw::protocol::imu_reg::DEFAULT_ID);
     // A fault must act on something: a servo of the robot, or the IMU that
     // answers with --world.
@@ -300,7 +312,8 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = std::sync::Arc::clone(&stop);
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
-    let mut emu = crate::hw::emulator::Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
+    let ids = robot.servo.map.iter().map(|m| m.id);
+    let mut emu = crate::hw::emulator::Emulator::new(family, ids, faults)
         .with_top_speed(robot.servo.no_load_speed_rpm);
     let what = match plant {
         Some((p, world)) => {
@@ -316,8 +329,9 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
     let link = &c.link;
     let ready = || {
         crate::errln!(
-            "emulating {} AX-12 servos at {}{what} (Ctrl-C to stop)",
+            "emulating {} {} servos at {}{what} (Ctrl-C to stop)",
             robot.servo.map.len(),
+            family.label,
             link.display()
         )
     };

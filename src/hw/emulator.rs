@@ -14,8 +14,13 @@ use std::time::Duration;
 
 use serde::Serialize;
 
+use super::family::{Family, FamilyName, Reg, Wire};
 use super::protocol::{self, error_bit, imu_reg, instr, reg, Parsed};
-use crate::robot::description::AX_SPEED_UNIT_RPM;
+use super::protocol2;
+
+const fn span(addr: u8, len: u8) -> Reg {
+    Reg { addr, len }
+}
 
 /// What can be made to go wrong, and from when.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -183,7 +188,7 @@ pub struct Stats {
     /// The angle limits each servo was given (CW, CCW ticks).
     pub limits: BTreeMap<u8, (u16, u16)>,
     /// The moving speed each servo was last given (0.111 rpm units).
-    pub moving_speeds: BTreeMap<u8, u16>,
+    pub moving_speeds: BTreeMap<u8, u32>,
     /// The servos whose torque was on when the emulator stopped.
     pub torque_on: Vec<u8>,
     /// Each servo's compliance when it stopped: CW margin, CW slope, punch.
@@ -193,99 +198,220 @@ pub struct Stats {
     pub plant: Option<serde_json::Value>,
 }
 
-const TABLE: usize = reg::TABLE_LEN as usize;
-
 struct Servo {
-    table: [u8; TABLE],
+    family: &'static Family,
+    table: Vec<u8>,
     /// Present position, ticks (fractional while moving).
     pos: f64,
     registered: Option<(u8, Vec<u8>)>,
 }
 
-fn u16_at(t: &[u8], a: u8) -> u16 {
-    let a = usize::from(a);
-    u16::from_le_bytes([t[a], t[a + 1]])
+/// Whether a write of `len` bytes at `addr` covers the register `r` whole.
+fn covers(addr: usize, len: usize, r: Reg) -> bool {
+    let a = usize::from(r.addr);
+    addr <= a && addr + len >= a + usize::from(r.len)
 }
 
-fn set_u16(t: &mut [u8], a: u8, v: u16) {
-    let a = usize::from(a);
-    t[a..a + 2].copy_from_slice(&v.to_le_bytes());
+/// A request, whatever its wire: Protocol 1.0 and Feetech put one-byte
+/// addresses and lengths where Protocol 2.0 puts two-byte ones.
+enum Request<'a> {
+    Ping,
+    Read {
+        addr: usize,
+        len: usize,
+    },
+    Write {
+        addr: usize,
+        data: &'a [u8],
+    },
+    RegWrite {
+        addr: usize,
+        data: &'a [u8],
+    },
+    Action,
+    Reset,
+    Reboot,
+    SyncWrite {
+        addr: usize,
+        len: usize,
+        rest: &'a [u8],
+    },
+    SyncRead {
+        addr: usize,
+        len: usize,
+        ids: &'a [u8],
+    },
+    Bad,
 }
 
-/// Whether a write of `len` bytes at `addr` covers the register `r` (of
-/// `width` bytes) whole.
-fn covers(addr: usize, len: usize, r: u8, width: usize) -> bool {
-    let r = usize::from(r);
-    addr <= r && addr + len >= r + width
+impl<'a> Request<'a> {
+    fn decode(wire: Wire, p: &'a protocol::Packet) -> Request<'a> {
+        let v2 = wire == Wire::Dxl2;
+        let w = if v2 { 2 } else { 1 };
+        let num = |b: &[u8]| -> usize {
+            if v2 {
+                usize::from(u16::from_le_bytes([b[0], b[1]]))
+            } else {
+                usize::from(b[0])
+            }
+        };
+        let prm = p.params.as_slice();
+        match p.code {
+            instr::PING => Request::Ping,
+            instr::READ if prm.len() == 2 * w => Request::Read {
+                addr: num(prm),
+                len: num(&prm[w..]),
+            },
+            instr::WRITE if prm.len() > w => Request::Write {
+                addr: num(prm),
+                data: &prm[w..],
+            },
+            instr::REG_WRITE if prm.len() > w => Request::RegWrite {
+                addr: num(prm),
+                data: &prm[w..],
+            },
+            instr::ACTION => Request::Action,
+            instr::RESET => Request::Reset,
+            protocol2::instr::REBOOT if v2 => Request::Reboot,
+            instr::SYNC_WRITE if prm.len() >= 2 * w => Request::SyncWrite {
+                addr: num(prm),
+                len: num(&prm[w..]),
+                rest: &prm[2 * w..],
+            },
+            protocol2::instr::SYNC_READ if v2 && prm.len() >= 4 => Request::SyncRead {
+                addr: num(prm),
+                len: num(&prm[2..]),
+                ids: &prm[4..],
+            },
+            _ => Request::Bad,
+        }
+    }
+}
+
+/// The error a status carries, by what went wrong: Protocol 1.0's bits,
+/// Protocol 2.0's numbers. `None`: the servo does not answer (Feetech's
+/// servos stay silent where ROBOTIS's report).
+fn error_code(wire: Wire, what: u8) -> Option<u8> {
+    match (wire, what) {
+        (Wire::Dxl2, error_bit::CHECKSUM) => Some(3),
+        (Wire::Dxl2, error_bit::RANGE) | (Wire::Dxl2, error_bit::ANGLE_LIMIT) => Some(4),
+        (Wire::Dxl2, error_bit::INSTRUCTION) => Some(2),
+        (Wire::Feetech { .. }, error_bit::CHECKSUM | error_bit::INSTRUCTION) => None,
+        (Wire::Feetech { .. }, error_bit::ANGLE_LIMIT | error_bit::RANGE) => Some(0),
+        _ => Some(what),
+    }
+}
+
+/// A status packet on `wire`.
+fn status_packet(wire: Wire, id: u8, err: u8, data: &[u8]) -> Vec<u8> {
+    match wire {
+        Wire::Dxl2 => protocol2::status(id, err, data),
+        _ => protocol::packet(id, err, data),
+    }
 }
 
 impl Servo {
-    fn new(id: u8) -> Servo {
-        let mut t = [0u8; TABLE];
-        let byte = |t: &mut [u8; TABLE], r: u8, v: u8| t[usize::from(r)] = v;
-        set_u16(&mut t, reg::MODEL_NUMBER, 12); // AX-12
-        byte(&mut t, reg::FIRMWARE, 24);
-        byte(&mut t, reg::ID, id);
-        byte(&mut t, reg::BAUD_RATE, 1); // 1 Mbps
-        byte(&mut t, reg::RETURN_DELAY, 250); // 500 µs
-        set_u16(&mut t, reg::CW_ANGLE_LIMIT, 0);
-        set_u16(&mut t, reg::CCW_ANGLE_LIMIT, 1023);
-        byte(&mut t, reg::TEMPERATURE_LIMIT, 70);
-        byte(&mut t, reg::MIN_VOLTAGE, 60); // 6.0 V
-        byte(&mut t, reg::MAX_VOLTAGE, 140); // 14.0 V
-        set_u16(&mut t, reg::MAX_TORQUE, 1023);
-        byte(&mut t, reg::STATUS_RETURN_LEVEL, 2); // answer everything
-        set_u16(&mut t, reg::TORQUE_LIMIT, 1023);
-        set_u16(&mut t, reg::GOAL_POSITION, 512);
-        set_u16(&mut t, reg::PRESENT_POSITION, 512);
-        // Compliance margins and slopes, CW and CCW; the punch.
-        let c = usize::from(reg::CW_COMPLIANCE_MARGIN);
-        t[c..c + 4].copy_from_slice(&[1, 1, 32, 32]);
-        set_u16(&mut t, reg::PUNCH, 32);
-        byte(&mut t, reg::PRESENT_VOLTAGE, 120); // 12.0 V
-        byte(&mut t, reg::PRESENT_TEMPERATURE, 35); // °C
-        Servo {
-            table: t,
-            pos: 512.0,
+    fn new(family: &'static Family, id: u8) -> Servo {
+        let t = family.bus();
+        let mut s = Servo {
+            family,
+            table: vec![0; usize::from(t.len)],
+            pos: f64::from(family.center),
             registered: None,
+        };
+        s.set(span(t.model_number, 2), u32::from(family.models[0]));
+        s.table[usize::from(t.firmware)] = 24;
+        s.table[usize::from(t.id)] = id;
+        s.table[usize::from(t.return_delay)] = 250; // 500 µs
+        s.set(t.min_position, 0);
+        s.set(t.max_position, family.ticks - 1);
+        if let Some((r, full)) = t.torque_limit {
+            s.set(r, u32::from(full));
         }
+        s.set(t.goal_position, family.center);
+        s.set(t.present_position, family.center);
+        s.set(t.present_voltage, 120); // 12.0 V
+        s.table[usize::from(t.present_temperature)] = 35; // °C
+        if let Some(level) = status_return_level(family) {
+            s.table[usize::from(level)] = 2; // answer everything
+        }
+        // The temperature limit: the X-series' 80 °C, Feetech's 70 °C.
+        match family.wire {
+            Wire::Dxl2 => s.table[31] = 80,
+            Wire::Feetech { .. } => s.table[13] = 70,
+            _ => {}
+        }
+        if family.wire == Wire::Dxl1 {
+            // The AX-12's: 1 Mbps, 70 °C, 6 to 14 V, the full torque,
+            // compliance margins and slopes (CW, CCW) and the punch.
+            let t = &mut s.table;
+            t[usize::from(reg::BAUD_RATE)] = 1;
+            t[usize::from(reg::TEMPERATURE_LIMIT)] = 70;
+            t[usize::from(reg::MIN_VOLTAGE)] = 60;
+            t[usize::from(reg::MAX_VOLTAGE)] = 140;
+            let c = usize::from(reg::CW_COMPLIANCE_MARGIN);
+            t[c..c + 4].copy_from_slice(&[1, 1, 32, 32]);
+            s.set(span(reg::MAX_TORQUE, 2), 1023);
+            s.set(span(reg::PUNCH, 2), 32);
+        }
+        s
+    }
+
+    fn get(&self, r: Reg) -> u32 {
+        self.family.get(&self.table, usize::from(r.addr), r.len)
+    }
+
+    fn set(&mut self, r: Reg, v: u32) {
+        let a = usize::from(r.addr);
+        self.family.put(&mut self.table[a..], r.len, v);
+    }
+
+    fn torque_on(&self) -> bool {
+        self.table[usize::from(self.family.bus().torque_enable)] != 0
+    }
+
+    fn present(&self) -> u16 {
+        self.get(self.family.bus().present_position) as u16
     }
 
     /// Moves towards the goal at the moving speed for `dt` seconds, never
     /// faster than `top_rpm` (the servo's no-load speed).
     fn advance(&mut self, dt: f64, top_rpm: f64) {
-        let t = &mut self.table;
-        if t[usize::from(reg::TORQUE_ENABLE)] == 0 {
+        if !self.torque_on() {
             return; // torque off: limp
         }
-        let goal = f64::from(u16_at(t, reg::GOAL_POSITION));
-        let speed = u16_at(t, reg::MOVING_SPEED) & 0x3FF;
-        // 1 unit = 0.111 rpm; 0 = as fast as it goes.
-        let rpm = if speed == 0 {
-            top_rpm
-        } else {
-            (f64::from(speed) * AX_SPEED_UNIT_RPM).min(top_rpm)
+        let t = *self.family.bus();
+        let goal = f64::from(self.get(t.goal_position));
+        // 0 = as fast as it goes; AX-12 keeps 10 bits, Feetech 15 (bit 15 the sign).
+        let rpm = match t.moving_speed {
+            Some((r, unit, top)) => match self.get(r) & top {
+                0 => top_rpm,
+                v => (f64::from(v) * unit).min(top_rpm),
+            },
+            None => top_rpm,
         };
-        let ticks_per_s = rpm * 6.0 * 1024.0 / 300.0;
+        let ticks_per_s = rpm * 6.0 * f64::from(self.family.ticks) / self.family.range_deg;
         let step = ticks_per_s * dt;
         self.pos += (goal - self.pos).clamp(-step, step);
-        set_u16(t, reg::PRESENT_POSITION, self.pos.round() as u16);
-        t[usize::from(reg::MOVING)] = u8::from((goal - self.pos).abs() > 0.5);
+        self.set(t.present_position, self.pos.round() as u32);
+        if self.family.wire == Wire::Dxl1 {
+            self.table[usize::from(reg::MOVING)] = u8::from((goal - self.pos).abs() > 0.5);
+        }
     }
 
     /// Writes `data` at `addr`; returns the error bits (range, angle limit).
     fn write(&mut self, addr: usize, data: &[u8], stats: &mut Stats) -> u8 {
-        if addr + data.len() > TABLE || addr < 3 {
+        let t = *self.family.bus();
+        // The model number and firmware are read only.
+        if addr + data.len() > self.table.len() || addr < usize::from(t.id) {
             return error_bit::RANGE;
         }
         let mut err = 0;
-        let id = self.table[usize::from(reg::ID)];
-        if covers(addr, data.len(), reg::GOAL_POSITION, 2) {
-            let goal = u16_at(data, reg::GOAL_POSITION - addr as u8);
-            let (cw, ccw) = (
-                u16_at(&self.table, reg::CW_ANGLE_LIMIT),
-                u16_at(&self.table, reg::CCW_ANGLE_LIMIT),
-            );
+        let id = self.table[usize::from(t.id)];
+        let at = |r: Reg| self.family.get(data, usize::from(r.addr) - addr, r.len);
+        if covers(addr, data.len(), t.goal_position) {
+            let goal = at(t.goal_position) as u16;
+            let (lo, hi) = (self.get(t.min_position), self.get(t.max_position));
             let g = stats.goals.entry(id).or_insert(Goals {
                 count: 0,
                 min: u16::MAX,
@@ -294,27 +420,36 @@ impl Servo {
             g.count += 1;
             g.min = g.min.min(goal);
             g.max = g.max.max(goal);
-            if goal < cw || goal > ccw {
+            if u32::from(goal) < lo || u32::from(goal) > hi {
                 err |= error_bit::ANGLE_LIMIT;
             }
         }
         self.table[addr..addr + data.len()].copy_from_slice(data);
-        if covers(addr, data.len(), reg::MOVING_SPEED, 2) {
-            let speed = u16_at(&self.table, reg::MOVING_SPEED);
-            stats.moving_speeds.insert(id, speed);
+        if let Some((r, _, _)) = t.moving_speed {
+            if covers(addr, data.len(), r) {
+                stats.moving_speeds.insert(id, self.get(r));
+            }
         }
-        // Any byte of the two angle limits.
-        let limits = usize::from(reg::CW_ANGLE_LIMIT)..usize::from(reg::CCW_ANGLE_LIMIT) + 2;
-        if addr < limits.end && addr + data.len() > limits.start {
-            stats.limits.insert(
-                id,
-                (
-                    u16_at(&self.table, reg::CW_ANGLE_LIMIT),
-                    u16_at(&self.table, reg::CCW_ANGLE_LIMIT),
-                ),
-            );
+        // Any byte of the two position limits.
+        let touches = |r: Reg| {
+            let a = usize::from(r.addr);
+            addr < a + usize::from(r.len) && addr + data.len() > a
+        };
+        if touches(t.min_position) || touches(t.max_position) {
+            let (lo, hi) = (self.get(t.min_position), self.get(t.max_position));
+            stats.limits.insert(id, (lo as u16, hi as u16));
         }
         err
+    }
+}
+
+/// The address of a Dynamixel's status return level (0 answers PING only,
+/// 1 PING and READ, 2 everything); Feetech's servos answer everything.
+fn status_return_level(family: &Family) -> Option<u8> {
+    match family.wire {
+        Wire::Dxl1 => Some(reg::STATUS_RETURN_LEVEL),
+        Wire::Dxl2 => Some(68),
+        _ => None,
     }
 }
 
@@ -322,6 +457,7 @@ impl Servo {
 /// are those its caller gives [`Emulator::handle`] (a clock's), so it runs
 /// as well on a pseudo-terminal in real time as in process on a manual clock.
 pub struct Emulator {
+    family: &'static Family,
     servos: BTreeMap<u8, Servo>,
     faults: Vec<Fault>,
     pub stats: Stats,
@@ -346,9 +482,18 @@ pub struct Emulator {
 pub const DEFAULT_TOP_RPM: f64 = 113.6;
 
 impl Emulator {
-    pub fn new(ids: impl IntoIterator<Item = u8>, faults: Vec<Fault>) -> Emulator {
+    /// Servos of `family` at `ids`, with `faults`.
+    pub fn new(
+        family: &'static Family,
+        ids: impl IntoIterator<Item = u8>,
+        faults: Vec<Fault>,
+    ) -> Emulator {
         Emulator {
-            servos: ids.into_iter().map(|id| (id, Servo::new(id))).collect(),
+            family,
+            servos: ids
+                .into_iter()
+                .map(|id| (id, Servo::new(family, id)))
+                .collect(),
             faults,
             stats: Stats::default(),
             started: None,
@@ -363,21 +508,22 @@ impl Emulator {
 
     /// Servos moved by `physics`, and its IMU on the bus at `imu_id`. The
     /// servos start as the plant stands: torque on, each holding its present
-    /// position (a real AX-12 starts limp; this robot was stood up before).
+    /// position (a real servo starts limp; this robot was stood up before).
     pub fn with_physics(mut self, mut physics: Box<dyn Physics>, imu_id: u8) -> Emulator {
         let state = physics.advance(0.0, &[]);
+        let t = *self.family.bus();
         // Torque on, each goal where the servo is; `apply` sets the rest.
         for &(id, pos, _) in &state.servos {
             if let Some(s) = self.servos.get_mut(&id) {
-                s.table[usize::from(reg::TORQUE_ENABLE)] = 1;
-                set_u16(&mut s.table, reg::GOAL_POSITION, pos);
+                s.table[usize::from(t.torque_enable)] = 1;
+                s.set(t.goal_position, u32::from(pos));
             }
         }
-        let mut t = [0u8; imu_reg::TABLE_LEN as usize];
-        set_u16(&mut t, imu_reg::MODEL_NUMBER, imu_reg::MODEL);
-        t[usize::from(imu_reg::FIRMWARE)] = 1;
-        t[usize::from(imu_reg::ID)] = imu_id;
-        self.imu = Some((imu_id, t));
+        let mut table = [0u8; imu_reg::TABLE_LEN as usize];
+        table[..2].copy_from_slice(&imu_reg::MODEL.to_le_bytes());
+        table[usize::from(imu_reg::FIRMWARE)] = 1;
+        table[usize::from(imu_reg::ID)] = imu_id;
+        self.imu = Some((imu_id, table));
         self.physics = Some(physics);
         self.apply(&state);
         self
@@ -385,20 +531,27 @@ impl Emulator {
 
     /// The plant's state into the servos' and the IMU's registers.
     fn apply(&mut self, state: &PhysicsState) {
+        let ax = FamilyName::Ax12.family();
         for &(id, pos, load) in &state.servos {
             if let Some(s) = self.servos.get_mut(&id) {
-                let goal = f64::from(u16_at(&s.table, reg::GOAL_POSITION));
+                let t = *s.family.bus();
                 s.pos = f64::from(pos);
-                set_u16(&mut s.table, reg::PRESENT_POSITION, pos);
-                set_u16(&mut s.table, reg::PRESENT_LOAD, load);
-                s.table[usize::from(reg::MOVING)] = u8::from((goal - s.pos).abs() > 0.5);
+                s.set(t.present_position, u32::from(pos));
+                // The plant's load is the AX-12's reading.
+                let raw = s.family.load_raw(ax.load_fraction(u32::from(load)));
+                s.set(t.present_load, raw);
+                if s.family.wire == Wire::Dxl1 {
+                    let goal = f64::from(s.get(t.goal_position));
+                    s.table[usize::from(reg::MOVING)] = u8::from((goal - s.pos).abs() > 0.5);
+                }
             }
         }
         if let Some((_, t)) = &mut self.imu {
             // 0.01° and 0.1 °/s units, saturating at the i16's range.
             let put = |t: &mut [u8], at: u8, v: f64| {
                 let v = v.round().clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16;
-                set_u16(t, at, v as u16);
+                let a = usize::from(at);
+                t[a..a + 2].copy_from_slice(&v.to_le_bytes());
             };
             put(t, imu_reg::ROLL, state.attitude[0].to_degrees() * 100.0);
             put(t, imu_reg::PITCH, state.attitude[1].to_degrees() * 100.0);
@@ -419,19 +572,21 @@ impl Emulator {
         self.stats.torque_on = self
             .servos
             .iter()
-            .filter(|(_, s)| s.table[usize::from(reg::TORQUE_ENABLE)] != 0)
+            .filter(|(_, s)| s.torque_on())
             .map(|(&id, _)| id)
             .collect();
-        self.stats.compliance = self
-            .servos
-            .iter()
-            .map(|(&id, s)| {
-                let t = &s.table;
-                let margin = t[usize::from(reg::CW_COMPLIANCE_MARGIN)];
-                let slope = t[usize::from(reg::CW_COMPLIANCE_SLOPE)];
-                (id, (margin, slope, u16_at(t, reg::PUNCH)))
-            })
-            .collect();
+        if self.family.wire == Wire::Dxl1 {
+            self.stats.compliance = self
+                .servos
+                .iter()
+                .map(|(&id, s)| {
+                    let t = &s.table;
+                    let margin = t[usize::from(reg::CW_COMPLIANCE_MARGIN)];
+                    let slope = t[usize::from(reg::CW_COMPLIANCE_SLOPE)];
+                    (id, (margin, slope, s.get(span(reg::PUNCH, 2)) as u16))
+                })
+                .collect();
+        }
         if let Some(p) = &mut self.physics {
             self.stats.plant = Some(p.report());
         }
@@ -483,40 +638,13 @@ impl Emulator {
         self.last_motion = Some(now);
         self.now = now;
         self.wait = Duration::ZERO;
-        let stuck: Vec<u8> = self
-            .servos
-            .keys()
-            .copied()
-            .filter(|&id| self.active(FaultKind::Stuck, id))
-            .collect();
-        if let Some(physics) = &mut self.physics {
-            if dt > 0.0 {
-                // A stuck servo's goal is where it is: it holds there.
-                let goals: Vec<(u8, u16, bool)> = self
-                    .servos
-                    .iter()
-                    .map(|(id, s)| {
-                        let t = &s.table;
-                        let goal = if stuck.contains(id) {
-                            u16_at(t, reg::PRESENT_POSITION)
-                        } else {
-                            u16_at(t, reg::GOAL_POSITION)
-                        };
-                        (*id, goal, t[usize::from(reg::TORQUE_ENABLE)] != 0)
-                    })
-                    .collect();
-                let state = physics.advance(dt, &goals);
-                self.apply(&state);
-            }
-        } else {
-            for (id, s) in self.servos.iter_mut() {
-                if !stuck.contains(id) {
-                    s.advance(dt, self.top_rpm);
-                }
-            }
-        }
+        self.move_servos(dt);
         loop {
-            match protocol::parse(buf) {
+            let parsed = match self.family.wire {
+                Wire::Dxl2 => protocol2::parse(buf),
+                _ => protocol::parse(buf),
+            };
+            match parsed {
                 Parsed::Incomplete => return self.wait,
                 Parsed::Garbage(n) => {
                     buf.drain(..n);
@@ -526,138 +654,219 @@ impl Emulator {
                     self.stats.checksum_errors += 1;
                     self.stats.bytes_in += n as u64;
                     if self.servos.contains_key(&id) {
-                        self.reply(id, error_bit::CHECKSUM, &[], out);
+                        if let Some(e) = error_code(self.family.wire, error_bit::CHECKSUM) {
+                            self.reply(id, e, &[], out);
+                        }
                     }
                 }
                 Parsed::Packet(p, n) => {
                     buf.drain(..n);
                     self.started.get_or_insert(now);
                     self.stats.bytes_in += n as u64;
-                    *self
-                        .stats
-                        .packets
-                        .entry(instr::name(p.code).to_string())
-                        .or_default() += 1;
-                    self.execute(p, out);
+                    let name = match (self.family.wire, p.code) {
+                        (Wire::Dxl2, protocol2::instr::REBOOT) => "REBOOT",
+                        (Wire::Dxl2, protocol2::instr::SYNC_READ) => "SYNC_READ",
+                        (_, code) => instr::name(code),
+                    };
+                    *self.stats.packets.entry(name.to_string()).or_default() += 1;
+                    self.execute(&p, out);
                 }
             }
         }
     }
 
-    fn execute(&mut self, p: protocol::Packet, out: &mut Vec<u8>) {
-        let broadcast = p.id == protocol::BROADCAST;
-        if p.code == instr::SYNC_WRITE {
-            let [addr, len, rest @ ..] = p.params.as_slice() else {
-                return;
-            };
-            for chunk in rest.chunks(usize::from(*len) + 1) {
-                if let (Some((&id, data)), Some(stats)) =
-                    (chunk.split_first(), Some(&mut self.stats))
-                {
-                    if let Some(s) = self.servos.get_mut(&id) {
-                        s.write(usize::from(*addr), data, stats);
-                    }
+    /// The servos' motion over the last `dt` s: the plant's, or each
+    /// servo's towards its goal (a stuck one stays where it is).
+    fn move_servos(&mut self, dt: f64) {
+        let stuck: Vec<u8> = self
+            .servos
+            .keys()
+            .copied()
+            .filter(|&id| self.active(FaultKind::Stuck, id))
+            .collect();
+        let Some(physics) = &mut self.physics else {
+            for (id, s) in self.servos.iter_mut() {
+                if !stuck.contains(id) {
+                    s.advance(dt, self.top_rpm);
                 }
             }
+            return;
+        };
+        if dt <= 0.0 {
             return;
         }
-        if p.code == instr::ACTION {
-            for s in self.servos.values_mut() {
-                if let Some((addr, data)) = s.registered.take() {
-                    s.write(usize::from(addr), &data, &mut self.stats);
+        // A stuck servo's goal is where it is: it holds there.
+        let goals: Vec<(u8, u16, bool)> = self
+            .servos
+            .iter()
+            .map(|(id, s)| {
+                let goal = if stuck.contains(id) {
+                    s.present()
+                } else {
+                    s.get(s.family.bus().goal_position) as u16
+                };
+                (*id, goal, s.torque_on())
+            })
+            .collect();
+        let state = physics.advance(dt, &goals);
+        self.apply(&state);
+    }
+
+    fn execute(&mut self, p: &protocol::Packet, out: &mut Vec<u8>) {
+        let wire = self.family.wire;
+        let request = Request::decode(wire, p);
+        match request {
+            Request::SyncWrite { addr, len, rest } => {
+                for chunk in rest.chunks(len + 1) {
+                    if let Some((&id, data)) = chunk.split_first() {
+                        if let Some(s) = self.servos.get_mut(&id) {
+                            s.write(addr, data, &mut self.stats);
+                        }
+                    }
                 }
+                return;
             }
-            return;
+            Request::Action => {
+                for s in self.servos.values_mut() {
+                    if let Some((addr, data)) = s.registered.take() {
+                        s.write(usize::from(addr), &data, &mut self.stats);
+                    }
+                }
+                return;
+            }
+            Request::SyncRead { addr, len, ids } => {
+                // Each servo answers in the order of the ids, as if read alone.
+                for &id in ids {
+                    self.answer(id, &Request::Read { addr, len }, out);
+                }
+                return;
+            }
+            _ => {}
         }
         if let Some((imu_id, table)) = &self.imu {
             if p.id == *imu_id {
                 let (id, table) = (*imu_id, *table);
-                let (err, data) = match (p.code, p.params.as_slice()) {
-                    (instr::PING, _) => (0, Vec::new()),
-                    (instr::READ, [addr, len])
-                        if usize::from(*addr) + usize::from(*len) <= table.len() =>
-                    {
-                        let a = usize::from(*addr);
-                        (0, table[a..a + usize::from(*len)].to_vec())
+                let (err, data) = match request {
+                    Request::Ping => (0, Vec::new()),
+                    Request::Read { addr, len } if addr + len <= table.len() => {
+                        (0, table[addr..addr + len].to_vec())
                     }
-                    (instr::READ, _) => (error_bit::RANGE, Vec::new()),
+                    Request::Read { .. } => (error_bit::RANGE, Vec::new()),
                     _ => (error_bit::INSTRUCTION, Vec::new()),
                 };
-                self.reply(id, err, &data, out);
+                if let Some(e) = error_code(wire, err) {
+                    self.reply(id, e, &data, out);
+                }
                 return;
             }
         }
-        let ids: Vec<u8> = if broadcast {
-            self.servos.keys().copied().collect()
+        if p.id == protocol::BROADCAST {
+            let ids: Vec<u8> = self.servos.keys().copied().collect();
+            for id in ids {
+                let mut sink = Vec::new();
+                self.answer(id, &request, &mut sink);
+            }
+            // A broadcast PING is answered by every servo on Protocol 2.0.
+            if wire == Wire::Dxl2 && matches!(request, Request::Ping) {
+                let ids: Vec<u8> = self.servos.keys().copied().collect();
+                for id in ids {
+                    self.answer(id, &Request::Ping, out);
+                }
+            }
         } else {
-            vec![p.id]
+            self.answer(p.id, &request, out);
+        }
+    }
+
+    /// One servo's part of a request, and its status (if it gives one).
+    fn answer(&mut self, id: u8, request: &Request, out: &mut Vec<u8>) {
+        let wire = self.family.wire;
+        let hardware = self.hardware_bits(id);
+        let Some(s) = self.servos.get_mut(&id) else {
+            return;
         };
-        for id in ids {
-            let Some(s) = self.servos.get_mut(&id) else {
-                continue;
-            };
-            let (err, data) = match p.code {
-                instr::PING => (0, Vec::new()),
-                instr::READ => match p.params.as_slice() {
-                    [addr, len] if usize::from(*addr) + usize::from(*len) <= TABLE => (
-                        0,
-                        s.table[usize::from(*addr)..usize::from(*addr) + usize::from(*len)]
-                            .to_vec(),
-                    ),
-                    _ => (error_bit::RANGE, Vec::new()),
-                },
-                instr::WRITE => match p.params.split_first() {
-                    Some((addr, data)) => (
-                        s.write(usize::from(*addr), data, &mut self.stats),
-                        Vec::new(),
-                    ),
-                    None => (error_bit::INSTRUCTION, Vec::new()),
-                },
-                instr::REG_WRITE => match p.params.split_first() {
-                    Some((addr, data)) => {
-                        s.registered = Some((*addr, data.to_vec()));
-                        (0, Vec::new())
-                    }
-                    None => (error_bit::INSTRUCTION, Vec::new()),
-                },
-                instr::RESET => {
-                    *s = Servo::new(id);
+        if let Some(at) = s.family.bus().hardware_error {
+            s.table[usize::from(at)] = hardware;
+        }
+        let (err, data) = match *request {
+            Request::Ping if wire == Wire::Dxl2 => {
+                // Protocol 2.0's PING status: the model number and firmware.
+                let mut d = s.table[..2].to_vec();
+                d.push(s.table[usize::from(s.family.bus().firmware)]);
+                (0, d)
+            }
+            Request::Ping => (0, Vec::new()),
+            Request::Read { addr, len } if addr + len <= s.table.len() => {
+                (0, s.table[addr..addr + len].to_vec())
+            }
+            Request::Read { .. } => (error_bit::RANGE, Vec::new()),
+            Request::Write { addr, data } => (s.write(addr, data, &mut self.stats), Vec::new()),
+            Request::RegWrite { addr, data } => match u8::try_from(addr) {
+                Ok(a) => {
+                    s.registered = Some((a, data.to_vec()));
                     (0, Vec::new())
                 }
-                _ => (error_bit::INSTRUCTION, Vec::new()),
-            };
-            // Status return level: 0 answers PING only, 1 PING and READ, 2 all.
-            let level = s.table[usize::from(reg::STATUS_RETURN_LEVEL)];
-            let answers =
-                p.code == instr::PING || level >= 2 || (level == 1 && p.code == instr::READ);
-            let delay =
-                Duration::from_micros(2 * u64::from(s.table[usize::from(reg::RETURN_DELAY)]));
-            if broadcast || !answers {
-                continue;
+                Err(_) => (error_bit::RANGE, Vec::new()),
+            },
+            Request::Reset => {
+                *s = Servo::new(s.family, id);
+                (0, Vec::new())
             }
-            self.wait += delay;
-            self.reply(id, err, &data, out);
+            Request::Reboot => {
+                s.table[usize::from(s.family.bus().torque_enable)] = 0;
+                (0, Vec::new())
+            }
+            _ => (error_bit::INSTRUCTION, Vec::new()),
+        };
+        // Status return level: 0 answers PING only, 1 PING and READ, 2 all.
+        let level = status_return_level(s.family).map_or(2, |a| s.table[usize::from(a)]);
+        let ping = matches!(request, Request::Ping);
+        let read = matches!(request, Request::Read { .. });
+        let answers = ping || level >= 2 || (level == 1 && read);
+        let delay =
+            Duration::from_micros(2 * u64::from(s.table[usize::from(s.family.bus().return_delay)]));
+        if !answers {
+            return;
         }
+        let Some(err) = error_code(wire, err) else {
+            return;
+        };
+        self.wait += delay;
+        self.reply(id, err, &data, out);
+    }
+
+    /// The hardware faults active on `id`, as Protocol 2.0's hardware
+    /// error status bits (and Protocol 1.0's and Feetech's status bits,
+    /// which put them at the same places: voltage 0, heat 2, load 5).
+    fn hardware_bits(&self, id: u8) -> u8 {
+        [
+            (FaultKind::Voltage, error_bit::INPUT_VOLTAGE),
+            (FaultKind::Overheat, error_bit::OVERHEATING),
+            (FaultKind::Overload, error_bit::OVERLOAD),
+        ]
+        .iter()
+        .filter(|(k, _)| self.active(*k, id))
+        .fold(0, |bits, (_, b)| bits | b)
     }
 
     fn reply(&mut self, id: u8, mut err: u8, data: &[u8], out: &mut Vec<u8>) {
         if self.active(FaultKind::Drop, id) {
             return;
         }
-        if self.active(FaultKind::Overload, id) {
-            err |= error_bit::OVERLOAD;
-        }
-        if self.active(FaultKind::Overheat, id) {
-            err |= error_bit::OVERHEATING;
-        }
-        if self.active(FaultKind::Voltage, id) {
-            err |= error_bit::INPUT_VOLTAGE;
+        let hardware = self.hardware_bits(id);
+        if hardware != 0 {
+            // Protocol 2.0 raises its alert bit; the others set the bits.
+            err |= if self.family.wire == Wire::Dxl2 {
+                0x80
+            } else {
+                hardware
+            };
         }
         let data = match data.split_last() {
             Some((_, most)) if self.active(FaultKind::Short, id) => most,
             _ => data,
         };
-        let mut packet = protocol::packet(id, err, data);
+        let mut packet = status_packet(self.family.wire, id, err, data);
         if self.active(FaultKind::Corrupt, id) {
             let last = packet.len() - 1;
             packet[last] ^= 0x5A;
@@ -674,6 +883,11 @@ impl Emulator {
 mod tests {
     use super::*;
 
+    fn u16_at(t: &[u8], a: u8) -> u16 {
+        let a = usize::from(a);
+        u16::from_le_bytes([t[a], t[a + 1]])
+    }
+
     fn run(e: &mut Emulator, bytes: Vec<u8>) -> Vec<u8> {
         run_at(e, Duration::ZERO, bytes)
     }
@@ -687,7 +901,7 @@ mod tests {
 
     #[test]
     fn answers_ping_read_and_write_like_an_ax12() {
-        let mut e = Emulator::new(1..=18, Vec::new());
+        let mut e = Emulator::new(FamilyName::Ax12.family(), 1..=18, Vec::new());
         e.servos.get_mut(&1).unwrap().table[5] = 0;
         assert_eq!(
             run(&mut e, protocol::packet(1, instr::PING, &[])),
@@ -718,7 +932,7 @@ mod tests {
 
     #[test]
     fn sync_write_moves_servos_and_is_counted() {
-        let mut e = Emulator::new(1..=2, Vec::new());
+        let mut e = Emulator::new(FamilyName::Ax12.family(), 1..=2, Vec::new());
         for s in e.servos.values_mut() {
             s.table[24] = 1;
         }
@@ -736,7 +950,11 @@ mod tests {
 
     #[test]
     fn a_stuck_servo_stays_where_it_was() {
-        let mut e = Emulator::new(1..=2, vec![Fault::parse("stuck:id=2").unwrap()]);
+        let mut e = Emulator::new(
+            FamilyName::Ax12.family(),
+            1..=2,
+            vec![Fault::parse("stuck:id=2").unwrap()],
+        );
         for s in e.servos.values_mut() {
             s.table[24] = 1;
         }
@@ -767,6 +985,7 @@ mod tests {
             .unwrap_err()
             .contains("unknown fault `melt`"));
         let mut e = Emulator::new(
+            FamilyName::Ax12.family(),
             1..=2,
             vec![
                 Fault::parse("overheat:id=2").unwrap(),
@@ -854,8 +1073,12 @@ mod tests {
     #[test]
     fn with_physics_the_plant_moves_the_servos_and_the_imu_answers() {
         let goals = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-        let mut e = Emulator::new(1..=2, vec![Fault::parse("stuck:id=2").unwrap()])
-            .with_physics(Box::new(Leaning(goals.clone())), 200);
+        let mut e = Emulator::new(
+            FamilyName::Ax12.family(),
+            1..=2,
+            vec![Fault::parse("stuck:id=2").unwrap()],
+        )
+        .with_physics(Box::new(Leaning(goals.clone())), 200);
         // The servos start holding the plant's pose, torque on.
         assert_eq!(
             run(&mut e, protocol::packet(1, instr::READ, &[24, 1])),

@@ -2,8 +2,6 @@
 
 use std::fmt;
 
-use super::protocol::error_bit;
-
 /// A servo as the messages name it: `servo 5 (leg 2 femur)`, or `servo 5`
 /// when the robot file's map does not have it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,7 +48,7 @@ pub enum BusFault {
     /// The servo's status has error bits set.
     ErrorBits {
         servo: ServoName,
-        bits: u8,
+        names: Vec<&'static str>,
     },
     /// A read that failed every try; the last try's fault.
     Retried {
@@ -76,9 +74,12 @@ pub enum BusFault {
     Interrupted {
         before: Option<ServoName>,
     },
+    /// A servo of another model than the family's (`family`: their names
+    /// and numbers, for the message).
     WrongModel {
         servo: ServoName,
         model: u16,
+        family: String,
     },
     /// At start-up, a servo too far outside its joint's limits, degrees.
     OutsideLimits {
@@ -108,11 +109,9 @@ impl fmt::Display for BusFault {
             ),
             BusFault::Protocol { servo, detail } => write!(f, "{servo}: {detail}"),
             BusFault::Gone(why) => write!(f, "the servo bus is gone ({why})"),
-            BusFault::ErrorBits { servo, bits } => write!(
-                f,
-                "{servo} reports an error: {}",
-                error_bit::names(*bits).join(", ")
-            ),
+            BusFault::ErrorBits { servo, names } => {
+                write!(f, "{servo} reports an error: {}", names.join(", "))
+            }
             BusFault::Retried { last, tries } => write!(f, "{last}, {tries} tries"),
             BusFault::Write(e) => write!(f, "cannot write to the servo bus: {e}"),
             BusFault::TorqueOff(e) => write!(f, "cannot turn the torque off: {e}"),
@@ -134,9 +133,13 @@ impl fmt::Display for BusFault {
                 f,
                 "interrupted (Ctrl-C or SIGTERM) during start-up, before {s}; no torque was turned on"
             ),
-            BusFault::WrongModel { servo, model } => write!(
+            BusFault::WrongModel {
+                servo,
+                model,
+                family,
+            } => write!(
                 f,
-                "{servo} is model {model}, not an AX-12 (12) or AX-18A (18)"
+                "{servo} is model {model}, not an {family}: is servo.family right?"
             ),
             BusFault::OutsideLimits {
                 servo,
@@ -172,6 +175,7 @@ impl From<BusFault> for crate::run::Fault {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hw::protocol::error_bit;
 
     /// The messages are those robot mode printed when its errors were strings.
     #[test]
@@ -190,7 +194,7 @@ mod tests {
         );
         let bits = BusFault::ErrorBits {
             servo: ServoName { id: 9, joint: None },
-            bits: error_bit::OVERLOAD | error_bit::OVERHEATING,
+            names: error_bit::names(error_bit::OVERLOAD | error_bit::OVERHEATING),
         };
         assert_eq!(
             bits.to_string(),

@@ -31,7 +31,8 @@ pub const PERIOD_S: f64 = 0.01;
 impl LocalBus {
     /// The robot file's servos (their ids and no-load speed), with `faults`.
     pub fn new(robot: &Robot, faults: Vec<Fault>) -> LocalBus {
-        let emulator = Emulator::new(robot.servo.map.iter().map(|m| m.id), faults)
+        let ids = robot.servo.map.iter().map(|m| m.id);
+        let emulator = Emulator::new(robot.servo.family(), ids, faults)
             .with_top_speed(robot.servo.no_load_speed_rpm);
         LocalBus {
             emulator: Arc::new(Mutex::new(emulator)),
@@ -45,8 +46,9 @@ impl LocalBus {
         physics: Box<dyn super::emulator::Physics>,
         imu_id: u8,
     ) -> LocalBus {
-        let emulator = Emulator::new(robot.servo.map.iter().map(|m| m.id), Vec::new())
-            .with_physics(physics, imu_id);
+        let ids = robot.servo.map.iter().map(|m| m.id);
+        let emulator =
+            Emulator::new(robot.servo.family(), ids, Vec::new()).with_physics(physics, imu_id);
         LocalBus {
             emulator: Arc::new(Mutex::new(emulator)),
             clock: Arc::new(ManualClock::new()),

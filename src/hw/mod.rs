@@ -3,11 +3,13 @@
 //! or in process (tests).
 pub mod clock;
 pub mod emulator;
+pub mod family;
 pub mod fault;
 pub mod imu;
 pub mod local;
 pub mod pacer;
 pub mod protocol;
+pub mod protocol2;
 pub mod pty;
 pub mod robot;
 pub use crate::robot::servo_map;

@@ -16,9 +16,10 @@ use serde::Serialize;
 use serialport::SerialPort;
 
 use super::clock::{Clock, SystemClock};
+use super::family::{hardware_error_names, Family, Wire};
 use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
-use super::protocol::{imu_reg, reg};
+use super::protocol::imu_reg;
 use super::servo_map::{ServoJoint, ServoMap};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
@@ -103,18 +104,31 @@ pub const RETRY_BUDGET: u32 = 3;
 /// More checksum errors than this in the last 100 periods is a fault.
 pub const CHECKSUM_LIMIT: u32 = 3;
 
-/// One SYNC_WRITE of 18 goal positions: header, id, length, instruction,
-/// address, data length, 18 × (id + 2 bytes), checksum.
-const SYNC_WRITE_BYTES: u64 = 8 + 18 * 3;
-/// The same with each servo's moving speed after its goal (2 more bytes).
-const SYNC_WRITE_SPEED_BYTES: u64 = 8 + 18 * 5;
-const READ_BYTES: u64 = 8;
-const STATUS_BYTES: u64 = 6;
+/// A packet's bytes besides its parameters: Protocol 1.0's (and
+/// Feetech's) header, id, length, instruction and checksum, or Protocol
+/// 2.0's header, id, two length bytes, instruction and CRC.
+fn framing(wire: Wire) -> u64 {
+    if wire == Wire::Dxl2 {
+        10
+    } else {
+        6
+    }
+}
+
+/// An address or a length: one byte on Protocol 1.0, two on 2.0.
+fn field(wire: Wire) -> u64 {
+    if wire == Wire::Dxl2 {
+        2
+    } else {
+        1
+    }
+}
 
 /// The robot's servos as the engine sees them: joint angles in radians,
 /// leg-major (leg 1 coxa first), never a goal outside the joint limits.
-/// [`RobotLink`] is the Dynamixel Protocol 1.0 implementation (AX-12,
-/// AX-12A, AX-18A over serialport, through rustypot).
+/// [`RobotLink`] speaks to the bus families (Dynamixel Protocol 1.0 and
+/// 2.0, Feetech's) over serialport, through rustypot;
+/// [`super::pwm::PwmLink`] to PCA9685 boards.
 pub trait ServoBus {
     /// Start-up: find every servo, check its model, write its return delay,
     /// angle and torque limits, turn its torque on.
@@ -139,6 +153,7 @@ pub trait ServoBus {
 }
 
 pub struct RobotLink {
+    family: &'static Family,
     port: Box<dyn SerialPort>,
     dph: DynamixelProtocolHandler,
     pub(super) map: ServoMap,
@@ -153,12 +168,14 @@ pub struct RobotLink {
     /// unless a test gives its own).
     interrupt: &'static AtomicBool,
     pub stats: LinkStats,
-    /// The SYNC_WRITE's ids and per-servo data (goal, then the moving speed
-    /// if set), kept between periods: a period allocates none of them.
+    /// The SYNC_WRITE's ids and per-servo data (the goal, and the moving
+    /// speed if set, at their places from `sync_addr`), kept between
+    /// periods: a period allocates none of them.
     sync_ids: Vec<u8>,
     sync_data: Vec<Vec<u8>>,
-    /// The moving speed register's value, sent after every goal, if set.
-    moving_speed: Option<u16>,
+    sync_addr: u8,
+    /// The moving speed register's value, sent with every goal, if set.
+    moving_speed: Option<u32>,
     /// Written to every servo at start-up, if the robot file sets it.
     compliance: Option<Compliance>,
     /// Degrees per position tick, and the following error that is a fault.
@@ -170,6 +187,23 @@ pub struct RobotLink {
 
 fn word(bytes: &[u8], at: usize) -> u16 {
     u16::from_le_bytes([bytes[at], bytes[at + 1]])
+}
+
+/// Where a period's SYNC_WRITE starts and how many bytes it gives each
+/// servo: the goal position, and with a moving speed the span that holds
+/// both (the AX-12's speed follows its goal, the X-series' profile velocity
+/// comes before it, Feetech's goal speed 2 bytes after).
+fn sync_span(family: &Family, with_speed: bool) -> (u8, usize) {
+    let t = family.bus();
+    let g = t.goal_position;
+    match t.moving_speed.filter(|_| with_speed) {
+        Some((s, _, _)) => {
+            let start = g.addr.min(s.addr);
+            let end = (g.addr + g.len).max(s.addr + s.len);
+            (start, usize::from(end - start))
+        }
+        None => (g.addr, usize::from(g.len)),
+    }
 }
 
 impl RobotLink {
@@ -212,13 +246,20 @@ impl RobotLink {
         // A port opened with its timeout already has it; a given one gets it.
         let _ = port.set_timeout(bus.timeout);
         let map = ServoMap::new(robot);
+        let family = robot.servo.family();
         let moving_speed = robot.servo.moving_speed_units();
-        let per_servo = if moving_speed.is_some() { 4 } else { 2 };
+        let (sync_addr, per_servo) = sync_span(family, moving_speed.is_some());
         RobotLink {
+            family,
             port,
-            dph: DynamixelProtocolHandler::v1(),
+            dph: if family.wire == Wire::Dxl2 {
+                DynamixelProtocolHandler::v2()
+            } else {
+                DynamixelProtocolHandler::v1()
+            },
             sync_ids: map.joints.iter().map(|j| j.id).collect(),
             sync_data: vec![vec![0; per_servo]; map.joints.len()],
+            sync_addr,
             map,
             on_fault,
             baud: bus.baud,
@@ -291,11 +332,11 @@ impl RobotLink {
                 self.stats.retries += 1;
             }
             self.stats.reads += 1;
-            self.stats.bytes_out += READ_BYTES;
+            self.stats.bytes_out += self.read_bytes();
             match self.dph.read_with_error(self.port.as_mut(), id, addr, len) {
                 Ok((data, _)) if data.len() != usize::from(len) => {
                     // A malformed status: retried like a bad checksum.
-                    self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
+                    self.stats.bytes_in += self.status_bytes(data.len());
                     last = BusFault::Malformed {
                         servo: self.name(id),
                         got: data.len(),
@@ -303,12 +344,9 @@ impl RobotLink {
                     };
                 }
                 Ok((data, status)) => {
-                    self.stats.bytes_in += STATUS_BYTES + data.len() as u64;
+                    self.stats.bytes_in += self.status_bytes(data.len());
                     if !status.is_ok() {
-                        return Err(BusFault::ErrorBits {
-                            servo: self.name(id),
-                            bits: status.byte(),
-                        });
+                        return Err(self.error_bits(id, status.byte()));
                     }
                     return Ok(data);
                 }
@@ -336,13 +374,48 @@ impl RobotLink {
         })
     }
 
-    fn write(&mut self, id: u8, addr: u8, data: &[u8]) -> Result<(), BusFault> {
-        self.stats.bytes_out += 7 + data.len() as u64;
-        self.dph
-            .write(self.port.as_mut(), id, addr, data)
+    pub(super) fn write(&mut self, id: u8, addr: u8, data: &[u8]) -> Result<(), BusFault> {
+        let wire = self.family.wire;
+        self.stats.bytes_out += framing(wire) + field(wire) + data.len() as u64;
+        let status = self
+            .dph
+            .write_with_error(self.port.as_mut(), id, addr, data)
             .map_err(|e| self.comm_fault(id, e.as_ref()))?;
-        self.stats.bytes_in += STATUS_BYTES;
+        self.stats.bytes_in += self.status_bytes(0);
+        if !status.is_ok() {
+            return Err(self.error_bits(id, status.byte()));
+        }
         Ok(())
+    }
+
+    /// A status's error byte as a fault: Protocol 2.0's alert names the
+    /// hardware error status it then reads (once, without retries).
+    fn error_bits(&mut self, id: u8, byte: u8) -> BusFault {
+        let mut names = self.family.error_names(byte);
+        let hardware = self.family.bus().hardware_error;
+        if let (Some(at), true) = (hardware, byte & 0x80 != 0) {
+            if let Ok((d, _)) = self.dph.read_with_error(self.port.as_mut(), id, at, 1) {
+                if let Some(&bits) = d.first() {
+                    names.retain(|n| *n != "hardware alert");
+                    names.extend(hardware_error_names(bits));
+                }
+            }
+        }
+        BusFault::ErrorBits {
+            servo: self.name(id),
+            names,
+        }
+    }
+
+    /// A READ's bytes: its framing, an address and a length.
+    fn read_bytes(&self) -> u64 {
+        framing(self.family.wire) + 2 * field(self.family.wire)
+    }
+
+    /// A status's bytes with `data` bytes of data (Protocol 2.0's has an
+    /// error byte beside its instruction).
+    fn status_bytes(&self, data: usize) -> u64 {
+        framing(self.family.wire) + u64::from(self.family.wire == Wire::Dxl2) + data as u64
     }
 
     /// One paced control period on the bus: the goals in one SYNC_WRITE,
@@ -354,14 +427,18 @@ impl RobotLink {
         let joint = self.map.joints[self.next_read];
         let id = joint.id;
         self.next_read = (self.next_read + 1) % self.map.joints.len();
-        // Position, speed, load (2 bytes each), voltage, temperature.
-        let status = self.read(id, reg::PRESENT_POSITION, 8)?;
-        let at = |r: u8| usize::from(r - reg::PRESENT_POSITION);
-        let (pos, load) = (word(&status, 0), word(&status, at(reg::PRESENT_LOAD)));
-        let (volts, temp) = (
-            status[at(reg::PRESENT_VOLTAGE)],
-            status[at(reg::PRESENT_TEMPERATURE)],
-        );
+        // The status block: position, load, voltage, temperature among it.
+        let t = *self.family.bus();
+        let status = self.read(id, t.status.addr, t.status.len)?;
+        let get = |r: super::family::Reg| {
+            self.family
+                .get(&status, usize::from(r.addr - t.status.addr), r.len)
+        };
+        let pos = get(t.present_position) as u16;
+        let load_raw = get(t.present_load);
+        let load = load_raw as u16;
+        let volts = get(t.present_voltage) as u8;
+        let temp = status[usize::from(t.present_temperature - t.status.addr)];
         match self.stats.last_status.iter_mut().find(|s| s.0 == id) {
             Some(s) => *s = (id, pos, load, volts, temp),
             None => self.stats.last_status.push((id, pos, load, volts, temp)),
@@ -391,15 +468,13 @@ impl RobotLink {
             });
         }
         self.pace();
-        // Present load: 10 bits of magnitude (of 1023, the stall torque),
-        // bit 10 set when turning clockwise (negative servo angles).
-        let magnitude = f64::from(load & 0x3FF) / 1023.0;
-        let servo_sign = if load & 0x400 != 0 { -1.0 } else { 1.0 };
+        // The present load as a fraction of the stall, negative turning
+        // clockwise (negative servo angles).
         Ok(ServoReading {
             id,
             angle: self.map.to_angle(&joint, pos),
-            load: magnitude * servo_sign * self.map.sign(&joint),
-            voltage: f64::from(volts) / 10.0,
+            load: self.family.load_fraction(load_raw) * self.map.sign(&joint),
+            voltage: self.family.volts(u32::from(volts)),
             temperature: f64::from(temp),
         })
     }
@@ -410,18 +485,22 @@ impl RobotLink {
         if self.interrupt.load(Ordering::SeqCst) {
             return Err(BusFault::Interrupted { before: None });
         }
+        let t = self.family.bus();
+        let at = |r: super::family::Reg| usize::from(r.addr - self.sync_addr);
         for ((id, data), g) in self.sync_ids.iter_mut().zip(&mut self.sync_data).zip(goals) {
             *id = g.0;
-            data[..2].copy_from_slice(&g.1.to_le_bytes());
-            if let Some(speed) = self.moving_speed {
-                data[2..4].copy_from_slice(&speed.to_le_bytes());
+            let goal = t.goal_position;
+            self.family
+                .put(&mut data[at(goal)..], goal.len, u32::from(g.1));
+            if let (Some(speed), Some((r, _, _))) = (self.moving_speed, t.moving_speed) {
+                self.family.put(&mut data[at(r)..], r.len, speed);
             }
         }
         self.dph
             .sync_write(
                 self.port.as_mut(),
                 &self.sync_ids,
-                reg::GOAL_POSITION,
+                self.sync_addr,
                 &self.sync_data,
             )
             .map_err(|e| {
@@ -453,32 +532,37 @@ impl RobotLink {
     fn torque_off(&mut self) -> Result<(), BusFault> {
         let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
         let data = vec![vec![0u8]; ids.len()];
-        self.stats.bytes_out += 8 + 2 * ids.len() as u64;
+        let wire = self.family.wire;
+        self.stats.bytes_out += framing(wire) + 2 * field(wire) + 2 * ids.len() as u64;
+        let at = self.family.bus().torque_enable;
         self.dph
-            .sync_write(self.port.as_mut(), &ids, reg::TORQUE_ENABLE, &data)
+            .sync_write(self.port.as_mut(), &ids, at, &data)
             .map_err(|e| BusFault::TorqueOff(e.to_string()))
     }
 
+    /// One SYNC_WRITE of 18 goals: framing, address and data length, and
+    /// each servo's id and data.
     fn sync_write_bytes(&self) -> u64 {
-        if self.moving_speed.is_some() {
-            SYNC_WRITE_SPEED_BYTES
-        } else {
-            SYNC_WRITE_BYTES
-        }
+        let wire = self.family.wire;
+        let per_servo = 1 + self.sync_data.first().map_or(0, Vec::len) as u64;
+        framing(wire) + 2 * field(wire) + per_servo * self.sync_data.len() as u64
     }
 
     /// Start-up's checks of one servo: its model, and its position inside
     /// (or within [`OUTSIDE_LIMITS_DEG`] of) its joint's limits.
     fn check_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
-        let model = word(&self.read(j.id, reg::MODEL_NUMBER, 2)?, 0);
-        if model != 12 && model != 18 {
+        let t = *self.family.bus();
+        let model = self.family.get(&self.read(j.id, t.model_number, 2)?, 0, 2) as u16;
+        if !self.family.models.contains(&model) {
             return Err(BusFault::WrongModel {
                 servo: self.name(j.id),
                 model,
+                family: self.family.models_text(),
             });
         }
         let (lo, hi) = self.map.limit_ticks(j);
-        let present = word(&self.read(j.id, reg::PRESENT_POSITION, 2)?, 0);
+        let p = t.present_position;
+        let present = self.family.get(&self.read(j.id, p.addr, p.len)?, 0, p.len) as u16;
         let outside = f64::from(lo.saturating_sub(present).max(present.saturating_sub(hi)));
         if outside * self.deg_per_tick > OUTSIDE_LIMITS_DEG {
             let deg = |ticks: u16| self.map.to_angle(j, ticks).to_degrees();
@@ -492,31 +576,60 @@ impl RobotLink {
         Ok(())
     }
 
-    /// Start-up's settings of one servo: return delay, angle limits, torque
-    /// limit, and the compliance if the robot file sets it.
+    /// Start-up's settings of one servo: return delay, position limits,
+    /// torque limit (where the family has one), the X-series' position
+    /// control mode, and the AX-12's compliance if the robot file sets it.
     fn configure_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
-        self.write(j.id, reg::RETURN_DELAY, &[5])?; // 10 µs
+        let t = *self.family.bus();
+        self.write(j.id, t.return_delay, &[5])?; // 10 µs
+        if self.family.wire == Wire::Dxl2 {
+            self.write(j.id, X_OPERATING_MODE, &[X_POSITION_CONTROL])?;
+        }
         let (lo, hi) = self.map.limit_ticks(j);
-        let mut limits = [0u8; 4];
-        limits[..2].copy_from_slice(&lo.to_le_bytes());
-        limits[2..].copy_from_slice(&hi.to_le_bytes());
-        self.write(j.id, reg::CW_ANGLE_LIMIT, &limits)?;
-        // The full stall torque.
-        self.write(j.id, reg::TORQUE_LIMIT, &1023u16.to_le_bytes())?;
-        if let Some(c) = self.compliance {
+        for (r, v) in [(t.min_position, lo), (t.max_position, hi)] {
+            let bytes = self.family.bytes(r.len, u32::from(v));
+            self.write(j.id, r.addr, &bytes)?;
+        }
+        if let Some((r, full)) = t.torque_limit {
+            let bytes = self.family.bytes(r.len, u32::from(full));
+            self.write(j.id, r.addr, &bytes)?;
+        }
+        if let (Some(c), Some((margins, punch))) = (self.compliance, t.compliance) {
             // CW and CCW margins, CW and CCW slopes; then the punch.
             let (m, sl) = (c.margin_ticks, c.slope_ticks);
-            self.write(j.id, reg::CW_COMPLIANCE_MARGIN, &[m, m, sl, sl])?;
-            self.write(j.id, reg::PUNCH, &c.punch.to_le_bytes())?;
+            self.write(j.id, margins, &[m, m, sl, sl])?;
+            self.write(j.id, punch, &c.punch.to_le_bytes())?;
         }
         Ok(())
     }
+
+    /// The present position of `id`, ticks.
+    pub(super) fn present_ticks(&mut self, id: u8) -> Result<u16, BusFault> {
+        let p = self.family.bus().present_position;
+        Ok(self.family.get(&self.read(id, p.addr, p.len)?, 0, p.len) as u16)
+    }
+
+    /// Torque on or off on one servo.
+    pub(super) fn set_torque(&mut self, id: u8, on: bool) -> Result<(), BusFault> {
+        let at = self.family.bus().torque_enable;
+        self.write(id, at, &[u8::from(on)])
+    }
+
+    /// The family the link speaks to.
+    pub fn family(&self) -> &'static Family {
+        self.family
+    }
 }
 
+/// The X-series' operating mode register (EEPROM), and position control.
+const X_OPERATING_MODE: u8 = 11;
+const X_POSITION_CONTROL: u8 = 3;
+
 impl ServoBus for RobotLink {
-    /// Pings every servo of the map, checks its model (AX-12: 12, AX-18A:
-    /// 18), writes its return delay, angle and torque limits (and the
-    /// compliance, if the robot file sets it), and turns its torque on.
+    /// Finds every servo of the map, checks its model (the family's: AX-12
+    /// 12, AX-18A 18, ...), writes its return delay, position and torque
+    /// limits (and the compliance, if the robot file sets it), and turns
+    /// its torque on.
     fn start(&mut self) -> Result<(), BusFault> {
         let joints = self.map.joints.clone();
         for j in &joints {
@@ -530,7 +643,7 @@ impl ServoBus for RobotLink {
             self.configure_servo(j)?;
         }
         for j in &joints {
-            self.write(j.id, reg::TORQUE_ENABLE, &[1])?;
+            self.set_torque(j.id, true)?;
         }
         Ok(())
     }
@@ -545,11 +658,11 @@ impl ServoBus for RobotLink {
         let goals = self.map.goals(targets);
         let mut start = [0.0f64; 18];
         for (k, (id, _)) in goals.iter().enumerate() {
-            let p = self.read(*id, reg::PRESENT_POSITION, 2)?;
+            let p = self.present_ticks(*id)?;
             // From inside the limits: a servo a little outside them (start-up
             // allows OUTSIDE_LIMITS_DEG) goes to the nearest one first.
             let (lo, hi) = self.map.limit_ticks(&self.map.joints[k]);
-            start[k] = f64::from(word(&p, 0).clamp(lo, hi));
+            start[k] = f64::from(p.clamp(lo, hi));
         }
         let n = (seconds / self.period.as_secs_f64()).round().max(1.0) as u32;
         for step in 1..=n {

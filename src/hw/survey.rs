@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
+use super::family::{Family, Reg, Wire};
 use super::fault::BusFault;
-use super::protocol::reg;
 use super::robot::RobotLink;
 use super::servo_map::ServoJoint;
 use crate::robot::kinematics::JOINT_NAMES;
@@ -31,11 +31,31 @@ pub struct ServoSurvey {
     pub notes: Vec<String>,
 }
 
-/// The AX-12's supply range, V (below it the servo flags a voltage error).
-const SUPPLY_V: (f64, f64) = (9.0, 12.6);
+/// A family's supply range, V (outside it the servo flags a voltage
+/// error): the AX-12's 9 to 12.6 V, the X-series' and Feetech's ranges.
+fn supply_range(f: &Family) -> (f64, f64) {
+    match f.name {
+        "xl330" => (3.7, 6.0),
+        "scs0009" => (4.8, 6.0),
+        "sts3215" => (4.8, 8.4),
+        "xl430" | "xm430" => (6.5, 12.0),
+        _ => (9.0, 12.6),
+    }
+}
+
+/// The temperature limit's address: the AX-12's 11, the X-series' 31,
+/// Feetech's 13.
+fn temperature_limit(f: &Family) -> Option<u8> {
+    match f.wire {
+        Wire::Dxl1 => Some(11),
+        Wire::Dxl2 => Some(31),
+        Wire::Feetech { .. } => Some(13),
+        Wire::Pwm => None,
+    }
+}
 
 impl RobotLink {
-    /// Reads every mapped servo's control table (addresses 0–49, one READ
+    /// Reads every mapped servo's control table (the whole of it, one READ
     /// each) without changing anything: `gait servos`.
     pub fn survey(&mut self) -> Vec<ServoSurvey> {
         let joints = self.map.joints.clone();
@@ -57,7 +77,9 @@ impl RobotLink {
             torque_on: None,
             notes: Vec::new(),
         };
-        let t = match self.read(j.id, 0, reg::TABLE_LEN) {
+        let f = self.family();
+        let tab = *f.bus();
+        let t = match self.read(j.id, 0, tab.len) {
             Ok(t) => t,
             Err(e) => {
                 s.error = Some(e.to_string());
@@ -65,38 +87,52 @@ impl RobotLink {
             }
         };
         let byte = |a: u8| t[usize::from(a)];
-        let word = |a: u8| u16::from_le_bytes([byte(a), byte(a + 1)]);
-        let model = word(reg::MODEL_NUMBER);
-        if model != 12 && model != 18 {
+        let get = |r: Reg| f.get(&t, usize::from(r.addr), r.len);
+        let model = get(Reg {
+            addr: tab.model_number,
+            len: 2,
+        }) as u16;
+        if !f.models.contains(&model) {
             let servo = self.name(j.id);
-            s.error = Some(BusFault::WrongModel { servo, model }.to_string());
+            let family = f.models_text();
+            s.error = Some(
+                BusFault::WrongModel {
+                    servo,
+                    model,
+                    family,
+                }
+                .to_string(),
+            );
         }
-        let position = word(reg::PRESENT_POSITION);
-        let volts = f64::from(byte(reg::PRESENT_VOLTAGE)) / 10.0;
+        let position = get(tab.present_position) as u16;
+        let volts = f.volts(get(tab.present_voltage));
         let (lo, hi) = self.map.limit_ticks(j);
         if !(lo..=hi).contains(&position) {
             s.notes.push(format!(
                 "at {position} ticks, outside its joint's limits ({lo}..{hi}): the stand-up moves it in slowly"
             ));
         }
-        if !(SUPPLY_V.0..=SUPPLY_V.1).contains(&volts) {
+        let (vlo, vhi) = supply_range(f);
+        if !(vlo..=vhi).contains(&volts) {
             s.notes.push(format!(
-                "supply {volts:.1} V, outside the AX-12's {:.1}..{:.1} V",
-                SUPPLY_V.0, SUPPLY_V.1
+                "supply {volts:.1} V, outside the {}'s {vlo:.1}..{vhi:.1} V",
+                f.label
             ));
         }
-        let (temp, limit) = (byte(reg::PRESENT_TEMPERATURE), byte(reg::TEMPERATURE_LIMIT));
-        if temp >= limit {
-            s.notes.push(format!("{temp} °C, at its {limit} °C limit"));
+        let temp = byte(tab.present_temperature);
+        if let Some(limit) = temperature_limit(f).map(byte) {
+            if temp >= limit {
+                s.notes.push(format!("{temp} °C, at its {limit} °C limit"));
+            }
         }
         s.model = Some(model);
-        s.firmware = Some(byte(reg::FIRMWARE));
+        s.firmware = Some(byte(tab.firmware));
         s.position_ticks = Some(position);
         // `+ 0.0` turns a mirrored joint's −0.0 into 0.0.
         s.angle_deg = Some(self.map.to_angle(j, position).to_degrees() + 0.0);
         s.voltage_v = Some(volts);
         s.temperature_c = Some(temp);
-        s.torque_on = Some(byte(reg::TORQUE_ENABLE) != 0);
+        s.torque_on = Some(byte(tab.torque_enable) != 0);
         s
     }
 }

@@ -327,17 +327,38 @@ impl Robot {
             self.servo.no_load_speed_rpm,
             "rpm",
         )?;
+        let family = self.servo.family();
         if let Some(rpm) = self.servo.moving_speed_rpm {
-            let top = 1023.0 * AX_SPEED_UNIT_RPM;
-            if !(rpm.is_finite() && rpm >= AX_SPEED_UNIT_RPM && rpm <= top) {
+            let Some((_, unit, top)) = family.table.and_then(|t| t.moving_speed) else {
                 return Err((
                     "servo.moving_speed_rpm".into(),
                     format!(
-                        "must be from {AX_SPEED_UNIT_RPM} to {top:.1} rpm (the AX-12's moving speed register), got {}",
+                        "the {} has no moving speed register: leave it out",
+                        family.label
+                    ),
+                ));
+            };
+            let top = f64::from(top) * unit;
+            if !(rpm.is_finite() && rpm >= unit && rpm <= top) {
+                return Err((
+                    "servo.moving_speed_rpm".into(),
+                    format!(
+                        "must be from {} to {top:.1} rpm (the {}'s moving speed register), got {}",
+                        readable(unit),
+                        family.label,
                         readable(rpm)
                     ),
                 ));
             }
+        }
+        if self.servo.compliance.is_some() && family.table.and_then(|t| t.compliance).is_none() {
+            return Err((
+                "servo.compliance".into(),
+                format!(
+                    "only AX-12s have a compliance; the {} does not: leave it out",
+                    family.label
+                ),
+            ));
         }
         if let Some(c) = &self.servo.compliance {
             if ![2, 4, 8, 16, 32, 64, 128].contains(&c.slope_ticks) {
@@ -378,6 +399,32 @@ impl Robot {
                     self.servo.ticks, self.servo.center_tick
                 ),
             ));
+        }
+        for (field, got, want) in [
+            (
+                "servo.ticks",
+                f64::from(self.servo.ticks),
+                f64::from(family.ticks),
+            ),
+            ("servo.range_deg", self.servo.range_deg, family.range_deg),
+            (
+                "servo.center_tick",
+                f64::from(self.servo.center_tick),
+                f64::from(family.center),
+            ),
+        ] {
+            if got != want {
+                return Err((
+                    field.into(),
+                    format!(
+                        "the {} (servo.family = \"{}\") has {}, got {}",
+                        family.label,
+                        family.name,
+                        readable(want),
+                        readable(got)
+                    ),
+                ));
+            }
         }
         Ok(())
     }

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::actuator::{self, Law, Motor};
+use crate::hw::family::{Family, FamilyName};
 use crate::number::readable;
 
 /// Which joint of a leg a servo turns.
@@ -36,6 +37,9 @@ pub struct ServoMapEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Servo {
+    /// Which servos robot mode speaks to (src/hw/family.rs). Absent: AX-12s.
+    #[serde(default, skip_serializing_if = "FamilyName::is_default")]
+    pub family: FamilyName,
     pub model: String,
     pub stall_torque_nm: f64,
     pub no_load_speed_rpm: f64,
@@ -176,9 +180,32 @@ impl Servo {
         )
     }
 
-    /// The moving speed register's value, if a moving speed is set.
-    pub fn moving_speed_units(&self) -> Option<u16> {
+    /// The family's figures and tables.
+    pub fn family(&self) -> &'static Family {
+        self.family.family()
+    }
+
+    /// These servos as `name`'s: its ticks, range and centre (the map's
+    /// offsets are degrees, so they hold), without the settings it lacks.
+    pub fn with_family(mut self, name: FamilyName) -> Servo {
+        let f = name.family();
+        self.family = name;
+        (self.ticks, self.range_deg, self.center_tick) = (f.ticks, f.range_deg, f.center);
+        let table = f.table;
+        if table.and_then(|t| t.compliance).is_none() {
+            self.compliance = None;
+        }
+        if table.and_then(|t| t.moving_speed).is_none() {
+            self.moving_speed_rpm = None;
+        }
+        self
+    }
+
+    /// The moving speed register's value, if a moving speed is set (and
+    /// the family has one: validated at load).
+    pub fn moving_speed_units(&self) -> Option<u32> {
+        let (_, unit, top) = self.family().table.and_then(|t| t.moving_speed)?;
         self.moving_speed_rpm
-            .map(|rpm| (rpm / AX_SPEED_UNIT_RPM).round().clamp(1.0, 1023.0) as u16)
+            .map(|rpm| (rpm / unit).round().clamp(1.0, f64::from(top)) as u32)
     }
 }

@@ -248,6 +248,7 @@ fn servo(f: &Figures) -> Servo {
         }
     }
     Servo {
+        family: Default::default(),
         model: "AX-12A".into(),
         stall_torque_nm: round(if first.effort > 0.0 {
             first.effort
