@@ -1,10 +1,11 @@
 //! Dynamixel Protocol 2.0 framing, the servo side (the emulator's):
-//! `FF FF FD 00 ID LEN_L LEN_H INSTR PARAMS… CRC_L CRC_H`, LEN = parameters
-//! + 3, the CRC-16 of everything before it (polynomial 0x8005, as the
-//! e-manual's `update_crc`), and byte stuffing: the device inserts an extra
-//! 0xFD after every `FF FF FD` inside the instruction and parameters, and
-//! LEN and the CRC cover the stuffed bytes. A status is instruction 0x55,
-//! then the error byte, then its parameters.
+//! `FF FF FD 00 ID LEN_L LEN_H INSTR PARAMS… CRC_L CRC_H`, where LEN counts
+//! the parameters and three more bytes, and the CRC-16 is that of
+//! everything before it (polynomial 0x8005, as the e-manual's
+//! `update_crc`). The device stuffs an extra 0xFD after every `FF FF FD`
+//! inside the instruction and parameters; LEN and the CRC cover the
+//! stuffed bytes. A status is instruction 0x55, the error byte, then its
+//! parameters.
 
 use super::protocol::{Packet, Parsed};
 
