@@ -193,6 +193,10 @@ pub(super) struct RunCmd {
     /// bus (robot mode, e.g. /dev/ttyUSB0).
     #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
+    /// Robot mode: the robot description (servo family, map, stance) instead of
+    /// the file's `robot`, as --robot FILE.toml gives it in simulation.
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
     #[command(flatten)]
     pub(super) world: WorldArg,
     /// Read the program's text from this file instead, as if it were FILE's

@@ -500,4 +500,111 @@ mod tests {
             vec!["overheating", "overload"]
         );
     }
+
+    /// The table against rustypot's own servo definitions (written from the
+    /// vendors' manuals by others): every address and width the link uses,
+    /// the resolution, the byte order and the model numbers.
+    #[test]
+    fn the_tables_are_rustypots_definitions() {
+        use rustypot::servo::{dynamixel, feetech, ServoDefinition, WordOrder};
+        let check = |name: FamilyName, def: &ServoDefinition, load: &str, volts: &str| {
+            let f = name.family();
+            let t = f.bus();
+            let at = |reg: &str| {
+                let r = def.registers.iter().find(|r| r.name == reg);
+                let r = r.unwrap_or_else(|| panic!("{}: no {reg}", f.name));
+                Reg {
+                    addr: r.addr,
+                    len: r.size,
+                }
+            };
+            let (min, max) = match f.wire {
+                Wire::Dxl1 => ("cw_angle_limit", "ccw_angle_limit"),
+                _ => ("min_position_limit", "max_position_limit"),
+            };
+            assert_eq!(
+                at("model_number"),
+                Reg {
+                    addr: t.model_number,
+                    len: 2
+                },
+                "{}",
+                f.name
+            );
+            assert_eq!(at("return_delay_time").addr, t.return_delay, "{}", f.name);
+            assert_eq!(at(min), t.min_position, "{}", f.name);
+            assert_eq!(at(max), t.max_position, "{}", f.name);
+            assert_eq!(at("torque_enable").addr, t.torque_enable, "{}", f.name);
+            assert_eq!(at("goal_position"), t.goal_position, "{}", f.name);
+            assert_eq!(at("present_position"), t.present_position, "{}", f.name);
+            assert_eq!(at(load), t.present_load, "{}", f.name);
+            assert_eq!(at(volts), t.present_voltage, "{}", f.name);
+            assert_eq!(
+                at("present_temperature").addr,
+                t.present_temperature,
+                "{}",
+                f.name
+            );
+            if let Some((r, _, _)) = t.moving_speed {
+                let speed = ["moving_speed", "profile_velocity", "goal_speed"]
+                    .into_iter()
+                    .map(at_opt(def))
+                    .find(|r| r.is_some_and(|r| r.addr == t.moving_speed.unwrap().0.addr));
+                assert_eq!(speed.flatten(), Some(r), "{}", f.name);
+            }
+            if let Some((r, _)) = t.torque_limit {
+                assert_eq!(at("torque_limit"), r, "{}", f.name);
+            }
+            assert_eq!(def.info.resolution, Some(f.ticks), "{}", f.name);
+            let big = matches!(f.wire, Wire::Feetech { big_endian: true });
+            assert_eq!(def.info.word_order == WordOrder::Big, big, "{}", f.name);
+            let v2 = f.wire == Wire::Dxl2;
+            assert_eq!(def.protocol == 2, v2, "{}", f.name);
+            assert!(
+                def.models.iter().any(|(_, m)| f.models.contains(m)),
+                "{}: {:?}",
+                f.name,
+                def.models
+            );
+        };
+        check(
+            FamilyName::Ax12,
+            &dynamixel::ax::DEFINITION,
+            "present_load",
+            "present_voltage",
+        );
+        check(
+            FamilyName::Xl430,
+            &dynamixel::xl430::DEFINITION,
+            "present_current",
+            "present_input_voltage",
+        );
+        check(
+            FamilyName::Xl330,
+            &dynamixel::xl330::DEFINITION,
+            "present_current",
+            "present_input_voltage",
+        );
+        check(
+            FamilyName::Sts3215,
+            &feetech::sts3215::DEFINITION,
+            "present_load",
+            "present_voltage",
+        );
+        check(
+            FamilyName::Scs0009,
+            &feetech::scs0009::DEFINITION,
+            "present_load",
+            "present_voltage",
+        );
+    }
+
+    fn at_opt(def: &rustypot::servo::ServoDefinition) -> impl Fn(&str) -> Option<Reg> + '_ {
+        move |reg| {
+            def.registers.iter().find(|r| r.name == reg).map(|r| Reg {
+                addr: r.addr,
+                len: r.size,
+            })
+        }
+    }
 }

@@ -9,6 +9,7 @@ mod baselines;
 mod diagnostics;
 mod docs;
 mod duty;
+mod families;
 mod import;
 mod imu;
 mod interrupt;

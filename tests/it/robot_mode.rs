@@ -616,7 +616,7 @@ fn a_second_emulator_refuses_a_running_ones_link_and_replaces_a_stale_one() {
     );
 }
 
-mod in_process {
+pub(crate) mod in_process {
     //! The link and the emulator in one process on one manual clock.
 
     use std::sync::atomic::AtomicBool;
@@ -635,7 +635,7 @@ mod in_process {
     /// ±0.2 rad, the tibias ±0.5 rad (±29°) around −1.5 rad over a 3 s
     /// cycle, each leg a sixth of a cycle after the last. The fastest goal
     /// moves 1.05 rad/s, under a third of the servos' 59 rpm (6.2 rad/s).
-    fn pose(t: f64) -> [[f64; 3]; 6] {
+    pub(crate) fn pose(t: f64) -> [[f64; 3]; 6] {
         std::array::from_fn(|leg| {
             let phase = std::f64::consts::TAU * (t / 3.0 + leg as f64 / 6.0);
             [0.2 * phase.sin(), 0.5, -1.5 + 0.5 * phase.cos()]

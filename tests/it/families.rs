@@ -1,0 +1,282 @@
+//! Every bus family (Dynamixel Protocol 1.0 and 2.0, Feetech STS and SCS)
+//! in process, the link against the emulator on one manual clock: a whole
+//! session (start-up, stand-up, walking periods, sit-down) and the faults
+//! that must stop a walk. The end-to-end walks, `gait emulate --family F`
+//! on a pseudo-terminal, are in `family_walks` below.
+
+use std::time::Duration;
+
+use gaitscript::hw::emulator::Fault;
+use gaitscript::hw::family::{FamilyName, FAMILIES};
+use gaitscript::hw::local::{LocalBus, PERIOD_S};
+use gaitscript::hw::robot::{OnFault, ServoBus, BUS_TIMEOUT_MS};
+use gaitscript::robot::Robot;
+
+use crate::robot_mode::in_process::pose;
+
+const TIMEOUT: Duration = Duration::from_millis(BUS_TIMEOUT_MS);
+
+/// The bus families: all but the PCA9685's.
+fn bus_families() -> Vec<FamilyName> {
+    FAMILIES
+        .iter()
+        .filter(|f| f.table.is_some())
+        .map(|f| serde_json::from_value(serde_json::json!(f.name)).unwrap())
+        .collect()
+}
+
+/// The default hexapod with `name`'s servos.
+fn robot_of(name: FamilyName) -> Robot {
+    let mut robot = Robot::default_hexapod();
+    robot.servo = robot.servo.with_family(name);
+    robot
+}
+
+/// A session as `gait run --robot` drives it, for each family: one
+/// SYNC_WRITE a period (and one for the torque off), every goal inside the
+/// limits start-up wrote, every reading within 5° of its target (the fault
+/// is at 20°; a wrong byte order, width or address is off by far more), at
+/// the emulator's 12.0 V and 35 °C, and each family's own model number
+/// accepted.
+#[test]
+fn every_bus_family_walks_a_session() {
+    for name in bus_families() {
+        let robot = robot_of(name);
+        let bus = LocalBus::new(&robot, Vec::new());
+        let mut link = bus.link(&robot, TIMEOUT);
+        link.start().unwrap_or_else(|e| panic!("{name:?}: {e}"));
+        link.move_to(&pose(0.0), 2.0).unwrap();
+        for k in 0..300 {
+            let t = f64::from(k) * PERIOD_S;
+            let r = link.period(&pose(t)).unwrap();
+            let target = pose(t)[usize::from(r.id - 1) / 3][usize::from(r.id - 1) % 3];
+            assert!(
+                (r.angle - target).abs().to_degrees() < 5.0,
+                "{name:?}: servo {} at {}°, sent {}°",
+                r.id,
+                r.angle.to_degrees(),
+                target.to_degrees()
+            );
+            assert_eq!((r.voltage, r.temperature), (12.0, 35.0), "{name:?}");
+        }
+        link.shut_down(&pose(0.0)).unwrap();
+        let (ours, stats) = (link.stats().clone(), bus.stats());
+        assert_eq!(ours.periods, 200 + 300 + 150, "{name:?}");
+        assert_eq!(stats.packets["SYNC_WRITE"], ours.periods + 1, "{name:?}");
+        assert_eq!(stats.goals.len(), 18, "{name:?}");
+        for (id, g) in &stats.goals {
+            let (lo, hi) = stats.limits[id];
+            assert!(lo <= g.min && g.max <= hi, "{name:?} servo {id}: {g:?}");
+            assert_eq!(g.count, ours.periods, "{name:?} servo {id}");
+        }
+        assert!(
+            stats.torque_on.is_empty(),
+            "{name:?}: the sit-down turns it off"
+        );
+    }
+}
+
+/// Start-up, the stand-up, then walking until a fault, which must come.
+fn fault_of(name: FamilyName, fault: &str) -> String {
+    let robot = robot_of(name);
+    let bus = LocalBus::new(&robot, vec![Fault::parse(fault).unwrap()]);
+    let mut link = bus.link(&robot, TIMEOUT);
+    link.on_fault = OnFault::Hold;
+    let e = (|| {
+        link.start()?;
+        link.move_to(&pose(0.0), 2.0)?;
+        for k in 0..1000 {
+            link.period(&pose(f64::from(k) * PERIOD_S))?;
+        }
+        Ok::<(), gaitscript::hw::fault::BusFault>(())
+    })();
+    e.expect_err("no fault").to_string()
+}
+
+/// A silent servo, an error bit and a vanished bus stop every family with
+/// the message robot mode prints (exit 2 is `gait run`'s for any of them:
+/// the end-to-end tests check it). Protocol 2.0 has one alert bit for every
+/// hardware fault; the link reads the hardware error status to name it.
+#[test]
+fn a_silent_servo_an_error_bit_and_a_vanished_bus_stop_every_family() {
+    for name in bus_families() {
+        assert_eq!(
+            fault_of(name, "drop:id=5:after=3"),
+            "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
+            "{name:?}"
+        );
+        assert_eq!(
+            fault_of(name, "overload:id=7:after=3"),
+            "servo 7 (leg 3 coxa) reports an error: overload",
+            "{name:?}"
+        );
+        assert_eq!(
+            fault_of(name, "overheat:id=2:after=3"),
+            "servo 2 (leg 1 femur) reports an error: overheating",
+            "{name:?}"
+        );
+        let gone = fault_of(name, "disappear:after=3");
+        assert!(gone.contains("the servo bus is gone"), "{name:?}: {gone}");
+    }
+}
+
+/// A robot file of one family against servos of another: start-up stops
+/// at the first servo, before any torque, and says which model it found.
+#[test]
+fn servos_of_another_model_are_refused_at_start_up() {
+    let robot = robot_of(FamilyName::Xm430);
+    let bus = LocalBus::new(&robot_of(FamilyName::Xl430), Vec::new());
+    let mut link = bus.link(&robot, TIMEOUT);
+    assert_eq!(
+        link.start().unwrap_err().to_string(),
+        "servo 1 (leg 1 coxa) is model 1060, not an XM430-W350 (1020, 1030): is servo.family right?"
+    );
+    assert!(bus.stats().torque_on.is_empty());
+}
+
+mod family_walks {
+    //! `gait run gaits/tripod.gait --robot PTY --robot-file F` against
+    //! `gait emulate --family F`, for each bus family at once (each pair
+    //! takes a tenth of a core, the walk 2 cycles in real time).
+
+    use std::path::{Path, PathBuf};
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+
+    use serde_json::Value;
+
+    use crate::common::*;
+
+    /// The X-series hexapod's file as `family`'s: the same robot, with the
+    /// family's ticks where they differ (the SCS0009's 1024 over 300°).
+    fn robot_file(dir: &Path, family: &str) -> PathBuf {
+        let text = std::fs::read_to_string(root().join("robots/hexapod-xl430.toml")).unwrap();
+        let mut text = text.replace("family = \"xl430\"", &format!("family = \"{family}\""));
+        if family == "scs0009" {
+            text = text
+                .replace("range_deg = 360.0", "range_deg = 300.0")
+                .replace("ticks = 4096", "ticks = 1024")
+                .replace("center_tick = 2048", "center_tick = 512")
+                .replace("# moving_speed_rpm", "# (no moving speed on an SCS0009)");
+        }
+        let path = dir.join(format!("{family}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    fn two_cycle_tripod(dir: &Path) -> PathBuf {
+        let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
+        let two = text.replace("walk tripod 5 cycles", "walk tripod 2 cycles");
+        assert_ne!(two, text);
+        let file = dir.join("tripod.gait");
+        std::fs::write(&file, two).unwrap();
+        file
+    }
+
+    /// One family's walk: the emulator's statistics and the run's output.
+    fn walk(dir: &Path, family: &str, gait_file: &Path) -> (Value, std::process::Output, PathBuf) {
+        let robot = robot_file(dir, family);
+        let link = dir.join(format!("{family}.bus"));
+        let stats = dir.join(format!("{family}.json"));
+        let mut emu = Command::new(env!("CARGO_BIN_EXE_gait"))
+            .args(["emulate", "--family", family, "--link"])
+            .arg(&link)
+            .arg("--robot-file")
+            .arg(&robot)
+            .arg("--stats")
+            .arg(&stats)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let t = Instant::now();
+        while !link.exists() {
+            assert!(t.elapsed() < Duration::from_secs(10), "{family}: no link");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let out = gait(&[
+            "run",
+            gait_file.to_str().unwrap(),
+            "--robot",
+            link.to_str().unwrap(),
+            "--robot-file",
+            robot.to_str().unwrap(),
+            "--json",
+            "--bus-timeout",
+            "250",
+        ]);
+        let _ = Command::new("kill")
+            .arg("-TERM")
+            .arg(emu.id().to_string())
+            .status();
+        let _ = emu.wait();
+        let stats = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        (stats, out, robot)
+    }
+
+    /// Each family walks the tripod's 2 cycles: exit 0, one SYNC_WRITE a
+    /// period, every goal inside the limits, the servos within 5° of their
+    /// goals, and Table 2 within 1 % of the simulated walk of the same
+    /// robot file (the model the engine runs is the same; the bus only
+    /// carries its targets, so more than 1 % would be a lost or late period).
+    #[test]
+    fn every_bus_family_walks_the_tripod_on_its_emulator() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let gait_file = two_cycle_tripod(dir);
+        let families = ["xl430", "xm430", "xl330", "sts3215", "scs0009"];
+        let runs: Vec<_> = std::thread::scope(|s| {
+            let handles: Vec<_> = families
+                .iter()
+                .map(|f| s.spawn(|| walk(dir, f, &gait_file)))
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (family, (stats, out, robot)) in families.iter().zip(runs) {
+            assert_eq!(out.status.code(), Some(0), "{family}: {}", stderr(&out));
+            let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+            let periods = json["robot"]["periods"].as_u64().unwrap();
+            assert!(periods > 1150, "{family}: {periods} periods");
+            assert_eq!(
+                stats["packets"]["SYNC_WRITE"].as_u64(),
+                Some(periods + 1),
+                "{family}"
+            );
+            let following = json["robot"]["worst_following_error_deg"].as_f64().unwrap();
+            assert!(following < 5.0, "{family}: {following}°");
+            let goals = stats["goals"].as_object().unwrap();
+            assert_eq!(goals.len(), 18, "{family}");
+            for (id, g) in goals {
+                let limits = &stats["limits"][id];
+                let (lo, hi) = (limits[0].as_u64().unwrap(), limits[1].as_u64().unwrap());
+                let (min, max) = (g["min"].as_u64().unwrap(), g["max"].as_u64().unwrap());
+                assert!(
+                    lo <= min && max <= hi,
+                    "{family} servo {id}: {min}..{max} outside {lo}..{hi}"
+                );
+            }
+            let sim = gait(&[
+                "run",
+                gait_file.to_str().unwrap(),
+                "--robot",
+                robot.to_str().unwrap(),
+                "--json",
+            ]);
+            let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
+            let w = &json["walks"][0];
+            for m in [
+                "mean_error_mm",
+                "rms_error_mm",
+                "area_mm_s",
+                "max_error_mm",
+                "distance_mm",
+                "velocity_mm_s",
+            ] {
+                let (a, b) = (w[m].as_f64().unwrap(), sim["walks"][0][m].as_f64().unwrap());
+                assert!(
+                    (a - b).abs() <= 0.01 * b.abs(),
+                    "{family} {m}: robot {a}, simulation {b}"
+                );
+            }
+        }
+    }
+}
