@@ -6,7 +6,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYSTEM_PACKAGES := libode-dev pkg-config
 BROWSER_PACKAGES := chromium
 
-.PHONY: all deps build run test valgrind bench fmt clippy clean
+.PHONY: all deps sdk build run test valgrind bench fmt clippy clean
 
 all: build
 
@@ -29,10 +29,20 @@ run: build
 	./target/release/gait run gaits/tripod.gait --plot tripod.svg
 	@echo "make: wrote tripod.svg (d_euc over the walk and over one cycle, with footfalls)"
 
-test: deps
+# ROBOTIS's Dynamixel SDK (PyPI), the independent client the emulator is
+# checked against (tests/it/sdk.rs), in a virtual environment of its own.
+SDK_VENV := target/sdk-venv
+SDK_VERSION := 4.1.0
+sdk:
+	@if ! $(SDK_VENV)/bin/python -c "import dynamixel_sdk" >/dev/null 2>&1; then \
+		echo "make: installing dynamixel-sdk $(SDK_VERSION) in $(SDK_VENV) (for the emulator's check)"; \
+		python3 -m venv $(SDK_VENV) && $(SDK_VENV)/bin/pip install -q dynamixel-sdk==$(SDK_VERSION); \
+	fi
+
+test: deps sdk
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets --all-features -- -D warnings   # with the MPU's I2C driver, off by default
-	RUST_TEST_THREADS=$(TEST_THREADS) $(CARGO) test --workspace
+	GAIT_SDK_PYTHON=$(abspath $(SDK_VENV))/bin/python RUST_TEST_THREADS=$(TEST_THREADS) $(CARGO) test --workspace
 	$(CARGO) run --quiet --example walk -- gaits/tripod.gait
 	$(CARGO) run --quiet --example custom_gait
 	$(CARGO) run --quiet --example pendulum -- mx64 > target/pendulum.csv && tail -n 1 target/pendulum.csv   # the bench's last row: t = 5 s

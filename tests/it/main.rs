@@ -28,6 +28,7 @@ mod repl_pty;
 mod robot_files;
 mod robot_mode;
 mod robustness;
+mod sdk;
 mod stand;
 mod sweep;
 mod urdf;
