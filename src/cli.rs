@@ -8,7 +8,9 @@ use crate::lang;
 use crate::Error;
 
 mod args;
+mod args_robot;
 mod batch;
+mod calibrate;
 mod check;
 mod common;
 mod import;
@@ -87,6 +89,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Servos(c) => servos(&c.robot, c.robot_file.as_deref(), c.bus, c.json),
         Command::Stand(c) => robot::stand(c),
+        Command::Calibrate(c) => calibrate::calibrate(&c),
         Command::View(c) => view::view(c),
     }
 }

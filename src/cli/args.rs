@@ -3,7 +3,6 @@
 //! rooms), once, into the types the commands take.
 
 use std::path::PathBuf;
-use std::str::FromStr;
 
 use clap::{Args, Parser, Subcommand};
 
@@ -160,6 +159,24 @@ pub(super) enum Command {
         imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
         Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
     Stand(StandCmd),
+    /// Calibrate a new robot's servos: each joint's zero, the way it turns and (with
+    /// --limits) how far it goes, written into the robot file.
+    #[command(
+        after_help = "Examples:\n  gait calibrate --robot /dev/ttyUSB0 --robot-file robots/mine.toml --force\n  \
+        gait calibrate --robot /dev/ttyUSB0 --robot-file robots/mine.toml -o robots/mine-calibrated.toml --torque on\n\n\
+        Put the robot on a stand, its legs free. One joint at a time: move it to its zero\n\
+        (coxa straight out along the leg's yaw, femur level, tibia straight on from the\n\
+        femur) and press Enter, then a little the positive way (coxa counter-clockwise\n\
+        seen from above, femur and tibia up) and Enter. With --torque off (the default)\n\
+        you move the joint by hand; with --torque on the keys do: + or - a tick, ++ or --\n\
+        ten, +N or -N, then Enter. s skips a joint (its numbers stay), q stops (what was\n\
+        measured is written). PCA9685 channels have no readings: the keys set the pulse.\n\
+        The offsets, signs (and limits) go into the robot file, comments kept, written\n\
+        atomically; an existing file is replaced only with --force. The torque is off at\n\
+        the end. Exit code 2 for a bus fault or a file that cannot be written, 130 for\n\
+        Ctrl-C (what was measured is written)."
+    )]
+    Calibrate(CalibrateCmd),
 }
 
 /// `gait check`.
@@ -561,148 +578,4 @@ pub(super) struct ReplCmd {
     pub(super) files: Vec<PathBuf>,
 }
 
-/// `gait emulate`.
-#[derive(Debug, Args)]
-pub(super) struct EmulateCmd {
-    /// Where to put the link to the emulated bus (use it as --robot PORT). Refused
-    /// if something other than an earlier, stopped emulator's link is there (a
-    /// running emulator's link is refused too).
-    #[arg(long, value_name = "PATH")]
-    pub(super) link: PathBuf,
-    /// A fault to inject (repeatable).
-    #[arg(long = "fault", value_name = "SPEC")]
-    pub(super) faults: Vec<String>,
-    /// Write statistics on exit: packets per instruction, bytes, checksum errors, and
-    /// per id the goals (count, min, max), angle limits, moving speed and torque state.
-    #[arg(long, value_name = "FILE.json")]
-    pub(super) stats: Option<PathBuf>,
-    /// Robot description whose servos to emulate (their ids and no-load
-    /// speed; with --world, the whole robot).
-    #[arg(long = "robot-file", value_name = "FILE.toml")]
-    pub(super) robot_file: Option<PathBuf>,
-    /// The servos to emulate (default: the robot file's servo.family). The
-    /// PCA9685 has no serial bus to emulate.
-    #[arg(long, value_enum, value_name = "FAMILY")]
-    pub(super) family: Option<crate::hw::family::FamilyName>,
-    /// A world file (worlds/*.toml): the servos move a simulated robot
-    /// standing in it, and an IMU device answers on the bus.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
-    /// With --world: the bus id of the IMU device (0 to 253, not a servo's;
-    /// 200 by default).
-    #[arg(long = "imu-id", value_name = "ID", requires = "world",
-          value_parser = clap::value_parser!(u8).range(0..=253))]
-    pub(super) imu_id: Option<u8>,
-}
-
-/// `gait servos`.
-#[derive(Debug, Args)]
-pub(super) struct ServosCmd {
-    /// The serial PORT of the servo bus, e.g. /dev/ttyUSB0.
-    #[arg(long, value_name = "PORT")]
-    pub(super) robot: String,
-    /// Robot description whose servo map to check (the built-in hexapod by default).
-    #[arg(long = "robot-file", value_name = "FILE.toml")]
-    pub(super) robot_file: Option<PathBuf>,
-    #[command(flatten)]
-    pub(super) bus: BusArgs,
-    /// Print one JSON object per servo, as an array.
-    #[arg(long)]
-    pub(super) json: bool,
-}
-
-/// `gait stand`.
-#[derive(Debug, Args)]
-pub(super) struct StandCmd {
-    /// A robot description (FILE.toml; the built-in hexapod by default), or the
-    /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
-    #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
-    pub(super) robot: Option<RobotArg>,
-    /// Robot mode: the robot description whose servo map and stance to use
-    /// (the built-in hexapod by default).
-    #[arg(long = "robot-file", value_name = "FILE.toml")]
-    pub(super) robot_file: Option<PathBuf>,
-    /// A world file (worlds/*.toml) to stand in, simulated; the flat floor by
-    /// default.
-    #[arg(long, value_name = "FILE.toml")]
-    pub(super) world: Option<PathBuf>,
-    /// Time to stand, in seconds.
-    #[arg(long, default_value_t = 5.0, value_name = "S")]
-    pub(super) seconds: f64,
-    #[command(flatten)]
-    pub(super) bus: BusArgs,
-    /// Robot mode: on a fault, hold the last pose or turn the torque off.
-    #[arg(long, value_enum, default_value = "hold")]
-    pub(super) on_fault: crate::hw::robot::OnFault,
-    /// Robot mode: an IMU to read while the robot holds its stance (as `gait
-    /// run --imu`), to check its mounting before a walk: standing level,
-    /// it should read about 0°.
-    #[arg(long, value_name = "SOURCE", default_value = "none")]
-    pub(super) imu: crate::hw::imu::ImuSpec,
-    /// Print the result as one JSON object.
-    #[arg(long)]
-    pub(super) json: bool,
-}
-
-/// `--robot X`: a robot description when X names a `.toml` or `.urdf` file,
-/// else the serial port of the real robot's servo bus (robot mode).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(super) enum RobotArg {
-    File(PathBuf),
-    Port(String),
-}
-
-impl FromStr for RobotArg {
-    type Err = std::convert::Infallible;
-
-    fn from_str(s: &str) -> Result<RobotArg, Self::Err> {
-        Ok(if s.ends_with(".toml") || s.ends_with(".urdf") {
-            RobotArg::File(PathBuf::from(s))
-        } else {
-            RobotArg::Port(s.to_string())
-        })
-    }
-}
-
-impl RobotArg {
-    /// The description file and the port, whichever was given.
-    pub(super) fn split(arg: Option<RobotArg>) -> (Option<PathBuf>, Option<String>) {
-        match arg {
-            Some(RobotArg::File(f)) => (Some(f), None),
-            Some(RobotArg::Port(p)) => (None, Some(p)),
-            None => (None, None),
-        }
-    }
-}
-
-/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
-#[derive(clap::Args, Debug, Clone, Copy)]
-pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
-    #[arg(long)]
-    pub(super) baud: Option<u32>,
-    /// Robot mode: how long a servo may take to answer before the read is tried
-    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
-    #[arg(
-        long = "bus-timeout",
-        value_name = "MS",
-        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
-        value_parser = clap::value_parser!(u64).range(1..=10_000)
-    )]
-    pub(super) bus_timeout: u64,
-}
-
-impl BusArgs {
-    /// `--bus-timeout`.
-    pub(super) fn timeout(self) -> std::time::Duration {
-        std::time::Duration::from_millis(self.bus_timeout)
-    }
-
-    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
-    pub(super) fn settings(self, robot: &crate::robot::Robot) -> crate::hw::robot::BusSettings {
-        crate::hw::robot::BusSettings {
-            baud: self.baud.unwrap_or(robot.servo.baud),
-            timeout: std::time::Duration::from_millis(self.bus_timeout),
-        }
-    }
-}
+pub(super) use super::args_robot::*;

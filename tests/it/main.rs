@@ -6,6 +6,7 @@
 mod common;
 
 mod baselines;
+mod calibrate;
 mod diagnostics;
 mod docs;
 mod duty;
