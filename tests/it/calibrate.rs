@@ -75,7 +75,7 @@ fn calibrate_corrects_wrong_offsets_and_a_wrong_sign_and_keeps_the_comments() {
     let mut p = Session::spawn(cmd).unwrap();
     p.set_expect_timeout(Some(Duration::from_secs(30)));
     let ticks_per_deg: f64 = 4096.0 / 360.0;
-    let mut at = |p: &mut Session| -> i64 {
+    let at = |p: &mut Session| -> i64 {
         let m = p.expect(Regex(r"at (\d+) ticks")).unwrap();
         std::str::from_utf8(&m[1]).unwrap().parse().unwrap()
     };
