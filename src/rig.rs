@@ -26,6 +26,8 @@ pub struct BusConfig {
     pub baud: Option<u32>,
     pub timeout: Duration,
     pub on_fault: OnFault,
+    /// `--realtime`: asked for before the bus opens.
+    pub realtime: Option<crate::hw::realtime::Realtime>,
 }
 
 /// What the engine drives beside its model.
@@ -331,6 +333,15 @@ fn robot_up(
     imu: &ImuSpec,
 ) -> Result<RobotLink, Error> {
     crate::interrupt::catch();
+    if let Some(mode) = bus.realtime {
+        let granted = crate::hw::realtime::apply();
+        crate::errln!("{}", granted.describe());
+        if mode == crate::hw::realtime::Realtime::Require && !granted.all() {
+            return Err(Error::Hardware(
+                "--realtime=require: the system refused it (above); nothing moved".into(),
+            ));
+        }
+    }
     let settings = BusSettings {
         baud: bus.baud.unwrap_or(robot.servo.baud),
         timeout: bus.timeout,

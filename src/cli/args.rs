@@ -235,6 +235,16 @@ pub(super) struct RunCmd {
     /// Robot mode: on a fault, hold the last pose or turn the torque off.
     #[arg(long, value_enum, default_value = "hold")]
     pub(super) on_fault: crate::hw::robot::OnFault,
+    /// Robot mode: run the control loop in SCHED_FIFO with the memory locked.
+    /// Where the system refuses, `try` (the default) says why and goes on;
+    /// `require` stops before anything moves (exit 2).
+    #[arg(long, value_enum, value_name = "MODE", num_args = 0..=1, require_equals = true,
+          default_missing_value = "try")]
+    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
+    /// Robot mode: after the walk, print the control period's timing on stderr:
+    /// how late periods started (median, 99th percentile, largest) and overruns.
+    #[arg(long)]
+    pub(super) stats: bool,
     /// Where the trunk's measured roll and pitch come from (step 1): none (the
     /// model's own), sim (an IMU simulated on the model), bus[:ID] (robot mode:
     /// an IMU device on the servo bus, id 200 by default, as `gait emulate

@@ -98,7 +98,28 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
             crate::errln!("{cost}");
         }
     }
+    if cmd.stats {
+        if let Some(stats) = &ran.robot_stats {
+            crate::errln!("{}", timing_text(stats));
+        }
+    }
     exit_of(&ran, fault, safe_pose)
+}
+
+/// `--stats`: how late the control periods started, and the overruns.
+fn timing_text(stats: &serde_json::Value) -> String {
+    let l = &stats["lateness"];
+    let ms = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    format!(
+        "timing: {} periods; started late by median {:.3} ms, p99 {:.3} ms, largest {:.3} ms; \
+         {} overran (worst {:.3} ms)",
+        l["periods"],
+        ms(&l["median_ms"]),
+        ms(&l["p99_ms"]),
+        ms(&l["max_ms"]),
+        stats["overruns"],
+        ms(&stats["worst_overrun_ms"])
+    )
 }
 
 /// The run's configuration from the command line: the world, the plant,
@@ -110,6 +131,7 @@ fn run_config(cmd: &RunCmd, port: Option<String>) -> Result<Config, Error> {
         baud: cmd.bus.baud,
         timeout: cmd.bus.timeout(),
         on_fault: cmd.on_fault,
+        realtime: cmd.realtime,
     });
     Config::new(
         world,

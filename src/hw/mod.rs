@@ -1,6 +1,7 @@
-//! The real robot: Dynamixel AX-12 servos on a Protocol 1.0 bus, the IMU,
-//! and an AX-12 bus emulator, served on a pseudo-terminal (`gait emulate`)
-//! or in process (tests).
+//! The real robot: its servos (the families of [`family`]: Dynamixel
+//! Protocol 1.0 and 2.0, Feetech, PCA9685 PWM), the IMU, calibration, the
+//! steady loop (`--realtime`), and the bus emulator, served on a
+//! pseudo-terminal (`gait emulate`) or in process (tests).
 pub mod calibrate;
 pub mod clock;
 pub mod emulator;
@@ -12,6 +13,7 @@ pub mod pacer;
 pub mod protocol;
 pub mod protocol2;
 pub mod pty;
+pub mod realtime;
 pub mod robot;
 pub use crate::robot::servo_map;
 pub mod survey;

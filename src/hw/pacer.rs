@@ -14,6 +14,9 @@ pub struct Pacer {
     start: Option<Duration>,
     pub overruns: u64,
     pub worst_overrun: Duration,
+    /// How late the last period's work ended past its due time (zero when
+    /// it ended in time).
+    pub last_late: Duration,
 }
 
 impl Pacer {
@@ -23,6 +26,7 @@ impl Pacer {
             start: None,
             overruns: 0,
             worst_overrun: Duration::ZERO,
+            last_late: Duration::ZERO,
         }
     }
 
@@ -32,12 +36,91 @@ impl Pacer {
         let end = self.start.unwrap_or(now) + self.period;
         if now > end {
             self.overruns += 1;
-            self.worst_overrun = self.worst_overrun.max(now - end);
+            self.last_late = now - end;
+            self.worst_overrun = self.worst_overrun.max(self.last_late);
             self.start = Some(now);
             return Duration::ZERO;
         }
+        self.last_late = Duration::ZERO;
         self.start = Some(end);
         end - now
+    }
+}
+
+/// How late each control period started, as a histogram of 10 µs bins up
+/// to [`Lateness::SPAN`] (a period later than that counts in the last bin,
+/// and the largest is kept exactly): the median, the 99th percentile and
+/// the largest, in bounded memory however long the walk.
+#[derive(Debug, Clone)]
+pub struct Lateness {
+    bins: Vec<u64>,
+    count: u64,
+    max: Duration,
+}
+
+impl Default for Lateness {
+    fn default() -> Lateness {
+        Lateness {
+            bins: vec![0; (Self::SPAN.as_micros() / Self::BIN.as_micros()) as usize + 1],
+            count: 0,
+            max: Duration::ZERO,
+        }
+    }
+}
+
+impl Lateness {
+    pub const BIN: Duration = Duration::from_micros(10);
+    pub const SPAN: Duration = Duration::from_millis(50);
+
+    pub fn record(&mut self, late: Duration) {
+        let k = (late.as_micros() / Self::BIN.as_micros()) as usize;
+        let last = self.bins.len() - 1;
+        self.bins[k.min(last)] += 1;
+        self.count += 1;
+        self.max = self.max.max(late);
+    }
+
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// The `q` quantile (0 to 1), to the bin's upper edge (the largest for
+    /// the last bin): within 10 µs above the true value.
+    pub fn quantile(&self, q: f64) -> Duration {
+        if self.count == 0 {
+            return Duration::ZERO;
+        }
+        let rank = ((q * self.count as f64).ceil() as u64).clamp(1, self.count);
+        let mut seen = 0;
+        for (k, n) in self.bins.iter().enumerate() {
+            seen += n;
+            if seen >= rank {
+                return if k == self.bins.len() - 1 {
+                    self.max
+                } else {
+                    (Self::BIN * (k as u32 + 1)).min(self.max)
+                };
+            }
+        }
+        self.max
+    }
+
+    pub fn max(&self) -> Duration {
+        self.max
+    }
+}
+
+/// The summary, as `--json` and `--stats` give it: milliseconds.
+impl serde::Serialize for Lateness {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        let mut st = s.serialize_struct("Lateness", 4)?;
+        st.serialize_field("periods", &self.count)?;
+        st.serialize_field("median_ms", &ms(self.quantile(0.5)))?;
+        st.serialize_field("p99_ms", &ms(self.quantile(0.99)))?;
+        st.serialize_field("max_ms", &ms(self.max))?;
+        st.end()
     }
 }
 
@@ -68,5 +151,24 @@ mod tests {
             now += q.tick(now);
         }
         assert_eq!(q.overruns, 0);
+    }
+
+    /// The quantiles come out of the histogram within a bin; a lateness
+    /// past its span is the largest, exactly.
+    #[test]
+    fn lateness_quantiles_are_within_a_bin() {
+        let mut l = Lateness::default();
+        assert_eq!(l.quantile(0.5), Duration::ZERO, "nothing recorded");
+        // 98 periods 0.1 ms late, one 2 ms, one 80 ms (past the span).
+        for _ in 0..98 {
+            l.record(Duration::from_micros(100));
+        }
+        l.record(Duration::from_millis(2));
+        l.record(Duration::from_millis(80));
+        assert_eq!(l.count(), 100);
+        assert_eq!(l.quantile(0.5), Duration::from_micros(110));
+        assert_eq!(l.quantile(0.99), Duration::from_micros(2010));
+        assert_eq!(l.quantile(1.0), Duration::from_millis(80));
+        assert_eq!(l.max(), Duration::from_millis(80));
     }
 }

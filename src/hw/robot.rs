@@ -64,6 +64,9 @@ pub struct LinkStats {
     /// the period was due, and the latest of them, ms.
     pub overruns: u64,
     pub worst_overrun_ms: f64,
+    /// How late each period's work started past its due time: the sleep's
+    /// overshoot, or the overrun of a period that had no time to sleep.
+    pub lateness: super::pacer::Lateness,
     /// The largest distance of a servo read from its goal, degrees, and its id.
     pub worst_following_error_deg: f64,
     pub worst_following_id: u8,
@@ -521,7 +524,15 @@ impl RobotLink {
 
     /// Sleeps until the next control period is due.
     fn pace(&mut self) {
-        self.clock.sleep(self.pacer.tick(self.clock.now()));
+        let now = self.clock.now();
+        let sleep = self.pacer.tick(now);
+        self.clock.sleep(sleep);
+        let late = if sleep.is_zero() {
+            self.pacer.last_late
+        } else {
+            self.clock.now().saturating_sub(now + sleep)
+        };
+        self.stats.lateness.record(late);
         self.stats.periods += 1;
         self.stats.overruns = self.pacer.overruns;
         self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;

@@ -123,7 +123,8 @@ fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
     let emu = emulate(dir, &[]);
     let trace = dir.join("trace.csv");
     let file = two_cycle_tripod(dir);
-    let out = run_robot(&file, &emu.link, &["--trace", trace.to_str().unwrap()]);
+    let args = ["--trace", trace.to_str().unwrap(), "--stats", "--realtime"];
+    let out = run_robot(&file, &emu.link, &args);
     let stats = emu.stop();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     servo_readings_are_in_the_trace(&trace);
@@ -138,6 +139,20 @@ fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
     // the sit-down the rest.
     let periods = robot["robot"]["periods"].as_u64().unwrap();
     assert!(periods > 1150, "{periods} periods");
+    // --realtime says what the system granted (or why not: the walk goes on
+    // either way); --stats how late the periods started, every one counted.
+    let err = stderr(&out);
+    assert!(err.lines().any(|l| l.starts_with("realtime: ")), "{err}");
+    let lateness = &robot["robot"]["lateness"];
+    assert_eq!(lateness["periods"].as_u64(), Some(periods), "{lateness}");
+    let (median, p99, max) = (
+        lateness["median_ms"].as_f64().unwrap(),
+        lateness["p99_ms"].as_f64().unwrap(),
+        lateness["max_ms"].as_f64().unwrap(),
+    );
+    assert!(0.0 <= median && median <= p99 && p99 <= max, "{lateness}");
+    let timing = format!("timing: {periods} periods; started late by median {median:.3} ms");
+    assert!(err.contains(&timing), "{err}");
     // Every servo read kept within 5° of its goal (the fault limit is 20°).
     let following = robot["robot"]["worst_following_error_deg"]
         .as_f64()
@@ -819,6 +834,10 @@ pub(crate) mod in_process {
         assert_eq!(stats.packets["SYNC_WRITE"], ours.periods + 1);
         assert!(ours.worst_following_error_deg < 5.0, "{ours:?}");
         assert_eq!(ours.overruns, 0);
+        // On the manual clock a sleep ends exactly when due: every period
+        // counted, none late.
+        assert_eq!(ours.lateness.count(), ours.periods);
+        assert_eq!(ours.lateness.max(), Duration::ZERO);
         assert!(bus.now().as_secs_f64() >= ours.periods as f64 * PERIOD_S);
         assert_eq!(stats.goals.len(), 18);
         for (id, g) in &stats.goals {
