@@ -147,9 +147,10 @@ pub(super) enum Command {
     #[command(after_help = "Example:\n  gait servos --robot /dev/ttyUSB0\n\n\
         Reads each mapped servo's control table (changing nothing): model, firmware,\n\
         position (ticks and the joint's angle), supply voltage, temperature, torque.\n\
-        Exit code 2 when a servo does not answer, reports an error bit or is not an\n\
-        AX-12 or AX-18A; notes (a position outside the joint limits, a supply outside\n\
-        9..12.6 V, a servo at its temperature limit) do not change it.")]
+        Exit code 2 when a servo does not answer, reports an error bit or is not a\n\
+        model of the robot file's servo.family; notes (a position outside the joint\n\
+        limits, a supply outside the family's range, a servo at its temperature limit)\n\
+        do not change it.")]
     Servos(ServosCmd),
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
