@@ -330,7 +330,7 @@ impl Servo {
         }
         s.set(t.goal_position, family.center);
         s.set(t.present_position, family.center);
-        s.set(t.present_voltage, 120); // 12.0 V
+        s.set(t.present_voltage, (family.supply_v.1 * 10.0) as u32); // 0.1 V units
         s.table[usize::from(t.present_temperature)] = 35; // °C
         if let Some(level) = status_return_level(family) {
             s.table[usize::from(level)] = 2; // answer everything

@@ -96,6 +96,8 @@ pub struct Family {
     pub baud: u32,
     /// The no-load speed the emulator turns at, rpm.
     pub no_load_rpm: f64,
+    /// The supply: lowest, nominal (the emulator's) and highest, V.
+    pub supply_v: (f64, f64, f64),
     pub load: LoadCode,
     /// The present load's full scale (the stall), in its own units.
     pub load_full_scale: f64,
@@ -186,6 +188,7 @@ pub const FAMILIES: [Family; 7] = [
         center: 512,
         baud: 1_000_000,
         no_load_rpm: 59.0,
+        supply_v: (9.0, 12.0, 12.6),
         load: LoadCode::SignBit10,
         load_full_scale: 1023.0,
         table: Some(AX_TABLE),
@@ -201,6 +204,7 @@ pub const FAMILIES: [Family; 7] = [
         baud: 57_600,
         no_load_rpm: 57.0,
         // Present load, 0.1 % of the stall.
+        supply_v: (6.5, 12.0, 12.0),
         load: LoadCode::Signed16,
         load_full_scale: 1000.0,
         table: Some(X_TABLE),
@@ -216,6 +220,7 @@ pub const FAMILIES: [Family; 7] = [
         baud: 57_600,
         no_load_rpm: 46.0,
         // Present current, 2.69 mA units; 2.3 A at stall (12 V).
+        supply_v: (10.0, 12.0, 14.8),
         load: LoadCode::Signed16,
         load_full_scale: 855.0,
         table: Some(X_TABLE),
@@ -231,6 +236,7 @@ pub const FAMILIES: [Family; 7] = [
         baud: 57_600,
         no_load_rpm: 81.0,
         // Present current, 1 mA units; 1.47 A at stall (5 V).
+        supply_v: (3.7, 5.0, 6.0),
         load: LoadCode::Signed16,
         load_full_scale: 1470.0,
         table: Some(X_TABLE),
@@ -245,6 +251,7 @@ pub const FAMILIES: [Family; 7] = [
         center: 2048,
         baud: 1_000_000,
         no_load_rpm: 45.0,
+        supply_v: (4.8, 7.4, 8.4),
         load: LoadCode::SignBit10,
         load_full_scale: 1000.0,
         table: Some(FEETECH_TABLE),
@@ -259,6 +266,7 @@ pub const FAMILIES: [Family; 7] = [
         center: 512,
         baud: 1_000_000,
         no_load_rpm: 60.0,
+        supply_v: (4.8, 6.0, 6.0),
         load: LoadCode::SignBit10,
         load_full_scale: 1000.0,
         // No torque limit register, and a goal speed in other units.
@@ -280,6 +288,7 @@ pub const FAMILIES: [Family; 7] = [
         center: 1500,
         baud: 0,
         no_load_rpm: 60.0,
+        supply_v: (4.8, 6.0, 6.0),
         load: LoadCode::SignBit10,
         load_full_scale: 1.0,
         table: None,

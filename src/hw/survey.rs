@@ -31,18 +31,6 @@ pub struct ServoSurvey {
     pub notes: Vec<String>,
 }
 
-/// A family's supply range, V (outside it the servo flags a voltage
-/// error): the AX-12's 9 to 12.6 V, the X-series' and Feetech's ranges.
-fn supply_range(f: &Family) -> (f64, f64) {
-    match f.name {
-        "xl330" => (3.7, 6.0),
-        "scs0009" => (4.8, 6.0),
-        "sts3215" => (4.8, 8.4),
-        "xl430" | "xm430" => (6.5, 12.0),
-        _ => (9.0, 12.6),
-    }
-}
-
 /// The temperature limit's address: the AX-12's 11, the X-series' 31,
 /// Feetech's 13.
 fn temperature_limit(f: &Family) -> Option<u8> {
@@ -112,7 +100,7 @@ impl RobotLink {
                 "at {position} ticks, outside its joint's limits ({lo}..{hi}): the stand-up moves it in slowly"
             ));
         }
-        let (vlo, vhi) = supply_range(f);
+        let (vlo, _, vhi) = f.supply_v;
         if !(vlo..=vhi).contains(&volts) {
             s.notes.push(format!(
                 "supply {volts:.1} V, outside the {}'s {vlo:.1}..{vhi:.1} V",

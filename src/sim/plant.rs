@@ -681,4 +681,46 @@ mod tests {
         let e = link.attach_imu(201).err().unwrap();
         assert!(e.contains("no IMU answers at id 201"), "{e}");
     }
+
+    /// The plant behind every bus family: X-series (4096 ticks, Protocol
+    /// 2.0) and SCS0009 (1024, big-endian) servos read the plant's joints
+    /// as the AX-12s do. The stance sags on the slope (1.6° at most, read
+    /// by the AX-12s); each family reads the same sag within 0.3°, one
+    /// AX-12 tick (the families round the same plant to their own ticks).
+    /// The bus IMU reads the slope within 0.5°, as for the AX-12s above.
+    #[test]
+    fn the_plant_stands_behind_every_bus_family() {
+        use crate::hw::family::FamilyName;
+        let mut sag = Vec::new();
+        for name in [FamilyName::Ax12, FamilyName::Xl430, FamilyName::Scs0009] {
+            let mut robot = Robot::default_hexapod();
+            robot.servo = robot.servo.with_family(name);
+            let plant = WirePlant::spawn(&robot, &slope()).unwrap();
+            let bus = LocalBus::with_physics(&robot, Box::new(plant), 200);
+            let mut link = bus.link(&robot, Duration::from_millis(BUS_TIMEOUT_MS));
+            link.attach_imu(200).unwrap();
+            link.start().unwrap();
+            let stance = Model::build(&robot, &SimSettings::default())
+                .unwrap()
+                .joint_angles();
+            let mut worst = 0.0f64;
+            for k in 0..500 {
+                let r = ServoBus::period(&mut link, &stance).unwrap();
+                let target = stance[usize::from(r.id - 1) / 3][usize::from(r.id - 1) % 3];
+                if k >= 100 {
+                    worst = worst.max((r.angle - target).abs().to_degrees());
+                }
+            }
+            sag.push(worst);
+            let [roll, pitch] = link.read_imu().unwrap().map(f64::to_degrees);
+            assert!(
+                (roll - 8.0).abs() < 0.5 && pitch.abs() < 0.5,
+                "{name:?}: {roll}°, {pitch}°"
+            );
+        }
+        assert!(sag[0] < 2.5, "the AX-12s read a sag of {}°", sag[0]);
+        for s in &sag[1..] {
+            assert!((s - sag[0]).abs() < 0.3, "sags {sag:?}");
+        }
+    }
 }

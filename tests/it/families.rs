@@ -36,8 +36,8 @@ fn robot_of(name: FamilyName) -> Robot {
 /// SYNC_WRITE a period (and one for the torque off), every goal inside the
 /// limits start-up wrote, every reading within 5° of its target (the fault
 /// is at 20°; a wrong byte order, width or address is off by far more), at
-/// the emulator's 12.0 V and 35 °C, and each family's own model number
-/// accepted.
+/// the family's nominal supply (the emulator's) and 35 °C, and each
+/// family's own model number accepted.
 #[test]
 fn every_bus_family_walks_a_session() {
     for name in bus_families() {
@@ -57,7 +57,8 @@ fn every_bus_family_walks_a_session() {
                 r.angle.to_degrees(),
                 target.to_degrees()
             );
-            assert_eq!((r.voltage, r.temperature), (12.0, 35.0), "{name:?}");
+            let volts = robot.servo.family().supply_v.1;
+            assert_eq!((r.voltage, r.temperature), (volts, 35.0), "{name:?}");
         }
         link.shut_down(&pose(0.0)).unwrap();
         let (ours, stats) = (link.stats().clone(), bus.stats());
@@ -117,6 +118,43 @@ fn a_silent_servo_an_error_bit_and_a_vanished_bus_stop_every_family() {
         );
         let gone = fault_of(name, "disappear:after=3");
         assert!(gone.contains("the servo bus is gone"), "{name:?}: {gone}");
+    }
+}
+
+/// `gait servos` on each family: every servo's whole control table read,
+/// its model, its position at the centre (the emulator's start) as the
+/// joint's angle through the map, the nominal supply and 35 °C, the torque
+/// off, and no note (the supply inside the family's range, no temperature
+/// at its limit).
+#[test]
+fn servos_lists_every_family() {
+    for name in bus_families() {
+        let robot = robot_of(name);
+        let family = robot.servo.family();
+        let bus = LocalBus::new(&robot, Vec::new());
+        let mut link = bus.link(&robot, TIMEOUT);
+        let found = link.survey();
+        assert_eq!(found.len(), 18, "{name:?}");
+        for s in found {
+            assert_eq!(s.error, None, "{name:?}");
+            assert_eq!(s.model, Some(family.models[0]), "{name:?}");
+            assert_eq!(s.position_ticks, Some(family.center as u16), "{name:?}");
+            let volts = family.supply_v.1;
+            assert_eq!(
+                (s.voltage_v, s.temperature_c),
+                (Some(volts), Some(35)),
+                "{name:?}"
+            );
+            assert_eq!(s.torque_on, Some(false), "{name:?}");
+            let m = robot.servo.map.iter().find(|m| m.id == s.id).unwrap();
+            let want = -f64::from(m.sign) * m.offset_deg;
+            assert!(
+                (s.angle_deg.unwrap() - want).abs() < 1e-9,
+                "{name:?} servo {}",
+                s.id
+            );
+            assert!(s.notes.is_empty(), "{name:?}: {:?}", s.notes);
+        }
     }
 }
 
