@@ -112,10 +112,14 @@ pub(super) enum Command {
         any input failed."
     )]
     Repl(ReplCmd),
-    /// Emulate the robot's AX-12 servo bus on a pseudo-terminal, to try robot mode.
+    /// Emulate the robot's servo bus (AX-12s, or --family F) on a pseudo-terminal, to try robot mode.
     #[command(
-        after_help = "Example:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
-        gait run gaits/tripod.gait --robot /tmp/hexapod\n\n\
+        after_help = "Examples:\n  gait emulate --link /tmp/hexapod --stats bus.json &\n  \
+        gait run gaits/tripod.gait --robot /tmp/hexapod\n  \
+        gait emulate --link /tmp/x --family xl430 &\n  \
+        gait run gaits/tripod.gait --robot /tmp/x --robot-file robots/hexapod-xl430.toml\n\n\
+        Families: ax12 (Protocol 1.0), xl430, xm430, xl330 (Protocol 2.0), sts3215, scs0009\n\
+        (Feetech); the robot file's servo.family by default.\n\n\
         Faults (repeatable): KIND[:id=N][:after=SECONDS], KIND one of drop (no reply),\n\
         corrupt (bad checksums), short (a data byte missing), delay (200 ms late, or\n\
         delay:ms=N for N ms: past the client's --bus-timeout and its 3 tries),\n\

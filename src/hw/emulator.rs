@@ -1,8 +1,12 @@
-//! `gait emulate`: an AX-12 bus on a pseudo-terminal. It answers Protocol
-//! 1.0 like the robot's 18 servos — control table, PING, READ_DATA,
-//! WRITE_DATA, REG_WRITE/ACTION, SYNC_WRITE, RESET, checksums, status error
-//! bits, status return level, return delay, angle and torque limits, and a
-//! first-order motion at the moving speed — and injects faults on request.
+//! `gait emulate`: a servo bus on a pseudo-terminal. It answers like the
+//! robot's 18 servos of one family (src/hw/family.rs): Dynamixel Protocol
+//! 1.0 (AX-12) or 2.0 (X-series: CRC-16, byte stuffing, 4-byte registers,
+//! SYNC_READ), or Feetech's (STS, SCS) — control table, PING, READ,
+//! WRITE, REG_WRITE/ACTION, SYNC_WRITE, RESET, checksums, status error bits
+//! (Protocol 2.0's error numbers and alert, with the hardware error status
+//! behind it), status return level, return delay, position and torque
+//! limits, and a first-order motion at the moving speed — and injects
+//! faults on request.
 //!
 //! With a [`Physics`] (`gait emulate --world`), the servos move as a
 //! simulated robot's joints do instead: their positions and loads are the
