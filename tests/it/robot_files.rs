@@ -246,3 +246,50 @@ fn an_unknown_servo_model_or_a_bad_motor_number_is_refused() {
         "{err}"
     );
 }
+
+/// A robot file whose servos contradict its `servo.family` is refused,
+/// naming the field: another family's ticks, a name that is no family, an
+/// AX-12's compliance or a moving speed on servos that have none.
+#[test]
+fn a_servo_family_and_its_figures_must_agree() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    let with = |name: &str, from: &str, to: &str| {
+        let text = base.replacen(from, to, 1);
+        assert_ne!(text, base, "{from}");
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "1"]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        stderr(&out)
+    };
+    let e = with("x.toml", "[servo]\n", "[servo]\nfamily = \"xl430\"\n");
+    assert!(
+        e.contains(
+            "field `servo.ticks`: the XL430-W250 (servo.family = \"xl430\") has 4096, got 1024"
+        ),
+        "{e}"
+    );
+    let e = with("typo.toml", "[servo]\n", "[servo]\nfamily = \"xl440\"\n");
+    assert!(e.contains("servo.family") && e.contains("xl430"), "{e}");
+    let scs = "[servo]\nfamily = \"scs0009\"\nmoving_speed_rpm = 30.0\n";
+    let e = with("scs.toml", "[servo]\n", scs);
+    assert!(
+        e.contains("the SCS0009 has no moving speed register"),
+        "{e}"
+    );
+    let x = base
+        .replacen("[servo]\n", "[servo]\nfamily = \"xm430\"\ncompliance = { margin_ticks = 1, slope_ticks = 32, punch = 32 }\n", 1)
+        .replace("range_deg = 300.0", "range_deg = 360.0")
+        .replace("ticks = 1024", "ticks = 4096")
+        .replace("center_tick = 512", "center_tick = 2048");
+    let path = tmp.path().join("xm.toml");
+    std::fs::write(&path, x).unwrap();
+    let out = gait(&["stand", "--robot", path.to_str().unwrap(), "--seconds", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("only AX-12s have a compliance; the XM430-W350 does not"),
+        "{}",
+        stderr(&out)
+    );
+}
