@@ -327,39 +327,7 @@ impl Robot {
             self.servo.no_load_speed_rpm,
             "rpm",
         )?;
-        let family = self.servo.family();
-        if let Some(rpm) = self.servo.moving_speed_rpm {
-            let Some((_, unit, top)) = family.table.and_then(|t| t.moving_speed) else {
-                return Err((
-                    "servo.moving_speed_rpm".into(),
-                    format!(
-                        "the {} has no moving speed register: leave it out",
-                        family.label
-                    ),
-                ));
-            };
-            let top = f64::from(top) * unit;
-            if !(rpm.is_finite() && rpm >= unit && rpm <= top) {
-                return Err((
-                    "servo.moving_speed_rpm".into(),
-                    format!(
-                        "must be from {} to {top:.1} rpm (the {}'s moving speed register), got {}",
-                        readable(unit),
-                        family.label,
-                        readable(rpm)
-                    ),
-                ));
-            }
-        }
-        if self.servo.compliance.is_some() && family.table.and_then(|t| t.compliance).is_none() {
-            return Err((
-                "servo.compliance".into(),
-                format!(
-                    "only AX-12s have a compliance; the {} does not: leave it out",
-                    family.label
-                ),
-            ));
-        }
+        self.validate_family()?;
         if let Some(c) = &self.servo.compliance {
             if ![2, 4, 8, 16, 32, 64, 128].contains(&c.slope_ticks) {
                 return Err((
@@ -397,6 +365,45 @@ impl Robot {
                 format!(
                     "must lie inside 0..{} (servo.ticks), got {}",
                     self.servo.ticks, self.servo.center_tick
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// What the servo family allows: its moving speed register, its
+    /// compliance, and its ticks, range and centre.
+    fn validate_family(&self) -> Result<(), (String, String)> {
+        let family = self.servo.family();
+        if let Some(rpm) = self.servo.moving_speed_rpm {
+            let Some((_, unit, top)) = family.table.and_then(|t| t.moving_speed) else {
+                return Err((
+                    "servo.moving_speed_rpm".into(),
+                    format!(
+                        "the {} has no moving speed register: leave it out",
+                        family.label
+                    ),
+                ));
+            };
+            let top = f64::from(top) * unit;
+            if !(rpm.is_finite() && rpm >= unit && rpm <= top) {
+                return Err((
+                    "servo.moving_speed_rpm".into(),
+                    format!(
+                        "must be from {} to {top:.1} rpm (the {}'s moving speed register), got {}",
+                        readable(unit),
+                        family.label,
+                        readable(rpm)
+                    ),
+                ));
+            }
+        }
+        if self.servo.compliance.is_some() && family.table.and_then(|t| t.compliance).is_none() {
+            return Err((
+                "servo.compliance".into(),
+                format!(
+                    "only AX-12s have a compliance; the {} does not: leave it out",
+                    family.label
                 ),
             ));
         }

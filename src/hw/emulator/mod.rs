@@ -22,153 +22,13 @@ use super::family::{Family, FamilyName, Reg, Wire};
 use super::protocol::{self, error_bit, imu_reg, instr, reg, Parsed};
 use super::protocol2;
 
+mod faults;
+mod wire;
+pub use faults::{Fault, FaultKind, DEFAULT_DELAY_MS};
+use wire::{error_code, status_packet, Request};
+
 const fn span(addr: u8, len: u8) -> Reg {
     Reg { addr, len }
-}
-
-/// What can be made to go wrong, and from when.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fault {
-    pub kind: FaultKind,
-    /// The servo it affects (`None`: every servo; unused for `disappear`).
-    pub id: Option<u8>,
-    /// Seconds after the first packet.
-    pub after_s: f64,
-    /// How late a `delay` answers, in milliseconds.
-    pub delay_ms: u64,
-}
-
-/// A `delay` fault's lateness unless `ms=` says otherwise: past the client's
-/// default timeout and all its retries (3 × 30 ms).
-pub const DEFAULT_DELAY_MS: u64 = 200;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FaultKind {
-    /// Never answer.
-    Drop,
-    /// Answer with a wrong checksum.
-    Corrupt,
-    /// Answer with the last data byte missing (and a checksum to match).
-    Short,
-    /// Answer late (`ms=`, 200 by default): past the client's timeout and
-    /// all its retries (a shorter delay lets a retry pick up the stale reply).
-    Delay,
-    /// Set an error bit in every status.
-    Overload,
-    Overheat,
-    Voltage,
-    /// Close the link: the port is gone.
-    Disappear,
-    /// Stop moving (a blocked joint), answering as usual, no error bit.
-    Stuck,
-}
-
-impl Fault {
-    /// `KIND[:id=N][:after=SECONDS][:ms=N]`, e.g. `overload:id=7:after=3`
-    /// (`ms=` is a `delay`'s lateness).
-    pub fn parse(spec: &str) -> Result<Fault, String> {
-        let mut parts = spec.split(':');
-        let kind = match parts.next().unwrap_or_default() {
-            "drop" => FaultKind::Drop,
-            "corrupt" => FaultKind::Corrupt,
-            "short" => FaultKind::Short,
-            "delay" => FaultKind::Delay,
-            "overload" => FaultKind::Overload,
-            "overheat" => FaultKind::Overheat,
-            "voltage" => FaultKind::Voltage,
-            "disappear" => FaultKind::Disappear,
-            "stuck" => FaultKind::Stuck,
-            other => {
-                return Err(format!(
-                    "unknown fault `{other}`: use drop, corrupt, short, delay, overload, overheat, voltage, disappear or stuck"
-                ))
-            }
-        };
-        let mut fault = Fault {
-            kind,
-            id: None,
-            after_s: 0.0,
-            delay_ms: DEFAULT_DELAY_MS,
-        };
-        for p in parts {
-            match p.split_once('=') {
-                Some(("id", _)) if kind == FaultKind::Disappear => {
-                    return Err(format!(
-                        "`{p}`: disappear closes the whole link, it takes no id"
-                    ))
-                }
-                Some(("id", v)) => {
-                    fault.id = Some(
-                        v.parse()
-                            .ok()
-                            .filter(|id: &u8| *id <= 253)
-                            .ok_or_else(|| format!("`{p}`: id must be 0 to 253"))?,
-                    )
-                }
-                Some(("after", v)) => {
-                    fault.after_s = v
-                        .trim_end_matches('s')
-                        .parse()
-                        .ok()
-                        .filter(|s: &f64| s.is_finite() && *s >= 0.0)
-                        .ok_or_else(|| {
-                            format!("`{p}`: after takes seconds, a finite number, 0 or more")
-                        })?
-                }
-                Some(("ms", v)) if kind == FaultKind::Delay => {
-                    fault.delay_ms = v
-                        .parse()
-                        .map_err(|_| format!("`{p}`: ms takes whole milliseconds"))?
-                }
-                _ => {
-                    return Err(format!(
-                        "`{p}`: expected id=N, after=SECONDS or (for delay) ms=N"
-                    ))
-                }
-            }
-        }
-        Ok(fault)
-    }
-
-    /// Whether the fault's servo is on the bus: one of `servos`, or the
-    /// IMU device at `imu` (a fault on an id nobody answers does nothing).
-    pub fn check_id(&self, servos: &[u8], imu: Option<u8>) -> Result<(), String> {
-        match self.id {
-            Some(id) if !servos.contains(&id) && imu != Some(id) => {
-                let imu = imu.map_or(String::new(), |i| format!("; the IMU is {i}"));
-                Err(format!(
-                    "the robot has no servo {id} (ids {}{imu})",
-                    id_ranges(servos)
-                ))
-            }
-            _ => Ok(()),
-        }
-    }
-}
-
-/// Ids as ranges, e.g. `1-18` or `1-6, 9, 11-12`.
-fn id_ranges(ids: &[u8]) -> String {
-    let mut ids = ids.to_vec();
-    ids.sort_unstable();
-    ids.dedup();
-    let mut runs: Vec<(u8, u8)> = Vec::new();
-    for id in ids {
-        match runs.last_mut() {
-            Some((_, hi)) if u16::from(*hi) + 1 == u16::from(id) => *hi = id,
-            _ => runs.push((id, id)),
-        }
-    }
-    let text: Vec<String> = runs
-        .iter()
-        .map(|&(lo, hi)| {
-            if lo == hi {
-                lo.to_string()
-            } else {
-                format!("{lo}-{hi}")
-            }
-        })
-        .collect();
-    text.join(", ")
 }
 
 /// Goal positions one servo received.
@@ -214,104 +74,6 @@ struct Servo {
 fn covers(addr: usize, len: usize, r: Reg) -> bool {
     let a = usize::from(r.addr);
     addr <= a && addr + len >= a + usize::from(r.len)
-}
-
-/// A request, whatever its wire: Protocol 1.0 and Feetech put one-byte
-/// addresses and lengths where Protocol 2.0 puts two-byte ones.
-enum Request<'a> {
-    Ping,
-    Read {
-        addr: usize,
-        len: usize,
-    },
-    Write {
-        addr: usize,
-        data: &'a [u8],
-    },
-    RegWrite {
-        addr: usize,
-        data: &'a [u8],
-    },
-    Action,
-    Reset,
-    Reboot,
-    SyncWrite {
-        addr: usize,
-        len: usize,
-        rest: &'a [u8],
-    },
-    SyncRead {
-        addr: usize,
-        len: usize,
-        ids: &'a [u8],
-    },
-    Bad,
-}
-
-impl<'a> Request<'a> {
-    fn decode(wire: Wire, p: &'a protocol::Packet) -> Request<'a> {
-        let v2 = wire == Wire::Dxl2;
-        let w = if v2 { 2 } else { 1 };
-        let num = |b: &[u8]| -> usize {
-            if v2 {
-                usize::from(u16::from_le_bytes([b[0], b[1]]))
-            } else {
-                usize::from(b[0])
-            }
-        };
-        let prm = p.params.as_slice();
-        match p.code {
-            instr::PING => Request::Ping,
-            instr::READ if prm.len() == 2 * w => Request::Read {
-                addr: num(prm),
-                len: num(&prm[w..]),
-            },
-            instr::WRITE if prm.len() > w => Request::Write {
-                addr: num(prm),
-                data: &prm[w..],
-            },
-            instr::REG_WRITE if prm.len() > w => Request::RegWrite {
-                addr: num(prm),
-                data: &prm[w..],
-            },
-            instr::ACTION => Request::Action,
-            instr::RESET => Request::Reset,
-            protocol2::instr::REBOOT if v2 => Request::Reboot,
-            instr::SYNC_WRITE if prm.len() >= 2 * w => Request::SyncWrite {
-                addr: num(prm),
-                len: num(&prm[w..]),
-                rest: &prm[2 * w..],
-            },
-            protocol2::instr::SYNC_READ if v2 && prm.len() >= 4 => Request::SyncRead {
-                addr: num(prm),
-                len: num(&prm[2..]),
-                ids: &prm[4..],
-            },
-            _ => Request::Bad,
-        }
-    }
-}
-
-/// The error a status carries, by what went wrong: Protocol 1.0's bits,
-/// Protocol 2.0's numbers. `None`: the servo does not answer (Feetech's
-/// servos stay silent where ROBOTIS's report).
-fn error_code(wire: Wire, what: u8) -> Option<u8> {
-    match (wire, what) {
-        (Wire::Dxl2, error_bit::CHECKSUM) => Some(3),
-        (Wire::Dxl2, error_bit::RANGE) | (Wire::Dxl2, error_bit::ANGLE_LIMIT) => Some(4),
-        (Wire::Dxl2, error_bit::INSTRUCTION) => Some(2),
-        (Wire::Feetech { .. }, error_bit::CHECKSUM | error_bit::INSTRUCTION) => None,
-        (Wire::Feetech { .. }, error_bit::ANGLE_LIMIT | error_bit::RANGE) => Some(0),
-        _ => Some(what),
-    }
-}
-
-/// A status packet on `wire`.
-fn status_packet(wire: Wire, id: u8, err: u8, data: &[u8]) -> Vec<u8> {
-    match wire {
-        Wire::Dxl2 => protocol2::status(id, err, data),
-        _ => protocol::packet(id, err, data),
-    }
 }
 
 impl Servo {
@@ -1051,7 +813,7 @@ mod tests {
         assert_eq!(check("drop:id=200", Some(200)), Ok(()));
         assert_eq!(check("drop:id=18", None), Ok(()));
         assert_eq!(check("drop", None), Ok(()));
-        assert_eq!(id_ranges(&[12, 1, 2, 3, 9, 11]), "1-3, 9, 11-12");
+        assert_eq!(faults::id_ranges(&[12, 1, 2, 3, 9, 11]), "1-3, 9, 11-12");
     }
 
     /// A plant that holds every servo at 600 ticks, loaded 100 clockwise,
