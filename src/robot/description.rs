@@ -282,6 +282,7 @@ impl Robot {
         self.validate_servo()?;
         self.validate_legs()?;
         self.validate_servo_map()?;
+        self.validate_pwm_pulses()?;
         self.validate_reach()
     }
 
@@ -391,6 +392,16 @@ impl Robot {
         }
         positive("servo.kp", self.servo.kp, "")?;
         self.servo.validate_law()?;
+        self.servo.validate_wiring()?;
+        self.validate_scale()
+    }
+
+    /// The position scale: the family's ticks, range and centre. A PCA9685's
+    /// ticks are microseconds of pulse, and its servos' degrees per
+    /// microsecond their own: its `range_deg` (the degrees of 3000 µs) is
+    /// the file's.
+    fn validate_scale(&self) -> Result<(), (String, String)> {
+        let family = self.servo.family();
         if self.servo.ticks < 2 || self.servo.center_tick >= self.servo.ticks {
             return Err((
                 "servo.center_tick".into(),
@@ -400,6 +411,7 @@ impl Robot {
                 ),
             ));
         }
+        let pwm = family.wire == crate::hw::family::Wire::Pwm;
         for (field, got, want) in [
             (
                 "servo.ticks",
@@ -413,7 +425,7 @@ impl Robot {
                 f64::from(family.center),
             ),
         ] {
-            if got != want {
+            if got != want && !(pwm && field == "servo.range_deg") {
                 return Err((
                     field.into(),
                     format!(
@@ -512,6 +524,34 @@ impl Robot {
         Ok(())
     }
 
+    /// A PCA9685's pulses fit in its PWM period: the longest a joint's
+    /// limits ask for ends before the next period starts (else it would
+    /// need an OFF count past the chip's 4095).
+    fn validate_pwm_pulses(&self) -> Result<(), (String, String)> {
+        if self.servo.family().wire != crate::hw::family::Wire::Pwm {
+            return Ok(());
+        }
+        let f = self.servo.pwm_boards().frequency_hz;
+        let period_us = 1e6 / f;
+        let map = crate::robot::servo_map::ServoMap::new(self);
+        for j in &map.joints {
+            let (_, longest) = map.limit_ticks(j);
+            if f64::from(longest) >= period_us {
+                let i = self.servo.map.iter().position(|m| m.id == j.id);
+                return Err((
+                    "servo.pwm.frequency_hz".into(),
+                    format!(
+                        "at {} Hz a PWM period is {period_us:.0} µs, and servo.map[{}]'s joint \
+                         limits need pulses up to {longest} µs: lower the frequency",
+                        readable(f),
+                        i.unwrap_or_default()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn validate_servo_map(&self) -> Result<(), (String, String)> {
         let map = &self.servo.map;
         let mut seen_id: [Option<usize>; 256] = [None; 256];
@@ -519,8 +559,8 @@ impl Robot {
         let half_range = self.servo.range_deg / 2.0;
         for (i, s) in map.iter().enumerate() {
             let at = |f: &str| format!("servo.map[{i}].{f}");
-            if s.id == 0 || s.id > 253 {
-                return Err((at("id"), format!("must be 1 to 253, got {}", s.id)));
+            if let Some(problem) = self.servo.id_problem(s.id) {
+                return Err((at("id"), problem));
             }
             if let Some(first) = seen_id[usize::from(s.id)] {
                 return Err((

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::actuator::{self, Law, Motor};
-use crate::hw::family::{Family, FamilyName};
+use crate::hw::family::{Family, FamilyName, Wire};
 use crate::number::readable;
 
 /// Which joint of a leg a servo turns.
@@ -46,6 +46,9 @@ pub struct Servo {
     pub range_deg: f64,
     pub ticks: u32,
     pub center_tick: u32,
+    /// The serial bus's baud rate (a bus family's, required); a PCA9685's
+    /// I2C bus has none (its clock is the kernel's).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub baud: u32,
     /// Joint P gain, 1/s.
     pub kp: f64,
@@ -80,8 +83,54 @@ pub struct Servo {
     /// Numbers that override the named model's (a DC model only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor: Option<Motor>,
+    /// The PCA9685 boards (`servo.family = "pca9685"` only). Absent there:
+    /// [`PwmBoards::default`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pwm: Option<PwmBoards>,
     pub map: Vec<ServoMapEntry>,
 }
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
+}
+
+/// `[servo.pwm]`: the PCA9685 boards' I2C addresses and PWM frequency. A
+/// servo's map id is its channel counted across the boards: board id / 16
+/// (its address the list's), channel id % 16.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PwmBoards {
+    #[serde(default = "default_addresses")]
+    pub addresses: Vec<u8>,
+    /// Hz: the chip makes 24 to 1526; hobby servos take 50.
+    #[serde(default = "default_frequency")]
+    pub frequency_hz: f64,
+}
+
+/// Two boards, the first with no address jumper, the second with A0.
+fn default_addresses() -> Vec<u8> {
+    vec![0x40, 0x41]
+}
+
+fn default_frequency() -> f64 {
+    50.0
+}
+
+impl Default for PwmBoards {
+    fn default() -> PwmBoards {
+        PwmBoards {
+            addresses: default_addresses(),
+            frequency_hz: default_frequency(),
+        }
+    }
+}
+
+/// The PWM frequencies a PCA9685 makes, Hz: its prescale's 255 and 3 at
+/// the 25 MHz internal clock (the datasheet's 24 and 1526).
+pub const PWM_FREQUENCY_HZ: (f64, f64) = (24.0, 1526.0);
+
+/// Channels a PCA9685 board has.
+pub const PWM_CHANNELS: u16 = 16;
 
 fn default_actuator() -> String {
     "torque-speed".into()
@@ -185,6 +234,108 @@ impl Servo {
         self.family.family()
     }
 
+    /// The PCA9685 boards: the file's `[servo.pwm]`, or the default.
+    pub fn pwm_boards(&self) -> PwmBoards {
+        self.pwm.clone().unwrap_or_default()
+    }
+
+    /// The bus a family needs (a baud rate) and a PCA9685's boards
+    /// (`[servo.pwm]`, for it alone): addresses a PCA9685 can have, once
+    /// each, and a frequency it makes.
+    pub(super) fn validate_wiring(&self) -> Result<(), (String, String)> {
+        let family = self.family();
+        let err = |field: &str, problem: String| Err((field.to_string(), problem));
+        if family.wire != Wire::Pwm {
+            if self.pwm.is_some() {
+                return err(
+                    "servo.pwm",
+                    format!(
+                        "is for PCA9685 boards (servo.family = \"pca9685\"); the {} is on a \
+                         serial bus: leave it out",
+                        family.label
+                    ),
+                );
+            }
+            if self.baud == 0 {
+                return err(
+                    "servo.baud",
+                    format!(
+                        "the {} bus needs a baud rate ({} from the factory)",
+                        family.label, family.baud
+                    ),
+                );
+            }
+            return Ok(());
+        }
+        if self.baud != 0 {
+            return err(
+                "servo.baud",
+                "a PCA9685 has no serial bus: leave it out (its I2C clock is the \
+                 kernel's: dtparam=i2c_arm_baudrate on a Raspberry Pi)"
+                    .into(),
+            );
+        }
+        let boards = self.pwm_boards();
+        if boards.addresses.is_empty() {
+            return err(
+                "servo.pwm.addresses",
+                "lists no board: give at least one (0x40 with no address jumper set)".into(),
+            );
+        }
+        for (k, &a) in boards.addresses.iter().enumerate() {
+            let at = format!("servo.pwm.addresses[{k}]");
+            if !(0x40..=0x7F).contains(&a) || a == 0x70 {
+                return err(
+                    &at,
+                    format!(
+                        "0x{a:02X} is not a PCA9685 board's address: 0x40 to 0x7F (the A0-A5 \
+                         jumpers), but not 0x70 (every board's All Call address)"
+                    ),
+                );
+            }
+            if let Some(first) = boards.addresses[..k].iter().position(|&b| b == a) {
+                return err(
+                    &at,
+                    format!("0x{a:02X} is already servo.pwm.addresses[{first}]"),
+                );
+            }
+        }
+        let (lo, hi) = PWM_FREQUENCY_HZ;
+        let f = boards.frequency_hz;
+        if !(f.is_finite() && (lo..=hi).contains(&f)) {
+            return err(
+                "servo.pwm.frequency_hz",
+                format!(
+                    "must be from {lo} to {hi} Hz (what the PCA9685 makes), got {}",
+                    readable(f)
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// The map ids this family's servos can have: a bus's 1 to 253, or the
+    /// PCA9685 boards' channels, 0 to 16 × boards − 1. The problem, if `id`
+    /// is not one of them.
+    pub(super) fn id_problem(&self, id: u8) -> Option<String> {
+        if self.family().wire != Wire::Pwm {
+            return (id == 0 || id > 253).then(|| format!("must be 1 to 253, got {id}"));
+        }
+        let boards = self.pwm_boards().addresses;
+        let channels = PWM_CHANNELS * boards.len() as u16;
+        (u16::from(id) >= channels).then(|| {
+            let list: Vec<String> = boards.iter().map(|a| format!("0x{a:02X}")).collect();
+            format!(
+                "must be a channel 0 to {} of the {} board{} (servo.pwm.addresses {}; board \
+                 id / 16, channel id % 16), got {id}",
+                channels - 1,
+                boards.len(),
+                if boards.len() == 1 { "" } else { "s" },
+                list.join(", ")
+            )
+        })
+    }
+
     /// These servos as `name`'s: its ticks, range and centre (the map's
     /// offsets are degrees, so they hold), without the settings it lacks.
     pub fn with_family(mut self, name: FamilyName) -> Servo {
@@ -198,6 +349,15 @@ impl Servo {
         if table.and_then(|t| t.moving_speed).is_none() {
             self.moving_speed_rpm = None;
         }
+        // A PCA9685 has boards and no baud rate; a bus family the reverse.
+        if f.wire == Wire::Pwm {
+            self.baud = 0;
+        } else {
+            self.pwm = None;
+            if self.baud == 0 {
+                self.baud = f.baud;
+            }
+        }
         self
     }
 
@@ -207,5 +367,116 @@ impl Servo {
         let (_, unit, top) = self.family().table.and_then(|t| t.moving_speed)?;
         self.moving_speed_rpm
             .map(|rpm| (rpm / unit).round().clamp(1.0, f64::from(top)) as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Robot;
+    use std::path::Path;
+
+    const FREENOVE: &str = include_str!("../../robots/freenove.toml");
+
+    /// robots/freenove.toml with `from` replaced by `to`: the field and the
+    /// problem its load reports (or the robot).
+    fn freenove_with(from: &str, to: &str) -> Result<Robot, (String, String)> {
+        assert!(FREENOVE.contains(from), "{from}");
+        Robot::from_toml_str(&FREENOVE.replace(from, to), Path::new("f.toml"))
+            .map_err(|e| (e.field, e.problem))
+    }
+
+    #[test]
+    fn the_freenove_robot_is_on_two_boards_at_50_hz() {
+        let r = freenove_with("", "").unwrap();
+        let b = r.servo.pwm_boards();
+        assert_eq!((b.addresses, b.frequency_hz), (vec![0x41, 0x40], 50.0));
+        assert_eq!(r.servo.baud, 0);
+        // Leg 3's tibia is channel 15 of the second board (0x40).
+        let tibia3 = r
+            .servo
+            .map
+            .iter()
+            .find(|m| m.leg == 3 && m.joint == JointKind::Tibia);
+        assert_eq!(tibia3.map(|m| m.id), Some(31));
+    }
+
+    /// Each PCA9685 rule, and the rules a bus family keeps, name the field.
+    #[test]
+    fn boards_channels_and_frequency_are_validated() {
+        let cases = [
+            (
+                "id = 31,",
+                "id = 32,",
+                "servo.map[8].id",
+                "must be a channel 0 to 31 of the 2 boards",
+            ),
+            (
+                "[0x41, 0x40]",
+                "[0x41]",
+                "servo.map[8].id",
+                "channel 0 to 15 of the 1 board (servo.pwm.addresses 0x41;",
+            ),
+            (
+                "[0x41, 0x40]",
+                "[0x41, 0x70]",
+                "servo.pwm.addresses[1]",
+                "0x70 is not a PCA9685 board's address",
+            ),
+            (
+                "[0x41, 0x40]",
+                "[0x41, 0x41]",
+                "servo.pwm.addresses[1]",
+                "0x41 is already servo.pwm.addresses[0]",
+            ),
+            (
+                "[0x41, 0x40]",
+                "[]",
+                "servo.pwm.addresses",
+                "lists no board",
+            ),
+            (
+                "frequency_hz = 50",
+                "frequency_hz = 20",
+                "servo.pwm.frequency_hz",
+                "must be from 24 to 1526 Hz",
+            ),
+            // A 2 ms period, and pulses up to 2650 µs.
+            (
+                "frequency_hz = 50",
+                "frequency_hz = 500",
+                "servo.pwm.frequency_hz",
+                "at 500 Hz a PWM period is 2000 µs",
+            ),
+            (
+                "kp = 20.0",
+                "kp = 20.0\nbaud = 1000000",
+                "servo.baud",
+                "a PCA9685 has no serial bus",
+            ),
+        ];
+        for (from, to, field, problem) in cases {
+            let (f, p) = freenove_with(from, to).expect_err(to);
+            assert_eq!(f, field, "{to}: {p}");
+            assert!(p.contains(problem), "{to}: {p}");
+        }
+        // Board 0 channel 0 is an id there, unlike on a bus.
+        assert!(freenove_with("id = 15,", "id = 0,").is_ok());
+        let hexapod = crate::robot::description::DEFAULT_ROBOT_TOML;
+        let on_bus = |text: &str| {
+            Robot::from_toml_str(text, Path::new("h.toml"))
+                .map_err(|e| (e.field, e.problem))
+                .expect_err(text)
+        };
+        let (f, p) = on_bus(&format!("{hexapod}\n[servo.pwm]\n"));
+        assert_eq!(f, "servo.pwm", "{p}");
+        let (f, p) = on_bus(&hexapod.replace("baud = 1000000\n", ""));
+        assert_eq!(
+            (f.as_str(), p.as_str()),
+            (
+                "servo.baud",
+                "the AX-12 bus needs a baud rate (1000000 from the factory)"
+            )
+        );
     }
 }

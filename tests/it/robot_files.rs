@@ -149,6 +149,7 @@ fn a_robot_written_through_serialize_reads_back_the_same() {
         "robots/hexapod.toml",
         "robots/pexod.toml",
         "robots/phantomx.toml",
+        "robots/freenove.toml",
         "tests/robots/compliant.toml",
     ] {
         robots.push(Robot::load_toml(&root().join(f)).unwrap());
@@ -179,7 +180,9 @@ fn a_robot_written_through_serialize_reads_back_the_same() {
 }
 
 /// Every shipped robot file names its servo model (docs/ROBOTS.md, "The
-/// servo's model"), and `gait robot show` prints it with its numbers.
+/// servo's model"), and `gait robot show` prints it with its numbers: the
+/// AX-12 robots' estimated model with its armature, the Freenove's
+/// MG996R-class servos the torque-speed line.
 #[test]
 fn every_shipped_robot_names_its_servo_model_and_show_prints_it() {
     for entry in std::fs::read_dir(root().join("robots")).unwrap() {
@@ -189,18 +192,27 @@ fn every_shipped_robot_names_its_servo_model_and_show_prints_it() {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
-        assert!(
-            text.lines().any(|l| l.starts_with("actuator = ")),
-            "{name} names no servo model"
-        );
+        let model = text
+            .lines()
+            .find_map(|l| l.strip_prefix("actuator = \""))
+            .and_then(|rest| rest.split('"').next())
+            .unwrap_or_else(|| panic!("{name} names no servo model"));
         let out = gait(&["robot", "show", &format!("robots/{name}")]);
         let shown = stdout(&out);
         assert!(out.status.success(), "{}", stderr(&out));
         assert!(
-            shown.contains("servo model ax12, estimated from the AX-12A's datasheet"),
+            shown.contains(&format!("servo model {model}, ")),
             "{name}: {shown}"
         );
-        assert!(shown.contains("armature 0.00"), "{name}: {shown}");
+        let detail = match model {
+            "ax12" => "estimated from the AX-12A's datasheet",
+            "torque-speed" => "no armature, no friction",
+            other => panic!("{name}: a shipped robot with servo model {other}: say what it shows"),
+        };
+        assert!(shown.contains(detail), "{name}: {shown}");
+        if model == "ax12" {
+            assert!(shown.contains("armature 0.00"), "{name}: {shown}");
+        }
     }
 }
 

@@ -273,6 +273,7 @@ fn servo(f: &Figures) -> Servo {
         // An AX-12A's figures are guessed: its estimated model with them.
         actuator: "ax12".into(),
         motor: None,
+        pwm: None,
         map,
     }
 }
