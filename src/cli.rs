@@ -14,6 +14,7 @@ mod common;
 mod import;
 mod optimize;
 mod robot;
+mod robot_args;
 mod robot_file;
 mod run;
 mod view;

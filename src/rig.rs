@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use crate::engine::{self, Body, Engine, Outcome, RunOptions, RunReport};
 use crate::hw::imu::ImuSpec;
-use crate::hw::robot::{BusSettings, OnFault, RobotLink, ServoBus};
+use crate::hw::robot::{BusSettings, OnFault, RobotLink, Servos};
 use crate::lang::Program;
 use crate::robot::Robot;
 use crate::sim::plant::{Plant, PlantWalk, PlantWalkPlan, Push};
@@ -19,10 +19,12 @@ use crate::world::World;
 use crate::Error;
 
 /// The real robot's servo bus: where, how fast, and what to do on a fault.
+/// `port` is a serial port, or for PCA9685 boards (`servo.family =
+/// "pca9685"`) an I2C bus, `/dev/i2c-N`.
 #[derive(Debug, Clone)]
 pub struct BusConfig {
     pub port: String,
-    /// The baud rate, else the robot file's `servo.baud`.
+    /// The baud rate, else the robot file's `servo.baud` (a serial bus only).
     pub baud: Option<u32>,
     pub timeout: Duration,
     pub on_fault: OnFault,
@@ -121,7 +123,8 @@ enum Driven {
     Unopened(BusConfig, ImuSpec),
     Nothing,
     Plant(Box<Plant>),
-    Robot(Box<RobotLink>),
+    /// The servos on a serial bus, or on PCA9685 boards.
+    Robot(Box<dyn Servos>),
 }
 
 /// A run put together: the engine and its body.
@@ -200,15 +203,32 @@ impl Rig {
     /// engine's stance. Nothing to do otherwise.
     pub fn start(&mut self, robot: &Robot) -> Result<(), Error> {
         if let Driven::Unopened(bus, imu) = &self.driven {
-            let link = robot_up(bus, robot, &self.engine, imu)?;
-            if let Some(imu) = match imu {
-                ImuSpec::Bus { .. } => None,
-                spec => open_imu(spec).map_err(Error::Hardware)?,
-            } {
-                self.engine.set_imu(imu);
-            }
-            self.driven = Driven::Robot(Box::new(link));
+            crate::interrupt::catch();
+            let link = open_servos(bus, robot, self.engine.control_period(), imu)?;
+            self.start_on(link)?;
         }
+        Ok(())
+    }
+
+    /// Robot mode on servos already opened ([`open_servos`], or a test's on
+    /// its own device): their start-up, the stand-up over 2 s into the
+    /// engine's stance, then the IMU (unless it is the bus's, attached when
+    /// the bus was opened).
+    pub fn start_on(&mut self, link: Box<dyn Servos>) -> Result<(), Error> {
+        let Driven::Unopened(bus, imu) = &self.driven else {
+            return Err(Error::Usage(
+                "servos were given to a run that is not in robot mode".into(),
+            ));
+        };
+        let imu = imu.clone();
+        let link = stand_up(link, &self.engine, bus.on_fault)?;
+        if let Some(imu) = match &imu {
+            ImuSpec::Bus { .. } => None,
+            spec => open_imu(spec).map_err(Error::Hardware)?,
+        } {
+            self.engine.set_imu(imu);
+        }
+        self.driven = Driven::Robot(link);
         Ok(())
     }
 
@@ -223,7 +243,7 @@ impl Rig {
         let body: Option<&mut dyn Body> = match driven {
             Driven::Nothing | Driven::Unopened(..) => None,
             Driven::Plant(p) => Some(p.as_mut()),
-            Driven::Robot(l) => Some(l.as_mut()),
+            Driven::Robot(l) => Some(l.body()),
         };
         engine.period_with(body);
     }
@@ -251,8 +271,7 @@ impl Rig {
             Driven::Plant(p) => (Some(p.walks()), None, None, Ok(())),
             Driven::Robot(mut link) => {
                 let shutdown = shut_down(link.as_mut(), &report.outcome, &sit);
-                let stats = serde_json::to_value(link.stats()).expect("stats serialise");
-                (None, Some(stats), Some(link.bus_cost()), shutdown)
+                (None, Some(link.report()), Some(link.bus_cost()), shutdown)
             }
         };
         Ran {
@@ -269,7 +288,7 @@ impl Rig {
 /// After a completed walk the robot sits down and the torque goes off;
 /// after anything else it holds, or goes limp, as `--on-fault` says.
 fn shut_down(
-    link: &mut dyn ServoBus,
+    link: &mut dyn Servos,
     outcome: &Outcome,
     sit: &crate::robot::JointAngles,
 ) -> Result<(), String> {
@@ -322,31 +341,61 @@ fn plant_for(
     )
 }
 
-/// Robot mode: opens the bus, checks the servos (and `--imu bus`'s IMU)
-/// and stands the robot up slowly into the engine's stance.
-fn robot_up(
+/// Robot mode's servos for `robot`, opened: on the serial bus at
+/// `bus.port` ([`RobotLink`], with `--imu bus`'s IMU attached before any
+/// torque goes on), or for `servo.family = "pca9685"` the PCA9685 boards on
+/// the I2C bus there ([`crate::hw::pwm::PwmLink`]: no baud rate, no bus
+/// IMU). The PCA9685 cannot be read: its stand-up starts from the sit pose.
+pub fn open_servos(
     bus: &BusConfig,
     robot: &Robot,
-    engine: &Engine,
+    period: f64,
     imu: &ImuSpec,
-) -> Result<RobotLink, Error> {
-    crate::interrupt::catch();
+) -> Result<Box<dyn Servos>, Error> {
+    let hardware = |e: crate::hw::fault::BusFault| Error::Hardware(e.to_string());
+    if robot.servo.family().wire == crate::hw::family::Wire::Pwm {
+        if bus.baud.is_some() {
+            return Err(Error::Usage(
+                "--baud is for a serial servo bus; PCA9685 boards are on I2C, whose clock \
+                 is the kernel's"
+                    .into(),
+            ));
+        }
+        if matches!(imu, ImuSpec::Bus { .. }) {
+            return Err(Error::Usage(
+                "--imu bus is a device on a serial servo bus, and PCA9685 boards have none: \
+                 give another --imu (mpu6050:/dev/i2c-1, on the boards' I2C bus, say)"
+                    .into(),
+            ));
+        }
+        let link = crate::hw::pwm::open(&bus.port, robot, bus.on_fault, period, &sit_pose(robot))
+            .map_err(hardware)?;
+        return Ok(Box::new(link));
+    }
     let settings = BusSettings {
         baud: bus.baud.unwrap_or(robot.servo.baud),
         timeout: bus.timeout,
     };
-    let mut link = RobotLink::open(
-        &bus.port,
-        settings,
-        robot,
-        bus.on_fault,
-        engine.control_period(),
-    )
-    .map_err(|e| Error::Hardware(e.to_string()))?;
+    let mut link =
+        RobotLink::open(&bus.port, settings, robot, bus.on_fault, period).map_err(hardware)?;
     // The bus IMU answers before any torque goes on.
     if let ImuSpec::Bus { id } = imu {
         link.attach_imu(*id)
             .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
+    }
+    Ok(Box::new(link))
+}
+
+/// Robot mode's start: what the servos need said (the PCA9685's open
+/// loop), their start-up, and the stand-up into the engine's stance over
+/// 2 s; a fault in either holds or turns the torque off.
+fn stand_up(
+    mut link: Box<dyn Servos>,
+    engine: &Engine,
+    on_fault: OnFault,
+) -> Result<Box<dyn Servos>, Error> {
+    if let Some(note) = link.note() {
+        crate::errln!("{note}");
     }
     if let Err(e) = link.start() {
         link.on_fault();
@@ -356,7 +405,7 @@ fn robot_up(
         link.on_fault();
         return Err(Error::Hardware(format!(
             "{e} while standing up; {}",
-            bus.on_fault.outcome()
+            on_fault.outcome()
         )));
     }
     Ok(link)

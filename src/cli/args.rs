@@ -3,9 +3,10 @@
 //! rooms), once, into the types the commands take.
 
 use std::path::PathBuf;
-use std::str::FromStr;
 
 use clap::{Args, Parser, Subcommand};
+
+pub(super) use super::robot_args::{BusArgs, RobotArg};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -150,13 +151,15 @@ pub(super) enum Command {
         position (ticks and the joint's angle), supply voltage, temperature, torque.\n\
         Exit code 2 when a servo does not answer, reports an error bit or is not an\n\
         AX-12 or AX-18A; notes (a position outside the joint limits, a supply outside\n\
-        9..12.6 V, a servo at its temperature limit) do not change it.")]
+        9..12.6 V, a servo at its temperature limit) do not change it. PWM servos on\n\
+        PCA9685 boards (servo.family = \"pca9685\") give no readings: exit code 2.")]
     Servos(ServosCmd),
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, world, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
-        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings),\n\
+        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings; on\n\
+        PCA9685 boards the I2C writes, none read),\n\
         imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
         Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
     Stand(StandCmd),
@@ -190,9 +193,13 @@ pub(super) struct RunCmd {
     pub(super) set: Vec<String>,
     /// A robot description (a FILE.toml, or a FILE.urdf imported: docs/ROBOTS.md),
     /// instead of the file's `robot`, or the serial PORT of the real robot's servo
-    /// bus (robot mode, e.g. /dev/ttyUSB0).
+    /// bus (robot mode, e.g. /dev/ttyUSB0; for PCA9685 boards, servo.family =
+    /// "pca9685", their I2C bus, e.g. /dev/i2c-1).
     #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
+    /// Robot mode: the robot description to drive, instead of the file's `robot`.
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
     #[command(flatten)]
     pub(super) world: WorldArg,
     /// Read the program's text from this file instead, as if it were FILE's
@@ -611,7 +618,8 @@ pub(super) struct ServosCmd {
 #[derive(Debug, Args)]
 pub(super) struct StandCmd {
     /// A robot description (FILE.toml; the built-in hexapod by default), or the
-    /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
+    /// serial PORT of the real robot's servo bus (for PCA9685 boards their I2C
+    /// bus, /dev/i2c-N): stand up, hold, sit down.
     #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
     /// Robot mode: the robot description whose servo map and stance to use
@@ -638,67 +646,4 @@ pub(super) struct StandCmd {
     /// Print the result as one JSON object.
     #[arg(long)]
     pub(super) json: bool,
-}
-
-/// `--robot X`: a robot description when X names a `.toml` or `.urdf` file,
-/// else the serial port of the real robot's servo bus (robot mode).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(super) enum RobotArg {
-    File(PathBuf),
-    Port(String),
-}
-
-impl FromStr for RobotArg {
-    type Err = std::convert::Infallible;
-
-    fn from_str(s: &str) -> Result<RobotArg, Self::Err> {
-        Ok(if s.ends_with(".toml") || s.ends_with(".urdf") {
-            RobotArg::File(PathBuf::from(s))
-        } else {
-            RobotArg::Port(s.to_string())
-        })
-    }
-}
-
-impl RobotArg {
-    /// The description file and the port, whichever was given.
-    pub(super) fn split(arg: Option<RobotArg>) -> (Option<PathBuf>, Option<String>) {
-        match arg {
-            Some(RobotArg::File(f)) => (Some(f), None),
-            Some(RobotArg::Port(p)) => (None, Some(p)),
-            None => (None, None),
-        }
-    }
-}
-
-/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
-#[derive(clap::Args, Debug, Clone, Copy)]
-pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
-    #[arg(long)]
-    pub(super) baud: Option<u32>,
-    /// Robot mode: how long a servo may take to answer before the read is tried
-    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
-    #[arg(
-        long = "bus-timeout",
-        value_name = "MS",
-        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
-        value_parser = clap::value_parser!(u64).range(1..=10_000)
-    )]
-    pub(super) bus_timeout: u64,
-}
-
-impl BusArgs {
-    /// `--bus-timeout`.
-    pub(super) fn timeout(self) -> std::time::Duration {
-        std::time::Duration::from_millis(self.bus_timeout)
-    }
-
-    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
-    pub(super) fn settings(self, robot: &crate::robot::Robot) -> crate::hw::robot::BusSettings {
-        crate::hw::robot::BusSettings {
-            baud: self.baud.unwrap_or(robot.servo.baud),
-            timeout: std::time::Duration::from_millis(self.bus_timeout),
-        }
-    }
 }

@@ -8,7 +8,7 @@ use super::args::BusArgs;
 use super::args::RobotArg;
 use super::batch::write_output;
 use super::common::{load_robot, load_world, print};
-use crate::hw::robot::{RobotLink, ServoBus};
+use crate::hw::robot::{RobotLink, Servos};
 use crate::input::files::Overwrite;
 use crate::lang;
 use crate::rig::sit_pose;
@@ -33,7 +33,10 @@ fn open(
 
 /// Start-up's checks and settings. It fails before any torque is on, or
 /// while turning it on: `on_fault` then turns it off again if so asked.
-fn start_up(link: &mut RobotLink) -> Result<(), Error> {
+fn start_up(link: &mut dyn Servos) -> Result<(), Error> {
+    if let Some(note) = link.note() {
+        crate::errln!("{note}");
+    }
     link.start().map_err(|e| {
         link.on_fault();
         hardware(e)
@@ -63,7 +66,13 @@ struct Tilt {
 pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<(), Error> {
     let period = lang::Settings::default().control_period;
     crate::interrupt::catch();
-    let link = open(port, args.bus, robot, args.on_fault, period)?;
+    let bus = crate::rig::BusConfig {
+        port: port.to_string(),
+        baud: args.bus.baud,
+        timeout: args.bus.timeout(),
+        on_fault: args.on_fault,
+    };
+    let link = crate::rig::open_servos(&bus, robot, period, &args.imu)?;
     let imu = match args.imu {
         crate::hw::imu::ImuSpec::Bus { .. } => None, // opened on the link
         ref spec => crate::rig::open_imu(spec).map_err(Error::Hardware)?,
@@ -71,10 +80,11 @@ pub(super) fn stand_robot(robot: &Robot, port: &str, args: StandArgs) -> Result<
     print(&stand_on(robot, link, imu, port, &args)?)
 }
 
-/// The stand on an open link: what `gait stand --robot` prints.
+/// The stand on open servos (the bus IMU attached, with `--imu bus`): what
+/// `gait stand --robot` prints.
 fn stand_on(
     robot: &Robot,
-    link: RobotLink,
+    mut link: Box<dyn Servos>,
     imu: Option<Box<dyn crate::hw::imu::Imu>>,
     port: &str,
     args: &StandArgs,
@@ -82,25 +92,23 @@ fn stand_on(
     let model = crate::sim::Model::build(robot, &SimSettings::default())?;
     let stance = model.joint_angles();
     let period = lang::Settings::default().control_period;
-    let mut link = link;
-    if let crate::hw::imu::ImuSpec::Bus { id } = args.imu {
-        link.attach_imu(id)
-            .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
-    }
     let mut imu = imu;
-    start_up(&mut link)?;
+    start_up(link.as_mut())?;
     let reads_imu = imu.is_some() || matches!(args.imu, crate::hw::imu::ImuSpec::Bus { .. });
     let mut tilt = reads_imu.then(Tilt::default);
     let up = link.move_to(&stance, 2.0);
     let mut held = 0u64;
     let stood = up.map_err(crate::run::Fault::from).and_then(|()| {
         for _ in 0..(args.seconds / period).round() as u64 {
-            ServoBus::period(&mut link, &stance)?;
+            crate::hw::robot::ServoBus::period(link.as_mut(), &stance)?;
             held += 1;
             if let Some(t) = tilt.as_mut() {
                 let read = match imu.as_mut() {
                     Some(imu) => imu.read(&crate::hw::imu::ImuInput::of(&model), period),
-                    None => link.read_imu(),
+                    // The bus IMU, attached when the bus was opened.
+                    None => link
+                        .imu(period)
+                        .unwrap_or_else(|| Err("no IMU is attached to the bus".into())),
                 };
                 let [r, p] = read.map_err(crate::run::Fault::Imu)?;
                 if !(r.is_finite() && p.is_finite()) {
@@ -120,7 +128,7 @@ fn stand_on(
             // Ctrl-C: no sitting down, the servos hold (or go limp); what
             // was held is printed all the same.
             link.on_fault();
-            let text = stand_report(robot, port, args, seconds, &link, tilt, true);
+            let text = stand_report(robot, port, args, seconds, link.as_ref(), tilt, true);
             print(&text)?;
             crate::errln!(
                 "{e} after {seconds:.2} s of the hold; {}",
@@ -141,7 +149,15 @@ fn stand_on(
             args.on_fault.outcome()
         )));
     }
-    Ok(stand_report(robot, port, args, seconds, &link, tilt, false))
+    Ok(stand_report(
+        robot,
+        port,
+        args,
+        seconds,
+        link.as_ref(),
+        tilt,
+        false,
+    ))
 }
 
 /// What `gait stand --robot` prints: the hold's time, the bus's cost and the
@@ -151,7 +167,7 @@ fn stand_report(
     port: &str,
     args: &StandArgs,
     seconds: f64,
-    link: &RobotLink,
+    link: &dyn Servos,
     tilt: Option<Tilt>,
     interrupted: bool,
 ) -> String {
@@ -160,7 +176,7 @@ fn stand_report(
             "robot": robot.name,
             "port": port,
             "seconds": seconds,
-            "link": link.stats(),
+            "link": link.report(),
             "imu": tilt,
         });
         if interrupted {
@@ -194,6 +210,14 @@ pub(super) fn servos(
     json: bool,
 ) -> Result<(), Error> {
     let robot = load_robot(robot_file)?;
+    let family = robot.servo.family();
+    if family.table.is_none() {
+        return Err(Error::Usage(format!(
+            "{}'s servos are on PCA9685 boards (servo.family = \"{}\"): PWM servos cannot be \
+             listed, as they give no readings; `gait stand --robot {port}` stands them up",
+            robot.name, family.name
+        )));
+    }
     let period = lang::Settings::default().control_period;
     let link = open(port, bus, &robot, crate::hw::robot::OnFault::Hold, period)?;
     let (text, result) = survey_on(link, port, json);
@@ -272,11 +296,15 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
     }
     let family = robot.servo.family();
     if family.table.is_none() {
+        let given = match c.family {
+            Some(_) => format!("--family {}", family.name),
+            None => format!("{}'s servo.family = \"{}\"", robot.name, family.name),
+        };
         return Err(Error::Usage(format!(
-            "--family {}: a {} takes pulses over I2C, not a serial bus; robot mode \
+            "{given}: a {} takes pulses over I2C, not a serial bus; robot mode \
              drives it open loop (--robot /dev/i2c-N), and the tests check it against \
              a recording I2C device",
-            family.name, family.label
+            family.label
         )));
     }
     let imu_id = c.imu_id.unwrap_or(crate::hw::protocol::imu_reg::DEFAULT_ID);
@@ -462,7 +490,14 @@ mod tests {
         let bus = LocalBus::new(&robot, Vec::new());
         let imu = crate::rig::open_imu(&crate::hw::imu::ImuSpec::Sim).unwrap();
         let args = stand_args(1.0, OnFault::Hold, true);
-        let text = stand_on(&robot, bus.link(&robot, TIMEOUT), imu, "bus", &args).unwrap();
+        let text = stand_on(
+            &robot,
+            Box::new(bus.link(&robot, TIMEOUT)),
+            imu,
+            "bus",
+            &args,
+        )
+        .unwrap();
         let json: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
         assert_eq!(json["link"]["sync_writes"].as_u64(), Some(450));
         let tilt = json["imu"]["max_deg"].as_f64().unwrap();
@@ -480,7 +515,14 @@ mod tests {
         let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -105.0]");
         let bus = LocalBus::new(&robot, Vec::new());
         let args = stand_args(1.0, OnFault::Hold, false);
-        let e = stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap_err();
+        let e = stand_on(
+            &robot,
+            Box::new(bus.link(&robot, TIMEOUT)),
+            None,
+            "bus",
+            &args,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "robot: servo 3 (leg 1 tibia) is at -90.0°, 14.9° outside its joint's limits \
@@ -499,7 +541,14 @@ mod tests {
         let robot = hexapod_with("tibia = [-160.0, 0.0]", "tibia = [-160.0, -95.0]");
         let bus = LocalBus::new(&robot, Vec::new());
         let args = stand_args(1.0, OnFault::Hold, false);
-        stand_on(&robot, bus.link(&robot, TIMEOUT), None, "bus", &args).unwrap();
+        stand_on(
+            &robot,
+            Box::new(bus.link(&robot, TIMEOUT)),
+            None,
+            "bus",
+            &args,
+        )
+        .unwrap();
         let stats = bus.stats();
         for (id, g) in &stats.goals {
             let (lo, hi) = stats.limits[id];
@@ -521,7 +570,7 @@ mod tests {
         let mut link = bus.link(&robot, TIMEOUT);
         link.on_fault = OnFault::TorqueOff;
         let args = stand_args(3.0, OnFault::TorqueOff, false);
-        let e = stand_on(&robot, link, None, "bus", &args).unwrap_err();
+        let e = stand_on(&robot, Box::new(link), None, "bus", &args).unwrap_err();
         assert_eq!(e.exit_code(), crate::error::exit::USAGE_IO_HARDWARE);
         assert_eq!(
             e.to_string(),

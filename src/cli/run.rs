@@ -21,8 +21,15 @@ use crate::{engine, Error};
 
 pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let (robot_file, port) = RobotArg::split(cmd.robot.clone());
+    if port.is_none() && cmd.robot_file.is_some() {
+        return Err(Error::Usage(
+            "--robot-file is for robot mode (--robot PORT); in simulation give the \
+             description as --robot FILE.toml"
+                .into(),
+        ));
+    }
     let opts = lang::Options {
-        robot: robot_file,
+        robot: robot_file.or_else(|| cmd.robot_file.clone()),
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };

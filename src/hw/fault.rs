@@ -93,6 +93,14 @@ pub enum BusFault {
         servo: ServoName,
         value: f64,
     },
+    /// An I2C write to a PCA9685 board failed: the board's address, what
+    /// the write carried (its channels and their servos, or a register), and
+    /// the device's error.
+    I2c {
+        address: u8,
+        what: String,
+        error: String,
+    },
 }
 
 impl fmt::Display for BusFault {
@@ -154,6 +162,14 @@ impl fmt::Display for BusFault {
             BusFault::BadTarget { servo, value } => write!(
                 f,
                 "the engine's target for {servo} is {value}; nothing was sent"
+            ),
+            BusFault::I2c {
+                address,
+                what,
+                error,
+            } => write!(
+                f,
+                "I2C write to the PCA9685 at 0x{address:02X} failed ({what}): {error}"
             ),
         }
     }

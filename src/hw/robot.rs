@@ -1,5 +1,6 @@
-//! Robot mode: the engine's 18 joint targets go to the AX-12 servos over a
-//! Protocol 1.0 bus (rustypot over serialport), paced to the control period.
+//! Robot mode on a serial bus: the engine's 18 joint targets go to the
+//! servos (AX-12s on Protocol 1.0, X-series on 2.0, Feetech's; rustypot over
+//! serialport), paced to the control period.
 //! Start-up pings and checks every servo, writes its limits and stands the
 //! robot up slowly; every period sends one SYNC_WRITE of 18 goal positions
 //! and reads one servo's position, load, voltage and temperature (round
@@ -12,62 +13,18 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use rustypot::{CommunicationErrorKind, DynamixelProtocolHandler};
-use serde::Serialize;
 use serialport::SerialPort;
 
 use super::clock::{Clock, SystemClock};
 use super::family::{hardware_error_names, Family, Wire};
 use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
-use super::protocol::imu_reg;
 use super::servo_map::{ServoJoint, ServoMap};
+pub use super::servos::{LinkStats, OnFault, ServoBus, Servos};
 use crate::robot::description::Compliance;
 use crate::robot::kinematics::JOINT_NAMES;
-use crate::robot::{JointAngles, Robot};
-use crate::run::Fault;
+use crate::robot::Robot;
 use crate::run::ServoReading;
-use crate::seam::Body;
-
-/// What to do when a fault stops the walk.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum OnFault {
-    /// Keep the last goal positions: the servos hold the pose.
-    Hold,
-    /// Turn every servo's torque off.
-    TorqueOff,
-}
-
-impl OnFault {
-    /// What the servos do after a fault, for the message.
-    pub fn outcome(self) -> &'static str {
-        match self {
-            OnFault::Hold => "the servos hold their last pose",
-            OnFault::TorqueOff => "the torque is off",
-        }
-    }
-}
-
-/// Bus traffic and readings, reported by `gait run --robot --json`.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct LinkStats {
-    pub periods: u64,
-    pub sync_writes: u64,
-    pub reads: u64,
-    pub retries: u64,
-    pub checksum_errors: u64,
-    /// Bytes sent and received (whole packets).
-    pub bytes_out: u64,
-    pub bytes_in: u64,
-    /// The last reading of each servo: id, position (ticks), load, voltage (0.1 V), temperature (°C).
-    pub last_status: Vec<(u8, u16, u16, u8, u8)>,
-    /// Periods whose work (bus traffic, and the engine before it) ended after
-    /// the period was due, and the latest of them, ms.
-    pub overruns: u64,
-    pub worst_overrun_ms: f64,
-    /// The largest distance of a servo read from its goal, degrees, and its id.
-    pub worst_following_error_deg: f64,
-    pub worst_following_id: u8,
-}
 
 /// How long to wait for a status packet by default (`--bus-timeout`). An
 /// AX-12 answers within a millisecond (plus its return delay, 500 µs at the
@@ -124,34 +81,6 @@ fn field(wire: Wire) -> u64 {
     }
 }
 
-/// The robot's servos as the engine sees them: joint angles in radians,
-/// leg-major (leg 1 coxa first), never a goal outside the joint limits.
-/// [`RobotLink`] speaks to the bus families (Dynamixel Protocol 1.0 and
-/// 2.0, Feetech's) over serialport, through rustypot;
-/// [`super::pwm::PwmLink`] to PCA9685 boards.
-pub trait ServoBus {
-    /// Start-up: find every servo, check its model, write its return delay,
-    /// angle and torque limits, turn its torque on.
-    fn start(&mut self) -> Result<(), BusFault>;
-    /// Moves from the present positions to `targets` over `seconds`, paced.
-    fn move_to(
-        &mut self,
-        targets: &crate::robot::JointAngles,
-        seconds: f64,
-    ) -> Result<(), BusFault>;
-    /// Step 11: the period's targets to the servos, one servo's status read
-    /// (in turn), then the wait for the period's end.
-    fn period(&mut self, targets: &crate::robot::JointAngles) -> Result<ServoReading, BusFault>;
-    /// After a fault: hold the last pose, or turn the torque off.
-    fn on_fault(&mut self);
-    /// Sits down into `sit` and turns the torque off.
-    fn shut_down(&mut self, sit: &crate::robot::JointAngles) -> Result<(), BusFault>;
-    /// What the bus carried per control period, for `--profile`.
-    fn bus_cost(&self) -> String;
-    /// Traffic and readings so far, for `--json`.
-    fn stats(&self) -> &LinkStats;
-}
-
 pub struct RobotLink {
     family: &'static Family,
     port: Box<dyn SerialPort>,
@@ -182,10 +111,10 @@ pub struct RobotLink {
     deg_per_tick: f64,
     max_following_error_deg: f64,
     /// The bus IMU's id, once attached ([`RobotLink::attach_imu`]).
-    imu_id: Option<u8>,
+    pub(super) imu_id: Option<u8>,
 }
 
-fn word(bytes: &[u8], at: usize) -> u16 {
+pub(super) fn word(bytes: &[u8], at: usize) -> u16 {
     u16::from_le_bytes([bytes[at], bytes[at + 1]])
 }
 
@@ -678,7 +607,10 @@ impl ServoBus for RobotLink {
 
     /// Step 11 of a control period: one SYNC_WRITE of the targets, one
     /// servo's status read (round robin), then wait for the period's end.
-    fn period(&mut self, targets: &crate::robot::JointAngles) -> Result<ServoReading, BusFault> {
+    fn period(
+        &mut self,
+        targets: &crate::robot::JointAngles,
+    ) -> Result<Option<ServoReading>, BusFault> {
         // A NaN would become the middle of the joint's range (see
         // `ServoMap::to_ticks`): a jump. Nothing is sent instead.
         if let Some(j) = self
@@ -693,7 +625,7 @@ impl ServoBus for RobotLink {
             });
         }
         let goals = self.map.goals(targets);
-        self.step(&goals)
+        self.step(&goals).map(Some)
     }
 
     /// After a fault: hold the last pose, or turn the torque off.
@@ -735,54 +667,15 @@ impl ServoBus for RobotLink {
         )
     }
 
-    fn stats(&self) -> &LinkStats {
-        &self.stats
+    fn report(&self) -> serde_json::Value {
+        serde_json::to_value(&self.stats).expect("stats serialise")
     }
 }
 
 impl RobotLink {
-    /// `--imu bus[:ID]`: the IMU device on the servo bus at `id` (see
-    /// [`imu_reg`]), once it has answered with its model number; from then
-    /// on [`Body::imu`] reads its roll and pitch every control period, 4
-    /// bytes, with the servo read's retries and faults.
-    pub fn attach_imu(&mut self, id: u8) -> Result<(), String> {
-        let model = self
-            .read(id, imu_reg::MODEL_NUMBER, 2)
-            .map_err(|e| format!("no IMU answers at id {id} on the bus ({e})"))?;
-        let model = word(&model, 0);
-        if model != imu_reg::MODEL {
-            return Err(format!(
-                "the device at id {id} is model {model}, not a bus IMU (model {}): \
-                 give --imu bus:ID the IMU's own id",
-                imu_reg::MODEL
-            ));
-        }
-        self.imu_id = Some(id);
-        Ok(())
-    }
-
-    /// The bus IMU's roll and pitch, rad (after [`RobotLink::attach_imu`]).
-    pub fn read_imu(&mut self) -> Result<[f64; 2], String> {
-        let id = self.imu_id.ok_or("no IMU is attached to the bus")?;
-        let d = self
-            .read(id, imu_reg::ROLL, 4)
-            .map_err(|e| format!("the bus IMU at id {id}: {e}"))?;
-        let deg = |at: usize| f64::from(word(&d, at) as i16) / 100.0;
-        Ok([deg(0).to_radians(), deg(2).to_radians()])
-    }
-}
-
-/// Robot mode: the engine drives the servos (step 11) and, with `--imu
-/// bus`, reads the bus IMU (step 1).
-impl Body for RobotLink {
-    fn period(&mut self, targets: &JointAngles) -> Result<Option<ServoReading>, Fault> {
-        ServoBus::period(self, targets)
-            .map(Some)
-            .map_err(Fault::from)
-    }
-
-    fn imu(&mut self, _dt: f64) -> Option<Result<[f64; 2], String>> {
-        self.imu_id.map(|_| self.read_imu())
+    /// Traffic and readings so far.
+    pub fn stats(&self) -> &LinkStats {
+        &self.stats
     }
 }
 
