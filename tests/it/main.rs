@@ -26,6 +26,7 @@ mod repl;
 mod repl_pty;
 mod robot_files;
 mod robot_mode;
+mod robot_pwm;
 mod robustness;
 mod stand;
 mod sweep;
