@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+pub(super) use super::robot_args::{BusArgs, RobotArg};
+
 #[derive(Debug, Parser)]
 #[command(
     name = "gait",
@@ -154,13 +156,15 @@ pub(super) enum Command {
         Exit code 2 when a servo does not answer, reports an error bit or is not a\n\
         model of the robot file's servo.family; notes (a position outside the joint\n\
         limits, a supply outside the family's range, a servo at its temperature limit)\n\
-        do not change it.")]
+        do not change it. PWM servos on PCA9685 boards\n\
+        (servo.family = \"pca9685\") give no readings: exit code 2.")]
     Servos(ServosCmd),
     /// Stand the robot (simulated, or real with --robot PORT) and report how it holds its stance.
     #[command(after_help = "Example:\n  gait stand --seconds 10 --json\n\n\
         JSON fields: robot, world, seconds, trunk_height_mm {nominal, start, settled, min, max, end},\n\
         feet_in_contact, max_tilt_deg, max_joint_error_mm (see README). In robot mode\n\
-        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings),\n\
+        (--robot PORT): robot, port, seconds, link (the bus's traffic and readings; on\n\
+        PCA9685 boards the I2C writes, none read),\n\
         imu (roll_deg, pitch_deg, max_deg with --imu, else null).\n\
         Exit code 2 for a fault in robot mode (the servos hold, or go limp).")]
     Stand(StandCmd),
@@ -212,7 +216,8 @@ pub(super) struct RunCmd {
     pub(super) set: Vec<String>,
     /// A robot description (a FILE.toml, or a FILE.urdf imported: docs/ROBOTS.md),
     /// instead of the file's `robot`, or the serial PORT of the real robot's servo
-    /// bus (robot mode, e.g. /dev/ttyUSB0).
+    /// bus (robot mode, e.g. /dev/ttyUSB0; for PCA9685 boards, servo.family =
+    /// "pca9685", their I2C bus, e.g. /dev/i2c-1).
     #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
     /// Robot mode: the robot description (servo family, map, stance) instead of

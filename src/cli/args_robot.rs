@@ -2,9 +2,10 @@
 //! `calibrate`) and the options they share with `run`.
 
 use std::path::PathBuf;
-use std::str::FromStr;
 
 use clap::Args;
+
+use super::robot_args::{BusArgs, RobotArg};
 
 /// `gait emulate`.
 #[derive(Debug, Args)]
@@ -60,7 +61,8 @@ pub(super) struct ServosCmd {
 #[derive(Debug, Args)]
 pub(super) struct StandCmd {
     /// A robot description (FILE.toml; the built-in hexapod by default), or the
-    /// serial PORT of the real robot's servo bus: stand up, hold, sit down.
+    /// serial PORT of the real robot's servo bus (for PCA9685 boards their I2C
+    /// bus, /dev/i2c-N): stand up, hold, sit down.
     #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
     pub(super) robot: Option<RobotArg>,
     /// Robot mode: the robot description whose servo map and stance to use
@@ -87,69 +89,6 @@ pub(super) struct StandCmd {
     /// Print the result as one JSON object.
     #[arg(long)]
     pub(super) json: bool,
-}
-
-/// `--robot X`: a robot description when X names a `.toml` or `.urdf` file,
-/// else the serial port of the real robot's servo bus (robot mode).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(super) enum RobotArg {
-    File(PathBuf),
-    Port(String),
-}
-
-impl FromStr for RobotArg {
-    type Err = std::convert::Infallible;
-
-    fn from_str(s: &str) -> Result<RobotArg, Self::Err> {
-        Ok(if s.ends_with(".toml") || s.ends_with(".urdf") {
-            RobotArg::File(PathBuf::from(s))
-        } else {
-            RobotArg::Port(s.to_string())
-        })
-    }
-}
-
-impl RobotArg {
-    /// The description file and the port, whichever was given.
-    pub(super) fn split(arg: Option<RobotArg>) -> (Option<PathBuf>, Option<String>) {
-        match arg {
-            Some(RobotArg::File(f)) => (Some(f), None),
-            Some(RobotArg::Port(p)) => (None, Some(p)),
-            None => (None, None),
-        }
-    }
-}
-
-/// How robot mode drives the servo bus (`run`, `stand`, `servos`).
-#[derive(clap::Args, Debug, Clone, Copy)]
-pub(super) struct BusArgs {
-    /// Robot mode: the bus's baud rate (default: the robot file's `servo.baud`).
-    #[arg(long)]
-    pub(super) baud: Option<u32>,
-    /// Robot mode: how long a servo may take to answer before the read is tried
-    /// again (3 tries, then a fault), in milliseconds (1 to 10000).
-    #[arg(
-        long = "bus-timeout",
-        value_name = "MS",
-        default_value_t = crate::hw::robot::BUS_TIMEOUT_MS,
-        value_parser = clap::value_parser!(u64).range(1..=10_000)
-    )]
-    pub(super) bus_timeout: u64,
-}
-
-impl BusArgs {
-    /// `--bus-timeout`.
-    pub(super) fn timeout(self) -> std::time::Duration {
-        std::time::Duration::from_millis(self.bus_timeout)
-    }
-
-    /// `--baud`, else the robot file's `servo.baud`; `--bus-timeout`.
-    pub(super) fn settings(self, robot: &crate::robot::Robot) -> crate::hw::robot::BusSettings {
-        crate::hw::robot::BusSettings {
-            baud: self.baud.unwrap_or(robot.servo.baud),
-            timeout: std::time::Duration::from_millis(self.bus_timeout),
-        }
-    }
 }
 
 /// Whether calibration holds the joints (the keys move them) or lets them go

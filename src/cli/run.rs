@@ -29,7 +29,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         ));
     }
     let opts = lang::Options {
-        robot: robot_file.or(cmd.robot_file.clone()),
+        robot: robot_file.or_else(|| cmd.robot_file.clone()),
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };

@@ -705,7 +705,9 @@ mod tests {
                 .joint_angles();
             let mut worst = 0.0f64;
             for k in 0..500 {
-                let r = ServoBus::period(&mut link, &stance).unwrap();
+                let r = ServoBus::period(&mut link, &stance)
+                    .unwrap()
+                    .expect("a bus servo reads");
                 let target = stance[usize::from(r.id - 1) / 3][usize::from(r.id - 1) % 3];
                 if k >= 100 {
                     worst = worst.max((r.angle - target).abs().to_degrees());

@@ -48,7 +48,7 @@ fn every_bus_family_walks_a_session() {
         link.move_to(&pose(0.0), 2.0).unwrap();
         for k in 0..300 {
             let t = f64::from(k) * PERIOD_S;
-            let r = link.period(&pose(t)).unwrap();
+            let r = link.period(&pose(t)).unwrap().expect("a bus servo reads");
             let target = pose(t)[usize::from(r.id - 1) / 3][usize::from(r.id - 1) % 3];
             assert!(
                 (r.angle - target).abs().to_degrees() < 5.0,
