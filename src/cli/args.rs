@@ -176,9 +176,9 @@ pub(super) enum Command {
         Put the robot on a stand, its legs free. One joint at a time: move it to its zero\n\
         (coxa straight out along the leg's yaw, femur level, tibia straight on from the\n\
         femur) and press Enter, then a little the positive way (coxa counter-clockwise\n\
-        seen from above, femur and tibia up) and Enter. With --torque off (the default)\n\
-        you move the joint by hand; with --torque on the keys do: + or - a tick, ++ or --\n\
-        ten, +N or -N, then Enter. s skips a joint (its numbers stay), q stops (what was\n\
+        seen from above, femur and tibia up) and Enter. With --torque off (the default on a\n\
+        serial bus) you move the joint by hand; with --torque on the keys do: + or - a\n\
+        tick, ++ or -- ten, +N or -N, then Enter. s skips a joint (its numbers stay), q stops (what was\n\
         measured is written). PCA9685 channels have no readings: the keys set the pulse.\n\
         The offsets, signs (and limits) go into the robot file, comments kept, written\n\
         atomically; an existing file is replaced only with --force. The torque is off at\n\

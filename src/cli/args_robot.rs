@@ -116,9 +116,10 @@ pub(super) struct CalibrateCmd {
     /// Replace the file written (--robot-file itself, or an existing -o).
     #[arg(long)]
     pub(super) force: bool,
-    /// on: the servos hold and the keys move them; off: you move them by hand.
-    #[arg(long, value_enum, default_value = "off")]
-    pub(super) torque: Torque,
+    /// on: the servos hold and the keys move them; off (the default on a serial
+    /// bus): you move them by hand. PCA9685 boards: on only (no readings).
+    #[arg(long, value_enum)]
+    pub(super) torque: Option<Torque>,
     /// Also measure each joint's limits (as far as it goes each way), written
     /// into each leg's limits_deg.
     #[arg(long)]

@@ -9,7 +9,7 @@ use toml_edit::{value, Array, DocumentMut, InlineTable, Item, Value};
 
 use super::args::{CalibrateCmd, Torque};
 use super::common::load_robot;
-use crate::hw::calibrate::{Ended, Joint, Measured, Options, Session};
+use crate::hw::calibrate::{Ended, Joint, Joints, Measured, Options, Session};
 use crate::hw::robot::{OnFault, RobotLink};
 use crate::input::files::{write_atomic, Io, Overwrite};
 use crate::robot::description::DEFAULT_ROBOT_TOML;
@@ -37,25 +37,38 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
         ))
         })?;
     let family = robot.servo.family();
-    if family.table.is_none() {
+    let pwm = family.table.is_none();
+    if pwm && c.torque == Some(Torque::Off) {
         return Err(Error::Usage(format!(
-            "calibrate: the {} is not supported yet by this command",
+            "--torque off: a {} has no readings, so a joint moved by hand cannot be \
+             measured; give --torque on, and the keys set each channel's pulse",
             family.label
         )));
     }
-    let settings = c.bus.settings(&robot);
+    let torque_on = pwm || c.torque == Some(Torque::On);
     crate::interrupt::catch();
-    let mut link = RobotLink::open(&c.robot, settings, &robot, OnFault::TorqueOff, 0.01)
-        .map_err(|e| Error::Hardware(e.to_string()))?;
-    link.open_for_calibration()
-        .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
+    let mut link: Box<dyn Joints> = if pwm {
+        let sit = crate::rig::sit_pose(&robot);
+        let mut l = crate::hw::pwm::open(&c.robot, &robot, OnFault::TorqueOff, 0.01, &sit)
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        l.open_for_calibration()
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        Box::new(l)
+    } else {
+        let settings = c.bus.settings(&robot);
+        let mut l = RobotLink::open(&c.robot, settings, &robot, OnFault::TorqueOff, 0.01)
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        l.open_for_calibration()
+            .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
+        Box::new(l)
+    };
     let joints = joints_of(&robot);
     crate::errln!(
         "gait calibrate: {} {} servos on {}, torque {}{}",
         joints.len(),
         family.label,
         c.robot,
-        if c.torque == Torque::On {
+        if torque_on {
             "on: the keys move each joint (+ or - a tick, ++ or -- ten, +N or -N; Enter accepts)"
         } else {
             "off: move each joint by hand, then Enter"
@@ -65,12 +78,12 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
     let lines = stdin_lines();
     let mut stdout = std::io::stdout();
     let mut session = Session {
-        joints: &mut link,
+        joints: link.as_mut(),
         lines,
         out: &mut stdout,
         stop: &crate::interrupt::STOP,
         opts: Options {
-            torque_on: c.torque == Torque::On,
+            torque_on,
             limits: c.limits,
             ticks_per_deg: f64::from(robot.servo.ticks) / robot.servo.range_deg,
             center: robot.servo.center_tick as u16,
@@ -78,10 +91,10 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
         },
     };
     let ran = session.run(&joints);
-    let off = link.all_torque_off();
+    let off = link.all_off();
     let (measured, ended) = ran.map_err(|e| Error::Hardware(format!("{e}; the torque is off")))?;
     if let Err(e) = off {
-        crate::errln!("gait calibrate: {e}");
+        crate::errln!("gait calibrate: cannot turn the torque off: {e}");
     }
     write_calibrated(doc, &robot, &measured, &out, c.force)?;
     crate::errln!(

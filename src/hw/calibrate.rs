@@ -31,6 +31,8 @@ pub trait Joints {
     fn present(&mut self, id: u8) -> Result<Option<u16>, String>;
     /// The largest tick (`ticks - 1`).
     fn top(&self) -> u16;
+    /// The end: every servo's torque off (PWM: every channel full off).
+    fn all_off(&mut self) -> Result<(), String>;
 }
 
 /// One joint to calibrate.
@@ -314,6 +316,9 @@ mod tests {
         }
         fn top(&self) -> u16 {
             1023
+        }
+        fn all_off(&mut self) -> Result<(), String> {
+            Ok(())
         }
     }
 

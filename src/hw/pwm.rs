@@ -117,6 +117,7 @@ pub struct PwmStats {
     /// As [`super::servos::LinkStats`]'s.
     pub overruns: u64,
     pub worst_overrun_ms: f64,
+    pub lateness: super::pacer::Lateness,
 }
 
 /// The robot's servos on PCA9685 boards, over any I2C bus: Linux's
@@ -320,7 +321,15 @@ where
         }
         self.write_channels(Some(pulses))?;
         self.last = *pulses;
-        self.clock.sleep(self.pacer.tick(self.clock.now()));
+        let now = self.clock.now();
+        let sleep = self.pacer.tick(now);
+        self.clock.sleep(sleep);
+        let late = if sleep.is_zero() {
+            self.pacer.last_late
+        } else {
+            self.clock.now().saturating_sub(now + sleep)
+        };
+        self.stats.lateness.record(late);
         self.stats.periods += 1;
         self.stats.overruns = self.pacer.overruns;
         self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;
@@ -479,6 +488,72 @@ where
 {
     fn period(&mut self, targets: &JointAngles) -> Result<Option<ServoReading>, Fault> {
         ServoBus::period(self, targets).map_err(Fault::from)
+    }
+}
+
+/// `gait calibrate` on PCA9685 boards: the keys set each channel's pulse
+/// (a tick is a microsecond), and the pulse sent is the position, as
+/// nothing can be read. A servo gets pulses from its first goal on; the
+/// torque goes off for all at once, at the end.
+impl<I: I2c> super::calibrate::Joints for PwmLink<I>
+where
+    I::Error: std::fmt::Display,
+{
+    fn torque(&mut self, _id: u8, on: bool) -> Result<(), String> {
+        if on {
+            return Ok(());
+        }
+        self.torque_off().map_err(|e| e.to_string())
+    }
+
+    fn goal(&mut self, id: u8, ticks: u16) -> Result<(), String> {
+        let k = self
+            .map
+            .joints
+            .iter()
+            .position(|j| j.id == id)
+            .ok_or_else(|| format!("channel {id} is not in the servo map"))?;
+        // The other channels stay as they are: full off until their turn.
+        self.last[k] = ticks;
+        self.write_channel(k, ticks).map_err(|e| e.to_string())
+    }
+
+    fn present(&mut self, _id: u8) -> Result<Option<u16>, String> {
+        Ok(None)
+    }
+
+    fn top(&self) -> u16 {
+        (self.map_ticks() - 1) as u16
+    }
+
+    fn all_off(&mut self) -> Result<(), String> {
+        self.torque_off().map_err(|e| e.to_string())
+    }
+}
+
+impl<I: I2c> PwmLink<I>
+where
+    I::Error: std::fmt::Display,
+{
+    /// One channel's pulse (the map's joint `k`), alone.
+    fn write_channel(&mut self, k: usize, us: u16) -> Result<(), BusFault> {
+        let id = self.map.joints[k].id;
+        let address = self.addresses[usize::from(u16::from(id) / PWM_CHANNELS)];
+        let channel = (u16::from(id) % PWM_CHANNELS) as u8;
+        let [off_l, off_h] = self.off_count(us).to_le_bytes();
+        let bytes = [reg::LED0_ON_L + 4 * channel, 0, 0, off_l, off_h];
+        self.write(address, &bytes, |l| {
+            format!("channel {channel}, {}", l.name(id))
+        })
+    }
+
+    fn map_ticks(&self) -> u32 {
+        u32::from(self.map.ticks)
+    }
+
+    /// Calibration's start: the boards set up and every channel full off.
+    pub fn open_for_calibration(&mut self) -> Result<(), BusFault> {
+        ServoBus::start(self)
     }
 }
 
@@ -645,5 +720,83 @@ mod tests {
         );
         assert_eq!(bus.record().writes.len(), 9);
         assert_eq!(l.stats().periods, 0);
+    }
+
+    /// `gait calibrate`'s session on PCA9685 boards: robots/freenove.toml
+    /// with every offset off by up to 20°. Each joint starts at the file's
+    /// zero pulse; the person's keys move it to the true centre (the
+    /// shipped file's) a microsecond at a time, then a little the true
+    /// positive way. The measured offsets give each true centre within 5 µs
+    /// (exactly here: a tick is a microsecond), the signs are right, and
+    /// each channel's last OFF count is its true centre's: within a count,
+    /// 4.9 µs at 50 Hz, of the pulse asked for.
+    #[test]
+    fn calibration_finds_each_channels_centre_pulse() {
+        use crate::hw::calibrate::{Ended, Joint, Options, Session};
+        let truth = Robot::load_toml(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/robots/freenove.toml"
+        )))
+        .unwrap();
+        let s = &truth.servo;
+        let us_per_deg = f64::from(s.ticks) / s.range_deg;
+        let centre = |off: f64| (f64::from(s.center_tick) + off * us_per_deg).round() as i64;
+        let mut joints: Vec<Joint> = s
+            .map
+            .iter()
+            .enumerate()
+            .map(|(k, m)| Joint {
+                id: m.id,
+                leg: usize::from(m.leg),
+                joint: m.joint.index(),
+                sign: m.sign,
+                offset_deg: m.offset_deg + [20.0, -20.0, 13.5, -7.25, 3.0, -16.0][k % 6],
+            })
+            .collect();
+        joints.sort_by_key(|j| (j.leg, j.joint));
+        let (tx, rx) = std::sync::mpsc::channel();
+        for j in &joints {
+            let truth = s.map.iter().find(|m| m.id == j.id).unwrap();
+            let (mut at, want) = (centre(j.offset_deg), centre(truth.offset_deg));
+            while at != want {
+                let step = (want - at).clamp(-100, 100);
+                tx.send(format!("{step:+}")).unwrap();
+                at += step;
+            }
+            tx.send(String::new()).unwrap();
+            tx.send(if truth.sign > 0 { "+8" } else { "-8" }.to_string())
+                .unwrap();
+            tx.send(String::new()).unwrap();
+        }
+        drop(tx);
+        let bus = FakeI2c::new();
+        let mut l = link(bus.clone(), &truth);
+        l.open_for_calibration().unwrap();
+        let (mut out, stop) = (Vec::new(), AtomicBool::new(false));
+        let mut session = Session {
+            joints: &mut l,
+            lines: rx,
+            out: &mut out,
+            stop: &stop,
+            opts: Options {
+                torque_on: true,
+                limits: false,
+                ticks_per_deg: us_per_deg,
+                center: s.center_tick as u16,
+                poll: Duration::from_millis(1),
+            },
+        };
+        let (measured, how) = session.run(&joints).unwrap();
+        assert_eq!((how, measured.len()), (Ended::Done, 18));
+        let r = bus.record();
+        for m in &measured {
+            let t = s.map.iter().find(|e| e.id == m.id).unwrap();
+            assert_eq!(m.sign, t.sign, "channel {}", m.id);
+            let off_us = (m.offset_deg - t.offset_deg).abs() * us_per_deg;
+            assert!(off_us <= 5.0, "channel {}: {off_us} µs off", m.id);
+            let address = [0x41, 0x40][usize::from(m.id) / 16];
+            let want = l.off_count(centre(t.offset_deg) as u16);
+            assert_eq!(r.channel(address, m.id % 16), (0, want), "channel {}", m.id);
+        }
     }
 }

@@ -716,6 +716,10 @@ impl super::calibrate::Joints for RobotLink {
     fn top(&self) -> u16 {
         (self.family.ticks - 1) as u16
     }
+
+    fn all_off(&mut self) -> Result<(), String> {
+        self.torque_off().map_err(|e| e.to_string())
+    }
 }
 
 impl RobotLink {
@@ -742,11 +746,6 @@ impl RobotLink {
             }
         }
         Ok(())
-    }
-
-    /// Torque off on every servo (the end of a calibration).
-    pub fn all_torque_off(&mut self) -> Result<(), BusFault> {
-        self.torque_off()
     }
 }
 

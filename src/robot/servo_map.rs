@@ -24,7 +24,8 @@ pub struct ServoMap {
     pub joints: Vec<ServoJoint>,
     ticks_per_rad: f64,
     center: f64,
-    ticks: u16,
+    /// The servo's ticks over its range (a PCA9685's: µs of pulse).
+    pub ticks: u16,
 }
 
 impl ServoMap {
