@@ -14,6 +14,8 @@ use std::io::Write;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::Duration;
 
+use super::fault::BusFault;
+use super::robot::RobotLink;
 use crate::robot::kinematics::JOINT_NAMES;
 
 /// The most ticks one key line moves a joint: 100 ticks is 29° of an AX-12
@@ -292,6 +294,68 @@ impl Session<'_> {
 enum Stop {
     Ended(Ended),
     Fault(String),
+}
+
+/// `gait calibrate` on the bus: goals are followed until the servo is
+/// there (or a second has passed: a joint pushed against something stays
+/// short of its goal, and its reading is what counts).
+impl Joints for RobotLink {
+    fn torque(&mut self, id: u8, on: bool) -> Result<(), String> {
+        self.set_torque(id, on).map_err(|e| e.to_string())
+    }
+
+    fn goal(&mut self, id: u8, ticks: u16) -> Result<(), String> {
+        let g = self.family.bus().goal_position;
+        let bytes = self.family.bytes(g.len, u32::from(ticks));
+        self.write(id, g.addr, &bytes).map_err(|e| e.to_string())?;
+        for _ in 0..100 {
+            let at = self.present_ticks(id).map_err(|e| e.to_string())?;
+            if at.abs_diff(ticks) <= 1 {
+                break;
+            }
+            self.clock.sleep(Duration::from_millis(10));
+        }
+        Ok(())
+    }
+
+    fn present(&mut self, id: u8) -> Result<Option<u16>, String> {
+        self.present_ticks(id).map(Some).map_err(|e| e.to_string())
+    }
+
+    fn top(&self) -> u16 {
+        (self.family.ticks - 1) as u16
+    }
+
+    fn all_off(&mut self) -> Result<(), String> {
+        self.torque_off().map_err(|e| e.to_string())
+    }
+}
+
+impl RobotLink {
+    /// Calibration's start: every servo answers with its family's model,
+    /// its torque goes off, and its position limits open to the whole range
+    /// (a map with wrong offsets may have written limits that hold a joint
+    /// away from its zero). `gait run` writes the joints' limits again.
+    pub fn open_for_calibration(&mut self) -> Result<(), BusFault> {
+        let joints = self.map.joints.clone();
+        let t = *self.family.bus();
+        for j in &joints {
+            let model = self.family.get(&self.read(j.id, t.model_number, 2)?, 0, 2) as u16;
+            if !self.family.models.contains(&model) {
+                return Err(BusFault::WrongModel {
+                    servo: self.name(j.id),
+                    model,
+                    family: self.family.models_text(),
+                });
+            }
+            self.set_torque(j.id, false)?;
+            for (r, v) in [(t.min_position, 0), (t.max_position, self.family.ticks - 1)] {
+                let bytes = self.family.bytes(r.len, v);
+                self.write(j.id, r.addr, &bytes)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -82,7 +82,7 @@ fn field(wire: Wire) -> u64 {
 }
 
 pub struct RobotLink {
-    family: &'static Family,
+    pub(super) family: &'static Family,
     port: Box<dyn SerialPort>,
     dph: DynamixelProtocolHandler,
     pub(super) map: ServoMap,
@@ -92,7 +92,7 @@ pub struct RobotLink {
     next_read: usize,
     recent_checksum: Vec<u64>,
     pacer: Pacer,
-    clock: Arc<dyn Clock>,
+    pub(super) clock: Arc<dyn Clock>,
     /// Set by Ctrl-C: the next write fails ([`crate::interrupt::STOP`]
     /// unless a test gives its own).
     interrupt: &'static AtomicBool,
@@ -466,7 +466,7 @@ impl RobotLink {
 
     /// Torque off on every servo: a SYNC_WRITE, which no servo answers (a
     /// broadcast WRITE would leave the client waiting for a status).
-    fn torque_off(&mut self) -> Result<(), BusFault> {
+    pub(super) fn torque_off(&mut self) -> Result<(), BusFault> {
         let ids: Vec<u8> = self.map.joints.iter().map(|j| j.id).collect();
         let data = vec![vec![0u8]; ids.len()];
         let wire = self.family.wire;
@@ -684,68 +684,6 @@ impl RobotLink {
     /// Traffic and readings so far.
     pub fn stats(&self) -> &LinkStats {
         &self.stats
-    }
-}
-
-/// `gait calibrate` on the bus: goals are followed until the servo is
-/// there (or a second has passed: a joint pushed against something stays
-/// short of its goal, and its reading is what counts).
-impl super::calibrate::Joints for RobotLink {
-    fn torque(&mut self, id: u8, on: bool) -> Result<(), String> {
-        self.set_torque(id, on).map_err(|e| e.to_string())
-    }
-
-    fn goal(&mut self, id: u8, ticks: u16) -> Result<(), String> {
-        let g = self.family.bus().goal_position;
-        let bytes = self.family.bytes(g.len, u32::from(ticks));
-        self.write(id, g.addr, &bytes).map_err(|e| e.to_string())?;
-        for _ in 0..100 {
-            let at = self.present_ticks(id).map_err(|e| e.to_string())?;
-            if at.abs_diff(ticks) <= 1 {
-                break;
-            }
-            self.clock.sleep(Duration::from_millis(10));
-        }
-        Ok(())
-    }
-
-    fn present(&mut self, id: u8) -> Result<Option<u16>, String> {
-        self.present_ticks(id).map(Some).map_err(|e| e.to_string())
-    }
-
-    fn top(&self) -> u16 {
-        (self.family.ticks - 1) as u16
-    }
-
-    fn all_off(&mut self) -> Result<(), String> {
-        self.torque_off().map_err(|e| e.to_string())
-    }
-}
-
-impl RobotLink {
-    /// Calibration's start: every servo answers with its family's model,
-    /// its torque goes off, and its position limits open to the whole range
-    /// (a map with wrong offsets may have written limits that hold a joint
-    /// away from its zero). `gait run` writes the joints' limits again.
-    pub fn open_for_calibration(&mut self) -> Result<(), BusFault> {
-        let joints = self.map.joints.clone();
-        let t = *self.family.bus();
-        for j in &joints {
-            let model = self.family.get(&self.read(j.id, t.model_number, 2)?, 0, 2) as u16;
-            if !self.family.models.contains(&model) {
-                return Err(BusFault::WrongModel {
-                    servo: self.name(j.id),
-                    model,
-                    family: self.family.models_text(),
-                });
-            }
-            self.set_torque(j.id, false)?;
-            for (r, v) in [(t.min_position, 0), (t.max_position, self.family.ticks - 1)] {
-                let bytes = self.family.bytes(r.len, v);
-                self.write(j.id, r.addr, &bytes)?;
-            }
-        }
-        Ok(())
     }
 }
 
