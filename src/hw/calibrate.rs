@@ -340,14 +340,7 @@ impl RobotLink {
         let joints = self.map.joints.clone();
         let t = *self.family.bus();
         for j in &joints {
-            let model = self.family.get(&self.read(j.id, t.model_number, 2)?, 0, 2) as u16;
-            if !self.family.models.contains(&model) {
-                return Err(BusFault::WrongModel {
-                    servo: self.name(j.id),
-                    model,
-                    family: self.family.models_text(),
-                });
-            }
+            self.check_model(j.id)?;
             self.set_torque(j.id, false)?;
             for (r, v) in [(t.min_position, 0), (t.max_position, self.family.ticks - 1)] {
                 let bytes = self.family.bytes(r.len, v);

@@ -47,6 +47,23 @@ impl Pacer {
     }
 }
 
+impl Pacer {
+    /// The end of a period's work: sleeps on `clock` until the period is
+    /// due, and records how late the next one starts in `lateness` (the
+    /// sleep's overshoot, or the overrun of a period with no time to sleep).
+    pub fn pace(&mut self, clock: &dyn super::clock::Clock, lateness: &mut Lateness) {
+        let now = clock.now();
+        let sleep = self.tick(now);
+        clock.sleep(sleep);
+        let late = if sleep.is_zero() {
+            self.last_late
+        } else {
+            clock.now().saturating_sub(now + sleep)
+        };
+        lateness.record(late);
+    }
+}
+
 /// How late each control period started, as a histogram of 10 µs bins up
 /// to [`Lateness::SPAN`] (a period later than that counts in the last bin,
 /// and the largest is kept exactly): the median, the 99th percentile and

@@ -321,15 +321,8 @@ where
         }
         self.write_channels(Some(pulses))?;
         self.last = *pulses;
-        let now = self.clock.now();
-        let sleep = self.pacer.tick(now);
-        self.clock.sleep(sleep);
-        let late = if sleep.is_zero() {
-            self.pacer.last_late
-        } else {
-            self.clock.now().saturating_sub(now + sleep)
-        };
-        self.stats.lateness.record(late);
+        self.pacer
+            .pace(self.clock.as_ref(), &mut self.stats.lateness);
         self.stats.periods += 1;
         self.stats.overruns = self.pacer.overruns;
         self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;

@@ -450,15 +450,8 @@ impl RobotLink {
 
     /// Sleeps until the next control period is due.
     fn pace(&mut self) {
-        let now = self.clock.now();
-        let sleep = self.pacer.tick(now);
-        self.clock.sleep(sleep);
-        let late = if sleep.is_zero() {
-            self.pacer.last_late
-        } else {
-            self.clock.now().saturating_sub(now + sleep)
-        };
-        self.stats.lateness.record(late);
+        self.pacer
+            .pace(self.clock.as_ref(), &mut self.stats.lateness);
         self.stats.periods += 1;
         self.stats.overruns = self.pacer.overruns;
         self.stats.worst_overrun_ms = self.pacer.worst_overrun.as_secs_f64() * 1e3;
@@ -485,18 +478,25 @@ impl RobotLink {
         framing(wire) + 2 * field(wire) + per_servo * self.sync_data.len() as u64
     }
 
-    /// Start-up's checks of one servo: its model, and its position inside
-    /// (or within [`OUTSIDE_LIMITS_DEG`] of) its joint's limits.
-    fn check_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
-        let t = *self.family.bus();
-        let model = self.family.get(&self.read(j.id, t.model_number, 2)?, 0, 2) as u16;
+    /// The servo answers with one of its family's model numbers.
+    pub(super) fn check_model(&mut self, id: u8) -> Result<(), BusFault> {
+        let at = self.family.bus().model_number;
+        let model = self.family.get(&self.read(id, at, 2)?, 0, 2) as u16;
         if !self.family.models.contains(&model) {
             return Err(BusFault::WrongModel {
-                servo: self.name(j.id),
+                servo: self.name(id),
                 model,
                 family: self.family.models_text(),
             });
         }
+        Ok(())
+    }
+
+    /// Start-up's checks of one servo: its model, and its position inside
+    /// (or within [`OUTSIDE_LIMITS_DEG`] of) its joint's limits.
+    fn check_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
+        self.check_model(j.id)?;
+        let t = *self.family.bus();
         let (lo, hi) = self.map.limit_ticks(j);
         let p = t.present_position;
         let present = self.family.get(&self.read(j.id, p.addr, p.len)?, 0, p.len) as u16;

@@ -6,8 +6,8 @@
 //! The file written has the true offsets within a tick and the true signs,
 //! and keeps the comments and layout of the one given.
 
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 use expectrl::{Regex, Session};
 use gaitscript::robot::Robot;
@@ -52,17 +52,7 @@ fn calibrate_corrects_wrong_offsets_and_a_wrong_sign_and_keeps_the_comments() {
     let out_path = dir.join("calibrated.toml");
 
     let link = dir.join("bus");
-    let mut emu = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .args(["emulate", "--family", "xl430", "--link"])
-        .arg(&link)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t = Instant::now();
-    while !link.exists() {
-        assert!(t.elapsed() < Duration::from_secs(10), "no link");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut emu = spawn_emulator(&link, &["--family", "xl430"]);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
     cmd.arg("calibrate")
         .arg("--robot")

@@ -91,3 +91,44 @@ pub fn real(file: &str) -> PathBuf {
     .find(|p| p.exists())
     .unwrap_or_else(|| panic!("{file}: set GAIT_REAL_DIR to the folder of ../shared/real"))
 }
+
+/// `gait emulate --link LINK ARGS...`, once its link is there (within 10 s).
+pub fn spawn_emulator(link: &Path, args: &[&str]) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_gait"))
+        .arg("emulate")
+        .arg("--link")
+        .arg(link)
+        .args(args)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t = std::time::Instant::now();
+    while !link.exists() {
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(10),
+            "the emulator made no link"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
+/// Robot mode's Table 2 against the simulation's (both `--json`, the first
+/// walk): every metric within `frac` of the simulation's.
+pub fn table2_within(robot: &serde_json::Value, sim: &serde_json::Value, frac: f64, what: &str) {
+    let (w, s) = (&robot["walks"][0], &sim["walks"][0]);
+    for m in [
+        "mean_error_mm",
+        "rms_error_mm",
+        "area_mm_s",
+        "max_error_mm",
+        "distance_mm",
+        "velocity_mm_s",
+    ] {
+        let (a, b) = (w[m].as_f64().unwrap(), s[m].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= frac * b.abs(),
+            "{what} {m}: robot {a}, simulation {b}"
+        );
+    }
+}

@@ -178,8 +178,7 @@ mod family_walks {
     //! takes a tenth of a core, the walk 2 cycles in real time).
 
     use std::path::{Path, PathBuf};
-    use std::process::{Command, Stdio};
-    use std::time::{Duration, Instant};
+    use std::process::Command;
 
     use serde_json::Value;
 
@@ -216,21 +215,9 @@ mod family_walks {
         let robot = robot_file(dir, family);
         let link = dir.join(format!("{family}.bus"));
         let stats = dir.join(format!("{family}.json"));
-        let mut emu = Command::new(env!("CARGO_BIN_EXE_gait"))
-            .args(["emulate", "--family", family, "--link"])
-            .arg(&link)
-            .arg("--robot-file")
-            .arg(&robot)
-            .arg("--stats")
-            .arg(&stats)
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let t = Instant::now();
-        while !link.exists() {
-            assert!(t.elapsed() < Duration::from_secs(10), "{family}: no link");
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        let (r, st) = (robot.to_str().unwrap(), stats.to_str().unwrap());
+        let args = ["--family", family, "--robot-file", r, "--stats", st];
+        let mut emu = spawn_emulator(&link, &args);
         let out = gait(&[
             "run",
             gait_file.to_str().unwrap(),
@@ -300,21 +287,7 @@ mod family_walks {
                 "--json",
             ]);
             let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
-            let w = &json["walks"][0];
-            for m in [
-                "mean_error_mm",
-                "rms_error_mm",
-                "area_mm_s",
-                "max_error_mm",
-                "distance_mm",
-                "velocity_mm_s",
-            ] {
-                let (a, b) = (w[m].as_f64().unwrap(), sim["walks"][0][m].as_f64().unwrap());
-                assert!(
-                    (a - b).abs() <= 0.01 * b.abs(),
-                    "{family} {m}: robot {a}, simulation {b}"
-                );
-            }
+            table2_within(&json, &sim, 0.01, family);
         }
     }
 }

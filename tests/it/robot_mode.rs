@@ -171,20 +171,7 @@ fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
     // The metrics are those of the simulation alone, within 1 %.
     let sim = gait(&["run", file.to_str().unwrap(), "--json"]);
     let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
-    for m in [
-        "mean_error_mm",
-        "rms_error_mm",
-        "area_mm_s",
-        "max_error_mm",
-        "distance_mm",
-        "velocity_mm_s",
-    ] {
-        let (a, b) = (w[m].as_f64().unwrap(), sim["walks"][0][m].as_f64().unwrap());
-        assert!(
-            (a - b).abs() <= 0.01 * b.abs(),
-            "{m}: robot {a}, simulation {b}"
-        );
-    }
+    table2_within(&robot, &sim, 0.01, "AX-12");
 }
 
 /// Every period of the trace has the reading of one servo, in turn (ids 1,

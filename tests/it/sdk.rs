@@ -6,8 +6,7 @@
 //! test` without it says so and checks nothing here.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
 use serde_json::Value;
 
@@ -25,17 +24,7 @@ fn sdk_python() -> Option<String> {
 fn sdk_against(python: &str, family: &str, protocol: &str, ids: &[u8]) -> Value {
     let tmp = tempfile::tempdir().unwrap();
     let link = tmp.path().join("bus");
-    let mut emu = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .args(["emulate", "--family", family, "--link"])
-        .arg(&link)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let t = Instant::now();
-    while !link.exists() {
-        assert!(t.elapsed() < Duration::from_secs(10), "no link");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut emu = spawn_emulator(&link, &["--family", family]);
     let script = root().join("tests/sdk/check.py");
     let mut cmd = Command::new(python);
     cmd.arg(&script).arg(Path::new(&link)).arg(protocol);
