@@ -411,15 +411,10 @@ where
     /// Step 11: the period's pulses to every channel, paced; nothing read.
     fn period(&mut self, targets: &JointAngles) -> Result<Option<ServoReading>, BusFault> {
         // A NaN would become the middle of the joint's range: a jump.
-        if let Some(j) = self
-            .map
-            .joints
-            .iter()
-            .find(|j| !targets[j.leg][j.joint].is_finite())
-        {
+        if let Some((id, value)) = self.map.not_finite(targets) {
             return Err(BusFault::BadTarget {
-                servo: self.name(j.id),
-                value: targets[j.leg][j.joint],
+                servo: self.name(id),
+                value,
             });
         }
         let pulses = self.map.goals(targets).map(|(_, us)| us);

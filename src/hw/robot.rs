@@ -621,15 +621,10 @@ impl ServoBus for RobotLink {
     ) -> Result<Option<ServoReading>, BusFault> {
         // A NaN would become the middle of the joint's range (see
         // `ServoMap::to_ticks`): a jump. Nothing is sent instead.
-        if let Some(j) = self
-            .map
-            .joints
-            .iter()
-            .find(|j| !targets[j.leg][j.joint].is_finite())
-        {
+        if let Some((id, value)) = self.map.not_finite(targets) {
             return Err(BusFault::BadTarget {
-                servo: self.name(j.id),
-                value: targets[j.leg][j.joint],
+                servo: self.name(id),
+                value,
             });
         }
         let goals = self.map.goals(targets);

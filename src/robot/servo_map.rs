@@ -92,6 +92,15 @@ impl ServoMap {
         (a.min(b), a.max(b))
     }
 
+    /// The first joint whose target is not a number (a NaN would become the
+    /// middle of its limits: a jump), if any.
+    pub fn not_finite(&self, targets: &crate::robot::JointAngles) -> Option<(u8, f64)> {
+        self.joints
+            .iter()
+            .find(|j| !targets[j.leg][j.joint].is_finite())
+            .map(|j| (j.id, targets[j.leg][j.joint]))
+    }
+
     /// Goal ticks of all 18 joints for the engine's targets.
     pub fn goals(&self, targets: &crate::robot::JointAngles) -> [(u8, u16); 18] {
         let mut out = [(0, 0); 18];

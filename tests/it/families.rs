@@ -183,6 +183,7 @@ mod family_walks {
     use serde_json::Value;
 
     use crate::common::*;
+    use crate::robot_mode::two_cycle_tripod;
 
     /// The X-series hexapod's file as `family`'s: the same robot, with the
     /// family's ticks where they differ (the SCS0009's 1024 over 300°).
@@ -199,15 +200,6 @@ mod family_walks {
         let path = dir.join(format!("{family}.toml"));
         std::fs::write(&path, text).unwrap();
         path
-    }
-
-    fn two_cycle_tripod(dir: &Path) -> PathBuf {
-        let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
-        let two = text.replace("walk tripod 5 cycles", "walk tripod 2 cycles");
-        assert_ne!(two, text);
-        let file = dir.join("tripod.gait");
-        std::fs::write(&file, two).unwrap();
-        file
     }
 
     /// One family's walk: the emulator's statistics and the run's output.

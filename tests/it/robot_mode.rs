@@ -107,7 +107,7 @@ fn run_robot(file: &Path, link: &Path, extra: &[&str]) -> std::process::Output {
 
 /// The shipped tripod, cut to 2 cycles (6 s of walking in real time: the
 /// 5 of the file add nothing the bus or the metrics can show).
-fn two_cycle_tripod(dir: &Path) -> PathBuf {
+pub(crate) fn two_cycle_tripod(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(root().join("gaits/tripod.gait")).unwrap();
     let two = text.replace("walk tripod 5 cycles", "walk tripod 2 cycles");
     assert_ne!(two, text);
