@@ -65,8 +65,9 @@ fn calibrate_corrects_wrong_offsets_and_a_wrong_sign_and_keeps_the_comments() {
     let mut p = Session::spawn(cmd).unwrap();
     p.set_expect_timeout(Some(Duration::from_secs(30)));
     let ticks_per_deg: f64 = 4096.0 / 360.0;
+    let wait = Duration::from_secs(30);
     let at = |p: &mut Session| -> i64 {
-        let m = p.expect(Regex(r"at (\d+) ticks")).unwrap();
+        let m = expect_quietly(p, Regex(r"at (\d+) ticks"), wait);
         std::str::from_utf8(&m[1]).unwrap().parse().unwrap()
     };
     let mut joints = truth.servo.map.clone();
@@ -87,7 +88,7 @@ fn calibrate_corrects_wrong_offsets_and_a_wrong_sign_and_keeps_the_comments() {
         at(&mut p);
         p.send_line("").unwrap();
     }
-    p.expect("18 of 18 joints measured").unwrap();
+    expect_quietly(&mut p, "18 of 18 joints measured", wait);
     let status = p.get_process_mut().wait().unwrap();
     let _ = emu.kill();
     let _ = emu.wait();

@@ -132,3 +132,22 @@ pub fn table2_within(robot: &serde_json::Value, sim: &serde_json::Value, frac: f
         );
     }
 }
+
+/// expectrl's `expect` without its busy loop (it reads the terminal again
+/// at once, a core for as long as it waits): `check` every 2 ms, up to
+/// `timeout`.
+pub fn expect_quietly<N: expectrl::Needle>(
+    p: &mut expectrl::Session,
+    needle: N,
+    timeout: std::time::Duration,
+) -> expectrl::Captures {
+    let start = std::time::Instant::now();
+    loop {
+        let found = p.check(&needle).unwrap();
+        if !found.is_empty() {
+            return found;
+        }
+        assert!(start.elapsed() < timeout, "nothing matched in {timeout:?}");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}

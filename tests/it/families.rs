@@ -248,7 +248,18 @@ mod family_walks {
                 .collect();
             handles.into_iter().map(|h| h.join().unwrap()).collect()
         });
-        for (family, (stats, out, robot)) in families.iter().zip(runs) {
+        // One simulation for all: the files differ in their servos' wire
+        // and ticks, which the model does not have.
+        let xl430 = robot_file(dir, "xl430");
+        let sim = gait(&[
+            "run",
+            gait_file.to_str().unwrap(),
+            "--robot",
+            xl430.to_str().unwrap(),
+            "--json",
+        ]);
+        let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
+        for (family, (stats, out, _)) in families.iter().zip(runs) {
             assert_eq!(out.status.code(), Some(0), "{family}: {}", stderr(&out));
             let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
             let periods = json["robot"]["periods"].as_u64().unwrap();
@@ -271,14 +282,6 @@ mod family_walks {
                     "{family} servo {id}: {min}..{max} outside {lo}..{hi}"
                 );
             }
-            let sim = gait(&[
-                "run",
-                gait_file.to_str().unwrap(),
-                "--robot",
-                robot.to_str().unwrap(),
-                "--json",
-            ]);
-            let sim: Value = serde_json::from_str(stdout(&sim).trim()).unwrap();
             table2_within(&json, &sim, 0.01, family);
         }
     }

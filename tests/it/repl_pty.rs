@@ -7,6 +7,12 @@ use std::time::Duration;
 
 use expectrl::{ControlCode, Session};
 
+use crate::common::expect_quietly;
+
+/// Generous: a debug build on a loaded 2-core machine; nothing here waits
+/// for longer than a short walk.
+const WAIT: Duration = Duration::from_secs(60);
+
 #[test]
 fn typing_at_the_prompt() {
     let tmp = tempfile::tempdir().unwrap();
@@ -21,7 +27,7 @@ fn typing_at_the_prompt() {
     // Generous: a debug build on a loaded 2-core machine; nothing here waits
     // for longer than a short walk.
     p.set_expect_timeout(Some(Duration::from_secs(60)));
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "gait> ", WAIT);
 
     // A block over several lines continues until its braces balance.
     for line in [
@@ -34,36 +40,36 @@ fn typing_at_the_prompt() {
     ] {
         p.send_line(line).unwrap();
     }
-    p.expect("ok: gait tripod_a").unwrap();
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "ok: gait tripod_a", WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
 
     // Tab completes the gait's name: `trip` becomes `tripod_a`, and the walk
     // runs (an incomplete name would be an unknown gait).
     p.send("walk trip").unwrap();
     p.send("\t").unwrap();
     p.send_line(" 1 cycle").unwrap();
-    p.expect("tripod_a x1 ").unwrap();
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "tripod_a x1 ", WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
 
     // The up arrow brings the walk back; Enter runs it again.
     p.send("\x1b[A").unwrap();
     p.send("\r").unwrap();
-    p.expect("tripod_a x1 ").unwrap();
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "tripod_a x1 ", WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
 
     // Ctrl-C during a long walk stops it and the REPL stays.
     p.send_line("walk tripod_a 500 cycles").unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     p.send(ControlCode::EndOfText).unwrap();
-    p.expect("interrupted at t = ").unwrap();
+    expect_quietly(&mut p, "interrupted at t = ", WAIT);
     // The row says how much of the walk was walked (issue 10, bug 3).
-    p.expect(" of 500 interrupted ").unwrap();
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, " of 500 interrupted ", WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
     p.send_line(":show gaits").unwrap();
-    p.expect("gaits defined here: tripod_a").unwrap();
+    expect_quietly(&mut p, "gaits defined here: tripod_a", WAIT);
 
     p.send_line(":quit").unwrap();
-    p.expect(expectrl::Eof).unwrap();
+    expect_quietly(&mut p, expectrl::Eof, WAIT);
     let kept = std::fs::read_to_string(&history).unwrap();
     assert!(
         kept.contains("walk tripod_a 1 cycle"),
@@ -94,13 +100,13 @@ fn lines_typed_during_a_walk_all_run() {
         .env("TERM", "xterm");
     let mut p = Session::spawn(cmd).unwrap();
     p.set_expect_timeout(Some(Duration::from_secs(120)));
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "gait> ", WAIT);
     // About 1.5 s of work; the two lines follow at once.
     p.send_line("walk tri 15 cycles").unwrap();
     std::thread::sleep(Duration::from_millis(300));
     p.send(":show gaits\r:help quit\r").unwrap();
     let sent = std::time::Instant::now();
-    p.expect("tri x15 ").unwrap();
+    expect_quietly(&mut p, "tri x15 ", WAIT);
     // The walk's row is printed when the walk ends and read as it comes: it
     // came well after the lines, so they were typed while the walk ran
     // (else this test would prove nothing).
@@ -109,9 +115,9 @@ fn lines_typed_during_a_walk_all_run() {
         "the walk was over before the lines were typed: {:?}",
         sent.elapsed()
     );
-    p.expect("gaits of g.gait: tri").unwrap();
-    p.expect("leave (Ctrl-D does too)").unwrap();
-    p.expect("gait> ").unwrap();
+    expect_quietly(&mut p, "gaits of g.gait: tri", WAIT);
+    expect_quietly(&mut p, "leave (Ctrl-D does too)", WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
     p.send_line(":quit").unwrap();
-    p.expect(expectrl::Eof).unwrap();
+    expect_quietly(&mut p, expectrl::Eof, WAIT);
 }
