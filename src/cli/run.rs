@@ -28,6 +28,13 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
                 .into(),
         ));
     }
+    if port.is_none() && (cmd.stats || cmd.realtime.is_some()) {
+        let flag = if cmd.stats { "--stats" } else { "--realtime" };
+        return Err(Error::Usage(format!(
+            "{flag} is for robot mode (--robot PORT): it is about the control loop's \
+             timing on the robot; a simulation's is --profile"
+        )));
+    }
     let opts = lang::Options {
         robot: robot_file.or_else(|| cmd.robot_file.clone()),
         overrides: cmd.set.clone(),

@@ -305,3 +305,21 @@ fn a_servo_family_and_its_figures_must_agree() {
         stderr(&out)
     );
 }
+
+/// Robot mode's options without a robot are usage errors, not ignored.
+#[test]
+fn robot_mode_options_without_a_robot_are_refused() {
+    for (flag, want) in [
+        ("--stats", "--stats is for robot mode (--robot PORT)"),
+        ("--realtime", "--realtime is for robot mode (--robot PORT)"),
+        (
+            "--robot-file=robots/hexapod.toml",
+            "--robot-file is for robot mode",
+        ),
+    ] {
+        let out = gait(&["run", "gaits/tripod.gait", flag]);
+        assert_eq!(out.status.code(), Some(2), "{flag}");
+        assert!(stderr(&out).contains(want), "{flag}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "{flag}: nothing walked");
+    }
+}
