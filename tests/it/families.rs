@@ -202,13 +202,23 @@ mod family_walks {
         path
     }
 
-    /// One family's walk: the emulator's statistics and the run's output.
-    fn walk(dir: &Path, family: &str, gait_file: &Path) -> (Value, std::process::Output, PathBuf) {
+    /// One family's walk, with `fault` injected if any: the emulator's
+    /// statistics and the run's output.
+    fn walk(
+        dir: &Path,
+        family: &str,
+        gait_file: &Path,
+        fault: Option<&str>,
+    ) -> (Value, std::process::Output, PathBuf) {
         let robot = robot_file(dir, family);
-        let link = dir.join(format!("{family}.bus"));
-        let stats = dir.join(format!("{family}.json"));
+        let name = format!("{family}{}", if fault.is_some() { "-fault" } else { "" });
+        let link = dir.join(format!("{name}.bus"));
+        let stats = dir.join(format!("{name}.json"));
         let (r, st) = (robot.to_str().unwrap(), stats.to_str().unwrap());
-        let args = ["--family", family, "--robot-file", r, "--stats", st];
+        let mut args = vec!["--family", family, "--robot-file", r, "--stats", st];
+        if let Some(f) = fault {
+            args.extend(["--fault", f]);
+        }
         let mut emu = spawn_emulator(&link, &args);
         let out = gait(&[
             "run",
@@ -241,13 +251,40 @@ mod family_walks {
         let dir = tmp.path();
         let gait_file = two_cycle_tripod(dir);
         let families = ["xl430", "xm430", "xl330", "sts3215", "scs0009"];
-        let runs: Vec<_> = std::thread::scope(|s| {
-            let handles: Vec<_> = families
+        // And beside them, a silent servo, an error bit and a vanished bus
+        // on three protocols' emulators: each stops the walk with exit 2.
+        let faults = [
+            (
+                "xl430",
+                "drop:id=5:after=3",
+                "servo 5 (leg 2 femur) does not answer (timeout), 3 tries",
+            ),
+            (
+                "sts3215",
+                "overload:id=7:after=3",
+                "servo 7 (leg 3 coxa) reports an error: overload",
+            ),
+            ("scs0009", "disappear:after=3", "the servo bus is gone"),
+        ];
+        let (runs, faulted): (Vec<_>, Vec<_>) = std::thread::scope(|s| {
+            let walks: Vec<_> = families
                 .iter()
-                .map(|f| s.spawn(|| walk(dir, f, &gait_file)))
+                .map(|f| s.spawn(|| walk(dir, f, &gait_file, None)))
                 .collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
+            let faults: Vec<_> = faults
+                .iter()
+                .map(|(f, fault, _)| s.spawn(|| walk(dir, f, &gait_file, Some(fault))))
+                .collect();
+            let join = |v: Vec<std::thread::ScopedJoinHandle<'_, _>>| {
+                v.into_iter().map(|h| h.join().unwrap()).collect::<Vec<_>>()
+            };
+            (join(walks), join(faults))
         });
+        for ((family, fault, want), (_, out, _)) in faults.iter().zip(faulted) {
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{family} {fault}: {err}");
+            assert!(err.contains(want), "{family} {fault}: {err}");
+        }
         // One simulation for all: the files differ in their servos' wire
         // and ticks, which the model does not have.
         let xl430 = robot_file(dir, "xl430");
