@@ -39,7 +39,8 @@ pub(super) enum Command {
         `settle` before measuring its distance. Exit code 1 when the gait file has\n\
         errors or the simulated robot falls (the trace is still written), 2 for usage,\n\
         I/O or hardware, and in robot mode (--robot PORT) for every fault: the bus, a servo,\n\
-        the IMU, the model falling, Ctrl-C (the servos hold, or go limp).\n\
+        the IMU, the model falling (the servos hold, or go limp); 130 for Ctrl-C or\n\
+        SIGTERM (the walks so far printed, the outputs kept).\n\
         JSON schema: see the README.")]
     Run(RunCmd),
     /// Run several gait programs and compare their walks, in Table 2's layout.

@@ -96,6 +96,14 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
     if let Err(e) = off {
         crate::errln!("gait calibrate: cannot turn the torque off: {e}");
     }
+    if measured.is_empty() {
+        crate::errln!("gait calibrate: no joint was measured, so nothing was written");
+        return Err(Error::Reported(match ended {
+            Ended::Interrupted => crate::run::EXIT_INTERRUPTED,
+            Ended::InputEnded => 2,
+            _ => 0,
+        }));
+    }
     write_calibrated(doc, &robot, &measured, &out, c.force)?;
     crate::errln!(
         "gait calibrate: {} of {} joints measured, written to {}{}",
@@ -105,6 +113,7 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
         match ended {
             Ended::Done => "",
             Ended::Quit => " (stopped: the others keep the file's numbers)",
+            Ended::InputEnded => " (the input ended: the others keep the file's numbers)",
             Ended::Interrupted => " (interrupted: the others keep the file's numbers)",
         }
     );
@@ -117,6 +126,29 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
 /// Where the calibrated file goes, refused before anything moves: -o, or
 /// the robot file itself; an existing file only with --force.
 fn output_path(c: &CalibrateCmd) -> Result<PathBuf, Error> {
+    super::robot_args::port_not_file(&c.robot)?;
+    if let Some(f) = c
+        .robot_file
+        .as_ref()
+        .filter(|f| f.extension().is_some_and(|e| e == "urdf"))
+    {
+        return Err(Error::Usage(format!(
+            "--robot-file {}: calibrate writes its numbers into a TOML robot file; import \
+             the URDF first (gait robot import {} -o mine.toml) and calibrate that",
+            f.display(),
+            f.display()
+        )));
+    }
+    if let Some(o) = c
+        .output
+        .as_ref()
+        .filter(|o| o.extension().is_none_or(|e| e != "toml"))
+    {
+        return Err(Error::Usage(format!(
+            "-o {}: the calibrated robot file is TOML: name it FILE.toml",
+            o.display()
+        )));
+    }
     let out = match (&c.output, &c.robot_file) {
         (Some(o), _) => o.clone(),
         (None, Some(f)) => f.clone(),
@@ -138,7 +170,8 @@ fn output_path(c: &CalibrateCmd) -> Result<PathBuf, Error> {
     }
     if out.exists() && !c.force {
         return Err(Error::Usage(format!(
-            "{} exists: give --force to update it (its comments are kept), or -o NEW.toml",
+            "{} exists: give --force to replace it (with the robot file's comments and \
+             layout, and the numbers measured), or -o NEW.toml",
             out.display()
         )));
     }

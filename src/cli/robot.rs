@@ -210,12 +210,14 @@ pub(super) fn servos(
     bus: BusArgs,
     json: bool,
 ) -> Result<(), Error> {
+    super::robot_args::port_not_file(port)?;
     let robot = load_robot(robot_file)?;
     let family = robot.servo.family();
     if family.table.is_none() {
+        let file = robot_file.map_or(String::new(), |f| format!(" --robot-file {}", f.display()));
         return Err(Error::Usage(format!(
             "{}'s servos are on PCA9685 boards (servo.family = \"{}\"): PWM servos cannot be \
-             listed, as they give no readings; `gait stand --robot {port}` stands them up",
+             listed, as they give no readings; `gait stand --robot {port}{file}` stands them up",
             robot.name, family.name
         )));
     }
@@ -302,9 +304,8 @@ pub(super) fn emulate(c: &super::args::EmulateCmd) -> Result<(), Error> {
             None => format!("{}'s servo.family = \"{}\"", robot.name, family.name),
         };
         return Err(Error::Usage(format!(
-            "{given}: a {} takes pulses over I2C, not a serial bus; robot mode \
-             drives it open loop (--robot /dev/i2c-N), and the tests check it against \
-             a recording I2C device",
+            "{given}: {} boards take pulses over I2C, not a serial bus, so there is no \
+             bus to emulate; robot mode drives them open loop (--robot /dev/i2c-N)",
             family.label
         )));
     }

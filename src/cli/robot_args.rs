@@ -25,6 +25,19 @@ impl FromStr for RobotArg {
     }
 }
 
+/// `--robot PORT` of `servos` and `calibrate`, which take the robot file as
+/// `--robot-file`: a robot file given there is a usage error that says so.
+pub(super) fn port_not_file(port: &str) -> Result<(), crate::Error> {
+    if port.ends_with(".toml") || port.ends_with(".urdf") {
+        return Err(crate::Error::Usage(format!(
+            "--robot {port}: --robot takes the servos' port (a serial port such as \
+             /dev/ttyUSB0, or /dev/i2c-1 for PCA9685 boards); give the robot file as \
+             --robot-file {port}"
+        )));
+    }
+    Ok(())
+}
+
 impl RobotArg {
     /// The description file and the port, whichever was given.
     pub(super) fn split(arg: Option<RobotArg>) -> (Option<PathBuf>, Option<String>) {

@@ -81,7 +81,10 @@ pub struct Options {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Ended {
     Done,
+    /// `q`.
     Quit,
+    /// The input ended (no terminal, or Ctrl-D).
+    InputEnded,
     Interrupted,
 }
 
@@ -182,7 +185,7 @@ impl Session<'_> {
             let _ = self.out.flush();
             let line = match self.next_line() {
                 Line::Text(l) => l,
-                Line::End => return Err(Stop::Ended(Ended::Quit)),
+                Line::End => return Err(Stop::Ended(Ended::InputEnded)),
                 Line::Interrupted => return Err(Stop::Ended(Ended::Interrupted)),
             };
             match key(&line) {
@@ -448,7 +451,8 @@ mod tests {
     }
 
     /// `s` keeps the file's numbers; the end of the input stops with what
-    /// was measured; limits come out in the joint's own angles.
+    /// was measured (told apart from `q`); limits come out in the joint's
+    /// own angles.
     #[test]
     fn skip_quit_and_limits() {
         let mut servos = Obedient(BTreeMap::from([(1, 512), (2, 512)]));
@@ -457,7 +461,7 @@ mod tests {
             &mut servos,
             true,
         );
-        assert_eq!(how, Ended::Quit);
+        assert_eq!(how, Ended::InputEnded);
         assert!(
             m.is_empty(),
             "stopped before servo 2's limits: nothing whole"

@@ -81,6 +81,13 @@ pub enum BusFault {
         model: u16,
         family: String,
     },
+    /// At start-up, the first servo does not answer at all: likely the
+    /// wrong family, baud rate or wiring (`family`, `baud`: the file's).
+    NothingAnswers {
+        last: Box<BusFault>,
+        family: String,
+        baud: u32,
+    },
     /// At start-up, a servo too far outside its joint's limits, degrees.
     OutsideLimits {
         servo: ServoName,
@@ -148,6 +155,11 @@ impl fmt::Display for BusFault {
             } => write!(
                 f,
                 "{servo} is model {model}, not an {family}: is servo.family right?"
+            ),
+            BusFault::NothingAnswers { last, family, baud } => write!(
+                f,
+                "{last}, and it is the first servo asked: check the robot file's servo.family \
+                 ({family}), the baud rate ({baud}: servo.baud or --baud), the power and the wiring"
             ),
             BusFault::OutsideLimits {
                 servo,

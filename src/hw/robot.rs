@@ -478,6 +478,18 @@ impl RobotLink {
         framing(wire) + 2 * field(wire) + per_servo * self.sync_data.len() as u64
     }
 
+    /// The family as messages name it: `"xl430", XL430-W250 on Dynamixel
+    /// Protocol 2.0`.
+    pub(super) fn family_text(&self) -> String {
+        let wire = match self.family.wire {
+            Wire::Dxl1 => "Dynamixel Protocol 1.0",
+            Wire::Dxl2 => "Dynamixel Protocol 2.0",
+            Wire::Feetech { .. } => "Feetech's protocol",
+            Wire::Pwm => "PWM",
+        };
+        format!("\"{}\": {} on {wire}", self.family.name, self.family.label)
+    }
+
     /// The servo answers with one of its family's model numbers.
     pub(super) fn check_model(&mut self, id: u8) -> Result<(), BusFault> {
         let at = self.family.bus().model_number;
@@ -576,7 +588,16 @@ impl ServoBus for RobotLink {
                     before: Some(self.name(j.id)),
                 });
             }
-            self.check_servo(j)?;
+            match self.check_servo(j) {
+                Err(e @ BusFault::Retried { .. }) if j.id == joints[0].id => {
+                    return Err(BusFault::NothingAnswers {
+                        last: Box::new(e),
+                        family: self.family_text(),
+                        baud: self.baud,
+                    })
+                }
+                other => other?,
+            }
             self.configure_servo(j)?;
         }
         for j in &joints {

@@ -136,7 +136,7 @@ fn calibrate_refuses_to_overwrite_without_force() {
     let out = gait(&["calibrate", "--robot", "/nonexistent", "--robot-file", f]);
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        stderr(&out).contains("exists: give --force to update it"),
+        stderr(&out).contains("exists: give --force to replace it"),
         "{}",
         stderr(&out)
     );
@@ -147,4 +147,38 @@ fn calibrate_refuses_to_overwrite_without_force() {
         "{}",
         stderr(&out)
     );
+}
+
+/// A careless user's calibrations, refused before the bus is opened (there
+/// is none), each saying what to do instead: the robot file in --robot, a
+/// URDF to calibrate, an output that is not TOML.
+#[test]
+fn calibrate_says_where_the_robot_file_goes() {
+    for (args, want) in [
+        (
+            vec!["--robot", "robots/hexapod.toml", "-o", "/tmp/never.toml"],
+            "--robot takes the servos' port",
+        ),
+        (
+            vec!["--robot", "/nonexistent", "--robot-file", "robots/x.urdf"],
+            "import the URDF first (gait robot import robots/x.urdf -o mine.toml)",
+        ),
+        (
+            vec![
+                "--robot",
+                "/nonexistent",
+                "--robot-file",
+                "robots/hexapod.toml",
+                "-o",
+                "x.urdf",
+            ],
+            "the calibrated robot file is TOML",
+        ),
+    ] {
+        let mut all = vec!["calibrate"];
+        all.extend(&args);
+        let out = gait(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&out).contains(want), "{args:?}: {}", stderr(&out));
+    }
 }

@@ -263,14 +263,14 @@ fn the_command_line_on_a_pca9685_robot() {
     let cases: [(Vec<&str>, &str); 6] = [
         (
             vec!["emulate", "--link", "/nonexistent/link"],
-            "error: freenove-big-hexapod's servo.family = \"pca9685\": a PCA9685 PWM takes \
-             pulses over I2C, not a serial bus",
+            "error: freenove-big-hexapod's servo.family = \"pca9685\": PCA9685 PWM boards take \
+             pulses over I2C, not a serial bus, so there is no bus to emulate",
         ),
         (
             vec!["servos", "--robot", "/dev/i2c-1"],
             "error: freenove-big-hexapod's servos are on PCA9685 boards (servo.family = \
              \"pca9685\"): PWM servos cannot be listed, as they give no readings; \
-             `gait stand --robot /dev/i2c-1` stands them up\n",
+             `gait stand --robot /dev/i2c-1 --robot-file robots/freenove.toml` stands them up\n",
         ),
         (
             vec!["stand", "--robot", "/nonexistent/i2c-9", "--baud", "57600"],
