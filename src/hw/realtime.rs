@@ -71,7 +71,13 @@ pub fn apply() -> Granted {
         priority,
         ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo),
     )
-    .map_err(|e| format!("{e:?}: needs CAP_SYS_NICE or a `ulimit -r` of {PRIORITY} or more"));
+    .map_err(|e| {
+        let why = match e {
+            thread_priority::Error::OS(code) => std::io::Error::from_raw_os_error(code).to_string(),
+            other => format!("{other:?}"),
+        };
+        format!("{why}: needs CAP_SYS_NICE or a `ulimit -r` of {PRIORITY} or more")
+    });
     Granted {
         memory_locked,
         scheduling,
