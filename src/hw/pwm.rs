@@ -25,7 +25,6 @@ use super::fault::{BusFault, ServoName};
 use super::pacer::Pacer;
 use super::servo_map::ServoMap;
 use super::servos::{OnFault, ServoBus};
-use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::servo::PWM_CHANNELS;
 use crate::robot::{JointAngles, Robot};
 use crate::run::{Fault, ServoReading};
@@ -241,15 +240,7 @@ where
 
     /// The servo on channel `id` (counted across the boards), for messages.
     fn name(&self, id: u8) -> ServoName {
-        ServoName {
-            id,
-            joint: self
-                .map
-                .joints
-                .iter()
-                .find(|j| j.id == id)
-                .map(|j| (j.leg + 1, JOINT_NAMES[j.joint])),
-        }
+        self.map.name(id)
     }
 
     /// One write to the board at `address`; a failure names the board and

@@ -22,7 +22,6 @@ use super::pacer::Pacer;
 use super::servo_map::{ServoJoint, ServoMap};
 pub use super::servos::{LinkStats, OnFault, ServoBus, Servos};
 use crate::robot::description::Compliance;
-use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
 use crate::run::ServoReading;
 
@@ -215,15 +214,7 @@ impl RobotLink {
 
     /// The servo as messages name it.
     pub(super) fn name(&self, id: u8) -> ServoName {
-        ServoName {
-            id,
-            joint: self
-                .map
-                .joints
-                .iter()
-                .find(|j| j.id == id)
-                .map(|j| (j.leg + 1, JOINT_NAMES[j.joint])),
-        }
+        self.map.name(id)
     }
 
     fn comm_fault(&self, id: u8, e: &(dyn std::error::Error + 'static)) -> BusFault {

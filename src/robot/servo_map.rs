@@ -92,6 +92,19 @@ impl ServoMap {
         (a.min(b), a.max(b))
     }
 
+    /// The servo `id` as messages name it: `servo 5 (leg 2 femur)`, or
+    /// `servo 5` when the map has no such servo.
+    pub fn name(&self, id: u8) -> crate::hw::fault::ServoName {
+        crate::hw::fault::ServoName {
+            id,
+            joint: self
+                .joints
+                .iter()
+                .find(|j| j.id == id)
+                .map(|j| (j.leg + 1, crate::robot::kinematics::JOINT_NAMES[j.joint])),
+        }
+    }
+
     /// The first joint whose target is not a number (a NaN would become the
     /// middle of its limits: a jump), if any.
     pub fn not_finite(&self, targets: &crate::robot::JointAngles) -> Option<(u8, f64)> {

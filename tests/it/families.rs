@@ -183,7 +183,7 @@ mod family_walks {
     use serde_json::Value;
 
     use crate::common::*;
-    use crate::robot_mode::two_cycle_tripod;
+    use crate::robot_mode::{every_goal_is_inside_its_limits, two_cycle_tripod};
 
     /// The X-series hexapod's file as `family`'s: the same robot, with the
     /// family's ticks where they differ (the SCS0009's 1024 over 300°).
@@ -308,17 +308,7 @@ mod family_walks {
             );
             let following = json["robot"]["worst_following_error_deg"].as_f64().unwrap();
             assert!(following < 5.0, "{family}: {following}°");
-            let goals = stats["goals"].as_object().unwrap();
-            assert_eq!(goals.len(), 18, "{family}");
-            for (id, g) in goals {
-                let limits = &stats["limits"][id];
-                let (lo, hi) = (limits[0].as_u64().unwrap(), limits[1].as_u64().unwrap());
-                let (min, max) = (g["min"].as_u64().unwrap(), g["max"].as_u64().unwrap());
-                assert!(
-                    lo <= min && max <= hi,
-                    "{family} servo {id}: {min}..{max} outside {lo}..{hi}"
-                );
-            }
+            every_goal_is_inside_its_limits(&stats);
             table2_within(&json, &sim, 0.01, family);
         }
     }

@@ -182,7 +182,7 @@ fn the_tripod_walks_two_cycles_on_the_emulated_bus() {
 /// allows that, and a wrong sign, offset or tick scale is off by tens.
 /// The emulator's stats: 18 servos got goals, every one inside the angle
 /// limits written at start-up.
-fn every_goal_is_inside_its_limits(stats: &Value) {
+pub(crate) fn every_goal_is_inside_its_limits(stats: &Value) {
     let goals = stats["goals"].as_object().unwrap();
     assert_eq!(goals.len(), 18);
     for (id, g) in goals {
