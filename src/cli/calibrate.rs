@@ -47,21 +47,7 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
     }
     let torque_on = pwm || c.torque == Some(Torque::On);
     crate::interrupt::catch();
-    let mut link: Box<dyn Joints> = if pwm {
-        let sit = crate::rig::sit_pose(&robot);
-        let mut l = crate::hw::pwm::open(&c.robot, &robot, OnFault::TorqueOff, 0.01, &sit)
-            .map_err(|e| Error::Hardware(e.to_string()))?;
-        l.open_for_calibration()
-            .map_err(|e| Error::Hardware(e.to_string()))?;
-        Box::new(l)
-    } else {
-        let settings = c.bus.settings(&robot);
-        let mut l = RobotLink::open(&c.robot, settings, &robot, OnFault::TorqueOff, 0.01)
-            .map_err(|e| Error::Hardware(e.to_string()))?;
-        l.open_for_calibration()
-            .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
-        Box::new(l)
-    };
+    let mut link = open_joints(c, &robot, pwm)?;
     let joints = joints_of(&robot);
     crate::errln!(
         "gait calibrate: {} {} servos on {}, torque {}{}",
@@ -121,6 +107,26 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
         return Err(Error::Reported(crate::run::EXIT_INTERRUPTED));
     }
     Ok(())
+}
+
+/// The servos to calibrate: the serial bus, its servos checked and their
+/// limits opened, or PCA9685 boards, set up with every channel off.
+fn open_joints(c: &CalibrateCmd, robot: &Robot, pwm: bool) -> Result<Box<dyn Joints>, Error> {
+    Ok(if pwm {
+        let sit = crate::rig::sit_pose(robot);
+        let mut l = crate::hw::pwm::open(&c.robot, robot, OnFault::TorqueOff, 0.01, &sit)
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        l.open_for_calibration()
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        Box::new(l)
+    } else {
+        let settings = c.bus.settings(robot);
+        let mut l = RobotLink::open(&c.robot, settings, robot, OnFault::TorqueOff, 0.01)
+            .map_err(|e| Error::Hardware(e.to_string()))?;
+        l.open_for_calibration()
+            .map_err(|e| Error::Hardware(format!("{e} (no torque was turned on)")))?;
+        Box::new(l)
+    })
 }
 
 /// Where the calibrated file goes, refused before anything moves: -o, or
