@@ -28,6 +28,16 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
                 .into(),
         ));
     }
+    let word = cmd.file.to_str().unwrap_or_default();
+    if cmd.realtime == Some(crate::hw::realtime::Realtime::Try)
+        && ["try", "require"].contains(&word)
+        && !cmd.file.exists()
+    {
+        return Err(Error::Usage(format!(
+            "`{word}` was read as the gait file: did you mean --realtime={word}? (--realtime \
+             takes its mode after `=`)"
+        )));
+    }
     if port.is_none() && (cmd.stats || cmd.realtime.is_some()) {
         let flag = if cmd.stats { "--stats" } else { "--realtime" };
         return Err(Error::Usage(format!(

@@ -323,3 +323,16 @@ fn robot_mode_options_without_a_robot_are_refused() {
         assert!(out.stdout.is_empty(), "{flag}: nothing walked");
     }
 }
+
+/// `--realtime require` with a space reads `require` as the gait file:
+/// the message says so and shows the `=`.
+#[test]
+fn realtime_with_a_space_is_told_to_take_an_equals() {
+    let out = gait(&["run", "--robot", "/dev/ttyUSB9", "--realtime", "require"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("did you mean --realtime=require?"),
+        "{}",
+        stderr(&out)
+    );
+}
