@@ -232,11 +232,12 @@ pub(super) fn servos(
 /// every servo answered as mapped.
 fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(), Error>) {
     let found = link.survey();
+    let family = link.family();
     let text = if json {
         serde_json::to_string(&found).expect("survey serialises") + "\n"
     } else {
         let mut t = format!(
-            "{:>5}  {:<12} {:<7} {:>18}  {:>7}  {:>5}  {}\n",
+            "{:>5}  {:<12} {:<10} {:>18}  {:>7}  {:>5}  {}\n",
             "servo", "joint", "model", "position", "supply", "temp", "torque"
         );
         for s in &found {
@@ -244,14 +245,16 @@ fn survey_on(mut link: RobotLink, port: &str, json: bool) -> (String, Result<(),
             match (&s.error, s.model) {
                 (Some(e), None) => t += &format!("{:>5}  {joint:<12} {e}\n", s.id),
                 _ => {
+                    // The model's name where the family has it (the AX-12
+                    // family's two by their own), else its number.
                     let model = match s.model {
-                        Some(12) => "AX-12".to_string(),
-                        Some(18) => "AX-18A".to_string(),
+                        Some(18) if family.name == "ax12" => "AX-18A".to_string(),
+                        Some(m) if family.models.contains(&m) => family.label.to_string(),
                         Some(m) => format!("model {m}"),
                         None => String::new(),
                     };
                     t += &format!(
-                        "{:>5}  {joint:<12} {model:<7} {:>4} ({:>7.1} deg)  {:>5.1} V  {:>2} °C  {}\n",
+                        "{:>5}  {joint:<12} {model:<10} {:>4} ({:>7.1} deg)  {:>5.1} V  {:>2} °C  {}\n",
                         s.id,
                         s.position_ticks.unwrap_or_default(),
                         s.angle_deg.unwrap_or_default(),
