@@ -11,7 +11,7 @@ use super::args::{CalibrateCmd, Torque};
 use super::common::load_robot;
 use crate::hw::calibrate::{Ended, Joint, Joints, Measured, Options, Session};
 use crate::hw::robot::{OnFault, RobotLink};
-use crate::input::files::{write_atomic, Io, Overwrite};
+use crate::input::files::{limit, read_limited, same_file, write_atomic, Io, Overwrite};
 use crate::robot::description::DEFAULT_ROBOT_TOML;
 use crate::robot::kinematics::JOINT_NAMES;
 use crate::robot::Robot;
@@ -21,10 +21,11 @@ pub(super) fn calibrate(c: &CalibrateCmd) -> Result<(), Error> {
     let out = output_path(c)?;
     let robot = load_robot(c.robot_file.as_deref())?;
     let text = match &c.robot_file {
-        Some(p) => std::fs::read_to_string(p).map_err(|error| Error::Io {
-            path: p.clone(),
-            error,
-        })?,
+        // With the robot file's own limit (load_robot read it so already).
+        Some(p) => {
+            let bytes = read_limited(p, limit::TOML).map_err(|e| Error::file(p, e))?;
+            String::from_utf8(bytes).map_err(|e| Error::file(p, std::io::Error::other(e).into()))?
+        }
         None => DEFAULT_ROBOT_TOML.to_string(),
     };
     // Parsed before the bus opens: a file this cannot edit stops nothing.
@@ -182,13 +183,6 @@ fn output_path(c: &CalibrateCmd) -> Result<PathBuf, Error> {
         )));
     }
     Ok(out)
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => a == b,
-    }
 }
 
 /// The robot's joints, leg by leg, coxa first, with the file's numbers.

@@ -72,6 +72,15 @@ pub struct Table {
     pub hardware_error: Option<u8>,
     /// Compliance margins, slopes and punch (the AX-12's only).
     pub compliance: Option<(u8, u8)>,
+    /// The temperature limit (°C, a byte), and the limit a servo leaves the
+    /// factory with.
+    pub temperature_limit: (u8, u8),
+    /// A Dynamixel's status return level (0 answers PING only, 1 PING and
+    /// READ, 2 everything); Feetech's servos answer everything.
+    pub status_return_level: Option<u8>,
+    /// The operating mode register and its position-control value, where
+    /// the servo has modes (the X-series').
+    pub position_mode: Option<(u8, u8)>,
     /// How many bytes the table has.
     pub len: u8,
 }
@@ -124,6 +133,9 @@ const AX_TABLE: Table = Table {
     present_temperature: 43,
     hardware_error: None,
     compliance: Some((26, 48)),
+    temperature_limit: (11, 70),
+    status_return_level: Some(16),
+    position_mode: None,
     len: 50,
 };
 
@@ -150,6 +162,9 @@ const X_TABLE: Table = Table {
     present_temperature: 146,
     hardware_error: Some(70),
     compliance: None,
+    temperature_limit: (31, 80),
+    status_return_level: Some(68),
+    position_mode: Some((11, 3)),
     len: 147,
 };
 
@@ -173,6 +188,9 @@ const FEETECH_TABLE: Table = Table {
     present_temperature: 63,
     hardware_error: None,
     compliance: None,
+    temperature_limit: (13, 70),
+    status_return_level: None,
+    position_mode: None,
     len: 70,
 };
 

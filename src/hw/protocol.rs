@@ -208,14 +208,14 @@ pub fn parse(buf: &[u8]) -> Parsed {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use rustypot::DynamixelProtocolHandler;
     use serialport::SerialPort;
     use std::io::{Read, Write};
     use std::time::Duration;
 
-    fn hex(s: &str) -> Vec<u8> {
+    pub(in crate::hw) fn hex(s: &str) -> Vec<u8> {
         s.split_whitespace()
             .map(|b| u8::from_str_radix(b, 16).unwrap())
             .collect()
@@ -223,7 +223,7 @@ mod tests {
 
     /// A pseudo-terminal pair: rustypot writes on one end, the test reads
     /// the bytes it put on the wire from the other.
-    fn wire() -> (serialport::TTYPort, serialport::TTYPort) {
+    pub(in crate::hw) fn wire() -> (serialport::TTYPort, serialport::TTYPort) {
         let (mut master, mut slave) = serialport::TTYPort::pair().expect("a pseudo-terminal");
         master.set_timeout(Duration::from_secs(2)).unwrap();
         slave.set_timeout(Duration::from_secs(2)).unwrap();

@@ -134,16 +134,9 @@ pub fn parse(buf: &[u8]) -> Parsed {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hw::protocol::tests::{hex, wire};
     use rustypot::DynamixelProtocolHandler;
-    use serialport::SerialPort;
     use std::io::{Read, Write};
-    use std::time::Duration;
-
-    fn hex(s: &str) -> Vec<u8> {
-        s.split_whitespace()
-            .map(|b| u8::from_str_radix(b, 16).unwrap())
-            .collect()
-    }
 
     // The byte strings are the Protocol 2.0 e-manual's examples.
 
@@ -203,9 +196,7 @@ mod tests {
     /// codec's status says and writes what it parses.
     #[test]
     fn rustypot_v2_reads_and_writes_through_this_codec() {
-        let (mut master, mut slave) = serialport::TTYPort::pair().unwrap();
-        master.set_timeout(Duration::from_secs(2)).unwrap();
-        slave.set_timeout(Duration::from_secs(2)).unwrap();
+        let (mut master, mut slave) = wire();
         let servo = std::thread::spawn(move || {
             let mut got = [0; 14];
             master.read_exact(&mut got).unwrap();

@@ -502,7 +502,7 @@ where
     }
 
     fn top(&self) -> u16 {
-        (self.map_ticks() - 1) as u16
+        self.map.ticks - 1
     }
 
     fn all_off(&mut self) -> Result<(), String> {
@@ -524,10 +524,6 @@ where
         self.write(address, &bytes, |l| {
             format!("channel {channel}, {}", l.name(id))
         })
-    }
-
-    fn map_ticks(&self) -> u32 {
-        u32::from(self.map.ticks)
     }
 
     /// Calibration's start: the boards set up and every channel full off.

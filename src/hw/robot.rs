@@ -522,8 +522,8 @@ impl RobotLink {
     fn configure_servo(&mut self, j: &ServoJoint) -> Result<(), BusFault> {
         let t = *self.family.bus();
         self.write(j.id, t.return_delay, &[5])?; // 10 µs
-        if self.family.wire == Wire::Dxl2 {
-            self.write(j.id, X_OPERATING_MODE, &[X_POSITION_CONTROL])?;
+        if let Some((at, position)) = t.position_mode {
+            self.write(j.id, at, &[position])?;
         }
         let (lo, hi) = self.map.limit_ticks(j);
         for (r, v) in [(t.min_position, lo), (t.max_position, hi)] {
@@ -560,10 +560,6 @@ impl RobotLink {
         self.family
     }
 }
-
-/// The X-series' operating mode register (EEPROM), and position control.
-const X_OPERATING_MODE: u8 = 11;
-const X_POSITION_CONTROL: u8 = 3;
 
 impl ServoBus for RobotLink {
     /// Finds every servo of the map, checks its model (the family's: AX-12

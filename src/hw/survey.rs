@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::family::{Family, Reg, Wire};
+use super::family::Reg;
 use super::fault::BusFault;
 use super::robot::RobotLink;
 use super::servo_map::ServoJoint;
@@ -29,17 +29,6 @@ pub struct ServoSurvey {
     pub torque_on: Option<bool>,
     /// What is worth a look but does not stop a walk.
     pub notes: Vec<String>,
-}
-
-/// The temperature limit's address: the AX-12's 11, the X-series' 31,
-/// Feetech's 13.
-fn temperature_limit(f: &Family) -> Option<u8> {
-    match f.wire {
-        Wire::Dxl1 => Some(11),
-        Wire::Dxl2 => Some(31),
-        Wire::Feetech { .. } => Some(13),
-        Wire::Pwm => None,
-    }
 }
 
 impl RobotLink {
@@ -108,10 +97,9 @@ impl RobotLink {
             ));
         }
         let temp = byte(tab.present_temperature);
-        if let Some(limit) = temperature_limit(f).map(byte) {
-            if temp >= limit {
-                s.notes.push(format!("{temp} °C, at its {limit} °C limit"));
-            }
+        let limit = byte(tab.temperature_limit.0);
+        if temp >= limit {
+            s.notes.push(format!("{temp} °C, at its {limit} °C limit"));
         }
         s.model = Some(model);
         s.firmware = Some(byte(tab.firmware));

@@ -98,21 +98,16 @@ impl Servo {
         s.set(t.present_position, family.center);
         s.set(t.present_voltage, (family.supply_v.1 * 10.0) as u32); // 0.1 V units
         s.table[usize::from(t.present_temperature)] = 35; // °C
-        if let Some(level) = status_return_level(family) {
+        if let Some(level) = t.status_return_level {
             s.table[usize::from(level)] = 2; // answer everything
         }
-        // The temperature limit: the X-series' 80 °C, Feetech's 70 °C.
-        match family.wire {
-            Wire::Dxl2 => s.table[31] = 80,
-            Wire::Feetech { .. } => s.table[13] = 70,
-            _ => {}
-        }
+        let (at, limit) = t.temperature_limit;
+        s.table[usize::from(at)] = limit;
         if family.wire == Wire::Dxl1 {
-            // The AX-12's: 1 Mbps, 70 °C, 6 to 14 V, the full torque,
+            // The AX-12's: 1 Mbps, 6 to 14 V, the full torque,
             // compliance margins and slopes (CW, CCW) and the punch.
             let t = &mut s.table;
             t[usize::from(reg::BAUD_RATE)] = 1;
-            t[usize::from(reg::TEMPERATURE_LIMIT)] = 70;
             t[usize::from(reg::MIN_VOLTAGE)] = 60;
             t[usize::from(reg::MAX_VOLTAGE)] = 140;
             let c = usize::from(reg::CW_COMPLIANCE_MARGIN);
@@ -206,16 +201,6 @@ impl Servo {
             stats.limits.insert(id, (lo as u16, hi as u16));
         }
         err
-    }
-}
-
-/// The address of a Dynamixel's status return level (0 answers PING only,
-/// 1 PING and READ, 2 everything); Feetech's servos answer everything.
-fn status_return_level(family: &Family) -> Option<u8> {
-    match family.wire {
-        Wire::Dxl1 => Some(reg::STATUS_RETURN_LEVEL),
-        Wire::Dxl2 => Some(68),
-        _ => None,
     }
 }
 
@@ -585,7 +570,11 @@ impl Emulator {
             _ => (error_bit::INSTRUCTION, Vec::new()),
         };
         // Status return level: 0 answers PING only, 1 PING and READ, 2 all.
-        let level = status_return_level(s.family).map_or(2, |a| s.table[usize::from(a)]);
+        let level = s
+            .family
+            .bus()
+            .status_return_level
+            .map_or(2, |a| s.table[usize::from(a)]);
         let ping = matches!(request, Request::Ping);
         let read = matches!(request, Request::Read { .. });
         let answers = ping || level >= 2 || (level == 1 && read);
