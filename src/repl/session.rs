@@ -342,7 +342,12 @@ impl Session {
         if interrupted {
             let _ = writeln!(out, "interrupted at t = {t:.2} s; the walk so far:");
         }
-        out.push_str(&report::table(&ran.report.walks, false));
+        if ran.report.walks.is_empty() {
+            // A stand or a pose alone: no row for Table 2, not an empty table.
+            let _ = writeln!(out, "stood to t = {t:.2} s (no walk, so no Table 2 row)");
+        } else {
+            out.push_str(&report::table(&ran.report.walks, false));
+        }
         if let Some(p) = ran.plant.as_deref().filter(|p| !p.is_empty()) {
             out.push_str(&report::plant_table(p));
         }

@@ -653,3 +653,15 @@ fn the_steppers_history_is_bounded() {
     let readme = std::fs::read_to_string("README.md").unwrap();
     assert!(readme.contains(&format!("within the last {bound} periods")));
 }
+
+// Issue 22: a line with only a pose (or a stand) printed Table 2's header
+// over no row.
+#[test]
+fn a_pose_alone_says_how_long_it_stood_and_prints_no_empty_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session(dir.path());
+    let out = ok(&mut s, "pose height 110 mm for 1 s");
+    assert!(!out.contains("mean mm"), "{out}");
+    // The 1 s start-up, then the pose's 1 s.
+    assert_eq!(out, "stood to t = 2.00 s (no walk, so no Table 2 row)\n");
+}

@@ -429,6 +429,8 @@ struct WireBody {
     attitude: [f64; 2],
     t: f64,
     max_tilt: f64,
+    /// The trunk's highest point above the ground's origin, m.
+    max_height: f64,
     fell: Option<String>,
     failed: Option<String>,
 }
@@ -449,6 +451,7 @@ impl WireBody {
             attitude: [0.0; 2],
             t: 0.0,
             max_tilt: 0.0,
+            max_height: 0.0,
             fell: None,
             failed: None,
         })
@@ -480,6 +483,7 @@ impl WireBody {
                     self.attitude = a;
                 }
                 self.max_tilt = self.max_tilt.max(self.model.tilt().to_degrees());
+                self.max_height = self.max_height.max(self.model.trunk_position().z);
                 // Judged against the height the goals hold the trunk at: a
                 // robot sitting down on purpose has not fallen.
                 if self.fell.is_none() {
@@ -535,6 +539,7 @@ impl WireBody {
             "fell": self.fell,
             "failed": self.failed,
             "max_tilt_deg": self.max_tilt,
+            "max_height_mm": self.max_height * 1e3,
             "trunk_end_m": [p.x, p.y, p.z],
         })
     }

@@ -867,3 +867,63 @@ fn an_interrupted_stand_prints_its_json() {
     assert!(held > 0.0 && held < 600.0, "{json}");
     assert_eq!(stats["torque_on"], serde_json::json!([]));
 }
+
+/// Issue 22: a `pose` moves the robot in robot mode as it moves the model.
+/// Against `gait emulate --world` (the plant behind the bus, its IMU read
+/// as `--imu bus`), a pose 20 mm higher and rolled 5° raises the plant's
+/// trunk 20 mm above a level pose's and tilts it 5°, each within 10 % (2
+/// mm, 0.5°), as on the in-process plant. Both poses stand above the
+/// stance, so the trunk's highest point is where each pose holds it, not
+/// where the plant was built (92 mm, before it first settles).
+#[test]
+fn a_pose_moves_the_robot_on_the_emulated_plant() {
+    let tmp = scratch("pose");
+    let dir = tmp.path();
+    let world = root().join("worlds/flat.toml");
+    let run = |name: &str, program: &str| {
+        let link = dir.join(format!("{name}.bus"));
+        let stats = dir.join(format!("{name}.json"));
+        let mut emu = spawn_emulator(
+            &link,
+            &[
+                "--world",
+                world.to_str().unwrap(),
+                "--stats",
+                stats.to_str().unwrap(),
+            ],
+        );
+        let file = dir.join(format!("{name}.gait"));
+        std::fs::write(&file, program).unwrap();
+        let out = run_robot(&file, &link, &["--imu", "bus"]);
+        let _ = Command::new("kill")
+            .args(["-TERM", &emu.id().to_string()])
+            .status();
+        let _ = emu.wait();
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        let stats: Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        let plant = &stats["plant"];
+        assert_eq!(plant["fell"], Value::Null, "{name}: {plant}");
+        (
+            plant["max_height_mm"].as_f64().unwrap(),
+            plant["max_tilt_deg"].as_f64().unwrap(),
+        )
+    };
+    let (level, posed) = std::thread::scope(|s| {
+        let level = s.spawn(|| run("level", "pose height 102 mm for 1 s\nstand 1 s\n"));
+        let posed = run(
+            "posed",
+            "pose height 122 mm, roll 5 deg for 1 s\nstand 1 s\n",
+        );
+        (level.join().unwrap(), posed)
+    });
+    let rise = posed.0 - level.0;
+    assert!(
+        (rise - 20.0).abs() <= 2.0,
+        "rose {rise:.2} mm of 20 ({level:?} → {posed:?})"
+    );
+    let tilt = posed.1 - level.1;
+    assert!(
+        (tilt - 5.0).abs() <= 0.5,
+        "tilted {tilt:.2}° of 5 ({level:?} → {posed:?})"
+    );
+}
