@@ -477,3 +477,77 @@ fn gait_view_refuses_a_number_that_is_not_finite() {
     let (_, o) = view("airborne.csv", with(12, &balance, "NaN"));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// Issue 22: the viewer draws the body at its pose. After `pose height 112
+/// mm, roll 5 deg`, the trunk box drawn at a time is the trace's: the mean
+/// of its eight corners is the trunk's position (0.002 mm, as above), and
+/// the tilt of its sides is the trace's roll and pitch (0.01°: float32
+/// angles and corners rounded to 0.001 mm over a box 100 mm wide).
+#[test]
+fn the_view_draws_the_body_at_its_pose() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (file, csv, page) = (
+        tmp.path().join("pose.gait"),
+        tmp.path().join("pose.csv"),
+        tmp.path().join("pose.html"),
+    );
+    let program = format!(
+        "use \"{}\"\npose height 112 mm, roll 5 deg for 1 s\nwalk tripod 1 cycles\n",
+        root().join("gaits/tripod.gait").display()
+    );
+    std::fs::write(&file, program).unwrap();
+    let o = gait(&[
+        "run",
+        file.to_str().unwrap(),
+        "--trace",
+        csv.to_str().unwrap(),
+        "--view",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let rows = rows(&csv);
+    // Half a second into the walk that follows the pose (the trace's rows
+    // are the walk's and the segments before it).
+    let k = rows
+        .iter()
+        .position(|r| r["segment"] == "walk")
+        .expect("a walk")
+        + 50;
+    let want = &rows[k];
+    let t: f64 = want["t_s"].parse().unwrap();
+    let b = body_attrs(&page, &format!("t={t}"));
+    assert_eq!(b["frame"], k.to_string());
+    let corners: Vec<[f64; 3]> = serde_json::from_str(&b["trunk"]).unwrap();
+    assert_eq!(corners.len(), 8);
+    for (a, col) in ["trunk_x_mm", "trunk_y_mm", "trunk_z_mm"]
+        .iter()
+        .enumerate()
+    {
+        let mean = corners.iter().map(|c| c[a]).sum::<f64>() / 8.0;
+        let w: f64 = want[*col].parse().unwrap();
+        assert!(
+            (mean - w).abs() < 0.002,
+            "t = {t}: {col} drawn {mean}, traced {w}"
+        );
+    }
+    // Corners 1 and 2 are the top face's (+x, -y) and (+x, +y): the side
+    // between them is the trunk's y axis, whose rise is cos(pitch) sin(roll);
+    // corners 0 and 1, its x axis, falls by sin(pitch).
+    let unit = |p: [f64; 3], q: [f64; 3]| {
+        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        d.map(|v| v / n)
+    };
+    let pitch = (-unit(corners[0], corners[1])[2]).asin();
+    let roll = (unit(corners[1], corners[2])[2] / pitch.cos()).asin();
+    let traced = |c: &str| want[c].parse::<f64>().unwrap();
+    assert!(
+        traced("roll_deg") > 4.5,
+        "the trace's roll: {}",
+        traced("roll_deg")
+    );
+    for (drawn, col) in [(roll, "roll_deg"), (pitch, "pitch_deg")] {
+        let (d, w) = (drawn.to_degrees(), traced(col));
+        assert!((d - w).abs() < 0.01, "t = {t}: {col} drawn {d}, traced {w}");
+    }
+}

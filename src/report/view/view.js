@@ -345,6 +345,7 @@ function draw(i, force) {
   b.frame = i; b.t = t; b.cogXMm = drawn.cog[0]; b.cogYMm = drawn.cog[1];
   b.feet = JSON.stringify(drawn.legs.map((p) => p[3].map((v) => +v.toFixed(3))));
   b.segment = seg; b.place = place(i);
+  b.trunk = JSON.stringify(trunkCorners(i).map((p) => p.map((v) => +v.toFixed(3))));
 }
 function seek(t) { playing = false; $("play").textContent = "▶"; simT = t; draw(frameAt(t)); return cur; }
 function step(n) { playing = false; $("play").textContent = "▶"; draw(cur + n); simT = f(cur, O.t); }
