@@ -8,11 +8,14 @@ use crate::lang;
 use crate::Error;
 
 mod args;
+mod args_drive;
 mod args_robot;
 mod batch;
 mod calibrate;
 mod check;
 mod common;
+mod drive;
+mod drive_keys;
 mod import;
 mod optimize;
 mod robot;
@@ -92,6 +95,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Stand(c) => robot::stand(c),
         Command::Calibrate(c) => calibrate::calibrate(&c),
         Command::View(c) => view::view(c),
+        Command::Drive(c) => drive::drive(c),
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod batch;
 pub mod cli;
 pub mod control;
+pub mod drive;
 pub mod engine;
 pub mod error;
 pub mod geometry;

@@ -250,6 +250,14 @@ impl Rig {
         engine.period_with(body);
     }
 
+    /// With a plant in process: its trunk now, m.
+    pub fn plant_trunk(&self) -> Option<[f64; 3]> {
+        match &self.driven {
+            Driven::Plant(p) => Some(p.trunk_position()),
+            _ => None,
+        }
+    }
+
     /// Runs to the end and ends the body.
     pub fn run(mut self) -> Ran {
         while !self.engine.finished() {

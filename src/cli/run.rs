@@ -71,7 +71,8 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let mut rig = Rig::build(&program, &analysis.robot, &config)?;
     // The outputs are opened before the robot stands up: a path that
     // cannot be written stops nothing mid-walk.
-    let outputs = Outputs::attach(&mut rig.engine, &cmd, &program)?;
+    let paths = [cmd.trace.as_ref(), cmd.plot.as_ref(), cmd.view.as_ref()];
+    let outputs = Outputs::attach(&mut rig.engine, paths, &program)?;
     rig.start(&analysis.robot)?;
     let period = rig.engine.control_period();
     crate::interrupt::catch();
@@ -124,7 +125,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
 }
 
 /// `--stats`: how late the control periods started, and the overruns.
-fn timing_text(stats: &serde_json::Value) -> String {
+pub(super) fn timing_text(stats: &serde_json::Value) -> String {
     let l = &stats["lateness"];
     let ms = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
     format!(
@@ -142,22 +143,48 @@ fn timing_text(stats: &serde_json::Value) -> String {
 /// The run's configuration from the command line: the world, the plant,
 /// the bus on `port` (robot mode), the IMU, the profile.
 fn run_config(cmd: &RunCmd, port: Option<String>) -> Result<Config, Error> {
-    let world = load_world(cmd.world.path.as_deref())?;
-    let bus = port.map(|port| crate::rig::BusConfig {
-        port,
-        baud: cmd.bus.baud,
-        timeout: cmd.bus.timeout(),
+    let parts = ConfigArgs {
+        world: cmd.world.path.as_deref(),
+        plant: cmd.plant,
+        bus: &cmd.bus,
         on_fault: cmd.on_fault,
         realtime: cmd.realtime,
-    });
-    Config::new(
-        world,
-        cmd.world.path.is_some(),
-        cmd.plant,
-        bus,
-        cmd.imu.clone(),
-        cmd.profile,
-    )
+        imu: &cmd.imu,
+        profile: cmd.profile,
+    };
+    parts.config(port)
+}
+
+/// What `gait run` and `gait drive` build their run from.
+pub(super) struct ConfigArgs<'a> {
+    pub(super) world: Option<&'a Path>,
+    pub(super) plant: bool,
+    pub(super) bus: &'a super::robot_args::BusArgs,
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
+    pub(super) imu: &'a crate::hw::imu::ImuSpec,
+    pub(super) profile: bool,
+}
+
+impl ConfigArgs<'_> {
+    pub(super) fn config(&self, port: Option<String>) -> Result<Config, Error> {
+        let world = load_world(self.world)?;
+        let bus = port.map(|port| crate::rig::BusConfig {
+            port,
+            baud: self.bus.baud,
+            timeout: self.bus.timeout(),
+            on_fault: self.on_fault,
+            realtime: self.realtime,
+        });
+        Config::new(
+            world,
+            self.world.is_some(),
+            self.plant,
+            bus,
+            self.imu.clone(),
+            self.profile,
+        )
+    }
 }
 
 /// Warns of what the world gives and this run does not use: a seed
@@ -180,7 +207,7 @@ fn warn_unused_world(world: &crate::world::World, seed: u64, imu_read: bool) {
 
 /// How the run ends, once its results are out: a failed sit-down, the
 /// fault (an interruption is not an error), or success.
-fn exit_of(
+pub(super) fn exit_of(
     ran: &Ran,
     fault: Option<String>,
     safe_pose: impl std::fmt::Display,
@@ -226,23 +253,25 @@ pub(super) fn program_io(inputs: &[PathBuf], source: Option<&Path>) -> Io {
 /// the run goes, so memory does not grow with the walk (the view's frames
 /// are bounded). Each output file is opened (a temporary beside it) before
 /// the run, so a path that cannot be written stops nothing mid-walk.
-struct Outputs {
+pub(super) struct Outputs {
     trace: Option<(PathBuf, Rc<RefCell<Csv<AtomicFile>>>)>,
     plot: Option<(PathBuf, AtomicFile, Rc<RefCell<Points>>)>,
     view: Option<(PathBuf, AtomicFile, Rc<RefCell<Frames>>)>,
 }
 
 impl Outputs {
-    fn attach(
+    /// `paths`: the trace, the plot and the view, where asked for.
+    pub(super) fn attach(
         engine: &mut engine::Engine,
-        cmd: &RunCmd,
+        paths: [Option<&PathBuf>; 3],
         program: &lang::Program,
     ) -> Result<Outputs, Error> {
+        let [trace, plot, view] = paths;
         let open = |path: &PathBuf| {
             AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))
         };
         let mut sinks: Vec<Box<dyn crate::run::TraceSink>> = Vec::new();
-        let trace = match &cmd.trace {
+        let trace = match trace {
             Some(path) => {
                 let places = report::trace::places(program);
                 let csv = Rc::new(RefCell::new(Csv::with_places(open(path)?, places)));
@@ -251,7 +280,7 @@ impl Outputs {
             }
             None => None,
         };
-        let plot = match &cmd.plot {
+        let plot = match plot {
             Some(path) => {
                 let points = Rc::new(RefCell::new(Points::new(engine.windows())));
                 sinks.push(Box::new(Rc::clone(&points)));
@@ -259,7 +288,7 @@ impl Outputs {
             }
             None => None,
         };
-        let view = match &cmd.view {
+        let view = match view {
             Some(path) => {
                 let frames = Rc::new(RefCell::new(Frames::new()));
                 sinks.push(Box::new(Rc::clone(&frames)));
@@ -275,7 +304,7 @@ impl Outputs {
 
     /// Writes what was collected: the trace renamed into place, the plot,
     /// the view.
-    fn finish(self, view: &ViewContext) -> Result<(), Error> {
+    pub(super) fn finish(self, view: &ViewContext) -> Result<(), Error> {
         if let Some((path, csv)) = self.trace {
             let csv = Rc::try_unwrap(csv)
                 .map_err(|_| ())
@@ -327,18 +356,18 @@ fn write_into(path: &Path, mut file: AtomicFile, bytes: &[u8]) -> Result<(), Err
 }
 
 /// What the view says besides the frames.
-struct ViewContext<'a> {
-    title: String,
-    robot: &'a crate::robot::Robot,
-    world: &'a crate::world::World,
-    program: &'a lang::Program,
-    period: f64,
+pub(super) struct ViewContext<'a> {
+    pub(super) title: String,
+    pub(super) robot: &'a crate::robot::Robot,
+    pub(super) world: &'a crate::world::World,
+    pub(super) program: &'a lang::Program,
+    pub(super) period: f64,
     /// Where the walk was: robot mode's port, a plant's world.
-    note: String,
+    pub(super) note: String,
 }
 
 /// The out-of-reach targets and chattering feet of the walks.
-fn warn(report: &RunReport, sources: &lang::Sources) {
+pub(super) fn warn(report: &RunReport, sources: &lang::Sources) {
     for (leg, span, why) in &report.clamps {
         crate::errln!(
             "warning: leg {leg}'s target was out of reach in the phase at {} and was clamped: {why}",
@@ -354,7 +383,7 @@ fn warn(report: &RunReport, sources: &lang::Sources) {
 
 /// Why the run stopped early, if it did. In robot mode every way a run can
 /// stop early leaves the servos holding (or limp): the message says which.
-fn fault_message(
+pub(super) fn fault_message(
     report: &RunReport,
     sources: &lang::Sources,
     robot_mode: bool,

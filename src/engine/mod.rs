@@ -29,6 +29,7 @@ mod measure;
 mod physics;
 mod plan;
 mod pose;
+mod steer;
 mod walking;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,8 +50,9 @@ pub use crate::seam::{Body, Imu, ImuInput};
 use crate::sim::{Model, Work};
 use crate::world::World;
 use crate::Error;
-pub use plan::{first_settings, sim_settings};
+pub use plan::{first_settings, sim_settings, Steer};
 use plan::{Plan, Stretch};
+pub use pose::Pose;
 
 pub use crate::sim::model::{fall_of, FALL_HEIGHT_FRACTION, FALL_TILT_DEG};
 
@@ -333,6 +335,8 @@ impl Engine {
     pub fn finish(self) -> RunReport {
         let Engine { plan, mut st } = self;
         st.report.sim_time = st.t;
+        // A drive's walks grew as it went.
+        st.report.windows.clone_from(&plan.windows);
         if let Some(ws) = st.walk.take() {
             // Its settle hold did not end: report what was walked.
             st.close_walk(&plan, ws, true);

@@ -37,6 +37,41 @@ pub(super) struct WalkPlan {
     pub tail: f64,
     /// Time per cycle spent in recovery phases, s (0: a balanced gait).
     pub recovery_per_cycle: f64,
+    /// `gait drive`: the cycle under way's stride, heading, turn and
+    /// clearance, in place of the walk's own.
+    pub steer: Option<Steer>,
+}
+
+/// What `gait drive` sets for a cycle of its walk: the walk's stride,
+/// heading, turn and clearance, and each leg's step for them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Steer {
+    pub stride: f64,
+    pub heading: f64,
+    pub turn: f64,
+    pub clearance: f64,
+    pub steps: [[f64; 2]; LEGS],
+}
+
+impl WalkPlan {
+    /// The stride, heading and turn of the cycle under way, m and rad.
+    pub fn motion(&self) -> (f64, f64, f64) {
+        match &self.steer {
+            Some(s) => (s.stride, s.heading, s.turn),
+            None => {
+                let s = &self.walk.settings;
+                (s.stride, s.heading, s.turn)
+            }
+        }
+    }
+
+    /// Each leg's step this cycle, and the swing's clearance.
+    pub fn steps(&self) -> (&[[f64; 2]; LEGS], f64) {
+        match &self.steer {
+            Some(s) => (&s.steps, s.clearance),
+            None => (&self.walk.steps, self.walk.settings.clearance),
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -52,6 +87,10 @@ pub(super) struct Plan {
     pub stance_height: f64,
     /// Height of a foot's centre standing on the ground, m.
     pub ground_z: f64,
+    /// The body's pose after the last step (to time a `pose` pushed next).
+    pub end_pose: Pose,
+    /// Steps pushed so far.
+    pub steps: usize,
 }
 
 /// The settings the run's physics is built with: those of its first walk.
@@ -86,93 +125,107 @@ impl Plan {
     pub fn new(program: &Program, robot: &Robot) -> Plan {
         let first = first_settings(program).clone();
         let control_period = first.control_period;
-        let periods = |s: f64| (s / control_period).round().max(0.0) as u64;
-        let mut stretches = vec![Stretch {
-            segment: Segment::Startup,
-            walk: None,
-            periods: periods(STARTUP_S),
-            pose: None,
-        }];
         let stance = robot.stance.trunk_height_m;
-        // The body's pose after each step, to time the `pose` statements.
-        let mut now = Pose::level(stance);
-        let mut walks = Vec::new();
-        let mut windows = Vec::new();
-        let mut t = STARTUP_S;
-        for (step, s) in program.steps.iter().enumerate() {
-            match s {
-                Step::Walk(w) => {
-                    let i = walks.len();
-                    stretches.push(Stretch {
-                        segment: Segment::Walk,
-                        walk: Some(i),
-                        periods: periods(w.duration() + w.tail()),
-                        pose: None,
-                    });
-                    now = Pose::of(&w.settings.body, stance);
-                    stretches.push(Stretch {
-                        segment: Segment::Settle,
-                        walk: Some(i),
-                        periods: periods(w.settings.settle),
-                        pose: None,
-                    });
-                    let mut boundaries = vec![0.0];
-                    boundaries.extend(w.phases.iter().map(|p| p.end));
-                    windows.push(WalkWindow {
-                        gait: w.gait.clone(),
-                        start: t,
-                        cycle_time: w.cycle_time(),
-                        cycles: w.cycles,
-                        boundaries,
-                    });
-                    t += w.duration() + w.tail() + w.settings.settle;
-                    walks.push(WalkPlan {
-                        place_of: place_phases(w),
-                        tail: w.tail(),
-                        recovery_per_cycle: w
-                            .phases
-                            .iter()
-                            .filter(|p| p.kind == PhaseKind::Recovery)
-                            .map(|p| p.duration())
-                            .sum(),
-                        walk: w.clone(),
-                        step,
-                    });
-                }
-                Step::Stand { seconds, .. } => {
-                    stretches.push(Stretch {
-                        segment: Segment::Stand,
-                        walk: None,
-                        periods: periods(*seconds),
-                        pose: None,
-                    });
-                    t += seconds;
-                }
-                Step::Pose { pose, seconds, .. } => {
-                    let to = Pose::of(pose, stance);
-                    let (seconds, rate) = now.move_to(&to, *seconds, control_period);
-                    stretches.push(Stretch {
-                        segment: Segment::Stand,
-                        walk: None,
-                        periods: periods(seconds),
-                        pose: Some((to, rate)),
-                    });
-                    now = to;
-                    t += seconds;
-                }
-            }
-        }
-        Plan {
-            stretches,
-            walks,
-            windows,
+        let mut plan = Plan {
+            stretches: Vec::new(),
+            walks: Vec::new(),
+            windows: Vec::new(),
             steps_per_period: first.steps_per_period(),
             control_period,
             first,
             legs: std::array::from_fn(|i| robot.leg_geometry(i as u8 + 1)),
-            stance_height: robot.stance.trunk_height_m,
+            stance_height: stance,
             ground_z: robot.foot.radius_m,
+            end_pose: Pose::level(stance),
+            steps: 0,
+        };
+        plan.stretches.push(Stretch {
+            segment: Segment::Startup,
+            walk: None,
+            periods: plan.periods(STARTUP_S),
+            pose: None,
+        });
+        let mut t = STARTUP_S;
+        for s in &program.steps {
+            t = plan.push(s, t);
         }
+        plan
+    }
+
+    /// Whole control periods in `s` seconds.
+    pub fn periods(&self, s: f64) -> u64 {
+        (s / self.control_period).round().max(0.0) as u64
+    }
+
+    /// Appends a program step that starts at `t` s of the run; returns when
+    /// it ends (as planned).
+    pub fn push(&mut self, s: &Step, mut t: f64) -> f64 {
+        let step = self.steps;
+        self.steps += 1;
+        let stance = self.stance_height;
+        match s {
+            Step::Walk(w) => {
+                let i = self.walks.len();
+                self.stretches.push(Stretch {
+                    segment: Segment::Walk,
+                    walk: Some(i),
+                    periods: self.periods(w.duration() + w.tail()),
+                    pose: None,
+                });
+                self.end_pose = Pose::of(&w.settings.body, stance);
+                self.stretches.push(Stretch {
+                    segment: Segment::Settle,
+                    walk: Some(i),
+                    periods: self.periods(w.settings.settle),
+                    pose: None,
+                });
+                let mut boundaries = vec![0.0];
+                boundaries.extend(w.phases.iter().map(|p| p.end));
+                self.windows.push(WalkWindow {
+                    gait: w.gait.clone(),
+                    start: t,
+                    cycle_time: w.cycle_time(),
+                    cycles: w.cycles,
+                    boundaries,
+                });
+                t += w.duration() + w.tail() + w.settings.settle;
+                self.walks.push(WalkPlan {
+                    place_of: place_phases(w),
+                    tail: w.tail(),
+                    recovery_per_cycle: w
+                        .phases
+                        .iter()
+                        .filter(|p| p.kind == PhaseKind::Recovery)
+                        .map(|p| p.duration())
+                        .sum(),
+                    walk: w.clone(),
+                    step,
+                    steer: None,
+                });
+            }
+            Step::Stand { seconds, .. } => {
+                self.stretches.push(Stretch {
+                    segment: Segment::Stand,
+                    walk: None,
+                    periods: self.periods(*seconds),
+                    pose: None,
+                });
+                t += seconds;
+            }
+            Step::Pose { pose, seconds, .. } => {
+                let to = Pose::of(pose, stance);
+                let (seconds, rate) = self.end_pose.move_to(&to, *seconds, self.control_period);
+                self.stretches.push(Stretch {
+                    segment: Segment::Stand,
+                    walk: None,
+                    periods: self.periods(seconds),
+                    pose: Some((to, rate)),
+                });
+                self.end_pose = to;
+                t += seconds;
+            }
+        }
+        t
     }
 }
 

@@ -167,7 +167,8 @@ impl State {
             }
         }
         let phase = &w.phases[ws.phase];
-        let s = &w.settings;
+        let (stride, heading, turn) = wp.motion();
+        let balance = w.settings.balance;
         // The trunk's feed-forward motion: a standard gait's recovery phase
         // pulls it by the stride (and turn); a balanced gait turns evenly.
         // None in the tail: the walk's cycles have done their stride.
@@ -176,12 +177,12 @@ impl State {
         } else if phase.kind == PhaseKind::Recovery && wp.recovery_per_cycle > 0.0 {
             let f = plan.control_period / wp.recovery_per_cycle;
             let advance =
-                rot2(ws.cycle_yaw) * Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride * f;
+                rot2(ws.cycle_yaw) * Vector2::new(heading.cos(), heading.sin()) * stride * f;
             self.trunk_target.x += advance.x;
             self.trunk_target.y += advance.y;
-            self.yaw_target += s.turn * f;
-        } else if wp.recovery_per_cycle == 0.0 && s.balance {
-            self.yaw_target += s.turn * plan.control_period / tc_len;
+            self.yaw_target += turn * f;
+        } else if wp.recovery_per_cycle == 0.0 && balance {
+            self.yaw_target += turn * plan.control_period / tc_len;
         }
         let phase_index = ws.phase;
         self.walk = Some(ws);
@@ -202,7 +203,8 @@ impl State {
         let walk_start = self.t - self.k as f64 * plan.control_period;
         let cycle_start = walk_start + f64::from(cycle) * w.cycle_time();
         let mut lifted = 0;
-        for leg in 0..LEGS {
+        let (steps, clearance) = wp.steps();
+        for (leg, st) in steps.iter().enumerate() {
             if w.phases[k].legs[leg] != LegState::Lift {
                 continue;
             }
@@ -212,7 +214,6 @@ impl State {
                 Some(_) => self.foot_fk(plan, leg),
                 None => self.foothold[leg],
             };
-            let st = w.steps[leg];
             let d = rot2(cycle_yaw) * Vector2::new(st[0], st[1]);
             // The planned foothold is at the height it lifted from; where
             // the ground is higher or lower, touchdown or the search decide.
@@ -231,7 +232,7 @@ impl State {
                 t0: cycle_start + w.phases[k].start,
                 t_place: place_cycle + w.phases[place].start,
                 t1: place_cycle + w.phases[place].end,
-                clearance: w.settings.clearance,
+                clearance,
                 search_depth: w.settings.search_depth,
             });
         }

@@ -47,6 +47,24 @@ pub fn verify(program: &Program, robot: &Robot) -> Vec<Diagnostic> {
     diags
 }
 
+/// The first error of the walk's geometry checks (reach, joint limits,
+/// support), if it fails them: `gait drive` checks each cycle it walks.
+pub fn walk_error(w: &Walk, robot: &Robot) -> Option<String> {
+    let mut diags = Vec::new();
+    verify_walk(w, robot, &mut diags);
+    diags
+        .into_iter()
+        .find(Diagnostic::is_error)
+        .map(|d| d.message)
+}
+
+/// The error of a `pose` the robot cannot stand at, if it cannot.
+pub fn pose_error(pose: &BodyPose, robot: &Robot, span: Span) -> Option<String> {
+    let feet = stance_feet(robot);
+    let (height, tilt) = body_of(pose, robot);
+    pose_unreachable(span, pose, robot, &feet, height, tilt.as_ref()).map(|d| d.message)
+}
+
 /// Whether the walk fails its geometry checks (warnings aside).
 fn fails(w: &Walk, robot: &Robot) -> bool {
     let mut diags = Vec::new();

@@ -238,6 +238,12 @@ impl Plant {
     }
 
     /// The walks as the plant lived them, so far.
+    /// The plant's trunk now, m.
+    pub fn trunk_position(&self) -> [f64; 3] {
+        let p = self.model.trunk_position();
+        [p.x, p.y, p.z]
+    }
+
     pub fn walks(&self) -> Vec<PlantWalk> {
         // A plant that fell before a walk began (in the start-up) still
         // failed that walk: it is listed, fallen, with what it measured.

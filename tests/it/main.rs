@@ -9,6 +9,7 @@ mod baselines;
 mod calibrate;
 mod diagnostics;
 mod docs;
+mod drive;
 mod duty;
 mod families;
 mod import;

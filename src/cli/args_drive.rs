@@ -1,0 +1,77 @@
+//! `gait drive`'s arguments.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::args::WorldArg;
+use super::robot_args::{BusArgs, RobotArg};
+
+/// Where a drive's commands come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DriveInput {
+    /// The terminal's keys, with a status line.
+    Keys,
+    /// One JSON object a line on standard input, taken as it comes.
+    Stdin,
+}
+
+/// `gait drive`.
+#[derive(Debug, Args)]
+pub(super) struct DriveCmd {
+    /// The gaits to drive (a .gait file; its first gait is walked first, and
+    /// its walks are not walked); the shipped tripod, wave and ripple without.
+    #[arg(value_name = "GAIT_FILE")]
+    pub(super) file: Option<PathBuf>,
+    /// Where the commands come from: keys (the default at a terminal) or stdin
+    /// (JSON lines; the default otherwise).
+    #[arg(long, value_enum)]
+    pub(super) input: Option<DriveInput>,
+    /// Drive from a script of timed commands (one JSON object a line with its
+    /// `t`, as --record writes; `-` for standard input), as fast as the
+    /// simulation goes; in robot mode at the robot's pace.
+    #[arg(long, value_name = "COMMANDS.jsonl", conflicts_with = "input")]
+    pub(super) replay: Option<PathBuf>,
+    /// Write every command taken, with the time it took effect, as a script
+    /// --replay reproduces bit for bit (an existing file is replaced).
+    #[arg(long, value_name = "OUT.jsonl")]
+    pub(super) record: Option<PathBuf>,
+    /// Override a setting of every gait, e.g. --set kx=0.1 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(super) set: Vec<String>,
+    /// A robot description (FILE.toml or FILE.urdf) instead of the file's
+    /// `robot`, or the serial PORT of the real robot's bus (robot mode).
+    #[arg(long, value_name = "FILE.toml|FILE.urdf|PORT")]
+    pub(super) robot: Option<RobotArg>,
+    /// Robot mode: the robot description instead of the file's `robot`.
+    #[arg(long = "robot-file", value_name = "FILE.toml")]
+    pub(super) robot_file: Option<PathBuf>,
+    #[command(flatten)]
+    pub(super) world: WorldArg,
+    /// Put the world in a plant beside the model (as `gait run --plant`).
+    #[arg(long)]
+    pub(super) plant: bool,
+    #[command(flatten)]
+    pub(super) bus: BusArgs,
+    /// Robot mode: on a fault, hold the last pose or turn the torque off.
+    #[arg(long, value_enum, default_value = "hold")]
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    /// Robot mode: run the control loop in SCHED_FIFO with the memory locked
+    /// (as gait run's).
+    #[arg(long, value_enum, value_name = "MODE", num_args = 0..=1, require_equals = true,
+          default_missing_value = "try")]
+    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
+    /// Where the trunk's roll and pitch come from (as gait run's --imu).
+    #[arg(long, value_name = "SOURCE", default_value = "none")]
+    pub(super) imu: crate::hw::imu::ImuSpec,
+    /// Print the result as JSON: gait run's, and `drive` (the commands taken and
+    /// refused, the cycles, the trunk's end).
+    #[arg(long)]
+    pub(super) json: bool,
+    /// Write one CSV row per control period (as gait run's).
+    #[arg(long, value_name = "OUT.csv")]
+    pub(super) trace: Option<PathBuf>,
+    /// Write the drive as one HTML page to watch in a browser (as gait run's).
+    #[arg(long, value_name = "OUT.html")]
+    pub(super) view: Option<PathBuf>,
+}

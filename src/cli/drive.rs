@@ -1,0 +1,320 @@
+//! `gait drive`: the rig of `gait run` (the model, and a plant or the
+//! robot beside it), walked by the driver (crate::drive) from commands as
+//! they come, with gait run's outputs, and a record of every command taken.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use super::args_drive::{DriveCmd, DriveInput};
+use super::common::print;
+use super::run::{exit_of, fault_message, program_io, warn, ConfigArgs, Outputs, ViewContext};
+use crate::batch::child::RunJson;
+use crate::drive::input::{Event, Input, Lines, Script};
+use crate::drive::{Command, Driver, Tally, DEADMAN_S};
+use crate::input::files::{AtomicFile, Overwrite};
+use crate::lang;
+use crate::rig::Rig;
+use crate::Error;
+
+/// The shipped gaits a drive without a file walks: the tripod first.
+const BUILT_IN: [&str; 3] = [
+    include_str!("../../gaits/tripod.gait"),
+    include_str!("../../gaits/wave.gait"),
+    include_str!("../../gaits/ripple.gait"),
+];
+
+/// What `--json` prints: gait run's, and the drive's own.
+#[derive(Serialize)]
+struct DriveJson {
+    #[serde(flatten)]
+    run: RunJson,
+    drive: DriveSummary,
+}
+
+#[derive(Serialize)]
+struct DriveSummary {
+    #[serde(flatten)]
+    tally: Tally,
+    gaits: Vec<String>,
+    /// The model's trunk at the end, mm: x, y, and its yaw, deg.
+    trunk_end_mm: [f64; 2],
+    yaw_end_deg: f64,
+    /// With a plant in process: its trunk at the end, mm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    plant_trunk_end_mm: Option<[f64; 2]>,
+    /// The driver's last note: a refusal, a clamp, the deadman.
+    note: String,
+}
+
+pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
+    let (robot_file, port) = super::robot_args::RobotArg::split(cmd.robot.clone());
+    if port.is_none() && (cmd.robot_file.is_some() || cmd.realtime.is_some()) {
+        return Err(Error::Usage(
+            "--robot-file and --realtime are for robot mode (--robot PORT)".into(),
+        ));
+    }
+    let opts = lang::Options {
+        robot: robot_file.or_else(|| cmd.robot_file.clone()),
+        overrides: cmd.set.clone(),
+        source: None,
+    };
+    let (analysis, gaits) = drive_gaits(cmd.file.as_deref(), &opts)?;
+    let replay = cmd.replay.as_ref().filter(|p| p.as_os_str() != "-");
+    program_io(&analysis.input_files(), None)
+        .input_if("the --replay script", replay.map(PathBuf::as_path))
+        .input_if("the world file", cmd.world.path.as_deref())
+        .output("--trace", cmd.trace.as_deref())
+        .output("--view", cmd.view.as_deref())
+        .output("--record", cmd.record.as_deref())
+        .check()
+        .map_err(Error::Usage)?;
+    let parts = ConfigArgs {
+        world: cmd.world.path.as_deref(),
+        plant: cmd.plant,
+        bus: &cmd.bus,
+        on_fault: cmd.on_fault,
+        realtime: cmd.realtime,
+        imu: &cmd.imu,
+        profile: false,
+    };
+    let config = parts.config(port.clone())?;
+    let program = lang::Program {
+        settings: gaits[0].settings.clone(),
+        steps: Vec::new(),
+    };
+    let period = program.settings.control_period;
+    let names: Vec<String> = gaits.iter().map(|w| w.gait.clone()).collect();
+    let mut input = open_input(&cmd, period, &analysis.robot, &names)?;
+    let mut record = match &cmd.record {
+        Some(p) => Some((
+            p.clone(),
+            AtomicFile::create(p, Overwrite::Yes).map_err(|e| Error::file(p, e))?,
+        )),
+        None => None,
+    };
+    let keys = input.live() && matches!(input_kind(&cmd), DriveInput::Keys);
+    let mut driver = Driver::new(analysis.robot.clone(), gaits, (!keys).then_some(DEADMAN_S));
+    let mut rig = Rig::build(&program, &analysis.robot, &config)?;
+    let paths = [cmd.trace.as_ref(), None, cmd.view.as_ref()];
+    let outputs = Outputs::attach(&mut rig.engine, paths, &program)?;
+    rig.start(&analysis.robot)?;
+    crate::interrupt::catch();
+    rig.stop_on(&crate::interrupt::STOP);
+    let mut status = keys.then(super::drive_keys::Status::new);
+    let wall = Instant::now();
+    let mut late = 0;
+    loop {
+        let k = rig.engine.periods();
+        let now = rig.engine.time();
+        for event in input.poll(k) {
+            match event {
+                Event::Command(c) => {
+                    let taken = driver.apply(&c, now, &mut rig.engine);
+                    if let Some((path, file)) = record.as_mut() {
+                        let stamped = Command { t: Some(now), ..c };
+                        writeln!(file, "{}", stamped.to_line()).map_err(|e| Error::Io {
+                            path: path.clone(),
+                            error: e,
+                        })?;
+                    }
+                    if let (Err(e), None) = (taken, &status) {
+                        crate::errln!("drive: t = {now:.2} s: refused: {e}");
+                    }
+                }
+                Event::Bad(e) => crate::errln!("drive: {e}"),
+                Event::Lost(why) => driver.input_lost(&why),
+            }
+        }
+        if !driver.before_period(&mut rig.engine, now) {
+            break;
+        }
+        rig.period();
+        if rig.engine.outcome() != &crate::run::Outcome::Completed {
+            break;
+        }
+        if let Some(s) = status.as_mut() {
+            s.show(&driver, &rig.engine, late);
+        }
+        // A simulation steered live keeps to the wall clock; robot mode
+        // keeps to its bus's.
+        if input.live() && port.is_none() {
+            let due = Duration::from_secs_f64(rig.engine.time());
+            match due.checked_sub(wall.elapsed()) {
+                Some(wait) => std::thread::sleep(wait),
+                None if wall.elapsed() - due > Duration::from_secs_f64(period) => late += 1,
+                None => {}
+            }
+        }
+    }
+    drop(status);
+    let plant_end = rig.plant_trunk();
+    let end = rig.engine.last().map(|r| r.trunk);
+    let ran = rig.finish();
+    let report = &ran.report;
+    let fault = fault_message(
+        report,
+        &analysis.sources,
+        port.is_some(),
+        cmd.on_fault.outcome(),
+    );
+    warn(report, &analysis.sources);
+    if let Some((path, file)) = record {
+        file.commit().map_err(|e| Error::file(&path, e))?;
+    }
+    let world = config.model_world();
+    outputs.finish(&ViewContext {
+        title: cmd.file.as_ref().map_or("gait drive".into(), |f| {
+            format!("gait drive {}", f.display())
+        }),
+        robot: &analysis.robot,
+        world: &world,
+        program: &program,
+        period,
+        note: port
+            .as_ref()
+            .map_or(String::new(), |p| format!("robot mode on {p}")),
+    })?;
+    if cmd.json {
+        let json = DriveJson {
+            run: RunJson {
+                walks: report.walks.clone(),
+                fell: ran.fell(),
+                interrupted: report.outcome.interrupted(),
+                fault: fault.clone(),
+                sim_time_s: report.sim_time,
+                robot: ran.robot_stats.clone(),
+                plant: ran.plant.clone().filter(|p| !p.is_empty()),
+            },
+            drive: DriveSummary {
+                tally: driver.tally,
+                gaits: driver.gait_names().iter().map(|g| g.to_string()).collect(),
+                trunk_end_mm: end.map_or([0.0; 2], |t| [t[0] * 1e3, t[1] * 1e3]),
+                yaw_end_deg: end.map_or(0.0, |t| t[5].to_degrees()),
+                plant_trunk_end_mm: plant_end.map(|p| [p[0] * 1e3, p[1] * 1e3]),
+                note: driver.note.clone(),
+            },
+        };
+        print(&(serde_json::to_string(&json).expect("the drive's JSON serialises") + "\n"))?;
+    } else if !report.walks.is_empty() {
+        print(&crate::report::table(&report.walks, false))?;
+    }
+    exit_of(&ran, fault, cmd.on_fault.outcome())
+}
+
+fn input_kind(cmd: &DriveCmd) -> DriveInput {
+    cmd.input.unwrap_or(if std::io::stdin().is_terminal() {
+        DriveInput::Keys
+    } else {
+        DriveInput::Stdin
+    })
+}
+
+/// The commands' source: the `--replay` script, or `--input`.
+fn open_input(
+    cmd: &DriveCmd,
+    period: f64,
+    robot: &crate::robot::Robot,
+    gaits: &[String],
+) -> Result<Box<dyn Input>, Error> {
+    if let Some(path) = &cmd.replay {
+        let (text, name) = if path.as_os_str() == "-" {
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| {
+                Error::Io {
+                    path: path.clone(),
+                    error: e,
+                }
+            })?;
+            (text, "stdin".to_string())
+        } else {
+            let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+                path: path.clone(),
+                error: e,
+            })?;
+            (text, path.display().to_string())
+        };
+        return Ok(Box::new(
+            Script::read(&text, &name, period).map_err(Error::Usage)?,
+        ));
+    }
+    Ok(match input_kind(cmd) {
+        DriveInput::Stdin => Box::new(Lines::spawn(
+            std::io::BufReader::new(std::io::stdin()),
+            "stdin",
+        )),
+        DriveInput::Keys => {
+            if !std::io::stdin().is_terminal() {
+                return Err(Error::Usage(
+                    "--input keys needs a terminal; pipe JSON lines with --input stdin".into(),
+                ));
+            }
+            let stance = robot.stance.trunk_height_m * 1e3;
+            Box::new(super::drive_keys::Keys::spawn(gaits.to_vec(), stance).map_err(Error::Usage)?)
+        }
+    })
+}
+
+/// The gaits a drive walks, each compiled as one cycle of a walk (the
+/// file's own walks are checked, not walked), and the analysis.
+fn drive_gaits(
+    file: Option<&Path>,
+    opts: &lang::Options,
+) -> Result<(lang::Analysis, Vec<lang::Walk>), Error> {
+    let (name, text, dir) = match file {
+        Some(f) => {
+            let text = std::fs::read_to_string(f).map_err(|e| Error::Io {
+                path: f.to_path_buf(),
+                error: e,
+            })?;
+            let dir = f.parent().map_or(PathBuf::from("."), Path::to_path_buf);
+            (f.display().to_string(), text, dir)
+        }
+        None => {
+            let gaits: Vec<String> = BUILT_IN
+                .iter()
+                .map(|t| {
+                    t.lines()
+                        .filter(|l| !l.trim_start().starts_with("walk "))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                })
+                .collect();
+            (
+                "<built-in gaits>".into(),
+                gaits.join("\n"),
+                PathBuf::from("."),
+            )
+        }
+    };
+    let mut sources = lang::Sources::new();
+    let (loaded, _) = lang::load::load_text(&name, &text, &dir, &mut sources);
+    let names: Vec<String> = loaded
+        .modules
+        .iter()
+        .flat_map(|m| m.ast.items.iter())
+        .filter_map(|i| match i {
+            lang::ast::Item::Gait(g) => Some(g.name.node.clone()),
+            _ => None,
+        })
+        .collect();
+    let mut whole = text.clone();
+    for g in &names {
+        whole.push_str(&format!("\nwalk {g} 1 cycles"));
+    }
+    whole.push('\n');
+    let mut analysis = lang::analyze_text(&name, &whole, &dir, opts, &crate::import::load_robot)?;
+    crate::err!("{}", analysis.render());
+    let Some(program) = analysis.program.take() else {
+        crate::errln!("{name}: {} error(s)", analysis.errors());
+        return Err(Error::Script(analysis.errors()));
+    };
+    if names.is_empty() {
+        return Err(Error::Usage(format!("{name}: no gait to drive")));
+    }
+    let walks: Vec<lang::Walk> = program.walks().cloned().collect();
+    let gaits = walks[walks.len() - names.len()..].to_vec();
+    Ok((analysis, gaits))
+}
