@@ -50,6 +50,9 @@ pub struct Command {
 impl Command {
     /// Reads one line; the error says what is wrong with it.
     pub fn parse(line: &str) -> Result<Command, String> {
+        if !line.trim_start().starts_with('{') {
+            return Err("not a JSON object: write one a line, e.g. {\"forward_mm_s\": 10}".into());
+        }
         let c: Command = serde_json::from_str(line).map_err(|e| {
             let mut m = e.to_string();
             // serde_json's "at line 1 column N" says where in the line.

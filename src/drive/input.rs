@@ -169,7 +169,10 @@ mod tests {
         let e = Script::read("{\"t\": 2}\nforward\n", "s.jsonl", 0.01)
             .err()
             .unwrap();
-        assert!(e.starts_with("s.jsonl:2: expected value"), "{e}");
+        assert_eq!(
+            e,
+            "s.jsonl:2: not a JSON object: write one a line, e.g. {\"forward_mm_s\": 10}"
+        );
     }
 
     #[test]
@@ -182,7 +185,9 @@ mod tests {
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
         assert!(matches!(&got[0], Event::Command(c) if c.forward_mm_s == Some(10.0)));
-        assert!(matches!(&got[1], Event::Bad(m) if m.starts_with("stdin line 2: expected")));
+        assert!(
+            matches!(&got[1], Event::Bad(m) if m.starts_with("stdin line 2: not a JSON object"))
+        );
         assert_eq!(got[2], Event::Lost("stdin ended".into()));
     }
 }

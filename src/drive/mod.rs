@@ -42,11 +42,14 @@ const IDLE_S: f64 = 60.0;
 /// Scaled-down velocity is searched to this fraction of the command.
 const FIT_RESOLUTION: f64 = 1e-3;
 
-/// A cycle is checked at this many times its turn. The check's nominal
-/// trunk turns evenly over the cycle; the engine's lags it while the
-/// balance controller works, so the feet reach further: the tripod turning
-/// in place passes the check up to 77° a cycle, but its run clamps a coxa
-/// target at 45° (none at 40°). Twice the turn keeps every target inside.
+/// A cycle is checked at twice its stride and its turn. The check's
+/// nominal trunk moves evenly over the cycle; the engine's lags it while
+/// the balance controller works, so the feet reach further than the check
+/// sees: the shipped tripod passes it up to a stride of about 190 mm (its
+/// support margin, not its reach, ends it) and a turn of 77° a cycle, but
+/// its run clamps a coxa target from 110 mm (none at 100) and from 45°
+/// (none at 40). At twice, every target stays inside.
+const STRIDE_MARGIN: f64 = 2.0;
 const TURN_MARGIN: f64 = 2.0;
 
 /// What the setpoint asks of the walk.
@@ -360,17 +363,11 @@ impl Driver {
             self.gaits[g].settings.heading
         };
         let turn = self.turn * tc;
-        let at = |f: f64, margin: f64| {
-            self.cycle_walk(
-                g,
-                stride * f,
-                heading,
-                turn * f * margin,
-                &self.pose,
-                self.clearance,
-            )
+        let at = |f: f64, [ms, mt]: [f64; 2]| {
+            let (stride, turn) = (stride * f * ms, turn * f * mt);
+            self.cycle_walk(g, stride, heading, turn, &self.pose, self.clearance)
         };
-        let check = |f: f64| walk_error(&at(f, TURN_MARGIN), &self.robot);
+        let check = |f: f64| walk_error(&at(f, [STRIDE_MARGIN, TURN_MARGIN]), &self.robot);
         let (f, why) = match check(1.0) {
             None => (1.0, None),
             Some(why) => {
@@ -385,7 +382,7 @@ impl Driver {
                 (fits, Some(why))
             }
         };
-        let w = at(f, 1.0);
+        let w = at(f, [1.0, 1.0]);
         if let Some(why) = why {
             self.tally.clamped_cycles += 1;
             self.note = format!(

@@ -168,3 +168,108 @@ fn a_scripted_drive_walks_turns_switches_rises_and_stands_when_silent() {
     assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
     assert_eq!(stdout(&again), stdout(&out));
 }
+
+/// Commands past the robot's limits: 200 mm/s is scaled down until the
+/// cycle passes the reach checks (at twice its stride: src/drive), with no
+/// IK target clamped and no fall; a body 300 mm high and a gait the file
+/// does not have are refused, each saying why.
+#[test]
+fn a_command_past_a_limit_is_scaled_down_or_refused_with_its_reason() {
+    let mut s = every(0.0, 2.0, "\"forward_mm_s\": 200");
+    s.insert_str(0, "{\"t\": 0, \"height_mm\": 300, \"gait\": \"canter\"}\n");
+    let out = drive(&["--replay", "-", "--json"], &s);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(
+            "drive: t = 0.00 s: refused: no gait `canter` to drive (the file has tripod, \
+             wave, ripple); leg 1 cannot stand at this body pose: the foot is 298.3 mm from \
+             the femur joint, the leg reaches 200.0 mm"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("warning"), "{err}");
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let w = &json["walks"][0];
+    assert_eq!(
+        (w["clamped_periods"].as_u64(), w["fell"].as_bool()),
+        (Some(0), Some(false))
+    );
+    assert_eq!(json["drive"]["clamped_cycles"], 1, "{json}");
+    assert_eq!(json["drive"]["refused"], 1, "{json}");
+    // One 3 s cycle: 600 mm were asked for, about 95 walked.
+    let d = w["distance_mm"].as_f64().unwrap();
+    assert!(d > 50.0 && d < 120.0, "walked {d} mm");
+}
+
+/// A drive replayed in robot mode, against `gait emulate --world` (the
+/// plant behind the bus), ends within 2 % of the same replay on the
+/// in-process plant, in the distance the plant's trunk went; and a bus
+/// that vanishes mid-drive ends it with exit 2, the robot stopped.
+#[test]
+fn a_replay_on_the_emulated_robot_walks_as_the_plant_does_and_a_lost_bus_stops_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = every(0.0, 6.9, "\"forward_mm_s\": 10");
+    s += "{\"t\": 7, \"stand\": true}\n";
+    let script = tmp.path().join("drive.jsonl");
+    std::fs::write(&script, &s).unwrap();
+    let world = root().join("worlds/flat.toml");
+    let world = world.to_str().unwrap();
+    let robot = |name: &str, faults: &[&str]| {
+        let link = tmp.path().join(format!("{name}.bus"));
+        let stats = tmp.path().join(format!("{name}.json"));
+        let mut args = vec!["--world", world, "--stats", stats.to_str().unwrap()];
+        for f in faults {
+            args.extend(["--fault", f]);
+        }
+        let mut emu = spawn_emulator(&link, &args);
+        let out = drive(
+            &[
+                "--replay",
+                script.to_str().unwrap(),
+                "--robot",
+                link.to_str().unwrap(),
+                "--bus-timeout",
+                "250",
+                "--json",
+            ],
+            "",
+        );
+        let _ = Command::new("kill")
+            .args(["-TERM", &emu.id().to_string()])
+            .status();
+        let _ = emu.wait();
+        let stats: Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        (out, stats)
+    };
+    let ((out, stats), (lost, _)) = std::thread::scope(|sc| {
+        let lost = sc.spawn(|| robot("lost", &["disappear:after=5"]));
+        (robot("whole", &[]), lost.join().unwrap())
+    });
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let end = &stats["plant"]["trunk_end_m"];
+    let on_bus = end[0].as_f64().unwrap().hypot(end[1].as_f64().unwrap()) * 1e3;
+    let plant = drive(
+        &[
+            "--replay",
+            script.to_str().unwrap(),
+            "--world",
+            world,
+            "--plant",
+            "--json",
+        ],
+        "",
+    );
+    assert_eq!(plant.status.code(), Some(0), "{}", stderr(&plant));
+    let json: Value = serde_json::from_str(stdout(&plant).trim()).unwrap();
+    let p = &json["drive"]["plant_trunk_end_mm"];
+    let in_process = p[0].as_f64().unwrap().hypot(p[1].as_f64().unwrap());
+    assert!(in_process > 50.0, "the plant walked {in_process} mm");
+    assert!(
+        (on_bus - in_process).abs() <= 0.02 * in_process,
+        "on the bus {on_bus:.1} mm, in process {in_process:.1} mm"
+    );
+    assert_eq!(lost.status.code(), Some(2), "{}", stderr(&lost));
+    let err = stderr(&lost);
+    assert!(err.contains("robot fault at t = "), "{err}");
+}
