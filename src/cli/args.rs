@@ -194,7 +194,7 @@ pub(super) enum Command {
 
 const DRIVE_HELP: &str = "Examples:
   gait drive                                    # the keys, on the simulated robot
-  echo '{\"forward_mm_s\": 10}' | gait drive --json
+  python3 examples/cmd_vel_bridge.py | gait drive --input stdin
   gait drive gaits/tripod.gait --replay drive.jsonl --trace drive.csv
   gait drive --robot /dev/ttyUSB0 --input stdin --record drive.jsonl
 
@@ -209,8 +209,8 @@ stands; at the input's end it stands and sits down.
 Keys: arrows or w/s (forward, back) a/d (left, right), q/e (turn), space (stop),
 r/f (body up, down), g (next gait), t (stand), x or Esc (sit and end).
 
-Exit codes: 0 done, 1 a gait file that does not check, 2 usage, I/O or a robot fault,
-3 the robot fell, 130 interrupted (Ctrl-C).";
+Exit codes: 0 done, 1 a gait file that does not check (or the simulated robot fell),
+2 usage, I/O or a robot fault, 130 interrupted (Ctrl-C).";
 
 /// `gait check`.
 #[derive(Debug, Args)]

@@ -273,3 +273,80 @@ fn a_replay_on_the_emulated_robot_walks_as_the_plant_does_and_a_lost_bus_stops_i
     let err = stderr(&lost);
     assert!(err.contains("robot fault at t = "), "{err}");
 }
+
+/// docs/DRIVE.md's ROS 2 bridge, without rclpy: Twist lines in, drive
+/// commands out, which a drive takes.
+#[test]
+fn the_cmd_vel_bridge_turns_twists_into_commands() {
+    let mut child = Command::new("python3")
+        .args(["examples/cmd_vel_bridge.py", "--stdin"])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    input.write_all(b"0.01 0 0\n0.01 0.005 0.1\n").unwrap();
+    drop(input);
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let lines: Vec<Value> = stdout(&out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["forward_mm_s"], 10.0);
+    assert_eq!(lines[1]["right_mm_s"], -5.0);
+    let turn = lines[1]["turn_deg_s"].as_f64().unwrap();
+    assert!((turn - 5.73).abs() < 0.001, "{turn}");
+    // What it writes is what the drive reads.
+    for l in stdout(&out).lines() {
+        assert!(gaitscript::drive::Command::parse(l).is_ok(), "{l}");
+    }
+}
+
+/// The keys on a pseudo-terminal, as a person presses them: `w` twice is
+/// 10 mm/s forward, and the status line says so; the simulated robot walks
+/// (its trace's trunk goes forward); `x` ends the walk at its cycle's end
+/// and the drive, exit 0.
+#[test]
+fn the_keys_steer_the_simulated_robot_and_the_status_line_shows_it() {
+    use std::time::Duration;
+    let tmp = tempfile::tempdir().unwrap();
+    let trace = tmp.path().join("keys.csv");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
+    cmd.args(["drive", "--trace", trace.to_str().unwrap()])
+        .current_dir(root())
+        .env("TERM", "xterm");
+    let mut p = expectrl::Session::spawn(cmd).unwrap();
+    let wait = Duration::from_secs(60);
+    expect_quietly(&mut p, "tripod", wait);
+    p.send("w").unwrap();
+    p.send("w").unwrap();
+    expect_quietly(&mut p, "fwd +10 right +0 mm/s", wait);
+    // Into the walk's second cycle (the first starts at 1 s, 3 s long).
+    expect_quietly(&mut p, expectrl::Regex("t +4\\.[0-9]{2} s  tripod"), wait);
+    p.send("x").unwrap();
+    expect_quietly(&mut p, "sitting down", wait);
+    let status = p.get_process_mut().wait().unwrap();
+    assert_eq!(
+        status,
+        expectrl::WaitStatus::Exited(p.get_process().pid(), 0)
+    );
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let y = head.iter().position(|h| *h == "trunk_y_mm").unwrap();
+    let last: f64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(y)
+        .unwrap()
+        .parse()
+        .unwrap();
+    // Two 3 s cycles at 10 mm/s: 60 mm.
+    assert!(
+        (last - 60.0).abs() < 6.0,
+        "the trunk went {last} mm forward"
+    );
+}
