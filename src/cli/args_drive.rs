@@ -14,6 +14,9 @@ pub enum DriveInput {
     Keys,
     /// One JSON object a line on standard input, taken as it comes.
     Stdin,
+    /// A gamepad through Linux's joystick device (--gamepad), mapped by the
+    /// robot file's [drive] section.
+    Gamepad,
 }
 
 /// `gait drive`.
@@ -27,6 +30,9 @@ pub(super) struct DriveCmd {
     /// (JSON lines; the default otherwise).
     #[arg(long, value_enum)]
     pub(super) input: Option<DriveInput>,
+    /// --input gamepad: the pad's joystick device.
+    #[arg(long, value_name = "DEVICE", default_value = "/dev/input/js0")]
+    pub(super) gamepad: PathBuf,
     /// Drive from a script of timed commands (one JSON object a line with its
     /// `t`, as --record writes; `-` for standard input), as fast as the
     /// simulation goes; in robot mode at the robot's pace.

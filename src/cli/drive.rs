@@ -12,6 +12,7 @@ use super::args_drive::{DriveCmd, DriveInput};
 use super::common::print;
 use super::run::{exit_of, fault_message, program_io, warn, ConfigArgs, Outputs, ViewContext};
 use crate::batch::child::RunJson;
+use crate::drive::gamepad::Gamepad;
 use crate::drive::input::{Event, Input, Lines, Script};
 use crate::drive::{Command, Driver, Tally, DEADMAN_S};
 use crate::input::files::{AtomicFile, Overwrite};
@@ -86,8 +87,7 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
         steps: Vec::new(),
     };
     let period = program.settings.control_period;
-    let names: Vec<String> = gaits.iter().map(|w| w.gait.clone()).collect();
-    let mut input = open_input(&cmd, period, &analysis.robot, &names)?;
+    let mut input = open_input(&cmd, period, &analysis.robot)?;
     let mut record = match &cmd.record {
         Some(p) => Some((
             p.clone(),
@@ -217,7 +217,6 @@ fn open_input(
     cmd: &DriveCmd,
     period: f64,
     robot: &crate::robot::Robot,
-    gaits: &[String],
 ) -> Result<Box<dyn Input>, Error> {
     if let Some(path) = &cmd.replay {
         let (text, name) = if path.as_os_str() == "-" {
@@ -245,6 +244,18 @@ fn open_input(
             std::io::BufReader::new(std::io::stdin()),
             "stdin",
         )),
+        DriveInput::Gamepad => {
+            let device = std::fs::File::open(&cmd.gamepad).map_err(|e| Error::Io {
+                path: cmd.gamepad.clone(),
+                error: e,
+            })?;
+            Box::new(Gamepad::spawn(
+                device,
+                cmd.gamepad.display().to_string(),
+                robot.drive.clone().unwrap_or_default(),
+                robot.stance.trunk_height_m * 1e3,
+            ))
+        }
         DriveInput::Keys => {
             if !std::io::stdin().is_terminal() {
                 return Err(Error::Usage(
@@ -252,7 +263,7 @@ fn open_input(
                 ));
             }
             let stance = robot.stance.trunk_height_m * 1e3;
-            Box::new(super::drive_keys::Keys::spawn(gaits.to_vec(), stance).map_err(Error::Usage)?)
+            Box::new(super::drive_keys::Keys::spawn(stance).map_err(Error::Usage)?)
         }
     })
 }

@@ -21,15 +21,14 @@ pub struct Keys {
 }
 
 impl Keys {
-    /// Turns the terminal's raw mode on and starts reading keys: `gaits`
-    /// the drive's (g goes to the next), `stance_mm` the body's height.
-    pub fn spawn(gaits: Vec<String>, stance_mm: f64) -> Result<Keys, String> {
+    /// Turns the terminal's raw mode on and starts reading keys;
+    /// `stance_mm` is the body's height the keys move from.
+    pub fn spawn(stance_mm: f64) -> Result<Keys, String> {
         crossterm::terminal::enable_raw_mode()
             .map_err(|e| format!("the terminal's keys cannot be read one by one: {e}"))?;
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
             let mut keys = KeySetpoint {
-                gaits,
                 height: stance_mm,
                 ..KeySetpoint::default()
             };
@@ -74,8 +73,6 @@ struct KeySetpoint {
     turn: f64,
     /// The body's height, mm.
     height: f64,
-    gaits: Vec<String>,
-    gait: usize,
 }
 
 impl KeySetpoint {
@@ -104,9 +101,9 @@ impl KeySetpoint {
                 };
                 c.height_mm = Some(self.height);
             }
-            KeyCode::Char('g') if !self.gaits.is_empty() => {
-                self.gait = (self.gait + 1) % self.gaits.len();
-                c.gait = Some(self.gaits[self.gait].clone());
+            KeyCode::Char('g') => {
+                c.next_gait = true;
+                return Some(Event::Command(c));
             }
             KeyCode::Char('t') => {
                 (self.forward, self.right, self.turn) = (0.0, 0.0, 0.0);

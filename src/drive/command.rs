@@ -39,6 +39,9 @@ pub struct Command {
     /// One of the file's gaits, from the next cycle's boundary.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gait: Option<String>,
+    /// `true`: the file's next gait (after the last, the first).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub next_gait: bool,
     /// `true`: stop walking (at the cycle's end) and stand.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub stand: bool,

@@ -18,6 +18,7 @@
 //! next, the pose at its own rates (well inside the servos' speed).
 
 pub mod command;
+pub mod gamepad;
 pub mod input;
 
 use nalgebra::Vector2;
@@ -163,6 +164,9 @@ impl Driver {
 
     fn take(&mut self, c: &Command, engine: &mut Engine) -> Result<(), String> {
         let mut refusals = Vec::new();
+        if c.next_gait {
+            self.gait = (self.gait + 1) % self.gaits.len();
+        }
         if let Some(g) = &c.gait {
             match self.gaits.iter().position(|w| &w.gait == g) {
                 Some(i) => self.gait = i,

@@ -158,6 +158,9 @@ pub struct Robot {
     pub stance: Stance,
     pub legs: Vec<LegMount>,
     pub servo: Servo,
+    /// `gait drive --input gamepad`'s pad (the defaults without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<super::drive_map::DriveMap>,
 }
 
 /// The default robot, built in so that `gait` runs from any directory.
@@ -283,6 +286,9 @@ impl Robot {
         self.validate_legs()?;
         self.validate_servo_map()?;
         self.validate_pwm_pulses()?;
+        if let Some(d) = &self.drive {
+            d.validate()?;
+        }
         self.validate_reach()
     }
 

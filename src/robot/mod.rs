@@ -1,6 +1,7 @@
 //! The robot: its description (TOML), leg kinematics, and its ODE model.
 pub mod actuator;
 pub mod description;
+pub mod drive_map;
 pub mod kinematics;
 pub mod servo;
 pub mod servo_map;

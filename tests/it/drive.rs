@@ -350,3 +350,55 @@ fn the_keys_steer_the_simulated_robot_and_the_status_line_shows_it() {
         "the trunk went {last} mm forward"
     );
 }
+
+/// A gamepad through Linux's joystick device, here a FIFO the test writes
+/// its 8-byte events into: the left stick held up is the robot file's
+/// `[drive] max_forward_mm_s` (10 mm/s here, against the default 30), sent
+/// again every 0.1 s so the deadman does not stand it; the pad's end
+/// (unplugged) stands it at the cycle's end and sits it down.
+#[test]
+fn a_gamepad_drives_at_the_robot_files_scale_and_unplugged_stands_and_sits() {
+    use std::time::Duration;
+    let tmp = tempfile::tempdir().unwrap();
+    let pad = tmp.path().join("js0");
+    assert!(Command::new("mkfifo").arg(&pad).status().unwrap().success());
+    let robot = tmp.path().join("robot.toml");
+    let text = std::fs::read_to_string(root().join("robots/hexapod.toml")).unwrap();
+    std::fs::write(&robot, format!("{text}\n[drive]\nmax_forward_mm_s = 10\n")).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .args(["drive", "--input", "gamepad", "--json", "--robot"])
+        .arg(&robot)
+        .arg("--gamepad")
+        .arg(&pad)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let js = |value: i16, kind: u8, number: u8| {
+        let v = value.to_le_bytes();
+        [0, 0, 0, 0, v[0], v[1], kind, number]
+    };
+    let mut dev = std::fs::OpenOptions::new().write(true).open(&pad).unwrap();
+    // The state at open (axes centred), then the left stick up.
+    dev.write_all(&js(0, 0x82, 1)).unwrap();
+    dev.write_all(&js(-32767, 0x02, 1)).unwrap();
+    dev.flush().unwrap();
+    // Into the walk's second cycle (the first starts at 1 s, 3 s long).
+    std::thread::sleep(Duration::from_millis(4500));
+    drop(dev);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+    let w = &json["walks"][0];
+    assert_eq!(w["cycles"], 2, "{json}");
+    // Two 3 s cycles at 10 mm/s: 60 mm (the trunk's own lag: 5 %).
+    let d = w["distance_mm"].as_f64().unwrap();
+    assert!((d - 60.0).abs() <= 3.0, "walked {d} mm");
+    let note = json["drive"]["note"].as_str().unwrap();
+    assert!(
+        note.ends_with("ended: standing, then sitting down"),
+        "{note}"
+    );
+    assert_eq!(json["drive"]["deadman_stops"], 0, "{json}");
+}

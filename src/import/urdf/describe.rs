@@ -132,6 +132,7 @@ pub(super) fn robot(
         },
         legs,
         servo: servo(&f),
+        drive: None,
     }
 }
 
