@@ -15,7 +15,6 @@ mod calibrate;
 mod check;
 mod common;
 mod drive;
-mod drive_keys;
 mod import;
 mod optimize;
 mod robot;

@@ -103,7 +103,7 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     rig.start(&analysis.robot)?;
     crate::interrupt::catch();
     rig.stop_on(&crate::interrupt::STOP);
-    let mut status = keys.then(super::drive_keys::Status::new);
+    let mut status = keys.then(crate::drive::keys::Status::new);
     let wall = Instant::now();
     let mut late = 0;
     loop {
@@ -263,7 +263,7 @@ fn open_input(
                 ));
             }
             let stance = robot.stance.trunk_height_m * 1e3;
-            Box::new(super::drive_keys::Keys::spawn(stance).map_err(Error::Usage)?)
+            Box::new(crate::drive::keys::Keys::spawn(stance).map_err(Error::Usage)?)
         }
     })
 }

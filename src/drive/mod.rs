@@ -20,6 +20,7 @@
 pub mod command;
 pub mod gamepad;
 pub mod input;
+pub mod keys;
 
 use nalgebra::Vector2;
 
