@@ -38,8 +38,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             &c.set,
             c.robot,
             SweepArgs {
+                launch: c.launch.launch()?,
                 world: c.world.path,
                 shard: c.shard,
+                plan: c.plan,
                 jobs: c.jobs,
                 sort: c.sort,
                 json: c.json,
@@ -65,6 +67,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                     json: c.json,
                     world: c.world.path,
                     imu_sim: c.imu.sim(),
+                    partial: c.partial,
+                    jobs: c.jobs,
+                    launch: c.launch.launch()?,
                 },
             )
         }

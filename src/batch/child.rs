@@ -5,6 +5,10 @@
 //! line of [`RunJson`] from the child's standard output: the same type
 //! `gait run --json` writes, so what one side writes the other reads.
 //!
+//! Past one machine ([`Launch`]): the same command behind a launcher's
+//! words (`srun --exclusive -N1 -n1 -c1 gait run ...`), its stdin, stdout
+//! and exit forwarded by the launcher; a child it lost is started again.
+//!
 //! Stopping: the child stops (as at Ctrl-C: its walks so far, marked
 //! interrupted, exit 130) when its standard input closes. The parent closes
 //! it on Ctrl-C or SIGTERM ([`Stop::Now`]), and the system closes it when the
@@ -21,6 +25,8 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
+pub use super::launch::Launch;
+use crate::errln;
 use crate::metrics::WalkMetrics;
 use crate::run::PlantWalk;
 
@@ -85,6 +91,9 @@ pub struct Job {
     pub file: PathBuf,
     pub overrides: Vec<String>,
     pub args: Vec<OsString>,
+    /// What messages call it (`variant 3 (kx=0.1)`); the file and its
+    /// `--set`s if `None`.
+    pub name: Option<String>,
 }
 
 impl Job {
@@ -93,7 +102,27 @@ impl Job {
             file: file.to_path_buf(),
             overrides,
             args: Vec::new(),
+            name: None,
         }
+    }
+
+    /// The same job, called `name` in messages.
+    pub fn named(self, name: String) -> Job {
+        Job {
+            name: Some(name),
+            ..self
+        }
+    }
+
+    /// What messages call the job.
+    pub fn describe(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            let mut s = self.file.display().to_string();
+            for o in &self.overrides {
+                s += &format!(" --set {o}");
+            }
+            s
+        })
     }
 }
 
@@ -149,7 +178,8 @@ pub fn this_binary() -> Result<PathBuf, crate::Error> {
     })
 }
 
-/// Runs every job in its own child, up to `parallel` at a time, and calls
+/// Runs every job in its own child (started as `launch` says), up to
+/// `parallel` at a time, and calls
 /// `done(i, &result)` as each finishes (from the thread that ran it, in the
 /// order they finish). Returns the results in job order; a job that never
 /// started (stopped by Ctrl-C first) is `None`.
@@ -159,6 +189,7 @@ pub fn run_jobs(
     common: &[OsString],
     parallel: usize,
     stop: Stop,
+    launch: &Launch,
     done: &(dyn Fn(usize, &Timed) + Sync),
 ) -> Vec<Option<Timed>> {
     let next = AtomicUsize::new(0);
@@ -172,7 +203,7 @@ pub fn run_jobs(
                 let i = next.fetch_add(1, Ordering::SeqCst);
                 let Some(job) = jobs.get(i) else { break };
                 let start = Instant::now();
-                let result = run_child(exe, job, common, stop);
+                let result = run_child(exe, job, common, stop, launch);
                 let timed = Timed {
                     result,
                     wall: start.elapsed(),
@@ -192,8 +223,68 @@ pub fn run_jobs(
 const POLL: Duration = Duration::from_millis(20);
 
 /// Runs one job in a child and waits for it (see [`run_jobs`] for many).
-pub fn run_child(exe: &Path, job: &Job, common: &[OsString], stop: Stop) -> RunResult {
-    let mut cmd = Command::new(exe);
+/// Through a launcher, a child that gave no result (or one stopped from
+/// outside, as `scancel` of its step stops it, while this process was not
+/// stopped) is started again up to `launch.retries` times; then its error
+/// says so, with the last attempt's reason.
+pub fn run_child(
+    exe: &Path,
+    job: &Job,
+    common: &[OsString],
+    stop: Stop,
+    launch: &Launch,
+) -> RunResult {
+    let Some(launcher) = &launch.launcher else {
+        return run_once(exe, job, common, stop, None);
+    };
+    let mut attempt = 0;
+    loop {
+        let result = run_once(exe, job, common, stop, Some(launcher));
+        if crate::interrupt::requested() {
+            return result;
+        }
+        let reason = match result {
+            Ok(r) if !r.interrupted => return Ok(r),
+            Ok(_) => "it was stopped from outside (SIGTERM: its step cancelled?)".to_string(),
+            Err(e) => e,
+        };
+        if attempt == launch.retries {
+            return Err(format!(
+                "the launcher lost it {} (--retries {}); the last time: {reason}",
+                match attempt + 1 {
+                    1 => "once".to_string(),
+                    n => format!("{n} times"),
+                },
+                launch.retries
+            ));
+        }
+        attempt += 1;
+        errln!(
+            "warning: the launcher lost {}: {reason}; retry {attempt} of {}",
+            job.describe(),
+            launch.retries
+        );
+    }
+}
+
+/// One attempt at a job: `exe` (behind the launcher's words, if any) with
+/// the job's arguments.
+fn run_once(
+    exe: &Path,
+    job: &Job,
+    common: &[OsString],
+    stop: Stop,
+    launcher: Option<&super::launch::Launcher>,
+) -> RunResult {
+    let mut cmd = match launcher {
+        Some(l) => {
+            let mut cmd = Command::new(&l.program);
+            cmd.args(&l.args).arg(exe);
+            cmd
+        }
+        None => Command::new(exe),
+    };
+    let program = launcher.map_or(exe, |l| l.program.as_path());
     if stop == Stop::Finish {
         std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
     }
@@ -207,7 +298,7 @@ pub fn run_child(exe: &Path, job: &Job, common: &[OsString], stop: Stop) -> RunR
         .stderr(Stdio::piped());
     let mut child = cmd
         .spawn()
-        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+        .map_err(|e| format!("cannot start {}: {e}", program.display()))?;
     let (stdout, stderr) = (read_all(&mut child, true), read_all(&mut child, false));
     // The pipe the child watches: kept open until the child is done or told
     // to stop.
@@ -231,6 +322,8 @@ pub fn run_child(exe: &Path, job: &Job, common: &[OsString], stop: Stop) -> RunR
         Err(_) => {
             let err = String::from_utf8_lossy(&stderr).trim_end().to_string();
             Err(match (err.is_empty(), status) {
+                // The launcher's words and the child's, then how it ended.
+                (false, Some(s)) if launcher.is_some() => format!("{err} ({s})"),
                 (false, _) => err,
                 (true, Some(s)) => format!("the child run ended ({s}) and printed nothing"),
                 (true, None) => "the child run could not be waited for".into(),

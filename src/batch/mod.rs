@@ -6,6 +6,8 @@
 pub mod child;
 pub mod compare;
 pub mod converge;
+pub mod launch;
 pub mod optimize;
+pub mod plan;
 pub mod search;
 pub mod sweep;

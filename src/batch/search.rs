@@ -19,8 +19,16 @@ use crate::{errln, lang, Error};
 pub struct Scratch(pub PathBuf);
 
 impl Scratch {
-    pub fn new() -> Result<Scratch, Error> {
-        let dir = std::env::temp_dir().join(format!("gaitscript-optimize-{}", std::process::id()));
+    /// In the system's temporary folder, or (`here`) in the current one.
+    pub fn new(here: bool) -> Result<Scratch, Error> {
+        let name = format!("gaitscript-optimize-{}", std::process::id());
+        let dir = if here {
+            std::env::current_dir()
+                .map_err(|e| Error::file(Path::new("."), e.into()))?
+                .join(format!(".{name}"))
+        } else {
+            std::env::temp_dir().join(name)
+        };
         std::fs::create_dir_all(&dir).map_err(|e| Error::file(&dir, e.into()))?;
         Ok(Scratch(dir))
     }

@@ -3,10 +3,12 @@
 //! child process per variant, in parallel. `--shard I/N` runs only the
 //! variants whose index k has k mod N = I, so that N machines (Slurm array
 //! jobs, Kubernetes indexed Jobs) split a sweep without talking to each
-//! other; their JSON lines are merged by `gait compare`.
+//! other; their JSON lines are merged by `gait compare`, which refuses
+//! lines of another sweep (each line carries the sweep's fingerprint) and,
+//! by name, a shard missing.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -133,6 +135,11 @@ pub struct Shard {
 impl Shard {
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
+    /// `I/N` as `--shard` takes it; `None` for the whole sweep.
+    pub fn label(self) -> Option<String> {
+        (self != Shard::ALL).then(|| format!("{}/{}", self.index, self.count))
+    }
+
     /// Whether variant `k` is this shard's (round robin, so that every
     /// shard gets a similar mix of the sweep).
     pub fn owns(self, k: usize) -> bool {
@@ -197,6 +204,33 @@ pub struct SweepLine {
     /// older line).
     #[serde(default)]
     pub variants: usize,
+    /// The sweep's fingerprint ([`fingerprint`]), the same in every shard
+    /// of one sweep: `gait compare` refuses to merge lines of two sweeps
+    /// (empty: an older line, not checked).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub sweep: String,
+    /// The `--shard I/N` that ran it (none for a whole sweep).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+/// The sweep's fingerprint: 16 hex digits of FNV-1a over what decides its
+/// results (the gait file's text, the robot's and the world's, the
+/// variants, the `--set`s, `--imu`), each part with its length so that no
+/// two lists of parts run together.
+pub fn fingerprint(parts: &[&[u8]]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for p in parts {
+        eat(&(p.len() as u64).to_le_bytes());
+        eat(p);
+    }
+    format!("{h:016x}")
 }
 
 impl SweepLine {
@@ -223,6 +257,17 @@ impl SweepLine {
             plant,
             interrupted,
             variants,
+            sweep: String::new(),
+            shard: None,
+        }
+    }
+
+    /// The line, marked as of sweep `id` and run by `shard`.
+    pub fn in_sweep(self, id: &str, shard: Shard) -> SweepLine {
+        SweepLine {
+            sweep: id.to_string(),
+            shard: shard.label(),
+            ..self
         }
     }
 
@@ -280,15 +325,21 @@ pub fn read_lines(path: &Path, text: &str) -> Result<Vec<SweepLine>, String> {
 }
 
 /// The lines of several sweep outputs (shards) as one sweep, in index
-/// order. A file with no line, or a variant in two lines (a shard given
-/// twice), is refused; variants the sweep has and no file holds (a shard not
-/// given) are named in the second value, to warn of.
+/// order. Refused: a file with no line, a variant in two lines (a shard
+/// given twice), lines of two sweeps (their fingerprints, their counts of
+/// variants or their `--shard` counts differ), and, unless `partial`,
+/// variants of the sweep that no file holds, named by shard (a shard
+/// missing, or cut short). With `partial` those are the second value, to
+/// warn of.
 pub fn merge(
-    shards: Vec<(std::path::PathBuf, Vec<SweepLine>)>,
+    shards: Vec<(PathBuf, Vec<SweepLine>)>,
+    partial: bool,
 ) -> Result<(Vec<SweepLine>, Option<String>), String> {
-    let mut seen: BTreeMap<usize, std::path::PathBuf> = BTreeMap::new();
+    let mut seen: BTreeMap<usize, PathBuf> = BTreeMap::new();
     let mut all = Vec::new();
-    let mut total = 0;
+    // The first file's sweep, variant count and shard count, to hold the
+    // others to.
+    let mut first: Option<(PathBuf, String, usize, usize)> = None;
     for (path, lines) in shards {
         if lines.is_empty() {
             return Err(format!(
@@ -297,31 +348,119 @@ pub fn merge(
             ));
         }
         for l in lines {
-            if let Some(first) = seen.insert(l.index, path.clone()) {
+            let count = shard_count(&l).map_err(|e| format!("{}: {e}", path.display()))?;
+            match &first {
+                None => first = Some((path.clone(), l.sweep.clone(), l.variants, count)),
+                Some((p, id, variants, n)) => {
+                    let other = |what: String| {
+                        format!(
+                            "{} is of another sweep than {} ({what}): merge the shards of one sweep",
+                            path.display(),
+                            p.display()
+                        )
+                    };
+                    if !id.is_empty() && !l.sweep.is_empty() && *id != l.sweep {
+                        return Err(other(format!(
+                            "fingerprint {} against {id}: the gait file, --vary, --set, robot, \
+                             world or --imu differ",
+                            l.sweep
+                        )));
+                    }
+                    if *variants != l.variants {
+                        return Err(other(format!("{} variants against {variants}", l.variants)));
+                    }
+                    if *n != count {
+                        return Err(other(format!("split in {count} shards against {n}")));
+                    }
+                }
+            }
+            if let Some(earlier) = seen.insert(l.index, path.clone()) {
                 return Err(format!(
                     "{}: variant {} ({}) is also in {}: a shard given twice?",
                     path.display(),
                     l.index,
                     l.label,
-                    first.display()
+                    earlier.display()
                 ));
             }
-            total = total.max(l.variants);
             all.push(l);
         }
     }
     all.sort_by_key(|l| l.index);
-    let missing: Vec<usize> = (0..total).filter(|k| !seen.contains_key(k)).collect();
-    let note = (!missing.is_empty()).then(|| {
-        let shown: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
+    let (total, count) = first.map_or((0, 1), |(_, _, v, n)| (v, n));
+    let missing = missing_shards(total, count, &seen);
+    match missing {
+        Some(m) if !partial => Err(format!(
+            "{m}: give every shard's output (or --partial to merge what there is)"
+        )),
+        m => Ok((all, m)),
+    }
+}
+
+/// A line's `--shard` count: 1 for a whole sweep's line.
+fn shard_count(l: &SweepLine) -> Result<usize, String> {
+    match &l.shard {
+        None => Ok(1),
+        Some(s) => s
+            .parse::<Shard>()
+            .map(|s| s.count)
+            .map_err(|e| format!("variant {}: shard {e}", l.index)),
+    }
+}
+
+/// What of the sweep (`total` variants, split in `count` shards) no file
+/// holds, by shard: `shard 1/4 (variants 1, 5, 9) is in no file given`, or
+/// `shard 2/4 lacks variants 6 of 2, 6, 10`.
+fn missing_shards(total: usize, count: usize, seen: &BTreeMap<usize, PathBuf>) -> Option<String> {
+    let list = |v: &[usize]| {
+        let shown: Vec<String> = v.iter().take(10).map(usize::to_string).collect();
         format!(
-            "the sweep has {total} variants and {} of them are in no file given ({}{}): a shard missing?",
-            missing.len(),
+            "{}{}",
             shown.join(", "),
-            if missing.len() > 10 { ", …" } else { "" }
+            if v.len() > 10 { ", …" } else { "" }
         )
-    });
-    Ok((all, note))
+    };
+    let mut says = Vec::new();
+    for i in 0..count {
+        let own: Vec<usize> = (i..total).step_by(count).collect();
+        let lacking: Vec<usize> = own
+            .iter()
+            .copied()
+            .filter(|k| !seen.contains_key(k))
+            .collect();
+        if lacking.is_empty() {
+            continue;
+        }
+        let name = if count == 1 {
+            "the sweep".to_string()
+        } else {
+            format!("shard {i}/{count}")
+        };
+        let variants =
+            |v: &[usize]| format!("variant{} {}", if v.len() == 1 { "" } else { "s" }, list(v));
+        says.push(if lacking.len() == own.len() && count > 1 {
+            format!("{name} ({}) is in no file given", variants(&own))
+        } else {
+            format!(
+                "{name} lacks {} of its {} variants ({}): cut short?",
+                lacking.len(),
+                own.len(),
+                list(&lacking)
+            )
+        });
+    }
+    (!says.is_empty()).then(|| {
+        let shown = says.len().min(5);
+        let more = if says.len() > shown {
+            format!(", and {} shards more", says.len() - shown)
+        } else {
+            String::new()
+        };
+        format!(
+            "the sweep has {total} variants: {}{more}",
+            says[..shown].join("; ")
+        )
+    })
 }
 
 #[cfg(test)]
@@ -395,5 +534,85 @@ mod tests {
                 "{bad}"
             );
         }
+    }
+
+    fn line(index: usize, variants: usize, sweep: &str, shard: Option<&str>) -> SweepLine {
+        SweepLine {
+            index,
+            label: format!("kx={index}"),
+            set: BTreeMap::new(),
+            walks: Vec::new(),
+            fault: None,
+            error: None,
+            plant: None,
+            interrupted: false,
+            variants,
+            sweep: sweep.into(),
+            shard: shard.map(Into::into),
+        }
+    }
+
+    /// Shards 0/2 and 1/2 of a sweep of 5: variants 0, 2, 4 and 1, 3.
+    fn shard(i: usize, sweep: &str, skip: &[usize]) -> (PathBuf, Vec<SweepLine>) {
+        let label = format!("{i}/2");
+        let lines = (i..5)
+            .step_by(2)
+            .filter(|k| !skip.contains(k))
+            .map(|k| line(k, 5, sweep, Some(&label)))
+            .collect();
+        (PathBuf::from(format!("s{i}.jsonl")), lines)
+    }
+
+    #[test]
+    fn shards_of_one_sweep_merge_in_index_order() {
+        let (all, note) = merge(vec![shard(1, "ab", &[]), shard(0, "ab", &[])], false).unwrap();
+        assert_eq!(
+            all.iter().map(|l| l.index).collect::<Vec<_>>(),
+            [0, 1, 2, 3, 4]
+        );
+        assert_eq!(note, None);
+    }
+
+    #[test]
+    fn shards_of_another_sweep_or_split_another_way_are_refused() {
+        let err = merge(vec![shard(0, "ab", &[]), shard(1, "cd", &[])], false).unwrap_err();
+        assert!(
+            err.starts_with(
+                "s1.jsonl is of another sweep than s0.jsonl (fingerprint cd against ab"
+            ),
+            "{err}"
+        );
+        let mut other = shard(1, "ab", &[]);
+        other.1[0].variants = 6;
+        let err = merge(vec![shard(0, "ab", &[]), other], false).unwrap_err();
+        assert!(err.contains("(6 variants against 5)"), "{err}");
+        let thirds = (
+            PathBuf::from("t.jsonl"),
+            vec![line(1, 5, "ab", Some("1/3"))],
+        );
+        let err = merge(vec![shard(0, "ab", &[]), thirds], false).unwrap_err();
+        assert!(err.contains("(split in 3 shards against 2)"), "{err}");
+    }
+
+    #[test]
+    fn a_shard_missing_or_cut_short_is_named_and_refused_unless_partial() {
+        let err = merge(vec![shard(0, "ab", &[])], false).unwrap_err();
+        assert_eq!(
+            err,
+            "the sweep has 5 variants: shard 1/2 (variants 1, 3) is in no file given: give \
+             every shard's output (or --partial to merge what there is)"
+        );
+        let (all, note) = merge(vec![shard(0, "ab", &[4]), shard(1, "ab", &[])], true).unwrap();
+        assert_eq!(all.len(), 4);
+        assert_eq!(
+            note.as_deref(),
+            Some("the sweep has 5 variants: shard 0/2 lacks 1 of its 3 variants (4): cut short?")
+        );
+        let whole = (PathBuf::from("w.jsonl"), vec![line(0, 2, "ab", None)]);
+        let err = merge(vec![whole], false).unwrap_err();
+        assert!(
+            err.starts_with("the sweep has 2 variants: the sweep lacks 1 of its 2 variants (1)"),
+            "{err}"
+        );
     }
 }

@@ -340,6 +340,23 @@ impl SimImuArg {
     }
 }
 
+/// `--launcher` and `--retries`, for the commands whose children may run
+/// past this machine (docs/CLUSTER.md).
+#[derive(Debug, Args)]
+pub(super) struct LaunchArg {
+    /// Start every child run through this command, e.g. "srun --exclusive -N1
+    /// -n1 -c1" inside a Slurm allocation: its words (split as the shell splits
+    /// them, nothing expanded), then the child's `gait run ...`. --jobs is then
+    /// the children in flight, not this machine's cores (docs/CLUSTER.md).
+    #[arg(long, value_name = "\"CMD ...\"")]
+    pub(super) launcher: Option<String>,
+    /// With --launcher: how many times a child that the launcher lost (no
+    /// result: the node died, the step was cancelled, the launcher failed) is
+    /// started again before it counts as failed, with its reason [default: 2].
+    #[arg(long, value_name = "N", requires = "launcher")]
+    pub(super) retries: Option<u32>,
+}
+
 /// `gait compare`.
 #[derive(Debug, Args)]
 pub(super) struct CompareCmd {
@@ -362,6 +379,15 @@ pub(super) struct CompareCmd {
     /// Print the walks as JSON (as `gait run --json`, all files together).
     #[arg(long)]
     pub(super) json: bool,
+    /// Merge the `.jsonl` shards given even if some of the sweep's variants
+    /// are in none of them (warned of, by shard), instead of refusing.
+    #[arg(long)]
+    pub(super) partial: bool,
+    /// Runs at a time (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Order the walks by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last).
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
@@ -400,9 +426,16 @@ pub(super) struct SweepCmd {
     /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
     #[arg(long, value_name = "I/N", default_value = "0/1")]
     pub(super) shard: crate::batch::sweep::Shard,
+    /// Run nothing: check every variant, then print a Slurm array job of N
+    /// shards (an sbatch script, one task a shard, --jobs CPUs each) and, on
+    /// stderr, the count of variants.
+    #[arg(long, value_name = "N", conflicts_with_all = ["shard", "json", "sort", "launcher"])]
+    pub(super) plan: Option<usize>,
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Order the table by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last). JSON lines stay in variant order.
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
@@ -529,6 +562,8 @@ pub(super) struct OptimizeCmd {
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// A world to walk every variant in (repeatable; the flat floor by default).
     #[arg(long = "world", value_name = "FILE.toml")]
     pub(super) worlds: Vec<PathBuf>,
@@ -576,6 +611,8 @@ pub(super) struct ConvergeCmd {
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Override a setting of every gait in every cell (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub(super) set: Vec<String>,
@@ -600,3 +637,12 @@ pub(super) struct ReplCmd {
 }
 
 pub(super) use super::args_robot::*;
+
+impl LaunchArg {
+    /// How the command starts its children; a launcher that cannot run is a
+    /// usage error before anything runs.
+    pub(super) fn launch(&self) -> Result<crate::batch::launch::Launch, crate::Error> {
+        crate::batch::launch::Launch::of(self.launcher.as_deref(), self.retries)
+            .map_err(crate::Error::Usage)
+    }
+}

@@ -18,7 +18,10 @@ pub(super) fn write_output(path: &Path, overwrite: Overwrite, bytes: &[u8]) -> R
 /// `gait sweep`: check every variant of this shard, run them, print a table
 /// (or JSON lines).
 pub(super) struct SweepArgs {
+    pub(super) launch: child::Launch,
     pub(super) shard: crate::batch::sweep::Shard,
+    /// `--plan N`: print an sbatch array of N shards instead of running.
+    pub(super) plan: Option<usize>,
     pub(super) world: Option<PathBuf>,
     pub(super) jobs: Option<usize>,
     pub(super) sort: Option<crate::batch::compare::SortKey>,
@@ -37,8 +40,10 @@ pub(super) fn sweep(
     use crate::batch::child::{self, Stop};
     use crate::batch::sweep::{self as sw, SweepLine};
     let SweepArgs {
+        launch,
         world,
         shard,
+        plan,
         jobs,
         sort,
         json,
@@ -46,6 +51,9 @@ pub(super) fn sweep(
     } = args;
     if jobs == Some(0) {
         return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    if plan == Some(0) {
+        return Err(Error::Usage("--plan must be 1 or more shards".into()));
     }
     sw::refuse_repeated(axes).map_err(Error::Usage)?;
     let all = sw::variants(axes);
@@ -63,29 +71,55 @@ pub(super) fn sweep(
         );
     }
     check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
+    let source = SweepSource {
+        file,
+        axes,
+        set,
+        robot: robot.as_deref(),
+        world: world.as_deref(),
+        imu_sim,
+    };
+    let id = source.fingerprint()?;
+    if let Some(shards) = plan {
+        return print_plan(&source, &id, shards, all.len(), jobs.unwrap_or(1));
+    }
     let exe = child::this_binary()?;
     let list: Vec<child::Job> = mine
         .iter()
-        .map(|&k| child::Job::new(file, overrides(k)))
+        .map(|&k| {
+            child::Job::new(file, overrides(k))
+                .named(format!("variant {k} ({})", sw::label(&all[k])))
+        })
         .collect();
     let parallel =
         jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let common = child::common_args(robot.as_deref(), world.as_deref(), imu_sim);
-    let line = |i: usize, t: &child::Timed| SweepLine::of(mine[i], &all[mine[i]], all.len(), t);
+    let line = |i: usize, t: &child::Timed| {
+        SweepLine::of(mine[i], &all[mine[i]], all.len(), t).in_sweep(&id, shard)
+    };
     crate::interrupt::catch();
     // With --json each variant's line is printed as it finishes (in the
     // order they finish; each names its index), so a stop keeps them all.
     let printing = std::sync::Mutex::new(Ok(()));
-    let results = child::run_jobs(&exe, &list, &common, parallel, Stop::Now, &|i, t| {
-        if json {
-            let mut p = printing.lock().unwrap_or_else(|e| e.into_inner());
-            if p.is_ok() {
-                *p = print(
-                    &(serde_json::to_string(&line(i, t)).expect("sweep lines serialise") + "\n"),
-                );
+    let results = child::run_jobs(
+        &exe,
+        &list,
+        &common,
+        parallel,
+        Stop::Now,
+        &launch,
+        &|i, t| {
+            if json {
+                let mut p = printing.lock().unwrap_or_else(|e| e.into_inner());
+                if p.is_ok() {
+                    *p = print(
+                        &(serde_json::to_string(&line(i, t)).expect("sweep lines serialise")
+                            + "\n"),
+                    );
+                }
             }
-        }
-    });
+        },
+    );
     printing.into_inner().unwrap_or_else(|e| e.into_inner())?;
     let lines: Vec<SweepLine> = results
         .iter()
@@ -105,6 +139,108 @@ pub(super) fn sweep(
         print(&text)?;
     }
     sweep_end(&lines, mine.len(), w.plant)
+}
+
+/// What decides a sweep's results, for its fingerprint and its plan.
+struct SweepSource<'a> {
+    file: &'a Path,
+    axes: &'a [crate::batch::sweep::Axis],
+    set: &'a [String],
+    robot: Option<&'a Path>,
+    world: Option<&'a Path>,
+    imu_sim: bool,
+}
+
+impl SweepSource<'_> {
+    /// The sweep's fingerprint: the texts of the gait file, the robot and
+    /// the world, every variant's settings, the `--set`s and `--imu`.
+    fn fingerprint(&self) -> Result<String, Error> {
+        let read = |p: &Path| std::fs::read(p).map_err(|e| Error::file(p, e.into()));
+        let text = read(self.file)?;
+        let robot = self.robot.map(read).transpose()?.unwrap_or_default();
+        let world = self.world.map(read).transpose()?.unwrap_or_default();
+        let axes: Vec<String> = self.axes.iter().map(axis_arg).collect();
+        let (axes, set) = (axes.join("\n"), self.set.join("\n"));
+        let imu: &[u8] = if self.imu_sim { b"sim" } else { b"none" };
+        Ok(crate::batch::sweep::fingerprint(&[
+            &text,
+            &robot,
+            &world,
+            axes.as_bytes(),
+            set.as_bytes(),
+            imu,
+        ]))
+    }
+
+    /// `gait sweep`'s arguments for this sweep, but `--shard`, `--jobs`
+    /// and `--json` (a range given as its list of values: the same variants).
+    fn args(&self) -> Vec<std::ffi::OsString> {
+        let mut a: Vec<std::ffi::OsString> = vec![self.file.into()];
+        for axis in self.axes {
+            a.extend(["--vary".into(), axis_arg(axis).into()]);
+        }
+        for s in self.set {
+            a.extend(["--set".into(), s.into()]);
+        }
+        for (flag, p) in [("--robot", self.robot), ("--world", self.world)] {
+            if let Some(p) = p {
+                a.extend([flag.into(), p.into()]);
+            }
+        }
+        if self.imu_sim {
+            a.extend(["--imu".into(), "sim".into()]);
+        }
+        a
+    }
+}
+
+/// `NAME=V1,V2,...`: an axis as `--vary` takes it.
+fn axis_arg(a: &crate::batch::sweep::Axis) -> String {
+    format!("{}={}", a.name, a.values.join(","))
+}
+
+/// `--plan N`: the sbatch script on stdout, the count on stderr.
+fn print_plan(
+    source: &SweepSource<'_>,
+    id: &str,
+    shards: usize,
+    variants: usize,
+    cpus: usize,
+) -> Result<(), Error> {
+    let exe = child::this_binary()?;
+    let dir = std::env::current_dir().map_err(|e| Error::file(Path::new("."), e.into()))?;
+    let stem = source
+        .file
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy());
+    let prefix = format!("{stem}-{}", &id[..8]);
+    let args = source.args();
+    let script = crate::batch::plan::Plan {
+        exe: &exe,
+        dir: &dir,
+        args: &args,
+        shards,
+        variants,
+        cpus,
+        prefix: &prefix,
+    }
+    .script();
+    print(&script)?;
+    errln!(
+        "{}: {} in {} ({} CPU{} a task): sbatch the script, then gait compare {prefix}-*.jsonl",
+        source.file.display(),
+        plural(variants, "variant"),
+        plural(shards, "shard"),
+        cpus,
+        if cpus == 1 { "" } else { "s" }
+    );
+    if shards > variants {
+        errln!(
+            "warning: more shards than variants: {} of them run nothing",
+            shards - variants
+        );
+    }
+    Ok(())
 }
 
 /// After a sweep's table: the plant's count, the variants that warned or
@@ -230,6 +366,10 @@ pub(super) struct CompareArgs {
     pub(super) world: Option<PathBuf>,
     /// The children run with `--imu sim`.
     pub(super) imu_sim: bool,
+    /// Merge shards with variants missing (warned of).
+    pub(super) partial: bool,
+    pub(super) jobs: Option<usize>,
+    pub(super) launch: child::Launch,
 }
 
 pub(super) fn compare(
@@ -244,7 +384,12 @@ pub(super) fn compare(
         .as_deref()
         .map(compare::Baseline::load)
         .transpose()?;
-    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if args.jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be 1 or more".into()));
+    }
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let exe = child::this_binary()?;
     // Sweep outputs (`gait sweep --json`, .jsonl) are read, not run: their
     // variants, from all of them, in index order.
@@ -258,7 +403,8 @@ pub(super) fn compare(
         let lines = crate::batch::sweep::read_lines(path, &text).map_err(Error::Usage)?;
         shards.push((path.clone(), lines));
     }
-    let (lines, missing) = crate::batch::sweep::merge(shards).map_err(Error::Usage)?;
+    let (lines, missing) =
+        crate::batch::sweep::merge(shards, args.partial).map_err(Error::Usage)?;
     if let Some(m) = missing {
         errln!("warning: {m}");
     }
@@ -268,7 +414,15 @@ pub(super) fn compare(
         .collect();
     let common = child::common_args(opts.robot.as_deref(), args.world.as_deref(), args.imu_sim);
     crate::interrupt::catch();
-    let runs = child::run_jobs(&exe, &list, &common, jobs, Stop::Now, &|_, _| {});
+    let runs = child::run_jobs(
+        &exe,
+        &list,
+        &common,
+        jobs,
+        Stop::Now,
+        &args.launch,
+        &|_, _| {},
+    );
     let mut walks: Vec<crate::metrics::WalkMetrics> =
         lines.iter().flat_map(|l| l.labelled_walks()).collect();
     let mut plant: Vec<_> = lines.iter().flat_map(|l| l.labelled_plant()).collect();
@@ -411,6 +565,7 @@ fn report_comparison(c: &compare::Comparison, path: &Path) -> bool {
 pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
     use crate::batch::converge;
     let reference_dt = reference_dt(&c)?;
+    let launch = c.launch.launch()?;
     let world = load_world(c.world.path.as_deref())?;
     let cells = converge::grid(&c.dt, &c.iterations, reference_dt);
     // Every file and cell is checked before any runs (a bad --set fails now).
@@ -429,7 +584,15 @@ pub(super) fn converge(c: super::args::ConvergeCmd) -> Result<(), Error> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let common = child::common_args(c.robot.as_deref(), c.world.path.as_deref(), c.imu.sim());
     crate::interrupt::catch();
-    let results = child::run_jobs(&exe, &jobs, &common, parallel, Stop::Now, &|_, _| {});
+    let results = child::run_jobs(
+        &exe,
+        &jobs,
+        &common,
+        parallel,
+        Stop::Now,
+        &launch,
+        &|_, _| {},
+    );
     let (rows, plant_rows, failed) = cell_rows(&c.files, &cells, &results);
     if world.plant && c.json {
         let text: String = plant_rows

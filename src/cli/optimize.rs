@@ -27,6 +27,7 @@ struct Search<'a> {
     text: String,
     ast: lang::ast::File,
     robot_args: Vec<std::ffi::OsString>,
+    launch: child::Launch,
     scratch: search::Scratch,
     next_file: AtomicUsize,
 }
@@ -34,7 +35,7 @@ struct Search<'a> {
 impl<'a> Search<'a> {
     /// The search of `c`'s file: its text and syntax tree, this binary to
     /// run the children, a scratch folder for the variants.
-    fn of(c: &'a OptimizeCmd) -> Result<Search<'a>, Error> {
+    fn of(c: &'a OptimizeCmd, launch: child::Launch) -> Result<Search<'a>, Error> {
         let text = lang::load::read_main(&c.file).map_err(|e| Error::file(&c.file, e))?;
         let ast = lang::parse::parse(lang::FileId(0), &text)
             .map_err(|_| Error::Usage(format!("{}: does not parse", c.file.display())))?;
@@ -47,7 +48,10 @@ impl<'a> Search<'a> {
             text,
             ast,
             robot_args: child::common_args(c.robot.as_deref(), None, c.imu.sim()),
-            scratch: search::Scratch::new()?,
+            // A launcher's children may run on other machines: the variants
+            // go where they can read them, the folder the search runs in.
+            scratch: search::Scratch::new(launch.launcher.is_some())?,
+            launch,
             next_file: AtomicUsize::new(0),
         })
     }
@@ -68,8 +72,9 @@ impl Search<'_> {
         Ok(path)
     }
 
-    /// Runs the file (`source`: a variant's text instead) in every world.
-    fn run(&self, source: Option<&Path>) -> Vec<WorldRun> {
+    /// Runs the file (`source`: a variant's text instead) in every world;
+    /// `what` names the run in messages.
+    fn run(&self, source: Option<&Path>, what: &str) -> Vec<WorldRun> {
         let worlds: Vec<Option<&PathBuf>> = if self.c.worlds.is_empty() {
             vec![None]
         } else {
@@ -87,8 +92,13 @@ impl Search<'_> {
                     common.push("--source".into());
                     common.push(s.as_os_str().to_os_string());
                 }
-                let job = child::Job::new(&self.c.file, Vec::new());
-                let result = child::run_child(&self.exe, &job, &common, child::Stop::Finish);
+                let name = match w {
+                    Some(w) => format!("{what} in {}", w.display()),
+                    None => what.to_string(),
+                };
+                let job = child::Job::new(&self.c.file, Vec::new()).named(name);
+                let result =
+                    child::run_child(&self.exe, &job, &common, child::Stop::Finish, &self.launch);
                 WorldRun::of(w.map(|p| p.display().to_string()), &result)
             })
             .collect()
@@ -98,7 +108,14 @@ impl Search<'_> {
     fn evaluate(&self, values: &[String], generation: usize) -> Evaluation {
         let runs = match self.variant(values).and_then(|t| self.variant_file(&t)) {
             Ok(path) => {
-                let runs = self.run(Some(&path));
+                let named: Vec<String> = self
+                    .c
+                    .params
+                    .iter()
+                    .zip(values)
+                    .map(|(p, v)| format!("{}={v}", p.name))
+                    .collect();
+                let runs = self.run(Some(&path), &format!("the variant {}", named.join(" ")));
                 let _ = std::fs::remove_file(&path);
                 runs
             }
@@ -160,6 +177,7 @@ fn check_plant_metrics(c: &OptimizeCmd, minimize: &str) -> Result<(), Error> {
 
 pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     let (minimize, lambda) = check_command(&c)?;
+    let launch = c.launch.launch()?;
     // The original must check, and its values are where the search starts.
     let opts = lang::Options {
         robot: c.robot.clone(),
@@ -171,7 +189,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
         errln!("{}: nothing ran: it has errors", c.file.display());
         return Err(Error::Reported(crate::error::exit::SCRIPT));
     };
-    let search = Search::of(&c)?;
+    let search = Search::of(&c, launch)?;
     let current = starting_values(&search, &program)?;
     let start: Vec<f64> = c
         .params
@@ -184,7 +202,7 @@ pub(super) fn optimize(c: OptimizeCmd) -> Result<(), Error> {
     let mut log = search::LogFile::open(c.resume.as_deref(), c.log.as_deref(), &header)?;
 
     crate::interrupt::catch();
-    let original = search.run(None);
+    let original = search.run(None, "the original");
     let original_score = opt::score(&original, minimize, &c.subject_to, c.aggregate);
 
     let jobs = c

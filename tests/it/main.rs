@@ -15,6 +15,7 @@ mod import;
 mod imu;
 mod interrupt;
 mod lang_bugs;
+mod launcher;
 mod memory;
 mod optimize;
 mod outputs;

@@ -85,9 +85,27 @@ fn shards_split_a_sweep_and_compare_merges_them() {
     };
     assert_eq!(index(&a), [0, 2]);
     assert_eq!(index(&b), [1, 3]);
-    let mut merged: Vec<&str> = a.lines().chain(b.lines()).collect();
-    merged.sort_by_key(|l| serde_json::from_str::<Value>(l).unwrap()["index"].as_u64());
-    assert_eq!(merged, by_index(&whole));
+    // Each shard's line is the whole sweep's, marked with its shard; every
+    // line carries the same sweep fingerprint.
+    let unmarked = |l: &str, shard: &str| {
+        let mut v: Value = serde_json::from_str(l).unwrap();
+        assert_eq!(v["shard"], shard, "{l}");
+        v.as_object_mut().unwrap().remove("shard");
+        v
+    };
+    let mut merged: Vec<Value> = a
+        .lines()
+        .map(|l| unmarked(l, "0/2"))
+        .chain(b.lines().map(|l| unmarked(l, "1/2")))
+        .collect();
+    merged.sort_by_key(|l| l["index"].as_u64());
+    let whole_lines: Vec<Value> = by_index(&whole)
+        .into_iter()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(whole_lines[0].get("shard").is_none());
+    assert_eq!(whole_lines[0]["sweep"].as_str().map(str::len), Some(16));
+    assert_eq!(merged, whole_lines);
 
     // `gait compare` reads the shards (second one first) in variant order.
     let (pa, pb) = (dir.join("s0.jsonl"), dir.join("s1.jsonl"));
@@ -263,8 +281,8 @@ fn a_closed_stdout_and_stderr_never_panic() {
 
 /// Issue 21, bugs 12, 19 and 20: a setting varied twice is refused (the rows
 /// would carry both labels and one value); `--vary seed` on the flat floor is
-/// warned of; `gait compare` refuses an empty sweep file and a shard given
-/// twice, and warns of a shard missing.
+/// warned of; `gait compare` refuses an empty sweep file, a shard given
+/// twice and (issue 25) a shard missing, unless --partial.
 #[test]
 fn repeated_axes_empty_and_doubled_shards_are_refused() {
     let out = gait(&[
@@ -322,10 +340,24 @@ fn repeated_axes_empty_and_doubled_shards_are_refused() {
         "{}",
         stderr(&out)
     );
+    // A shard missing is named, and refused unless --partial.
     let out = gait(&["compare", shard]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(
+            "error: the sweep has 2 variants: shard 1/2 (variant 1) is in no file given: \
+             give every shard's output (or --partial to merge what there is)"
+        ),
+        "{}",
+        stderr(&out)
+    );
+    assert!(stdout(&out).is_empty());
+    let out = gait(&["compare", shard, "--partial"]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("the sweep has 2 variants and 1 of them are in no file given (1)"),
+        stderr(&out).contains(
+            "warning: the sweep has 2 variants: shard 1/2 (variant 1) is in no file given"
+        ),
         "{}",
         stderr(&out)
     );
