@@ -6,7 +6,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYSTEM_PACKAGES := libode-dev pkg-config
 BROWSER_PACKAGES := chromium
 
-.PHONY: all deps sdk build run test valgrind bench fmt clippy clean
+.PHONY: all deps sdk build run test cluster-deps test-cluster valgrind bench fmt clippy clean
 
 all: build
 
@@ -48,6 +48,27 @@ test: deps sdk
 	$(CARGO) run --quiet --example pendulum -- mx64 > target/pendulum.csv && tail -n 1 target/pendulum.csv   # the bench's last row: t = 5 s
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
+
+# The batch commands on a real Slurm (docs/CLUSTER.md): a one-node cluster
+# of this machine's own (munged, slurmctld, slurmd; config, key, state and
+# logs under target/cluster/), an array job and an optimize through srun,
+# each against the local run, bit for bit; the daemons it started are
+# stopped, pass or fail. Installs Debian's slurm-wlm and munge when missing,
+# without letting their packages start the system's own daemons.
+CLUSTER_PACKAGES := slurm-wlm munge
+cluster-deps:
+	@if ! command -v slurmctld >/dev/null 2>&1 || ! command -v slurmd >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then \
+		echo "make: installing $(CLUSTER_PACKAGES) (for make test-cluster's one-node Slurm)"; \
+		own_policy=; if [ ! -e /usr/sbin/policy-rc.d ]; then \
+			printf '#!/bin/sh\nexit 101\n' | $(SUDO) tee /usr/sbin/policy-rc.d >/dev/null && $(SUDO) chmod 755 /usr/sbin/policy-rc.d && own_policy=1; \
+		fi; \
+		$(SUDO) apt-get update -qq && $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(CLUSTER_PACKAGES) >/dev/null; \
+		status=$$?; if [ -n "$$own_policy" ]; then $(SUDO) rm -f /usr/sbin/policy-rc.d; fi; exit $$status; \
+	fi
+
+test-cluster: deps cluster-deps
+	$(CARGO) build
+	bash tests/cluster/run.sh target/debug/gait
 
 # One test thread more than the cores: the robot-mode tests walk in real time
 # on a tenth of a core each, and a thread waiting on one leaves a core idle

@@ -322,8 +322,16 @@ fn run_once(
         Err(_) => {
             let err = String::from_utf8_lossy(&stderr).trim_end().to_string();
             Err(match (err.is_empty(), status) {
-                // The launcher's words and the child's, then how it ended.
-                (false, Some(s)) if launcher.is_some() => format!("{err} ({s})"),
+                // The launcher's words and the child's on one line, then
+                // how it ended.
+                (false, Some(s)) if launcher.is_some() => {
+                    let lines: Vec<&str> = err
+                        .lines()
+                        .map(str::trim)
+                        .filter(|l| !l.is_empty())
+                        .collect();
+                    format!("{} ({s})", lines.join(" | "))
+                }
                 (false, _) => err,
                 (true, Some(s)) => format!("the child run ended ({s}) and printed nothing"),
                 (true, None) => "the child run could not be waited for".into(),
