@@ -51,7 +51,9 @@ pub(super) enum Command {
         gait compare shard-0.jsonl shard-1.jsonl      (merge `gait sweep --json` shards)\n\n\
         With --baseline, exits 1 and names every metric that drifted past the tolerance,\n\
         every walk of the baseline that did not run (missing:) and every walk run that is\n\
-        not in it (new:). Walks match by gait and file name, however the path is typed."
+        not in it (new:). Walks match by gait and file name, however the path is typed.\n\
+        Shards of another sweep, or a shard missing (named), are exit 2 (--partial: merge\n\
+        what there is). --launcher: docs/CLUSTER.md."
     )]
     Compare(CompareCmd),
     /// Run one gait file over every combination of some settings' values, in parallel.
@@ -59,11 +61,15 @@ pub(super) enum Command {
         after_help = "Examples:\n  gait sweep gaits/tripod.gait --vary kx=0.02,0.05,0.1 --vary ky=0.02,0.05,0.1\n  \
         gait sweep gaits/tripod.gait --vary stride=20mm..40mm/5 --json > stride.jsonl\n  \
         gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --shard $SLURM_ARRAY_TASK_ID/8 --json > kx-$SLURM_ARRAY_TASK_ID.jsonl\n  \
-        gait compare kx-*.jsonl\n\n\
+        gait compare kx-*.jsonl\n  \
+        gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --plan 8 > kx.sbatch   (a Slurm array job)\n  \
+        salloc -n 16 gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --jobs 16 --launcher \"srun --exclusive -N1 -n1 -c1\"\n\n\
         Variant k (from 0, the first --vary varying slowest) runs on shard k mod N.\n\
         Every variant is checked before any runs: exit 1 if one has errors. A variant\n\
         that falls is a result (FELL in the table, \"fell\" in its JSON), not a failure.\n\
-        JSON: one line per variant, {index, label, set, walks, fault?, error?}."
+        JSON: one line per variant, {index, label, set, walks, variants, sweep, shard?,\n\
+        fault?, error?}. A child the launcher lost is retried --retries times, then its\n\
+        variant failed with the reason (exit 1). docs/CLUSTER.md."
     )]
     Sweep(SweepCmd),
     /// Tune a gait's numbers (CMA-ES) to minimise a metric under constraints, in parallel.
@@ -83,6 +89,8 @@ pub(super) enum Command {
         taking the evaluations the log holds instead of running them, and goes on\n\
         appending to it. Ctrl-C stops after the running evaluations, keeps the log,\n\
         prints the best so far (and writes --write, --plot) and exits with 130.\n\
+        --launcher \"srun --exclusive -N1 -n1 -c1\" --jobs $SLURM_NTASKS runs the children\n\
+        through srun, the same search bit for bit (docs/CLUSTER.md).\n\
         Exit codes: 0 done; 1 the file has errors, or no variant met the constraints;\n\
         2 usage or I/O error; 130 interrupted."
     )]
@@ -102,7 +110,8 @@ pub(super) enum Command {
         (Markdown) gives each metric with its difference from the reference in percent,\n\
         the contact changes beside the swings' share (two per swing), the run's wall time\n\
         and real-time factor. Wall times are of whole processes on a shared machine: take\n\
-        speed claims from `gait run --profile` or farm-bench. Exit 1 if a cell could not run.\n\
+        speed claims from `gait run --profile` or farm-bench. Exit 1 if a cell could not run\n\
+        (with --launcher, after its retries: docs/CLUSTER.md).\n\
         JSON: one line per walk and cell, {gait, file, cell, fell, values, diff_pct, ...}."
     )]
     Converge(ConvergeCmd),

@@ -8,7 +8,9 @@
 #      `sbatch --wait`), merges the shards (`gait compare`) and checks that
 #      the merged table and walks are the unsharded local sweep's, byte for
 #      byte, and that a merge with a shard left out is refused by name;
-#   2. runs `gait optimize` inside an allocation with every child through
+#   2. runs the same sweep in one allocation, its children through srun,
+#      and compares it with the local one;
+#   3. runs `gait optimize` inside an allocation with every child through
 #      `srun --exclusive -N1 -n1 -c1`, cancels one child's step mid-run
 #      (`scancel JOB.STEP`), and checks that the child was retried and that
 #      the best file and the best evaluation are the local search's, byte
@@ -211,7 +213,16 @@ else
     bad "a merge without shard 1: exit $code, $(cat missing.err)"
 fi
 
-# 2. An optimize with every child through srun, one step cancelled, against
+# 2. The same sweep in one allocation, its children through srun.
+if salloc --quiet -n2 -c1 "$gait" sweep "${sweep[@]}" --jobs 2 --launcher "srun --exclusive -N1 -n1 -c1" \
+    --json >srun.jsonl 2>srun.err &&
+    "$gait" compare srun.jsonl --json >srun.json 2>>srun.err && cmp -s srun.json local.json; then
+    ok "the sweep with its children through srun is the local one, byte for byte"
+else
+    bad "the sweep through srun differs from the local one: $(cat srun.err)"
+fi
+
+# 3. An optimize with every child through srun, one step cancelled, against
 #    the local search.
 opt=(tripod1.gait --param stride=20mm..50mm --param kx=0..0.15 --minimize cost_of_transport
     --subject-to "min_stability_margin_mm >= 20" --budget 12 --seed 3 --jobs 2 --json)
@@ -220,14 +231,15 @@ opt=(tripod1.gait --param stride=20mm..50mm --param kx=0..0.15 --minimize cost_o
 salloc --quiet -n2 -c1 "$gait" optimize "${opt[@]}" --launcher "srun --exclusive -N1 -n1 -c1" \
     --write best-srun.gait >opt-srun.json 2>opt-srun.err &
 salloc_pid=$!
-# Cancel a running child's step (each is a step of the allocation); a step
-# that ended before the cancel reached it is not a loss: try the next one.
+# Cancel a running child's step (each is a step of the allocation), one of
+# the search's (from step 3: the original is step 0); a step that ended
+# before the cancel reached it is not a loss: try the next one.
 cancelled=""
 tried=" "
 for _ in $(seq 600); do
     kill -0 "$salloc_pid" 2>/dev/null || break
     grep -q "warning: the launcher lost" opt-srun.err && break
-    step=$(squeue -s -h -o %i 2>/dev/null | grep -E '^[0-9]+\.[0-9]+$' | while read -r s; do
+    step=$(squeue -s -h -o %i 2>/dev/null | grep -E '^[0-9]+\.([3-9]|[1-9][0-9]+)$' | while read -r s; do
         case "$tried" in *" $s "*) ;; *) echo "$s" ;; esac
     done | head -n 1 || true)
     if [ -n "$step" ]; then
