@@ -436,8 +436,8 @@ pub(super) struct SweepCmd {
     #[arg(long, value_name = "I/N", default_value = "0/1")]
     pub(super) shard: crate::batch::sweep::Shard,
     /// Run nothing: check every variant, then print a Slurm array job of N
-    /// shards (an sbatch script, one task a shard, --jobs CPUs each) and, on
-    /// stderr, the count of variants.
+    /// shards (an sbatch script, one task a shard, --jobs CPUs each; N at most
+    /// the count of variants) and, on stderr, the count of variants.
     #[arg(long, value_name = "N", conflicts_with_all = ["shard", "json", "sort", "launcher"])]
     pub(super) plan: Option<usize>,
     /// Runs at a time (default: one per core).

@@ -81,6 +81,14 @@ pub(super) fn sweep(
     };
     let id = source.fingerprint()?;
     if let Some(shards) = plan {
+        if shards > all.len() {
+            // A shard of no variant would write no line, which the merge
+            // refuses as an empty shard.
+            return Err(Error::Usage(format!(
+                "--plan {shards}: the sweep has {}: give at most that many shards",
+                plural(all.len(), "variant")
+            )));
+        }
         return print_plan(&source, &id, shards, all.len(), jobs.unwrap_or(1));
     }
     let exe = child::this_binary()?;
@@ -234,12 +242,6 @@ fn print_plan(
         cpus,
         if cpus == 1 { "" } else { "s" }
     );
-    if shards > variants {
-        errln!(
-            "warning: more shards than variants: {} of them run nothing",
-            shards - variants
-        );
-    }
     Ok(())
 }
 

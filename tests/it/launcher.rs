@@ -229,7 +229,8 @@ fn a_launcher_that_cannot_run_is_a_usage_error() {
 
 /// `gait sweep --plan N` runs nothing: it prints an sbatch array of N
 /// shards (a range as its list of values) and counts the variants on
-/// stderr; a plan of 0 shards, or with --shard, is exit 2.
+/// stderr; a plan of 0 shards, of more shards than variants (a shard of
+/// none would write no line), or with --shard, is exit 2.
 #[test]
 fn the_plan_is_an_array_job_of_the_same_sweep() {
     let out = gait(&[
@@ -266,6 +267,10 @@ fn the_plan_is_an_array_job_of_the_same_sweep() {
     );
     for (extra, expected) in [
         (&["--plan", "0"][..], "--plan must be 1 or more shards"),
+        (
+            &["--plan", "3"][..],
+            "--plan 3: the sweep has 2 variants: give at most that many shards",
+        ),
         (
             &["--plan", "2", "--shard", "0/2"][..],
             "cannot be used with",
