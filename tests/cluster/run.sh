@@ -244,8 +244,16 @@ for _ in $(seq 600); do
     done | head -n 1 || true)
     if [ -n "$step" ]; then
         tried="$tried$step "
-        scancel "$step" 2>/dev/null && cancelled="$cancelled $step"
-        sleep 0.5
+        if scancel "$step" 2>/dev/null; then
+            cancelled="$cancelled $step"
+            # srun takes a moment to give up the step: wait for the retry
+            # before trying another step, so that one step is cancelled.
+            for _ in $(seq 100); do
+                grep -q "warning: the launcher lost" opt-srun.err && break
+                kill -0 "$salloc_pid" 2>/dev/null || break
+                sleep 0.05
+            done
+        fi
     else
         sleep 0.05
     fi
@@ -259,8 +267,9 @@ if [ "$code" = 0 ]; then
 else
     bad "salloc gait optimize --launcher srun: exit $code: $(cat opt-srun.err)"
 fi
-if grep -qE "^warning: the launcher lost the (original|variant [^:]*): .*; retry 1 of 2$" opt-srun.err; then
-    ok "the child whose step was cancelled was retried: $(grep -m1 'the launcher lost' opt-srun.err)"
+if grep -qE "^warning: the launcher lost the (original|variant [^:]*): .*; retry 1 of 2$" opt-srun.err &&
+    [ "$(grep -c 'the launcher lost' opt-srun.err)" = 1 ]; then
+    ok "the child whose step was cancelled was retried, once: $(grep -m1 'the launcher lost' opt-srun.err)"
 else
     bad "no retry after scancel of a step (cancelled:$cancelled): $(cat opt-srun.err)"
 fi
