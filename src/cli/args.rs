@@ -51,7 +51,9 @@ pub(super) enum Command {
         gait compare shard-0.jsonl shard-1.jsonl      (merge `gait sweep --json` shards)\n\n\
         With --baseline, exits 1 and names every metric that drifted past the tolerance,\n\
         every walk of the baseline that did not run (missing:) and every walk run that is\n\
-        not in it (new:). Walks match by gait and file name, however the path is typed."
+        not in it (new:). Walks match by gait and file name, however the path is typed.\n\
+        Shards of another sweep, or a shard missing (named), are exit 2 (--partial: merge\n\
+        what there is). --launcher: docs/CLUSTER.md."
     )]
     Compare(CompareCmd),
     /// Run one gait file over every combination of some settings' values, in parallel.
@@ -59,11 +61,15 @@ pub(super) enum Command {
         after_help = "Examples:\n  gait sweep gaits/tripod.gait --vary kx=0.02,0.05,0.1 --vary ky=0.02,0.05,0.1\n  \
         gait sweep gaits/tripod.gait --vary stride=20mm..40mm/5 --json > stride.jsonl\n  \
         gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --shard $SLURM_ARRAY_TASK_ID/8 --json > kx-$SLURM_ARRAY_TASK_ID.jsonl\n  \
-        gait compare kx-*.jsonl\n\n\
+        gait compare kx-*.jsonl\n  \
+        gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --plan 8 > kx.sbatch   (a Slurm array job)\n  \
+        salloc -n 16 gait sweep gaits/tripod.gait --vary kx=0.01..0.15/15 --jobs 16 --launcher \"srun --exclusive -N1 -n1 -c1\"\n\n\
         Variant k (from 0, the first --vary varying slowest) runs on shard k mod N.\n\
         Every variant is checked before any runs: exit 1 if one has errors. A variant\n\
         that falls is a result (FELL in the table, \"fell\" in its JSON), not a failure.\n\
-        JSON: one line per variant, {index, label, set, walks, fault?, error?}."
+        JSON: one line per variant, {index, label, set, walks, variants, sweep, shard?,\n\
+        fault?, error?}. A child the launcher lost is retried --retries times, then its\n\
+        variant failed with the reason (exit 1). docs/CLUSTER.md."
     )]
     Sweep(SweepCmd),
     /// Tune a gait's numbers (CMA-ES) to minimise a metric under constraints, in parallel.
@@ -83,6 +89,8 @@ pub(super) enum Command {
         taking the evaluations the log holds instead of running them, and goes on\n\
         appending to it. Ctrl-C stops after the running evaluations, keeps the log,\n\
         prints the best so far (and writes --write, --plot) and exits with 130.\n\
+        --launcher \"srun --exclusive -N1 -n1 -c1\" --jobs $SLURM_NTASKS runs the children\n\
+        through srun, the same search bit for bit (docs/CLUSTER.md).\n\
         Exit codes: 0 done; 1 the file has errors, or no variant met the constraints;\n\
         2 usage or I/O error; 130 interrupted."
     )]
@@ -102,7 +110,8 @@ pub(super) enum Command {
         (Markdown) gives each metric with its difference from the reference in percent,\n\
         the contact changes beside the swings' share (two per swing), the run's wall time\n\
         and real-time factor. Wall times are of whole processes on a shared machine: take\n\
-        speed claims from `gait run --profile` or farm-bench. Exit 1 if a cell could not run.\n\
+        speed claims from `gait run --profile` or farm-bench. Exit 1 if a cell could not run\n\
+        (with --launcher, after its retries: docs/CLUSTER.md).\n\
         JSON: one line per walk and cell, {gait, file, cell, fell, values, diff_pct, ...}."
     )]
     Converge(ConvergeCmd),
@@ -367,6 +376,23 @@ impl SimImuArg {
     }
 }
 
+/// `--launcher` and `--retries`, for the commands whose children may run
+/// past this machine (docs/CLUSTER.md).
+#[derive(Debug, Args)]
+pub(super) struct LaunchArg {
+    /// Start every child run through this command, e.g. "srun --exclusive -N1
+    /// -n1 -c1" inside a Slurm allocation: its words (split as the shell splits
+    /// them, nothing expanded), then the child's `gait run ...`. --jobs is then
+    /// the children in flight, not this machine's cores (docs/CLUSTER.md).
+    #[arg(long, value_name = "\"CMD ...\"")]
+    pub(super) launcher: Option<String>,
+    /// With --launcher: how many times a child that the launcher lost (no
+    /// result: the node died, the step was cancelled, the launcher failed) is
+    /// started again before it counts as failed, with its reason [default: 2].
+    #[arg(long, value_name = "N", requires = "launcher")]
+    pub(super) retries: Option<u32>,
+}
+
 /// `gait compare`.
 #[derive(Debug, Args)]
 pub(super) struct CompareCmd {
@@ -389,6 +415,15 @@ pub(super) struct CompareCmd {
     /// Print the walks as JSON (as `gait run --json`, all files together).
     #[arg(long)]
     pub(super) json: bool,
+    /// Merge the `.jsonl` shards given even if some of the sweep's variants
+    /// are in none of them (warned of, by shard), instead of refusing.
+    #[arg(long)]
+    pub(super) partial: bool,
+    /// Runs at a time (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Order the walks by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last).
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
@@ -427,9 +462,16 @@ pub(super) struct SweepCmd {
     /// Run only shard I of N (0 <= I < N): the variants k with k mod N = I.
     #[arg(long, value_name = "I/N", default_value = "0/1")]
     pub(super) shard: crate::batch::sweep::Shard,
+    /// Run nothing: check every variant, then print a Slurm array job of N
+    /// shards (an sbatch script, one task a shard, --jobs CPUs each; N at most
+    /// the count of variants) and, on stderr, the count of variants.
+    #[arg(long, value_name = "N", conflicts_with_all = ["shard", "json", "sort", "launcher"])]
+    pub(super) plan: Option<usize>,
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Order the table by a metric, e.g. mean_error_mm (`-` first: descending;
     /// walks that fell come last). JSON lines stay in variant order.
     #[arg(long, value_name = "[-]METRIC", allow_hyphen_values = true)]
@@ -556,6 +598,8 @@ pub(super) struct OptimizeCmd {
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// A world to walk every variant in (repeatable; the flat floor by default).
     #[arg(long = "world", value_name = "FILE.toml")]
     pub(super) worlds: Vec<PathBuf>,
@@ -603,6 +647,8 @@ pub(super) struct ConvergeCmd {
     /// Runs at a time (default: one per core).
     #[arg(long, value_name = "N")]
     pub(super) jobs: Option<usize>,
+    #[command(flatten)]
+    pub(super) launch: LaunchArg,
     /// Override a setting of every gait in every cell (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub(super) set: Vec<String>,
@@ -627,3 +673,12 @@ pub(super) struct ReplCmd {
 }
 
 pub(super) use super::args_robot::*;
+
+impl LaunchArg {
+    /// How the command starts its children; a launcher that cannot run is a
+    /// usage error before anything runs.
+    pub(super) fn launch(&self) -> Result<crate::batch::launch::Launch, crate::Error> {
+        crate::batch::launch::Launch::of(self.launcher.as_deref(), self.retries)
+            .map_err(crate::Error::Usage)
+    }
+}

@@ -16,6 +16,7 @@ mod import;
 mod imu;
 mod interrupt;
 mod lang_bugs;
+mod launcher;
 mod memory;
 mod optimize;
 mod outputs;
