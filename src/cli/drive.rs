@@ -4,7 +4,6 @@
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
@@ -13,19 +12,12 @@ use super::common::print;
 use super::run::{exit_of, fault_message, program_io, warn, ConfigArgs, Outputs, ViewContext};
 use crate::batch::child::RunJson;
 use crate::drive::gamepad::Gamepad;
-use crate::drive::input::{Event, Input, Lines, Script};
-use crate::drive::{Command, Driver, Tally, DEADMAN_S};
+use crate::drive::input::{Input, Lines, Script};
+use crate::drive::{Driver, Steering, Tally, DEADMAN_S};
 use crate::input::files::{AtomicFile, Overwrite};
 use crate::lang;
 use crate::rig::Rig;
 use crate::Error;
-
-/// The shipped gaits a drive without a file walks: the tripod first.
-const BUILT_IN: [&str; 3] = [
-    include_str!("../../gaits/tripod.gait"),
-    include_str!("../../gaits/wave.gait"),
-    include_str!("../../gaits/ripple.gait"),
-];
 
 /// What `--json` prints: gait run's, and the drive's own.
 #[derive(Serialize)]
@@ -95,7 +87,8 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
         )),
         None => None,
     };
-    let keys = input.live() && matches!(input_kind(&cmd), DriveInput::Keys);
+    let input_live = input.live();
+    let keys = input_live && matches!(input_kind(&cmd), DriveInput::Keys);
     let mut driver = Driver::new(analysis.robot.clone(), gaits, (!keys).then_some(DEADMAN_S));
     let mut rig = Rig::build(&program, &analysis.robot, &config)?;
     let paths = [cmd.trace.as_ref(), None, cmd.view.as_ref()];
@@ -104,52 +97,20 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     crate::interrupt::catch();
     rig.stop_on(&crate::interrupt::STOP);
     let mut status = keys.then(crate::drive::keys::Status::new);
-    let wall = Instant::now();
-    let mut late = 0;
-    loop {
-        let k = rig.engine.periods();
-        let now = rig.engine.time();
-        for event in input.poll(k) {
-            match event {
-                Event::Command(c) => {
-                    let taken = driver.apply(&c, now, &mut rig.engine);
-                    if let Some((path, file)) = record.as_mut() {
-                        let stamped = Command { t: Some(now), ..c };
-                        writeln!(file, "{}", stamped.to_line()).map_err(|e| Error::Io {
-                            path: path.clone(),
-                            error: e,
-                        })?;
-                    }
-                    if let (Err(e), None) = (taken, &status) {
-                        crate::errln!("drive: t = {now:.2} s: refused: {e}");
-                    }
-                }
-                Event::Bad(e) => crate::errln!("drive: {e}"),
-                Event::Lost(why) => driver.input_lost(&why),
-            }
-        }
-        if !driver.before_period(&mut rig.engine, now) {
-            break;
-        }
-        rig.period();
-        if rig.engine.outcome() != &crate::run::Outcome::Completed {
-            break;
-        }
-        if let Some(s) = status.as_mut() {
-            s.show(&driver, &rig.engine, late);
-        }
-        // A simulation steered live keeps to the wall clock; robot mode
-        // keeps to its bus's.
-        if input.live() && port.is_none() {
-            let due = Duration::from_secs_f64(rig.engine.time());
-            match due.checked_sub(wall.elapsed()) {
-                Some(wait) => std::thread::sleep(wait),
-                None if wall.elapsed() - due > Duration::from_secs_f64(period) => late += 1,
-                None => {}
-            }
-        }
-    }
+    let steering = Steering {
+        input: input.as_mut(),
+        status: status.as_mut(),
+        record: record.as_mut().map(|(_, f)| f as &mut dyn Write),
+        pace: input_live && port.is_none(),
+    };
+    let recorded = crate::drive::steer(&mut rig, &mut driver, steering);
     drop(status);
+    if let (Err(e), Some((path, _))) = (recorded, &record) {
+        return Err(Error::Io {
+            path: path.clone(),
+            error: e,
+        });
+    }
     let plant_end = rig.plant_trunk();
     let end = rig.engine.last().map(|r| r.trunk);
     let ran = rig.finish();
@@ -268,8 +229,8 @@ fn open_input(
     })
 }
 
-/// The gaits a drive walks, each compiled as one cycle of a walk (the
-/// file's own walks are checked, not walked), and the analysis.
+/// The gaits a drive walks (crate::drive::gaits), the diagnostics
+/// printed, and the analysis.
 fn drive_gaits(
     file: Option<&Path>,
     opts: &lang::Options,
@@ -283,49 +244,23 @@ fn drive_gaits(
             let dir = f.parent().map_or(PathBuf::from("."), Path::to_path_buf);
             (f.display().to_string(), text, dir)
         }
-        None => {
-            let gaits: Vec<String> = BUILT_IN
-                .iter()
-                .map(|t| {
-                    t.lines()
-                        .filter(|l| !l.trim_start().starts_with("walk "))
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                })
-                .collect();
-            (
-                "<built-in gaits>".into(),
-                gaits.join("\n"),
-                PathBuf::from("."),
-            )
-        }
+        None => (
+            "<built-in gaits>".into(),
+            crate::drive::gaits::built_in(),
+            PathBuf::from("."),
+        ),
     };
-    let mut sources = lang::Sources::new();
-    let (loaded, _) = lang::load::load_text(&name, &text, &dir, &mut sources);
-    let names: Vec<String> = loaded
-        .modules
-        .iter()
-        .flat_map(|m| m.ast.items.iter())
-        .filter_map(|i| match i {
-            lang::ast::Item::Gait(g) => Some(g.name.node.clone()),
-            _ => None,
-        })
-        .collect();
-    let mut whole = text.clone();
-    for g in &names {
-        whole.push_str(&format!("\nwalk {g} 1 cycles"));
-    }
-    whole.push('\n');
-    let mut analysis = lang::analyze_text(&name, &whole, &dir, opts, &crate::import::load_robot)?;
+    let (analysis, walks) = crate::drive::gaits::compile(&name, &text, &dir, opts)?;
     crate::err!("{}", analysis.render());
-    let Some(program) = analysis.program.take() else {
-        crate::errln!("{name}: {} error(s)", analysis.errors());
-        return Err(Error::Script(analysis.errors()));
-    };
-    if names.is_empty() {
-        return Err(Error::Usage(format!("{name}: no gait to drive")));
+    match walks {
+        None => {
+            crate::errln!(
+                "{name}: {}",
+                super::common::plural(analysis.errors(), "error")
+            );
+            Err(Error::Script(analysis.errors()))
+        }
+        Some(w) if w.is_empty() => Err(Error::Usage(format!("{name}: no gait to drive"))),
+        Some(w) => Ok((analysis, w)),
     }
-    let walks: Vec<lang::Walk> = program.walks().cloned().collect();
-    let gaits = walks[walks.len() - names.len()..].to_vec();
-    Ok((analysis, gaits))
 }

@@ -3,8 +3,9 @@
 //! them. Raw mode ends when the keys are dropped, however the drive ends.
 
 use std::io::Write;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver};
+use std::sync::Arc;
 
 use crossterm::event::{self, Event as TermEvent, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
@@ -15,9 +16,12 @@ use crate::engine::Engine;
 /// A key's step: 5 mm/s, 5 deg/s, 5 mm of body height.
 const STEP: f64 = 5.0;
 
-/// The keys, read on a thread of their own.
+/// The keys, read on a thread of their own, which stops when they are
+/// dropped (the REPL reads the terminal again after `:drive`).
 pub struct Keys {
     rx: Receiver<Event>,
+    stop: Arc<AtomicBool>,
+    reader: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Keys {
@@ -27,17 +31,24 @@ impl Keys {
         crossterm::terminal::enable_raw_mode()
             .map_err(|e| format!("the terminal's keys cannot be read one by one: {e}"))?;
         let (tx, rx) = mpsc::channel();
-        std::thread::spawn(move || {
+        let stop = Arc::new(AtomicBool::new(false));
+        let stopped = Arc::clone(&stop);
+        let reader = std::thread::spawn(move || {
             let mut keys = KeySetpoint {
                 height: stance_mm,
                 ..KeySetpoint::default()
             };
-            loop {
-                let event = match event::read() {
-                    Ok(TermEvent::Key(k)) if k.kind != KeyEventKind::Release => keys.command(k),
-                    Ok(_) => continue,
-                    Err(e) => Some(Event::Lost(format!("the terminal could not be read: {e}"))),
-                };
+            while !stopped.load(Ordering::SeqCst) {
+                // Waits a little at a time, so that it sees the stop.
+                let ready = event::poll(std::time::Duration::from_millis(20));
+                let event =
+                    match ready.and_then(|r| if r { event::read().map(Some) } else { Ok(None) }) {
+                        Ok(Some(TermEvent::Key(k))) if k.kind != KeyEventKind::Release => {
+                            keys.command(k)
+                        }
+                        Ok(_) => continue,
+                        Err(e) => Some(Event::Lost(format!("the terminal could not be read: {e}"))),
+                    };
                 let Some(event) = event else { continue };
                 let lost = matches!(event, Event::Lost(_));
                 if tx.send(event).is_err() || lost {
@@ -45,12 +56,20 @@ impl Keys {
                 }
             }
         });
-        Ok(Keys { rx })
+        Ok(Keys {
+            rx,
+            stop,
+            reader: Some(reader),
+        })
     }
 }
 
 impl Drop for Keys {
     fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(r) = self.reader.take() {
+            let _ = r.join();
+        }
         let _ = crossterm::terminal::disable_raw_mode();
     }
 }
@@ -124,13 +143,14 @@ impl KeySetpoint {
 }
 
 /// The status line: velocity, gait, margin, CoG error, periods late.
+#[derive(Default)]
 pub struct Status {
     shown: u64,
 }
 
 impl Status {
     pub fn new() -> Status {
-        Status { shown: 0 }
+        Status::default()
     }
 
     /// Redraws the line every tenth of a second of drive time.

@@ -18,9 +18,11 @@
 //! next, the pose at its own rates (well inside the servos' speed).
 
 pub mod command;
+pub mod gaits;
 pub mod gamepad;
 pub mod input;
 pub mod keys;
+mod run;
 
 use nalgebra::Vector2;
 
@@ -32,6 +34,7 @@ use crate::lang::{Step, Walk};
 use crate::robot::Robot;
 use crate::run::Segment;
 pub use command::Command;
+pub use run::{steer, Steering};
 
 /// With no command for this long (drive time), an input that is not the
 /// keys stands the robot: its walk ends at the next cycle's start.

@@ -67,6 +67,7 @@ impl Session {
             "plot" | "trace" | "view" => self.write_output(name, rest, overwrite, out),
             "save" => self.save(rest, overwrite, out),
             "world" => self.world(rest, out),
+            "drive" => self.drive(rest, out),
             other => {
                 let known: Vec<&str> = COMMANDS.iter().map(|c| &c.0[1..]).collect();
                 let hint = lang::diagnostic::did_you_mean(other, known.iter().copied())

@@ -18,6 +18,7 @@
 //! `term` (writing to the terminal).
 
 mod commands;
+mod drive;
 mod editor;
 mod locate;
 mod save;
@@ -66,6 +67,11 @@ pub const COMMANDS: &[(&str, &str, &str)] = &[
         "show a part of the state",
     ),
     (":set", "NAME [=] VALUE", "change a setting of every gait"),
+    (
+        ":drive",
+        "",
+        "steer the session's gaits with the keys (w/a/s/d, q/e turn, r/f body, g gait, t stand; x or Esc returns)",
+    ),
     (
         ":plot",
         "FILE.svg",

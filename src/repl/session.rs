@@ -164,7 +164,7 @@ impl Session {
         *self.names.borrow_mut() = names;
     }
 
-    fn options(&self) -> lang::Options {
+    pub(super) fn options(&self) -> lang::Options {
         lang::Options {
             robot: None,
             overrides: self

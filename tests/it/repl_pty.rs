@@ -121,3 +121,34 @@ fn lines_typed_during_a_walk_all_run() {
     p.send_line(":quit").unwrap();
     expect_quietly(&mut p, expectrl::Eof, WAIT);
 }
+
+/// `:drive` at the prompt: the session's gaits (the shipped tripod,
+/// loaded) steered with the keys, the status line showing the command,
+/// `x` returning to the prompt with the drive's walk in Table 2.
+#[test]
+fn drive_at_the_prompt_steers_with_the_keys_and_returns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gait"));
+    cmd.arg("repl")
+        .arg(crate::common::root().join("gaits/tripod.gait"))
+        .current_dir(tmp.path())
+        .env("GAIT_HISTORY", tmp.path().join("history"))
+        .env("TERM", "xterm");
+    let mut p = Session::spawn(cmd).unwrap();
+    expect_quietly(&mut p, "gait> ", WAIT);
+    p.send_line(":drive").unwrap();
+    expect_quietly(&mut p, "tripod", WAIT);
+    p.send("w").unwrap();
+    p.send("w").unwrap();
+    expect_quietly(&mut p, "fwd +10 right +0 mm/s", WAIT);
+    // Into the walk (it starts after the 1 s start-up).
+    expect_quietly(&mut p, expectrl::Regex("t +2\\.[0-9]{2} s  tripod"), WAIT);
+    p.send("x").unwrap();
+    // The summary, then the walk's row (one check: a match takes what
+    // was read with it).
+    let row = "drove 1 cycle of tripod; 3 commands[\\s\\S]*tripod x[0-9]+ drive +[0-9.]+";
+    expect_quietly(&mut p, expectrl::Regex(row), WAIT);
+    expect_quietly(&mut p, "gait> ", WAIT);
+    p.send_line(":quit").unwrap();
+    p.get_process_mut().wait().unwrap();
+}
