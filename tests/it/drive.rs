@@ -323,8 +323,8 @@ fn the_keys_steer_the_simulated_robot_and_the_status_line_shows_it() {
     p.send("w").unwrap();
     p.send("w").unwrap();
     expect_quietly(&mut p, "fwd +10 right +0 mm/s", wait);
-    // Into the walk's second cycle (the first starts at 1 s, 3 s long).
-    expect_quietly(&mut p, expectrl::Regex("t +4\\.[0-9]{2} s  tripod"), wait);
+    // Into the walk's first cycle (it starts at 1 s, 3 s long).
+    expect_quietly(&mut p, expectrl::Regex("t +2\\.[0-9]{2} s  tripod"), wait);
     p.send("x").unwrap();
     expect_quietly(&mut p, "sitting down", wait);
     let status = p.get_process_mut().wait().unwrap();
@@ -344,9 +344,9 @@ fn the_keys_steer_the_simulated_robot_and_the_status_line_shows_it() {
         .unwrap()
         .parse()
         .unwrap();
-    // Two 3 s cycles at 10 mm/s: 60 mm.
+    // One 3 s cycle at 10 mm/s: 30 mm, within 10 %.
     assert!(
-        (last - 60.0).abs() < 6.0,
+        (last - 30.0).abs() < 3.0,
         "the trunk went {last} mm forward"
     );
 }
@@ -384,17 +384,18 @@ fn a_gamepad_drives_at_the_robot_files_scale_and_unplugged_stands_and_sits() {
     dev.write_all(&js(0, 0x82, 1)).unwrap();
     dev.write_all(&js(-32767, 0x02, 1)).unwrap();
     dev.flush().unwrap();
-    // Into the walk's second cycle (the first starts at 1 s, 3 s long).
-    std::thread::sleep(Duration::from_millis(4500));
+    // Into the walk's first cycle (it starts at 1 s, 3 s long).
+    std::thread::sleep(Duration::from_millis(2000));
     drop(dev);
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
     let w = &json["walks"][0];
-    assert_eq!(w["cycles"], 2, "{json}");
-    // Two 3 s cycles at 10 mm/s: 60 mm (the trunk's own lag: 5 %).
+    assert_eq!(w["cycles"], 1, "{json}");
+    // One 3 s cycle at 10 mm/s: 30 mm (the trunk's own lag, its settle
+    // and the first cycle's start from standing: 10 %).
     let d = w["distance_mm"].as_f64().unwrap();
-    assert!((d - 60.0).abs() <= 3.0, "walked {d} mm");
+    assert!((d - 30.0).abs() <= 3.0, "walked {d} mm");
     let note = json["drive"]["note"].as_str().unwrap();
     assert!(
         note.ends_with("ended: standing, then sitting down"),

@@ -566,7 +566,7 @@ fn an_overlays_mistakes_name_the_overlay_and_the_field() {
         (
             "[trunk]\nmass_kg = 1.0\n\n[bogus]\nx = 1\n",
             "4:1: field `bogus`: unknown field `bogus`, expected one of `name`, `trunk`, `coxa`, \
-             `femur`, `tibia`, `foot`, `limits_deg`, `stance`, `legs`, `servo`",
+             `femur`, `tibia`, `foot`, `limits_deg`, `stance`, `legs`, `servo`, `drive`",
         ),
         (
             "[[legs]]\nnumber = 5\nyaw_deg = 180.0\n\n[[legs]]\nnumber = 2\ntibia = { masss_kg = 0.2 }\n",
