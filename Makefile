@@ -70,10 +70,11 @@ test-cluster: deps cluster-deps
 	$(CARGO) build
 	bash tests/cluster/run.sh target/debug/gait
 
-# One test thread more than the cores: the robot-mode tests walk in real time
-# on a tenth of a core each, and a thread waiting on one leaves a core idle
-# (the integration tests took 99 s on 2 threads, 79 s on 3, 74 s on 4 here).
-TEST_THREADS ?= $(shell echo $$(( $$(nproc) + 1 )))
+# Two test threads more than the cores: the robot-mode and drive tests walk
+# in real time on a tenth of a core each, and a thread waiting on one leaves
+# a core idle (the integration tests took 99 s on 2 threads, 79 s on 3, 74 s
+# on 4 here; with the drive's tests, 104 s on 3 and 95 s on 4).
+TEST_THREADS ?= $(shell echo $$(( $$(nproc) + 2 )))
 
 # The ODE wrapper's lifecycle and terrain tests under valgrind: no invalid access, no leak.
 VALGRIND := valgrind -q --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite --show-possibly-lost=no
