@@ -6,6 +6,10 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+use super::common::load_world;
+use crate::rig::Config;
+use crate::Error;
+
 pub(super) use super::robot_args::{BusArgs, RobotArg};
 
 #[derive(Debug, Parser)]
@@ -262,7 +266,7 @@ pub(super) struct RunCmd {
     #[arg(long = "robot-file", value_name = "FILE.toml")]
     pub(super) robot_file: Option<PathBuf>,
     #[command(flatten)]
-    pub(super) world: WorldArg,
+    pub(super) rig: RigArgs,
     /// Read the program's text from this file instead, as if it were FILE's
     /// (its `use` and `robot` paths from FILE's folder): gait optimize's
     /// variants of FILE.
@@ -272,33 +276,10 @@ pub(super) struct RunCmd {
     /// the standard input closes (the parent stopped it, or is gone).
     #[arg(long, hide = true)]
     pub(super) child: bool,
-    /// Put the world in a plant beside the model (as a world with `plant =
-    /// true`): the controller's model stays on the flat floor and sees of the
-    /// plant its servos and, with --imu sim, its IMU.
-    #[arg(long)]
-    pub(super) plant: bool,
-    #[command(flatten)]
-    pub(super) bus: BusArgs,
-    /// Robot mode: on a fault, hold the last pose or turn the torque off.
-    #[arg(long, value_enum, default_value = "hold")]
-    pub(super) on_fault: crate::hw::robot::OnFault,
-    /// Robot mode: run the control loop in SCHED_FIFO with the memory locked.
-    /// Where the system refuses, `try` (the default) says why and goes on;
-    /// `require` stops before anything moves (exit 2).
-    #[arg(long, value_enum, value_name = "MODE", num_args = 0..=1, require_equals = true,
-          default_missing_value = "try")]
-    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
     /// Robot mode: after the walk, print the control period's timing on stderr:
     /// how late periods started (median, 99th percentile, largest) and overruns.
     #[arg(long)]
     pub(super) stats: bool,
-    /// Where the trunk's measured roll and pitch come from (step 1): none (the
-    /// model's own), sim (an IMU simulated on the model), bus[:ID] (robot mode:
-    /// an IMU device on the servo bus, id 200 by default, as `gait emulate
-    /// --world` serves), or an MPU on Linux I2C, mpu6050:/dev/i2c-N[@0xAA] or
-    /// mpu9150:... (a build with --features mpu).
-    #[arg(long, value_name = "SOURCE", default_value = "none")]
-    pub(super) imu: crate::hw::imu::ImuSpec,
     /// Print the result as JSON.
     #[arg(long)]
     pub(super) json: bool,
@@ -321,6 +302,60 @@ pub(super) struct RunCmd {
     /// output, the real-time factor and the peak memory.
     #[arg(long)]
     pub(super) profile: bool,
+}
+
+/// What `gait run` and `gait drive` walk the model beside: a world (and its
+/// plant), or the robot's bus, and the IMU.
+#[derive(Debug, Args)]
+pub(super) struct RigArgs {
+    #[command(flatten)]
+    pub(super) world: WorldArg,
+    /// Put the world in a plant beside the model (as a world with `plant =
+    /// true`): the controller's model stays on the flat floor and sees of the
+    /// plant its servos and, with --imu sim, its IMU.
+    #[arg(long)]
+    pub(super) plant: bool,
+    #[command(flatten)]
+    pub(super) bus: BusArgs,
+    /// Robot mode: on a fault, hold the last pose or turn the torque off.
+    #[arg(long, value_enum, default_value = "hold")]
+    pub(super) on_fault: crate::hw::robot::OnFault,
+    /// Robot mode: run the control loop in SCHED_FIFO with the memory locked.
+    /// Where the system refuses, `try` (the default) says why and goes on;
+    /// `require` stops before anything moves (exit 2).
+    #[arg(long, value_enum, value_name = "MODE", num_args = 0..=1, require_equals = true,
+          default_missing_value = "try")]
+    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
+    /// Where the trunk's measured roll and pitch come from (step 1): none (the
+    /// model's own), sim (an IMU simulated on the model), bus[:ID] (robot mode:
+    /// an IMU device on the servo bus, id 200 by default, as `gait emulate
+    /// --world` serves), or an MPU on Linux I2C, mpu6050:/dev/i2c-N[@0xAA] or
+    /// mpu9150:... (a build with --features mpu).
+    #[arg(long, value_name = "SOURCE", default_value = "none")]
+    pub(super) imu: crate::hw::imu::ImuSpec,
+}
+
+impl RigArgs {
+    /// The run's configuration: the world, the plant, the bus on `port`
+    /// (robot mode), the IMU, the profile.
+    pub(super) fn config(&self, port: Option<String>, profile: bool) -> Result<Config, Error> {
+        let world = load_world(self.world.path.as_deref())?;
+        let bus = port.map(|port| crate::rig::BusConfig {
+            port,
+            baud: self.bus.baud,
+            timeout: self.bus.timeout(),
+            on_fault: self.on_fault,
+            realtime: self.realtime,
+        });
+        Config::new(
+            world,
+            self.world.path.is_some(),
+            self.plant,
+            bus,
+            self.imu.clone(),
+            profile,
+        )
+    }
 }
 
 /// `gait view`.

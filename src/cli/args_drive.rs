@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::args::WorldArg;
-use super::robot_args::{BusArgs, RobotArg};
+use super::args::RigArgs;
+use super::robot_args::RobotArg;
 
 /// Where a drive's commands come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -53,23 +53,7 @@ pub(super) struct DriveCmd {
     #[arg(long = "robot-file", value_name = "FILE.toml")]
     pub(super) robot_file: Option<PathBuf>,
     #[command(flatten)]
-    pub(super) world: WorldArg,
-    /// Put the world in a plant beside the model (as `gait run --plant`).
-    #[arg(long)]
-    pub(super) plant: bool,
-    #[command(flatten)]
-    pub(super) bus: BusArgs,
-    /// Robot mode: on a fault, hold the last pose or turn the torque off.
-    #[arg(long, value_enum, default_value = "hold")]
-    pub(super) on_fault: crate::hw::robot::OnFault,
-    /// Robot mode: run the control loop in SCHED_FIFO with the memory locked
-    /// (as gait run's).
-    #[arg(long, value_enum, value_name = "MODE", num_args = 0..=1, require_equals = true,
-          default_missing_value = "try")]
-    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
-    /// Where the trunk's roll and pitch come from (as gait run's --imu).
-    #[arg(long, value_name = "SOURCE", default_value = "none")]
-    pub(super) imu: crate::hw::imu::ImuSpec,
+    pub(super) rig: RigArgs,
     /// Print the result as JSON: gait run's, and `drive` (the commands taken and
     /// refused, the cycles, the trunk's end).
     #[arg(long)]

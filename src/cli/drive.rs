@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::args_drive::{DriveCmd, DriveInput};
 use super::common::print;
-use super::run::{exit_of, fault_message, program_io, warn, ConfigArgs, Outputs, ViewContext};
+use super::run::{exit_of, fault_message, program_io, warn, Outputs, ViewContext};
 use crate::batch::child::RunJson;
 use crate::drive::gamepad::Gamepad;
 use crate::drive::input::{Input, Lines, Script};
@@ -44,7 +44,7 @@ struct DriveSummary {
 
 pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     let (robot_file, port) = super::robot_args::RobotArg::split(cmd.robot.clone());
-    if port.is_none() && (cmd.robot_file.is_some() || cmd.realtime.is_some()) {
+    if port.is_none() && (cmd.robot_file.is_some() || cmd.rig.realtime.is_some()) {
         return Err(Error::Usage(
             "--robot-file and --realtime are for robot mode (--robot PORT)".into(),
         ));
@@ -58,22 +58,13 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     let replay = cmd.replay.as_ref().filter(|p| p.as_os_str() != "-");
     program_io(&analysis.input_files(), None)
         .input_if("the --replay script", replay.map(PathBuf::as_path))
-        .input_if("the world file", cmd.world.path.as_deref())
+        .input_if("the world file", cmd.rig.world.path.as_deref())
         .output("--trace", cmd.trace.as_deref())
         .output("--view", cmd.view.as_deref())
         .output("--record", cmd.record.as_deref())
         .check()
         .map_err(Error::Usage)?;
-    let parts = ConfigArgs {
-        world: cmd.world.path.as_deref(),
-        plant: cmd.plant,
-        bus: &cmd.bus,
-        on_fault: cmd.on_fault,
-        realtime: cmd.realtime,
-        imu: &cmd.imu,
-        profile: false,
-    };
-    let config = parts.config(port.clone())?;
+    let config = cmd.rig.config(port.clone(), false)?;
     let program = lang::Program {
         settings: gaits[0].settings.clone(),
         steps: Vec::new(),
@@ -119,7 +110,7 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
         report,
         &analysis.sources,
         port.is_some(),
-        cmd.on_fault.outcome(),
+        cmd.rig.on_fault.outcome(),
     );
     warn(report, &analysis.sources);
     if let Some((path, file)) = record {
@@ -162,7 +153,7 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     } else if !report.walks.is_empty() {
         print(&crate::report::table(&report.walks, false))?;
     }
-    exit_of(&ran, fault, cmd.on_fault.outcome())
+    exit_of(&ran, fault, cmd.rig.on_fault.outcome())
 }
 
 fn input_kind(cmd: &DriveCmd) -> DriveInput {

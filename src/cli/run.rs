@@ -10,12 +10,12 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use super::args::{RobotArg, RunCmd};
-use super::common::{compile, load_world, place, print};
+use super::common::{compile, place, print};
 use crate::batch::child::RunJson;
 use crate::input::files::{AtomicFile, Io, Overwrite};
 use crate::lang;
 use crate::report::{self, plot::Points, trace::Csv, view::Frames};
-use crate::rig::{Config, Ran, Rig};
+use crate::rig::{Ran, Rig};
 use crate::run::{Fault, Outcome, Profile, RunReport};
 use crate::{engine, Error};
 
@@ -29,7 +29,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         ));
     }
     let word = cmd.file.to_str().unwrap_or_default();
-    if cmd.realtime == Some(crate::hw::realtime::Realtime::Try)
+    if cmd.rig.realtime == Some(crate::hw::realtime::Realtime::Try)
         && ["try", "require"].contains(&word)
         && !cmd.file.exists()
     {
@@ -38,7 +38,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
              takes its mode after `=`)"
         )));
     }
-    if port.is_none() && (cmd.stats || cmd.realtime.is_some()) {
+    if port.is_none() && (cmd.stats || cmd.rig.realtime.is_some()) {
         let flag = if cmd.stats { "--stats" } else { "--realtime" };
         return Err(Error::Usage(format!(
             "{flag} is for robot mode (--robot PORT): it is about the control loop's \
@@ -50,11 +50,11 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         overrides: cmd.set.clone(),
         source: cmd.source.clone(),
     };
-    let config = run_config(&cmd, port.clone())?;
+    let config = cmd.rig.config(port.clone(), cmd.profile)?;
     let (analysis, program) = compile(&cmd.file, &opts)?;
     let inputs = analysis.input_files();
     program_io(&inputs, cmd.source.as_deref())
-        .input_if("the world file", cmd.world.path.as_deref())
+        .input_if("the world file", cmd.rig.world.path.as_deref())
         .output("--trace", cmd.trace.as_deref())
         .output("--plot", cmd.plot.as_deref())
         .output("--view", cmd.view.as_deref())
@@ -65,7 +65,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     warn_unused_world(
         world,
         seed,
-        config.with_plant() && cmd.imu == crate::hw::imu::ImuSpec::Sim,
+        config.with_plant() && cmd.rig.imu == crate::hw::imu::ImuSpec::Sim,
     );
     let wall = Instant::now();
     let mut rig = Rig::build(&program, &analysis.robot, &config)?;
@@ -87,7 +87,7 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let report = &ran.report;
     let run_time = wall.elapsed();
     let output_start = Instant::now();
-    let safe_pose = cmd.on_fault.outcome();
+    let safe_pose = cmd.rig.on_fault.outcome();
     let robot_mode = config.robot_mode();
     let fault = fault_message(report, &analysis.sources, robot_mode, safe_pose);
     warn(report, &analysis.sources);
@@ -138,53 +138,6 @@ pub(super) fn timing_text(stats: &serde_json::Value) -> String {
         stats["overruns"],
         ms(&stats["worst_overrun_ms"])
     )
-}
-
-/// The run's configuration from the command line: the world, the plant,
-/// the bus on `port` (robot mode), the IMU, the profile.
-fn run_config(cmd: &RunCmd, port: Option<String>) -> Result<Config, Error> {
-    let parts = ConfigArgs {
-        world: cmd.world.path.as_deref(),
-        plant: cmd.plant,
-        bus: &cmd.bus,
-        on_fault: cmd.on_fault,
-        realtime: cmd.realtime,
-        imu: &cmd.imu,
-        profile: cmd.profile,
-    };
-    parts.config(port)
-}
-
-/// What `gait run` and `gait drive` build their run from.
-pub(super) struct ConfigArgs<'a> {
-    pub(super) world: Option<&'a Path>,
-    pub(super) plant: bool,
-    pub(super) bus: &'a super::robot_args::BusArgs,
-    pub(super) on_fault: crate::hw::robot::OnFault,
-    pub(super) realtime: Option<crate::hw::realtime::Realtime>,
-    pub(super) imu: &'a crate::hw::imu::ImuSpec,
-    pub(super) profile: bool,
-}
-
-impl ConfigArgs<'_> {
-    pub(super) fn config(&self, port: Option<String>) -> Result<Config, Error> {
-        let world = load_world(self.world)?;
-        let bus = port.map(|port| crate::rig::BusConfig {
-            port,
-            baud: self.bus.baud,
-            timeout: self.bus.timeout(),
-            on_fault: self.on_fault,
-            realtime: self.realtime,
-        });
-        Config::new(
-            world,
-            self.world.is_some(),
-            self.plant,
-            bus,
-            self.imu.clone(),
-            self.profile,
-        )
-    }
 }
 
 /// Warns of what the world gives and this run does not use: a seed
