@@ -216,15 +216,16 @@ Commands (JSON, one a line; each sets what it names): forward_mm_s (+y), right_m
 y_mm (the body's pose), clearance_mm, gait (one of the file's), next_gait, stand,
 sit; in a --replay script, t (s). The velocity and turn take effect at the next cycle's start,
 checked against the robot's reach at the pose and scaled down until they fit; the pose
-moves at once, at its rates. With no command for 0.5 s (stdin; not the keys) the robot
-stands; at the input's end (a gamepad unplugged) it stands and sits down.
+moves at once, at its rates. Each cycle is checked (and scaled down) at twice its
+stride and turn against the robot's reach. With no command for 0.5 s (stdin; not the
+keys) the robot stands; at the input's end (a gamepad unplugged) it stands and sits down.
 
 Gamepad (Linux's /dev/input/jsN; the robot file's [drive] maps it): the left stick
 walks, the right stick's x turns, buttons 0 stand, 1 sit, 3 next gait, 4/5 body
 down/up.
 
 Keys: arrows or w/s (forward, back) a/d (left, right), q/e (turn), space (stop),
-r/f (body up, down), g (next gait), t (stand), x or Esc (sit and end).
+r/f (body up, down), g (next gait), t (stand), x, Esc or Ctrl-D (sit and end).
 
 Exit codes: 0 done, 1 a gait file that does not check (or the simulated robot fell),
 2 usage, I/O or a robot fault, 130 interrupted (Ctrl-C).";

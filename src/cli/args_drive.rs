@@ -23,16 +23,17 @@ pub enum DriveInput {
 #[derive(Debug, Args)]
 pub(super) struct DriveCmd {
     /// The gaits to drive (a .gait file; its first gait is walked first, and
-    /// its walks are not walked); the shipped tripod, wave and ripple without.
+    /// its walks are not walked). Without it: the shipped tripod, wave and
+    /// ripple.
     #[arg(value_name = "GAIT_FILE")]
     pub(super) file: Option<PathBuf>,
-    /// Where the commands come from: keys (the default at a terminal) or stdin
-    /// (JSON lines; the default otherwise).
+    /// Where the commands come from: keys (the default at a terminal), stdin
+    /// (JSON lines; the default otherwise) or gamepad (--gamepad).
     #[arg(long, value_enum)]
     pub(super) input: Option<DriveInput>,
-    /// --input gamepad: the pad's joystick device.
-    #[arg(long, value_name = "DEVICE", default_value = "/dev/input/js0")]
-    pub(super) gamepad: PathBuf,
+    /// --input gamepad: the pad's joystick device (/dev/input/js0 by default).
+    #[arg(long, value_name = "DEVICE")]
+    pub(super) gamepad: Option<PathBuf>,
     /// Drive from a script of timed commands (one JSON object a line with its
     /// `t`, as --record writes; `-` for standard input), as fast as the
     /// simulation goes; in robot mode at the robot's pace.

@@ -95,7 +95,12 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
         pace: input_live && port.is_none(),
     };
     let recorded = crate::drive::steer(&mut rig, &mut driver, steering);
+    // The terminal out of raw mode before anything is printed.
     drop(status);
+    drop(input);
+    if keys && !driver.note.is_empty() {
+        crate::errln!("drive: {}", driver.note);
+    }
     if let (Err(e), Some((path, _))) = (recorded, &record) {
         return Err(Error::Io {
             path: path.clone(),
@@ -170,6 +175,11 @@ fn open_input(
     period: f64,
     robot: &crate::robot::Robot,
 ) -> Result<Box<dyn Input>, Error> {
+    if cmd.gamepad.is_some() && input_kind(cmd) != DriveInput::Gamepad {
+        return Err(Error::Usage(
+            "--gamepad names the pad of --input gamepad".into(),
+        ));
+    }
     if let Some(path) = &cmd.replay {
         let (text, name) = if path.as_os_str() == "-" {
             let mut text = String::new();
@@ -197,13 +207,27 @@ fn open_input(
             "stdin",
         )),
         DriveInput::Gamepad => {
-            let device = std::fs::File::open(&cmd.gamepad).map_err(|e| Error::Io {
-                path: cmd.gamepad.clone(),
-                error: e,
-            })?;
+            let pad = &cmd
+                .gamepad
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("/dev/input/js0"));
+            let not = |what: &str| {
+                Error::Usage(format!(
+                    "--gamepad {}: {what}, not a joystick device (/dev/input/jsN)",
+                    pad.display()
+                ))
+            };
+            match std::fs::metadata(pad) {
+                Err(e) => return Err(not(&e.to_string())),
+                Ok(m) if m.is_dir() => return Err(not("a folder")),
+                Ok(m) if m.is_file() => return Err(not("a regular file")),
+                Ok(_) => {}
+            }
+            let device = std::fs::File::open(pad)
+                .map_err(|e| Error::Usage(format!("--gamepad {}: {e}", pad.display())))?;
             Box::new(Gamepad::spawn(
                 device,
-                cmd.gamepad.display().to_string(),
+                pad.display().to_string(),
                 robot.drive.clone().unwrap_or_default(),
                 robot.stance.trunk_height_m * 1e3,
             ))

@@ -56,14 +56,22 @@ impl Command {
         if !line.trim_start().starts_with('{') {
             return Err("not a JSON object: write one a line, e.g. {\"forward_mm_s\": 10}".into());
         }
-        let c: Command = serde_json::from_str(line).map_err(|e| {
-            let mut m = e.to_string();
+        let mut de = serde_json::Deserializer::from_str(line);
+        let c: Command = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let mut m = e.into_inner().to_string();
             // serde_json's "at line 1 column N" says where in the line.
             if let Some(i) = m.find(" at line ") {
                 m.truncate(i);
             }
-            m
+            match path.as_str() {
+                "." | "" | "?" => m,
+                _ if m.starts_with("unknown field") => m,
+                field => format!("`{field}`: {m}"),
+            }
         })?;
+        de.end()
+            .map_err(|_| "more after the object: one a line".to_string())?;
         for (name, v) in c.numbers() {
             if !v.is_finite() {
                 return Err(format!("`{name}` is {v}, not a number"));
@@ -132,7 +140,10 @@ mod tests {
             "{e}"
         );
         let e = Command::parse(r#"{"forward_mm_s": "fast"}"#).unwrap_err();
-        assert_eq!(e, "invalid type: string \"fast\", expected f64");
+        assert_eq!(
+            e,
+            "`forward_mm_s`: invalid type: string \"fast\", expected f64"
+        );
         assert_eq!(
             Command::parse("{").unwrap_err(),
             "EOF while parsing an object"

@@ -33,15 +33,21 @@ pub struct Lines {
 
 impl Lines {
     /// Reads `from` (standard input) named `name` in messages.
-    pub fn spawn(from: impl BufRead + Send + 'static, name: &'static str) -> Lines {
+    pub fn spawn(mut from: impl BufRead + Send + 'static, name: &'static str) -> Lines {
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
-            for (n, line) in from.lines().enumerate() {
-                let event = match line {
-                    Ok(l) if l.trim().is_empty() => continue,
-                    Ok(l) => match Command::parse(&l) {
-                        Ok(c) => Event::Command(c),
-                        Err(e) => Event::Bad(format!("{name} line {}: {e}", n + 1)),
+            let mut bytes = Vec::new();
+            for n in 1.. {
+                bytes.clear();
+                let event = match from.read_until(b'\n', &mut bytes) {
+                    Ok(0) => Event::Lost(format!("{name} ended")),
+                    Ok(_) => match std::str::from_utf8(&bytes) {
+                        Ok(l) if l.trim().is_empty() => continue,
+                        Ok(l) => match Command::parse(l.trim_start_matches('\u{feff}')) {
+                            Ok(c) => Event::Command(c),
+                            Err(e) => Event::Bad(format!("{name} line {n}: {e}")),
+                        },
+                        Err(_) => Event::Bad(format!("{name} line {n}: not UTF-8 text")),
                     },
                     Err(e) => Event::Lost(format!("{name} could not be read: {e}")),
                 };
@@ -50,7 +56,6 @@ impl Lines {
                     return;
                 }
             }
-            let _ = tx.send(Event::Lost(format!("{name} ended")));
         });
         Lines { rx, done: false }
     }
@@ -77,6 +82,9 @@ impl Input for Lines {
     }
 }
 
+/// The latest time a script may give, s: a day.
+pub const MAX_SCRIPT_S: f64 = 86_400.0;
+
 /// A script of commands, each at its time (`"t"`, s): what `--record`
 /// wrote, or one written by hand. Its end is the input's end.
 pub struct Script {
@@ -97,7 +105,13 @@ impl Script {
                 continue;
             }
             let at = |e: String| format!("{name}:{}: {e}", n + 1);
-            let c = Command::parse(line).map_err(at)?;
+            let c = Command::parse(line.trim_start_matches('\u{feff}')).map_err(at)?;
+            if c.t.is_some_and(|t| t > MAX_SCRIPT_S) {
+                return Err(at(format!(
+                    "`t` {} s is past a day: a script is at most {MAX_SCRIPT_S} s",
+                    c.t.unwrap_or(0.0)
+                )));
+            }
             let k = match c.t {
                 Some(t) => (t / period).round() as u64,
                 None => last,

@@ -105,6 +105,12 @@ impl KeySetpoint {
                 crate::interrupt::STOP.store(true, Ordering::SeqCst);
                 return None;
             }
+            // Ctrl-D ends, as at a prompt; other chords are not the keys.
+            KeyCode::Char('d') if ctrl => {
+                c.sit = true;
+                return Some(Event::Command(c));
+            }
+            _ if ctrl || k.modifiers.contains(KeyModifiers::ALT) => return None,
             KeyCode::Up | KeyCode::Char('w') => self.forward += STEP,
             KeyCode::Down | KeyCode::Char('s') => self.forward -= STEP,
             KeyCode::Right | KeyCode::Char('d') => self.right += STEP,

@@ -22,11 +22,12 @@ pub mod gaits;
 pub mod gamepad;
 pub mod input;
 pub mod keys;
+mod rehearse;
 mod run;
 
 use nalgebra::Vector2;
 
-use crate::engine::{Engine, Steer};
+use crate::engine::{Engine, Pose, Steer};
 use crate::lang::compile::{cycle_steps, stance_feet};
 use crate::lang::settings::BodyPose;
 use crate::lang::verify::{pose_error, walk_error};
@@ -44,8 +45,14 @@ pub const DEADMAN_S: f64 = 0.5;
 /// (the next is planned as it ends).
 const IDLE_S: f64 = 60.0;
 
-/// Scaled-down velocity is searched to this fraction of the command.
-const FIT_RESOLUTION: f64 = 1e-3;
+/// Commands past these are taken as these (1 m/s, 180 deg/s) before the
+/// checks scale them to the robot's.
+const MAX_SPEED: f64 = 1.0;
+const MAX_TURN: f64 = std::f64::consts::PI;
+
+/// A scaled-down cycle is searched to a tenth of a millimetre of its
+/// stride (and of a foot's travel in its turn).
+const FIT_RESOLUTION_M: f64 = 1e-4;
 
 /// A cycle is checked at twice its stride and its turn. The check's
 /// nominal trunk moves evenly over the cycle; the engine's lags it while
@@ -190,6 +197,13 @@ impl Driver {
         if let Some(v) = c.turn_deg_s {
             self.turn = v.to_radians();
         }
+        // Past any legged robot's: the checks scale the rest down.
+        // (hypot: a norm squared would overflow for a command of 1e200.)
+        let speed = self.velocity.x.hypot(self.velocity.y);
+        if speed > MAX_SPEED {
+            self.velocity *= MAX_SPEED / speed;
+        }
+        self.turn = self.turn.clamp(-MAX_TURN, MAX_TURN);
         let moves = c.forward_mm_s.is_some() || c.right_mm_s.is_some() || c.turn_deg_s.is_some();
         if moves && self.mode == Mode::Stand {
             self.mode = Mode::Drive;
@@ -205,6 +219,7 @@ impl Driver {
         }
         if c.sit {
             self.mode = Mode::Sit;
+            self.note = "sit: standing, then sitting down".into();
         }
         match refusals.is_empty() {
             true => Ok(()),
@@ -263,9 +278,11 @@ impl Driver {
 
     /// The input is gone (the end of the stream, a gamepad unplugged): the
     /// robot stands, then sits down.
-    pub fn input_lost(&mut self, why: &str) {
+    /// The note is the same whatever the input was, so that a replay's
+    /// JSON is its recording's; `why` is the caller's to say.
+    pub fn input_lost(&mut self) {
         self.mode = Mode::Sit;
-        self.note = format!("{why}: standing, then sitting down");
+        self.note = "the input ended: standing, then sitting down".into();
     }
 
     /// Between two periods at drive time `now`: the plan's next part.
@@ -375,12 +392,37 @@ impl Driver {
             let (stride, turn) = (stride * f * ms, turn * f * mt);
             self.cycle_walk(g, stride, heading, turn, &self.pose, self.clearance)
         };
-        let check = |f: f64| walk_error(&at(f, [STRIDE_MARGIN, TURN_MARGIN]), &self.robot);
+        let stance = self.robot.stance.trunk_height_m;
+        let check = |f: f64| {
+            let w = at(f, [STRIDE_MARGIN, TURN_MARGIN]);
+            // A step is at most a leg's reach, and a turn under half a
+            // circle: past them the checks' geometry repeats itself.
+            if w.settings.stride > self.robot.stance.foot_reach_m * 2.0 {
+                return Some(format!(
+                    "a stride of {:.0} mm is past any leg's reach",
+                    w.settings.stride * 1e3
+                ));
+            }
+            if w.settings.turn.abs() > std::f64::consts::FRAC_PI_2 {
+                return Some(format!(
+                    "a turn of {:.0}° a cycle is past any leg's reach",
+                    w.settings.turn.to_degrees()
+                ));
+            }
+            walk_error(&w, &self.robot).or_else(|| {
+                rehearse::rehearse(&w, &self.robot, &Pose::of(&w.settings.body, stance))
+            })
+        };
         let (f, why) = match check(1.0) {
             None => (1.0, None),
             Some(why) => {
+                // To a tenth of a millimetre of stride and of a foot's turn.
+                let size = stride + turn.abs() * self.robot.stance.foot_reach_m;
                 let (mut fits, mut fails) = (0.0, 1.0);
-                while fails - fits > FIT_RESOLUTION {
+                for _ in 0..64 {
+                    if (fails - fits) * size <= FIT_RESOLUTION_M {
+                        break;
+                    }
                     let mid = (fits + fails) / 2.0;
                     match check(mid) {
                         None => fits = mid,

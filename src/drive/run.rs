@@ -36,7 +36,10 @@ pub fn steer(rig: &mut Rig, driver: &mut Driver, mut s: Steering<'_>) -> std::io
                 Event::Command(c) => {
                     let taken = driver.apply(&c, now, &mut rig.engine);
                     if let Some(file) = s.record.as_mut() {
-                        let stamped = Command { t: Some(now), ..c };
+                        // To the microsecond (0.1, not 0.09999999999999999):
+                        // a replay takes the period nearest its time.
+                        let t = (now * 1e6).round() / 1e6;
+                        let stamped = Command { t: Some(t), ..c };
                         writeln!(file, "{}", stamped.to_line())?;
                     }
                     if let (Err(e), None) = (taken, &s.status) {
@@ -44,7 +47,12 @@ pub fn steer(rig: &mut Rig, driver: &mut Driver, mut s: Steering<'_>) -> std::io
                     }
                 }
                 Event::Bad(e) => crate::errln!("drive: {e}"),
-                Event::Lost(why) => driver.input_lost(&why),
+                Event::Lost(why) => {
+                    if s.status.is_none() {
+                        crate::errln!("drive: t = {now:.2} s: {why}: standing, then sitting down");
+                    }
+                    driver.input_lost();
+                }
             }
         }
         if !driver.before_period(&mut rig.engine, now) {

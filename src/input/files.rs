@@ -218,9 +218,18 @@ impl Drop for AtomicFile {
 }
 
 /// Whether two paths name one file, however they are written (`./a`,
-/// `sub/../a`, a symbolic link to it); a path that does not exist yet is
-/// compared by its folder and name.
+/// `sub/../a`, a symbolic link to it, a hard link to it); a path that does
+/// not exist yet is compared by its folder and name.
 pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            if (x.dev(), x.ino()) == (y.dev(), y.ino()) {
+                return true;
+            }
+        }
+    }
     fn real(p: &Path) -> Option<PathBuf> {
         if let Ok(r) = std::fs::canonicalize(p) {
             return Some(r);
@@ -341,6 +350,16 @@ fn temporary_beside(path: &Path) -> PathBuf {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_hard_link_is_the_same_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.jsonl"), dir.path().join("b.jsonl"));
+        std::fs::write(&a, "{}").unwrap();
+        std::fs::hard_link(&a, &b).unwrap();
+        assert!(super::same_file(&a, &b));
+        assert!(!super::same_file(&a, &dir.path().join("c.jsonl")));
+    }
+
     use super::*;
 
     /// Text passes whole; the first byte that is not UTF-8 is named.

@@ -83,6 +83,21 @@ impl DriveMap {
                 format!("the forward, right and turn axes must differ, not {axes:?}"),
             ));
         }
+        let buttons = [
+            ("stand_button", self.stand_button),
+            ("sit_button", self.sit_button),
+            ("gait_button", self.gait_button),
+            ("down_button", self.down_button),
+            ("up_button", self.up_button),
+        ];
+        for (i, (name, b)) in buttons.iter().enumerate() {
+            if let Some((other, _)) = buttons[..i].iter().find(|(_, o)| o == b) {
+                return Err((
+                    format!("drive.{name}"),
+                    format!("button {b} is {other} already: each button does one thing"),
+                ));
+            }
+        }
         Ok(())
     }
 

@@ -43,18 +43,19 @@ fn every(t0: f64, t1: f64, fields: &str) -> String {
 /// The issue's drive, on the shipped gaits (the tripod's cycle is 3 s and
 /// starts after the 1 s start-up; the wave's is 5.4 s):
 /// - 1 s to 13 s: forward at 10 mm/s, four tripod cycles;
-/// - 13 s to 22 s: turning in place at 10 deg/s, three cycles, 90°;
-/// - 22 s: the wave, forward at its nominal 5 mm/s;
-/// - 30 s: the body raised 15 mm over the stance's 92 mm;
-/// - 45 s on: silence, then at 56 s the script ends (stand, sit down).
+/// - 13 s to 28 s: turning in place at 6 deg/s, five cycles of 18°, 90°
+///   (the drive's checks allow about 22° a cycle on this robot);
+/// - 28 s: the wave, forward at its nominal 5 mm/s;
+/// - 36 s: the body raised 15 mm over the stance's 92 mm;
+/// - 51 s on: silence, then at 62 s the script ends (stand, sit down).
 fn script() -> String {
     let mut s = every(0.0, 13.0, "\"forward_mm_s\": 10");
-    s += &every(13.0, 22.0, "\"forward_mm_s\": 0, \"turn_deg_s\": 10");
-    s += "{\"t\": 22, \"turn_deg_s\": 0, \"forward_mm_s\": 5, \"gait\": \"wave\"}\n";
-    s += &every(22.25, 30.0, "\"forward_mm_s\": 5");
-    s += "{\"t\": 30, \"height_mm\": 107}\n";
-    s += &every(30.25, 45.0, "\"forward_mm_s\": 5");
-    s += "{\"t\": 56, \"stand\": true}\n";
+    s += &every(13.0, 28.0, "\"forward_mm_s\": 0, \"turn_deg_s\": 6");
+    s += "{\"t\": 28, \"turn_deg_s\": 0, \"forward_mm_s\": 5, \"gait\": \"wave\"}\n";
+    s += &every(28.25, 36.0, "\"forward_mm_s\": 5");
+    s += "{\"t\": 36, \"height_mm\": 107}\n";
+    s += &every(36.25, 51.0, "\"forward_mm_s\": 5");
+    s += "{\"t\": 62, \"stand\": true}\n";
     s
 }
 
@@ -133,12 +134,12 @@ fn a_scripted_drive_walks_turns_switches_rises_and_stands_when_silent() {
         .find(|r| r["walk"] == 2.0 && r["segment"] == 1.0)
         .expect("the wave walks")["t_s"];
     assert!(
-        (wave_start - 22.0).abs() <= 0.011,
+        (wave_start - 28.0).abs() <= 0.011,
         "the wave at {wave_start} s"
     );
 
-    // The rise, the wave's trunk before it (23 to 30 s) against after it
-    // has moved (20 mm/s: by 30.75 s; 32 to 45 s). The issue asks for 10 %
+    // The rise, the wave's trunk before it (29 to 36 s) against after it
+    // has moved (20 mm/s: by 36.75 s; 38 to 51 s). The issue asks for 10 %
     // of 15 mm; the model's trunk rises 17.0 mm (13 %): its stance sags 5.0
     // mm under 92 mm and 3.0 mm under 107 mm (straighter legs), as the
     // language's pose does (21.9 mm for 20). The bound is 10 % plus that
@@ -151,16 +152,16 @@ fn a_scripted_drive_walks_turns_switches_rises_and_stands_when_silent() {
             .collect();
         zs.iter().sum::<f64>() / zs.len() as f64
     };
-    let rise = mean_z(32.0, 45.0) - mean_z(23.0, 30.0);
+    let rise = mean_z(38.0, 51.0) - mean_z(29.0, 36.0);
     assert!((rise - 15.0).abs() <= 3.5, "rose {rise:.2} mm of 15");
 
-    // Silence from 45 s: the deadman (0.5 s) ends the walk at the next
+    // Silence from 51 s: the deadman (0.5 s) ends the walk at the next
     // wave cycle's start, within 0.5 s plus one 5.4 s cycle.
     let stood = rows
         .iter()
-        .find(|r| r["t_s"] > 45.0 && r["segment"] == 0.0)
+        .find(|r| r["t_s"] > 51.0 && r["segment"] == 0.0)
         .expect("it stood")["t_s"];
-    assert!(stood <= 45.0 + 0.5 + 5.4 + 0.011, "stood at {stood} s");
+    assert!(stood <= 51.0 + 0.5 + 5.4 + 0.011, "stood at {stood} s");
     assert_eq!(json["drive"]["deadman_stops"], 1, "{json}");
 
     // The record replays bit for bit: the same JSON.
@@ -197,9 +198,39 @@ fn a_command_past_a_limit_is_scaled_down_or_refused_with_its_reason() {
     );
     assert_eq!(json["drive"]["clamped_cycles"], 1, "{json}");
     assert_eq!(json["drive"]["refused"], 1, "{json}");
-    // One 3 s cycle: 600 mm were asked for, about 95 walked.
+    // One 3 s cycle: 600 mm were asked for, about 58 walked.
     let d = w["distance_mm"].as_f64().unwrap();
-    assert!(d > 50.0 && d < 120.0, "walked {d} mm");
+    assert!(d > 40.0 && d < 100.0, "walked {d} mm");
+    // Found by a new user: a fast turn passed a check whose geometry repeats
+    // every half turn, and fell; 30 mm/s to the right passed the phases' ends
+    // but clamped the middle legs between them; 1e200 mm/s overflowed.
+    for fields in [
+        "\"turn_deg_s\": 60",
+        "\"right_mm_s\": 30",
+        "\"forward_mm_s\": 1e200",
+    ] {
+        let out = drive(&["--replay", "-", "--json"], &every(0.0, 4.0, fields));
+        assert_eq!(out.status.code(), Some(0), "{fields}: {}", stderr(&out));
+        assert!(
+            !stderr(&out).contains("warning"),
+            "{fields}: {}",
+            stderr(&out)
+        );
+        let json: Value = serde_json::from_str(stdout(&out).trim()).unwrap();
+        let w = &json["walks"][0];
+        assert_eq!(w["clamped_periods"], 0, "{fields}: {w}");
+        assert_eq!(w["fell"], false, "{fields}: {w}");
+        assert!(
+            json["drive"]["clamped_cycles"].as_u64() >= Some(1),
+            "{fields}: {json}"
+        );
+        let moved =
+            w["distance_mm"].as_f64().unwrap().abs() + w["turn_deg"].as_f64().unwrap().abs();
+        assert!(
+            moved > 10.0,
+            "{fields}: it should still walk, scaled down: {w}"
+        );
+    }
 }
 
 /// A drive replayed in robot mode, against `gait emulate --world` (the
