@@ -21,6 +21,7 @@ mod robot;
 mod robot_args;
 mod robot_file;
 mod run;
+mod sweep_plan;
 mod view;
 
 pub use args::Cli;

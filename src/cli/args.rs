@@ -201,34 +201,9 @@ pub(super) enum Command {
     )]
     Calibrate(CalibrateCmd),
     /// Steer the balanced walk live: from the keys, a gamepad, or JSON lines on stdin (docs/DRIVE.md).
-    #[command(after_help = DRIVE_HELP)]
+    #[command(after_help = super::args_drive::DRIVE_HELP)]
     Drive(super::args_drive::DriveCmd),
 }
-
-const DRIVE_HELP: &str = "Examples:
-  gait drive                                    # the keys, on the simulated robot
-  python3 examples/cmd_vel_bridge.py | gait drive --input stdin
-  gait drive gaits/tripod.gait --replay drive.jsonl --trace drive.csv
-  gait drive --robot /dev/ttyUSB0 --input stdin --record drive.jsonl
-
-Commands (JSON, one a line; each sets what it names): forward_mm_s (+y), right_mm_s
-(+x), turn_deg_s (counter-clockwise), height_mm, roll_deg, pitch_deg, yaw_deg, x_mm,
-y_mm (the body's pose), clearance_mm, gait (one of the file's), next_gait, stand,
-sit; in a --replay script, t (s). The velocity and turn take effect at the next cycle's start,
-checked against the robot's reach at the pose and scaled down until they fit; the pose
-moves at once, at its rates. Each cycle is checked (and scaled down) at twice its
-stride and turn against the robot's reach. With no command for 0.5 s (stdin; not the
-keys) the robot stands; at the input's end (a gamepad unplugged) it stands and sits down.
-
-Gamepad (Linux's /dev/input/jsN; the robot file's [drive] maps it): the left stick
-walks, the right stick's x turns, buttons 0 stand, 1 sit, 3 next gait, 4/5 body
-down/up.
-
-Keys: arrows or w/s (forward, back) a/d (left, right), q/e (turn), space (stop),
-r/f (body up, down), g (next gait), t (stand), x, Esc or Ctrl-D (sit and end).
-
-Exit codes: 0 done, 1 a gait file that does not check (or the simulated robot fell),
-2 usage, I/O or a robot fault, 130 interrupted (Ctrl-C).";
 
 /// `gait check`.
 #[derive(Debug, Args)]

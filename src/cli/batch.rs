@@ -71,7 +71,7 @@ pub(super) fn sweep(
         );
     }
     check_variants(file, robot.as_ref(), &mine, &all, &overrides)?;
-    let source = SweepSource {
+    let source = super::sweep_plan::SweepSource {
         file,
         axes,
         set,
@@ -81,15 +81,7 @@ pub(super) fn sweep(
     };
     let id = source.fingerprint()?;
     if let Some(shards) = plan {
-        if shards > all.len() {
-            // A shard of no variant would write no line, which the merge
-            // refuses as an empty shard.
-            return Err(Error::Usage(format!(
-                "--plan {shards}: the sweep has {}: give at most that many shards",
-                plural(all.len(), "variant")
-            )));
-        }
-        return print_plan(&source, &id, shards, all.len(), jobs.unwrap_or(1));
+        return super::sweep_plan::plan(&source, &id, shards, all.len(), jobs.unwrap_or(1));
     }
     let exe = child::this_binary()?;
     let list: Vec<child::Job> = mine
@@ -135,119 +127,33 @@ pub(super) fn sweep(
         .filter_map(|(i, t)| t.as_ref().map(|t| line(i, t)))
         .collect();
     if !json {
-        let mut walks: Vec<_> = lines.iter().flat_map(SweepLine::labelled_walks).collect();
-        if let Some(key) = &sort {
-            key.sort(&mut walks);
-        }
-        let mut text = report::table(&walks, false);
-        if w.plant {
-            let plant: Vec<_> = lines.iter().flat_map(SweepLine::labelled_plant).collect();
-            text += &report::plant_table(&plant);
-        }
-        print(&text)?;
+        print(&sweep_table(&lines, sort.as_ref(), w.plant))?;
     }
     sweep_end(&lines, mine.len(), w.plant)
-}
-
-/// What decides a sweep's results, for its fingerprint and its plan.
-struct SweepSource<'a> {
-    file: &'a Path,
-    axes: &'a [crate::batch::sweep::Axis],
-    set: &'a [String],
-    robot: Option<&'a Path>,
-    world: Option<&'a Path>,
-    imu_sim: bool,
-}
-
-impl SweepSource<'_> {
-    /// The sweep's fingerprint: the texts of the gait file, the robot and
-    /// the world, every variant's settings, the `--set`s and `--imu`.
-    fn fingerprint(&self) -> Result<String, Error> {
-        let read = |p: &Path| std::fs::read(p).map_err(|e| Error::file(p, e.into()));
-        let text = read(self.file)?;
-        let robot = self.robot.map(read).transpose()?.unwrap_or_default();
-        let world = self.world.map(read).transpose()?.unwrap_or_default();
-        let axes: Vec<String> = self.axes.iter().map(axis_arg).collect();
-        let (axes, set) = (axes.join("\n"), self.set.join("\n"));
-        let imu: &[u8] = if self.imu_sim { b"sim" } else { b"none" };
-        Ok(crate::batch::sweep::fingerprint(&[
-            &text,
-            &robot,
-            &world,
-            axes.as_bytes(),
-            set.as_bytes(),
-            imu,
-        ]))
-    }
-
-    /// `gait sweep`'s arguments for this sweep, but `--shard`, `--jobs`
-    /// and `--json` (a range given as its list of values: the same variants).
-    fn args(&self) -> Vec<std::ffi::OsString> {
-        let mut a: Vec<std::ffi::OsString> = vec![self.file.into()];
-        for axis in self.axes {
-            a.extend(["--vary".into(), axis_arg(axis).into()]);
-        }
-        for s in self.set {
-            a.extend(["--set".into(), s.into()]);
-        }
-        for (flag, p) in [("--robot", self.robot), ("--world", self.world)] {
-            if let Some(p) = p {
-                a.extend([flag.into(), p.into()]);
-            }
-        }
-        if self.imu_sim {
-            a.extend(["--imu".into(), "sim".into()]);
-        }
-        a
-    }
-}
-
-/// `NAME=V1,V2,...`: an axis as `--vary` takes it.
-fn axis_arg(a: &crate::batch::sweep::Axis) -> String {
-    format!("{}={}", a.name, a.values.join(","))
-}
-
-/// `--plan N`: the sbatch script on stdout, the count on stderr.
-fn print_plan(
-    source: &SweepSource<'_>,
-    id: &str,
-    shards: usize,
-    variants: usize,
-    cpus: usize,
-) -> Result<(), Error> {
-    let exe = child::this_binary()?;
-    let dir = std::env::current_dir().map_err(|e| Error::file(Path::new("."), e.into()))?;
-    let stem = source
-        .file
-        .file_stem()
-        .map_or("sweep".into(), |s| s.to_string_lossy());
-    let prefix = format!("{stem}-{}", &id[..8]);
-    let args = source.args();
-    let script = crate::batch::plan::Plan {
-        exe: &exe,
-        dir: &dir,
-        args: &args,
-        shards,
-        variants,
-        cpus,
-        prefix: &prefix,
-    }
-    .script();
-    print(&script)?;
-    errln!(
-        "{}: {} in {} ({} CPU{} a task): sbatch the script, then gait compare {prefix}-*.jsonl",
-        source.file.display(),
-        plural(variants, "variant"),
-        plural(shards, "shard"),
-        cpus,
-        if cpus == 1 { "" } else { "s" }
-    );
-    Ok(())
 }
 
 /// After a sweep's table: the plant's count, the variants that warned or
 /// failed, and the exit (interrupted, failed, or success). `mine` is the
 /// number of variants of the shard.
+/// The sweep's walks (sorted by `sort`), and its plant's with a plant.
+fn sweep_table(
+    lines: &[crate::batch::sweep::SweepLine],
+    sort: Option<&crate::batch::compare::SortKey>,
+    plant: bool,
+) -> String {
+    use crate::batch::sweep::SweepLine;
+    let mut walks: Vec<_> = lines.iter().flat_map(SweepLine::labelled_walks).collect();
+    if let Some(key) = sort {
+        key.sort(&mut walks);
+    }
+    let mut text = report::table(&walks, false);
+    if plant {
+        let plant: Vec<_> = lines.iter().flat_map(SweepLine::labelled_plant).collect();
+        text += &report::plant_table(&plant);
+    }
+    text
+}
+
 fn sweep_end(
     lines: &[crate::batch::sweep::SweepLine],
     mine: usize,
@@ -399,17 +305,7 @@ pub(super) fn compare(
         .iter()
         .cloned()
         .partition(|f| f.extension().is_some_and(|e| e == "jsonl"));
-    let mut shards = Vec::new();
-    for path in &sweeps {
-        let text = compare::read_data(path)?;
-        let lines = crate::batch::sweep::read_lines(path, &text).map_err(Error::Usage)?;
-        shards.push((path.clone(), lines));
-    }
-    let (lines, missing) =
-        crate::batch::sweep::merge(shards, args.partial).map_err(Error::Usage)?;
-    if let Some(m) = missing {
-        errln!("warning: {m}");
-    }
+    let lines = merged_sweeps(&sweeps, args.partial)?;
     let list: Vec<child::Job> = gaits
         .iter()
         .map(|f| child::Job::new(f, opts.overrides.clone()))
@@ -476,6 +372,25 @@ pub(super) fn compare(
         return Err(Error::Reported(exit::SCRIPT));
     }
     Ok(())
+}
+
+/// The lines of `gait sweep --json` outputs, merged (shards of one sweep,
+/// every one there unless `partial`).
+fn merged_sweeps(
+    sweeps: &[PathBuf],
+    partial: bool,
+) -> Result<Vec<crate::batch::sweep::SweepLine>, Error> {
+    let mut shards = Vec::new();
+    for path in sweeps {
+        let text = compare::read_data(path)?;
+        let lines = crate::batch::sweep::read_lines(path, &text).map_err(Error::Usage)?;
+        shards.push((path.clone(), lines));
+    }
+    let (lines, missing) = crate::batch::sweep::merge(shards, partial).map_err(Error::Usage)?;
+    if let Some(m) = missing {
+        errln!("warning: {m}");
+    }
+    Ok(lines)
 }
 
 /// Refuses a bad --tolerance, and inputs and outputs that are missing or

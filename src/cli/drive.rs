@@ -71,13 +71,7 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
     };
     let period = program.settings.control_period;
     let mut input = open_input(&cmd, period, &analysis.robot)?;
-    let mut record = match &cmd.record {
-        Some(p) => Some((
-            p.clone(),
-            AtomicFile::create(p, Overwrite::Yes).map_err(|e| Error::file(p, e))?,
-        )),
-        None => None,
-    };
+    let mut record = cmd.record.as_deref().map(open_record).transpose()?;
     let input_live = input.live();
     let keys = input_live && matches!(input_kind(&cmd), DriveInput::Keys);
     let mut driver = Driver::new(analysis.robot.clone(), gaits, (!keys).then_some(DEADMAN_S));
@@ -135,30 +129,53 @@ pub(super) fn drive(cmd: DriveCmd) -> Result<(), Error> {
             .map_or(String::new(), |p| format!("robot mode on {p}")),
     })?;
     if cmd.json {
-        let json = DriveJson {
-            run: RunJson {
-                walks: report.walks.clone(),
-                fell: ran.fell(),
-                interrupted: report.outcome.interrupted(),
-                fault: fault.clone(),
-                sim_time_s: report.sim_time,
-                robot: ran.robot_stats.clone(),
-                plant: ran.plant.clone().filter(|p| !p.is_empty()),
-            },
-            drive: DriveSummary {
-                tally: driver.tally,
-                gaits: driver.gait_names().iter().map(|g| g.to_string()).collect(),
-                trunk_end_mm: end.map_or([0.0; 2], |t| [t[0] * 1e3, t[1] * 1e3]),
-                yaw_end_deg: end.map_or(0.0, |t| t[5].to_degrees()),
-                plant_trunk_end_mm: plant_end.map(|p| [p[0] * 1e3, p[1] * 1e3]),
-                note: driver.note.clone(),
-            },
+        let ends = Ends {
+            model: end,
+            plant: plant_end,
         };
-        print(&(serde_json::to_string(&json).expect("the drive's JSON serialises") + "\n"))?;
+        print(&drive_json(&ran, fault.clone(), &driver, ends))?;
     } else if !report.walks.is_empty() {
         print(&crate::report::table(&report.walks, false))?;
     }
     exit_of(&ran, fault, cmd.rig.on_fault.outcome())
+}
+
+/// Where the model's trunk (x, y, z, roll, pitch, yaw) and the plant's
+/// (x, y, z) ended, m and rad.
+struct Ends {
+    model: Option<[f64; 6]>,
+    plant: Option<[f64; 3]>,
+}
+
+/// `--json`: gait run's object and the drive's.
+fn drive_json(ran: &crate::rig::Ran, fault: Option<String>, driver: &Driver, end: Ends) -> String {
+    let report = &ran.report;
+    let json = DriveJson {
+        run: RunJson {
+            walks: report.walks.clone(),
+            fell: ran.fell(),
+            interrupted: report.outcome.interrupted(),
+            fault,
+            sim_time_s: report.sim_time,
+            robot: ran.robot_stats.clone(),
+            plant: ran.plant.clone().filter(|p| !p.is_empty()),
+        },
+        drive: DriveSummary {
+            tally: driver.tally,
+            gaits: driver.gait_names().iter().map(|g| g.to_string()).collect(),
+            trunk_end_mm: end.model.map_or([0.0; 2], |t| [t[0] * 1e3, t[1] * 1e3]),
+            yaw_end_deg: end.model.map_or(0.0, |t| t[5].to_degrees()),
+            plant_trunk_end_mm: end.plant.map(|p| [p[0] * 1e3, p[1] * 1e3]),
+            note: driver.note.clone(),
+        },
+    };
+    serde_json::to_string(&json).expect("the drive's JSON serialises") + "\n"
+}
+
+/// `--record`'s file, opened (a temporary beside it) before the drive.
+fn open_record(path: &Path) -> Result<(PathBuf, AtomicFile), Error> {
+    let file = AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))?;
+    Ok((path.to_path_buf(), file))
 }
 
 fn input_kind(cmd: &DriveCmd) -> DriveInput {

@@ -21,30 +21,7 @@ use crate::{engine, Error};
 
 pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
     let (robot_file, port) = RobotArg::split(cmd.robot.clone());
-    if port.is_none() && cmd.robot_file.is_some() {
-        return Err(Error::Usage(
-            "--robot-file is for robot mode (--robot PORT); in simulation give the \
-             description as --robot FILE.toml"
-                .into(),
-        ));
-    }
-    let word = cmd.file.to_str().unwrap_or_default();
-    if cmd.rig.realtime == Some(crate::hw::realtime::Realtime::Try)
-        && ["try", "require"].contains(&word)
-        && !cmd.file.exists()
-    {
-        return Err(Error::Usage(format!(
-            "`{word}` was read as the gait file: did you mean --realtime={word}? (--realtime \
-             takes its mode after `=`)"
-        )));
-    }
-    if port.is_none() && (cmd.stats || cmd.rig.realtime.is_some()) {
-        let flag = if cmd.stats { "--stats" } else { "--realtime" };
-        return Err(Error::Usage(format!(
-            "{flag} is for robot mode (--robot PORT): it is about the control loop's \
-             timing on the robot; a simulation's is --profile"
-        )));
-    }
+    usage(&cmd, port.as_deref())?;
     let opts = lang::Options {
         robot: robot_file.or_else(|| cmd.robot_file.clone()),
         overrides: cmd.set.clone(),
@@ -122,6 +99,37 @@ pub(super) fn run_file(cmd: RunCmd) -> Result<(), Error> {
         }
     }
     exit_of(&ran, fault, safe_pose)
+}
+
+/// What the command line asks that makes no sense together, before
+/// anything is read: robot-mode options without the robot, a mode word
+/// taken for the gait file.
+fn usage(cmd: &RunCmd, port: Option<&str>) -> Result<(), Error> {
+    if port.is_none() && cmd.robot_file.is_some() {
+        return Err(Error::Usage(
+            "--robot-file is for robot mode (--robot PORT); in simulation give the \
+             description as --robot FILE.toml"
+                .into(),
+        ));
+    }
+    let word = cmd.file.to_str().unwrap_or_default();
+    if cmd.rig.realtime == Some(crate::hw::realtime::Realtime::Try)
+        && ["try", "require"].contains(&word)
+        && !cmd.file.exists()
+    {
+        return Err(Error::Usage(format!(
+            "`{word}` was read as the gait file: did you mean --realtime={word}? (--realtime \
+             takes its mode after `=`)"
+        )));
+    }
+    if port.is_none() && (cmd.stats || cmd.rig.realtime.is_some()) {
+        let flag = if cmd.stats { "--stats" } else { "--realtime" };
+        return Err(Error::Usage(format!(
+            "{flag} is for robot mode (--robot PORT): it is about the control loop's \
+             timing on the robot; a simulation's is --profile"
+        )));
+    }
+    Ok(())
 }
 
 /// `--stats`: how late the control periods started, and the overruns.

@@ -72,26 +72,9 @@ pub fn rehearse(w: &Walk, robot: &Robot, pose: &Pose) -> Option<String> {
         if index != phase_seen {
             phase_seen = index;
             for leg in 0..LEGS {
-                if w.phases[phase].legs[leg] != LegState::Lift {
-                    continue;
+                if w.phases[phase].legs[leg] == LegState::Lift {
+                    swing[leg] = Some(lift(w, leg, phase, cycle * tc, foothold[leg], cycle_yaw));
                 }
-                let from = foothold[leg];
-                let d = Rotation2::new(cycle_yaw) * Vector2::new(w.steps[leg][0], w.steps[leg][1]);
-                // Its place phase: the next in the cycle, or in the next one.
-                let (place, later) = (1..=n)
-                    .map(|j| ((phase + j) % n, phase + j >= n))
-                    .find(|&(j, _)| w.phases[j].legs[leg] == LegState::Place)
-                    .unwrap_or((phase, false));
-                let start = cycle * tc + if later { tc } else { 0.0 };
-                swing[leg] = Some(Swing {
-                    from,
-                    to: Vector3::new(from.x + d.x, from.y + d.y, from.z),
-                    t0: cycle * tc + w.phases[phase].start,
-                    t_place: start + w.phases[place].start,
-                    t1: start + w.phases[place].end,
-                    clearance: s.clearance,
-                    search_depth: 0.0,
-                });
             }
         }
         let yaw = cycle_yaw + s.turn * moved(tc_in);
@@ -131,4 +114,27 @@ pub fn rehearse(w: &Walk, robot: &Robot, pose: &Pose) -> Option<String> {
         }
     }
     None
+}
+
+/// The swing of `leg` lifted in `phase` of the cycle starting at `start` s
+/// from `from`, as the walking controller plans it: to its step turned by
+/// the cycle's yaw, put down in its place phase (in the next cycle, for a
+/// swing across the cycle's end).
+fn lift(w: &Walk, leg: usize, phase: usize, start: f64, from: Vector3<f64>, yaw: f64) -> Swing {
+    let n = w.phases.len();
+    let d = Rotation2::new(yaw) * Vector2::new(w.steps[leg][0], w.steps[leg][1]);
+    let (place, later) = (1..=n)
+        .map(|j| ((phase + j) % n, phase + j >= n))
+        .find(|&(j, _)| w.phases[j].legs[leg] == LegState::Place)
+        .unwrap_or((phase, false));
+    let placed = start + if later { w.cycle_time() } else { 0.0 };
+    Swing {
+        from,
+        to: Vector3::new(from.x + d.x, from.y + d.y, from.z),
+        t0: start + w.phases[phase].start,
+        t_place: placed + w.phases[place].start,
+        t1: placed + w.phases[place].end,
+        clearance: w.settings.clearance,
+        search_depth: 0.0,
+    }
 }
