@@ -140,7 +140,7 @@ fn a_scripted_drive_walks_turns_switches_rises_and_stands_when_silent() {
 
     // The rise, the wave's trunk before it (29 to 36 s) against after it
     // has moved (20 mm/s: by 36.75 s; 38 to 51 s). The issue asks for 10 %
-    // of 15 mm; the model's trunk rises 17.0 mm (13 %): its stance sags 5.0
+    // of 15 mm; the model's trunk rises 16.8 mm (12 %): its stance sags 5.0
     // mm under 92 mm and 3.0 mm under 107 mm (straighter legs), as the
     // language's pose does (21.9 mm for 20). The bound is 10 % plus that
     // 2 mm change of the sag: 3.5 mm.
