@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::args_drive::{DriveCmd, DriveInput};
 use super::common::print;
-use super::run::{exit_of, fault_message, program_io, warn, Outputs, ViewContext};
+use super::run::{exit_of, fault_message, program_io, run_json, warn, Outputs, ViewContext};
 use crate::batch::child::RunJson;
 use crate::drive::gamepad::Gamepad;
 use crate::drive::input::{Input, Lines, Script};
@@ -149,17 +149,11 @@ struct Ends {
 
 /// `--json`: gait run's object and the drive's.
 fn drive_json(ran: &crate::rig::Ran, fault: Option<String>, driver: &Driver, end: Ends) -> String {
-    let report = &ran.report;
+    let mut run = run_json(ran, fault);
+    // The plant's walks are planned before the run: a drive's are not.
+    run.plant = run.plant.filter(|p| !p.is_empty());
     let json = DriveJson {
-        run: RunJson {
-            walks: report.walks.clone(),
-            fell: ran.fell(),
-            interrupted: report.outcome.interrupted(),
-            fault,
-            sim_time_s: report.sim_time,
-            robot: ran.robot_stats.clone(),
-            plant: ran.plant.clone().filter(|p| !p.is_empty()),
-        },
+        run,
         drive: DriveSummary {
             tally: driver.tally,
             gaits: driver.gait_names().iter().map(|g| g.to_string()).collect(),
@@ -176,6 +170,22 @@ fn drive_json(ran: &crate::rig::Ran, fault: Option<String>, driver: &Driver, end
 fn open_record(path: &Path) -> Result<(PathBuf, AtomicFile), Error> {
     let file = AtomicFile::create(path, Overwrite::Yes).map_err(|e| Error::file(path, e))?;
     Ok((path.to_path_buf(), file))
+}
+
+/// `--replay -`: the script on standard input, read to its end, at most a
+/// data file's size (a stream that never ends is refused there).
+fn stdin_script(path: &Path) -> Result<String, Error> {
+    use crate::input::files::{limit, text_of, FileError};
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::io::stdin(), limit::DATA + 1),
+        &mut bytes,
+    )
+    .map_err(|e| Error::file(path, FileError::Io(e)))?;
+    if bytes.len() as u64 > limit::DATA {
+        return Err(Error::file(path, FileError::TooLarge(limit::DATA)));
+    }
+    text_of(bytes).map_err(|e| Error::Usage(format!("--replay -: {e}")))
 }
 
 fn input_kind(cmd: &DriveCmd) -> DriveInput {
@@ -199,20 +209,12 @@ fn open_input(
     }
     if let Some(path) = &cmd.replay {
         let (text, name) = if path.as_os_str() == "-" {
-            let mut text = String::new();
-            std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| {
-                Error::Io {
-                    path: path.clone(),
-                    error: e,
-                }
-            })?;
-            (text, "stdin".to_string())
+            (stdin_script(path)?, "stdin".to_string())
         } else {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-                path: path.clone(),
-                error: e,
-            })?;
-            (text, path.display().to_string())
+            (
+                crate::batch::compare::read_data(path)?,
+                path.display().to_string(),
+            )
         };
         return Ok(Box::new(
             Script::read(&text, &name, period).map_err(Error::Usage)?,
@@ -269,10 +271,7 @@ fn drive_gaits(
 ) -> Result<(lang::Analysis, Vec<lang::Walk>), Error> {
     let (name, text, dir) = match file {
         Some(f) => {
-            let text = std::fs::read_to_string(f).map_err(|e| Error::Io {
-                path: f.to_path_buf(),
-                error: e,
-            })?;
+            let text = lang::load::read_main(f).map_err(|e| Error::file(f, e))?;
             let dir = f.parent().map_or(PathBuf::from("."), Path::to_path_buf);
             (f.display().to_string(), text, dir)
         }

@@ -404,7 +404,13 @@ fn results(cmd: &RunCmd, ran: &Ran, fault: Option<String>) -> String {
         }
         return s;
     }
-    let j = RunJson {
+    run_json(ran, fault).to_line() + "\n"
+}
+
+/// What `--json` says of a run (gait run's, and the start of gait drive's).
+pub(super) fn run_json(ran: &Ran, fault: Option<String>) -> RunJson {
+    let report = &ran.report;
+    RunJson {
         walks: report.walks.clone(),
         fell: ran.fell(),
         interrupted: report.outcome.interrupted(),
@@ -412,8 +418,7 @@ fn results(cmd: &RunCmd, ran: &Ran, fault: Option<String>) -> String {
         sim_time_s: report.sim_time,
         robot: ran.robot_stats.clone(),
         plant: ran.plant.clone(),
-    };
-    j.to_line() + "\n"
+    }
 }
 
 /// `--profile`: time per stage, the real-time factor, peak memory.

@@ -2,7 +2,7 @@
 //! one JSON object a line), a script of timed commands (`--replay`), or
 //! the keys ([`super::keys`]). Each is polled between control periods.
 
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 
 use super::Command;
@@ -25,6 +25,39 @@ pub trait Input {
     fn live(&self) -> bool;
 }
 
+/// The longest line a stream's command may be, bytes: a line that never
+/// ends is read no further than this (and skipped to its end).
+const MAX_LINE: usize = 64 << 10;
+
+/// One line into `buf` (without reading more than [`MAX_LINE`] of it into
+/// memory): `None` at the end, `Some(false)` for a line too long (the rest
+/// of it read and dropped).
+fn read_line(from: &mut impl BufRead, buf: &mut Vec<u8>) -> std::io::Result<Option<bool>> {
+    let n = from.by_ref().take(MAX_LINE as u64).read_until(b'\n', buf)?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if buf.len() < MAX_LINE || buf.ends_with(b"\n") {
+        return Ok(Some(true));
+    }
+    loop {
+        let chunk = from.fill_buf()?;
+        if chunk.is_empty() {
+            return Ok(Some(false));
+        }
+        match chunk.iter().position(|&b| b == b'\n') {
+            Some(i) => {
+                from.consume(i + 1);
+                return Ok(Some(false));
+            }
+            None => {
+                let len = chunk.len();
+                from.consume(len);
+            }
+        }
+    }
+}
+
 /// Lines read on a thread of their own as they come, each a command.
 pub struct Lines {
     rx: Receiver<Event>,
@@ -39,9 +72,13 @@ impl Lines {
             let mut bytes = Vec::new();
             for n in 1.. {
                 bytes.clear();
-                let event = match from.read_until(b'\n', &mut bytes) {
-                    Ok(0) => Event::Lost(format!("{name} ended")),
-                    Ok(_) => match std::str::from_utf8(&bytes) {
+                let event = match read_line(&mut from, &mut bytes) {
+                    Ok(None) => Event::Lost(format!("{name} ended")),
+                    Ok(Some(false)) => Event::Bad(format!(
+                        "{name} line {n}: longer than {} KiB, not a command",
+                        MAX_LINE >> 10
+                    )),
+                    Ok(Some(true)) => match std::str::from_utf8(&bytes) {
                         Ok(l) if l.trim().is_empty() => continue,
                         Ok(l) => match Command::parse(l.trim_start_matches('\u{feff}')) {
                             Ok(c) => Event::Command(c),
@@ -203,5 +240,22 @@ mod tests {
             matches!(&got[1], Event::Bad(m) if m.starts_with("stdin line 2: not a JSON object"))
         );
         assert_eq!(got[2], Event::Lost("stdin ended".into()));
+    }
+
+    #[test]
+    fn a_line_that_never_ends_is_skipped_without_holding_it() {
+        let mut text = vec![b'x'; 3 * MAX_LINE];
+        text.extend(b"\n{\"stand\": true}\n");
+        let mut l = Lines::spawn(std::io::Cursor::new(text), "stdin");
+        let mut got = Vec::new();
+        while !got.iter().any(|e| matches!(e, Event::Lost(_))) {
+            got.extend(l.poll(0));
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        assert_eq!(
+            got[0],
+            Event::Bad("stdin line 1: longer than 64 KiB, not a command".into())
+        );
+        assert!(matches!(&got[1], Event::Command(c) if c.stand), "{got:?}");
     }
 }

@@ -96,6 +96,18 @@ pub struct Driver {
     pub note: String,
     /// The cycles walked and the commands taken and refused.
     pub tally: Tally,
+    /// The last cycle fitted, and what it was fitted for.
+    fitted: Option<(FitKey, Steer, Option<String>)>,
+}
+
+/// What decides a fitted cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FitKey {
+    gait: usize,
+    velocity: Vector2<f64>,
+    turn: f64,
+    pose: BodyPose,
+    clearance: Option<f64>,
 }
 
 /// A drive's counts, for its JSON.
@@ -128,6 +140,7 @@ impl Driver {
             last_command: 0.0,
             note: String::new(),
             tally: Tally::default(),
+            fitted: None,
         }
     }
 
@@ -150,10 +163,6 @@ impl Driver {
             [self.velocity.x * 1e3, self.velocity.y * 1e3],
             self.turn.to_degrees(),
         )
-    }
-
-    pub fn set_deadman(&mut self, deadman: Option<f64>) {
-        self.deadman = deadman;
     }
 
     fn moving(&self) -> bool {
@@ -256,7 +265,7 @@ impl Driver {
         }
         // In place at that pose and clearance, the gait must still step.
         let still = self.cycle_walk(self.gait, 0.0, 0.0, 0.0, &pose, clearance);
-        if let Some(e) = walk_error(&still, &self.robot) {
+        if let Some(e) = self.error(&still) {
             return Err(format!("{} at that pose: {e}", w.gait));
         }
         (self.pose, self.clearance) = (pose, clearance);
@@ -375,10 +384,45 @@ impl Driver {
         w
     }
 
-    /// The setpoint's motion for a cycle of gait `g`, scaled down (the
-    /// same factor for the velocity and the turn) until it passes the
-    /// checks; the note says when it was.
+    /// The setpoint's motion for a cycle of gait `g`, scaled down until it
+    /// passes the checks; the note says when it was. The same setpoint
+    /// gives the same cycle, so a command repeated unchanged (a stream's,
+    /// every 0.1 s) is not checked again: a scaled-down search costs tens
+    /// of rehearsals, too long for a control period on a robot's computer.
     fn fit(&mut self, g: usize) -> Steer {
+        let key = FitKey {
+            gait: g,
+            velocity: self.velocity,
+            turn: self.turn,
+            pose: self.pose,
+            clearance: self.clearance,
+        };
+        let (steer, clamped) = match &self.fitted {
+            Some((k, steer, clamped)) if *k == key => (*steer, clamped.clone()),
+            _ => {
+                let (steer, clamped) = self.search(g);
+                self.fitted = Some((key, steer, clamped.clone()));
+                (steer, clamped)
+            }
+        };
+        if let Some(note) = clamped {
+            self.tally.clamped_cycles += 1;
+            self.note = note;
+        }
+        steer
+    }
+
+    /// Why a cycle cannot be walked, if it cannot: the language's checks at
+    /// the phases' ends, then the rehearsal between them.
+    fn error(&self, w: &Walk) -> Option<String> {
+        let stance = self.robot.stance.trunk_height_m;
+        walk_error(w, &self.robot)
+            .or_else(|| rehearse::rehearse(w, &self.robot, &Pose::of(&w.settings.body, stance)))
+    }
+
+    /// The search [`Driver::fit`] does: the cycle, and the note when it had
+    /// to be scaled down (the same factor for the velocity and the turn).
+    fn search(&self, g: usize) -> (Steer, Option<String>) {
         let tc = self.gaits[g].cycle_time();
         let v = self.velocity * tc;
         let (stride, heading) = (v.norm(), v.y.atan2(v.x));
@@ -392,7 +436,6 @@ impl Driver {
             let (stride, turn) = (stride * f * ms, turn * f * mt);
             self.cycle_walk(g, stride, heading, turn, &self.pose, self.clearance)
         };
-        let stance = self.robot.stance.trunk_height_m;
         let check = |f: f64| {
             let w = at(f, [STRIDE_MARGIN, TURN_MARGIN]);
             // A step is at most a leg's reach, and a turn under half a
@@ -409,9 +452,7 @@ impl Driver {
                     w.settings.turn.to_degrees()
                 ));
             }
-            walk_error(&w, &self.robot).or_else(|| {
-                rehearse::rehearse(&w, &self.robot, &Pose::of(&w.settings.body, stance))
-            })
+            self.error(&w)
         };
         let (f, why) = match check(1.0) {
             None => (1.0, None),
@@ -433,21 +474,21 @@ impl Driver {
             }
         };
         let w = at(f, [1.0, 1.0]);
-        if let Some(why) = why {
-            self.tally.clamped_cycles += 1;
-            self.note = format!(
+        let note = why.map(|why| {
+            format!(
                 "clamped to {:.0} % of the command ({:.1} mm/s, {:.1} deg/s): {why}",
                 f * 100.0,
                 stride * f / tc * 1e3,
                 (turn * f / tc).to_degrees()
-            );
-        }
-        Steer {
+            )
+        });
+        let steer = Steer {
             stride: w.settings.stride,
             heading: w.settings.heading,
             turn: w.settings.turn,
             clearance: w.settings.clearance,
             steps: w.steps,
-        }
+        };
+        (steer, note)
     }
 }

@@ -18,14 +18,14 @@ impl Engine {
         self.plan.stretches.get(self.st.stretch).map(|s| s.segment)
     }
 
-    /// Whether the coming period is the first of its stretch.
-    pub fn at_stretch_start(&self) -> bool {
-        self.st.k == 0
-    }
-
     /// The cycle (1 or later) of the walk under way whose first period is
     /// the coming one, if it is one: where the driver may steer or end it.
     pub fn cycle_starting(&self) -> Option<u32> {
+        self.starting().map(|(_, c)| c)
+    }
+
+    /// The plan's walk under way and [`Engine::cycle_starting`]'s cycle.
+    fn starting(&self) -> Option<(usize, u32)> {
         let stretch = self.plan.stretches.get(self.st.stretch)?;
         let (Segment::Walk, Some(i)) = (stretch.segment, stretch.walk) else {
             return None;
@@ -37,16 +37,15 @@ impl Engine {
         let w = &self.plan.walks[i].walk;
         let local = self.st.k as f64 * self.plan.control_period;
         let cycle = (local / w.cycle_time()).floor() as u32;
-        (cycle != ws.cycle && cycle < w.cycles).then_some(cycle)
+        (cycle != ws.cycle && cycle < w.cycles).then_some((i, cycle))
     }
 
     /// At a cycle's start ([`Engine::cycle_starting`]): that cycle's
     /// motion. The walk is kept a cycle longer than the one starting.
     pub fn steer(&mut self, steer: Steer) {
-        let Some(c) = self.cycle_starting() else {
+        let Some((i, c)) = self.starting() else {
             return;
         };
-        let i = self.walk_index().expect("a walk is under way");
         self.plan.walks[i].steer = Some(steer);
         if self.plan.walks[i].walk.cycles < c + 2 {
             self.set_cycles(i, c + 2);
@@ -56,10 +55,9 @@ impl Engine {
     /// At a cycle's start: the walk ends there (its carried swings land in
     /// its tail, then its settle hold).
     pub fn end_walk(&mut self) {
-        let Some(c) = self.cycle_starting() else {
+        let Some((i, c)) = self.starting() else {
             return;
         };
-        let i = self.walk_index().expect("a walk is under way");
         self.set_cycles(i, c);
         let Engine { plan, st } = self;
         let stretch = plan.stretches[st.stretch];
@@ -101,30 +99,17 @@ impl Engine {
         self.plan.end_pose = self.st.pose_goal;
     }
 
-    /// The commanded pose now.
-    pub fn pose(&self) -> Pose {
-        self.st.pose
-    }
-
-    fn walk_index(&self) -> Option<usize> {
-        self.plan.stretches.get(self.st.stretch)?.walk
-    }
-
+    /// The walk under way (plan walk `i`, the current stretch) planned to
+    /// `cycles`.
     fn set_cycles(&mut self, i: usize, cycles: u32) {
         let wp = &mut self.plan.walks[i];
         wp.walk.cycles = cycles;
         let seconds = wp.walk.duration() + wp.tail;
         let periods = self.plan.periods(seconds);
-        for s in self.plan.stretches.iter_mut() {
-            if s.segment == Segment::Walk && s.walk == Some(i) {
-                s.periods = periods;
-            }
-        }
+        self.plan.stretches[self.st.stretch].periods = periods;
         self.plan.windows[i].cycles = cycles;
     }
-}
 
-impl Engine {
     /// Stretches planned after the one under way.
     pub fn stretches_after(&self) -> usize {
         self.plan
