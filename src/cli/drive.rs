@@ -183,7 +183,8 @@ fn stdin_script(path: &Path) -> Result<String, Error> {
     )
     .map_err(|e| Error::file(path, FileError::Io(e)))?;
     if bytes.len() as u64 > limit::DATA {
-        return Err(Error::file(path, FileError::TooLarge(limit::DATA)));
+        let big = FileError::TooLarge(limit::DATA);
+        return Err(Error::Usage(format!("--replay -: standard input is {big}")));
     }
     text_of(bytes).map_err(|e| Error::Usage(format!("--replay -: {e}")))
 }
