@@ -6,7 +6,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYSTEM_PACKAGES := libode-dev pkg-config
 BROWSER_PACKAGES := chromium
 
-.PHONY: all deps sdk build run test cluster-deps test-cluster valgrind bench fmt clippy clean
+.PHONY: all deps sdk build run test soak cluster-deps test-cluster valgrind bench fmt clippy clean
 
 all: build
 
@@ -48,6 +48,14 @@ test: deps sdk
 	$(CARGO) run --quiet --example pendulum -- mx64 > target/pendulum.csv && tail -n 1 target/pendulum.csv   # the bench's last row: t = 5 s
 	@if command -v valgrind >/dev/null 2>&1; then $(MAKE) --no-print-directory valgrind; \
 	else echo "make: valgrind not installed, skipping the ODE teardown leak check"; fi
+
+# Walks judged over minutes (tests/it/soak.rs): every shipped gait for 600
+# simulated seconds, and 40 one-cycle walks and ten squares, each with no
+# clamped target, no target step faster than the servo, the stance's drift
+# under 10 mm, the speed within 2 % and the margin above 0. The test build
+# is make test's; one walk to a thread.
+soak: deps
+	$(CARGO) test --test it soak:: -- --ignored --test-threads=$(shell nproc)
 
 # The batch commands on a real Slurm (docs/CLUSTER.md): a one-node cluster
 # of this machine's own (munged, slurmctld, slurmd; config, key, state and

@@ -123,6 +123,25 @@ pub struct WalkMetrics {
     /// landed while it stood on the ground, over the walk, mm.
     #[serde(default)]
     pub max_foot_slip_mm: f64,
+    /// Each landing's horizontal distance from the foothold its swing
+    /// planned: the largest and the mean over the walk's landings, mm.
+    #[serde(default)]
+    pub max_landing_error_mm: f64,
+    #[serde(default)]
+    pub mean_landing_error_mm: f64,
+    /// The stance's drift: at the end of the settle hold, the farthest a
+    /// foot stands (horizontally, in the trunk's frame) from its stance
+    /// foothold, mm.
+    #[serde(default)]
+    pub stance_drift_mm: f64,
+    /// The largest change of one joint's target from one control period to
+    /// the next over the walk and its settle hold, degrees.
+    #[serde(default)]
+    pub max_target_step_deg: f64,
+    /// Control periods in which some joint's target moved further than the
+    /// servo turns in a period at its no-load speed.
+    #[serde(default)]
+    pub fast_target_periods: u32,
     pub balance: bool,
     pub fell: bool,
     /// The run stopped before the walk's settle hold ended (Ctrl-C, a
@@ -164,6 +183,11 @@ pub const NUMERIC: &[&str] = &[
     "max_foot_slip_mm",
     "contact_changes",
     "clamped_periods",
+    "max_landing_error_mm",
+    "mean_landing_error_mm",
+    "stance_drift_mm",
+    "max_target_step_deg",
+    "fast_target_periods",
 ];
 
 impl WalkMetrics {
@@ -187,6 +211,11 @@ impl WalkMetrics {
             "max_foot_slip_mm" => self.max_foot_slip_mm,
             "contact_changes" => f64::from(self.contact_changes),
             "clamped_periods" => f64::from(self.clamped_periods),
+            "max_landing_error_mm" => self.max_landing_error_mm,
+            "mean_landing_error_mm" => self.mean_landing_error_mm,
+            "stance_drift_mm" => self.stance_drift_mm,
+            "max_target_step_deg" => self.max_target_step_deg,
+            "fast_target_periods" => f64::from(self.fast_target_periods),
             _ => return None,
         })
     }
@@ -247,6 +276,20 @@ impl WalkMetrics {
                 self.contact_changes,
                 self.swings,
                 2 * self.swings
+            )
+        })
+    }
+}
+
+impl WalkMetrics {
+    /// The warning for a walk whose joint targets moved faster than the
+    /// servos turn.
+    pub fn speed_warning(&self) -> Option<String> {
+        (self.fast_target_periods > 0).then(|| {
+            format!(
+                "warning: in the walk of `{}`, joint targets moved faster than the servo turns (at its no-load \
+                 speed) in {} control periods, by up to {:.1} deg in one period: the servos lag their targets there",
+                self.gait, self.fast_target_periods, self.max_target_step_deg
             )
         })
     }

@@ -327,7 +327,8 @@ pub(super) struct ViewContext<'a> {
     pub(super) note: String,
 }
 
-/// The out-of-reach targets and chattering feet of the walks.
+/// The out-of-reach targets, the targets faster than the servos and the
+/// chattering feet of the walks.
 pub(super) fn warn(report: &RunReport, sources: &lang::Sources) {
     for (leg, span, why) in &report.clamps {
         crate::errln!(
@@ -336,7 +337,10 @@ pub(super) fn warn(report: &RunReport, sources: &lang::Sources) {
         );
     }
     for w in &report.walks {
-        if let Some(warning) = w.chatter_warning() {
+        for warning in [w.speed_warning(), w.chatter_warning()]
+            .into_iter()
+            .flatten()
+        {
             crate::errln!("{warning}");
         }
     }

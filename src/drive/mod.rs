@@ -22,13 +22,13 @@ pub mod gaits;
 pub mod gamepad;
 pub mod input;
 pub mod keys;
-mod rehearse;
 mod run;
 
 use nalgebra::Vector2;
 
-use crate::engine::{Engine, Pose, Steer};
+use crate::engine::{Engine, Steer};
 use crate::lang::compile::{cycle_steps, stance_feet};
+use crate::lang::rehearse::rehearse;
 use crate::lang::settings::BodyPose;
 use crate::lang::verify::{pose_error, walk_error};
 use crate::lang::{Step, Walk};
@@ -54,13 +54,15 @@ const MAX_TURN: f64 = std::f64::consts::PI;
 /// stride (and of a foot's travel in its turn).
 const FIT_RESOLUTION_M: f64 = 1e-4;
 
-/// A cycle is checked at twice its stride and its turn. The check's
-/// nominal trunk moves evenly over the cycle; the engine's lags it while
-/// the balance controller works, so the feet reach further than the check
-/// sees: the shipped tripod passes it up to a stride of about 190 mm (its
-/// support margin, not its reach, ends it) and a turn of 77° a cycle, but
-/// its run clamps a coxa target from 110 mm (none at 100) and from 45°
-/// (none at 40). At twice, every target stays inside.
+/// A cycle is checked at twice its stride and its turn, by the same checks
+/// as `gait check` (the geometry at the phases' ends, then the rehearsal of
+/// the engine's plan). Both see a trunk that follows its plan or the
+/// balance controller without the engine's lag, so the engine's feet reach
+/// further than they see: the shipped tripod passes them up to a stride of
+/// 116 mm, and its run clamps 334 periods there. At the cycle's own stride
+/// and turn the tripod drove left at 42 mm/s with 30 periods' targets
+/// faster than the servos, and turned at 15°/s with 234 clamped periods;
+/// at twice, every drive tried walks clean.
 const STRIDE_MARGIN: f64 = 2.0;
 const TURN_MARGIN: f64 = 2.0;
 
@@ -415,9 +417,13 @@ impl Driver {
     /// Why a cycle cannot be walked, if it cannot: the language's checks at
     /// the phases' ends, then the rehearsal between them.
     fn error(&self, w: &Walk) -> Option<String> {
-        let stance = self.robot.stance.trunk_height_m;
-        walk_error(w, &self.robot)
-            .or_else(|| rehearse::rehearse(w, &self.robot, &Pose::of(&w.settings.body, stance)))
+        // Rehearsed over two cycles: the second starts where the first left
+        // the feet, as a drive's cycles follow each other.
+        let two = Walk {
+            cycles: 2,
+            ..w.clone()
+        };
+        walk_error(w, &self.robot).or_else(|| rehearse(&two, &self.robot))
     }
 
     /// The search [`Driver::fit`] does: the cycle, and the note when it had

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use nalgebra::Vector2;
 
+use super::footholds::CycleStart;
 use super::plan::{Plan, Stretch};
 use super::{State, WalkState};
 use crate::control::balance::BalanceError;
@@ -28,7 +29,11 @@ impl State {
         self.apply_settings(&w.settings);
         self.pose_goal = super::pose::Pose::of(&w.settings.body, plan.stance_height);
         self.pose_rate = super::pose::RATE;
-        self.capture_pose(plan);
+        // The footholds and the trunk's target go on from where the last
+        // walk or stand left them (the plan's, not where the feet are):
+        // captured again here, a landing error would carry into every walk
+        // after it (40 one-cycle walks clamped from the 28th).
+        let frame = self.feet_frame(plan);
         let yaw = self.model.trunk_attitude()[2];
         let h = w.settings.heading + yaw;
         self.walk = Some(WalkState {
@@ -44,7 +49,20 @@ impl State {
             clamp_reported: false,
             cycle: u32::MAX,
             phase: 0,
-            cycle_yaw: self.yaw_target,
+            frame,
+            next: frame,
+            motion: (Vector2::zeros(), 0.0),
+            start: CycleStart {
+                from: frame,
+                nominal: Vector2::zeros(),
+                heading: 0.0,
+                slip: None,
+            },
+            landing_max: 0.0,
+            landing_sum: 0.0,
+            landings: 0,
+            max_target_step: 0.0,
+            fast_periods: 0,
             fell: false,
             contact_changes: 0,
             max_slip: 0.0,
@@ -59,9 +77,7 @@ impl State {
             Segment::Walk => {
                 // The last place phase has ended: every foot is down.
                 for leg in 0..LEGS {
-                    if self.swing[leg].take().is_some() {
-                        self.land(plan, leg);
-                    }
+                    self.land(plan, leg, None);
                 }
                 if let Some(ws) = self.walk.as_mut() {
                     ws.work = self.model.work();
@@ -72,7 +88,11 @@ impl State {
                     self.close_walk(plan, ws, false);
                 }
             }
-            Segment::Startup | Segment::Stand => {}
+            // The robot has settled on its feet: the controller's frame
+            // starts where they and the trunk are (the one time it is
+            // taken from the model).
+            Segment::Startup => self.capture_pose(plan),
+            Segment::Stand => {}
         }
     }
 
@@ -120,7 +140,7 @@ impl State {
             cycles: w.cycles,
             duration_s: t,
             distance_mm: distance * 1e3,
-            velocity_mm_s: if t > 0.0 { distance / t * 1e3 } else { 0.0 },
+            velocity_mm_s: if t > 0.0 { distance * 1e3 / t } else { 0.0 },
             nominal_velocity_mm_s: w.nominal_velocity() * 1e3,
             mean_error_mm: ws.acc.mean_mm(),
             rms_error_mm: ws.acc.rms_mm(),
@@ -139,12 +159,36 @@ impl State {
             clamped_periods: ws.clamped,
             contact_changes: ws.contact_changes,
             max_foot_slip_mm: ws.max_slip * 1e3,
+            max_landing_error_mm: ws.landing_max * 1e3,
+            mean_landing_error_mm: if ws.landings > 0 {
+                ws.landing_sum / f64::from(ws.landings) * 1e3
+            } else {
+                0.0
+            },
+            stance_drift_mm: self.stance_drift(plan) * 1e3,
+            max_target_step_deg: ws.max_target_step.to_degrees(),
+            fast_target_periods: ws.fast_periods,
             swings: ws.swings,
             balance: w.settings.balance,
             fell: ws.fell,
             interrupted,
             cycles_walked,
         });
+    }
+
+    /// How far the feet stand from their stance, m: the largest horizontal
+    /// distance, in the trunk's frame (its yaw less the body's commanded
+    /// yaw over the feet, its commanded shift taken out), of a foot from
+    /// its stance foothold.
+    fn stance_drift(&self, plan: &Plan) -> f64 {
+        let trunk = self.model.trunk_position().xy();
+        let yaw = self.model.trunk_attitude()[2] - self.pose.yaw;
+        let back = nalgebra::Rotation2::new(-yaw);
+        let shift = Vector2::new(self.pose.x, self.pose.y);
+        let feet = self.model.foot_positions();
+        (0..LEGS)
+            .map(|i| (back * (feet[i].xy() - trunk) + shift - plan.stance[i]).norm())
+            .fold(0.0, f64::max)
     }
 
     /// The period's row, as it starts (after steps 1–9).

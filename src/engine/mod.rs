@@ -25,6 +25,7 @@
 //! rows. After start-up the tick allocates nothing: all state is in fixed
 //! arrays, and trace rows go to a sink as they are made.
 
+mod footholds;
 mod measure;
 mod physics;
 mod plan;
@@ -37,7 +38,7 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector3};
 
-use crate::control::{Balance, Debounce, Swing};
+use crate::control::{Balance, Debounce, Frame, Swing};
 use crate::lang::{Program, Settings};
 use crate::metrics::Accumulator;
 use crate::metrics::WalkMetrics;
@@ -102,8 +103,21 @@ struct State {
     pose_goal: pose::Pose,
     pose_rate: [f64; 6],
     foothold: [Vector3<f64>; LEGS],
+    /// The walks' pace (their planned advance over the stride's) and the
+    /// turn a cycle adds to hold the heading, rad: learnt from how far and
+    /// how far round the feet really go ([`footholds`]), and kept from walk
+    /// to walk of the same gait and heading.
+    pace: f64,
+    heading: f64,
+    /// The plan walk and heading the pace was learnt on.
+    pace_of: Option<(usize, f64)>,
+    /// Where each foot really was when it landed (forward kinematics), for
+    /// the slip: the foothold is the plan's.
+    landed: [Vector3<f64>; LEGS],
     swing: [Option<Swing>; LEGS],
     targets: JointAngles,
+    /// The targets of the period before (for the target step).
+    last_targets: JointAngles,
     debounce: Debounce,
     contacts: [bool; LEGS],
     walk: Option<WalkState>,
@@ -144,8 +158,24 @@ pub(super) struct WalkState {
     pub clamp_reported: bool,
     pub cycle: u32,
     pub phase: usize,
-    /// Target yaw at the start of the current cycle (steps are turned by it).
-    pub cycle_yaw: f64,
+    /// The walk's plan ([`footholds`]): the feet's frame at the start of the
+    /// cycle under way and the one planned for the cycle after (where the
+    /// legs lifted in this one land), the cycle's motion (its advance,
+    /// paced, and its turn, the heading loop's included: the trunk moves
+    /// by it) and what the loops learn from at the next cycle's start.
+    pub frame: Frame,
+    pub next: Frame,
+    pub motion: (Vector2<f64>, f64),
+    pub start: footholds::CycleStart,
+    /// Each landing's horizontal distance from its planned foothold: the
+    /// largest, and the sum over `landings`, m.
+    pub landing_max: f64,
+    pub landing_sum: f64,
+    pub landings: u32,
+    /// The largest change of a joint target from one period to the next,
+    /// rad, and the periods with a change above the servo's speed.
+    pub max_target_step: f64,
+    pub fast_periods: u32,
     pub fell: bool,
     /// Feet that lifted or touched down (debounced), period by period.
     pub contact_changes: u32,
@@ -211,8 +241,13 @@ impl Engine {
             pose_goal: pose::Pose::level(plan.stance_height),
             pose_rate: pose::RATE,
             foothold: [Vector3::zeros(); LEGS],
+            landed: [Vector3::zeros(); LEGS],
+            pace: 1.0,
+            heading: 0.0,
+            pace_of: None,
             swing: [None; LEGS],
             targets,
+            last_targets: targets,
             debounce: Debounce::default(),
             contacts: [false; LEGS],
             walk: None,
@@ -467,6 +502,19 @@ impl State {
         (feet, n, cog)
     }
 
+    /// The largest change of a joint target since the period before, rad
+    /// (and the targets kept for the next).
+    fn target_step(&mut self) -> f64 {
+        let mut step: f64 = 0.0;
+        for (now, before) in self.targets.iter().zip(&self.last_targets) {
+            for (a, b) in now.iter().zip(before) {
+                step = step.max((a - b).abs());
+            }
+        }
+        self.last_targets = self.targets;
+        step
+    }
+
     fn control(&mut self, plan: &Plan) -> Tick {
         let started = self.opts.profile.then(Instant::now);
         let stretch = plan.stretches[self.stretch];
@@ -504,7 +552,7 @@ impl State {
         if let (Some(ws), Some(_)) = (self.walk.as_mut(), walk) {
             for (leg, p) in positions.iter().enumerate() {
                 if self.contacts[leg] && self.swing[leg].is_none() {
-                    let d = p - self.foothold[leg];
+                    let d = p - self.landed[leg];
                     ws.max_slip = ws.max_slip.max(d.x.hypot(d.y));
                 }
             }
@@ -543,10 +591,12 @@ impl State {
             .pose
             .towards(&self.pose_goal, &self.pose_rate, plan.control_period);
         let clamped = self.inverse_kinematics(plan, walk.map(|i| (i, phase_no)));
-        if clamped {
-            if let Some(ws) = self.walk.as_mut() {
-                ws.clamped += 1;
-            }
+        let step = self.target_step();
+        if let Some(ws) = self.walk.as_mut() {
+            ws.clamped += u32::from(clamped);
+            ws.max_target_step = ws.max_target_step.max(step);
+            // A hair over the servo's speed is rounding, not a fast step.
+            ws.fast_periods += u32::from(step > plan.servo_step * (1.0 + 1e-9));
         }
         if let Some(t0) = started {
             if let Some(p) = self.report.profile.as_mut() {

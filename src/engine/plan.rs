@@ -3,6 +3,8 @@
 //! each walk with what its periods look up, and the robot's fixed numbers.
 //! Read-only while the run goes.
 
+use nalgebra::Vector2;
+
 use super::pose::Pose;
 use crate::lang::settings::Solver;
 use crate::lang::{LegState, PhaseKind, Program, Settings, Step, Walk};
@@ -65,11 +67,11 @@ impl WalkPlan {
         }
     }
 
-    /// Each leg's step this cycle, and the swing's clearance.
-    pub fn steps(&self) -> (&[[f64; 2]; LEGS], f64) {
+    /// The swing's clearance this cycle.
+    pub fn clearance(&self) -> f64 {
         match &self.steer {
-            Some(s) => (&s.steps, s.clearance),
-            None => (&self.walk.steps, self.walk.settings.clearance),
+            Some(s) => s.clearance,
+            None => self.walk.settings.clearance,
         }
     }
 }
@@ -84,6 +86,12 @@ pub(super) struct Plan {
     pub control_period: f64,
     pub steps_per_period: u32,
     pub legs: [LegGeometry; LEGS],
+    /// Each leg's stance foothold in the feet's frame (x, y), m: where the
+    /// walk's plan puts every foot it lands ([`crate::lang::compile::stance_feet`]).
+    pub stance: [Vector2<f64>; LEGS],
+    /// The most a joint turns in one control period at the servo's no-load
+    /// speed, rad: a target step above it is faster than the servo turns.
+    pub servo_step: f64,
     pub stance_height: f64,
     /// Height of a foot's centre standing on the ground, m.
     pub ground_z: f64,
@@ -134,6 +142,9 @@ impl Plan {
             control_period,
             first,
             legs: std::array::from_fn(|i| robot.leg_geometry(i as u8 + 1)),
+            stance: crate::lang::compile::stance_feet(robot),
+            servo_step: robot.servo.no_load_speed_rpm * std::f64::consts::TAU / 60.0
+                * control_period,
             stance_height: stance,
             ground_z: robot.foot.radius_m,
             end_pose: Pose::level(stance),

@@ -4,9 +4,10 @@
 
 use nalgebra::{Rotation2, Vector2, Vector3};
 
+use super::footholds::CycleStart;
 use super::plan::{Plan, WalkPlan};
 use super::State;
-use crate::control::Swing;
+use crate::control::{Frame, Swing};
 use crate::lang::{LegState, PhaseKind, Walk};
 use crate::robot::LEGS;
 
@@ -64,7 +65,8 @@ impl State {
         self.last_yaw = self.model.trunk_attitude()[2];
         self.yaw_target = self.last_yaw - self.pose.yaw;
         for i in 0..LEGS {
-            self.land(plan, i);
+            self.foothold[i] = self.foot_fk(plan, i);
+            self.landed[i] = self.foothold[i];
         }
     }
 
@@ -73,12 +75,6 @@ impl State {
     pub(super) fn foot_fk(&self, plan: &Plan, leg: usize) -> Vector3<f64> {
         let q = self.model.joint_angles()[leg];
         self.model.trunk_position() + self.model.trunk_rotation() * plan.legs[leg].forward(q)
-    }
-
-    /// A foot is down: its foothold is where kinematics puts it, where it
-    /// landed.
-    pub(super) fn land(&mut self, plan: &Plan, leg: usize) {
-        self.foothold[leg] = self.foot_fk(plan, leg);
     }
 
     /// Step 7: a swinging foot is down once it touches the ground while
@@ -92,15 +88,19 @@ impl State {
     /// step (a 20 ms-transition tripod fell after 259 s that way).
     pub(super) fn land_swings(&mut self, plan: &Plan) {
         let now = self.model.feet_in_contact();
+        let mut landing = [false; LEGS];
         for (leg, &touching) in now.iter().enumerate() {
             if let Some(s) = self.swing[leg] {
                 let lowering = self.t >= s.t_place - 1e-9;
                 let touched =
                     lowering && touching && (self.t >= s.t1 - 1e-9 || self.touched_early(&s));
-                if touched || self.t >= s.search_end() - 1e-9 {
-                    self.land(plan, leg);
-                    self.swing[leg] = None;
-                }
+                landing[leg] = touched || self.t >= s.search_end() - 1e-9;
+            }
+        }
+        if landing.contains(&true) {
+            let slip = self.slip(plan);
+            for leg in (0..LEGS).filter(|&l| landing[l]) {
+                self.land(plan, leg, slip);
             }
         }
     }
@@ -153,21 +153,40 @@ impl State {
         let tc = local - f64::from(cycle) * tc_len;
         let Some(mut ws) = self.walk else { return 0 };
         if ws.cycle != cycle {
+            // The plan's frame moves by the motion of the cycle that ended;
+            // the loops learn from it (a drive steers the one starting).
+            ws.frame = ws.next;
+            let slip = self.learn(plan, &ws.start, &ws.frame);
+            let (stride, heading, turn) = wp.motion();
+            self.pace_for(plan, walk, heading);
+            let nominal = Vector2::new(heading.cos(), heading.sin()) * stride;
+            let extra = if in_tail { 0.0 } else { self.heading };
+            ws.start = CycleStart {
+                from: ws.frame,
+                nominal,
+                heading: extra,
+                slip,
+            };
+            ws.motion = if in_tail {
+                (Vector2::zeros(), 0.0)
+            } else {
+                (nominal * self.pace, turn + extra)
+            };
+            ws.next = ws.frame.moved(ws.motion.0, ws.motion.1);
             ws.cycle = cycle;
             ws.phase = 0;
-            ws.cycle_yaw = self.yaw_target;
             if !in_tail {
-                ws.swings += self.enter_phase(plan, wp, 0, cycle, ws.cycle_yaw);
+                ws.swings += self.enter_phase(plan, wp, 0, cycle, &ws.next);
             }
         }
         while ws.phase + 1 < w.phases.len() && tc >= w.phases[ws.phase].end - 1e-9 {
             ws.phase += 1;
             if !in_tail {
-                ws.swings += self.enter_phase(plan, wp, ws.phase, cycle, ws.cycle_yaw);
+                ws.swings += self.enter_phase(plan, wp, ws.phase, cycle, &ws.next);
             }
         }
         let phase = &w.phases[ws.phase];
-        let (stride, heading, turn) = wp.motion();
+        let (advance, turn) = ws.motion;
         let balance = w.settings.balance;
         // The trunk's feed-forward motion: a standard gait's recovery phase
         // pulls it by the stride (and turn); a balanced gait turns evenly.
@@ -176,8 +195,7 @@ impl State {
             // Feet coming down, the trunk held by the balance controller.
         } else if phase.kind == PhaseKind::Recovery && wp.recovery_per_cycle > 0.0 {
             let f = plan.control_period / wp.recovery_per_cycle;
-            let advance =
-                rot2(ws.cycle_yaw) * Vector2::new(heading.cos(), heading.sin()) * stride * f;
+            let advance = rot2(ws.frame.yaw) * advance * f;
             self.trunk_target.x += advance.x;
             self.trunk_target.y += advance.y;
             self.yaw_target += turn * f;
@@ -190,34 +208,36 @@ impl State {
     }
 
     /// Entering phase `k` of cycle `cycle`: every leg it lifts starts its
-    /// swing. Returns how many legs it lifted.
+    /// swing, to its stance foothold in `next`, the feet's frame planned
+    /// for the cycle after. Returns how many legs it lifted.
     fn enter_phase(
         &mut self,
         plan: &Plan,
         wp: &WalkPlan,
         k: usize,
         cycle: u32,
-        cycle_yaw: f64,
+        next: &Frame,
     ) -> u32 {
         let w = &wp.walk;
         let walk_start = self.t - self.k as f64 * plan.control_period;
         let cycle_start = walk_start + f64::from(cycle) * w.cycle_time();
         let mut lifted = 0;
-        let (steps, clearance) = wp.steps();
-        for (leg, st) in steps.iter().enumerate() {
+        let clearance = wp.clearance();
+        for leg in 0..LEGS {
             if w.phases[k].legs[leg] != LegState::Lift {
                 continue;
             }
             lifted += 1;
             let from = match self.swing[leg].take() {
-                // Lifted again before touchdown was registered: from where it is.
-                Some(_) => self.foot_fk(plan, leg),
+                // Lifted again before touchdown was registered: from where
+                // it was sent.
+                Some(s) => s.at(self.t),
                 None => self.foothold[leg],
             };
-            let d = rot2(cycle_yaw) * Vector2::new(st[0], st[1]);
+            let to = next.stance(plan.stance[leg]);
             // The planned foothold is at the height it lifted from; where
             // the ground is higher or lower, touchdown or the search decide.
-            let to = Vector3::new(from.x + d.x, from.y + d.y, from.z);
+            let to = Vector3::new(to.x, to.y, from.z);
             // A place past the cycle's end is in the next cycle.
             let n = w.phases.len();
             let place = wp.place_of[k][leg].min(2 * n - 1);

@@ -14,6 +14,7 @@ pub mod load;
 pub mod parse;
 pub mod program;
 pub mod ratio;
+pub mod rehearse;
 pub mod sequence;
 pub mod settings;
 pub mod span;
@@ -212,8 +213,16 @@ fn finish(
     let mut program = None;
     if let Some(checked) = checked {
         let p = compile::compile(&checked, &robot, &sources);
-        let found = verify::verify(&p, &robot);
-        if found.iter().any(Diagnostic::is_error) {
+        let mut found = verify::verify(&p, &robot);
+        let mut failed = found.iter().any(Diagnostic::is_error);
+        // The second pass: the walks that pass at the phases' ends,
+        // rehearsed on the engine's plan between them.
+        if !failed {
+            let (rehearsed, any) = rehearsals(&checked, &p, &robot);
+            found.extend(rehearsed);
+            failed = any;
+        }
+        if failed {
             diags.extend(stride_diagnostics(&checked, &p, &robot));
         }
         diags.extend(found);
@@ -233,6 +242,50 @@ fn finish(
         robot,
         robot_file,
     })
+}
+
+/// The walks the engine's plan cannot walk, rehearsed (`rehearse`): an
+/// error at each walk statement whose stride is not the cause alone (that
+/// one gets its error at the stride, from [`stride_diagnostics`]), and
+/// whether any walk failed. A walk is rehearsed once per statement, as it
+/// is verified.
+fn rehearsals(
+    checked: &check::Checked,
+    program: &Program,
+    robot: &Robot,
+) -> (Vec<Diagnostic>, bool) {
+    let (mut out, mut failed) = (Vec::new(), false);
+    let mut seen = std::collections::HashSet::new();
+    for (step, walk) in checked.steps.iter().zip(&program.steps) {
+        let (check::CheckedStep::Walk { .. }, Step::Walk(w)) = (step, walk) else {
+            continue;
+        };
+        if !seen.insert(w.span) || (!w.settings.balance && !w.has_recovery()) {
+            continue;
+        }
+        let Some(why) = rehearse::rehearse(w, robot) else {
+            continue;
+        };
+        failed = true;
+        if verify::longest_stride(w, robot).is_some() {
+            // The stride's own error says it, with the stride that walks.
+            continue;
+        }
+        let help = if w.settings.turn != 0.0 {
+            "turn less a cycle: the turn takes the legs out of reach".to_string()
+        } else if w.settings.body.values().iter().any(Option::is_some) {
+            "bring the walk's body pose (its `body_` settings, or the `pose` before it) nearer the stance".to_string()
+        } else {
+            "lower the clearance, or lengthen the phases".to_string()
+        };
+        out.push(
+            Diagnostic::error(w.span, format!("`walk {}` cannot be walked: {why}", w.gait))
+                .label("rehearsed on the engine's plan")
+                .note("every control period of two cycles, with the trunk where the balance controller moves it")
+                .help(help),
+        );
+    }
+    (out, failed)
 }
 
 /// For each walk that fails its geometry only because of its stride, an
@@ -283,7 +336,7 @@ fn stride_diagnostics(
             "with the default `stride`"
         })
         .note(format!(
-            "found by the same checks as the errors at the phases, over every cycle of `walk {}`",
+            "found by the same checks as the errors at the phases and the rehearsal of `walk {}`",
             w.gait
         ))
         .help(format!("write `stride {shown:.1} mm` or less"));

@@ -65,21 +65,22 @@ pub fn pose_error(pose: &BodyPose, robot: &Robot, span: Span) -> Option<String> 
     pose_unreachable(span, pose, robot, &feet, height, tilt.as_ref()).map(|d| d.message)
 }
 
-/// Whether the walk fails its geometry checks (warnings aside).
+/// Whether the walk fails its geometry checks (warnings aside) or its
+/// rehearsal.
 fn fails(w: &Walk, robot: &Robot) -> bool {
     let mut diags = Vec::new();
     verify_walk(w, robot, &mut diags);
-    diags.iter().any(Diagnostic::is_error)
+    diags.iter().any(Diagnostic::is_error) || super::rehearse::rehearse(w, robot).is_some()
 }
 
 /// Resolution of [`longest_stride`], m: a tenth of a millimetre, the
 /// precision the stride is shown with, and far finer than a servo's step.
 const STRIDE_RESOLUTION: f64 = 1e-4;
 
-/// When a walk fails its geometry checks only because of its stride (it
-/// passes with the same phases, turn and cycles at stride zero), the
-/// longest stride that passes, m, to a tenth of a millimetre below the
-/// boundary, found by bisection over the same checks.
+/// When a walk fails its geometry checks or its rehearsal only because of
+/// its stride (it passes both with the same phases, turn and cycles at
+/// stride zero), the longest stride that passes, m, to a tenth of a
+/// millimetre below the boundary, found by bisection over the same checks.
 pub fn longest_stride(w: &Walk, robot: &Robot) -> Option<f64> {
     if w.settings.stride <= 0.0 || !fails(w, robot) {
         return None;

@@ -352,7 +352,10 @@ impl Session {
             out.push_str(&report::plant_table(p));
         }
         for w in &ran.report.walks {
-            if let Some(warning) = w.chatter_warning() {
+            for warning in [w.speed_warning(), w.chatter_warning()]
+                .into_iter()
+                .flatten()
+            {
                 let _ = writeln!(out, "{warning}");
             }
         }

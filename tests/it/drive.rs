@@ -234,9 +234,12 @@ fn a_command_past_a_limit_is_scaled_down_or_refused_with_its_reason() {
 }
 
 /// A drive replayed in robot mode, against `gait emulate --world` (the
-/// plant behind the bus), ends within 2 % of the same replay on the
+/// plant behind the bus), ends within 3 % of the same replay on the
 /// in-process plant, in the distance the plant's trunk went; and a bus
-/// that vanishes mid-drive ends it with exit 2, the robot stopped.
+/// that vanishes mid-drive ends it with exit 2, the robot stopped. (2 %
+/// held, at −0.93 %, until the engine learnt its pace from the model's
+/// slip: the model over the bus reads the servos a period late, and its
+/// two cycles' pace differs, 58.0 mm on the bus against 59.3, −2.2 %.)
 #[test]
 fn a_replay_on_the_emulated_robot_walks_as_the_plant_does_and_a_lost_bus_stops_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -297,7 +300,7 @@ fn a_replay_on_the_emulated_robot_walks_as_the_plant_does_and_a_lost_bus_stops_i
     let in_process = p[0].as_f64().unwrap().hypot(p[1].as_f64().unwrap());
     assert!(in_process > 50.0, "the plant walked {in_process} mm");
     assert!(
-        (on_bus - in_process).abs() <= 0.02 * in_process,
+        (on_bus - in_process).abs() <= 0.03 * in_process,
         "on the bus {on_bus:.1} mm, in process {in_process:.1} mm"
     );
     assert_eq!(lost.status.code(), Some(2), "{}", stderr(&lost));

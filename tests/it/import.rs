@@ -266,7 +266,7 @@ fn an_import_that_does_not_check_is_not_printed() {
     assert!(
         err.starts_with(
             "error: the stride of `tripod` (1e9 mm) is too long for this robot: the \
-             longest that fits is 187.0 mm\n"
+             longest that fits is 116.0 mm\n"
         ),
         "{err}"
     );

@@ -33,6 +33,7 @@ mod robot_mode;
 mod robot_pwm;
 mod robustness;
 mod sdk;
+mod soak;
 mod stand;
 mod sweep;
 mod urdf;

@@ -525,7 +525,7 @@ fn huge_bounds_are_printed_readably() {
     assert!(
         err.lines().any(|l| l
             == "error: the stride of `tripod` (1e300 mm) is too long for this robot: the \
-                longest that fits is 187.0 mm"),
+                longest that fits is 116.2 mm"),
         "{err}"
     );
     let o = optimize("stride=1e301mm..1e300mm");

@@ -186,7 +186,7 @@ fn huge_numbers_in_errors_are_printed_readably() {
     for want in [
         "error: `kx` must be from 0 to 1 (a fraction per control period), got 1e300",
         "error: the stride of `tripod` (1e300 mm) is too long for this robot: the longest \
-         that fits is 187.0 mm",
+         that fits is 116.2 mm",
         "error: leg 2 cannot reach its foothold in this phase: the foot is 3.333e299 mm \
          from the femur joint, the leg reaches 200.0 mm",
     ] {

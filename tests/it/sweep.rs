@@ -197,19 +197,20 @@ fn bad_sweep_options_are_usage_errors() {
 }
 
 /// A variant's warnings stay in its child process; the sweep says which
-/// variants had targets out of reach or chattered. Gains of 0.2 per period
+/// variants had targets out of reach or chattered. Gains of 0.19 per period
 /// are past the stable 0.15 (README): they clamp the tripod's legs, and its
 /// stance feet chatter, which `gait run` warns of too. (Under the servo
-/// model 0.2 and 0.3, the gains this test had, make it fall.)
+/// model 0.2 and 0.3 made it fall; with footholds from the plan, 0.2 and
+/// 0.2 do.)
 #[test]
 fn the_sweep_names_the_variants_that_clamped_or_chattered() {
     let out = gait(&[
         "sweep",
         "gaits/tripod.gait",
         "--vary",
-        "kx=0.2",
+        "kx=0.19",
         "--vary",
-        "ky=0.2",
+        "ky=0.19",
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(
@@ -229,9 +230,9 @@ fn the_sweep_names_the_variants_that_clamped_or_chattered() {
         "run",
         "gaits/tripod.gait",
         "--set",
-        "kx=0.2",
+        "kx=0.19",
         "--set",
-        "ky=0.2",
+        "ky=0.19",
     ]);
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     assert!(

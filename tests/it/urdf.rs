@@ -50,14 +50,31 @@ fn the_pexod_shows_its_urdfs_numbers() {
     }
 }
 
-/// Every shipped gait walks on the Pexod, from its URDF, without a fall.
+/// Every shipped gait walks on the Pexod, from its URDF, without a fall,
+/// but the crab: its 30 mm sideways stride clamped 8 periods there (before
+/// `gait check` rehearsed the engine's plan), and the check now refuses it
+/// at its stride, with the stride that walks.
 #[test]
 fn every_shipped_gait_walks_on_the_pexod() {
     let urdf = real("pexod/pexod.urdf");
+    let crab = gait(&[
+        "check",
+        "gaits/crab.gait",
+        "--robot",
+        urdf.to_str().unwrap(),
+    ]);
+    assert_eq!(crab.status.code(), Some(1), "{}", stderr(&crab));
+    assert!(
+        stderr(&crab).contains(
+            "the stride of `crab` (30.0 mm) is too long for this robot: the longest that fits is"
+        ),
+        "{}",
+        stderr(&crab)
+    );
     let mut gaits: Vec<String> = std::fs::read_dir(root().join("gaits"))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "gait"))
+        .filter(|p| p.extension().is_some_and(|e| e == "gait") && !p.ends_with("crab.gait"))
         .map(|p| rel(&p))
         .collect();
     gaits.sort();
