@@ -54,9 +54,12 @@ const MAX_HEADING: f64 = 0.017_453_292_519_943_295;
 const PACE_HEADING: f64 = 0.174_532_925_199_432_95;
 
 /// A standing foot this far from where the other feet standing say it
-/// should be is not where it was put, and does not tell the slip: 5 mm,
-/// twice the largest miss of a landing on the shipped gaits (2 to 4 mm).
-const OUTLIER_M: f64 = 0.005;
+/// should be is not where it was put, and does not tell the slip: 15 mm.
+/// The tripod's feet land within 4 mm of their footholds, but the crab's,
+/// walking sideways, slide up to 9 mm while they stand (at 5 mm its feet
+/// never agreed and its pace was never learnt); a limp leg's foot drags
+/// 100 mm and more.
+const OUTLIER_M: f64 = 0.015;
 
 /// How the model's world sits on the controller's frame at the feet
 /// standing: a point `p` of the frame is at `rotation(yaw) (p − about) +

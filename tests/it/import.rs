@@ -78,22 +78,22 @@ fn openshcs_four_gaits_import_check_and_walk_at_their_nominal_velocity() {
         let t = w["duration_s"].as_f64().unwrap();
         assert!((t - 150.0 / nominal).abs() < 1e-9, "{name}: T {t} s");
         let walked = walked_from_trace(&std::fs::read_to_string(&trace).unwrap());
-        // 2 %: the feet advance by the stride a swing, each from where the
-        // last landed, so each leg's few-mm landing error (the servos' lag
-        // and the legs' give) adds up over its 5 swings and is not made up;
-        // the mean of six legs' is within 1.8 % for all four (wave +1.8 %).
+        // 2 %: the feet land on the walk's plan, each leg's few-mm landing
+        // error (the servos' lag and the legs' give) made up at its next
+        // swing, so the feet walk the stride a cycle.
         let vel = walked.feet_mm / t;
         assert!(
             (vel - nominal).abs() <= 0.02 * nominal,
             "{name}: the feet walk {vel} mm/s"
         );
-        // Table 2's velocity is the trunk's, settled where its CoG balances
-        // over the last footholds: their spread moves it a few mm (the
-        // ripple's middle feet land 3.5 mm short a swing and its rear ones
-        // 3.5 mm long, and its trunk walks 156.7 mm: +4.5 %).
+        // Table 2's velocity, the trunk's settled over the last footholds,
+        // within 2 % too: wave +1.86 %, tripod −0.60, ripple −0.73, amble
+        // +1.61. (Planned from where the feet landed, the ripple's middle
+        // feet landed 3.5 mm short a swing and its rear ones 3.5 mm long,
+        // nothing pulled them back, and its trunk walked +4.5 %.)
         let table2 = w["velocity_mm_s"].as_f64().unwrap();
         assert!(
-            (table2 - nominal).abs() <= 0.05 * nominal,
+            (table2 - nominal).abs() <= 0.02 * nominal,
             "{name}: {table2} mm/s"
         );
         for (leg, swings) in walked.swings.iter().enumerate() {
