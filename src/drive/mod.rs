@@ -493,7 +493,6 @@ impl Driver {
             heading: w.settings.heading,
             turn: w.settings.turn,
             clearance: w.settings.clearance,
-            steps: w.steps,
         };
         (steer, note)
     }

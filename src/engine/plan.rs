@@ -45,14 +45,14 @@ pub(super) struct WalkPlan {
 }
 
 /// What `gait drive` sets for a cycle of its walk: the walk's stride,
-/// heading, turn and clearance, and each leg's step for them.
+/// heading, turn and clearance (the footholds follow from the first three,
+/// as every walk's do).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Steer {
     pub stride: f64,
     pub heading: f64,
     pub turn: f64,
     pub clearance: f64,
-    pub steps: [[f64; 2]; LEGS],
 }
 
 impl WalkPlan {
