@@ -17,6 +17,9 @@ use super::program::{LegState, PhaseKind, Walk};
 use crate::control::{Balance, Frame, Swing};
 use crate::robot::{Robot, LEGS};
 
+/// The most steps a rehearsal takes: two cycles of 100 s at 10 ms.
+const MAX_STEPS: f64 = 20_000.0;
+
 /// The first leg that leaves its reach or limits in two cycles of `w` (or
 /// its one) at its body pose, and why, if one does.
 pub fn rehearse(w: &Walk, robot: &Robot) -> Option<String> {
@@ -36,28 +39,38 @@ pub fn rehearse(w: &Walk, robot: &Robot) -> Option<String> {
     let mut swing: [Option<Swing>; LEGS] = [None; LEGS];
     let s = &w.settings;
     let advance = Vector2::new(s.heading.cos(), s.heading.sin()) * s.stride;
-    let recovery: f64 = w
-        .phases
-        .iter()
-        .filter(|p| p.kind == PhaseKind::Recovery)
-        .map(|p| p.duration())
-        .sum();
-    // How far through its cycle's motion the trunk is at `tc_in` s.
-    let moved = |tc_in: f64| -> f64 {
+    // Recovery time done before each phase starts, s: the trunk's share of
+    // its cycle's motion at any time, in O(1).
+    let mut recovery_before = Vec::with_capacity(w.phases.len());
+    let mut recovery = 0.0;
+    for p in &w.phases {
+        recovery_before.push(recovery);
+        if p.kind == PhaseKind::Recovery {
+            recovery += p.duration();
+        }
+    }
+    // How far through its cycle's motion the trunk is at `tc_in` s, in
+    // phase `k`.
+    let moved = |tc_in: f64, k: usize| -> f64 {
         if recovery == 0.0 {
             return if s.balance { tc_in / tc } else { 0.0 };
         }
-        let done: f64 = w
-            .phases
-            .iter()
-            .filter(|p| p.kind == PhaseKind::Recovery)
-            .map(|p| (tc_in.min(p.end) - p.start).max(0.0))
-            .sum();
-        done / recovery
+        let p = &w.phases[k];
+        let inside = if p.kind == PhaseKind::Recovery {
+            (tc_in - p.start).max(0.0)
+        } else {
+            0.0
+        };
+        (recovery_before[k] + inside) / recovery
     };
     // Two cycles (the second starts from where the first left the feet),
-    // or the walk's one.
-    let periods = (f64::from(w.cycles.clamp(1, 2)) * tc / dt).round() as u64;
+    // or the walk's one, every control period; a cycle of hours in steps
+    // of at most MAX_STEPS in all (the balance controller's pull over the
+    // periods a step stands for is taken whole).
+    let span = f64::from(w.cycles.clamp(1, 2)) * tc;
+    let per = (span / dt / MAX_STEPS).ceil().max(1.0);
+    let step = dt * per;
+    let periods = (span / step).round() as u64;
     let (kx, ky) = s.gains();
     let balance = Balance { kx, ky };
     let follows = s.balance && recovery == 0.0;
@@ -65,33 +78,42 @@ pub fn rehearse(w: &Walk, robot: &Robot) -> Option<String> {
     // trunk) the body's shift off the centroid.
     let mut trunk = shift;
     let n = w.phases.len();
-    let mut phase_seen = usize::MAX;
-    let start = Frame {
+    let mut at_cycle = f64::NAN;
+    let mut phase = 0;
+    let mut frame = Frame {
         origin: Vector2::zeros(),
         yaw: 0.0,
     };
     for k in 0..periods {
-        let t = k as f64 * dt;
+        let t = k as f64 * step;
         let cycle = (t / tc).floor();
         let tc_in = t - cycle * tc;
-        let frame = (0..cycle as u32).fold(start, |f, _| f.moved(advance, s.turn));
+        let mut entered = cycle != at_cycle;
+        if entered {
+            if !at_cycle.is_nan() {
+                frame = frame.moved(advance, s.turn);
+            }
+            at_cycle = cycle;
+            phase = 0;
+        }
         let next = frame.moved(advance, s.turn);
-        let phase = w
-            .phases
-            .iter()
-            .position(|p| tc_in < p.end - 1e-9)
-            .unwrap_or(n - 1);
-        let index = cycle as usize * n + phase;
-        if index != phase_seen {
-            phase_seen = index;
-            for leg in 0..LEGS {
-                if w.phases[phase].legs[leg] == LegState::Lift {
-                    let to = at_ground(next.stance(stance[leg]));
-                    swing[leg] = Some(lift(w, leg, phase, cycle * tc, foothold[leg], to));
+        loop {
+            if entered {
+                for leg in 0..LEGS {
+                    if w.phases[phase].legs[leg] == LegState::Lift {
+                        let to = at_ground(next.stance(stance[leg]));
+                        swing[leg] = Some(lift(w, leg, phase, cycle * tc, foothold[leg], to));
+                    }
                 }
             }
+            if phase + 1 < n && tc_in >= w.phases[phase].end - 1e-9 {
+                phase += 1;
+                entered = true;
+            } else {
+                break;
+            }
         }
-        let yaw = frame.yaw + s.turn * moved(tc_in);
+        let yaw = frame.yaw + s.turn * moved(tc_in, phase);
         let xy = if follows {
             // Steps 3-6 on the feet down: the trunk after the CoG.
             let down: Vec<Vector2<f64>> = (0..LEGS)
@@ -99,11 +121,18 @@ pub fn rehearse(w: &Walk, robot: &Robot) -> Option<String> {
                 .map(|l| foothold[l].xy())
                 .collect();
             if let Some(e) = Balance::error(trunk - shift, &down) {
-                trunk += balance.correction(&e);
+                if per == 1.0 {
+                    trunk += balance.correction(&e);
+                } else {
+                    // `per` periods of the pull: the error shrinks by
+                    // (1 − k) a period on each axis.
+                    let keep = |k: f64| (1.0 - k).powf(per);
+                    trunk -= Vector2::new(e.d.x * (1.0 - keep(kx)), e.d.y * (1.0 - keep(ky)));
+                }
             }
             trunk
         } else {
-            frame.moved(advance * moved(tc_in), 0.0).origin + shift
+            frame.moved(advance * moved(tc_in, phase), 0.0).origin + shift
         };
         let origin = Vector3::new(xy.x, xy.y, height);
         let body = Rotation3::from_euler_angles(roll, pitch, yaw + body_yaw).inverse();
