@@ -11,10 +11,12 @@
 //! 2. contacts: which feet touched the ground, debounced over the period;
 //! 3. CoG; 4. its error against the support polygon's centroid;
 //! 5. and 6. the balance controller moves the trunk target (if `balance on`);
-//! 7. footholds: a foot that has landed gets its world foothold from forward
-//!    kinematics of the model ([`walking`]);
+//! 7. footholds: a foot that has landed stands on the foothold the walk's
+//!    plan gave it, at the height kinematics of the model finds
+//!    ([`footholds`]);
 //! 8. the walking controller: stance feet stay put, swing feet follow their
-//!    trajectory to the new foothold (stride along the heading, plus turn);
+//!    trajectory to their stance foothold in the feet's frame of the next
+//!    cycle (the plan moves by the stride along the heading, plus turn);
 //! 9. inverse kinematics for the 18 joint targets (out of reach: clamped,
 //!    counted, reported with the phase's span);
 //! 10. the targets drive the joint controllers for the period's physics
