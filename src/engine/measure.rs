@@ -177,7 +177,7 @@ impl State {
     }
 
     /// How far the feet stand from their stance, m: the largest horizontal
-    /// distance, in the trunk's frame (its yaw less the body's commanded
+    /// distance of a foot standing, in the trunk's frame (its yaw less the body's commanded
     /// yaw over the feet, its commanded shift taken out), of a foot from
     /// its stance foothold.
     fn stance_drift(&self, plan: &Plan) -> f64 {
@@ -186,7 +186,9 @@ impl State {
         let back = nalgebra::Rotation2::new(-yaw);
         let shift = Vector2::new(self.pose.x, self.pose.y);
         let feet = self.model.foot_positions();
+        // The feet standing: an interrupted walk has some in the air.
         (0..LEGS)
+            .filter(|&i| self.swing[i].is_none())
             .map(|i| (back * (feet[i].xy() - trunk) + shift - plan.stance[i]).norm())
             .fold(0.0, f64::max)
     }
